@@ -1,0 +1,154 @@
+//! The one error type of zd-core.
+
+use crate::Rational;
+
+/// Everything that can go wrong in zd-core: building a formula, analysing it,
+/// stepping with it, or solving with it.
+///
+/// Every variant names what is wrong; none of zd-core's functions panics on
+/// user-supplied numbers.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CoreError {
+    /// A formula needs at least two instants (`x_{k+1}` and `x_k`).
+    #[error("a formula needs at least 2 instants, got {instants}")]
+    TooFewInstants {
+        /// Number of coefficients given.
+        instants: usize,
+    },
+    /// More instants than [`crate::MAX_INSTANTS`].
+    #[error("a formula has at most {max} instants, got {instants}")]
+    TooManyInstants {
+        /// Number of coefficients given.
+        instants: usize,
+        /// The supported maximum.
+        max: usize,
+    },
+    /// `a_0 = 0`: the formula cannot be solved for `x_{k+1}`.
+    #[error("coefficient a_0 is zero: the formula is not one-step-ahead (cannot be solved for x_(k+1))")]
+    LeadingCoefficientZero,
+    /// A coefficient has a zero denominator.
+    #[error("coefficient a_{index} has a zero denominator")]
+    ZeroDenominator {
+        /// Index `i` of `a_i`.
+        index: usize,
+    },
+    /// A coefficient could not be read as a fraction or decimal.
+    #[error("coefficient a_{index} is not a number: {reason}")]
+    ParseCoefficient {
+        /// Index `i` of `a_i`.
+        index: usize,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// The formula is not consistent: it needs `M_0 = Σ a_i = 0` and
+    /// `M_1 = Σ a_i (1 − i) = 1`.
+    #[error("formula is not consistent: needs M_0 = 0 and M_1 = 1, has M_0 = {m0} and M_1 = {m1}")]
+    Inconsistent {
+        /// `M_0 = Σ a_i`.
+        m0: Rational,
+        /// `M_1 = Σ a_i s_i`.
+        m1: Rational,
+    },
+    /// Exact arithmetic on the coefficients overflowed 128-bit integers.
+    #[error("exact arithmetic overflowed: coefficients' numerators or denominators are too large")]
+    Overflow,
+    /// A 0-unstable formula was given to a stepper without the explicit opt-in.
+    #[error("formula is not 0-stable (largest parasitic root modulus {max_parasitic_modulus:.6}); use StabilityPolicy::AllowUnstable to step with it anyway")]
+    ZeroUnstable {
+        /// Largest modulus among the parasitic roots.
+        max_parasitic_modulus: f64,
+    },
+    /// The gain `h = λτ` lies outside the formula's stable range.
+    #[error("gain h = {h} is outside the stable range (0, {hi:.6}) of formula {formula}")]
+    UnstableGain {
+        /// The rejected gain.
+        h: f64,
+        /// Upper end of the stable range that contains small gains (0 if none).
+        hi: f64,
+        /// Name of the formula.
+        formula: &'static str,
+    },
+    /// A slice had the wrong length.
+    #[error("{what} has length {found}, expected {expected}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A value that must be finite was NaN or infinite.
+    #[error("{what}[{index}] is not finite")]
+    NotFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Position of the first bad entry.
+        index: usize,
+    },
+    /// A scalar parameter is out of its domain (e.g. `τ ≤ 0`).
+    #[error("{what} = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// A backward difference of an unsupported order was asked for.
+    #[error("backward differences exist for orders 1 to 4, got {order}")]
+    BackwardOrder {
+        /// The order asked for.
+        order: usize,
+    },
+    /// The linear system of the minimum-norm solve could not be factorised
+    /// even with damping.
+    #[error("minimum-norm solve failed: the Jacobian is singular and no damping is allowed")]
+    Singular,
+    /// The problem was asked for its time derivative `f_t` but does not provide it.
+    #[error("the problem does not provide f_t; use DerivativeMode::Estimated")]
+    MissingTimeDerivative,
+    /// A polynomial root search did not converge.
+    #[error("root finding did not converge for a polynomial of degree {degree}")]
+    RootsNotConverged {
+        /// Degree of the polynomial.
+        degree: usize,
+    },
+}
+
+/// Shorthand for `Result<T, CoreError>`.
+pub type Result<T> = core::result::Result<T, CoreError>;
+
+/// Checks that `values` has length `expected` and only finite entries.
+pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(CoreError::DimensionMismatch {
+            what,
+            expected,
+            found: values.len(),
+        });
+    }
+    check_finite(what, values)
+}
+
+/// Checks that every entry of `values` is finite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(CoreError::NotFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// Checks the length of an output slice.
+pub(crate) fn check_len(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(CoreError::DimensionMismatch {
+            what,
+            expected,
+            found: values.len(),
+        });
+    }
+    Ok(())
+}

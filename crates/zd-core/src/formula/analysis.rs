@@ -1,0 +1,429 @@
+//! Root analysis of a formula: characteristic roots, 0-stability, the stable
+//! gain range of its ZD error recursion, and the best gain (SPEC §1).
+
+use num_complex::Complex64;
+use num_traits::Zero;
+
+use super::{Formula, MAX_INSTANTS};
+use crate::poly;
+use crate::rational::{self, Rational};
+use crate::{CoreError, Result};
+
+/// A root whose modulus is within this distance of 1 counts as lying on the
+/// unit circle in the 0-stability verdict.
+pub const UNIT_CIRCLE_TOLERANCE: f64 = 1e-8;
+
+/// Ends of stable gain intervals are located to about this absolute precision
+/// (bisection in the boundary-locus angle down to rounding level).
+pub const GAIN_RANGE_TOLERANCE: f64 = 1e-12;
+
+/// Roots closer than this are taken as one multiple root (a root of
+/// multiplicity `m` is only found to about `ε^(1/m)`).
+const MULTIPLE_ROOT_DISTANCE: f64 = 1e-5;
+
+/// Number of samples of the boundary locus on `ω ∈ [0, π]`.
+const LOCUS_SAMPLES: usize = 4096;
+
+/// Most stable intervals reported.
+const MAX_INTERVALS: usize = 16;
+
+/// An open interval `(lo, hi)` of gains `h = λτ` for which the ZD error
+/// recursion of a formula is asymptotically stable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GainInterval {
+    /// Lower end (exclusive).
+    pub lo: f64,
+    /// Upper end (exclusive).
+    pub hi: f64,
+}
+
+impl GainInterval {
+    /// Whether `h` lies strictly inside.
+    pub fn contains(&self, h: f64) -> bool {
+        h > self.lo && h < self.hi
+    }
+}
+
+/// The analysis of one formula: its characteristic roots, the root-condition
+/// verdict and its stable gain range.
+///
+/// # Example
+/// ```
+/// use approx::assert_relative_eq;
+/// let a = zd_core::catalogue("lzlm-2018").unwrap().analyze().unwrap();
+/// assert!(a.zero_stable());
+/// let range = a.gain_range().unwrap();
+/// assert_relative_eq!(range.hi, (17f64.sqrt() - 3.0) / 4.0, epsilon = 1e-12);
+/// assert_relative_eq!(a.max_parasitic_modulus(), 0.9025, epsilon = 1e-4);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Analysis {
+    formula: Formula,
+    roots: [Complex64; MAX_INSTANTS],
+    n_roots: usize,
+    zero_stable: bool,
+    max_parasitic_modulus: f64,
+    intervals: [GainInterval; MAX_INTERVALS],
+    n_intervals: usize,
+    best: Option<(f64, f64)>,
+}
+
+impl Analysis {
+    /// The analysed formula.
+    pub fn formula(&self) -> &Formula {
+        &self.formula
+    }
+
+    /// All roots of the characteristic polynomial `P(η)`: first the
+    /// consistency root `η = 1` (exact), then the parasitic roots by
+    /// decreasing modulus.
+    pub fn roots(&self) -> &[Complex64] {
+        &self.roots[..self.n_roots]
+    }
+
+    /// The parasitic roots (all roots but `η = 1`).
+    pub fn parasitic_roots(&self) -> &[Complex64] {
+        &self.roots[1..self.n_roots]
+    }
+
+    /// Largest parasitic root modulus (0 for a two-instant formula).
+    pub fn max_parasitic_modulus(&self) -> f64 {
+        self.max_parasitic_modulus
+    }
+
+    /// The root condition: every root in `|η| ≤ 1`, those on the circle simple
+    /// (to [`UNIT_CIRCLE_TOLERANCE`]).
+    pub fn zero_stable(&self) -> bool {
+        self.zero_stable
+    }
+
+    /// All open intervals of `h > 0` on which the ZD recursion
+    /// `a_0 e_{k+1} + (a_1 + h) e_k + a_2 e_{k-1} + … = 0` is stable.
+    pub fn stable_intervals(&self) -> &[GainInterval] {
+        &self.intervals[..self.n_intervals]
+    }
+
+    /// The stable gain range: the stable interval that starts at 0 if there
+    /// is one, else the first stable interval; `None` when no `h > 0` is stable.
+    pub fn gain_range(&self) -> Option<GainInterval> {
+        let all = self.stable_intervals();
+        all.iter()
+            .find(|i| i.lo == 0.0)
+            .or_else(|| all.first())
+            .copied()
+    }
+
+    /// The gain in the stable range that minimises the spectral radius, and
+    /// that radius: `(h_best, ρ_best)`.
+    pub fn best_gain(&self) -> Option<(f64, f64)> {
+        self.best
+    }
+
+    /// Checks that `h` lies strictly inside a stable interval.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] for a non-finite or non-positive `h`,
+    /// [`CoreError::UnstableGain`] naming the stable range otherwise.
+    pub fn check_gain(&self, h: f64) -> Result<()> {
+        if !h.is_finite() || h <= 0.0 {
+            return Err(CoreError::InvalidParameter {
+                what: "h",
+                value: h,
+                reason: "the gain h = λτ must be finite and positive",
+            });
+        }
+        if self.stable_intervals().iter().any(|i| i.contains(h)) {
+            Ok(())
+        } else {
+            Err(CoreError::UnstableGain {
+                h,
+                hi: self.gain_range().map_or(0.0, |r| r.hi),
+                formula: self.formula.name(),
+            })
+        }
+    }
+}
+
+impl Formula {
+    /// Analyses the formula: roots, 0-stability, stable gain range, best gain.
+    ///
+    /// # Errors
+    /// [`CoreError::Overflow`] if the exact deflation overflows,
+    /// [`CoreError::RootsNotConverged`] if a root search fails.
+    pub fn analyze(&self) -> Result<Analysis> {
+        let n = self.instants();
+        // Exact deflation of the consistency root: P(η) = (η − 1) Q(η).
+        let mut q = [Rational::zero(); MAX_INSTANTS];
+        let mut acc = Rational::zero();
+        for (qi, &a) in q.iter_mut().zip(&self.coefficients()[..n - 1]) {
+            acc = rational::add(acc, a)?;
+            *qi = acc;
+        }
+        let mut qf = [0.0; MAX_INSTANTS];
+        for (f, &r) in qf.iter_mut().zip(&q[..n - 1]) {
+            *f = rational::to_f64(r);
+        }
+        let mut roots = [Complex64::new(0.0, 0.0); MAX_INSTANTS];
+        roots[0] = Complex64::new(1.0, 0.0);
+        let found = poly::roots(&qf[..n - 1], &mut roots[1..])?;
+        let n_roots = found + 1;
+        let parasitic = &roots[1..n_roots];
+        let max_parasitic_modulus = parasitic.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+        let zero_stable = root_condition(&roots[..n_roots]);
+
+        let mut analysis = Analysis {
+            formula: *self,
+            roots,
+            n_roots,
+            zero_stable,
+            max_parasitic_modulus,
+            intervals: [GainInterval { lo: 0.0, hi: 0.0 }; MAX_INTERVALS],
+            n_intervals: 0,
+            best: None,
+        };
+        self.stable_gain_intervals(&mut analysis)?;
+        if let Some(range) = analysis.gain_range() {
+            analysis.best = Some(self.minimise_radius(range)?);
+        }
+        Ok(analysis)
+    }
+
+    /// Spectral radius of the ZD error recursion at gain `h`: the largest
+    /// root modulus of `P(η) + h·η^{N-2}`.
+    ///
+    /// # Errors
+    /// [`CoreError::NotFinite`] for a non-finite `h`.
+    pub fn spectral_radius(&self, h: f64) -> Result<f64> {
+        if !h.is_finite() {
+            return Err(CoreError::NotFinite { what: "h", index: 0 });
+        }
+        let mut p = self.characteristic_polynomial();
+        p[1] += h;
+        poly::spectral_radius(&p[..self.instants()])
+    }
+
+    /// Boundary locus: `P(e^{iω}) + h e^{i(N-2)ω} = 0` puts a root on the unit
+    /// circle, so stability can only change at the real positive values of
+    /// `h(ω) = −P(e^{iω}) e^{−i(N−2)ω}`. Between consecutive such values the
+    /// verdict is constant and is read off the spectral radius at a midpoint.
+    fn stable_gain_intervals(&self, out: &mut Analysis) -> Result<()> {
+        let p = self.characteristic_polynomial();
+        let p = &p[..self.instants()];
+        let shift = (self.instants() - 2) as f64;
+        let locus = |w: f64| -> Complex64 {
+            -poly::eval(p, Complex64::from_polar(1.0, w)) * Complex64::from_polar(1.0, -shift * w)
+        };
+        let mut critical = [0.0f64; 4 * MAX_INSTANTS + 2];
+        let mut n_crit = 0;
+        let mut push = |h: f64, crit: &mut [f64]| {
+            if h > GAIN_RANGE_TOLERANCE && h.is_finite() && n_crit < crit.len() {
+                crit[n_crit] = h;
+                n_crit += 1;
+            }
+        };
+        let pi = core::f64::consts::PI;
+        let step = pi / LOCUS_SAMPLES as f64;
+        let mut w_prev = step;
+        let mut im_prev = locus(w_prev).im;
+        for j in 2..=LOCUS_SAMPLES {
+            let w = if j == LOCUS_SAMPLES { pi } else { j as f64 * step };
+            let im = locus(w).im;
+            if j == LOCUS_SAMPLES {
+                // Im h(π) = 0 exactly for a real polynomial.
+                push(locus(pi).re, &mut critical);
+            } else if im == 0.0 {
+                push(locus(w).re, &mut critical);
+            } else if im_prev != 0.0 && (im < 0.0) != (im_prev < 0.0) {
+                let (mut a, mut b, mut fa) = (w_prev, w, im_prev);
+                for _ in 0..200 {
+                    let m = 0.5 * (a + b);
+                    if m <= a || m >= b {
+                        break;
+                    }
+                    let fm = locus(m).im;
+                    if (fm < 0.0) == (fa < 0.0) {
+                        a = m;
+                        fa = fm;
+                    } else {
+                        b = m;
+                    }
+                }
+                push(locus(0.5 * (a + b)).re, &mut critical);
+            }
+            w_prev = w;
+            im_prev = im;
+        }
+        let crit = &mut critical[..n_crit];
+        crit.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
+        // Walk the intervals between consecutive critical values.
+        let mut lo = 0.0;
+        let mut current: Option<GainInterval> = None;
+        for i in 0..=crit.len() {
+            let hi = crit.get(i).copied().unwrap_or(f64::INFINITY);
+            if hi - lo <= GAIN_RANGE_TOLERANCE * hi.max(1.0) {
+                continue;
+            }
+            let probe = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo + 1.0 };
+            let stable = self.spectral_radius(probe)? < 1.0;
+            match (&mut current, stable) {
+                (Some(c), true) => c.hi = hi,
+                (None, true) => current = Some(GainInterval { lo, hi }),
+                (Some(c), false) => {
+                    push_interval(out, *c);
+                    current = None;
+                }
+                (None, false) => {}
+            }
+            lo = hi;
+        }
+        if let Some(c) = current {
+            push_interval(out, c);
+        }
+        Ok(())
+    }
+
+    /// Minimises the spectral radius over a stable interval: a coarse scan,
+    /// then golden-section refinement around the best sample.
+    fn minimise_radius(&self, range: GainInterval) -> Result<(f64, f64)> {
+        let hi = if range.hi.is_finite() { range.hi } else { range.lo + 10.0 };
+        const SAMPLES: usize = 400;
+        let width = hi - range.lo;
+        let at = |i: usize| range.lo + width * (i as f64) / (SAMPLES as f64);
+        let mut best = (at(1), self.spectral_radius(at(1))?);
+        let mut best_i = 1;
+        for i in 2..SAMPLES {
+            let rho = self.spectral_radius(at(i))?;
+            if rho < best.1 {
+                best = (at(i), rho);
+                best_i = i;
+            }
+        }
+        let (mut a, mut b) = (at(best_i - 1), at(best_i + 1));
+        let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+        let mut c = b - g * (b - a);
+        let mut d = a + g * (b - a);
+        let (mut fc, mut fd) = (self.spectral_radius(c)?, self.spectral_radius(d)?);
+        for _ in 0..80 {
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - g * (b - a);
+                fc = self.spectral_radius(c)?;
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + g * (b - a);
+                fd = self.spectral_radius(d)?;
+            }
+        }
+        let h = 0.5 * (a + b);
+        let rho = self.spectral_radius(h)?;
+        Ok(if rho < best.1 { (h, rho) } else { best })
+    }
+}
+
+fn push_interval(out: &mut Analysis, interval: GainInterval) {
+    if out.n_intervals < MAX_INTERVALS {
+        out.intervals[out.n_intervals] = interval;
+        out.n_intervals += 1;
+    }
+}
+
+/// Root condition on numerically computed roots.
+fn root_condition(roots: &[Complex64]) -> bool {
+    roots.iter().enumerate().all(|(i, z)| {
+        let r = z.norm();
+        if r > 1.0 + UNIT_CIRCLE_TOLERANCE {
+            return false;
+        }
+        if r < 1.0 - UNIT_CIRCLE_TOLERANCE {
+            return true;
+        }
+        // On the circle: must be simple.
+        roots
+            .iter()
+            .enumerate()
+            .all(|(j, w)| j == i || (z - w).norm() > MULTIPLE_ROOT_DISTANCE)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalogue;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn euler_gain_range_is_zero_to_two() {
+        let a = catalogue("euler").unwrap().analyze().unwrap();
+        assert!(a.zero_stable());
+        assert_eq!(a.parasitic_roots().len(), 0);
+        let r = a.gain_range().unwrap();
+        assert_eq!(r.lo, 0.0);
+        assert_relative_eq!(r.hi, 2.0, epsilon = 1e-12);
+        let (h, rho) = a.best_gain().unwrap();
+        assert_relative_eq!(h, 1.0, epsilon = 1e-6);
+        assert!(rho < 1e-6);
+    }
+
+    #[test]
+    fn taylor_zhang_matches_spec() {
+        let a = catalogue("taylor-zhang").unwrap().analyze().unwrap();
+        assert!(a.zero_stable());
+        for z in a.parasitic_roots() {
+            assert_relative_eq!(z.norm(), 0.5f64.sqrt(), epsilon = 1e-12);
+        }
+        let r = a.gain_range().unwrap();
+        assert_relative_eq!(r.hi, 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn lzlm_2018_matches_spec() {
+        let f = catalogue("lzlm-2018").unwrap();
+        let a = f.analyze().unwrap();
+        assert!(a.zero_stable());
+        let m: [f64; 3] = [
+            a.parasitic_roots()[0].norm(),
+            a.parasitic_roots()[1].norm(),
+            a.parasitic_roots()[2].norm(),
+        ];
+        assert_relative_eq!(m[0], 0.9025, epsilon = 1e-4);
+        assert_relative_eq!(m[1], 0.9025, epsilon = 1e-4);
+        assert_relative_eq!(m[2], 0.3069, epsilon = 1e-4);
+        // Each parasitic root solves 8η³ + 9η² + 3η − 2 = 0.
+        for z in a.parasitic_roots() {
+            let r = poly::eval(&[8.0, 9.0, 3.0, -2.0], *z);
+            assert!(r.norm() < 1e-12, "{z}");
+        }
+        let r = a.gain_range().unwrap();
+        assert_eq!(r.lo, 0.0);
+        assert_relative_eq!(r.hi, (17f64.sqrt() - 3.0) / 4.0, epsilon = 1e-12);
+        assert_eq!(a.stable_intervals().len(), 1);
+        assert_relative_eq!(f.spectral_radius(0.1).unwrap(), 0.937, epsilon = 1e-3);
+        let (h, rho) = a.best_gain().unwrap();
+        assert_relative_eq!(h, 0.074, epsilon = 2e-3);
+        assert_relative_eq!(rho, 0.928, epsilon = 1e-3);
+        assert!(a.check_gain(0.1).is_ok());
+        assert!(matches!(a.check_gain(0.3), Err(CoreError::UnstableGain { .. })));
+        assert!(matches!(a.check_gain(f64::NAN), Err(CoreError::InvalidParameter { .. })));
+        assert!(matches!(a.check_gain(-0.1), Err(CoreError::InvalidParameter { .. })));
+    }
+
+    #[test]
+    fn zero_unstable_formula_is_recognised() {
+        // The 3-instant formula of highest order, (3/2, -2, 1/2) shifted one
+        // step ahead: x_{k+1} - ... ; its parasitic root is outside.
+        let f = Formula::parse("1/2, 0, -1/2").unwrap(); // central difference
+        let a = f.analyze().unwrap();
+        // P(η) = (η² − 1)/2: roots ±1, simple: weakly stable, no h > 0 stable.
+        assert!(a.zero_stable());
+        assert!(a.gain_range().is_none());
+        let g = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
+        let b = g.analyze().unwrap();
+        assert_eq!(g.order(), 3);
+        assert!(!b.zero_stable());
+        assert!(b.max_parasitic_modulus() > 1.0);
+    }
+}

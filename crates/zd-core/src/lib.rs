@@ -1,0 +1,29 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(missing_docs)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
+mod backward;
+pub mod convergence;
+mod error;
+pub mod formula;
+mod history;
+mod linalg;
+pub mod poly;
+mod rational;
+#[cfg(feature = "alloc")]
+mod solver;
+mod stepper;
+
+pub use backward::{backward_weights, BackwardEstimator, BACKWARD_COEFFICIENTS, MAX_BACKWARD_ORDER};
+pub use error::{CoreError, Result};
+pub use formula::{catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS};
+pub use history::History;
+pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
+pub use num_complex::Complex64;
+pub use rational::{parse_rational, ratio, to_f64, Rational};
+#[cfg(feature = "alloc")]
+pub use solver::{DerivativeMode, Problem, SolverConfig, ZdSolver};
+pub use stepper::{StabilityPolicy, StepRule, Stepper};

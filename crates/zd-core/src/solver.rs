@@ -1,0 +1,227 @@
+//! The generic ZD solver for time-varying nonlinear systems `f(x, t) = 0` (SPEC §3).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::backward::BackwardEstimator;
+use crate::error::{check_finite, check_vector};
+use crate::formula::Formula;
+use crate::linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
+use crate::stepper::{StabilityPolicy, Stepper};
+use crate::{CoreError, Result};
+
+/// A time-varying system `f(x, t) = 0`, `f: Rⁿ × R → Rᵐ`, as the ZD solver sees it.
+pub trait Problem {
+    /// `(m, n)`: length of `f` and of `x`.
+    fn dims(&self) -> (usize, usize);
+
+    /// Writes `f(x, t)` into `f` (length m) and `H = ∂f/∂x` into `jac`
+    /// (row-major m × n).
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]);
+
+    /// Writes `f_t = ∂f/∂t` at `(x, t)` into `ft` and returns true, or returns
+    /// false when the problem does not know it (the default).
+    fn time_derivative(&mut self, x: &[f64], t: f64, ft: &mut [f64]) -> bool {
+        let _ = (x, t, ft);
+        false
+    }
+}
+
+/// Where `f_t` comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DerivativeMode {
+    /// From [`Problem::time_derivative`].
+    #[default]
+    Known,
+    /// Estimated from past data with backward differences of the formula's order:
+    /// `τ·f_t ≈ ∇_p f_k − H_k ∇_p x_k` (the total derivative of `f` along the
+    /// computed trajectory minus its `x`-part), using only `f` and `x` at
+    /// current and past instants.
+    Estimated,
+}
+
+/// Settings of a [`ZdSolver`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverConfig {
+    /// Sampling gap `τ > 0`.
+    pub tau: f64,
+    /// Gain `h = λτ`, checked against the formula's stable range.
+    pub h: f64,
+    /// Where `f_t` comes from.
+    pub derivative: DerivativeMode,
+    /// Damped least squares near singular `H`.
+    pub damping: Damping,
+    /// Whether a 0-unstable formula is accepted.
+    pub stability: StabilityPolicy,
+}
+
+impl SolverConfig {
+    /// `τ`, `h`, derivative known, default damping, 0-stable formulas only.
+    pub fn new(tau: f64, h: f64) -> Self {
+        Self {
+            tau,
+            h,
+            derivative: DerivativeMode::Known,
+            damping: Damping::DEFAULT,
+            stability: StabilityPolicy::RequireZeroStable,
+        }
+    }
+}
+
+/// Discrete-time ZD for `f(x_{k+1}, t_{k+1}) = 0`: during `[t_k, t_{k+1})`
+/// it predicts `x_{k+1}` from
+/// `τẋ_k := −H⁺(x_k, t_k)(h·f(x_k, t_k) + τ·f_t(x_k, t_k))` and the formula.
+///
+/// All buffers are allocated in [`ZdSolver::new`]; [`ZdSolver::step`] does not allocate.
+///
+/// # Example
+/// ```
+/// use zd_core::{catalogue, Problem, SolverConfig, ZdSolver};
+/// /// f(x, t) = x − sin t: the solution is x*(t) = sin t.
+/// struct Sine;
+/// impl Problem for Sine {
+///     fn dims(&self) -> (usize, usize) { (1, 1) }
+///     fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]) {
+///         f[0] = x[0] - t.sin();
+///         jac[0] = 1.0;
+///     }
+///     fn time_derivative(&mut self, _x: &[f64], t: f64, ft: &mut [f64]) -> bool {
+///         ft[0] = -t.cos();
+///         true
+///     }
+/// }
+/// let tau = 0.01;
+/// let mut solver = ZdSolver::new(catalogue("ZD-III").unwrap(), &Sine, SolverConfig::new(tau, 0.1)).unwrap();
+/// let (mut x, mut next) = ([0.0], [0.0]);
+/// for k in 0..2000 {
+///     solver.step(&mut Sine, &x, k as f64 * tau, &mut next).unwrap();
+///     x = next;
+/// }
+/// assert!((x[0] - (2000.0 * tau).sin()).abs() < 1e-7);
+/// ```
+#[derive(Clone, Debug)]
+pub struct ZdSolver {
+    config: SolverConfig,
+    m: usize,
+    n: usize,
+    stepper: Stepper<Vec<f64>>,
+    f_history: BackwardEstimator<Vec<f64>>,
+    x_history: BackwardEstimator<Vec<f64>>,
+    f: Vec<f64>,
+    jac: Vec<f64>,
+    rhs: Vec<f64>,
+    xdot: Vec<f64>,
+    dx: Vec<f64>,
+    scratch: Vec<f64>,
+    last: Option<SolveInfo>,
+}
+
+impl ZdSolver {
+    /// A solver for `problem`'s dimensions with `formula`.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] for a bad `τ`, [`CoreError::UnstableGain`]
+    /// for `h` outside the formula's stable range, [`CoreError::ZeroUnstable`]
+    /// for a 0-unstable formula without the opt-in.
+    pub fn new<P: Problem + ?Sized>(formula: Formula, problem: &P, config: SolverConfig) -> Result<Self> {
+        if !config.tau.is_finite() || config.tau <= 0.0 {
+            return Err(CoreError::InvalidParameter {
+                what: "tau",
+                value: config.tau,
+                reason: "the sampling gap must be finite and positive",
+            });
+        }
+        let analysis = formula.analyze()?;
+        analysis.check_gain(config.h)?;
+        let (m, n) = problem.dims();
+        let order = formula.order().min(crate::backward::MAX_BACKWARD_ORDER);
+        Ok(Self {
+            config,
+            m,
+            n,
+            stepper: Stepper::with_policy(formula, n, config.stability)?,
+            f_history: BackwardEstimator::new(m, order)?,
+            x_history: BackwardEstimator::new(n, order)?,
+            f: vec![0.0; m],
+            jac: vec![0.0; m * n],
+            rhs: vec![0.0; m],
+            xdot: vec![0.0; n],
+            dx: vec![0.0; n],
+            scratch: vec![0.0; min_norm_scratch_len(m, n)],
+            last: None,
+        })
+    }
+
+    /// The solver's settings.
+    pub fn config(&self) -> &SolverConfig {
+        &self.config
+    }
+
+    /// What the last minimum-norm solve found (damping, `σ_min`).
+    pub fn last_solve(&self) -> Option<SolveInfo> {
+        self.last
+    }
+
+    /// The residual `f(x_k, t_k)` evaluated by the last step.
+    pub fn residual(&self) -> &[f64] {
+        &self.f
+    }
+
+    /// Forgets all history (next step starts with Euler).
+    pub fn reset(&mut self) {
+        self.stepper.reset();
+        self.f_history.clear();
+        self.x_history.clear();
+    }
+
+    /// Predicts `x_{k+1}` from `x_k` at `t_k`, writing it into `x_next`.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] / [`CoreError::NotFinite`] for bad
+    /// `x_k` or for non-finite `f`, `H` or `f_t` from the problem;
+    /// [`CoreError::MissingTimeDerivative`]; [`CoreError::Singular`]. In every
+    /// error case the solver's history is unchanged.
+    pub fn step<P: Problem + ?Sized>(&mut self, problem: &mut P, x_k: &[f64], t_k: f64, x_next: &mut [f64]) -> Result<()> {
+        check_vector("x_k", x_k, self.n)?;
+        if !t_k.is_finite() {
+            return Err(CoreError::NotFinite { what: "t_k", index: 0 });
+        }
+        problem.evaluate(x_k, t_k, &mut self.f, &mut self.jac);
+        check_finite("f", &self.f)?;
+        check_finite("jacobian", &self.jac)?;
+        let (tau, h) = (self.config.tau, self.config.h);
+        match self.config.derivative {
+            DerivativeMode::Known => {
+                if !problem.time_derivative(x_k, t_k, &mut self.rhs) {
+                    return Err(CoreError::MissingTimeDerivative);
+                }
+                check_finite("f_t", &self.rhs)?;
+                for (r, &f) in self.rhs.iter_mut().zip(&self.f) {
+                    *r = h * f + tau * *r;
+                }
+            }
+            DerivativeMode::Estimated => {
+                // Estimates as if f_k and x_k were stored; they are stored
+                // only once the step has succeeded.
+                self.f_history.estimate_next(&self.f, &mut self.rhs)?;
+                self.x_history.estimate_next(x_k, &mut self.dx)?;
+                for (i, r) in self.rhs.iter_mut().enumerate() {
+                    let h_dx: f64 = (0..self.n).map(|j| self.jac[i * self.n + j] * self.dx[j]).sum();
+                    *r = h * self.f[i] + (*r - h_dx);
+                }
+                self.solve_and_step(x_k, x_next)?;
+                self.f_history.push(&self.f)?;
+                return self.x_history.push(x_k);
+            }
+        }
+        self.solve_and_step(x_k, x_next)
+    }
+
+    fn solve_and_step(&mut self, x_k: &[f64], x_next: &mut [f64]) -> Result<()> {
+        let info = min_norm_solve(&self.jac, self.m, self.n, &self.rhs, &mut self.xdot, self.config.damping, &mut self.scratch)?;
+        self.xdot.iter_mut().for_each(|v| *v = -*v);
+        self.last = Some(info);
+        self.stepper.step(x_k, &self.xdot, x_next)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,223 @@
+//! The one generic stepper: any formula, any vector length, no allocation per step.
+
+use crate::error::{check_len, check_vector};
+use crate::formula::{Formula, MAX_INSTANTS};
+use crate::history::History;
+use crate::{CoreError, Result};
+
+/// Whether a stepper accepts a formula that fails the root condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum StabilityPolicy {
+    /// Refuse 0-unstable formulas with [`CoreError::ZeroUnstable`] (the default).
+    #[default]
+    RequireZeroStable,
+    /// Step with any consistent formula, stable or not (for experiments).
+    AllowUnstable,
+}
+
+/// Which rule a step used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepRule {
+    /// Euler forward, while the history is too short for the formula (SPEC §3).
+    Startup,
+    /// The formula itself.
+    Formula,
+}
+
+/// Computes `x_{k+1} = ( τẋ_k − a_1 x_k − … − a_{N-1} x_{k+2-N} ) / a_0` from
+/// the current value, its derivative estimate and the values it has seen.
+///
+/// Until the stepper has seen `N − 2` past values it uses Euler forward
+/// (the startup rule of SPEC §3). A step with a bad input returns an error
+/// and leaves the stepper as it was.
+///
+/// # Example
+/// ```
+/// use approx::assert_relative_eq;
+/// use zd_core::{catalogue, Stepper};
+/// // Integrate ẋ = cos t with ZD-III's formula: x tracks sin t.
+/// let tau = 0.01;
+/// let mut s = Stepper::new(catalogue("ZD-III").unwrap(), 1).unwrap();
+/// let (mut x, mut next) = ([0.0], [0.0]);
+/// for k in 0..100 {
+///     let t = k as f64 * tau;
+///     s.step(&x, &[tau * t.cos()], &mut next).unwrap();
+///     x = next;
+/// }
+/// assert_relative_eq!(x[0], 1.0f64.sin(), epsilon = 1e-3);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Stepper<S> {
+    formula: Formula,
+    weights: [f64; MAX_INSTANTS],
+    past: History<S>,
+}
+
+impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
+    /// Storage length a stepper for `formula` and vectors of length `dim` needs.
+    pub fn storage_len(formula: &Formula, dim: usize) -> usize {
+        dim * (formula.instants() - 2)
+    }
+
+    /// A stepper using caller-provided storage (for `no_std` without `alloc`).
+    ///
+    /// # Errors
+    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula under
+    /// [`StabilityPolicy::RequireZeroStable`]; [`CoreError::DimensionMismatch`]
+    /// for short storage; analysis errors.
+    pub fn with_storage(
+        formula: Formula,
+        dim: usize,
+        storage: S,
+        policy: StabilityPolicy,
+    ) -> Result<Self> {
+        if policy == StabilityPolicy::RequireZeroStable {
+            let analysis = formula.analyze()?;
+            if !analysis.zero_stable() {
+                return Err(CoreError::ZeroUnstable {
+                    max_parasitic_modulus: analysis.max_parasitic_modulus(),
+                });
+            }
+        }
+        Ok(Self {
+            formula,
+            weights: formula.solve_weights(),
+            past: History::with_storage(storage, dim, formula.instants() - 2)?,
+        })
+    }
+
+    /// The formula it steps with.
+    pub fn formula(&self) -> &Formula {
+        &self.formula
+    }
+
+    /// Length of the vectors it steps.
+    pub fn dim(&self) -> usize {
+        self.past.dim()
+    }
+
+    /// Whether the next step uses the formula (history full) rather than Euler.
+    pub fn is_warm(&self) -> bool {
+        self.past.len() + 2 >= self.formula.instants()
+    }
+
+    /// Forgets the history: the next step starts again with Euler.
+    pub fn reset(&mut self) {
+        self.past.clear();
+    }
+
+    /// One step: writes `x_{k+1}` into `x_next` from `x_k` and `τ·ẋ_k`, then
+    /// remembers `x_k`.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`] naming the
+    /// argument; also `NotFinite` for `x_next` if the result overflowed. In
+    /// every error case the stepper's history is unchanged.
+    pub fn step(&mut self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
+        let dim = self.past.dim();
+        check_vector("x_k", x_k, dim)?;
+        check_vector("tau_xdot", tau_xdot, dim)?;
+        check_len("x_next", x_next, dim)?;
+        let rule = if self.is_warm() {
+            let n = self.formula.instants();
+            self.past.combine(&self.weights[2..n], x_next)?;
+            let (w0, w1) = (self.weights[0], self.weights[1]);
+            for ((o, &x), &d) in x_next.iter_mut().zip(x_k).zip(tau_xdot) {
+                *o += w1 * x + w0 * d;
+            }
+            StepRule::Formula
+        } else {
+            for ((o, &x), &d) in x_next.iter_mut().zip(x_k).zip(tau_xdot) {
+                *o = x + d;
+            }
+            StepRule::Startup
+        };
+        crate::error::check_finite("x_next", x_next)?;
+        self.past.push(x_k)?;
+        Ok(rule)
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl Stepper<alloc::vec::Vec<f64>> {
+    /// A stepper owning its history (allocated once, here), refusing
+    /// 0-unstable formulas.
+    ///
+    /// # Errors
+    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula.
+    pub fn new(formula: Formula, dim: usize) -> Result<Self> {
+        Self::with_policy(formula, dim, StabilityPolicy::RequireZeroStable)
+    }
+
+    /// A stepper owning its history, with an explicit stability policy.
+    ///
+    /// # Errors
+    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula under
+    /// [`StabilityPolicy::RequireZeroStable`].
+    pub fn with_policy(formula: Formula, dim: usize, policy: StabilityPolicy) -> Result<Self> {
+        let len = dim * (formula.instants() - 2);
+        Self::with_storage(formula, dim, alloc::vec![0.0; len], policy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalogue;
+
+    #[test]
+    fn startup_rule_then_formula() {
+        let f = catalogue("ZD-III").unwrap();
+        let mut s = Stepper::new(f, 1).unwrap();
+        let mut out = [0.0];
+        // k = 0, 1, 2 use Euler (N − 2 = 3 past values needed).
+        for k in 0..3 {
+            assert_eq!(s.step(&[k as f64], &[1.0], &mut out).unwrap(), StepRule::Startup);
+            assert_eq!(out, [k as f64 + 1.0]);
+        }
+        assert_eq!(s.step(&[3.0], &[1.0], &mut out).unwrap(), StepRule::Formula);
+        // x = t is reproduced exactly: 9/4·1 − 3/8 + 3/4·2 + 5/8·1 − 0 = 4.
+        assert!((out[0] - 4.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_input_leaves_state_unchanged() {
+        let mut s = Stepper::new(catalogue("ZD-II").unwrap(), 2).unwrap();
+        let mut out = [0.0; 2];
+        s.step(&[0.0, 0.0], &[1.0, 1.0], &mut out).unwrap();
+        assert!(matches!(
+            s.step(&[f64::NAN, 0.0], &[1.0, 1.0], &mut out),
+            Err(CoreError::NotFinite { what: "x_k", index: 0 })
+        ));
+        assert!(matches!(
+            s.step(&[0.0], &[1.0, 1.0], &mut out),
+            Err(CoreError::DimensionMismatch { what: "x_k", .. })
+        ));
+        assert!(matches!(
+            s.step(&[0.0, 0.0], &[1.0, f64::INFINITY], &mut out),
+            Err(CoreError::NotFinite { what: "tau_xdot", index: 1 })
+        ));
+        // Still only one past value: the next step is still Euler.
+        assert_eq!(s.step(&[1.0, 1.0], &[1.0, 1.0], &mut out).unwrap(), StepRule::Startup);
+        assert_eq!(s.step(&[2.0, 2.0], &[1.0, 1.0], &mut out).unwrap(), StepRule::Formula);
+    }
+
+    #[test]
+    fn zero_unstable_formula_needs_opt_in() {
+        let f = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
+        assert!(matches!(Stepper::new(f, 1), Err(CoreError::ZeroUnstable { .. })));
+        assert!(Stepper::with_policy(f, 1, StabilityPolicy::AllowUnstable).is_ok());
+    }
+
+    #[test]
+    fn no_std_storage_works() {
+        let f = catalogue("ZD-II").unwrap();
+        let mut buf = [0.0; 4];
+        let mut s = Stepper::with_storage(f, 2, &mut buf[..], StabilityPolicy::RequireZeroStable).unwrap();
+        let mut out = [0.0; 2];
+        s.step(&[0.0, 1.0], &[0.5, 0.5], &mut out).unwrap();
+        assert_eq!(out, [0.5, 1.5]);
+        let mut short = [0.0; 3];
+        assert!(Stepper::with_storage(f, 2, &mut short[..], StabilityPolicy::RequireZeroStable).is_err());
+    }
+}
