@@ -186,9 +186,17 @@ mod tests {
                 }
                 let expected = if m == 1 { 1 } else { 0 };
                 if m <= order {
-                    assert_eq!(sum, Rational::from_integer(expected), "order {order}, moment {m}");
+                    assert_eq!(
+                        sum,
+                        Rational::from_integer(expected),
+                        "order {order}, moment {m}"
+                    );
                 } else {
-                    assert_ne!(sum, Rational::from_integer(0), "order {order} is higher than claimed");
+                    assert_ne!(
+                        sum,
+                        Rational::from_integer(0),
+                        "order {order} is higher than claimed"
+                    );
                 }
             }
         }
@@ -209,7 +217,10 @@ mod tests {
                 (e[0] / tau - libm::cos(t0)).abs()
             };
             let slope = libm::log(err(0.02) / err(0.01)) / libm::log(2.0);
-            assert!((slope - order as f64).abs() < 0.1, "order {order}: slope {slope}");
+            assert!(
+                (slope - order as f64).abs() < 0.1,
+                "order {order}: slope {slope}"
+            );
         }
     }
 

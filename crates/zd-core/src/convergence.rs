@@ -41,7 +41,13 @@ pub fn loglog_slope(taus: &[f64], errors: &[f64], floor: f64) -> Option<f64> {
 
 /// The derivative error `|Σ a_i x(t₀ + s_i τ)/τ − ẋ(t₀)|`, `s_i = 1 − i`, of a
 /// formula on a function with known derivative.
-pub fn derivative_error(formula: &Formula, x: impl Fn(f64) -> f64, xdot: impl Fn(f64) -> f64, t0: f64, tau: f64) -> f64 {
+pub fn derivative_error(
+    formula: &Formula,
+    x: impl Fn(f64) -> f64,
+    xdot: impl Fn(f64) -> f64,
+    t0: f64,
+    tau: f64,
+) -> f64 {
     let sum: f64 = (0..formula.instants())
         .map(|i| formula.coefficient_f64(i) * x(t0 + (1.0 - i as f64) * tau))
         .sum();
@@ -113,7 +119,11 @@ impl crate::Problem for CubicProblem {
 /// # Errors
 /// As [`crate::ZdSolver::new`] and [`crate::ZdSolver::step`].
 #[cfg(feature = "alloc")]
-pub fn cubic_steady_state_error(formula: Formula, config: crate::SolverConfig, duration: f64) -> crate::Result<f64> {
+pub fn cubic_steady_state_error(
+    formula: Formula,
+    config: crate::SolverConfig,
+    duration: f64,
+) -> crate::Result<f64> {
     let mut problem = CubicProblem {
         known_derivative: config.derivative == crate::DerivativeMode::Known,
     };

@@ -25,7 +25,9 @@ pub enum CoreError {
         max: usize,
     },
     /// `a_0 = 0`: the formula cannot be solved for `x_{k+1}`.
-    #[error("coefficient a_0 is zero: the formula is not one-step-ahead (cannot be solved for x_(k+1))")]
+    #[error(
+        "coefficient a_0 is zero: the formula is not one-step-ahead (cannot be solved for x_(k+1))"
+    )]
     LeadingCoefficientZero,
     /// A coefficient has a zero denominator.
     #[error("coefficient a_{index} has a zero denominator")]

@@ -17,9 +17,13 @@ mod rational;
 mod solver;
 mod stepper;
 
-pub use backward::{backward_weights, BackwardEstimator, BACKWARD_COEFFICIENTS, MAX_BACKWARD_ORDER};
+pub use backward::{
+    backward_weights, BackwardEstimator, BACKWARD_COEFFICIENTS, MAX_BACKWARD_ORDER,
+};
 pub use error::{CoreError, Result};
-pub use formula::{catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS};
+pub use formula::{
+    catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS,
+};
 pub use history::History;
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 pub use num_complex::Complex64;

@@ -193,7 +193,7 @@ fn cholesky_in_place(a: &mut [f64], k: usize, min_pivot: f64) -> bool {
         for p in 0..j {
             d -= a[j * k + p] * a[j * k + p];
         }
-        if !(d > min_pivot) {
+        if d.is_nan() || d <= min_pivot {
             return false;
         }
         let d = libm::sqrt(d);
@@ -232,7 +232,7 @@ fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
 /// that tightens with each iteration.
 fn smallest_eigenvalue(l: &[f64], k: usize, z: &mut [f64], w: &mut [f64]) -> f64 {
     let mut norm = libm::sqrt(w.iter().map(|x| x * x).sum::<f64>());
-    if !(norm > 0.0) || !norm.is_finite() {
+    if !norm.is_finite() || norm <= 0.0 {
         for (i, wi) in w.iter_mut().enumerate() {
             *wi = 1.0 + 0.1 * i as f64;
         }
@@ -244,7 +244,7 @@ fn smallest_eigenvalue(l: &[f64], k: usize, z: &mut [f64], w: &mut [f64]) -> f64
         z.copy_from_slice(w);
         cholesky_solve(l, k, z);
         let zn = libm::sqrt(z.iter().map(|x| x * x).sum::<f64>());
-        if !(zn > 0.0) || !zn.is_finite() {
+        if !zn.is_finite() || zn <= 0.0 {
             return 0.0;
         }
         let next = 1.0 / zn;
@@ -265,7 +265,13 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn solve(j: &[f64], m: usize, n: usize, v: &[f64], d: Damping) -> Result<(Vec<f64>, SolveInfo)> {
+    fn solve(
+        j: &[f64],
+        m: usize,
+        n: usize,
+        v: &[f64],
+        d: Damping,
+    ) -> Result<(Vec<f64>, SolveInfo)> {
         let mut out = vec![0.0; n];
         let mut s = vec![0.0; min_norm_scratch_len(m, n)];
         let info = min_norm_solve(j, m, n, v, &mut out, d, &mut s)?;
@@ -280,9 +286,20 @@ mod tests {
         assert_relative_eq!(x[1], 1.4, epsilon = 1e-14);
         assert!(!info.damped());
         // Eigenvalues of JJᵀ = [[5,5],[5,10]]: (15 ± √125)/2.
-        assert_relative_eq!(info.sigma_min, ((15.0 - 125f64.sqrt()) / 2.0).sqrt(), epsilon = 1e-3);
+        assert_relative_eq!(
+            info.sigma_min,
+            ((15.0 - 125f64.sqrt()) / 2.0).sqrt(),
+            epsilon = 1e-3
+        );
         // Wide: minimum norm solution is orthogonal to the null space.
-        let (x, _) = solve(&[1.0, 1.0, 0.0, 0.0, 1.0, 1.0], 2, 3, &[1.0, 1.0], Damping::NONE).unwrap();
+        let (x, _) = solve(
+            &[1.0, 1.0, 0.0, 0.0, 1.0, 1.0],
+            2,
+            3,
+            &[1.0, 1.0],
+            Damping::NONE,
+        )
+        .unwrap();
         assert_relative_eq!(x[0] + x[1], 1.0, epsilon = 1e-14);
         assert_relative_eq!(x[1] + x[2], 1.0, epsilon = 1e-14);
         assert_relative_eq!(x[0] - x[1] + x[2], 0.0, epsilon = 1e-14);
@@ -294,7 +311,10 @@ mod tests {
     #[test]
     fn singular_matrix_is_damped_or_refused() {
         let j = [1.0, 2.0, 2.0, 4.0];
-        assert_eq!(solve(&j, 2, 2, &[1.0, 1.0], Damping::NONE).unwrap_err(), CoreError::Singular);
+        assert_eq!(
+            solve(&j, 2, 2, &[1.0, 1.0], Damping::NONE).unwrap_err(),
+            CoreError::Singular
+        );
         let (x, info) = solve(&j, 2, 2, &[1.0, 2.0], Damping::DEFAULT).unwrap();
         assert!(info.damped());
         assert_relative_eq!(info.mu, 1e-2, epsilon = 1e-6);

@@ -40,7 +40,10 @@ pub const MAX_DEGREE: usize = 16;
 /// [`CoreError::RootsNotConverged`] if the iteration fails (not seen in practice).
 pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
     crate::error::check_finite("polynomial coefficient", coeffs)?;
-    let start = coeffs.iter().position(|&c| c != 0.0).unwrap_or(coeffs.len());
+    let start = coeffs
+        .iter()
+        .position(|&c| c != 0.0)
+        .unwrap_or(coeffs.len());
     let coeffs = &coeffs[start..];
     if coeffs.len() <= 1 {
         return Ok(0);
@@ -61,7 +64,7 @@ pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
     let monic = &monic[..=degree];
     // Cauchy's bound for the starting circle.
     let bound = 1.0 + monic[1..].iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    let radius = bound.min(2.0).max(0.5);
+    let radius = bound.clamp(0.5, 2.0);
     let z = &mut out[..degree];
     for (j, zj) in z.iter_mut().enumerate() {
         let angle = core::f64::consts::TAU * (j as f64 + 0.25) / degree as f64 + 0.4;
@@ -136,7 +139,10 @@ fn sort_roots(z: &mut [Complex64]) {
         b.norm()
             .partial_cmp(&a.norm())
             .unwrap_or(core::cmp::Ordering::Equal)
-            .then(a.im.partial_cmp(&b.im).unwrap_or(core::cmp::Ordering::Equal))
+            .then(
+                a.im.partial_cmp(&b.im)
+                    .unwrap_or(core::cmp::Ordering::Equal),
+            )
     });
 }
 

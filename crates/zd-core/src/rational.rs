@@ -73,9 +73,7 @@ pub fn parse_rational(text: &str, index: usize) -> Result<Rational> {
 fn parse_decimal(text: &str) -> core::result::Result<Rational, &'static str> {
     let (mantissa, exponent) = match text.find(['e', 'E']) {
         Some(at) => {
-            let exp: i32 = text[at + 1..]
-                .parse()
-                .map_err(|_| "malformed exponent")?;
+            let exp: i32 = text[at + 1..].parse().map_err(|_| "malformed exponent")?;
             (&text[..at], exp)
         }
         None => (text, 0),
@@ -122,17 +120,31 @@ mod tests {
         assert_eq!(parse_rational(" -5/18 ", 0).unwrap(), Rational::new(-5, 18));
         assert_eq!(parse_rational("-3", 0).unwrap(), Rational::from_integer(-3));
         assert_eq!(parse_rational("0.1", 0).unwrap(), Rational::new(1, 10));
-        assert_eq!(parse_rational("-1.5e-2", 0).unwrap(), Rational::new(-3, 200));
-        assert_eq!(parse_rational("2.5E1", 0).unwrap(), Rational::from_integer(25));
+        assert_eq!(
+            parse_rational("-1.5e-2", 0).unwrap(),
+            Rational::new(-3, 200)
+        );
+        assert_eq!(
+            parse_rational("2.5E1", 0).unwrap(),
+            Rational::from_integer(25)
+        );
         assert_eq!(parse_rational(".5", 0).unwrap(), Rational::new(1, 2));
-        assert_eq!(parse_rational("1/0.5", 0).unwrap(), Rational::from_integer(2));
+        assert_eq!(
+            parse_rational("1/0.5", 0).unwrap(),
+            Rational::from_integer(2)
+        );
     }
 
     #[test]
     fn rejects_garbage_with_typed_errors() {
-        for bad in ["", "abc", "1/", "/2", "1.2.3", "nan", "inf", "1e", "--1", "1e999"] {
+        for bad in [
+            "", "abc", "1/", "/2", "1.2.3", "nan", "inf", "1e", "--1", "1e999",
+        ] {
             assert!(
-                matches!(parse_rational(bad, 3), Err(CoreError::ParseCoefficient { index: 3, .. })),
+                matches!(
+                    parse_rational(bad, 3),
+                    Err(CoreError::ParseCoefficient { index: 3, .. })
+                ),
                 "{bad:?} gave {:?}",
                 parse_rational(bad, 3)
             );

@@ -123,7 +123,11 @@ impl ZdSolver {
     /// [`CoreError::InvalidParameter`] for a bad `τ`, [`CoreError::UnstableGain`]
     /// for `h` outside the formula's stable range, [`CoreError::ZeroUnstable`]
     /// for a 0-unstable formula without the opt-in.
-    pub fn new<P: Problem + ?Sized>(formula: Formula, problem: &P, config: SolverConfig) -> Result<Self> {
+    pub fn new<P: Problem + ?Sized>(
+        formula: Formula,
+        problem: &P,
+        config: SolverConfig,
+    ) -> Result<Self> {
         if !config.tau.is_finite() || config.tau <= 0.0 {
             return Err(CoreError::InvalidParameter {
                 what: "tau",
@@ -181,10 +185,19 @@ impl ZdSolver {
     /// `x_k` or for non-finite `f`, `H` or `f_t` from the problem;
     /// [`CoreError::MissingTimeDerivative`]; [`CoreError::Singular`]. In every
     /// error case the solver's history is unchanged.
-    pub fn step<P: Problem + ?Sized>(&mut self, problem: &mut P, x_k: &[f64], t_k: f64, x_next: &mut [f64]) -> Result<()> {
+    pub fn step<P: Problem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        x_k: &[f64],
+        t_k: f64,
+        x_next: &mut [f64],
+    ) -> Result<()> {
         check_vector("x_k", x_k, self.n)?;
         if !t_k.is_finite() {
-            return Err(CoreError::NotFinite { what: "t_k", index: 0 });
+            return Err(CoreError::NotFinite {
+                what: "t_k",
+                index: 0,
+            });
         }
         problem.evaluate(x_k, t_k, &mut self.f, &mut self.jac);
         check_finite("f", &self.f)?;
@@ -206,7 +219,9 @@ impl ZdSolver {
                 self.f_history.estimate_next(&self.f, &mut self.rhs)?;
                 self.x_history.estimate_next(x_k, &mut self.dx)?;
                 for (i, r) in self.rhs.iter_mut().enumerate() {
-                    let h_dx: f64 = (0..self.n).map(|j| self.jac[i * self.n + j] * self.dx[j]).sum();
+                    let h_dx: f64 = (0..self.n)
+                        .map(|j| self.jac[i * self.n + j] * self.dx[j])
+                        .sum();
                     *r = h * self.f[i] + (*r - h_dx);
                 }
                 self.solve_and_step(x_k, x_next)?;
@@ -218,7 +233,15 @@ impl ZdSolver {
     }
 
     fn solve_and_step(&mut self, x_k: &[f64], x_next: &mut [f64]) -> Result<()> {
-        let info = min_norm_solve(&self.jac, self.m, self.n, &self.rhs, &mut self.xdot, self.config.damping, &mut self.scratch)?;
+        let info = min_norm_solve(
+            &self.jac,
+            self.m,
+            self.n,
+            &self.rhs,
+            &mut self.xdot,
+            self.config.damping,
+            &mut self.scratch,
+        )?;
         self.xdot.iter_mut().for_each(|v| *v = -*v);
         self.last = Some(info);
         self.stepper.step(x_k, &self.xdot, x_next)?;

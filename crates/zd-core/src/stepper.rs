@@ -172,7 +172,10 @@ mod tests {
         let mut out = [0.0];
         // k = 0, 1, 2 use Euler (N − 2 = 3 past values needed).
         for k in 0..3 {
-            assert_eq!(s.step(&[k as f64], &[1.0], &mut out).unwrap(), StepRule::Startup);
+            assert_eq!(
+                s.step(&[k as f64], &[1.0], &mut out).unwrap(),
+                StepRule::Startup
+            );
             assert_eq!(out, [k as f64 + 1.0]);
         }
         assert_eq!(s.step(&[3.0], &[1.0], &mut out).unwrap(), StepRule::Formula);
@@ -187,7 +190,10 @@ mod tests {
         s.step(&[0.0, 0.0], &[1.0, 1.0], &mut out).unwrap();
         assert!(matches!(
             s.step(&[f64::NAN, 0.0], &[1.0, 1.0], &mut out),
-            Err(CoreError::NotFinite { what: "x_k", index: 0 })
+            Err(CoreError::NotFinite {
+                what: "x_k",
+                index: 0
+            })
         ));
         assert!(matches!(
             s.step(&[0.0], &[1.0, 1.0], &mut out),
@@ -195,17 +201,29 @@ mod tests {
         ));
         assert!(matches!(
             s.step(&[0.0, 0.0], &[1.0, f64::INFINITY], &mut out),
-            Err(CoreError::NotFinite { what: "tau_xdot", index: 1 })
+            Err(CoreError::NotFinite {
+                what: "tau_xdot",
+                index: 1
+            })
         ));
         // Still only one past value: the next step is still Euler.
-        assert_eq!(s.step(&[1.0, 1.0], &[1.0, 1.0], &mut out).unwrap(), StepRule::Startup);
-        assert_eq!(s.step(&[2.0, 2.0], &[1.0, 1.0], &mut out).unwrap(), StepRule::Formula);
+        assert_eq!(
+            s.step(&[1.0, 1.0], &[1.0, 1.0], &mut out).unwrap(),
+            StepRule::Startup
+        );
+        assert_eq!(
+            s.step(&[2.0, 2.0], &[1.0, 1.0], &mut out).unwrap(),
+            StepRule::Formula
+        );
     }
 
     #[test]
     fn zero_unstable_formula_needs_opt_in() {
         let f = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
-        assert!(matches!(Stepper::new(f, 1), Err(CoreError::ZeroUnstable { .. })));
+        assert!(matches!(
+            Stepper::new(f, 1),
+            Err(CoreError::ZeroUnstable { .. })
+        ));
         assert!(Stepper::with_policy(f, 1, StabilityPolicy::AllowUnstable).is_ok());
     }
 
@@ -213,11 +231,15 @@ mod tests {
     fn no_std_storage_works() {
         let f = catalogue("ZD-II").unwrap();
         let mut buf = [0.0; 4];
-        let mut s = Stepper::with_storage(f, 2, &mut buf[..], StabilityPolicy::RequireZeroStable).unwrap();
+        let mut s =
+            Stepper::with_storage(f, 2, &mut buf[..], StabilityPolicy::RequireZeroStable).unwrap();
         let mut out = [0.0; 2];
         s.step(&[0.0, 1.0], &[0.5, 0.5], &mut out).unwrap();
         assert_eq!(out, [0.5, 1.5]);
         let mut short = [0.0; 3];
-        assert!(Stepper::with_storage(f, 2, &mut short[..], StabilityPolicy::RequireZeroStable).is_err());
+        assert!(
+            Stepper::with_storage(f, 2, &mut short[..], StabilityPolicy::RequireZeroStable)
+                .is_err()
+        );
     }
 }

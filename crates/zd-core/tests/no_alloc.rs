@@ -1,7 +1,5 @@
 //! The stepper and the solver do not allocate per step (counting global allocator).
 
-
-
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -29,9 +27,18 @@ static GLOBAL: Counting = Counting;
 fn steps_do_not_allocate() {
     let mut stepper = Stepper::new(catalogue("ZD-III").unwrap(), 4).unwrap();
     let mut bd = BackwardEstimator::new(4, 3).unwrap();
-    let mut known = Cubic { known_derivative: true };
-    let mut estimated = Cubic { known_derivative: false };
-    let mut solver_k = ZdSolver::new(catalogue("ZD-III").unwrap(), &known, SolverConfig::new(0.01, 0.1)).unwrap();
+    let mut known = Cubic {
+        known_derivative: true,
+    };
+    let mut estimated = Cubic {
+        known_derivative: false,
+    };
+    let mut solver_k = ZdSolver::new(
+        catalogue("ZD-III").unwrap(),
+        &known,
+        SolverConfig::new(0.01, 0.1),
+    )
+    .unwrap();
     let mut config = SolverConfig::new(0.01, 0.1);
     config.derivative = DerivativeMode::Estimated;
     let mut solver_e = ZdSolver::new(catalogue("ZD-III").unwrap(), &estimated, config).unwrap();

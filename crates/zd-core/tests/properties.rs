@@ -55,13 +55,21 @@ fn analysis_is_self_consistent_on_random_formulas() {
             let scale: f64 = p.iter().map(|c| c.abs()).sum();
             for z in a.roots() {
                 let r = poly::eval(p, *z).norm();
-                prop_assert!(r <= 1e-9 * scale * z.norm().max(1.0).powi(p.len() as i32), "residual {} at {}", r, z);
+                prop_assert!(
+                    r <= 1e-9 * scale * z.norm().max(1.0).powi(p.len() as i32),
+                    "residual {} at {}",
+                    r,
+                    z
+                );
             }
             // Vieta: sum of roots = −a_1/a_0.
             let sum: f64 = a.roots().iter().map(|z| z.re).sum();
             prop_assert!((sum + p[1] / p[0]).abs() <= 1e-6 * (1.0 + (p[1] / p[0]).abs()));
             // Verdict agrees with the moduli.
-            prop_assert_eq!(a.zero_stable() && a.max_parasitic_modulus() > 1.0 + 1e-8, false);
+            prop_assert_eq!(
+                a.zero_stable() && a.max_parasitic_modulus() > 1.0 + 1e-8,
+                false
+            );
             if a.max_parasitic_modulus() < 1.0 - 1e-6 {
                 prop_assert!(a.zero_stable());
             }
@@ -73,7 +81,10 @@ fn analysis_is_self_consistent_on_random_formulas() {
                 if i.hi.is_finite() {
                     let past = f.spectral_radius(i.hi * (1.0 + 1e-6) + 1e-9).unwrap();
                     prop_assert!(past >= 1.0 - 1e-6, "rho {} just past {}", past, i.hi);
-                    prop_assert!(a.check_gain(i.hi * (1.0 + 1e-6) + 1e-9).is_err() || a.stable_intervals().len() > 1);
+                    prop_assert!(
+                        a.check_gain(i.hi * (1.0 + 1e-6) + 1e-9).is_err()
+                            || a.stable_intervals().len() > 1
+                    );
                 }
             }
             if let Some((h, rho)) = a.best_gain() {

@@ -195,7 +195,10 @@ impl Formula {
     /// [`CoreError::NotFinite`] for a non-finite `h`.
     pub fn spectral_radius(&self, h: f64) -> Result<f64> {
         if !h.is_finite() {
-            return Err(CoreError::NotFinite { what: "h", index: 0 });
+            return Err(CoreError::NotFinite {
+                what: "h",
+                index: 0,
+            });
         }
         let mut p = self.characteristic_polynomial();
         p[1] += h;
@@ -226,7 +229,11 @@ impl Formula {
         let mut w_prev = step;
         let mut im_prev = locus(w_prev).im;
         for j in 2..=LOCUS_SAMPLES {
-            let w = if j == LOCUS_SAMPLES { pi } else { j as f64 * step };
+            let w = if j == LOCUS_SAMPLES {
+                pi
+            } else {
+                j as f64 * step
+            };
             let im = locus(w).im;
             if j == LOCUS_SAMPLES {
                 // Im h(π) = 0 exactly for a real polynomial.
@@ -263,7 +270,11 @@ impl Formula {
             if hi - lo <= GAIN_RANGE_TOLERANCE * hi.max(1.0) {
                 continue;
             }
-            let probe = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo + 1.0 };
+            let probe = if hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                2.0 * lo + 1.0
+            };
             let stable = self.spectral_radius(probe)? < 1.0;
             match (&mut current, stable) {
                 (Some(c), true) => c.hi = hi,
@@ -285,7 +296,11 @@ impl Formula {
     /// Minimises the spectral radius over a stable interval: a coarse scan,
     /// then golden-section refinement around the best sample.
     fn minimise_radius(&self, range: GainInterval) -> Result<(f64, f64)> {
-        let hi = if range.hi.is_finite() { range.hi } else { range.lo + 10.0 };
+        let hi = if range.hi.is_finite() {
+            range.hi
+        } else {
+            range.lo + 10.0
+        };
         const SAMPLES: usize = 400;
         let width = hi - range.lo;
         let at = |i: usize| range.lo + width * (i as f64) / (SAMPLES as f64);
@@ -406,9 +421,18 @@ mod tests {
         assert_relative_eq!(h, 0.074, epsilon = 2e-3);
         assert_relative_eq!(rho, 0.928, epsilon = 1e-3);
         assert!(a.check_gain(0.1).is_ok());
-        assert!(matches!(a.check_gain(0.3), Err(CoreError::UnstableGain { .. })));
-        assert!(matches!(a.check_gain(f64::NAN), Err(CoreError::InvalidParameter { .. })));
-        assert!(matches!(a.check_gain(-0.1), Err(CoreError::InvalidParameter { .. })));
+        assert!(matches!(
+            a.check_gain(0.3),
+            Err(CoreError::UnstableGain { .. })
+        ));
+        assert!(matches!(
+            a.check_gain(f64::NAN),
+            Err(CoreError::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            a.check_gain(-0.1),
+            Err(CoreError::InvalidParameter { .. })
+        ));
     }
 
     #[test]

@@ -34,7 +34,8 @@ pub const CATALOGUE: &[CatalogueEntry] = &[
     CatalogueEntry {
         name: "euler",
         algorithm: "ZD-I",
-        reference: "Euler forward difference; e.g. Mathews & Fink, Numerical Methods Using MATLAB (2005)",
+        reference:
+            "Euler forward difference; e.g. Mathews & Fink, Numerical Methods Using MATLAB (2005)",
         numerators: &[1, -1],
         denominator: 1,
     },
@@ -77,7 +78,11 @@ mod tests {
     #[test]
     fn every_entry_is_valid_and_unique() {
         for (i, e) in CATALOGUE.iter().enumerate() {
-            assert!(Formula::from_integers(e.numerators, e.denominator).is_ok(), "{}", e.name);
+            assert!(
+                Formula::from_integers(e.numerators, e.denominator).is_ok(),
+                "{}",
+                e.name
+            );
             for other in &CATALOGUE[i + 1..] {
                 assert_ne!(e.name, other.name);
                 assert_ne!(e.algorithm, other.algorithm);

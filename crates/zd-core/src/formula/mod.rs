@@ -293,11 +293,17 @@ mod tests {
     #[test]
     fn orders_and_error_constants_of_the_catalogue_are_exact() {
         let euler = Formula::from_integers(&[1, -1], 1).unwrap();
-        assert_eq!((euler.order(), euler.error_constant()), (1, Rational::new(1, 2)));
+        assert_eq!(
+            (euler.order(), euler.error_constant()),
+            (1, Rational::new(1, 2))
+        );
         let tz = Formula::parse("1, -3/2, 1, -1/2").unwrap();
         assert_eq!((tz.order(), tz.error_constant()), (2, Rational::new(2, 3)));
         let new = Formula::from_integers(&[8, 1, -6, -5, 2], 18).unwrap();
-        assert_eq!((new.order(), new.error_constant()), (3, Rational::new(7, 36)));
+        assert_eq!(
+            (new.order(), new.error_constant()),
+            (3, Rational::new(7, 36))
+        );
     }
 
     #[test]

@@ -1,0 +1,3 @@
+//! One module per `zd` subcommand.
+
+pub mod formula;

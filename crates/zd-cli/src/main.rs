@@ -1,0 +1,60 @@
+//! `zd`: the command-line front of the zd workspace.
+
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Look-ahead zeroing-dynamics (ZD) tracking control for robot manipulators.
+#[derive(Parser)]
+#[command(name = "zd", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Discretization formulas: list the catalogue, analyse any formula.
+    #[command(subcommand)]
+    Formula(commands::formula::FormulaCommand),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("zd: {}", one_line_clap_error(&e.to_string()));
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Formula(cmd) => commands::formula::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line: the chain of causes joined.
+            let msg = format!("{e:#}").replace('\n', " ");
+            eprintln!("zd: error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Folds clap's multi-line usage error into one line (up to its usage hint).
+fn one_line_clap_error(rendered: &str) -> String {
+    rendered
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}

@@ -1,0 +1,99 @@
+//! `zd formula`: outputs, JSON keys, exit statuses.
+
+use std::process::{Command, Output};
+
+fn zd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args(args)
+        .output()
+        .expect("run zd")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = zd(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+#[test]
+fn list_json_has_name_instants_order() {
+    let v = json(&["formula", "list", "--json"]);
+    let list = v.as_array().unwrap();
+    assert_eq!(list.len(), 3);
+    assert_eq!(list[2]["name"], "lzlm-2018");
+    assert_eq!(list[2]["instants"], 5);
+    assert_eq!(list[2]["order"], 3);
+    assert_eq!(list[0]["order"], 1);
+}
+
+#[test]
+fn analyze_by_name_and_by_coefficients_agree() {
+    let a = json(&["formula", "analyze", "--name", "lzlm-2018", "--json"]);
+    let b = json(&[
+        "formula",
+        "analyze",
+        "--coeffs",
+        "8/18,1/18,-6/18,-5/18,2/18",
+        "--json",
+    ]);
+    for key in [
+        "coefficients",
+        "order",
+        "error_constant",
+        "zero_stable",
+        "h_range",
+        "roots",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    assert_eq!(a["error_constant"], "7/36");
+    assert_eq!(a["coefficients"][0], "4/9");
+    assert_eq!(a["zero_stable"], true);
+    let hi = a["h_range"][1].as_f64().unwrap();
+    assert!((hi - (17f64.sqrt() - 3.0) / 4.0).abs() < 1e-12);
+    assert_eq!(a["roots"].as_array().unwrap().len(), 4);
+    assert!((a["rho_best"].as_f64().unwrap() - 0.928).abs() < 1e-3);
+    assert!((a["error_constant_f64"].as_f64().unwrap() - 7.0 / 36.0).abs() < 1e-15);
+}
+
+#[test]
+fn decimals_and_unstable_formulas() {
+    let v = json(&["formula", "analyze", "--coeffs", "1,-1.5,1,-0.5", "--json"]);
+    assert_eq!(v["order"], 2);
+    // A 0-unstable formula is analysed, not refused.
+    let u = json(&["formula", "analyze", "--coeffs", "1/3,1/2,-1,1/6", "--json"]);
+    assert_eq!(u["zero_stable"], false);
+    assert_eq!(u["h_range"], serde_json::Value::Null);
+}
+
+#[test]
+fn text_output_names_the_verdict() {
+    let out = zd(&["formula", "analyze", "--name", "ZD-II"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("taylor-zhang") && text.contains("0-stable       yes"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_arguments_exit_2_with_one_line() {
+    for args in [
+        vec!["formula", "analyze", "--coeffs", "1,1"],
+        vec!["formula", "analyze", "--coeffs", "1,abc"],
+        vec!["formula", "analyze", "--coeffs", "0,1"],
+        vec!["formula", "analyze", "--name", "nope"],
+        vec!["formula", "analyze"],
+        vec!["formula", "frobnicate"],
+    ] {
+        let out = zd(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("zd: error:"), "{err}");
+    }
+}

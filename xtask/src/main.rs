@@ -1,0 +1,38 @@
+//! `cargo xtask <command>`: project automation (see `cargo xtask help`).
+
+mod verify_order;
+
+use std::process::ExitCode;
+
+const HELP: &str = "\
+cargo xtask <command>
+
+commands:
+  verify-order [--json FILE] [--quick]
+      Measure the convergence orders (SPEC §6) and fail when a slope is off
+      its theory by more than 0.15 or a run is not finite.
+  help
+      This text.
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("verify-order") => verify_order::main(&args[1..]),
+        Some("help") | Some("--help") | Some("-h") | None => {
+            print!("{HELP}");
+            return ExitCode::SUCCESS;
+        }
+        Some(other) => Err(anyhow::anyhow!(
+            "unknown command {other:?}; try `cargo xtask help`"
+        )),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,359 @@
+//! `cargo xtask verify-order`: convergence orders measured from runs (SPEC §6).
+//!
+//! Each check is a series of errors over a τ grid with the order its theory
+//! predicts; the least-squares slope of log error against log τ must lie
+//! within [`TOLERANCE`] of it. Values below [`ROUNDING_FLOOR`] are reported
+//! and left out of the fit; a non-finite value fails the check.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use serde_json::{json, Map, Value};
+use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
+use zd_core::{DerivativeMode, SolverConfig, CATALOGUE};
+
+/// Largest allowed distance between a fitted slope and its theory.
+pub const TOLERANCE: f64 = 0.15;
+
+/// Errors below this are at rounding level: shown, not fitted.
+pub const ROUNDING_FLOOR: f64 = 1e-13;
+
+/// One measured series: errors over τ and the order theory predicts.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Algorithm or formula name.
+    pub name: String,
+    /// Predicted slope.
+    pub expected: f64,
+    /// Step sizes (s).
+    pub taus: Vec<f64>,
+    /// Measured errors, one per τ.
+    pub errors: Vec<f64>,
+    /// Fitted slope over the τ ≤ `fit_max_tau` values above the floor.
+    pub slope: Option<f64>,
+    /// Largest τ included in the fit.
+    pub fit_max_tau: f64,
+}
+
+impl Series {
+    fn new(name: &str, expected: f64, taus: &[f64], errors: Vec<f64>, fit_max_tau: f64) -> Self {
+        let (t, e): (Vec<f64>, Vec<f64>) = taus
+            .iter()
+            .zip(&errors)
+            .filter(|(t, _)| **t <= fit_max_tau * (1.0 + 1e-9))
+            .map(|(t, e)| (*t, *e))
+            .unzip();
+        Self {
+            name: name.to_string(),
+            expected,
+            taus: taus.to_vec(),
+            slope: loglog_slope(&t, &e, ROUNDING_FLOOR),
+            errors,
+            fit_max_tau,
+        }
+    }
+
+    /// Whether every value is finite and the slope is within tolerance.
+    pub fn passes(&self) -> bool {
+        self.errors.iter().all(|e| e.is_finite())
+            && self
+                .slope
+                .is_some_and(|s| (s - self.expected).abs() <= TOLERANCE)
+    }
+
+    fn to_json(&self, error_key: &str) -> Value {
+        json!({
+            "taus": self.taus,
+            error_key: self.errors,
+            "slope": self.slope,
+            "expected_slope": self.expected,
+            "pass": self.passes(),
+        })
+    }
+}
+
+/// A titled group of series sharing one τ grid.
+#[derive(Clone, Debug)]
+pub struct Section {
+    /// Heading printed above the table.
+    pub title: String,
+    /// JSON path of the section, e.g. `["solver", "derivative_known"]`.
+    pub key: Vec<String>,
+    /// Name of the error column in JSON (`"errors"`, `"msste"`).
+    pub error_key: &'static str,
+    /// The series.
+    pub series: Vec<Series>,
+}
+
+/// Everything verify-order measured.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    /// Sections in print order.
+    pub sections: Vec<Section>,
+}
+
+impl Report {
+    /// Whether every series passes.
+    pub fn passes(&self) -> bool {
+        self.sections
+            .iter()
+            .all(|s| s.series.iter().all(Series::passes))
+    }
+
+    /// The tables for a person.
+    pub fn text(&self) -> String {
+        let mut out = String::new();
+        for section in &self.sections {
+            let _ = writeln!(out, "\n{}", section.title);
+            let Some(first) = section.series.first() else {
+                continue;
+            };
+            let _ = write!(out, "{:>10}", "tau (ms)");
+            for s in &section.series {
+                let _ = write!(out, " {:>13}", s.name);
+            }
+            let _ = writeln!(out);
+            for (i, tau) in first.taus.iter().enumerate() {
+                let _ = write!(out, "{:>10}", trim_float(tau * 1e3));
+                for s in &section.series {
+                    let e = s.errors[i];
+                    let mark = if e < ROUNDING_FLOOR { "*" } else { " " };
+                    let _ = write!(out, " {:>12.3e}{mark}", e);
+                }
+                let _ = writeln!(out);
+            }
+            let _ = write!(out, "{:>10}", "slope");
+            for s in &section.series {
+                match s.slope {
+                    Some(v) => {
+                        let _ = write!(out, " {:>13.3}", v);
+                    }
+                    None => {
+                        let _ = write!(out, " {:>13}", "n/a");
+                    }
+                }
+            }
+            let _ = writeln!(out);
+            let _ = write!(out, "{:>10}", "theory");
+            for s in &section.series {
+                let _ = write!(out, " {:>13}", s.expected);
+            }
+            let _ = writeln!(out);
+            let _ = write!(out, "{:>10}", "verdict");
+            for s in &section.series {
+                let _ = write!(out, " {:>13}", if s.passes() { "pass" } else { "FAIL" });
+            }
+            let _ = writeln!(out);
+            let _ = writeln!(
+                out,
+                "  (slopes fitted over tau <= {} ms; * = below {:.0e}, at rounding level, not fitted)",
+                trim_float(first.fit_max_tau * 1e3),
+                ROUNDING_FLOOR
+            );
+        }
+        out
+    }
+
+    /// The nested JSON document.
+    pub fn to_json(&self) -> Value {
+        let mut root = Value::Object(Map::new());
+        for section in &self.sections {
+            let mut node = &mut root;
+            for k in &section.key {
+                node = node
+                    .as_object_mut()
+                    .expect("sections nest objects")
+                    .entry(k.clone())
+                    .or_insert_with(|| Value::Object(Map::new()));
+            }
+            for s in &section.series {
+                node.as_object_mut()
+                    .expect("sections nest objects")
+                    .insert(s.name.clone(), s.to_json(section.error_key));
+            }
+        }
+        root["tolerance"] = json!(TOLERANCE);
+        root["rounding_floor"] = json!(ROUNDING_FLOOR);
+        root["pass"] = json!(self.passes());
+        root
+    }
+}
+
+fn trim_float(v: f64) -> String {
+    let s = format!("{v:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Options of one run.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Write every number to this file as JSON.
+    pub json: Option<PathBuf>,
+    /// A coarser, faster grid (used by the test suite).
+    pub quick: bool,
+}
+
+impl Options {
+    fn parse(args: &[String]) -> Result<Self> {
+        let mut opts = Self::default();
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            match a.as_str() {
+                "--json" => opts.json = Some(it.next().context("--json needs a file name")?.into()),
+                "--quick" => opts.quick = true,
+                other => bail!(
+                    "unknown option {other:?} for verify-order (options: --json FILE, --quick)"
+                ),
+            }
+        }
+        Ok(opts)
+    }
+}
+
+/// Derivative precision of every catalogue formula (slope p).
+fn formula_section(quick: bool) -> Section {
+    let taus: &[f64] = if quick {
+        &[0.04, 0.02, 0.01]
+    } else {
+        &[0.04, 0.02, 0.01, 0.005, 0.0025]
+    };
+    // Two smooth functions with known derivatives; the error is the larger.
+    let x1 = |t: f64| t.sin() + (0.5 * t).exp();
+    let d1 = |t: f64| t.cos() + 0.5 * (0.5 * t).exp();
+    let x2 = |t: f64| (2.0 * t).cos();
+    let d2 = |t: f64| -2.0 * (2.0 * t).sin();
+    let series = CATALOGUE
+        .iter()
+        .map(|e| {
+            let f = e.formula();
+            let errors = taus
+                .iter()
+                .map(|&tau| {
+                    derivative_error(&f, x1, d1, 1.0, tau)
+                        .max(derivative_error(&f, x2, d2, 0.4, tau))
+                })
+                .collect();
+            Series::new(e.name, f.order() as f64, taus, errors, 0.04)
+        })
+        .collect();
+    Section {
+        title: "Derivative precision of each formula: |sum a_i x(t+s_i tau)/tau - x'(t)| (theory: slope p)".into(),
+        key: vec!["formulas".into()],
+        error_key: "errors",
+        series,
+    }
+}
+
+/// The generic ZD solver on the cubic test problem (slope p + 1).
+fn solver_section(mode: DerivativeMode, quick: bool) -> Result<Section> {
+    let taus: &[f64] = if quick {
+        &[0.04, 0.02, 0.01]
+    } else {
+        &[0.04, 0.02, 0.01, 0.005]
+    };
+    let mut series = Vec::new();
+    for e in CATALOGUE {
+        let f = e.formula();
+        let mut errors = Vec::new();
+        for &tau in taus {
+            let mut config = SolverConfig::new(tau, 0.1);
+            config.derivative = mode;
+            errors.push(
+                cubic_steady_state_error(f, config, 20.0)
+                    .with_context(|| format!("{} at tau = {tau}", e.algorithm))?,
+            );
+        }
+        series.push(Series::new(
+            e.algorithm,
+            f.order() as f64 + 1.0,
+            taus,
+            errors,
+            0.04,
+        ));
+    }
+    let (label, key) = match mode {
+        DerivativeMode::Known => ("known", "derivative_known"),
+        DerivativeMode::Estimated => ("unknown (backward differences)", "derivative_unknown"),
+    };
+    Ok(Section {
+        title: format!("ZD solver on f(x,t) = (x-x*) + 0.1(x-x*)^3, h = 0.1, T = 20 s, f_t {label}: steady-state error (theory: slope p+1)"),
+        key: vec!["solver".into(), key.into()],
+        error_key: "errors",
+        series,
+    })
+}
+
+/// Runs every check.
+pub fn run(opts: &Options) -> Result<Report> {
+    Ok(Report {
+        sections: vec![
+            formula_section(opts.quick),
+            solver_section(DerivativeMode::Known, opts.quick)?,
+            solver_section(DerivativeMode::Estimated, opts.quick)?,
+        ],
+    })
+}
+
+/// `cargo xtask verify-order [--json FILE] [--quick]`; `Ok(false)` when a check fails.
+pub fn main(args: &[String]) -> Result<bool> {
+    let opts = Options::parse(args)?;
+    let report = run(&opts)?;
+    print!("{}", report.text());
+    if let Some(path) = &opts.json {
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(&report.to_json())? + "\n",
+        )
+        .with_context(|| format!("writing {}", path.display()))?;
+        println!("\nwrote {}", path.display());
+    }
+    let pass = report.passes();
+    println!(
+        "\nverify-order: {}",
+        if pass {
+            "all slopes within tolerance"
+        } else {
+            "FAILED"
+        }
+    );
+    Ok(pass)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quick_verify_order_passes() {
+        let report = run(&Options {
+            json: None,
+            quick: true,
+        })
+        .unwrap();
+        assert!(report.passes(), "{}", report.text());
+        let j = report.to_json();
+        let s = j["solver"]["derivative_known"]["ZD-III"]["slope"]
+            .as_f64()
+            .unwrap();
+        assert!((s - 4.0).abs() < TOLERANCE);
+        assert_eq!(j["formulas"]["lzlm-2018"]["expected_slope"], 3.0);
+    }
+
+    #[test]
+    fn a_wrong_slope_fails() {
+        let s = Series::new("x", 4.0, &[0.1, 0.05], vec![1e-2, 5e-3], 0.1);
+        assert!((s.slope.unwrap() - 1.0).abs() < 1e-12);
+        assert!(!s.passes());
+        let nan = Series::new(
+            "y",
+            1.0,
+            &[0.1, 0.05, 0.01],
+            vec![1e-2, 5e-3, f64::NAN],
+            0.1,
+        );
+        assert!(!nan.passes());
+        let floor = Series::new("z", 1.0, &[0.1, 0.05, 0.01], vec![1e-14, 1e-15, 1e-16], 0.1);
+        assert!(floor.slope.is_none() && !floor.passes());
+    }
+}
