@@ -25,6 +25,7 @@ fn runner() -> TestRunner {
     TestRunner::new_with_rng(
         Config {
             cases: 256,
+            failure_persistence: None,
             ..Config::default()
         },
         TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),

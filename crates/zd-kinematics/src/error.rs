@@ -1,0 +1,176 @@
+//! The one error type of zd-kinematics.
+
+/// Everything that can go wrong loading a chain or evaluating kinematics.
+///
+/// Each variant names what is wrong and where; no function of this crate
+/// panics on user input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum KinematicsError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {message}")]
+    Io {
+        /// The path given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The text is not valid URDF XML (message from the parser).
+    #[error("invalid URDF: {message}")]
+    Urdf {
+        /// The parser's message, on one line.
+        message: String,
+    },
+    /// Two links share a name.
+    #[error("duplicate link name {name:?}")]
+    DuplicateLink {
+        /// The repeated name.
+        name: String,
+    },
+    /// Two joints share a name.
+    #[error("duplicate joint name {name:?}")]
+    DuplicateJoint {
+        /// The repeated name.
+        name: String,
+    },
+    /// A joint refers to a link that does not exist.
+    #[error("joint {joint:?} refers to missing {role} link {link:?}")]
+    MissingLink {
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The missing link's name.
+        link: String,
+    },
+    /// A link is the child of more than one joint.
+    #[error("link {link:?} is the child of more than one joint ({first:?} and {second:?})")]
+    MultipleParents {
+        /// The link.
+        link: String,
+        /// One parent joint.
+        first: String,
+        /// Another parent joint.
+        second: String,
+    },
+    /// The joints form a cycle.
+    #[error("the kinematic tree has a cycle through link {link:?}")]
+    Cycle {
+        /// A link on the cycle.
+        link: String,
+    },
+    /// No link is without a parent, or several are and no base was chosen.
+    #[error("cannot choose the base link: root links are [{}]; name one with --base", roots.join(", "))]
+    AmbiguousRoot {
+        /// The parentless links.
+        roots: Vec<String>,
+    },
+    /// A base or tip link name that is not in the URDF.
+    #[error("no link named {name:?} in the URDF")]
+    UnknownLink {
+        /// The name asked for.
+        name: String,
+    },
+    /// Several leaves below the base and no tip was chosen.
+    #[error("cannot choose the tip link: leaves below {base:?} are [{}]; name one with --tip", candidates.join(", "))]
+    AmbiguousTip {
+        /// The base link.
+        base: String,
+        /// The leaf links below it.
+        candidates: Vec<String>,
+    },
+    /// The tip is not a descendant of the base.
+    #[error("tip link {tip:?} is not below base link {base:?}")]
+    TipNotBelowBase {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+    },
+    /// A movable joint with a zero axis.
+    #[error("joint {joint:?} is movable but its axis is zero")]
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// A NaN or infinite number in the URDF.
+    #[error("joint {joint:?}: {field} is not finite")]
+    NonFiniteValue {
+        /// The joint.
+        joint: String,
+        /// Which attribute (`origin xyz`, `axis`, `limit lower`, …).
+        field: &'static str,
+    },
+    /// A joint type the chain cannot contain.
+    #[error("joint {joint:?} of type {kind} cannot be part of a serial chain (supported: revolute, continuous, prismatic, fixed)")]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: String,
+    },
+    /// A mimic relation that cannot be supported.
+    #[error("mimic joint {joint:?}: {reason}")]
+    UnsupportedMimic {
+        /// The mimicking joint.
+        joint: String,
+        /// Why it is not supported.
+        reason: String,
+    },
+    /// Joint limits with `lower > upper`.
+    #[error("joint {joint:?}: lower limit {lower} exceeds upper limit {upper}")]
+    InvalidLimits {
+        /// The joint.
+        joint: String,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// A vector of the wrong length.
+    #[error("{what} has length {found}, expected {expected}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A NaN or infinite input.
+    #[error("{what}[{index}] is not finite")]
+    NotFinite {
+        /// Which argument.
+        what: &'static str,
+        /// First bad index.
+        index: usize,
+    },
+    /// A parameter outside its domain.
+    #[error("{what} = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+}
+
+/// Shorthand for `Result<T, KinematicsError>`.
+pub type Result<T> = std::result::Result<T, KinematicsError>;
+
+/// Checks length and finiteness of an input vector.
+pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(KinematicsError::DimensionMismatch {
+            what,
+            expected,
+            found: values.len(),
+        });
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(KinematicsError::NotFinite { what, index }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,350 @@
+//! The immutable chain model.
+
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+use super::ChainData;
+use crate::error::{check_vector, KinematicsError, Result};
+use crate::frame::Frame;
+
+/// Kind of a movable joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis, with position limits.
+    Revolute,
+    /// Rotation about the axis without position limits.
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+impl JointKind {
+    /// The URDF type name.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// Limits of a joint, as far as the URDF gives them.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct JointLimits {
+    /// Lower position limit (rad or m).
+    pub lower: Option<f64>,
+    /// Upper position limit.
+    pub upper: Option<f64>,
+    /// Velocity limit (rad/s or m/s).
+    pub velocity: Option<f64>,
+}
+
+impl JointLimits {
+    /// Whether `q` lies within the position limits (true when there are none).
+    pub fn contains(&self, q: f64) -> bool {
+        self.lower.is_none_or(|l| q >= l) && self.upper.is_none_or(|u| q <= u)
+    }
+
+    /// `q` clamped into the position limits.
+    pub fn clamp(&self, q: f64) -> f64 {
+        let q = self.lower.map_or(q, |l| q.max(l));
+        self.upper.map_or(q, |u| q.min(u))
+    }
+
+    /// The middle of the position limits, or 0 when either is missing.
+    pub fn middle(&self) -> f64 {
+        match (self.lower, self.upper) {
+            (Some(l), Some(u)) => 0.5 * (l + u),
+            _ => 0.0,
+        }
+    }
+}
+
+/// One movable joint on the chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainJoint {
+    /// URDF joint name.
+    pub name: String,
+    /// Its kind.
+    pub kind: JointKind,
+    /// Unit axis in the joint frame.
+    pub axis: Vector3<f64>,
+    /// Transform from the previous movable joint's frame (or the base) to
+    /// this joint's frame, fixed joints in between folded in.
+    pub origin: Isometry3<f64>,
+    /// Limits from the URDF.
+    pub limits: JointLimits,
+    /// Index of the actuated coordinate that drives this joint.
+    pub coordinate: usize,
+    /// `value = multiplier · q[coordinate] + offset` (1 and 0 unless mimic).
+    pub multiplier: f64,
+    /// See `multiplier`.
+    pub offset: f64,
+    /// The joint this one mimics, if any.
+    pub mimics: Option<String>,
+    // Precomputed for the loop: origin rotation R0, R0·K, R0·K², R0·axis.
+    pub(crate) r0: Matrix3<f64>,
+    pub(crate) p0: Vector3<f64>,
+    pub(crate) r0k: Matrix3<f64>,
+    pub(crate) r0kk: Matrix3<f64>,
+    pub(crate) r0axis: Vector3<f64>,
+}
+
+impl ChainJoint {
+    /// A joint with precomputed loop data.
+    pub(crate) fn new(
+        name: String,
+        kind: JointKind,
+        axis: Vector3<f64>,
+        origin: Frame,
+        limits: JointLimits,
+    ) -> Self {
+        let k = axis.cross_matrix();
+        Self {
+            name,
+            kind,
+            axis,
+            origin: origin.to_isometry(),
+            limits,
+            coordinate: 0,
+            multiplier: 1.0,
+            offset: 0.0,
+            mimics: None,
+            r0: origin.r,
+            p0: origin.p,
+            r0k: origin.r * k,
+            r0kk: origin.r * k * k,
+            r0axis: origin.r * axis,
+        }
+    }
+}
+
+/// A link on the chain, placed relative to the movable joint before it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainLink {
+    /// URDF link name.
+    pub name: String,
+    /// Index of the movable joint whose frame it is fixed to (`None`: the base).
+    pub after_joint: Option<usize>,
+    /// Fixed transform from that joint's frame (after its motion) to the link.
+    pub offset: Isometry3<f64>,
+    pub(crate) frame: Frame,
+}
+
+/// An immutable serial chain: base link to tip link, movable joints in
+/// order, fixed joints folded into constant transforms.
+///
+/// Algorithms take `&self` and write into a [`ChainData`] made by
+/// [`SerialChain::data`]; after that, nothing allocates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SerialChain {
+    pub(crate) name: String,
+    pub(crate) base: String,
+    pub(crate) tip: String,
+    pub(crate) joints: Vec<ChainJoint>,
+    pub(crate) links: Vec<ChainLink>,
+    pub(crate) tip_offset: Frame,
+    pub(crate) tool: Frame,
+    pub(crate) tip_and_tool: Frame,
+    pub(crate) actuated: Vec<usize>,
+}
+
+impl SerialChain {
+    /// The planar arm of SPEC Example 1 in code: revolute joints about z, link
+    /// `i` of length `lengths[i]` along its x axis, base at the origin; the
+    /// tip is at the end of the last link.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParameter`] for no links or a non-finite or
+    /// negative length.
+    pub fn planar(lengths: &[f64]) -> Result<Self> {
+        if lengths.is_empty() {
+            return Err(KinematicsError::InvalidParameter {
+                what: "number of links",
+                value: 0.0,
+                reason: "a planar arm needs at least one link",
+            });
+        }
+        if let Some(&l) = lengths.iter().find(|l| !l.is_finite() || **l < 0.0) {
+            return Err(KinematicsError::InvalidParameter {
+                what: "link length",
+                value: l,
+                reason: "lengths must be finite and non-negative",
+            });
+        }
+        let mut joints = Vec::new();
+        let mut links = vec![ChainLink {
+            name: "base".into(),
+            after_joint: None,
+            offset: Isometry3::identity(),
+            frame: Frame::identity(),
+        }];
+        for i in 0..lengths.len() {
+            let x = if i == 0 { 0.0 } else { lengths[i - 1] };
+            let origin = Frame::from_xyz_rpy([x, 0.0, 0.0], [0.0; 3]);
+            let mut j = ChainJoint::new(
+                format!("joint{}", i + 1),
+                JointKind::Continuous,
+                Vector3::z(),
+                origin,
+                JointLimits::default(),
+            );
+            j.coordinate = i;
+            joints.push(j);
+            links.push(ChainLink {
+                name: format!("link{}", i + 1),
+                after_joint: Some(i),
+                offset: Isometry3::identity(),
+                frame: Frame::identity(),
+            });
+        }
+        let tip_offset = Frame::from_xyz_rpy([lengths[lengths.len() - 1], 0.0, 0.0], [0.0; 3]);
+        links.push(ChainLink {
+            name: "tip".into(),
+            after_joint: Some(lengths.len() - 1),
+            offset: tip_offset.to_isometry(),
+            frame: tip_offset,
+        });
+        Ok(Self {
+            name: format!("planar{}", lengths.len()),
+            base: "base".into(),
+            tip: "tip".into(),
+            actuated: (0..lengths.len()).collect(),
+            joints,
+            links,
+            tip_offset,
+            tool: Frame::identity(),
+            tip_and_tool: tip_offset,
+        })
+    }
+
+    /// The same chain with a fixed tool transform after the tip link.
+    ///
+    /// # Errors
+    /// [`KinematicsError::NotFinite`] for a non-finite tool transform.
+    pub fn with_tool(mut self, tool: Isometry3<f64>) -> Result<Self> {
+        let t = tool.translation.vector;
+        let q = tool.rotation.coords;
+        check_vector("tool offset", &[t.x, t.y, t.z, q.x, q.y, q.z, q.w], 7)?;
+        self.tool = Frame::from_isometry(&tool);
+        self.tip_and_tool = self.tip_offset.compose(&self.tool);
+        Ok(self)
+    }
+
+    /// A fresh workspace for this chain (the only allocation).
+    pub fn data(&self) -> ChainData {
+        ChainData::new(self)
+    }
+
+    /// Robot name from the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Base link name.
+    pub fn base_link(&self) -> &str {
+        &self.base
+    }
+
+    /// Tip link name.
+    pub fn tip_link(&self) -> &str {
+        &self.tip
+    }
+
+    /// Number of actuated coordinates `n` (the length of `q`).
+    pub fn dof(&self) -> usize {
+        self.actuated.len()
+    }
+
+    /// All movable joints on the chain in order (mimic joints included).
+    pub fn joints(&self) -> &[ChainJoint] {
+        &self.joints
+    }
+
+    /// The actuated joints, in `q` order.
+    pub fn actuated_joints(&self) -> impl Iterator<Item = &ChainJoint> {
+        self.actuated.iter().map(|&i| &self.joints[i])
+    }
+
+    /// Names of the actuated joints in `q` order.
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.actuated_joints().map(|j| j.name.as_str()).collect()
+    }
+
+    /// Limits of the actuated joints in `q` order.
+    pub fn joint_limits(&self) -> Vec<JointLimits> {
+        self.actuated_joints().map(|j| j.limits).collect()
+    }
+
+    /// Every link on the chain from base to tip.
+    pub fn links(&self) -> &[ChainLink] {
+        &self.links
+    }
+
+    /// The tool transform after the tip link.
+    pub fn tool(&self) -> Isometry3<f64> {
+        self.tool.to_isometry()
+    }
+
+    /// Forward kinematics: every joint frame and the tip, into `data`.
+    ///
+    /// # Errors
+    /// [`KinematicsError::DimensionMismatch`] or [`KinematicsError::NotFinite`] for `q`.
+    pub fn forward_kinematics(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
+        check_vector("q", q, self.dof())?;
+        data.check_shape(self)?;
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        for (j, (joint, slot)) in self.joints.iter().zip(data.frames.iter_mut()).enumerate() {
+            let value = joint.multiplier * q[joint.coordinate] + joint.offset;
+            p += r * joint.p0;
+            match joint.kind {
+                JointKind::Revolute | JointKind::Continuous => {
+                    let (s, c) = value.sin_cos();
+                    let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
+                    data.axes[j] = r * joint.r0axis;
+                    r *= m;
+                }
+                JointKind::Prismatic => {
+                    let axis = r * joint.r0axis;
+                    data.axes[j] = axis;
+                    p += axis * value;
+                    r *= joint.r0;
+                }
+            }
+            *slot = Frame { r, p };
+        }
+        let tip = Frame { r, p }.compose(&self.tip_and_tool);
+        data.tip = tip;
+        Ok(())
+    }
+
+    /// Forward kinematics and the 6 × n geometric Jacobian of the tip
+    /// (base frame, at the tip's origin, linear rows first), into `data`.
+    ///
+    /// # Errors
+    /// As [`SerialChain::forward_kinematics`].
+    pub fn compute_jacobian(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
+        self.forward_kinematics(data, q)?;
+        let n = self.dof();
+        let jac = &mut data.jacobian;
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        let tip = data.tip.p;
+        for (j, joint) in self.joints.iter().enumerate() {
+            let z = data.axes[j];
+            let col = joint.coordinate;
+            let m = joint.multiplier;
+            let (lin, ang) = match joint.kind {
+                JointKind::Revolute | JointKind::Continuous => {
+                    (z.cross(&(tip - data.frames[j].p)), z)
+                }
+                JointKind::Prismatic => (z, Vector3::zeros()),
+            };
+            for row in 0..3 {
+                jac[row * n + col] += m * lin[row];
+                jac[(row + 3) * n + col] += m * ang[row];
+            }
+        }
+        Ok(())
+    }
+}
