@@ -19,6 +19,8 @@ enum Command {
     /// Discretization formulas: list the catalogue, analyse any formula.
     #[command(subcommand)]
     Formula(commands::formula::FormulaCommand),
+    /// Describe a URDF chain, or evaluate its FK and Jacobian at --q.
+    Kinematics(commands::kinematics::KinematicsArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Formula(cmd) => commands::formula::run(cmd),
+        Command::Kinematics(args) => commands::kinematics::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,3 +1,4 @@
 //! One module per `zd` subcommand.
 
 pub mod formula;
+pub mod kinematics;

@@ -300,7 +300,7 @@ impl SerialChain {
             p += r * joint.p0;
             match joint.kind {
                 JointKind::Revolute | JointKind::Continuous => {
-                    let (s, c) = value.sin_cos();
+                    let (s, c) = libm::sincos(value);
                     let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
                     data.axes[j] = r * joint.r0axis;
                     r *= m;

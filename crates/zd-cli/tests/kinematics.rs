@@ -1,0 +1,119 @@
+//! `zd kinematics`: description, evaluation JSON, errors.
+
+use std::process::{Command, Output};
+
+fn zd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args(args)
+        .output()
+        .expect("run zd")
+}
+
+fn robot(name: &str) -> String {
+    format!(
+        "{}/../zd-kinematics/robots/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn evaluates_planar5_as_its_closed_form() {
+    let urdf = robot("planar5.urdf");
+    let out = zd(&[
+        "kinematics",
+        "--urdf",
+        &urdf,
+        "--q",
+        "0.1,0.2,-0.3,0.4,0.5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let q = [0.1, 0.2, -0.3, 0.4, 0.5];
+    let (mut phi, mut x, mut y) = (0.0, 0.0, 0.0);
+    for qi in q {
+        phi += qi;
+        x += f64::cos(phi);
+        y += f64::sin(phi);
+    }
+    assert!((v["position"][0].as_f64().unwrap() - x).abs() < 1e-12);
+    assert!((v["position"][1].as_f64().unwrap() - y).abs() < 1e-12);
+    assert_eq!(v["joints"][4], "joint5");
+    assert_eq!(v["rotation"].as_array().unwrap().len(), 3);
+    let jac = v["jacobian"].as_array().unwrap();
+    assert_eq!(jac.len(), 6);
+    assert_eq!(jac[0].as_array().unwrap().len(), 5);
+    assert!(
+        (jac[0][0].as_f64().unwrap() + y).abs() < 1e-12,
+        "∂x/∂θ1 = −y"
+    );
+    assert_eq!(jac[5][2], 1.0);
+}
+
+#[test]
+fn describes_the_panda_and_a_sub_chain() {
+    let urdf = robot("panda.urdf");
+    let out = zd(&["kinematics", "--urdf", &urdf, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["dof"], 7);
+    assert_eq!(v["joints"][3]["upper"], -0.0698);
+    assert_eq!(v["joints"][0]["type"], "revolute");
+    let out = zd(&[
+        "kinematics",
+        "--urdf",
+        &urdf,
+        "--base",
+        "panda_link2",
+        "--tip",
+        "panda_link5",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["dof"], 3);
+    let text = String::from_utf8(zd(&["kinematics", "--urdf", &urdf]).stdout).unwrap();
+    assert!(
+        text.contains("panda_joint7") && text.contains("[-3.0718, -0.0698]"),
+        "{text}"
+    );
+}
+
+#[test]
+fn errors_exit_2_with_one_line() {
+    let urdf = robot("planar5.urdf");
+    let bad = std::env::temp_dir().join("zd-cli-test-broken.urdf");
+    std::fs::write(&bad, "<robot name='x'><link name='a'>").unwrap();
+    let bad = bad.display().to_string();
+    for (args, needle) in [
+        (
+            vec!["kinematics", "--urdf", &urdf, "--q", "1,2"],
+            "5 actuated joints",
+        ),
+        (
+            vec!["kinematics", "--urdf", &urdf, "--q", "1,2,x,4,5"],
+            "entry 3",
+        ),
+        (
+            vec!["kinematics", "--urdf", &urdf, "--q", "1,2,nan,4,5"],
+            "not finite",
+        ),
+        (
+            vec!["kinematics", "--urdf", "/no/such.urdf"],
+            "/no/such.urdf",
+        ),
+        (
+            vec!["kinematics", "--urdf", &urdf, "--tip", "link9"],
+            "link9",
+        ),
+        (vec!["kinematics", "--urdf", &bad], "invalid URDF"),
+    ] {
+        let out = zd(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
