@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Map, Value};
+use zd_control::{example1, Algorithm, Derivative};
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
 use zd_core::{DerivativeMode, SolverConfig, CATALOGUE};
 
@@ -34,6 +35,8 @@ pub struct Series {
     pub slope: Option<f64>,
     /// Largest τ included in the fit.
     pub fit_max_tau: f64,
+    /// Average computing time per update (ns), one per τ, for tracking runs.
+    pub actpu_ns: Option<Vec<f64>>,
 }
 
 impl Series {
@@ -51,6 +54,7 @@ impl Series {
             slope: loglog_slope(&t, &e, ROUNDING_FLOOR),
             errors,
             fit_max_tau,
+            actpu_ns: None,
         }
     }
 
@@ -63,13 +67,18 @@ impl Series {
     }
 
     fn to_json(&self, error_key: &str) -> Value {
-        json!({
+        let mut v = json!({
             "taus": self.taus,
             error_key: self.errors,
             "slope": self.slope,
             "expected_slope": self.expected,
+            "fit_max_tau": self.fit_max_tau,
             "pass": self.passes(),
-        })
+        });
+        if let Some(a) = &self.actpu_ns {
+            v["actpu_ns"] = json!(a);
+        }
+        v
     }
 }
 
@@ -151,6 +160,21 @@ impl Report {
                 trim_float(first.fit_max_tau * 1e3),
                 ROUNDING_FLOOR
             );
+            if section.series.iter().all(|s| s.actpu_ns.is_some()) {
+                let _ = write!(out, "{:>10}", "ACTPU(us)");
+                for s in &section.series {
+                    let _ = write!(out, " {:>13}", s.name);
+                }
+                let _ = writeln!(out);
+                for (i, tau) in first.taus.iter().enumerate() {
+                    let _ = write!(out, "{:>10}", trim_float(tau * 1e3));
+                    for s in &section.series {
+                        let a = s.actpu_ns.as_ref().map_or(f64::NAN, |a| a[i]);
+                        let _ = write!(out, " {:>13.4}", a * 1e-3);
+                    }
+                    let _ = writeln!(out);
+                }
+            }
         }
         out
     }
@@ -284,13 +308,97 @@ fn solver_section(mode: DerivativeMode, quick: bool) -> Result<Section> {
     })
 }
 
+/// Example 1 (SPEC §4): MSSTE and ACTPU over the τ grid, slopes over τ ≤ 10 ms.
+fn example1_section(derivative: Derivative, quick: bool, progress: &Progress) -> Result<Section> {
+    let taus: Vec<f64> = if quick {
+        vec![0.01, 0.005, 0.0025]
+    } else {
+        example1::TAUS.to_vec()
+    };
+    let names: &[&str] = match derivative {
+        Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
+        Derivative::Unknown => &["ZD-I", "ZD-II", "ZD-III"],
+    };
+    let mut series = Vec::new();
+    for name in names {
+        let algorithm = Algorithm::parse(name).context("catalogue algorithm")?;
+        let (mut msste, mut actpu) = (Vec::new(), Vec::new());
+        for &tau in &taus {
+            let r = example1::run(algorithm, derivative, tau)
+                .with_context(|| format!("Example 1, {name}, tau = {tau}"))?;
+            msste.push(r.msste);
+            actpu.push(r.timing.mean_ns);
+            progress.tick(&format!("example1 {name} tau={}ms", trim_float(tau * 1e3)));
+        }
+        let mut s = Series::new(name, algorithm.expected_order() as f64, &taus, msste, 0.01);
+        s.actpu_ns = Some(actpu);
+        series.push(s);
+    }
+    let (label, key) = match derivative {
+        Derivative::Known => ("known", "derivative_known"),
+        Derivative::Unknown => (
+            "unknown (backward differences of order p)",
+            "derivative_unknown",
+        ),
+    };
+    Ok(Section {
+        title: format!(
+            "Example 1: planar 5-link arm, four-leaf clover, h = {}, T = {} s, derivative {label}: MSSTE (m)",
+            example1::H,
+            example1::DURATION
+        ),
+        key: vec!["examples".into(), "example1".into(), key.into()],
+        error_key: "msste",
+        series,
+    })
+}
+
+/// A progress line on stderr while the runs go.
+pub struct Progress {
+    total: usize,
+    done: std::cell::Cell<usize>,
+    enabled: bool,
+}
+
+impl Progress {
+    fn new(total: usize, enabled: bool) -> Self {
+        Self {
+            total,
+            done: std::cell::Cell::new(0),
+            enabled,
+        }
+    }
+
+    fn tick(&self, what: &str) {
+        self.done.set(self.done.get() + 1);
+        if self.enabled {
+            let done = self.done.get();
+            let width = 30;
+            let filled = done * width / self.total.max(1);
+            eprint!(
+                "\r[{}{}] {done}/{} {what:<32}",
+                "#".repeat(filled),
+                " ".repeat(width - filled),
+                self.total
+            );
+            if done == self.total {
+                eprintln!();
+            }
+        }
+    }
+}
+
 /// Runs every check.
 pub fn run(opts: &Options) -> Result<Report> {
+    let per_grid = if opts.quick { 3 } else { example1::TAUS.len() };
+    let progress = Progress::new(7 * per_grid, !opts.quick);
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),
             solver_section(DerivativeMode::Known, opts.quick)?,
             solver_section(DerivativeMode::Estimated, opts.quick)?,
+            example1_section(Derivative::Known, opts.quick, &progress)?,
+            example1_section(Derivative::Unknown, opts.quick, &progress)?,
         ],
     })
 }
@@ -338,6 +446,20 @@ mod tests {
             .unwrap();
         assert!((s - 4.0).abs() < TOLERANCE);
         assert_eq!(j["formulas"]["lzlm-2018"]["expected_slope"], 3.0);
+        let ex = &j["examples"]["example1"];
+        for (mode, names) in [
+            ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III"][..]),
+            ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III"][..]),
+        ] {
+            for name in names {
+                let s = &ex[mode][*name];
+                assert_eq!(s["taus"].as_array().unwrap().len(), 3, "{mode} {name}");
+                assert_eq!(s["msste"].as_array().unwrap().len(), 3);
+                assert!(s["actpu_ns"][0].as_f64().unwrap() > 0.0);
+                assert!(s["slope"].as_f64().is_some());
+            }
+        }
+        assert!(ex["derivative_unknown"]["NI"].is_null());
     }
 
     #[test]

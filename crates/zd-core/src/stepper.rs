@@ -107,13 +107,25 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     }
 
     /// One step: writes `x_{k+1}` into `x_next` from `x_k` and `τ·ẋ_k`, then
-    /// remembers `x_k`.
+    /// remembers `x_k` ([`predict`](Self::predict) followed by [`commit`](Self::commit)).
     ///
     /// # Errors
     /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`] naming the
     /// argument; also `NotFinite` for `x_next` if the result overflowed. In
     /// every error case the stepper's history is unchanged.
     pub fn step(&mut self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
+        let rule = self.predict(x_k, tau_xdot, x_next)?;
+        self.commit(x_k)?;
+        Ok(rule)
+    }
+
+    /// Writes `x_{k+1}` into `x_next` without changing the stepper, so a
+    /// caller can still reject the result (e.g. a joint limit) and keep the
+    /// history as it was.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn predict(&self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
         let dim = self.past.dim();
         check_vector("x_k", x_k, dim)?;
         check_vector("tau_xdot", tau_xdot, dim)?;
@@ -133,8 +145,15 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
             StepRule::Startup
         };
         crate::error::check_finite("x_next", x_next)?;
-        self.past.push(x_k)?;
         Ok(rule)
+    }
+
+    /// Remembers `x_k` as the newest past value (after a [`predict`](Self::predict)).
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`]; nothing is stored then.
+    pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
+        self.past.push(x_k)
     }
 }
 

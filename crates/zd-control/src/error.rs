@@ -1,0 +1,85 @@
+//! The one error type of zd-control.
+
+use zd_core::CoreError;
+use zd_kinematics::KinematicsError;
+
+/// Everything that can go wrong building a tracker, stepping it or running it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// From the formulas, the stepper or the linear algebra.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// From the kinematics.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// A commanded joint value outside its limits under `LimitPolicy::Error`.
+    #[error("joint {joint:?} would move to {value:.6}, outside its limits [{min}, {max}]")]
+    JointLimit {
+        /// Joint name.
+        joint: String,
+        /// The commanded value.
+        value: f64,
+        /// Lower limit.
+        min: f64,
+        /// Upper limit.
+        max: f64,
+    },
+    /// A configuration value that cannot be used.
+    #[error("{field}: {reason}")]
+    InvalidConfig {
+        /// Which setting.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A NaN or infinite value in an input.
+    #[error("{what}[{index}] is not finite")]
+    NotFinite {
+        /// Which input.
+        what: &'static str,
+        /// First bad index.
+        index: usize,
+    },
+    /// A vector of the wrong length.
+    #[error("{what} has length {found}, expected {expected}")]
+    DimensionMismatch {
+        /// Which input.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A desired path that cannot be built (bad waypoints, parameters).
+    #[error("path: {reason}")]
+    Path {
+        /// What is wrong, with where (e.g. the CSV line).
+        reason: String,
+    },
+    /// A tracking run produced a non-finite state.
+    #[error("run diverged at step {step} (t = {time:.6} s): the state is not finite")]
+    Diverged {
+        /// Step index.
+        step: usize,
+        /// Time.
+        time: f64,
+    },
+}
+
+/// Shorthand for `Result<T, ControlError>`.
+pub type Result<T> = std::result::Result<T, ControlError>;
+
+pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(ControlError::DimensionMismatch {
+            what,
+            expected,
+            found: values.len(),
+        });
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(ControlError::NotFinite { what, index }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,12 @@
+#![doc = include_str!("../README.md")]
+#![deny(missing_docs)]
+
+mod error;
+pub mod example1;
+pub mod path;
+pub mod run;
+pub mod tracker;
+
+pub use error::{ControlError, Result};
+pub use run::{run_closed_loop, run_wall_clock, RunOptions, RunSummary};
+pub use tracker::{Algorithm, Derivative, LimitPolicy, SerialTracker, StepInfo, TrackerConfig};

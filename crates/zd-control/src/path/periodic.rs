@@ -1,0 +1,233 @@
+//! Periodic paths in a plane parallel to the base xy-plane.
+
+use std::f64::consts::TAU;
+
+use nalgebra::Vector3;
+
+use super::{check_positive_param, check_vec3, DesiredPath, PathSample};
+use crate::Result;
+
+/// `c + radius·[cos s, sin s, 0]`, `s = 2πt/period`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Circle {
+    center: Vector3<f64>,
+    radius: f64,
+    period: f64,
+}
+
+impl Circle {
+    /// A circle about `center`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
+    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        check_vec3("center", &center)?;
+        check_positive_param("radius", radius)?;
+        check_positive_param("period", period)?;
+        Ok(Self {
+            center,
+            radius,
+            period,
+        })
+    }
+
+    /// The circle of `radius` and `period` that passes through `start` at
+    /// `t = 0` (its centre is `start − radius·x̂`).
+    ///
+    /// # Errors
+    /// As [`Circle::new`].
+    pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
+    }
+}
+
+impl DesiredPath for Circle {
+    fn sample(&self, t: f64) -> PathSample {
+        let w = TAU / self.period;
+        let (s, c) = (w * t).sin_cos();
+        PathSample::translational(
+            self.center + self.radius * Vector3::new(c, s, 0.0),
+            self.radius * w * Vector3::new(-s, c, 0.0),
+        )
+    }
+    fn name(&self) -> &str {
+        "circle"
+    }
+}
+
+/// The four-leaf clover of Example 1:
+/// `c + radius·cos(2s)·[cos s, sin s, 0]`, `s = 2πt/period`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clover {
+    center: Vector3<f64>,
+    radius: f64,
+    period: f64,
+}
+
+impl Clover {
+    /// A clover about `center`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
+    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        check_vec3("center", &center)?;
+        check_positive_param("radius", radius)?;
+        check_positive_param("period", period)?;
+        Ok(Self {
+            center,
+            radius,
+            period,
+        })
+    }
+
+    /// The clover that passes through `start` at `t = 0` (centre `start − radius·x̂`).
+    ///
+    /// # Errors
+    /// As [`Clover::new`].
+    pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
+    }
+}
+
+impl DesiredPath for Clover {
+    fn sample(&self, t: f64) -> PathSample {
+        let w = TAU / self.period;
+        let s = w * t;
+        let (ss, cs) = s.sin_cos();
+        let (s2, c2) = (2.0 * s).sin_cos();
+        let r = self.radius;
+        PathSample::translational(
+            self.center + r * c2 * Vector3::new(cs, ss, 0.0),
+            r * w * Vector3::new(-2.0 * s2 * cs - c2 * ss, -2.0 * s2 * ss + c2 * cs, 0.0),
+        )
+    }
+    fn name(&self) -> &str {
+        "clover"
+    }
+}
+
+/// `c + [a_x sin(f_x s + φ), a_y sin(f_y s), 0]`, `s = 2πt/period`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lissajous {
+    center: Vector3<f64>,
+    amplitude: [f64; 2],
+    frequency: [f64; 2],
+    phase: f64,
+    period: f64,
+}
+
+impl Lissajous {
+    /// A Lissajous figure about `center`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for non-finite or non-positive parameters.
+    pub fn new(
+        center: Vector3<f64>,
+        amplitude: [f64; 2],
+        frequency: [f64; 2],
+        phase: f64,
+        period: f64,
+    ) -> Result<Self> {
+        check_vec3("center", &center)?;
+        check_positive_param("amplitude x", amplitude[0])?;
+        check_positive_param("amplitude y", amplitude[1])?;
+        check_positive_param("frequency x", frequency[0])?;
+        check_positive_param("frequency y", frequency[1])?;
+        super::check_finite_param("phase", phase)?;
+        check_positive_param("period", period)?;
+        Ok(Self {
+            center,
+            amplitude,
+            frequency,
+            phase,
+            period,
+        })
+    }
+
+    /// The figure with its value at `t = 0` equal to `start`.
+    ///
+    /// # Errors
+    /// As [`Lissajous::new`].
+    pub fn through(
+        start: Vector3<f64>,
+        amplitude: [f64; 2],
+        frequency: [f64; 2],
+        phase: f64,
+        period: f64,
+    ) -> Result<Self> {
+        let offset = Vector3::new(amplitude[0] * phase.sin(), 0.0, 0.0);
+        Self::new(start - offset, amplitude, frequency, phase, period)
+    }
+}
+
+impl DesiredPath for Lissajous {
+    fn sample(&self, t: f64) -> PathSample {
+        let w = TAU / self.period;
+        let s = w * t;
+        let (ax, ay) = (self.amplitude[0], self.amplitude[1]);
+        let (fx, fy) = (self.frequency[0], self.frequency[1]);
+        let (sx, cx) = (fx * s + self.phase).sin_cos();
+        let (sy, cy) = (fy * s).sin_cos();
+        PathSample::translational(
+            self.center + Vector3::new(ax * sx, ay * sy, 0.0),
+            w * Vector3::new(ax * fx * cx, ay * fy * cy, 0.0),
+        )
+    }
+    fn name(&self) -> &str {
+        "lissajous"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn velocities_match_finite_differences() {
+        let c = Vector3::new(0.1, -0.2, 0.3);
+        let times = [0.0, 0.7, 2.3, 5.1, 9.9];
+        super::super::tests::check_velocity(&Circle::new(c, 0.5, 10.0).unwrap(), &times);
+        super::super::tests::check_velocity(&Clover::new(c, 0.5, 10.0).unwrap(), &times);
+        super::super::tests::check_velocity(
+            &Lissajous::new(c, [0.3, 0.2], [1.0, 2.0], 0.4, 8.0).unwrap(),
+            &times,
+        );
+    }
+
+    #[test]
+    fn through_passes_through_the_start() {
+        let start = Vector3::new(1.0, 2.0, 0.5);
+        assert_relative_eq!(
+            Circle::through(start, 0.3, 5.0)
+                .unwrap()
+                .sample(0.0)
+                .position,
+            start
+        );
+        assert_relative_eq!(
+            Clover::through(start, 0.5, 10.0)
+                .unwrap()
+                .sample(0.0)
+                .position,
+            start
+        );
+        assert_relative_eq!(
+            Lissajous::through(start, [0.3, 0.2], [1.0, 2.0], 0.4, 8.0)
+                .unwrap()
+                .sample(0.0)
+                .position,
+            start,
+            epsilon = 1e-15
+        );
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let c = Vector3::zeros();
+        assert!(Circle::new(c, -1.0, 1.0).is_err());
+        assert!(Clover::new(c, 1.0, 0.0).is_err());
+        assert!(Clover::new(Vector3::new(f64::NAN, 0.0, 0.0), 1.0, 1.0).is_err());
+        assert!(Lissajous::new(c, [1.0, 1.0], [1.0, f64::INFINITY], 0.0, 1.0).is_err());
+    }
+}

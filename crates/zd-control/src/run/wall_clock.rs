@@ -1,0 +1,86 @@
+//! Stepping at period τ against the wall clock.
+
+use std::time::{Duration, Instant};
+
+use super::{checked_steps, diverged, Timing};
+use crate::error::Result;
+use crate::path::DesiredPath;
+use crate::tracker::SerialTracker;
+
+/// What a wall-clock run measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallClockSummary {
+    /// Updates made.
+    pub steps: usize,
+    /// Updates whose computation took longer than τ, or that started after
+    /// their successor's deadline had passed.
+    pub deadline_misses: usize,
+    /// Start-time jitter (actual start − scheduled start).
+    pub jitter: Timing,
+    /// Compute time per update.
+    pub compute: Timing,
+    /// Largest position error seen.
+    pub max_error: f64,
+}
+
+/// Steps the tracker at period τ for `duration` seconds: each update starts
+/// at `t_0 + kτ` (sleeping, then spinning for the last 100 µs), and one whose
+/// computation overruns τ is counted as a deadline miss — never hidden.
+///
+/// # Errors
+/// As [`super::run_closed_loop`].
+pub fn run_wall_clock(
+    tracker: &mut SerialTracker,
+    path: &dyn DesiredPath,
+    theta0: &[f64],
+    duration: f64,
+) -> Result<WallClockSummary> {
+    let tau = tracker.config().tau;
+    let steps = checked_steps(duration, tau)?;
+    let n = tracker.chain().dof();
+    crate::error::check_vector("theta0", theta0, n)?;
+    let period = Duration::from_secs_f64(tau);
+    let mut theta = theta0.to_vec();
+    let mut next = vec![0.0; n];
+    let mut compute = Vec::with_capacity(steps);
+    let mut jitter = Vec::with_capacity(steps);
+    let mut misses = 0;
+    let mut max_error = 0.0f64;
+    let t0 = Instant::now();
+    for k in 0..steps {
+        let deadline = t0 + period * k as u32;
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            let left = deadline - now;
+            if left > Duration::from_micros(100) {
+                std::thread::sleep(left - Duration::from_micros(100));
+            } else {
+                std::hint::spin_loop();
+            }
+        }
+        let start = Instant::now();
+        jitter.push((start - deadline).as_nanos() as u64);
+        let desired = path.sample(k as f64 * tau);
+        let info = tracker
+            .step(&desired, &theta, &mut next)
+            .map_err(|e| diverged(e, k, k as f64 * tau))?;
+        let end = Instant::now();
+        let took = end - start;
+        compute.push(took.as_nanos() as u64);
+        if took > period || end > t0 + period * (k as u32 + 1) {
+            misses += 1;
+        }
+        max_error = max_error.max(info.position_error);
+        std::mem::swap(&mut theta, &mut next);
+    }
+    Ok(WallClockSummary {
+        steps,
+        deadline_misses: misses,
+        jitter: Timing::from_nanos(&mut jitter),
+        compute: Timing::from_nanos(&mut compute),
+        max_error,
+    })
+}
