@@ -460,12 +460,12 @@ fn estimate_tau_omega(
     }
     let w = backward_weights(order)?;
     let mut acc = Vector3::zeros();
-    for j in 1..=order {
-        let Some(past) = history.get(j - 1) else {
+    for (age, wj) in w[1..=order].iter().enumerate() {
+        let Some(past) = history.get(age) else {
             break;
         };
         let past = Matrix3::from_column_slice(past);
-        acc += w[j] * rotation_log(&(past * current.transpose()));
+        acc += *wj * rotation_log(&(past * current.transpose()));
     }
     Ok(acc)
 }
