@@ -62,7 +62,7 @@ mod tests {
             0.5,
             2.0,
             3.0,
-            3.14159,
+            3.1,
             std::f64::consts::PI - 1e-9,
         ] {
             let r = Rotation3::from_scaled_axis(axis * angle);
