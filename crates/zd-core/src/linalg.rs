@@ -22,10 +22,13 @@ pub struct Damping {
 }
 
 impl Damping {
-    /// The default policy: threshold `1e-2`, `μ_max = 1e-2` (units of `J`).
+    /// The default policy: threshold `5e-2`, `μ_max = 5e-2` (units of `J`).
+    ///
+    /// Example 1's arm keeps `σ_min ≈ 1.3` and the Panda near its ready pose
+    /// well above 0.05, so regular runs use the exact pseudo-inverse.
     pub const DEFAULT: Self = Self {
-        threshold: 1e-2,
-        max_damping: 1e-2,
+        threshold: 5e-2,
+        max_damping: 5e-2,
     };
 
     /// No damping: a singular `J` is an error ([`CoreError::Singular`]).
@@ -317,10 +320,10 @@ mod tests {
         );
         let (x, info) = solve(&j, 2, 2, &[1.0, 2.0], Damping::DEFAULT).unwrap();
         assert!(info.damped());
-        assert_relative_eq!(info.mu, 1e-2, epsilon = 1e-6);
+        assert_relative_eq!(info.mu, Damping::DEFAULT.max_damping, epsilon = 1e-6);
         assert!(x.iter().all(|v| v.is_finite()));
         // Consistent right-hand side: J x ≈ v.
-        assert_relative_eq!(x[0] + 2.0 * x[1], 1.0, epsilon = 1e-4);
+        assert_relative_eq!(x[0] + 2.0 * x[1], 1.0, epsilon = 1e-3);
     }
 
     #[test]

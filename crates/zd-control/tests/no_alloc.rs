@@ -1,0 +1,74 @@
+//! `SerialTracker::step` does not allocate (counting global allocator, 10 000 steps).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use zd_control::path::{Circle, DesiredPath, FixedOrientation};
+use zd_control::{example1, Algorithm, Derivative, SerialTracker, TrackerConfig};
+use zd_kinematics::{samples, Task};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn ten_thousand_steps_allocate_nothing() {
+    let tau = 0.001;
+    let mut planar: Vec<SerialTracker> = ["NI", "ZD-I", "ZD-II", "ZD-III"]
+        .iter()
+        .flat_map(|n| {
+            [Derivative::Known, Derivative::Unknown].map(|d| {
+                SerialTracker::new(
+                    example1::chain(),
+                    example1::config(Algorithm::parse(n).unwrap(), d, tau),
+                )
+                .unwrap()
+            })
+        })
+        .collect();
+    let clover = example1::path();
+    let panda = samples::panda().unwrap();
+    let mut pose_cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), Task::Pose, tau);
+    pose_cfg.derivative = Derivative::Unknown;
+    let mut pose = SerialTracker::new(panda.clone(), pose_cfg).unwrap();
+    let start = pose.tip_position(&samples::PANDA_READY).unwrap();
+    let mut d = panda.data();
+    panda
+        .forward_kinematics(&mut d, &samples::PANDA_READY)
+        .unwrap();
+    let circle = FixedOrientation {
+        path: Circle::through(start, 0.05, 4.0).unwrap(),
+        rotation: *d.tip_rotation(),
+    };
+    let mut thetas = vec![example1::theta0(); planar.len()];
+    let mut next = [0.0; 5];
+    let mut q = samples::PANDA_READY;
+    let mut qn = [0.0; 7];
+
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 0..10_000 {
+        let t = k as f64 * tau;
+        let s = clover.sample(t);
+        for (tracker, theta) in planar.iter_mut().zip(thetas.iter_mut()) {
+            tracker.step(&s, theta, &mut next).unwrap();
+            *theta = next;
+        }
+        pose.step(&circle.sample(t), &q, &mut qn).unwrap();
+        q = qn;
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert!(q.iter().all(|v| v.is_finite()));
+}
