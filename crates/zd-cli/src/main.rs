@@ -1,6 +1,8 @@
 //! `zd`: the command-line front of the zd workspace.
 
 mod commands;
+mod plot;
+mod scenario;
 
 use std::process::ExitCode;
 
@@ -21,6 +23,8 @@ enum Command {
     Formula(commands::formula::FormulaCommand),
     /// Describe a URDF chain, or evaluate its FK and Jacobian at --q.
     Kinematics(commands::kinematics::KinematicsArgs),
+    /// Run look-ahead tracking from a scenario file (TOML).
+    Track(commands::track::TrackArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Formula(cmd) => commands::formula::run(cmd),
         Command::Kinematics(args) => commands::kinematics::run(args),
+        Command::Track(args) => commands::track::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -59,6 +59,7 @@ impl Waypoints {
     pub fn from_csv(text: &str) -> Result<Self> {
         let mut times = Vec::new();
         let mut points = Vec::new();
+        let mut header_seen = false;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
@@ -71,10 +72,11 @@ impl Waypoints {
                 Ok(v) => v,
                 Err(_)
                     if times.is_empty()
-                        && fields.iter().any(|f| f.chars().any(char::is_alphabetic))
-                        && n == 0 =>
+                        && !header_seen
+                        && fields.iter().any(|f| f.chars().any(char::is_alphabetic)) =>
                 {
-                    continue
+                    header_seen = true;
+                    continue;
                 }
                 Err(_) => {
                     return Err(ControlError::Path {

@@ -1,0 +1,190 @@
+//! `zd track`: scenario files, outputs, and one-line errors naming the field.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn zd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args(args)
+        .output()
+        .expect("run zd")
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Writes a scenario next to the shipped robots and returns its path.
+fn scenario(name: &str, body: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("zd-track-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let robots = repo().join("crates/zd-kinematics/robots");
+    let text = body.replace("@ROBOTS@", &robots.display().to_string());
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+const GOOD: &str = r#"
+urdf = "@ROBOTS@/planar5.urdf"
+task = "planar"
+theta0 = [0.5235987755982988, 0.5235987755982988, 0.5235987755982988, 0.5235987755982988, 0.5235987755982988]
+tau = [0.01, 0.005]
+duration = 20.0
+h = 0.1
+algorithms = ["NI", "ZD-III"]
+derivative = "known"
+
+[path]
+kind = "clover"
+radius = 0.5
+period = 10.0
+"#;
+
+#[test]
+fn json_summary_per_run() {
+    let s = scenario("good.toml", GOOD);
+    let out = zd(&["track", &s, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    assert_eq!(runs[0]["algorithm"], "NI");
+    assert_eq!(runs[3]["algorithm"], "ZD-III");
+    assert_eq!(runs[3]["tau"], 0.005);
+    for key in ["msste", "max_error", "actpu_ns", "clamps"] {
+        assert!(runs[2].get(key).is_some(), "{key}");
+    }
+    // The same numbers as Example 1 in code (SPEC §4): NI at 10 ms ~ 6.3e-3, ZD-III ~ 9e-8.
+    let ni = runs[0]["msste"].as_f64().unwrap();
+    let zd3 = runs[2]["msste"].as_f64().unwrap();
+    assert!((ni - 6.286e-3).abs() < 1e-5, "{ni}");
+    assert!((zd3 - 9.011e-8).abs() < 1e-10, "{zd3}");
+    assert_eq!(runs[2]["clamps"], 0);
+}
+
+#[test]
+fn shipped_scenarios_run_and_write_csv_and_svg() {
+    let dir = std::env::temp_dir().join(format!("zd-track-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in [
+        "example1.toml",
+        "panda-pose-circle.toml",
+        "planar-waypoints.toml",
+    ] {
+        let s = repo().join("scenarios").join(name);
+        let csv = dir.join(format!("{name}.csv"));
+        let svg = dir.join(format!("{name}.svg"));
+        let out = zd(&[
+            "track",
+            s.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("ZD-III"), "{text}");
+        let csv = std::fs::read_to_string(&csv).unwrap();
+        assert!(csv.starts_with("algorithm,tau,t,theta1"), "{}", &csv[..40]);
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("desired") && svg.contains("actual"));
+    }
+}
+
+#[test]
+fn bad_scenarios_name_the_field() {
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "unknown-key.toml",
+            GOOD.replace("h = 0.1", "h = 0.1\ntaus = 1"),
+            "unknown field `taus`",
+        ),
+        (
+            "wrong-type.toml",
+            GOOD.replace("duration = 20.0", "duration = \"long\""),
+            "line 6",
+        ),
+        (
+            "unknown-algo.toml",
+            GOOD.replace("\"NI\", \"ZD-III\"", "\"NI\", \"ZD-9\""),
+            "algorithms[1]: unknown algorithm \"ZD-9\"",
+        ),
+        (
+            "unstable-h.toml",
+            GOOD.replace("h = 0.1", "h = 0.3"),
+            "outside the stable range (0, 0.280776)",
+        ),
+        (
+            "missing-urdf.toml",
+            GOOD.replace("planar5.urdf", "nope.urdf"),
+            "urdf: cannot read",
+        ),
+        (
+            "short-theta.toml",
+            GOOD.replace("theta0 = [0.5235987755982988, ", "theta0 = ["),
+            "theta0: has 4 values but the chain has 5 actuated joints",
+        ),
+        (
+            "bad-task.toml",
+            GOOD.replace("task = \"planar\"", "task = \"planer\""),
+            "task: \"planer\"",
+        ),
+        (
+            "bad-path.toml",
+            GOOD.replace("kind = \"clover\"", "kind = \"spiral\""),
+            "path.kind",
+        ),
+        (
+            "no-radius.toml",
+            GOOD.replace("radius = 0.5\n", ""),
+            "path.radius is required",
+        ),
+        (
+            "nan-tau.toml",
+            GOOD.replace("tau = [0.01, 0.005]", "tau = [0.01, nan]"),
+            "tau[1]",
+        ),
+        (
+            "neg-radius.toml",
+            GOOD.replace("radius = 0.5", "radius = -0.5"),
+            "radius = -0.5",
+        ),
+        (
+            "bad-limits.toml",
+            GOOD.replace("derivative = \"known\"", "joint_limits = \"soft\""),
+            "joint_limits",
+        ),
+        (
+            "bad-derivative.toml",
+            GOOD.replace("derivative = \"known\"", "derivative = \"maybe\""),
+            "derivative",
+        ),
+        (
+            "nan-theta.toml",
+            GOOD.replace("theta0 = [0.5235987755982988,", "theta0 = [nan,"),
+            "theta0[0] is not finite",
+        ),
+    ];
+    for (name, body, needle) in cases {
+        let s = scenario(name, &body);
+        let out = zd(&["track", &s]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(needle), "{name}: expected {needle:?} in {err}");
+    }
+    let out = zd(&["track", "/no/such/scenario.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = zd(&["track", &scenario("ok.toml", GOOD), "--plot", "x.png"]);
+    assert_eq!(out.status.code(), Some(2));
+}
