@@ -1,0 +1,93 @@
+//! Workspace-level checks: the two set-up commands the README promises are
+//! the ones CI runs, and every crate has the README its docs include.
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(root().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
+}
+
+#[test]
+fn readme_commands_are_what_ci_runs() {
+    let readme = read("README.md");
+    let ci = read(".ci/run");
+    assert!(
+        readme.contains("cargo xtask verify-order"),
+        "README names the main job"
+    );
+    let test_cmd = "cargo test --workspace";
+    assert!(readme.contains(test_cmd), "README names the test command");
+    assert!(
+        ci.contains(test_cmd),
+        ".ci/run runs the README's test command"
+    );
+    for check in [
+        "cargo fmt --all --check",
+        "cargo clippy --workspace --all-targets",
+        "-D warnings",
+        "--no-default-features",
+    ] {
+        assert!(ci.contains(check), ".ci/run runs {check}");
+    }
+    let alias = read(".cargo/config.toml");
+    assert!(
+        alias.contains("xtask = \"run --package xtask"),
+        "cargo xtask alias"
+    );
+}
+
+#[test]
+fn every_crate_has_a_readme_included_as_docs() {
+    for entry in std::fs::read_dir(root().join("crates")).unwrap() {
+        let dir = entry.unwrap().path();
+        let readme = dir.join("README.md");
+        assert!(readme.exists(), "{} has a README", dir.display());
+        let lib = dir.join("src/lib.rs");
+        if lib.exists() {
+            let text = std::fs::read_to_string(&lib).unwrap();
+            assert!(
+                text.contains("include_str!(\"../README.md\")"),
+                "{} includes its README as crate docs",
+                lib.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn no_registry_host_names_in_the_repository() {
+    // The project names packages, never the hosts they come from.
+    let forbidden = [
+        concat!("crates", ".io/"),
+        concat!("index.", "crates"),
+        concat!("static.", "crates"),
+    ];
+    let mut stack = vec![root()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            if name == "target" || name.starts_with('.') && name != ".ci" && name != ".cargo" {
+                continue;
+            }
+            if path.is_dir() {
+                stack.push(path);
+            } else if let Ok(text) = std::fs::read_to_string(&path) {
+                if name == "Cargo.lock" {
+                    continue;
+                }
+                for f in forbidden {
+                    assert!(
+                        !text.contains(f),
+                        "{} names a registry host",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+}
