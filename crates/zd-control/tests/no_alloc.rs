@@ -1,28 +1,11 @@
 //! `SerialTracker::step` does not allocate (counting global allocator, 10 000 steps).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use zd_control::path::{Circle, DesiredPath, FixedOrientation};
 use zd_control::{example1, Algorithm, Derivative, SerialTracker, TrackerConfig};
 use zd_kinematics::{samples, Task};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: zd_testkit::CountingAllocator = zd_testkit::CountingAllocator;
 
 #[test]
 fn ten_thousand_steps_allocate_nothing() {
@@ -58,7 +41,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let mut q = samples::PANDA_READY;
     let mut qn = [0.0; 7];
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = zd_testkit::allocations();
     for k in 0..10_000 {
         let t = k as f64 * tau;
         let s = clover.sample(t);
@@ -69,6 +52,6 @@ fn ten_thousand_steps_allocate_nothing() {
         pose.step(&circle.sample(t), &q, &mut qn).unwrap();
         q = qn;
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(q.iter().all(|v| v.is_finite()));
 }

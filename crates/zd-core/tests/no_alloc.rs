@@ -1,27 +1,10 @@
 //! The stepper and the solver do not allocate per step (counting global allocator).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use zd_core::convergence::CubicProblem as Cubic;
 use zd_core::{catalogue, BackwardEstimator, DerivativeMode, SolverConfig, Stepper, ZdSolver};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: zd_testkit::CountingAllocator = zd_testkit::CountingAllocator;
 
 #[test]
 fn steps_do_not_allocate() {
@@ -45,7 +28,7 @@ fn steps_do_not_allocate() {
     let (mut x, mut next, mut est) = ([0.1; 4], [0.0; 4], [0.0; 4]);
     let (mut y, mut ynext, mut z, mut znext) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = zd_testkit::allocations();
     for k in 0..10_000 {
         let t = k as f64 * 0.01;
         stepper.step(&x, &[0.01; 4], &mut next).unwrap();
@@ -57,7 +40,7 @@ fn steps_do_not_allocate() {
         solver_e.step(&mut estimated, &z, t, &mut znext).unwrap();
         z = znext;
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = zd_testkit::allocations();
     assert_eq!(after - before, 0, "allocations during 10 000 steps");
     assert!(y.iter().chain(&z).all(|v| v.is_finite()));
 }

@@ -145,6 +145,14 @@ pub enum KinematicsError {
         /// First bad index.
         index: usize,
     },
+    /// Stewart forward kinematics did not reach its tolerance.
+    #[error("forward kinematics did not converge: residual {residual:.3e} m after {iterations} iterations (unreachable leg lengths or a singular pose)")]
+    NotConverged {
+        /// Iterations made.
+        iterations: usize,
+        /// Largest leg residual at the last iterate (m).
+        residual: f64,
+    },
     /// A parameter outside its domain.
     #[error("{what} = {value} is invalid: {reason}")]
     InvalidParameter {

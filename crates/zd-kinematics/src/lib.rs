@@ -5,6 +5,7 @@ mod error;
 mod frame;
 pub mod samples;
 pub mod serial;
+pub mod stewart;
 
 pub use error::{KinematicsError, Result};
 pub use frame::Frame;

@@ -1,26 +1,10 @@
 //! FK and Jacobian do not allocate after setup (counting global allocator).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::{samples, Task};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: zd_testkit::CountingAllocator = zd_testkit::CountingAllocator;
 
 #[test]
 fn fk_and_jacobian_do_not_allocate() {
@@ -30,7 +14,7 @@ fn fk_and_jacobian_do_not_allocate() {
     let mut q = samples::PANDA_READY;
     let mut pos = [0.0; 3];
     let mut sum = 0.0;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = zd_testkit::allocations();
     for k in 0..10_000 {
         q[0] = 1e-4 * k as f64;
         panda.compute_jacobian(&mut dp, &q).unwrap();
@@ -38,6 +22,30 @@ fn fk_and_jacobian_do_not_allocate() {
         dp.task_position(Task::Pose, &mut pos);
         sum += dp.task_jacobian(Task::Position)[0] + dq.jacobian()[0] + pos[2];
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(zd_testkit::allocations() - before, 0);
+    assert!(sum.is_finite());
+}
+
+#[test]
+fn stewart_ik_and_warm_fk_do_not_allocate() {
+    let g = StewartGeometry::default();
+    let mut d = StewartData::default();
+    let mut pose = PlatformPose::home();
+    let mut sum = 0.0;
+    let before = zd_testkit::allocations();
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-3;
+        let target = PlatformPose::from_xyz_rpy(
+            [0.1 * t.sin(), 0.1 * t.cos() - 0.1, 1.0],
+            [0.0, 0.0, 0.05 * t.sin()],
+        )
+        .unwrap();
+        g.ik_jacobian(&target, &mut d).unwrap();
+        let legs = *d.legs();
+        let (found, _) = g.forward_kinematics(&legs, &pose, &mut d).unwrap();
+        pose = found;
+        sum += d.smallest_singular_value();
+    }
+    assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(sum.is_finite());
 }
