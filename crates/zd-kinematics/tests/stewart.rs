@@ -127,8 +127,8 @@ fn far_guess_and_unreachable_legs_end_in_bounded_time() {
         Ok((p, _)) => {
             // Converged: then to a pose with exactly these legs.
             g.inverse_kinematics(&p, &mut d).unwrap();
-            for i in 0..6 {
-                assert!((d.legs()[i] - legs[i]).abs() < 1e-12);
+            for (got, want) in d.legs().iter().zip(&legs) {
+                assert!((got - want).abs() < 1e-12);
             }
         }
         Err(e) => assert!(matches!(e, KinematicsError::NotConverged { .. }), "{e}"),
