@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Map, Value};
-use zd_control::{example1, Algorithm, Derivative};
+use zd_control::{example1, example2, Algorithm, Derivative};
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
 use zd_core::{DerivativeMode, SolverConfig, CATALOGUE};
 
@@ -308,8 +308,21 @@ fn solver_section(mode: DerivativeMode, quick: bool) -> Result<Section> {
     })
 }
 
-/// Example 1 (SPEC §4): MSSTE and ACTPU over the τ grid, slopes over τ ≤ 10 ms.
-fn example1_section(derivative: Derivative, quick: bool, progress: &Progress) -> Result<Section> {
+/// Which example a section runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Example {
+    One,
+    Two,
+}
+
+/// Example 1 (SPEC §4) or Example 2 (SPEC §5): MSSTE and ACTPU over the τ
+/// grid, slopes over τ ≤ 10 ms.
+fn example_section(
+    example: Example,
+    derivative: Derivative,
+    quick: bool,
+    progress: &Progress,
+) -> Result<Section> {
     let taus: Vec<f64> = if quick {
         vec![0.01, 0.005, 0.0025]
     } else {
@@ -319,35 +332,51 @@ fn example1_section(derivative: Derivative, quick: bool, progress: &Progress) ->
         Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
         Derivative::Unknown => &["ZD-I", "ZD-II", "ZD-III"],
     };
+    let label = match example {
+        Example::One => "example1",
+        Example::Two => "example2",
+    };
     let mut series = Vec::new();
     for name in names {
         let algorithm = Algorithm::parse(name).context("catalogue algorithm")?;
         let (mut msste, mut actpu) = (Vec::new(), Vec::new());
         for &tau in &taus {
-            let r = example1::run(algorithm, derivative, tau)
-                .with_context(|| format!("Example 1, {name}, tau = {tau}"))?;
+            let r = match example {
+                Example::One => example1::run(algorithm, derivative, tau),
+                Example::Two => example2::run(algorithm, derivative, tau),
+            }
+            .with_context(|| format!("{label}, {name}, tau = {tau}"))?;
             msste.push(r.msste);
             actpu.push(r.timing.mean_ns);
-            progress.tick(&format!("example1 {name} tau={}ms", trim_float(tau * 1e3)));
+            progress.tick(&format!("{label} {name} tau={}ms", trim_float(tau * 1e3)));
         }
-        let mut s = Series::new(name, algorithm.expected_order() as f64, &taus, msste, 0.01);
+        let expected = algorithm.expected_order() as f64;
+        let mut s = Series::new(name, expected, &taus, msste, 0.01);
         s.actpu_ns = Some(actpu);
         series.push(s);
     }
-    let (label, key) = match derivative {
+    let (mode, key) = match derivative {
         Derivative::Known => ("known", "derivative_known"),
         Derivative::Unknown => (
             "unknown (backward differences of order p)",
             "derivative_unknown",
         ),
     };
-    Ok(Section {
-        title: format!(
-            "Example 1: planar 5-link arm, four-leaf clover, h = {}, T = {} s, derivative {label}: MSSTE (m)",
+    let title = match example {
+        Example::One => format!(
+            "Example 1: planar 5-link arm, four-leaf clover, h = {}, T = {} s",
             example1::H,
             example1::DURATION
         ),
-        key: vec!["examples".into(), "example1".into(), key.into()],
+        Example::Two => format!(
+            "Example 2: Stewart platform, cylinder rose, two laps from home, h = {}, T = {:.2} s",
+            example2::H,
+            example2::duration()
+        ),
+    };
+    Ok(Section {
+        title: format!("{title}, derivative {mode}: MSSTE (m)"),
+        key: vec!["examples".into(), label.into(), key.into()],
         error_key: "msste",
         series,
     })
@@ -391,14 +420,16 @@ impl Progress {
 /// Runs every check.
 pub fn run(opts: &Options) -> Result<Report> {
     let per_grid = if opts.quick { 3 } else { example1::TAUS.len() };
-    let progress = Progress::new(7 * per_grid, !opts.quick);
+    let progress = Progress::new(14 * per_grid, !opts.quick);
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),
             solver_section(DerivativeMode::Known, opts.quick)?,
             solver_section(DerivativeMode::Estimated, opts.quick)?,
-            example1_section(Derivative::Known, opts.quick, &progress)?,
-            example1_section(Derivative::Unknown, opts.quick, &progress)?,
+            example_section(Example::One, Derivative::Known, opts.quick, &progress)?,
+            example_section(Example::One, Derivative::Unknown, opts.quick, &progress)?,
+            example_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
+            example_section(Example::Two, Derivative::Unknown, opts.quick, &progress)?,
         ],
     })
 }
@@ -446,20 +477,22 @@ mod tests {
             .unwrap();
         assert!((s - 4.0).abs() < TOLERANCE);
         assert_eq!(j["formulas"]["lzlm-2018"]["expected_slope"], 3.0);
-        let ex = &j["examples"]["example1"];
-        for (mode, names) in [
-            ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III"][..]),
-            ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III"][..]),
-        ] {
-            for name in names {
-                let s = &ex[mode][*name];
-                assert_eq!(s["taus"].as_array().unwrap().len(), 3, "{mode} {name}");
-                assert_eq!(s["msste"].as_array().unwrap().len(), 3);
-                assert!(s["actpu_ns"][0].as_f64().unwrap() > 0.0);
-                assert!(s["slope"].as_f64().is_some());
+        for example in ["example1", "example2"] {
+            let ex = &j["examples"][example];
+            for (mode, names) in [
+                ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III"][..]),
+                ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III"][..]),
+            ] {
+                for name in names {
+                    let s = &ex[mode][*name];
+                    assert_eq!(s["taus"].as_array().unwrap().len(), 3, "{mode} {name}");
+                    assert_eq!(s["msste"].as_array().unwrap().len(), 3);
+                    assert!(s["actpu_ns"][0].as_f64().unwrap() > 0.0);
+                    assert!(s["slope"].as_f64().is_some());
+                }
             }
+            assert!(ex["derivative_unknown"]["NI"].is_null());
         }
-        assert!(ex["derivative_unknown"]["NI"].is_null());
     }
 
     #[test]

@@ -25,6 +25,18 @@ pub enum ControlError {
         /// Upper limit.
         max: f64,
     },
+    /// A commanded leg length outside the platform's limits under `LimitPolicy::Error`.
+    #[error("leg {leg} would move to {value:.6} m, outside its limits [{min}, {max}]")]
+    LegLimit {
+        /// Leg number, 1 to 6.
+        leg: usize,
+        /// The commanded length.
+        value: f64,
+        /// Shortest leg.
+        min: f64,
+        /// Longest leg.
+        max: f64,
+    },
     /// A configuration value that cannot be used.
     #[error("{field}: {reason}")]
     InvalidConfig {

@@ -3,10 +3,14 @@
 
 mod error;
 pub mod example1;
+pub mod example2;
 pub mod path;
 pub mod run;
 pub mod tracker;
 
 pub use error::{ControlError, Result};
 pub use run::{run_closed_loop, run_wall_clock, RunOptions, RunSummary};
-pub use tracker::{Algorithm, Derivative, LimitPolicy, SerialTracker, StepInfo, TrackerConfig};
+pub use tracker::{
+    Algorithm, Derivative, LimitPolicy, SerialTracker, StepInfo, StewartConfig, StewartTracker,
+    Tracker, TrackerConfig, TrackerStats,
+};

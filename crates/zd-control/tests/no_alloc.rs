@@ -1,7 +1,9 @@
 //! `SerialTracker::step` does not allocate (counting global allocator, 10 000 steps).
 
 use zd_control::path::{Circle, DesiredPath, FixedOrientation};
-use zd_control::{example1, Algorithm, Derivative, SerialTracker, TrackerConfig};
+use zd_control::{
+    example1, example2, Algorithm, Derivative, SerialTracker, StewartTracker, TrackerConfig,
+};
 use zd_kinematics::{samples, Task};
 
 #[global_allocator]
@@ -40,6 +42,20 @@ fn ten_thousand_steps_allocate_nothing() {
     let mut next = [0.0; 5];
     let mut q = samples::PANDA_READY;
     let mut qn = [0.0; 7];
+    let rose = example2::path();
+    let mut stewart: Vec<StewartTracker> = [Derivative::Known, Derivative::Unknown]
+        .map(|d| {
+            StewartTracker::new(
+                example2::geometry(),
+                example2::config(Algorithm::parse("ZD-III").unwrap(), d, tau),
+                example2::pose0(),
+            )
+            .unwrap()
+        })
+        .into();
+    let legs0 = stewart[0].legs_at(&example2::pose0()).unwrap();
+    let mut legs = [legs0; 2];
+    let mut ln = [0.0; 6];
 
     let before = zd_testkit::allocations();
     for k in 0..10_000 {
@@ -51,6 +67,10 @@ fn ten_thousand_steps_allocate_nothing() {
         }
         pose.step(&circle.sample(t), &q, &mut qn).unwrap();
         q = qn;
+        for (tracker, l) in stewart.iter_mut().zip(legs.iter_mut()) {
+            tracker.step(&rose.sample(t), l, &mut ln).unwrap();
+            *l = ln;
+        }
     }
     assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(q.iter().all(|v| v.is_finite()));

@@ -1,11 +1,14 @@
 //! Desired paths: a trait and a library (circle, four-leaf clover,
-//! Lissajous, straight line with quintic timing, waypoints from CSV), each
+//! Lissajous, straight line with quintic timing, waypoints from CSV, the
+//! cylinder rose of Example 2), each
 //! with its analytic velocity, plus a fixed orientation for pose tasks.
 
+mod cylinder;
 mod line;
 mod periodic;
 mod waypoints;
 
+pub use cylinder::CylinderRose;
 pub use line::Line;
 pub use periodic::{Circle, Clover, Lissajous};
 pub use waypoints::Waypoints;

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use crate::error::{ControlError, Result};
 use crate::path::DesiredPath;
-use crate::tracker::SerialTracker;
+use crate::tracker::Tracker;
 
 /// The recorded trace of a run: one row per instant `t_0 … t_K`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -80,7 +80,7 @@ pub struct RunSummary {
     pub damped_steps: u64,
     /// Smallest singular value of the task Jacobian seen.
     pub min_sigma: f64,
-    /// `θ_K`.
+    /// The final input `θ_K` (joints, or legs for a Stewart platform).
     pub final_theta: Vec<f64>,
     /// The trace, when asked for.
     pub trace: Option<Trace>,
@@ -95,22 +95,22 @@ pub struct RunOptions {
     pub record_trace: bool,
 }
 
-/// Runs the tracker from `theta0` along `path` for `K = round(T/τ)` updates.
-/// The arm is taken to reach each command: `θ_{k+1}` becomes the next
-/// measured state.
+/// Runs a tracker (serial arm or Stewart platform) from the input `theta0`
+/// (joints or legs) along `path` for `K = round(T/τ)` updates. The robot is
+/// taken to reach each command: `x_{k+1}` becomes the next measured input.
 ///
 /// # Errors
 /// [`ControlError::InvalidConfig`] for a bad duration, [`ControlError::Diverged`]
 /// when the state stops being finite, or any step error.
-pub fn run_closed_loop(
-    tracker: &mut SerialTracker,
+pub fn run_closed_loop<T: Tracker + ?Sized>(
+    tracker: &mut T,
     path: &dyn DesiredPath,
     theta0: &[f64],
     options: RunOptions,
 ) -> Result<RunSummary> {
-    let tau = tracker.config().tau;
+    let tau = tracker.tau();
     let steps = checked_steps(options.duration, tau)?;
-    let n = tracker.chain().dof();
+    let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
     let mut theta = theta0.to_vec();
     let mut next = vec![0.0; n];
@@ -126,12 +126,12 @@ pub fn run_closed_loop(
         let (pos_err, ori_err) = if k < steps {
             let start = Instant::now();
             let info = tracker
-                .step(&desired, &theta, &mut next)
+                .update(&desired, &theta, &mut next)
                 .map_err(|e| diverged(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
             (info.position_error, info.orientation_error)
         } else {
-            tracker.task_error(&theta, &desired)?
+            tracker.error_at(&theta, &desired)?
         };
         // e_k belongs to the steady state when k = j + 1 with j ≥ K/2.
         if k > steps / 2 {
@@ -140,7 +140,7 @@ pub fn run_closed_loop(
         }
         max_error = max_error.max(pos_err);
         if let Some(tr) = &mut trace {
-            let p = tracker.tip_position(&theta)?;
+            let p = tracker.position_at(&theta)?;
             tr.times.push(t);
             tr.thetas.extend_from_slice(&theta);
             tr.actual.extend_from_slice(p.as_slice());
@@ -159,7 +159,7 @@ pub fn run_closed_loop(
     }
     let stats = tracker.stats();
     Ok(RunSummary {
-        algorithm: tracker.config().algorithm.name().to_string(),
+        algorithm: tracker.algorithm_name().to_string(),
         tau,
         steps,
         msste,

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 use super::{checked_steps, diverged, Timing};
 use crate::error::Result;
 use crate::path::DesiredPath;
-use crate::tracker::SerialTracker;
+use crate::tracker::Tracker;
 
 /// What a wall-clock run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,15 +29,15 @@ pub struct WallClockSummary {
 ///
 /// # Errors
 /// As [`super::run_closed_loop`].
-pub fn run_wall_clock(
-    tracker: &mut SerialTracker,
+pub fn run_wall_clock<T: Tracker + ?Sized>(
+    tracker: &mut T,
     path: &dyn DesiredPath,
     theta0: &[f64],
     duration: f64,
 ) -> Result<WallClockSummary> {
-    let tau = tracker.config().tau;
+    let tau = tracker.tau();
     let steps = checked_steps(duration, tau)?;
-    let n = tracker.chain().dof();
+    let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
     let period = Duration::from_secs_f64(tau);
     let mut theta = theta0.to_vec();
@@ -65,7 +65,7 @@ pub fn run_wall_clock(
         jitter.push((start - deadline).as_nanos() as u64);
         let desired = path.sample(k as f64 * tau);
         let info = tracker
-            .step(&desired, &theta, &mut next)
+            .update(&desired, &theta, &mut next)
             .map_err(|e| diverged(e, k, k as f64 * tau))?;
         let end = Instant::now();
         let took = end - start;

@@ -1,0 +1,102 @@
+//! The desired path of Example 2, in cylindrical coordinates.
+
+use nalgebra::Vector3;
+
+use super::{check_finite_param, check_positive_param, DesiredPath, PathSample};
+use crate::Result;
+
+/// `ε = ωt`, `r = a − (a sin kε)²`, `z = (r sin kε)² + z₀`,
+/// `p_d = (r cos ε, r sin ε, z)`; orientation identity. Example 2 is
+/// `ω = 0.6`, `a = 0.2`, `k = 2.5`, `z₀ = 1`: one closed lap in `2π/ω`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CylinderRose {
+    speed: f64,
+    radius: f64,
+    petals: f64,
+    height: f64,
+}
+
+impl CylinderRose {
+    /// A rose with angular speed `speed` (rad/s), radius `radius`, petal
+    /// factor `petals` and base height `height`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for non-finite or non-positive parameters.
+    pub fn new(speed: f64, radius: f64, petals: f64, height: f64) -> Result<Self> {
+        check_positive_param("speed", speed)?;
+        check_positive_param("radius", radius)?;
+        check_positive_param("petals", petals)?;
+        check_finite_param("height", height)?;
+        Ok(Self {
+            speed,
+            radius,
+            petals,
+            height,
+        })
+    }
+
+    /// Example 2's path: `ω = 0.6`, `a = 0.2`, `k = 2.5`, `z₀ = 1`.
+    pub fn example2() -> Self {
+        Self {
+            speed: 0.6,
+            radius: 0.2,
+            petals: 2.5,
+            height: 1.0,
+        }
+    }
+
+    /// Time of one closed lap, `2π/ω`.
+    pub fn lap_time(&self) -> f64 {
+        std::f64::consts::TAU / self.speed
+    }
+}
+
+impl DesiredPath for CylinderRose {
+    fn sample(&self, t: f64) -> PathSample {
+        let (w, a, k) = (self.speed, self.radius, self.petals);
+        let e = w * t;
+        let (se, ce) = e.sin_cos();
+        let (sk, ck) = (k * e).sin_cos();
+        let r = a - (a * sk).powi(2);
+        let dr = -2.0 * a * a * sk * ck * k; // dr/dε
+        let z = (r * sk).powi(2) + self.height;
+        let dz = 2.0 * (r * sk) * (dr * sk + r * k * ck); // dz/dε
+        PathSample::translational(
+            Vector3::new(r * ce, r * se, z),
+            w * Vector3::new(dr * ce - r * se, dr * se + r * ce, dz),
+        )
+    }
+    fn name(&self) -> &str {
+        "cylinder-rose"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn example2_path_matches_its_definition() {
+        let p = CylinderRose::example2();
+        assert_relative_eq!(p.sample(0.0).position, Vector3::new(0.2, 0.0, 1.0));
+        assert_relative_eq!(p.lap_time(), std::f64::consts::TAU / 0.6);
+        let t: f64 = 1.3;
+        let eps: f64 = 0.6 * t;
+        let r = 0.2 - (0.2 * (2.5 * eps).sin()).powi(2);
+        let z = (r * (2.5 * eps).sin()).powi(2) + 1.0;
+        assert_relative_eq!(
+            p.sample(t).position,
+            Vector3::new(r * eps.cos(), r * eps.sin(), z),
+            epsilon = 1e-15
+        );
+        // Closed after one lap.
+        assert_relative_eq!(
+            p.sample(p.lap_time()).position,
+            p.sample(0.0).position,
+            epsilon = 1e-14
+        );
+        super::super::tests::check_velocity(&p, &[0.0, 0.4, 3.3, 7.7, 10.0]);
+        assert!(CylinderRose::new(0.6, -0.2, 2.5, 1.0).is_err());
+    }
+}

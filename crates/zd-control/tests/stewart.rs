@@ -1,0 +1,171 @@
+//! The Stewart tracker: Example 2, time-varying orientation, leg limits, bad inputs.
+
+use nalgebra::{Rotation3, Vector3};
+use zd_control::path::{CylinderRose, DesiredPath, PathSample};
+use zd_control::{
+    example2, run_closed_loop, Algorithm, ControlError, Derivative, LimitPolicy, RunOptions,
+    StewartConfig, StewartTracker,
+};
+use zd_core::convergence::loglog_slope;
+use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
+
+fn algo(name: &str) -> Algorithm {
+    Algorithm::parse(name).unwrap()
+}
+
+/// The rose with the platform also turning: `R_d(t) = Rz(0.2 sin t)·Rx(0.1 sin 0.7t)`.
+struct TurningRose(CylinderRose);
+
+impl DesiredPath for TurningRose {
+    fn sample(&self, t: f64) -> PathSample {
+        let mut s = self.0.sample(t);
+        let (a, b) = (0.2 * t.sin(), 0.1 * (0.7 * t).sin());
+        let (da, db) = (0.2 * t.cos(), 0.07 * (0.7 * t).cos());
+        let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), a);
+        let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), b);
+        s.rotation = *(rz * rx).matrix();
+        // ω = ȧ ẑ + Rz(a)·(ḃ x̂), in the base frame.
+        s.angular_velocity = da * Vector3::z() + rz * (db * Vector3::x());
+        s
+    }
+    fn name(&self) -> &str {
+        "turning-rose"
+    }
+}
+
+fn run_turning(name: &str, derivative: Derivative, tau: f64) -> zd_control::RunSummary {
+    let mut c = example2::config(algo(name), derivative, tau);
+    c.derivative = derivative;
+    let mut t = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
+    let legs = t.legs_at(&example2::pose0()).unwrap();
+    let opts = RunOptions {
+        duration: 12.0,
+        record_trace: false,
+    };
+    run_closed_loop(&mut t, &TurningRose(example2::path()), &legs, opts).unwrap()
+}
+
+#[test]
+fn time_varying_orientation_keeps_the_orders() {
+    let taus = [0.01, 0.005, 0.0025];
+    for (name, derivative) in [
+        ("ZD-I", Derivative::Known),
+        ("ZD-III", Derivative::Known),
+        ("ZD-III", Derivative::Unknown),
+    ] {
+        let runs: Vec<_> = taus
+            .iter()
+            .map(|&tau| run_turning(name, derivative, tau))
+            .collect();
+        let pos: Vec<f64> = runs.iter().map(|r| r.msste).collect();
+        let ori: Vec<f64> = runs.iter().map(|r| r.msste_orientation).collect();
+        let expected = algo(name).expected_order() as f64;
+        for (what, e) in [("position", &pos), ("orientation", &ori)] {
+            let slope = loglog_slope(&taus, e, 1e-13).unwrap();
+            assert!(
+                (slope - expected).abs() < 0.2,
+                "{name} {derivative:?} {what}: slope {slope}, {e:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn leg_limit_policies() {
+    // Example 2 needs legs between about 1.0 and 1.2 m; cap them at 1.12 m.
+    let geometry = StewartGeometry::default()
+        .with_leg_limits(0.9, 1.12)
+        .unwrap();
+    let opts = RunOptions {
+        duration: 10.0,
+        record_trace: false,
+    };
+    let run = |policy| {
+        let mut c = example2::config(algo("ZD-II"), Derivative::Known, 0.01);
+        c.leg_limits = policy;
+        let mut t = StewartTracker::new(geometry, c, example2::pose0()).unwrap();
+        let legs = t.legs_at(&example2::pose0()).unwrap();
+        run_closed_loop(&mut t, &example2::path(), &legs, opts)
+    };
+    let clamped = run(LimitPolicy::Clamp).unwrap();
+    assert!(clamped.clamps > 0);
+    assert!(clamped.final_theta.iter().all(|l| (0.9..=1.12).contains(l)));
+    let ignored = run(LimitPolicy::Ignore).unwrap();
+    assert_eq!(ignored.clamps, 0);
+    match run(LimitPolicy::Error).unwrap_err() {
+        ControlError::LegLimit {
+            leg,
+            min,
+            max,
+            value,
+        } => {
+            assert!((1..=6).contains(&leg) && min == 0.9 && max == 1.12 && value > 1.12);
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn bad_inputs_leave_the_tracker_unchanged() {
+    let c = example2::config(algo("ZD-III"), Derivative::Unknown, 0.01);
+    let mut a = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
+    let mut b = a.clone();
+    let path = example2::path();
+    let mut la = a.legs_at(&example2::pose0()).unwrap();
+    let mut lb = la;
+    let (mut na, mut nb) = ([0.0; 6], [0.0; 6]);
+    for k in 0..40 {
+        let s = path.sample(k as f64 * 0.01);
+        if k == 10 {
+            let mut bad = la;
+            bad[4] = f64::NAN;
+            assert!(matches!(
+                a.step(&s, &bad, &mut na),
+                Err(ControlError::NotFinite { .. })
+            ));
+            let far = [5.0, 0.1, 5.0, 0.1, 5.0, 0.1];
+            assert!(
+                a.step(&s, &far, &mut na).is_err(),
+                "unreachable legs: FK fails, typed"
+            );
+            let mut nan_sample = s;
+            nan_sample.rotation[(1, 1)] = f64::NAN;
+            assert!(a.step(&nan_sample, &la, &mut na).is_err());
+            assert!(a.step(&s, &la[..5], &mut na).is_err());
+        }
+        a.step(&s, &la, &mut na).unwrap();
+        b.step(&s, &lb, &mut nb).unwrap();
+        assert_eq!(na, nb, "step {k}");
+        la = na;
+        lb = nb;
+    }
+    assert!(StewartTracker::new(
+        example2::geometry(),
+        StewartConfig::new(algo("ZD-III"), -1.0),
+        example2::pose0()
+    )
+    .is_err());
+    let mut unstable = example2::config(algo("ZD-III"), Derivative::Known, 0.01);
+    unstable.h = 0.5;
+    let e = StewartTracker::new(example2::geometry(), unstable, example2::pose0()).unwrap_err();
+    assert!(e.to_string().contains("stable range"), "{e}");
+    let mut nan_pose = PlatformPose::home();
+    nan_pose.position.x = f64::NAN;
+    assert!(StewartTracker::new(example2::geometry(), c, nan_pose).is_err());
+}
+
+#[test]
+fn sensor_pose_and_fk_pose_give_the_same_command() {
+    let c = example2::config(algo("ZD-III"), Derivative::Known, 0.01);
+    let mut a = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
+    let mut b = a.clone();
+    let s = example2::path().sample(0.0);
+    let legs = a.legs_at(&example2::pose0()).unwrap();
+    let (mut na, mut nb) = ([0.0; 6], [0.0; 6]);
+    a.step(&s, &legs, &mut na).unwrap();
+    b.step_with_pose(&s, &legs, &example2::pose0(), &mut nb)
+        .unwrap();
+    for (x, y) in na.iter().zip(&nb) {
+        assert!((x - y).abs() < 1e-12);
+    }
+}
