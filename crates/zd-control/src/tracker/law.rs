@@ -137,12 +137,12 @@ impl Law {
         }
         match self.derivative {
             Derivative::Known => {
-                for i in 0..pd {
-                    u[i] = self.tau * desired.velocity[i];
+                for (ui, v) in u[..pd].iter_mut().zip(desired.velocity.iter()) {
+                    *ui = self.tau * v;
                 }
                 if self.shape.orientation {
-                    for i in 0..3 {
-                        u[pd + i] = self.tau * desired.angular_velocity[i];
+                    for (ui, w) in u[pd..pd + 3].iter_mut().zip(desired.angular_velocity.iter()) {
+                        *ui = self.tau * w;
                     }
                 }
             }
