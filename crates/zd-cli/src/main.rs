@@ -25,6 +25,9 @@ enum Command {
     Kinematics(commands::kinematics::KinematicsArgs),
     /// Run look-ahead tracking from a scenario file (TOML).
     Track(commands::track::TrackArgs),
+    /// Stewart platform kinematics: ik (pose to legs), fk (legs to pose).
+    #[command(subcommand)]
+    Stewart(commands::stewart::StewartCommand),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Command::Formula(cmd) => commands::formula::run(cmd),
         Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Track(args) => commands::track::run(args),
+        Command::Stewart(cmd) => commands::stewart::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,8 +8,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::Deserialize;
-use zd_control::path::{Circle, Clover, DesiredPath, FixedOrientation, Line, Lissajous, Waypoints};
-use zd_control::{Algorithm, Derivative, LimitPolicy, SerialTracker, TrackerConfig};
+use zd_control::path::{
+    Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Waypoints,
+};
+use zd_control::{
+    Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tracker,
+    TrackerConfig,
+};
+use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 use zd_kinematics::{ChainSpec, SerialChain, Task};
 
 /// One value or a list (for `tau`).
@@ -26,16 +32,22 @@ pub enum OneOrMany {
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
-    /// URDF file, relative to the scenario file.
-    pub urdf: String,
+    /// `serial` (default) or `stewart`.
+    pub robot: Option<String>,
+    /// Serial arms: URDF file, relative to the scenario file.
+    pub urdf: Option<String>,
     /// Base link.
     pub base: Option<String>,
     /// Tip link.
     pub tip: Option<String>,
-    /// `planar`, `position` or `pose`.
-    pub task: String,
-    /// Initial joint values (default: the middle of each joint's limits, 0 where unlimited).
+    /// Serial arms: `planar`, `position` or `pose`.
+    pub task: Option<String>,
+    /// Serial arms: initial joint values (default: the middle of each joint's limits, 0 where unlimited).
     pub theta0: Option<Vec<f64>>,
+    /// Stewart platforms: initial pose `[x, y, z]` or `[x, y, z, roll, pitch, yaw]` (default: home).
+    pub pose0: Option<Vec<f64>>,
+    /// Stewart platforms: anchors and leg limits (default: SPEC §5's geometry).
+    pub geometry: Option<GeometrySpec>,
     /// Sampling gap(s) in seconds.
     pub tau: OneOrMany,
     /// Run length in seconds.
@@ -46,10 +58,80 @@ pub struct ScenarioFile {
     pub algorithms: Vec<String>,
     /// `known` or `unknown` (default: known for analytic paths, unknown for waypoints).
     pub derivative: Option<String>,
-    /// `ignore`, `clamp` (default) or `error`.
+    /// `ignore`, `clamp` (default) or `error`, for joint limits.
     pub joint_limits: Option<String>,
+    /// The same for a Stewart platform's leg limits.
+    pub leg_limits: Option<String>,
     /// The desired path.
     pub path: PathSpec,
+}
+
+/// A Stewart geometry table: `[geometry]` in a scenario, or a file for `zd stewart`.
+#[derive(Deserialize, Debug, Clone, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// Six base anchors `[x, y, z]` (base frame, m).
+    pub base_anchors: Option<Vec<Vec<f64>>>,
+    /// Six platform anchors `[x, y, z]` (platform frame, m).
+    pub platform_anchors: Option<Vec<Vec<f64>>>,
+    /// `[min, max]` leg length (m).
+    pub leg_limits: Option<Vec<f64>>,
+}
+
+impl GeometrySpec {
+    /// Reads a geometry file (TOML with the keys of the `[geometry]` table).
+    pub fn load(file: &Path) -> Result<StewartGeometry> {
+        let text = std::fs::read_to_string(file)
+            .with_context(|| format!("cannot read geometry {}", file.display()))?;
+        let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
+        spec.build("").with_context(|| file.display().to_string())
+    }
+
+    /// The geometry; `prefix` names the table in messages (`"geometry."`).
+    pub fn build(&self, prefix: &str) -> Result<StewartGeometry> {
+        let default = StewartGeometry::default();
+        let anchors = |field: &str,
+                       v: &Option<Vec<Vec<f64>>>,
+                       fallback: &[Vector3<f64>; 6]|
+         -> Result<[Vector3<f64>; 6]> {
+            let Some(v) = v else { return Ok(*fallback) };
+            if v.len() != 6 {
+                bail!("{prefix}{field}: needs 6 anchors, got {}", v.len());
+            }
+            let mut out = [Vector3::zeros(); 6];
+            for (i, a) in v.iter().enumerate() {
+                if a.len() != 3 {
+                    bail!(
+                        "{prefix}{field}[{i}]: needs [x, y, z], got {} values",
+                        a.len()
+                    );
+                }
+                if a.iter().any(|x| !x.is_finite()) {
+                    bail!("{prefix}{field}[{i}] is not finite");
+                }
+                out[i] = Vector3::new(a[0], a[1], a[2]);
+            }
+            Ok(out)
+        };
+        let base = anchors("base_anchors", &self.base_anchors, default.base_anchors())?;
+        let platform = anchors(
+            "platform_anchors",
+            &self.platform_anchors,
+            default.platform_anchors(),
+        )?;
+        let g =
+            StewartGeometry::new(base, platform).map_err(|e| anyhow!("{prefix}anchors: {e}"))?;
+        match &self.leg_limits {
+            None => Ok(g),
+            Some(l) if l.len() == 2 => g
+                .with_leg_limits(l[0], l[1])
+                .map_err(|e| anyhow!("{prefix}leg_limits: {e}")),
+            Some(l) => bail!(
+                "{prefix}leg_limits: needs [min, max], got {} values",
+                l.len()
+            ),
+        }
+    }
 }
 
 /// The `[path]` table.
@@ -76,34 +158,56 @@ pub struct PathSpec {
     pub time: Option<f64>,
     /// Waypoints CSV file (`t,x,y[,z]` rows), relative to the scenario file.
     pub file: Option<String>,
+    /// Cylinder rose: angular speed ω (rad/s), default 0.6.
+    pub speed: Option<f64>,
+    /// Cylinder rose: petal factor k, default 2.5.
+    pub petals: Option<f64>,
+    /// Cylinder rose: base height z₀ (m), default 1.
+    pub height: Option<f64>,
     /// Pose tasks: held orientation as roll, pitch, yaw (rad); default: the tip's start orientation.
     pub rpy: Option<Vec<f64>>,
 }
 
+/// The robot of a scenario.
+pub enum Robot {
+    /// A serial arm from URDF.
+    Serial {
+        /// The chain.
+        chain: SerialChain,
+        /// The task.
+        task: Task,
+        /// Initial joints.
+        theta0: Vec<f64>,
+        /// Where the URDF came from.
+        urdf: PathBuf,
+    },
+    /// A Stewart platform.
+    Stewart {
+        /// Its geometry.
+        geometry: StewartGeometry,
+        /// Initial pose.
+        pose0: PlatformPose,
+    },
+}
+
 /// A scenario ready to run.
 pub struct Scenario {
-    /// The chain.
-    pub chain: SerialChain,
-    /// The task.
-    pub task: Task,
-    /// Initial joints.
-    pub theta0: Vec<f64>,
+    /// What is tracked with.
+    pub robot: Robot,
     /// Sampling gaps.
     pub taus: Vec<f64>,
     /// Run length.
     pub duration: f64,
     /// Gain.
     pub h: f64,
-    /// Algorithms in order, with their names as written.
+    /// Algorithms in order.
     pub algorithms: Vec<Algorithm>,
     /// Derivative mode.
     pub derivative: Derivative,
-    /// Joint-limit policy.
+    /// Joint- or leg-limit policy.
     pub limits: LimitPolicy,
     /// The desired path.
     pub path: Box<dyn DesiredPath>,
-    /// Where the URDF came from.
-    pub urdf: PathBuf,
 }
 
 impl Scenario {
@@ -118,35 +222,9 @@ impl Scenario {
     }
 
     fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
-        let urdf = dir.join(&s.urdf);
-        let chain = SerialChain::from_urdf_file(
-            &urdf,
-            &ChainSpec::new(s.base.as_deref(), s.tip.as_deref()),
-        )
-        .map_err(|e| anyhow!("urdf: {e}"))?;
-        let task = Task::parse(&s.task)
-            .ok_or_else(|| anyhow!("task: {:?} is not one of planar, position, pose", s.task))?;
-        let n = chain.dof();
-        let theta0 = match s.theta0 {
-            Some(t) => {
-                if t.len() != n {
-                    bail!(
-                        "theta0: has {} values but the chain has {} actuated joints ({})",
-                        t.len(),
-                        n,
-                        chain.joint_names().join(", ")
-                    );
-                }
-                if let Some(i) = t.iter().position(|v| !v.is_finite()) {
-                    bail!("theta0[{i}] is not finite");
-                }
-                t
-            }
-            None => chain.joint_limits().iter().map(|l| l.middle()).collect(),
-        };
-        let taus = match s.tau {
-            OneOrMany::One(t) => vec![t],
-            OneOrMany::Many(v) => v,
+        let taus = match &s.tau {
+            OneOrMany::One(t) => vec![*t],
+            OneOrMany::Many(v) => v.clone(),
         };
         if taus.is_empty() {
             bail!("tau: the list is empty");
@@ -195,20 +273,135 @@ impl Scenario {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let limits = match s.joint_limits.as_deref() {
-            None | Some("clamp") => LimitPolicy::Clamp,
-            Some("ignore") => LimitPolicy::Ignore,
-            Some("error") => LimitPolicy::Error,
-            Some(other) => bail!("joint_limits: {other:?} is not one of ignore, clamp, error"),
+        let policy = |field: &str, v: &Option<String>| -> Result<LimitPolicy> {
+            Ok(match v.as_deref() {
+                None | Some("clamp") => LimitPolicy::Clamp,
+                Some("ignore") => LimitPolicy::Ignore,
+                Some("error") => LimitPolicy::Error,
+                Some(other) => bail!("{field}: {other:?} is not one of ignore, clamp, error"),
+            })
         };
-        // The tip's start pose anchors paths without an explicit centre.
-        let mut data = chain.data();
-        chain
-            .forward_kinematics(&mut data, &theta0)
-            .map_err(|e| anyhow!("theta0: {e}"))?;
-        let start = data.tip_position();
-        let start_rotation = *data.tip_rotation();
-        let (path, velocity_known) = build_path(&s.path, dir, task, start, start_rotation)?;
+        let (robot, limits, start, start_rotation, task) = match s.robot.as_deref() {
+            None | Some("serial") => {
+                for (field, given) in [
+                    ("pose0", s.pose0.is_some()),
+                    ("geometry", s.geometry.is_some()),
+                    ("leg_limits", s.leg_limits.is_some()),
+                ] {
+                    if given {
+                        bail!("{field}: only for robot = \"stewart\"");
+                    }
+                }
+                let urdf = dir.join(
+                    s.urdf
+                        .as_deref()
+                        .ok_or_else(|| anyhow!("urdf: required for a serial arm"))?,
+                );
+                let chain = SerialChain::from_urdf_file(
+                    &urdf,
+                    &ChainSpec::new(s.base.as_deref(), s.tip.as_deref()),
+                )
+                .map_err(|e| anyhow!("urdf: {e}"))?;
+                let task_name = s.task.as_deref().ok_or_else(|| {
+                    anyhow!("task: required for a serial arm (planar, position or pose)")
+                })?;
+                let task = Task::parse(task_name).ok_or_else(|| {
+                    anyhow!("task: {task_name:?} is not one of planar, position, pose")
+                })?;
+                let n = chain.dof();
+                let theta0 = match &s.theta0 {
+                    Some(t) => {
+                        if t.len() != n {
+                            bail!(
+                                "theta0: has {} values but the chain has {} actuated joints ({})",
+                                t.len(),
+                                n,
+                                chain.joint_names().join(", ")
+                            );
+                        }
+                        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+                            bail!("theta0[{i}] is not finite");
+                        }
+                        t.clone()
+                    }
+                    None => chain.joint_limits().iter().map(|l| l.middle()).collect(),
+                };
+                // The tip's start pose anchors paths without an explicit centre.
+                let mut data = chain.data();
+                chain
+                    .forward_kinematics(&mut data, &theta0)
+                    .map_err(|e| anyhow!("theta0: {e}"))?;
+                let (p, r) = (data.tip_position(), *data.tip_rotation());
+                let limits = policy("joint_limits", &s.joint_limits)?;
+                (
+                    Robot::Serial {
+                        chain,
+                        task,
+                        theta0,
+                        urdf,
+                    },
+                    limits,
+                    p,
+                    r,
+                    task,
+                )
+            }
+            Some("stewart") => {
+                for (field, given) in [
+                    ("urdf", s.urdf.is_some()),
+                    ("base", s.base.is_some()),
+                    ("tip", s.tip.is_some()),
+                    ("task", s.task.is_some()),
+                    ("theta0", s.theta0.is_some()),
+                    ("joint_limits", s.joint_limits.is_some()),
+                ] {
+                    if given {
+                        bail!("{field}: not used for robot = \"stewart\" (the task is the platform pose; use pose0, [geometry], leg_limits)");
+                    }
+                }
+                let geometry = s.geometry.clone().unwrap_or_default().build("geometry.")?;
+                let pose0 = match &s.pose0 {
+                    None => PlatformPose::home(),
+                    Some(v) if v.len() == 3 || v.len() == 6 => {
+                        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                            bail!("pose0[{i}] is not finite");
+                        }
+                        let rpy = if v.len() == 6 {
+                            [v[3], v[4], v[5]]
+                        } else {
+                            [0.0; 3]
+                        };
+                        PlatformPose::from_xyz_rpy([v[0], v[1], v[2]], rpy)
+                            .map_err(|e| anyhow!("pose0: {e}"))?
+                    }
+                    Some(v) => bail!(
+                        "pose0: needs [x, y, z] or [x, y, z, roll, pitch, yaw], got {} values",
+                        v.len()
+                    ),
+                };
+                let limits = policy("leg_limits", &s.leg_limits)?;
+                let mut data = zd_kinematics::stewart::StewartData::default();
+                geometry
+                    .inverse_kinematics(&pose0, &mut data)
+                    .map_err(|e| anyhow!("pose0: {e}"))?;
+                (
+                    Robot::Stewart { geometry, pose0 },
+                    limits,
+                    pose0.position,
+                    pose0.rotation,
+                    Task::Pose,
+                )
+            }
+            Some(other) => bail!("robot: {other:?} is not one of serial, stewart"),
+        };
+        let (path, velocity_known) = build_path(
+            &s.path,
+            dir,
+            task,
+            start,
+            start_rotation,
+            matches!(robot, Robot::Stewart { .. }),
+        )?;
         let derivative = match s.derivative.as_deref() {
             None if velocity_known => Derivative::Known,
             None => Derivative::Unknown,
@@ -216,20 +409,8 @@ impl Scenario {
             Some("unknown") => Derivative::Unknown,
             Some(other) => bail!("derivative: {other:?} is not one of known, unknown"),
         };
-        // Check every tracker can be built (gain range, formula stability) before running any.
-        for (a, name) in algorithms.iter().zip(&s.algorithms) {
-            for &tau in &taus {
-                let mut c = TrackerConfig::new(*a, task, tau);
-                c.h = h;
-                c.derivative = derivative;
-                c.joint_limits = limits;
-                SerialTracker::new(chain.clone(), c).map_err(|e| anyhow!("h: {name}: {e}"))?;
-            }
-        }
-        Ok(Self {
-            chain,
-            task,
-            theta0,
+        let scenario = Self {
+            robot,
             taus,
             duration: s.duration,
             h,
@@ -237,8 +418,81 @@ impl Scenario {
             derivative,
             limits,
             path,
-            urdf,
-        })
+        };
+        // Build every tracker once (gain range, formula stability) before running any.
+        for (a, name) in scenario.algorithms.iter().zip(&s.algorithms) {
+            for &tau in &scenario.taus {
+                scenario
+                    .tracker(*a, tau)
+                    .map_err(|e| anyhow!("h: {name}: {e}"))?;
+            }
+        }
+        Ok(scenario)
+    }
+
+    /// A tracker for `algorithm` at `tau`, with the input it starts from.
+    pub fn tracker(
+        &self,
+        algorithm: Algorithm,
+        tau: f64,
+    ) -> zd_control::Result<(Box<dyn Tracker>, Vec<f64>)> {
+        match &self.robot {
+            Robot::Serial {
+                chain,
+                task,
+                theta0,
+                ..
+            } => {
+                let mut c = TrackerConfig::new(algorithm, *task, tau);
+                c.h = self.h;
+                c.derivative = self.derivative;
+                c.joint_limits = self.limits;
+                Ok((
+                    Box::new(SerialTracker::new(chain.clone(), c)?),
+                    theta0.clone(),
+                ))
+            }
+            Robot::Stewart { geometry, pose0 } => {
+                let mut c = StewartConfig::new(algorithm, tau);
+                c.h = self.h;
+                c.derivative = self.derivative;
+                c.leg_limits = self.limits;
+                let mut t = StewartTracker::new(*geometry, c, *pose0)?;
+                let legs = t.legs_at(pose0)?.to_vec();
+                Ok((Box::new(t), legs))
+            }
+        }
+    }
+
+    /// One line describing the robot and the task.
+    pub fn describe(&self) -> String {
+        match &self.robot {
+            Robot::Serial {
+                chain, task, urdf, ..
+            } => format!(
+                "{} ({} joints, task {}, path {}, derivative {:?}, h = {})",
+                urdf.display(),
+                chain.dof(),
+                task.name(),
+                self.path.name(),
+                self.derivative,
+                self.h
+            ),
+            Robot::Stewart { .. } => format!(
+                "Stewart platform (6 legs, pose task, path {}, derivative {:?}, h = {})",
+                self.path.name(),
+                self.derivative,
+                self.h
+            ),
+        }
+    }
+
+    /// The task the trackers control.
+    pub fn task(&self) -> Task {
+        match &self.robot {
+            Robot::Serial { task, .. } => *task,
+            Robot::Stewart { .. } => Task::Pose,
+        }
     }
 }
 
@@ -279,6 +533,7 @@ fn build_path(
     task: Task,
     start: Vector3<f64>,
     start_rotation: Matrix3<f64>,
+    stewart: bool,
 ) -> Result<(Box<dyn DesiredPath>, bool)> {
     let start = if task == Task::Planar {
         Vector3::new(start.x, start.y, 0.0)
@@ -343,9 +598,19 @@ fn build_path(
                 .ok_or_else(|| anyhow!("path.file is required for kind = \"waypoints\""))?;
             Box::new(Waypoints::from_csv_file(&dir.join(file)).map_err(path_err)?)
         }
-        other => {
-            bail!("path.kind: {other:?} is not one of circle, clover, lissajous, line, waypoints")
+        "cylinder-rose" => {
+            let rose = CylinderRose::new(
+                p.speed.unwrap_or(0.6),
+                p.radius.unwrap_or(0.2),
+                p.petals.unwrap_or(2.5),
+                p.height.unwrap_or(1.0),
+            )
+            .map_err(path_err)?;
+            Box::new(rose)
         }
+        other => bail!(
+            "path.kind: {other:?} is not one of circle, clover, lissajous, line, waypoints, cylinder-rose"
+        ),
     };
     let known = translational.velocity_known();
     if task != Task::Pose {
@@ -355,6 +620,8 @@ fn build_path(
         return Ok((translational, known));
     }
     let rotation = match &p.rpy {
+        // A platform holds R_d = I unless told otherwise (Example 2); an arm its start orientation.
+        None if stewart => Matrix3::identity(),
         None => start_rotation,
         Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
             *Rotation3::from_euler_angles(v[0], v[1], v[2]).matrix()

@@ -2,4 +2,5 @@
 
 pub mod formula;
 pub mod kinematics;
+pub mod stewart;
 pub mod track;

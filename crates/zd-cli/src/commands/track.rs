@@ -5,11 +5,14 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
-use zd_control::{run_closed_loop, RunOptions, RunSummary, SerialTracker, TrackerConfig};
+use zd_control::run::Trace;
+use zd_control::{run_closed_loop, RunOptions, RunSummary};
+use zd_kinematics::stewart::StewartGeometry;
+use zd_kinematics::SerialChain;
 use zd_kinematics::Task;
 
 use crate::plot::{self, Panel, Series};
-use crate::scenario::Scenario;
+use crate::scenario::{Robot, Scenario};
 
 /// Arguments of `zd track`.
 #[derive(Args)]
@@ -22,7 +25,8 @@ pub struct TrackArgs {
     /// Write the traces of all runs as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Draw the first run (arm motion, actual and desired path) as SVG.
+    /// Draw the first run (robot motion, actual and desired path) and every
+    /// algorithm's error at the first tau, as SVG.
     #[arg(long)]
     plot: Option<PathBuf>,
 }
@@ -54,15 +58,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let mut runs = Vec::new();
     for algorithm in &scenario.algorithms {
         for &tau in &scenario.taus {
-            let mut c = TrackerConfig::new(*algorithm, scenario.task, tau);
-            c.h = scenario.h;
-            c.derivative = scenario.derivative;
-            c.joint_limits = scenario.limits;
-            let mut tracker = SerialTracker::new(scenario.chain.clone(), c)?;
+            let (mut tracker, x0) = scenario.tracker(*algorithm, tau)?;
             let r = run_closed_loop(
-                &mut tracker,
+                tracker.as_mut(),
                 &*scenario.path,
-                &scenario.theta0,
+                &x0,
                 RunOptions {
                     duration: scenario.duration,
                     record_trace: record,
@@ -101,16 +101,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
             serde_json::to_string_pretty(&serde_json::json!({ "runs": rows }))?
         );
     } else {
-        println!(
-            "{} ({} joints, task {}, path {}, derivative {:?}, h = {})",
-            scenario.urdf.display(),
-            scenario.chain.dof(),
-            scenario.task.name(),
-            scenario.path.name(),
-            scenario.derivative,
-            scenario.h
-        );
-        let ori = scenario.task == Task::Pose;
+        println!("{}", scenario.describe());
+        let ori = scenario.task() == Task::Pose;
         print!(
             "{:<10} {:>9} {:>12} {:>12}",
             "algorithm", "tau (ms)", "MSSTE (m)", "max err (m)"
@@ -165,19 +157,34 @@ fn csv(runs: &[RunSummary]) -> String {
     out
 }
 
-/// Fig. 1 of the paper for the first run: the arm at regular instants and
-/// the actual against the desired tip path (top view for spatial arms); and
-/// the error over time of every algorithm at the first τ.
+/// The paper's Fig. 1 (serial arms) or Fig. 2 (Stewart platform) for the
+/// first run, beside the error over time of every algorithm at the first τ.
 fn figure(scenario: &Scenario, runs: &[RunSummary]) -> Result<String> {
     let run = &runs[0];
     let trace = run.trace.as_ref().context("no trace recorded")?;
-    let chain = &scenario.chain;
+    let left = match &scenario.robot {
+        Robot::Serial { chain, task, .. } => arm_panel(chain, *task, run, trace)?,
+        Robot::Stewart { geometry, .. } => stewart_panel(geometry, run, trace),
+    };
+    let mut panels = vec![left];
+    if let Robot::Stewart { .. } = &scenario.robot {
+        panels.push(legs_panel(run, trace));
+    }
+    panels.push(error_panel(runs, run.tau));
+    Ok(plot::render(&panels))
+}
+
+const COLORS: [&str; 6] = [
+    "#d62728", "#ff7f0e", "#2ca02c", "#1f77b4", "#9467bd", "#8c564b",
+];
+
+/// The arm at 24 instants with the actual and desired tip paths (top view for spatial arms).
+fn arm_panel(chain: &SerialChain, task: Task, run: &RunSummary, trace: &Trace) -> Result<Panel> {
     let mut data = chain.data();
     let n = trace.dof;
     let rows = trace.times.len();
-    let mut arms = Vec::new();
-    let every = (rows / 24).max(1);
-    for k in (0..rows).step_by(every) {
+    let mut series = Vec::new();
+    for k in (0..rows).step_by((rows / 24).max(1)) {
         chain.forward_kinematics(&mut data, &trace.thetas[k * n..(k + 1) * n])?;
         let mut pts = vec![[0.0, 0.0]];
         for j in 0..chain.joints().len() {
@@ -187,12 +194,12 @@ fn figure(scenario: &Scenario, runs: &[RunSummary]) -> Result<String> {
         }
         let tip = data.tip_position();
         pts.push([tip.x, tip.y]);
-        arms.push(Series {
+        series.push(Series {
             points: pts,
             color: "#9a9a9a",
             dash: "",
             width: 1.0,
-            label: if arms.is_empty() {
+            label: if series.is_empty() {
                 "arm".into()
             } else {
                 String::new()
@@ -205,34 +212,134 @@ fn figure(scenario: &Scenario, runs: &[RunSummary]) -> Result<String> {
             .map(|k| [v[3 * k], v[3 * k + 1]])
             .collect::<Vec<_>>()
     };
-    let mut motion = arms;
-    motion.push(Series {
-        points: xy(&trace.desired),
-        color: "#d62728",
-        dash: "6 4",
-        width: 2.0,
-        label: "desired".into(),
-        dots: false,
-    });
-    motion.push(Series {
-        points: xy(&trace.actual),
-        color: "#1f77b4",
-        dash: "2 3",
-        width: 2.0,
-        label: "actual".into(),
-        dots: false,
-    });
-    let view = if scenario.task == Task::Planar {
+    series.extend(paths(xy(&trace.desired), xy(&trace.actual)));
+    let view = if task == Task::Planar {
         ""
     } else {
         " (top view)"
     };
-    const COLORS: [&str; 6] = [
-        "#d62728", "#ff7f0e", "#2ca02c", "#1f77b4", "#9467bd", "#8c564b",
-    ];
-    let errors: Vec<Series> = runs
+    Ok(Panel {
+        title: format!(
+            "{} at tau = {} ms: arm and tip path{view}",
+            run.algorithm,
+            run.tau * 1e3
+        ),
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        equal_aspect: true,
+        series,
+    })
+}
+
+fn paths(desired: Vec<[f64; 2]>, actual: Vec<[f64; 2]>) -> [Series; 2] {
+    [
+        Series {
+            points: desired,
+            color: "#d62728",
+            dash: "6 4",
+            width: 2.0,
+            label: "desired".into(),
+            dots: false,
+        },
+        Series {
+            points: actual,
+            color: "#1f77b4",
+            dash: "2 3",
+            width: 2.0,
+            label: "actual".into(),
+            dots: false,
+        },
+    ]
+}
+
+/// An oblique view of the platform (base, legs and platform at the start
+/// and at the end) and of the desired and actual 3-D paths.
+fn stewart_panel(geometry: &StewartGeometry, run: &RunSummary, trace: &Trace) -> Panel {
+    // Oblique projection: x right, y receding at 30°, z up (exaggerated ×4 so the path's height shows).
+    let proj = |p: [f64; 3]| {
+        [
+            p[0] + 0.5 * p[1] * 0.866,
+            4.0 * (p[2] - 1.0) + 0.5 * p[1] * 0.5,
+        ]
+    };
+    let rows = trace.times.len();
+    let pt = |v: &[f64], k: usize| [v[3 * k], v[3 * k + 1], v[3 * k + 2]];
+    let desired = (0..rows).map(|k| proj(pt(&trace.desired, k))).collect();
+    let actual = (0..rows).map(|k| proj(pt(&trace.actual, k))).collect();
+    let mut series: Vec<Series> = paths(desired, actual).into();
+    let ring = |pts: Vec<[f64; 2]>, color: &'static str, label: &str| Series {
+        points: pts,
+        color,
+        dash: "",
+        width: 1.0,
+        label: label.into(),
+        dots: true,
+    };
+    let base: Vec<[f64; 2]> = geometry
+        .base_anchors()
         .iter()
-        .filter(|r| r.tau == run.tau)
+        .chain(std::iter::once(&geometry.base_anchors()[0]))
+        .map(|a| proj([a.x, a.y, 1.0 - 0.05]))
+        .collect();
+    series.push(ring(base, "#555555", "base (lowered for view)"));
+    for (k, label) in [(0, "platform at t = 0"), (rows - 1, "platform at the end")] {
+        let p = pt(&trace.actual, k);
+        let ring_pts: Vec<[f64; 2]> = geometry
+            .platform_anchors()
+            .iter()
+            .chain(std::iter::once(&geometry.platform_anchors()[0]))
+            .map(|b| proj([p[0] + b.x, p[1] + b.y, p[2]]))
+            .collect();
+        series.push(ring(
+            ring_pts,
+            if k == 0 { "#9a9a9a" } else { "#2ca02c" },
+            label,
+        ));
+    }
+    Panel {
+        title: format!(
+            "{} at tau = {} ms: platform path (oblique view, z x4)",
+            run.algorithm,
+            run.tau * 1e3
+        ),
+        x_label: "x + 0.43 y (m)".into(),
+        y_label: "4 (z - 1) + 0.25 y (m)".into(),
+        equal_aspect: true,
+        series,
+    }
+}
+
+/// The six leg lengths over time.
+fn legs_panel(run: &RunSummary, trace: &Trace) -> Panel {
+    let series = (0..6)
+        .map(|leg| Series {
+            points: trace
+                .times
+                .iter()
+                .enumerate()
+                .map(|(k, t)| [*t, trace.thetas[k * 6 + leg]])
+                .collect(),
+            color: COLORS[leg],
+            dash: "",
+            width: 1.2,
+            label: format!("leg {}", leg + 1),
+            dots: false,
+        })
+        .collect();
+    Panel {
+        title: format!("{}: leg lengths", run.algorithm),
+        x_label: "t (s)".into(),
+        y_label: "l (m)".into(),
+        equal_aspect: false,
+        series,
+    }
+}
+
+/// log10 of the position error over time, one curve per algorithm at `tau`.
+fn error_panel(runs: &[RunSummary], tau: f64) -> Panel {
+    let series = runs
+        .iter()
+        .filter(|r| r.tau == tau)
         .enumerate()
         .filter_map(|(i, r)| {
             let tr = r.trace.as_ref()?;
@@ -256,24 +363,11 @@ fn figure(scenario: &Scenario, runs: &[RunSummary]) -> Result<String> {
             })
         })
         .collect();
-    Ok(plot::render(&[
-        Panel {
-            title: format!(
-                "{} at tau = {} ms: arm and tip path{view}",
-                run.algorithm,
-                run.tau * 1e3
-            ),
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            equal_aspect: true,
-            series: motion,
-        },
-        Panel {
-            title: format!("tracking error at tau = {} ms", run.tau * 1e3),
-            x_label: "t (s)".into(),
-            y_label: "log10 |g(theta) - r_d| (m)".into(),
-            equal_aspect: false,
-            series: errors,
-        },
-    ]))
+    Panel {
+        title: format!("tracking error at tau = {} ms", tau * 1e3),
+        x_label: "t (s)".into(),
+        y_label: "log10 position error (m)".into(),
+        equal_aspect: false,
+        series,
+    }
 }

@@ -141,7 +141,10 @@ impl Law {
                     *ui = self.tau * v;
                 }
                 if self.shape.orientation {
-                    for (ui, w) in u[pd..pd + 3].iter_mut().zip(desired.angular_velocity.iter()) {
+                    for (ui, w) in u[pd..pd + 3]
+                        .iter_mut()
+                        .zip(desired.angular_velocity.iter())
+                    {
                         *ui = self.tau * w;
                     }
                 }
