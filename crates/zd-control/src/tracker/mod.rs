@@ -81,7 +81,7 @@ pub enum LimitPolicy {
     /// Clamp it into the limits and count the clamp (the default).
     #[default]
     Clamp,
-    /// Refuse the step with [`ControlError::JointLimit`].
+    /// Refuse the step with [`crate::ControlError::JointLimit`] (or `LegLimit`).
     Error,
 }
 

@@ -1,0 +1,103 @@
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+//! Full real-time updates (the paper's ACTPU) and the Stewart kinematics.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use zd_control::path::{Circle, DesiredPath, FixedOrientation};
+use zd_control::{
+    example1, example2, Algorithm, Derivative, SerialTracker, StewartTracker, TrackerConfig,
+};
+use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
+use zd_kinematics::{samples, Task};
+
+fn stewart(c: &mut Criterion) {
+    let g = StewartGeometry::default();
+    let mut d = StewartData::default();
+    let target = PlatformPose::from_xyz_rpy([0.05, -0.03, 1.02], [0.02, -0.01, 0.03]).unwrap();
+    g.ik_jacobian(&target, &mut d).unwrap();
+    let legs = *d.legs();
+    // A warm start as in a 1 kHz loop: the pose one millisecond earlier on Example 2's path.
+    let path = example2::path();
+    let near = PlatformPose {
+        position: target.position - 1e-3 * path.sample(1.0).velocity,
+        rotation: target.rotation,
+    };
+    let mut grp = c.benchmark_group("stewart");
+    grp.bench_function("ik", |b| {
+        b.iter(|| g.inverse_kinematics(black_box(&target), &mut d).unwrap())
+    });
+    grp.bench_function("ik+jacobian", |b| {
+        b.iter(|| g.ik_jacobian(black_box(&target), &mut d).unwrap())
+    });
+    grp.bench_function("fk-warm", |b| {
+        b.iter(|| {
+            g.forward_kinematics(black_box(&legs), black_box(&near), &mut d)
+                .unwrap()
+        })
+    });
+    for name in ["NI", "ZD-III"] {
+        let cfg = example2::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let mut t = StewartTracker::new(g, cfg, example2::pose0()).unwrap();
+        let mut l = t.legs_at(&example2::pose0()).unwrap();
+        let mut next = [0.0; 6];
+        let mut k = 0u64;
+        grp.bench_function(format!("{name}-update (fk included)"), |b| {
+            b.iter(|| {
+                let s = path.sample(k as f64 * 1e-3);
+                t.step(&s, &l, &mut next).unwrap();
+                l = next;
+                k += 1;
+            })
+        });
+    }
+    grp.finish();
+}
+
+fn serial(c: &mut Criterion) {
+    let mut grp = c.benchmark_group("serial-update");
+    let clover = example1::path();
+    for name in ["NI", "ZD-I", "ZD-II", "ZD-III"] {
+        let cfg = example1::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let mut t = SerialTracker::new(example1::chain(), cfg).unwrap();
+        let mut theta = example1::theta0();
+        let mut next = [0.0; 5];
+        let mut k = 0u64;
+        grp.bench_function(format!("example1-planar5/{name}"), |b| {
+            b.iter(|| {
+                let s = clover.sample(k as f64 * 1e-3);
+                t.step(&s, &theta, &mut next).unwrap();
+                theta = next;
+                k += 1;
+            })
+        });
+    }
+    let panda = samples::panda().unwrap();
+    let mut d = panda.data();
+    panda
+        .forward_kinematics(&mut d, &samples::PANDA_READY)
+        .unwrap();
+    let circle = FixedOrientation {
+        path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
+        rotation: *d.tip_rotation(),
+    };
+    for task in [Task::Position, Task::Pose] {
+        let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);
+        let mut t = SerialTracker::new(panda.clone(), cfg).unwrap();
+        let mut q = samples::PANDA_READY;
+        let mut next = [0.0; 7];
+        let mut k = 0u64;
+        grp.bench_function(format!("panda-7dof-{}/ZD-III", task.name()), |b| {
+            b.iter(|| {
+                let s = circle.sample(k as f64 * 1e-3);
+                t.step(&s, &q, &mut next).unwrap();
+                q = next;
+                k += 1;
+            })
+        });
+    }
+    grp.finish();
+}
+
+criterion_group!(benches, stewart, serial);
+criterion_main!(benches);
