@@ -332,6 +332,44 @@ fn example_section(
         Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
         Derivative::Unknown => &["ZD-I", "ZD-II", "ZD-III"],
     };
+    series_section(example, derivative, names, &taus, "", progress)
+}
+
+/// ZD-IV (the designed 8-instant O(τ⁴) formula): its O(τ⁵) errors reach
+/// rounding level near τ = 1 ms, so it is fitted on its own grid.
+fn zd4_section(
+    example: Example,
+    derivative: Derivative,
+    quick: bool,
+    progress: &Progress,
+) -> Result<Section> {
+    let taus: Vec<f64> = if quick {
+        vec![0.01, 0.005, 0.0025]
+    } else {
+        ZD4_TAUS.to_vec()
+    };
+    series_section(
+        example,
+        derivative,
+        &["ZD-IV"],
+        &taus,
+        " - ZD-IV (formula zd-o4-8, O(tau^4)) on a grid above rounding level",
+        progress,
+    )
+}
+
+/// The τ grid of ZD-IV (s): every MSSTE on it stays above 1e-13 m.
+pub const ZD4_TAUS: [f64; 4] = [0.01, 0.005, 0.0025, 0.002];
+
+fn series_section(
+    example: Example,
+    derivative: Derivative,
+    names: &[&str],
+    taus: &[f64],
+    suffix: &str,
+    progress: &Progress,
+) -> Result<Section> {
+    let taus = taus.to_vec();
     let label = match example {
         Example::One => "example1",
         Example::Two => "example2",
@@ -375,7 +413,7 @@ fn example_section(
         ),
     };
     Ok(Section {
-        title: format!("{title}, derivative {mode}: MSSTE (m)"),
+        title: format!("{title}, derivative {mode}{suffix}: MSSTE (m)"),
         key: vec!["examples".into(), label.into(), key.into()],
         error_key: "msste",
         series,
@@ -420,7 +458,9 @@ impl Progress {
 /// Runs every check.
 pub fn run(opts: &Options) -> Result<Report> {
     let per_grid = if opts.quick { 3 } else { example1::TAUS.len() };
-    let progress = Progress::new(14 * per_grid, !opts.quick);
+    let zd4_grid = if opts.quick { 3 } else { ZD4_TAUS.len() };
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let progress = Progress::new(14 * per_grid + 4 * zd4_grid, !opts.quick && tty);
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),
@@ -430,6 +470,10 @@ pub fn run(opts: &Options) -> Result<Report> {
             example_section(Example::One, Derivative::Unknown, opts.quick, &progress)?,
             example_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
             example_section(Example::Two, Derivative::Unknown, opts.quick, &progress)?,
+            zd4_section(Example::One, Derivative::Known, opts.quick, &progress)?,
+            zd4_section(Example::One, Derivative::Unknown, opts.quick, &progress)?,
+            zd4_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
+            zd4_section(Example::Two, Derivative::Unknown, opts.quick, &progress)?,
         ],
     })
 }
@@ -480,8 +524,8 @@ mod tests {
         for example in ["example1", "example2"] {
             let ex = &j["examples"][example];
             for (mode, names) in [
-                ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III"][..]),
-                ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III"][..]),
+                ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..]),
+                ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..]),
             ] {
                 for name in names {
                     let s = &ex[mode][*name];

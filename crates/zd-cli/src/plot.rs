@@ -170,9 +170,11 @@ fn render_panel(s: &mut String, p: &Panel, x0: f64) {
                 .filter(|q| q[0].is_finite() && q[1].is_finite())
             {
                 let (a, b) = map(q);
+                // A lone point is a marker: draw it large.
+                let r = if se.points.len() == 1 { 6 } else { 2 };
                 let _ = writeln!(
                     s,
-                    r#"<circle cx="{a:.2}" cy="{b:.2}" r="2" fill="{}"/>"#,
+                    r#"<circle cx="{a:.2}" cy="{b:.2}" r="{r}" fill="{}"/>"#,
                     se.color
                 );
             }

@@ -23,7 +23,10 @@ fn json(args: &[&str]) -> serde_json::Value {
 fn list_json_has_name_instants_order() {
     let v = json(&["formula", "list", "--json"]);
     let list = v.as_array().unwrap();
-    assert_eq!(list.len(), 3);
+    assert_eq!(list.len(), 6);
+    assert_eq!(list[5]["name"], "zd-o4-8");
+    assert_eq!(list[5]["algorithm"], "ZD-IV");
+    assert_eq!(list[5]["order"], 4);
     assert_eq!(list[2]["name"], "lzlm-2018");
     assert_eq!(list[2]["instants"], 5);
     assert_eq!(list[2]["order"], 3);
@@ -96,4 +99,42 @@ fn bad_arguments_exit_2_with_one_line() {
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("zd: error:"), "{err}");
     }
+}
+
+#[test]
+fn design_reproduces_the_catalogue_entry_it_names() {
+    let v = json(&["formula", "design", "--instants", "5", "--order", "3", "--seed", "1", "--json"]);
+    for key in ["name", "instants", "coefficients", "order", "error_constant", "roots", "zero_stable", "h_range", "h_best", "rho_best", "objective_value", "provenance"] {
+        assert!(v.get(key).is_some(), "{key}");
+    }
+    let cat = json(&["formula", "analyze", "--name", "zd-wide5", "--json"]);
+    assert_eq!(v["coefficients"], cat["coefficients"]);
+    assert_eq!(v["provenance"]["seed"], 1);
+    assert_eq!(v["provenance"]["instants"], 5);
+    assert_eq!(v["provenance"]["objective"], "gain-range");
+    assert!((v["objective_value"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-9);
+    // Impossible requests: a clear message, exit 2, no formula.
+    for args in [
+        vec!["formula", "design", "--instants", "4", "--order", "4"],
+        vec!["formula", "design", "--instants", "4", "--order", "3"],
+        vec!["formula", "design", "--instants", "5", "--order", "3", "--objective", "speed"],
+    ] {
+        let out = zd(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+}
+
+#[test]
+fn family_scan_finds_the_zero_stable_interval() {
+    let out = zd(&["formula", "family", "--instants", "5", "--order", "3", "--from", "0", "--to", "0.25", "--points", "1001", "--mark", "lzlm-2018,zd-wide5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    // The exact interval is (1/12, 1/6); the scan step is 0.00025.
+    assert!(text.contains("[0.0835, 0.1665]"), "{text}");
+    assert!(text.contains("lzlm-2018: a_4 = 0.111111, h_max = 0.280776"), "{text}");
+    let out = zd(&["formula", "family", "--instants", "7", "--order", "4"]);
+    assert_eq!(out.status.code(), Some(2));
 }

@@ -112,6 +112,12 @@ pub enum CoreError {
     /// The problem was asked for its time derivative `f_t` but does not provide it.
     #[error("the problem does not provide f_t; use DerivativeMode::Estimated")]
     MissingTimeDerivative,
+    /// A formula design request that cannot be met.
+    #[error("no formula: {reason}")]
+    DesignInfeasible {
+        /// Why.
+        reason: &'static str,
+    },
     /// A polynomial root search did not converge.
     #[error("root finding did not converge for a polynomial of degree {degree}")]
     RootsNotConverged {

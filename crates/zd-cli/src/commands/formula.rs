@@ -16,6 +16,63 @@ pub enum FormulaCommand {
     },
     /// Analyse a catalogue formula (--name) or any formula (--coeffs).
     Analyze(AnalyzeArgs),
+    /// Search the N-instant, precision-p family for the best 0-stable member.
+    Design(DesignArgs),
+    /// Scan a one-parameter family: stable gain range and parasitic radius
+    /// against the free coefficient.
+    Family(FamilyArgs),
+}
+
+/// Arguments of `zd formula design`.
+#[derive(Args)]
+pub struct DesignArgs {
+    /// Number of instants N.
+    #[arg(long)]
+    instants: usize,
+    /// Derivative precision p (the formula's error is O(tau^p)).
+    #[arg(long)]
+    order: usize,
+    /// gain-range (maximise h_max) or radius (minimise the best spectral radius).
+    #[arg(long, default_value = "gain-range")]
+    objective: String,
+    /// Seed of the search.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Refuse members whose parasitic roots exceed this modulus.
+    #[arg(long, default_value_t = 0.99)]
+    max_parasitic: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `zd formula family`.
+#[derive(Args)]
+pub struct FamilyArgs {
+    /// Number of instants N.
+    #[arg(long)]
+    instants: usize,
+    /// Derivative precision p; the family must have exactly one free coefficient (N = p + 2).
+    #[arg(long)]
+    order: usize,
+    /// Scan the free coefficient a_{N-1} over [from, to].
+    #[arg(long, default_value_t = -0.5, allow_hyphen_values = true)]
+    from: f64,
+    /// See --from.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    to: f64,
+    /// Points in the scan.
+    #[arg(long, default_value_t = 401)]
+    points: usize,
+    /// Mark these formulas (catalogue names) on the plot.
+    #[arg(long, value_delimiter = ',')]
+    mark: Vec<String>,
+    /// Write an SVG plot.
+    #[arg(long)]
+    plot: Option<std::path::PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `zd formula analyze`.
@@ -36,6 +93,8 @@ pub struct AnalyzeArgs {
 pub fn run(cmd: FormulaCommand) -> Result<()> {
     match cmd {
         FormulaCommand::List { json } => list(json),
+        FormulaCommand::Design(args) => design(args),
+        FormulaCommand::Family(args) => family(args),
         FormulaCommand::Analyze(args) => {
             let formula = match (&args.name, &args.coeffs) {
                 (Some(name), _) => lookup(name)?,
@@ -209,4 +268,238 @@ impl FormulaReport {
         }
         s
     }
+}
+
+#[derive(Serialize)]
+struct DesignReport {
+    #[serde(flatten)]
+    formula: FormulaReport,
+    objective: &'static str,
+    objective_value: f64,
+    search_value: f64,
+    parameters: Vec<String>,
+    provenance: Provenance,
+}
+
+#[derive(Serialize)]
+struct Provenance {
+    instants: usize,
+    order: usize,
+    objective: &'static str,
+    seed: u64,
+    max_parasitic: f64,
+    evaluations: usize,
+    command: String,
+}
+
+fn design(args: DesignArgs) -> Result<()> {
+    use zd_core::formula::design::{design, DesignRequest, Objective};
+    let objective = Objective::parse(&args.objective).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--objective: {:?} is not one of gain-range, radius",
+            args.objective
+        )
+    })?;
+    let mut req = DesignRequest::new(args.instants, args.order, objective, args.seed);
+    req.max_parasitic = args.max_parasitic;
+    let d = design(&req)?;
+    let command =
+        format!(
+        "zd formula design --instants {} --order {} --objective {} --seed {} --max-parasitic {}",
+        args.instants, args.order, objective.name(), args.seed, args.max_parasitic
+    );
+    let report = DesignReport {
+        formula: FormulaReport::new(&d.formula)?,
+        objective: objective.name(),
+        objective_value: d.objective_value,
+        search_value: d.search_value,
+        parameters: d.parameters.iter().map(|p| p.to_string()).collect(),
+        provenance: Provenance {
+            instants: args.instants,
+            order: args.order,
+            objective: objective.name(),
+            seed: args.seed,
+            max_parasitic: args.max_parasitic,
+            evaluations: d.evaluations,
+            command: command.clone(),
+        },
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.formula.text());
+        println!(
+            "objective      {} = {:.6} (search reached {:.6})",
+            objective.name(),
+            d.objective_value,
+            d.search_value
+        );
+        println!("free params    {}", report.parameters.join(", "));
+        println!("provenance     {command} ({} evaluations)", d.evaluations);
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct FamilyPoint {
+    parameter: f64,
+    zero_stable: bool,
+    max_parasitic_modulus: f64,
+    h_max: f64,
+}
+
+fn family(args: FamilyArgs) -> Result<()> {
+    use zd_core::formula::design::Family;
+    let fam = Family::new(args.instants, args.order)?;
+    anyhow::ensure!(
+        fam.dimension() == 1,
+        "--instants {} --order {}: the family has {} free coefficients; the scan needs exactly one (N = p + 2)",
+        args.instants,
+        args.order,
+        fam.dimension()
+    );
+    anyhow::ensure!(
+        args.from.is_finite() && args.to.is_finite() && args.from < args.to,
+        "--from must be below --to"
+    );
+    anyhow::ensure!(
+        args.points >= 2 && args.points <= 100_000,
+        "--points must be between 2 and 100000"
+    );
+    let mut points = Vec::with_capacity(args.points);
+    for i in 0..args.points {
+        let t = args.from + (args.to - args.from) * i as f64 / (args.points - 1) as f64;
+        let s = fam.evaluate(&[t], false)?;
+        points.push(FamilyPoint {
+            parameter: t,
+            zero_stable: s.zero_stable,
+            max_parasitic_modulus: s.max_parasitic_modulus,
+            h_max: if s.zero_stable { s.h_max } else { 0.0 },
+        });
+    }
+    let free_index = args.instants - 1;
+    let mut marks = Vec::new();
+    for name in &args.mark {
+        let f = lookup(name)?;
+        anyhow::ensure!(
+            f.instants() == args.instants && f.order() >= args.order,
+            "--mark {name}: not a member of this family"
+        );
+        let t = zd_core::to_f64(f.coefficients()[free_index]);
+        let a = f.analyze()?;
+        marks.push((
+            name.clone(),
+            t,
+            a.gain_range().filter(|r| r.lo == 0.0).map_or(0.0, |r| r.hi),
+            a.max_parasitic_modulus(),
+        ));
+    }
+    if let Some(path) = &args.plot {
+        std::fs::write(path, family_plot(&args, &points, &marks))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&points)?);
+        return Ok(());
+    }
+    let stable: Vec<&FamilyPoint> = points.iter().filter(|p| p.zero_stable).collect();
+    match (stable.first(), stable.last()) {
+        (Some(a), Some(b)) => println!(
+            "0-stable for a_{free_index} in about [{:.4}, {:.4}] (scan step {:.4})",
+            a.parameter,
+            b.parameter,
+            (args.to - args.from) / (args.points - 1) as f64
+        ),
+        _ => println!("no 0-stable member in [{}, {}]", args.from, args.to),
+    }
+    if let Some(best) = stable.iter().max_by(|a, b| {
+        a.h_max
+            .partial_cmp(&b.h_max)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    }) {
+        println!("widest stable gain range: h_max = {:.6} at a_{free_index} = {:.4} (parasitic modulus {:.4})", best.h_max, best.parameter, best.max_parasitic_modulus);
+    }
+    for (name, t, h, r) in &marks {
+        println!("{name}: a_{free_index} = {t:.6}, h_max = {h:.6}, parasitic modulus {r:.4}");
+    }
+    Ok(())
+}
+
+fn family_plot(
+    args: &FamilyArgs,
+    points: &[FamilyPoint],
+    marks: &[(String, f64, f64, f64)],
+) -> String {
+    use crate::plot::{render, Panel, Series};
+    let free = args.instants - 1;
+    let mut h = vec![Series {
+        points: points
+            .iter()
+            .filter(|p| p.zero_stable)
+            .map(|p| [p.parameter, p.h_max])
+            .collect(),
+        color: "#1f77b4",
+        dash: "",
+        width: 2.0,
+        label: "h_max (0-stable members)".into(),
+        dots: false,
+    }];
+    let mut r = vec![Series {
+        points: points
+            .iter()
+            .map(|p| [p.parameter, p.max_parasitic_modulus.min(2.0)])
+            .collect(),
+        color: "#2ca02c",
+        dash: "",
+        width: 2.0,
+        label: "largest parasitic |eta|".into(),
+        dots: false,
+    }];
+    r.push(Series {
+        points: vec![[args.from, 1.0], [args.to, 1.0]],
+        color: "#888888",
+        dash: "4 3",
+        width: 1.0,
+        label: "|eta| = 1".into(),
+        dots: false,
+    });
+    const COLORS: [&str; 4] = ["#d62728", "#ff7f0e", "#9467bd", "#8c564b"];
+    for (i, (name, t, hm, rm)) in marks.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        h.push(Series {
+            points: vec![[*t, *hm]],
+            color: c,
+            dash: "",
+            width: 1.0,
+            label: format!("{name} (h_max {hm:.4})"),
+            dots: true,
+        });
+        r.push(Series {
+            points: vec![[*t, *rm]],
+            color: c,
+            dash: "",
+            width: 1.0,
+            label: name.clone(),
+            dots: true,
+        });
+    }
+    render(&[
+        Panel {
+            title: format!(
+                "{}-instant O(tau^{}) family: stable gain range (0, h_max)",
+                args.instants, args.order
+            ),
+            x_label: format!("free coefficient a_{free}"),
+            y_label: "h_max".into(),
+            equal_aspect: false,
+            series: h,
+        },
+        Panel {
+            title: "largest parasitic root modulus".into(),
+            x_label: format!("free coefficient a_{free}"),
+            y_label: "|eta|".into(),
+            equal_aspect: false,
+            series: r,
+        },
+    ])
 }

@@ -153,39 +153,14 @@ impl Formula {
     pub fn analyze(&self) -> Result<Analysis> {
         let n = self.instants();
         // Exact deflation of the consistency root: P(η) = (η − 1) Q(η).
-        let mut q = [Rational::zero(); MAX_INSTANTS];
-        let mut acc = Rational::zero();
-        for (qi, &a) in q.iter_mut().zip(&self.coefficients()[..n - 1]) {
-            acc = rational::add(acc, a)?;
-            *qi = acc;
-        }
         let mut qf = [0.0; MAX_INSTANTS];
-        for (f, &r) in qf.iter_mut().zip(&q[..n - 1]) {
-            *f = rational::to_f64(r);
+        let mut acc = Rational::zero();
+        for (f, &a) in qf.iter_mut().zip(&self.coefficients()[..n - 1]) {
+            acc = rational::add(acc, a)?;
+            *f = rational::to_f64(acc);
         }
-        let mut roots = [Complex64::new(0.0, 0.0); MAX_INSTANTS];
-        roots[0] = Complex64::new(1.0, 0.0);
-        let found = poly::roots(&qf[..n - 1], &mut roots[1..])?;
-        let n_roots = found + 1;
-        let parasitic = &roots[1..n_roots];
-        let max_parasitic_modulus = parasitic.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-        let zero_stable = root_condition(&roots[..n_roots]);
-
-        let mut analysis = Analysis {
-            formula: *self,
-            roots,
-            n_roots,
-            zero_stable,
-            max_parasitic_modulus,
-            intervals: [GainInterval { lo: 0.0, hi: 0.0 }; MAX_INTERVALS],
-            n_intervals: 0,
-            best: None,
-        };
-        self.stable_gain_intervals(&mut analysis)?;
-        if let Some(range) = analysis.gain_range() {
-            analysis.best = Some(self.minimise_radius(range)?);
-        }
-        Ok(analysis)
+        let p = self.characteristic_polynomial();
+        CharPoly::new(&p[..n]).analysis(*self, &qf[..n - 1])
     }
 
     /// Spectral radius of the ZD error recursion at gain `h`: the largest
@@ -194,25 +169,110 @@ impl Formula {
     /// # Errors
     /// [`CoreError::NotFinite`] for a non-finite `h`.
     pub fn spectral_radius(&self, h: f64) -> Result<f64> {
+        let p = self.characteristic_polynomial();
+        CharPoly::new(&p[..self.instants()]).spectral_radius(h)
+    }
+}
+
+/// A characteristic polynomial in `f64`, highest degree first: the numeric
+/// part of the analysis, shared by exact formulas and the design search.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CharPoly {
+    p: [f64; MAX_INSTANTS],
+    n: usize,
+}
+
+/// What the numeric analysis of a polynomial found.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Verdict {
+    pub roots: [Complex64; MAX_INSTANTS],
+    pub n_roots: usize,
+    pub zero_stable: bool,
+    pub max_parasitic_modulus: f64,
+}
+
+impl CharPoly {
+    /// `coeffs` = `a_0 … a_{N-1}` (at most [`MAX_INSTANTS`]).
+    pub fn new(coeffs: &[f64]) -> Self {
+        let mut p = [0.0; MAX_INSTANTS];
+        p[..coeffs.len()].copy_from_slice(coeffs);
+        Self { p, n: coeffs.len() }
+    }
+
+    fn coeffs(&self) -> &[f64] {
+        &self.p[..self.n]
+    }
+
+    /// Roots and the root condition, given the deflated `Q` with `P = (η − 1)Q`.
+    pub fn verdict(&self, q: &[f64]) -> Result<Verdict> {
+        let mut roots = [Complex64::new(0.0, 0.0); MAX_INSTANTS];
+        roots[0] = Complex64::new(1.0, 0.0);
+        let found = poly::roots(q, &mut roots[1..])?;
+        let n_roots = found + 1;
+        let max_parasitic_modulus = roots[1..n_roots]
+            .iter()
+            .fold(0.0f64, |m, z| m.max(z.norm()));
+        Ok(Verdict {
+            zero_stable: root_condition(&roots[..n_roots]),
+            roots,
+            n_roots,
+            max_parasitic_modulus,
+        })
+    }
+
+    /// `Q` with `P = (η − 1)Q` by synthetic division in `f64`.
+    pub fn deflated(&self) -> [f64; MAX_INSTANTS] {
+        let mut q = [0.0; MAX_INSTANTS];
+        let mut acc = 0.0;
+        for (qi, &a) in q.iter_mut().zip(&self.p[..self.n - 1]) {
+            acc += a;
+            *qi = acc;
+        }
+        q
+    }
+
+    fn analysis(&self, formula: Formula, q: &[f64]) -> Result<Analysis> {
+        let v = self.verdict(q)?;
+        let mut analysis = Analysis {
+            formula,
+            roots: v.roots,
+            n_roots: v.n_roots,
+            zero_stable: v.zero_stable,
+            max_parasitic_modulus: v.max_parasitic_modulus,
+            intervals: [GainInterval { lo: 0.0, hi: 0.0 }; MAX_INTERVALS],
+            n_intervals: 0,
+            best: None,
+        };
+        let (intervals, count) = self.stable_intervals()?;
+        for i in &intervals[..count] {
+            push_interval(&mut analysis, *i);
+        }
+        if let Some(range) = analysis.gain_range() {
+            analysis.best = Some(self.minimise_radius(range)?);
+        }
+        Ok(analysis)
+    }
+
+    /// Largest root modulus of `P(η) + h·η^{N-2}`.
+    pub fn spectral_radius(&self, h: f64) -> Result<f64> {
         if !h.is_finite() {
             return Err(CoreError::NotFinite {
                 what: "h",
                 index: 0,
             });
         }
-        let mut p = self.characteristic_polynomial();
+        let mut p = self.p;
         p[1] += h;
-        poly::spectral_radius(&p[..self.instants()])
+        poly::spectral_radius(&p[..self.n])
     }
 
     /// Boundary locus: `P(e^{iω}) + h e^{i(N-2)ω} = 0` puts a root on the unit
     /// circle, so stability can only change at the real positive values of
     /// `h(ω) = −P(e^{iω}) e^{−i(N−2)ω}`. Between consecutive such values the
     /// verdict is constant and is read off the spectral radius at a midpoint.
-    fn stable_gain_intervals(&self, out: &mut Analysis) -> Result<()> {
-        let p = self.characteristic_polynomial();
-        let p = &p[..self.instants()];
-        let shift = (self.instants() - 2) as f64;
+    pub fn stable_intervals(&self) -> Result<([GainInterval; MAX_INTERVALS], usize)> {
+        let p = self.coeffs();
+        let shift = (self.n - 2) as f64;
         let locus = |w: f64| -> Complex64 {
             -poly::eval(p, Complex64::from_polar(1.0, w)) * Complex64::from_polar(1.0, -shift * w)
         };
@@ -226,19 +286,34 @@ impl Formula {
         };
         let pi = core::f64::consts::PI;
         let step = pi / LOCUS_SAMPLES as f64;
+        // e^{iω} and e^{-i(N-2)ω} advance by constant rotations between samples.
+        let (rot, rot_shift) = (
+            Complex64::from_polar(1.0, step),
+            Complex64::from_polar(1.0, -shift * step),
+        );
+        let (mut z, mut zs) = (rot, rot_shift);
         let mut w_prev = step;
         let mut im_prev = locus(w_prev).im;
         for j in 2..=LOCUS_SAMPLES {
+            z *= rot;
+            zs *= rot_shift;
+            if j % 256 == 0 {
+                // Re-anchor against accumulated rounding.
+                z = Complex64::from_polar(1.0, j as f64 * step);
+                zs = Complex64::from_polar(1.0, -shift * j as f64 * step);
+            }
             let w = if j == LOCUS_SAMPLES {
                 pi
             } else {
                 j as f64 * step
             };
-            let im = locus(w).im;
             if j == LOCUS_SAMPLES {
                 // Im h(π) = 0 exactly for a real polynomial.
                 push(locus(pi).re, &mut critical);
-            } else if im == 0.0 {
+                break;
+            }
+            let im = (-poly::eval(p, z) * zs).im;
+            if im == 0.0 {
                 push(locus(w).re, &mut critical);
             } else if im_prev != 0.0 && (im < 0.0) != (im_prev < 0.0) {
                 let (mut a, mut b, mut fa) = (w_prev, w, im_prev);
@@ -263,6 +338,8 @@ impl Formula {
         let crit = &mut critical[..n_crit];
         crit.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
         // Walk the intervals between consecutive critical values.
+        let mut out = [GainInterval { lo: 0.0, hi: 0.0 }; MAX_INTERVALS];
+        let mut count = 0;
         let mut lo = 0.0;
         let mut current: Option<GainInterval> = None;
         for i in 0..=crit.len() {
@@ -280,7 +357,10 @@ impl Formula {
                 (Some(c), true) => c.hi = hi,
                 (None, true) => current = Some(GainInterval { lo, hi }),
                 (Some(c), false) => {
-                    push_interval(out, *c);
+                    if count < MAX_INTERVALS {
+                        out[count] = *c;
+                        count += 1;
+                    }
                     current = None;
                 }
                 (None, false) => {}
@@ -288,14 +368,23 @@ impl Formula {
             lo = hi;
         }
         if let Some(c) = current {
-            push_interval(out, c);
+            if count < MAX_INTERVALS {
+                out[count] = c;
+                count += 1;
+            }
         }
-        Ok(())
+        Ok((out, count))
+    }
+
+    /// The stable interval that starts at 0, if any.
+    pub fn gain_range_from_zero(&self) -> Result<Option<GainInterval>> {
+        let (intervals, count) = self.stable_intervals()?;
+        Ok(intervals[..count].iter().find(|i| i.lo == 0.0).copied())
     }
 
     /// Minimises the spectral radius over a stable interval: a coarse scan,
     /// then golden-section refinement around the best sample.
-    fn minimise_radius(&self, range: GainInterval) -> Result<(f64, f64)> {
+    pub fn minimise_radius(&self, range: GainInterval) -> Result<(f64, f64)> {
         let hi = if range.hi.is_finite() {
             range.hi
         } else {
@@ -433,6 +522,43 @@ mod tests {
             a.check_gain(-0.1),
             Err(CoreError::InvalidParameter { .. })
         ));
+    }
+
+    /// The project's own formulas: order, exact error constant, 0-stability,
+    /// and the stable range's end checked exactly where the crossing root is
+    /// η = −1 (then `h_max = −P(−1)(−1)^{N−2}`, a rational).
+    #[test]
+    fn designed_formulas_have_their_claimed_properties() {
+        for (name, order, constant, h_max) in [
+            ("zd-wide5", 3, Rational::new(3, 16), Rational::new(1, 3)),
+            ("zd-wide6", 3, Rational::new(47, 108), Rational::new(4, 3)),
+            ("zd-o4-8", 4, Rational::new(77, 240), Rational::new(4, 9)),
+        ] {
+            let f = catalogue(name).unwrap();
+            assert_eq!((f.order(), f.error_constant()), (order, constant), "{name}");
+            let a = f.analyze().unwrap();
+            assert!(a.zero_stable(), "{name}");
+            assert!(a.max_parasitic_modulus() < 0.95, "{name}: {}", a.max_parasitic_modulus());
+            // P(−1) exactly.
+            let n = f.instants();
+            let mut p_minus_one = Rational::zero();
+            for (i, c) in f.coefficients().iter().enumerate() {
+                let sign = if (n - 1 - i) % 2 == 0 { 1 } else { -1 };
+                p_minus_one += *c * Rational::from_integer(sign);
+            }
+            let sign = if (n - 2) % 2 == 0 { 1 } else { -1 };
+            assert_eq!(-p_minus_one * Rational::from_integer(sign), h_max, "{name}: exact crossing at -1");
+            let r = a.gain_range().unwrap();
+            assert_eq!(r.lo, 0.0);
+            assert_relative_eq!(r.hi, rational::to_f64(h_max), epsilon = 1e-12);
+        }
+        // The 5-instant design beats the 2018 formula on every count.
+        let (new, old) = (catalogue("zd-wide5").unwrap(), catalogue("lzlm-2018").unwrap());
+        let (an, ao) = (new.analyze().unwrap(), old.analyze().unwrap());
+        assert!(new.error_constant() < old.error_constant());
+        assert!(an.max_parasitic_modulus() < ao.max_parasitic_modulus());
+        assert!(an.gain_range().unwrap().hi > ao.gain_range().unwrap().hi);
+        assert!(an.best_gain().unwrap().1 < ao.best_gain().unwrap().1);
     }
 
     #[test]

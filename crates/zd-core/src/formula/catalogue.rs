@@ -29,7 +29,7 @@ impl CatalogueEntry {
     }
 }
 
-/// Every catalogue formula, in order of increasing precision.
+/// Every catalogue formula: the paper's three, then the project's own designs.
 pub const CATALOGUE: &[CatalogueEntry] = &[
     CatalogueEntry {
         name: "euler",
@@ -52,6 +52,27 @@ pub const CATALOGUE: &[CatalogueEntry] = &[
         reference: "Li, Zhang, Li, Mao, IEEE Trans. Ind. Informat. 14(8) (2018), eq. (16)",
         numerators: &[8, 1, -6, -5, 2],
         denominator: 18,
+    },
+    CatalogueEntry {
+        name: "zd-wide5",
+        algorithm: "ZD-III-W5",
+        reference: "designed in zd: zd formula design --instants 5 --order 3 --objective gain-range --seed 1 --max-parasitic 0.99; the 5-instant O(tau^3) member with the widest stable gain range (0, 1/3)",
+        numerators: &[21, 4, -18, -12, 5],
+        denominator: 48,
+    },
+    CatalogueEntry {
+        name: "zd-wide6",
+        algorithm: "ZD-III-W6",
+        reference: "designed in zd: zd formula design --instants 6 --order 3 --objective gain-range --seed 2 --max-parasitic 0.95; a 6-instant O(tau^3) formula with stable gain range (0, 4/3)",
+        numerators: &[32, -24, 10, -17, -6, 5],
+        denominator: 54,
+    },
+    CatalogueEntry {
+        name: "zd-o4-8",
+        algorithm: "ZD-IV",
+        reference: "designed in zd: zd formula design --instants 8 --order 4 --objective gain-range --seed 1 --max-parasitic 0.95; an 8-instant O(tau^4) formula with stable gain range (0, 4/9)",
+        numerators: &[120, 25, -72, -111, 16, 27, 0, -5],
+        denominator: 288,
     },
 ];
 

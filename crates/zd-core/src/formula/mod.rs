@@ -13,6 +13,8 @@
 
 mod analysis;
 mod catalogue;
+#[cfg(feature = "alloc")]
+pub mod design;
 
 pub use analysis::{Analysis, GainInterval, GAIN_RANGE_TOLERANCE, UNIT_CIRCLE_TOLERANCE};
 pub use catalogue::{catalogue, CatalogueEntry, CATALOGUE};
