@@ -524,8 +524,14 @@ mod tests {
         for example in ["example1", "example2"] {
             let ex = &j["examples"][example];
             for (mode, names) in [
-                ("derivative_known", &["NI", "ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..]),
-                ("derivative_unknown", &["ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..]),
+                (
+                    "derivative_known",
+                    &["NI", "ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..],
+                ),
+                (
+                    "derivative_unknown",
+                    &["ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..],
+                ),
             ] {
                 for name in names {
                     let s = &ex[mode][*name];

@@ -103,8 +103,31 @@ fn bad_arguments_exit_2_with_one_line() {
 
 #[test]
 fn design_reproduces_the_catalogue_entry_it_names() {
-    let v = json(&["formula", "design", "--instants", "5", "--order", "3", "--seed", "1", "--json"]);
-    for key in ["name", "instants", "coefficients", "order", "error_constant", "roots", "zero_stable", "h_range", "h_best", "rho_best", "objective_value", "provenance"] {
+    let v = json(&[
+        "formula",
+        "design",
+        "--instants",
+        "5",
+        "--order",
+        "3",
+        "--seed",
+        "1",
+        "--json",
+    ]);
+    for key in [
+        "name",
+        "instants",
+        "coefficients",
+        "order",
+        "error_constant",
+        "roots",
+        "zero_stable",
+        "h_range",
+        "h_best",
+        "rho_best",
+        "objective_value",
+        "provenance",
+    ] {
         assert!(v.get(key).is_some(), "{key}");
     }
     let cat = json(&["formula", "analyze", "--name", "zd-wide5", "--json"]);
@@ -117,7 +140,16 @@ fn design_reproduces_the_catalogue_entry_it_names() {
     for args in [
         vec!["formula", "design", "--instants", "4", "--order", "4"],
         vec!["formula", "design", "--instants", "4", "--order", "3"],
-        vec!["formula", "design", "--instants", "5", "--order", "3", "--objective", "speed"],
+        vec![
+            "formula",
+            "design",
+            "--instants",
+            "5",
+            "--order",
+            "3",
+            "--objective",
+            "speed",
+        ],
     ] {
         let out = zd(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -129,12 +161,34 @@ fn design_reproduces_the_catalogue_entry_it_names() {
 
 #[test]
 fn family_scan_finds_the_zero_stable_interval() {
-    let out = zd(&["formula", "family", "--instants", "5", "--order", "3", "--from", "0", "--to", "0.25", "--points", "1001", "--mark", "lzlm-2018,zd-wide5"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = zd(&[
+        "formula",
+        "family",
+        "--instants",
+        "5",
+        "--order",
+        "3",
+        "--from",
+        "0",
+        "--to",
+        "0.25",
+        "--points",
+        "1001",
+        "--mark",
+        "lzlm-2018,zd-wide5",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     // The exact interval is (1/12, 1/6); the scan step is 0.00025.
     assert!(text.contains("[0.0835, 0.1665]"), "{text}");
-    assert!(text.contains("lzlm-2018: a_4 = 0.111111, h_max = 0.280776"), "{text}");
+    assert!(
+        text.contains("lzlm-2018: a_4 = 0.111111, h_max = 0.280776"),
+        "{text}"
+    );
     let out = zd(&["formula", "family", "--instants", "7", "--order", "4"]);
     assert_eq!(out.status.code(), Some(2));
 }

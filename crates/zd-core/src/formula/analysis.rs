@@ -538,22 +538,33 @@ mod tests {
             assert_eq!((f.order(), f.error_constant()), (order, constant), "{name}");
             let a = f.analyze().unwrap();
             assert!(a.zero_stable(), "{name}");
-            assert!(a.max_parasitic_modulus() < 0.95, "{name}: {}", a.max_parasitic_modulus());
+            assert!(
+                a.max_parasitic_modulus() < 0.95,
+                "{name}: {}",
+                a.max_parasitic_modulus()
+            );
             // P(−1) exactly.
             let n = f.instants();
             let mut p_minus_one = Rational::zero();
             for (i, c) in f.coefficients().iter().enumerate() {
-                let sign = if (n - 1 - i) % 2 == 0 { 1 } else { -1 };
+                let sign = if (n - 1 - i).is_multiple_of(2) { 1 } else { -1 };
                 p_minus_one += *c * Rational::from_integer(sign);
             }
-            let sign = if (n - 2) % 2 == 0 { 1 } else { -1 };
-            assert_eq!(-p_minus_one * Rational::from_integer(sign), h_max, "{name}: exact crossing at -1");
+            let sign = if (n - 2).is_multiple_of(2) { 1 } else { -1 };
+            assert_eq!(
+                -p_minus_one * Rational::from_integer(sign),
+                h_max,
+                "{name}: exact crossing at -1"
+            );
             let r = a.gain_range().unwrap();
             assert_eq!(r.lo, 0.0);
             assert_relative_eq!(r.hi, rational::to_f64(h_max), epsilon = 1e-12);
         }
         // The 5-instant design beats the 2018 formula on every count.
-        let (new, old) = (catalogue("zd-wide5").unwrap(), catalogue("lzlm-2018").unwrap());
+        let (new, old) = (
+            catalogue("zd-wide5").unwrap(),
+            catalogue("lzlm-2018").unwrap(),
+        );
         let (an, ao) = (new.analyze().unwrap(), old.analyze().unwrap());
         assert!(new.error_constant() < old.error_constant());
         assert!(an.max_parasitic_modulus() < ao.max_parasitic_modulus());

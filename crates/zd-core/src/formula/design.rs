@@ -67,7 +67,7 @@ impl Family {
     /// [`CoreError::DesignInfeasible`] unless `1 ≤ order < instants ≤ MAX_INSTANTS`;
     /// [`CoreError::Overflow`].
     pub fn new(instants: usize, order: usize) -> Result<Self> {
-        if instants < 2 || instants > MAX_INSTANTS {
+        if !(2..=MAX_INSTANTS).contains(&instants) {
             return Err(CoreError::DesignInfeasible {
                 reason: "the number of instants must be between 2 and 12",
             });
@@ -442,15 +442,15 @@ fn solve(v: &[Vec<Rational>], k: usize, rhs: &[Rational]) -> Result<Vec<Rational
             .ok_or(CoreError::Singular)?;
         m.swap(col, pivot);
         let p = m[col][col];
-        for c in col..=k {
-            m[col][c] = rational::div(m[col][c], p)?;
+        for cell in m[col][col..].iter_mut() {
+            *cell = rational::div(*cell, p)?;
         }
-        for r in 0..k {
-            if r != col && !m[r][col].is_zero() {
-                let f = m[r][col];
-                for c in col..=k {
-                    let sub = rational::mul(f, m[col][c])?;
-                    m[r][c] = rational::add(m[r][c], -sub)?;
+        let pivot_row = m[col].clone();
+        for (r, row) in m.iter_mut().enumerate() {
+            if r != col && !row[col].is_zero() {
+                let f = row[col];
+                for (cell, &pv) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                    *cell = rational::add(*cell, -rational::mul(f, pv)?)?;
                 }
             }
         }
@@ -534,7 +534,10 @@ mod search_tests {
     fn five_instant_family_is_zero_stable_on_exactly_one_twelfth_to_one_sixth() {
         let fam = Family::new(5, 3).unwrap();
         let basis: Vec<Rational> = fam.basis[0].clone();
-        assert_eq!(basis, [1, -4, 6, -4, 1].map(Rational::from_integer).to_vec());
+        assert_eq!(
+            basis,
+            [1, -4, 6, -4, 1].map(Rational::from_integer).to_vec()
+        );
         let eps = 1e-6;
         for (t, stable) in [
             (1.0 / 12.0 - eps, false),
@@ -544,26 +547,47 @@ mod search_tests {
             (1.0 / 6.0 + eps, false),
         ] {
             let s = fam.evaluate(&[t], false).unwrap();
-            assert_eq!(s.zero_stable, stable, "t = {t}: max parasitic {}", s.max_parasitic_modulus);
+            assert_eq!(
+                s.zero_stable, stable,
+                "t = {t}: max parasitic {}",
+                s.max_parasitic_modulus
+            );
         }
         // And the exact member at an interior rational point is 0-stable.
-        assert!(fam.member(&[Rational::new(1, 8)]).unwrap().analyze().unwrap().zero_stable());
+        assert!(fam
+            .member(&[Rational::new(1, 8)])
+            .unwrap()
+            .analyze()
+            .unwrap()
+            .zero_stable());
         // The search stays inside the interval and finds the widest range, 1/3.
         let d = design(&DesignRequest::new(5, 3, Objective::GainRange, 1)).unwrap();
         let t = rational::to_f64(d.parameters[0]);
         assert!(t > 1.0 / 12.0 && t < 1.0 / 6.0, "{t}");
-        assert!((d.objective_value - 1.0 / 3.0).abs() < 1e-9, "{}", d.objective_value);
+        assert!(
+            (d.objective_value - 1.0 / 3.0).abs() < 1e-9,
+            "{}",
+            d.objective_value
+        );
     }
 
     #[test]
     fn the_search_is_deterministic_and_reproduces_the_catalogue() {
-        for (name, n, p, seed, max_parasitic) in [("zd-wide5", 5, 3, 1, 0.99), ("zd-wide6", 6, 3, 2, 0.95), ("zd-o4-8", 8, 4, 1, 0.95)] {
+        for (name, n, p, seed, max_parasitic) in [
+            ("zd-wide5", 5, 3, 1, 0.99),
+            ("zd-wide6", 6, 3, 2, 0.95),
+            ("zd-o4-8", 8, 4, 1, 0.95),
+        ] {
             let mut req = DesignRequest::new(n, p, Objective::GainRange, seed);
             req.max_parasitic = max_parasitic;
             let a = design(&req).unwrap();
             let b = design(&req).unwrap();
             assert_eq!(a, b, "{name}: same seed, same result");
-            assert_eq!(a.formula.coefficients(), catalogue(name).unwrap().coefficients(), "{name}: provenance");
+            assert_eq!(
+                a.formula.coefficients(),
+                catalogue(name).unwrap().coefficients(),
+                "{name}: provenance"
+            );
         }
     }
 
@@ -576,6 +600,9 @@ mod search_tests {
         let r = design(&DesignRequest::new(5, 3, Objective::Radius, 3)).unwrap();
         let best = r.formula.analyze().unwrap().best_gain().unwrap().1;
         assert!((1.0 - best - r.objective_value).abs() < 1e-12);
-        assert!(best < 0.9284, "better than the 2018 formula's 0.9284: {best}");
+        assert!(
+            best < 0.9284,
+            "better than the 2018 formula's 0.9284: {best}"
+        );
     }
 }
