@@ -116,22 +116,7 @@ pub fn min_norm_solve(
     let (y, rest) = rest.split_at_mut(m.max(n));
     let (z, w) = rest.split_at_mut(k);
     // Gram matrix: JJᵀ (wide) or JᵀJ (tall).
-    for r in 0..k {
-        for c in 0..=r {
-            let mut s = 0.0;
-            if wide {
-                for i in 0..n {
-                    s += jac[r * n + i] * jac[c * n + i];
-                }
-            } else {
-                for i in 0..m {
-                    s += jac[i * n + r] * jac[i * n + c];
-                }
-            }
-            a[r * k + c] = s;
-            a[c * k + r] = s;
-        }
-    }
+    gram(jac, m, n, wide, a, 0.0);
     let scale = (0..k).fold(0.0f64, |s, i| s.max(a[i * k + i]));
     // Right-hand side in the Gram space.
     if wide {
@@ -153,23 +138,7 @@ pub fn min_norm_solve(
             return Err(CoreError::Singular);
         }
         // Rebuild the Gram matrix, damp, refactor.
-        for r in 0..k {
-            for c in 0..=r {
-                let mut s = 0.0;
-                if wide {
-                    for i in 0..n {
-                        s += jac[r * n + i] * jac[c * n + i];
-                    }
-                } else {
-                    for i in 0..m {
-                        s += jac[i * n + r] * jac[i * n + c];
-                    }
-                }
-                a[r * k + c] = s;
-                a[c * k + r] = s;
-            }
-            a[r * k + r] += mu2;
-        }
+        gram(jac, m, n, wide, a, mu2);
         if !cholesky_in_place(a, k, 0.0) {
             return Err(CoreError::Singular);
         }
@@ -186,6 +155,24 @@ pub fn min_norm_solve(
         sigma_min,
         mu: libm::sqrt(mu2),
     })
+}
+
+/// `a = JJᵀ + μ²I` (wide) or `JᵀJ + μ²I` (tall), full symmetric storage.
+fn gram(jac: &[f64], m: usize, n: usize, wide: bool, a: &mut [f64], mu2: f64) {
+    let k = m.min(n);
+    for r in 0..k {
+        for c in 0..=r {
+            let s: f64 = if wide {
+                let (row_r, row_c) = (&jac[r * n..(r + 1) * n], &jac[c * n..(c + 1) * n]);
+                row_r.iter().zip(row_c).map(|(x, y)| x * y).sum()
+            } else {
+                jac.chunks_exact(n).map(|row| row[r] * row[c]).sum()
+            };
+            a[r * k + c] = s;
+            a[c * k + r] = s;
+        }
+        a[r * k + r] += mu2;
+    }
 }
 
 /// In-place Cholesky `A = LLᵀ` of a row-major `k × k` SPD matrix; the lower
@@ -235,7 +222,11 @@ fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
 /// that tightens with each iteration.
 fn smallest_eigenvalue(l: &[f64], k: usize, z: &mut [f64], w: &mut [f64]) -> f64 {
     let mut norm = libm::sqrt(w.iter().map(|x| x * x).sum::<f64>());
+    // A warm vector (from the previous solve of a nearby matrix) needs one
+    // iteration; a cold one gets up to eight.
+    let mut iterations = 1;
     if !norm.is_finite() || norm <= 0.0 {
+        iterations = 8;
         for (i, wi) in w.iter_mut().enumerate() {
             *wi = 1.0 + 0.1 * i as f64;
         }
@@ -243,7 +234,7 @@ fn smallest_eigenvalue(l: &[f64], k: usize, z: &mut [f64], w: &mut [f64]) -> f64
     }
     w.iter_mut().for_each(|x| *x /= norm);
     let mut lambda = f64::INFINITY;
-    for _ in 0..4 {
+    for _ in 0..iterations {
         z.copy_from_slice(w);
         cholesky_solve(l, k, z);
         let zn = libm::sqrt(z.iter().map(|x| x * x).sum::<f64>());
