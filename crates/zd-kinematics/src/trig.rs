@@ -14,7 +14,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // exact for |n| < 2^20) — fdlibm's constants.
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
     const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
-    if !(x.abs() < 1.647_099_2e6) {
+    if x.is_nan() || x.abs() >= 1.647_099_2e6 {
         return libm::sincos(x);
     }
     if x.abs() <= core::f64::consts::FRAC_PI_4 {
