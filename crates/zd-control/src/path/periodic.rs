@@ -7,20 +7,16 @@ use nalgebra::Vector3;
 use super::{check_positive_param, check_vec3, DesiredPath, PathSample};
 use crate::Result;
 
-/// `c + radius·[cos s, sin s, 0]`, `s = 2πt/period`.
+/// Centre, size and period shared by the circle and the clover.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Circle {
+struct Ring {
     center: Vector3<f64>,
     radius: f64,
     period: f64,
 }
 
-impl Circle {
-    /// A circle about `center`.
-    ///
-    /// # Errors
-    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
-    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+impl Ring {
+    fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
         check_vec3("center", &center)?;
         check_positive_param("radius", radius)?;
         check_positive_param("period", period)?;
@@ -31,23 +27,47 @@ impl Circle {
         })
     }
 
+    /// Both curves are at `c + radius·x̂` at `t = 0`.
+    fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
+    }
+}
+
+/// `c + radius·[cos s, sin s, 0]`, `s = 2πt/period`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Circle(Ring);
+
+impl Circle {
+    /// A circle about `center`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
+    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        Ring::new(center, radius, period).map(Self)
+    }
+
     /// The circle of `radius` and `period` that passes through `start` at
     /// `t = 0` (its centre is `start − radius·x̂`).
     ///
     /// # Errors
     /// As [`Circle::new`].
     pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
+        Ring::through(start, radius, period).map(Self)
     }
 }
 
 impl DesiredPath for Circle {
     fn sample(&self, t: f64) -> PathSample {
-        let w = TAU / self.period;
+        let Ring {
+            center,
+            radius,
+            period,
+        } = &self.0;
+        let w = TAU / period;
         let (s, c) = (w * t).sin_cos();
         PathSample::translational(
-            self.center + self.radius * Vector3::new(c, s, 0.0),
-            self.radius * w * Vector3::new(-s, c, 0.0),
+            center + *radius * Vector3::new(c, s, 0.0),
+            radius * w * Vector3::new(-s, c, 0.0),
         )
     }
     fn name(&self) -> &str {
@@ -58,11 +78,7 @@ impl DesiredPath for Circle {
 /// The four-leaf clover of Example 1:
 /// `c + radius·cos(2s)·[cos s, sin s, 0]`, `s = 2πt/period`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Clover {
-    center: Vector3<f64>,
-    radius: f64,
-    period: f64,
-}
+pub struct Clover(Ring);
 
 impl Clover {
     /// A clover about `center`.
@@ -70,14 +86,7 @@ impl Clover {
     /// # Errors
     /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
     pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        check_vec3("center", &center)?;
-        check_positive_param("radius", radius)?;
-        check_positive_param("period", period)?;
-        Ok(Self {
-            center,
-            radius,
-            period,
-        })
+        Ring::new(center, radius, period).map(Self)
     }
 
     /// The clover that passes through `start` at `t = 0` (centre `start − radius·x̂`).
@@ -85,19 +94,24 @@ impl Clover {
     /// # Errors
     /// As [`Clover::new`].
     pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
+        Ring::through(start, radius, period).map(Self)
     }
 }
 
 impl DesiredPath for Clover {
     fn sample(&self, t: f64) -> PathSample {
-        let w = TAU / self.period;
+        let Ring {
+            center,
+            radius,
+            period,
+        } = &self.0;
+        let w = TAU / period;
         let s = w * t;
         let (ss, cs) = s.sin_cos();
         let (s2, c2) = (2.0 * s).sin_cos();
-        let r = self.radius;
+        let r = *radius;
         PathSample::translational(
-            self.center + r * c2 * Vector3::new(cs, ss, 0.0),
+            center + r * c2 * Vector3::new(cs, ss, 0.0),
             r * w * Vector3::new(-2.0 * s2 * cs - c2 * ss, -2.0 * s2 * ss + c2 * cs, 0.0),
         )
     }
