@@ -25,6 +25,8 @@ enum Command {
     Kinematics(commands::kinematics::KinematicsArgs),
     /// Run look-ahead tracking from a scenario file (TOML).
     Track(commands::track::TrackArgs),
+    /// Per-update cost of a tracker on your robot (`zd bench --urdf FILE` or `zd bench stewart`).
+    Bench(commands::bench::BenchArgs),
     /// Stewart platform kinematics: ik (pose to legs), fk (legs to pose).
     #[command(subcommand)]
     Stewart(commands::stewart::StewartCommand),
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Track(args) => commands::track::run(args),
         Command::Stewart(cmd) => commands::stewart::run(cmd),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

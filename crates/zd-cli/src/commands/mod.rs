@@ -1,5 +1,6 @@
 //! One module per `zd` subcommand.
 
+pub mod bench;
 pub mod formula;
 pub mod kinematics;
 pub mod stewart;

@@ -1,0 +1,183 @@
+//! `zd bench`: per-update cost of a tracker on the user's own robot, to know
+//! whether it fits their control rate.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use serde::Serialize;
+use zd_control::path::{Circle, FixedOrientation};
+use zd_control::{
+    run_closed_loop, Algorithm, RunOptions, SerialTracker, StewartConfig, StewartTracker,
+    TrackerConfig,
+};
+use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
+use zd_kinematics::Task;
+
+use super::kinematics::{load_chain, parse_list};
+
+/// Arguments of `zd bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    /// `stewart` for the default Stewart platform; omit and give --urdf for a serial arm.
+    target: Option<String>,
+    /// The arm's URDF file.
+    #[arg(long)]
+    urdf: Option<PathBuf>,
+    /// Base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// Tip link.
+    #[arg(long)]
+    tip: Option<String>,
+    /// planar, position or pose.
+    #[arg(long, default_value = "position")]
+    task: String,
+    /// NI, a catalogue tracker (ZD-III) or formula name.
+    #[arg(long, default_value = "ZD-III")]
+    algorithm: String,
+    /// Sampling gap (s).
+    #[arg(long, default_value_t = 0.001)]
+    tau: f64,
+    /// Gain h = lambda * tau.
+    #[arg(long, default_value_t = 0.1)]
+    h: f64,
+    /// Start joints (default: the middle of each joint's limits, 0 where unlimited).
+    #[arg(long, allow_hyphen_values = true)]
+    q0: Option<String>,
+    /// Updates to time, each one measured with the monotonic clock.
+    #[arg(long, default_value_t = 20_000)]
+    updates: usize,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    algorithm: String,
+    task: String,
+    n: usize,
+    updates: usize,
+    median_ns: f64,
+    p99_ns: f64,
+    max_ns: f64,
+    mean_ns: f64,
+    tau: f64,
+    fits_tau: bool,
+}
+
+/// Runs `zd bench`.
+pub fn run(args: BenchArgs) -> Result<()> {
+    let algorithm = Algorithm::parse(&args.algorithm)
+        .with_context(|| format!("--algorithm: unknown algorithm {:?}", args.algorithm))?;
+    anyhow::ensure!(
+        (100..=10_000_000).contains(&args.updates),
+        "--updates must be between 100 and 10000000"
+    );
+    anyhow::ensure!(
+        args.tau.is_finite() && args.tau > 0.0,
+        "--tau must be finite and positive"
+    );
+    let duration = args.updates as f64 * args.tau;
+    let options = RunOptions {
+        duration,
+        record_trace: false,
+    };
+    let (summary, task, n) = match args.target.as_deref() {
+        Some("stewart") => {
+            if args.urdf.is_some() {
+                bail!("--urdf: not used with `zd bench stewart`");
+            }
+            let mut c = StewartConfig::new(algorithm, args.tau);
+            c.h = args.h;
+            let home = PlatformPose::home();
+            let mut t = StewartTracker::new(StewartGeometry::default(), c, home)?;
+            let legs = t.legs_at(&home)?;
+            let path = FixedOrientation {
+                path: Circle::through(home.position, 0.02, 2.0)?,
+                rotation: home.rotation,
+            };
+            (
+                run_closed_loop(&mut t, &path, &legs, options)?,
+                "pose".to_string(),
+                6,
+            )
+        }
+        Some(other) => bail!(
+            "unknown bench target {other:?}; use `zd bench stewart` or `zd bench --urdf FILE`"
+        ),
+        None => {
+            let urdf = args
+                .urdf
+                .as_deref()
+                .context("--urdf is required (or use `zd bench stewart`)")?;
+            let chain = load_chain(urdf, args.base.as_deref(), args.tip.as_deref())?;
+            let task = Task::parse(&args.task).with_context(|| {
+                format!(
+                    "--task: {:?} is not one of planar, position, pose",
+                    args.task
+                )
+            })?;
+            let n = chain.dof();
+            let q0 = match &args.q0 {
+                Some(text) => {
+                    let q = parse_list("--q0", text)?;
+                    anyhow::ensure!(
+                        q.len() == n,
+                        "--q0 has {} values but the chain has {n} actuated joints",
+                        q.len()
+                    );
+                    q
+                }
+                None => chain.joint_limits().iter().map(|l| l.middle()).collect(),
+            };
+            let mut data = chain.data();
+            chain.forward_kinematics(&mut data, &q0)?;
+            let path = FixedOrientation {
+                path: Circle::through(data.tip_position(), 0.02, 2.0)?,
+                rotation: *data.tip_rotation(),
+            };
+            let mut c = TrackerConfig::new(algorithm, task, args.tau);
+            c.h = args.h;
+            let mut t = SerialTracker::new(chain, c)?;
+            (
+                run_closed_loop(&mut t, &path, &q0, options)?,
+                task.name().to_string(),
+                n,
+            )
+        }
+    };
+    let timing = summary.timing;
+    let report = Report {
+        algorithm: summary.algorithm.clone(),
+        task,
+        n,
+        updates: summary.steps,
+        median_ns: timing.median_ns,
+        p99_ns: timing.p99_ns,
+        max_ns: timing.max_ns,
+        mean_ns: timing.mean_ns,
+        tau: args.tau,
+        fits_tau: timing.p99_ns < args.tau * 1e9,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{} on a {}-input {} task: {} updates, median {:.0} ns, p99 {:.0} ns, max {:.0} ns (mean {:.0} ns)",
+            report.algorithm, report.n, report.task, report.updates, report.median_ns, report.p99_ns, report.max_ns, report.mean_ns
+        );
+        println!(
+            "at tau = {} s the p99 update uses {:.4} % of the period{}",
+            args.tau,
+            100.0 * report.p99_ns / (args.tau * 1e9),
+            if report.fits_tau {
+                ""
+            } else {
+                " - it does NOT fit"
+            }
+        );
+    }
+    Ok(())
+}
