@@ -1,5 +1,6 @@
 //! `cargo xtask <command>`: project automation (see `cargo xtask help`).
 
+mod bench;
 mod verify_order;
 
 use std::process::ExitCode;
@@ -11,6 +12,8 @@ commands:
   verify-order [--json FILE] [--quick]
       Measure the convergence orders (SPEC §6) and fail when a slope is off
       its theory by more than 0.15 or a run is not finite.
+  bench [--quick] [--json FILE]
+      Run the criterion benchmarks (zd-bench) and print their medians.
   help
       This text.
 ";
@@ -19,6 +22,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("verify-order") => verify_order::main(&args[1..]),
+        Some("bench") => bench::main(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{HELP}");
             return ExitCode::SUCCESS;

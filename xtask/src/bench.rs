@@ -1,0 +1,141 @@
+//! `cargo xtask bench [--quick] [--json FILE]`: runs the criterion benchmarks
+//! of zd-bench and prints a summary table of medians.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
+
+/// One benchmark's median.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Criterion's full id, e.g. `serial-update/example1-planar5/ZD-III`.
+    pub id: String,
+    /// Median time (ns).
+    pub median_ns: f64,
+}
+
+/// Reads every `new/estimates.json` criterion left under `dir`.
+pub fn collect(dir: &Path) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                if p.file_name().is_some_and(|n| n == "new") {
+                    if let Some(row) = read_row(&p)? {
+                        rows.push(row);
+                    }
+                } else {
+                    stack.push(p);
+                }
+            }
+        }
+    }
+    rows.sort_by(|a, b| a.id.cmp(&b.id));
+    Ok(rows)
+}
+
+fn read_row(new_dir: &Path) -> Result<Option<Row>> {
+    let (bench, est) = (
+        new_dir.join("benchmark.json"),
+        new_dir.join("estimates.json"),
+    );
+    if !bench.exists() || !est.exists() {
+        return Ok(None);
+    }
+    let b: Value = serde_json::from_str(&std::fs::read_to_string(&bench)?)
+        .with_context(|| bench.display().to_string())?;
+    let e: Value = serde_json::from_str(&std::fs::read_to_string(&est)?)
+        .with_context(|| est.display().to_string())?;
+    let id = b["full_id"]
+        .as_str()
+        .context("benchmark.json without full_id")?
+        .to_string();
+    let median_ns = e["median"]["point_estimate"]
+        .as_f64()
+        .context("estimates.json without a median")?;
+    Ok(Some(Row { id, median_ns }))
+}
+
+/// `cargo xtask bench [--quick] [--json FILE]`.
+pub fn main(args: &[String]) -> Result<bool> {
+    let mut quick = false;
+    let mut json: Option<PathBuf> = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--quick" => quick = true,
+            "--json" => json = Some(it.next().context("--json needs a file name")?.into()),
+            other => bail!("unknown option {other:?} for bench (options: --quick, --json FILE)"),
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(&root)
+        .args(["bench", "-p", "zd-bench", "--benches", "--"]);
+    if quick {
+        cmd.args(["--warm-up-time", "0.5", "--measurement-time", "1"]);
+    }
+    let status = cmd.status().context("running cargo bench")?;
+    if !status.success() {
+        bail!("cargo bench failed ({status})");
+    }
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
+    let rows = collect(&target.join("criterion"))?;
+    println!("\n{:<52} {:>12}", "benchmark", "median");
+    for r in &rows {
+        let t = if r.median_ns >= 1000.0 {
+            format!("{:.3} us", r.median_ns / 1000.0)
+        } else {
+            format!("{:.1} ns", r.median_ns)
+        };
+        println!("{:<52} {:>12}", r.id, t);
+    }
+    if let Some(path) = json {
+        let v: Vec<Value> = rows
+            .iter()
+            .map(|r| serde_json::json!({"id": r.id, "median_ns": r.median_ns}))
+            .collect();
+        std::fs::write(&path, serde_json::to_string_pretty(&v)? + "\n")
+            .with_context(|| path.display().to_string())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collects_criterion_medians() {
+        let dir = std::env::temp_dir().join(format!("xtask-bench-{}", std::process::id()));
+        let new = dir.join("group/fn/new");
+        std::fs::create_dir_all(&new).unwrap();
+        std::fs::write(new.join("benchmark.json"), r#"{"full_id":"group/fn"}"#).unwrap();
+        std::fs::write(
+            new.join("estimates.json"),
+            r#"{"median":{"point_estimate":123.5}}"#,
+        )
+        .unwrap();
+        std::fs::create_dir_all(dir.join("group/fn/base")).unwrap();
+        let rows = collect(&dir).unwrap();
+        assert_eq!(
+            rows,
+            vec![Row {
+                id: "group/fn".into(),
+                median_ns: 123.5
+            }]
+        );
+        std::fs::write(new.join("estimates.json"), "{}").unwrap();
+        assert!(collect(&dir).is_err());
+    }
+}
