@@ -67,12 +67,16 @@ fn read_row(new_dir: &Path) -> Result<Option<Row>> {
 pub fn main(args: &[String]) -> Result<bool> {
     let mut quick = false;
     let mut json: Option<PathBuf> = None;
+    let mut plot: Option<PathBuf> = None;
+    let mut run = true;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--quick" => quick = true,
             "--json" => json = Some(it.next().context("--json needs a file name")?.into()),
-            other => bail!("unknown option {other:?} for bench (options: --quick, --json FILE)"),
+            "--plot" => plot = Some(it.next().context("--plot needs a file name")?.into()),
+            "--report-only" => run = false,
+            other => bail!("unknown option {other:?} for bench (options: --quick, --json FILE, --plot FILE.svg, --report-only)"),
         }
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -83,9 +87,11 @@ pub fn main(args: &[String]) -> Result<bool> {
     if quick {
         cmd.args(["--warm-up-time", "0.5", "--measurement-time", "1"]);
     }
-    let status = cmd.status().context("running cargo bench")?;
-    if !status.success() {
-        bail!("cargo bench failed ({status})");
+    if run {
+        let status = cmd.status().context("running cargo bench")?;
+        if !status.success() {
+            bail!("cargo bench failed ({status})");
+        }
     }
     let target =
         std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
@@ -108,7 +114,60 @@ pub fn main(args: &[String]) -> Result<bool> {
             .with_context(|| path.display().to_string())?;
         println!("wrote {}", path.display());
     }
+    if let Some(path) = plot {
+        std::fs::write(&path, scaling_plot(&rows)).with_context(|| path.display().to_string())?;
+        println!("wrote {}", path.display());
+    }
     Ok(true)
+}
+
+/// The scaling benchmarks (`scaling-*/<series>/<n>`) as time against n.
+pub fn scaling_plot(rows: &[Row]) -> String {
+    use zd_cli::plot::{render, Panel, Series};
+    const COLORS: [&str; 3] = ["#1f77b4", "#2ca02c", "#d62728"];
+    let mut series: Vec<Series> = Vec::new();
+    for row in rows.iter().filter(|r| r.id.starts_with("scaling-")) {
+        let mut parts = row.id.rsplitn(2, '/');
+        let (Some(n), Some(name)) = (parts.next(), parts.next()) else {
+            continue;
+        };
+        let Ok(n) = n.parse::<f64>() else { continue };
+        // "scaling-planar/planar" → "planar", "scaling-spatial/pose" → "spatial pose".
+        let (group, series_name) = name
+            .trim_start_matches("scaling-")
+            .split_once('/')
+            .unwrap_or((name, ""));
+        let label = if group == series_name {
+            group.to_string()
+        } else {
+            format!("{group} {series_name}")
+        };
+        match series.iter_mut().find(|s| s.label == label) {
+            Some(s) => s.points.push([n, row.median_ns / 1000.0]),
+            None => {
+                let color = COLORS[series.len() % COLORS.len()];
+                series.push(Series {
+                    points: vec![[n, row.median_ns / 1000.0]],
+                    color,
+                    dash: "",
+                    width: 2.0,
+                    label,
+                    dots: true,
+                });
+            }
+        }
+    }
+    for s in &mut series {
+        s.points
+            .sort_by(|a, b| a[0].partial_cmp(&b[0]).unwrap_or(std::cmp::Ordering::Equal));
+    }
+    render(&[Panel {
+        title: "ZD-III update time against the number of joints".into(),
+        x_label: "joints n".into(),
+        y_label: "median update (us)".into(),
+        equal_aspect: false,
+        series,
+    }])
 }
 
 #[cfg(test)]
@@ -135,6 +194,17 @@ mod tests {
                 median_ns: 123.5
             }]
         );
+        let svg = scaling_plot(&[
+            Row {
+                id: "scaling-planar/planar/2".into(),
+                median_ns: 100.0,
+            },
+            Row {
+                id: "scaling-planar/planar/4".into(),
+                median_ns: 200.0,
+            },
+        ]);
+        assert!(svg.contains(">planar<") && svg.contains("polyline"));
         std::fs::write(new.join("estimates.json"), "{}").unwrap();
         assert!(collect(&dir).is_err());
     }

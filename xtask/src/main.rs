@@ -12,8 +12,10 @@ commands:
   verify-order [--json FILE] [--quick]
       Measure the convergence orders (SPEC §6) and fail when a slope is off
       its theory by more than 0.15 or a run is not finite.
-  bench [--quick] [--json FILE]
-      Run the criterion benchmarks (zd-bench) and print their medians.
+  bench [--quick] [--json FILE] [--plot FILE.svg] [--report-only]
+      Run the criterion benchmarks (zd-bench), print their medians, and
+      plot the scaling benchmarks (update time against joints);
+      --report-only reads the last results without running.
   help
       This text.
 ";

@@ -31,3 +31,41 @@ pub fn panda() -> Result<SerialChain> {
 
 /// A regular, non-singular configuration of the Panda inside its limits.
 pub const PANDA_READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+/// URDF text of an `n`-joint spatial arm for scaling studies: revolute
+/// joints whose axes cycle z, y, x, links of 0.3/n·3 m along alternating
+/// directions, so every task map is regular at small non-zero angles.
+pub fn spatial_arm_urdf(n: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("<robot name=\"spatial\">\n<link name=\"l0\"/>\n");
+    let len = 3.0 / n.max(1) as f64;
+    for i in 1..=n {
+        let axis = ["0 0 1", "0 1 0", "1 0 0"][(i - 1) % 3];
+        let xyz = if i == 1 {
+            "0 0 0.1".to_string()
+        } else if i % 2 == 0 {
+            format!("{len} 0 0")
+        } else {
+            format!("0 0 {len}")
+        };
+        let _ = write!(
+            s,
+            "<link name=\"l{i}\"/>\n<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"{xyz}\" rpy=\"0 0 0\"/><axis xyz=\"{axis}\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            i - 1
+        );
+    }
+    let _ = write!(
+        s,
+        "<link name=\"tip\"/>\n<joint name=\"tip_joint\" type=\"fixed\"><parent link=\"l{n}\"/><child link=\"tip\"/><origin xyz=\"{len} 0 0\"/></joint>\n</robot>\n"
+    );
+    s
+}
+
+/// The arm of [`spatial_arm_urdf`], loaded.
+///
+/// # Errors
+/// None in practice for `n ≥ 1`; the `Result` keeps the loader's type.
+pub fn spatial_arm(n: usize) -> Result<SerialChain> {
+    SerialChain::from_urdf_str(&spatial_arm_urdf(n), &ChainSpec::default())
+}

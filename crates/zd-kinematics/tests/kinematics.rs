@@ -329,3 +329,19 @@ fn bad_q_is_a_typed_error() {
     assert!(SerialChain::planar(&[]).is_err());
     assert!(SerialChain::planar(&[1.0, f64::NAN]).is_err());
 }
+
+#[test]
+fn generated_spatial_arms_load_with_their_joint_count() {
+    for n in [1, 6, 7, 64] {
+        let arm = samples::spatial_arm(n).unwrap();
+        assert_eq!(arm.dof(), n);
+        let mut d = arm.data();
+        arm.compute_jacobian(&mut d, &vec![0.1; n]).unwrap();
+        let fd = fd_jacobian(&arm, &vec![0.1; n]);
+        for (c, col) in fd.iter().enumerate() {
+            for (r, want) in col.iter().enumerate() {
+                assert!((d.jacobian()[r * n + c] - want).abs() < 5e-8 * (1.0 + want.abs()));
+            }
+        }
+    }
+}
