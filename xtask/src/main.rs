@@ -1,6 +1,7 @@
 //! `cargo xtask <command>`: project automation (see `cargo xtask help`).
 
 mod bench;
+mod soak;
 mod verify_order;
 
 use std::process::ExitCode;
@@ -16,6 +17,9 @@ commands:
       Run the criterion benchmarks (zd-bench), print their medians, and
       plot the scaling benchmarks (update time against joints);
       --report-only reads the last results without running.
+  soak [--steps N]
+      Example 1 with ZD-III at 1 ms for N updates (default 10^7): the error
+      must stay at its MSSTE level, nothing may become NaN.
   help
       This text.
 ";
@@ -25,6 +29,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("verify-order") => verify_order::main(&args[1..]),
         Some("bench") => bench::main(&args[1..]),
+        Some("soak") => soak::main(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{HELP}");
             return ExitCode::SUCCESS;
