@@ -63,9 +63,18 @@ impl Law {
         let (stepper, order) = match algorithm {
             Algorithm::Newton => (None, 1),
             Algorithm::Zd(f) => {
-                f.analyze()?.check_gain(h)?;
+                // One analysis serves both checks: the gain range and the
+                // root condition (the stepper is then built without repeating it).
+                let analysis = f.analyze()?;
+                if stability == StabilityPolicy::RequireZeroStable && !analysis.zero_stable() {
+                    return Err(zd_core::CoreError::ZeroUnstable {
+                        max_parasitic_modulus: analysis.max_parasitic_modulus(),
+                    }
+                    .into());
+                }
+                analysis.check_gain(h)?;
                 (
-                    Some(Stepper::with_policy(f, n, stability)?),
+                    Some(Stepper::with_policy(f, n, StabilityPolicy::AllowUnstable)?),
                     f.order().min(zd_core::MAX_BACKWARD_ORDER),
                 )
             }
