@@ -99,5 +99,65 @@ fn serial(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, stewart, serial);
+/// The parts of an update separately: the minimum-norm solve and the formula step.
+fn parts(c: &mut Criterion) {
+    use zd_core::{catalogue, min_norm_scratch_len, min_norm_solve, Damping, Stepper};
+    let mut grp = c.benchmark_group("parts");
+    let panda = samples::panda().unwrap();
+    let mut d = panda.data();
+    panda
+        .compute_jacobian(&mut d, &samples::PANDA_READY)
+        .unwrap();
+    let planar = example1::chain();
+    let mut dp = planar.data();
+    planar
+        .compute_jacobian(&mut dp, &example1::theta0())
+        .unwrap();
+    for (name, jac, m, n) in [
+        ("min-norm-solve/6x7", d.jacobian().to_vec(), 6, 7),
+        (
+            "min-norm-solve/3x7",
+            d.task_jacobian(Task::Position).to_vec(),
+            3,
+            7,
+        ),
+        (
+            "min-norm-solve/2x5",
+            dp.task_jacobian(Task::Planar).to_vec(),
+            2,
+            5,
+        ),
+    ] {
+        let mut scratch = vec![0.0; min_norm_scratch_len(m, n)];
+        let mut out = vec![0.0; n];
+        let u = vec![1e-3; m];
+        grp.bench_function(name, |b| {
+            b.iter(|| {
+                min_norm_solve(
+                    black_box(&jac),
+                    m,
+                    n,
+                    black_box(&u),
+                    &mut out,
+                    Damping::DEFAULT,
+                    &mut scratch,
+                )
+                .unwrap()
+            })
+        });
+    }
+    for n in [5, 7] {
+        let mut st = Stepper::new(catalogue("ZD-III").unwrap(), n).unwrap();
+        let (mut x, mut next, rate) = (vec![0.1; n], vec![0.0; n], vec![1e-4; n]);
+        grp.bench_function(format!("zd-iii-formula-step/{n}"), |b| {
+            b.iter(|| {
+                st.step(black_box(&x), black_box(&rate), &mut next).unwrap();
+                std::mem::swap(&mut x, &mut next);
+            })
+        });
+    }
+    grp.finish();
+}
+
+criterion_group!(benches, stewart, serial, parts);
 criterion_main!(benches);
