@@ -118,61 +118,46 @@ impl Report {
             let Some(first) = section.series.first() else {
                 continue;
             };
-            let _ = write!(out, "{:>10}", "tau (ms)");
-            for s in &section.series {
-                let _ = write!(out, " {:>13}", s.name);
-            }
-            let _ = writeln!(out);
+            let series = &section.series;
+            let names = || series.iter().map(|s| format!("{:>13}", s.name));
+            row(&mut out, "tau (ms)", names());
             for (i, tau) in first.taus.iter().enumerate() {
-                let _ = write!(out, "{:>10}", trim_float(tau * 1e3));
-                for s in &section.series {
-                    let e = s.errors[i];
-                    let mark = if e < ROUNDING_FLOOR { "*" } else { " " };
-                    let _ = write!(out, " {:>12.3e}{mark}", e);
-                }
-                let _ = writeln!(out);
+                row(
+                    &mut out,
+                    &trim_float(tau * 1e3),
+                    series.iter().map(|s| {
+                        let e = s.errors[i];
+                        let mark = if e < ROUNDING_FLOOR { "*" } else { " " };
+                        format!("{e:>12.3e}{mark}")
+                    }),
+                );
             }
-            let _ = write!(out, "{:>10}", "slope");
-            for s in &section.series {
-                match s.slope {
-                    Some(v) => {
-                        let _ = write!(out, " {:>13.3}", v);
-                    }
-                    None => {
-                        let _ = write!(out, " {:>13}", "n/a");
-                    }
-                }
-            }
-            let _ = writeln!(out);
-            let _ = write!(out, "{:>10}", "theory");
-            for s in &section.series {
-                let _ = write!(out, " {:>13}", s.expected);
-            }
-            let _ = writeln!(out);
-            let _ = write!(out, "{:>10}", "verdict");
-            for s in &section.series {
-                let _ = write!(out, " {:>13}", if s.passes() { "pass" } else { "FAIL" });
-            }
-            let _ = writeln!(out);
+            let slope = |s: &Series| {
+                s.slope
+                    .map_or(format!("{:>13}", "n/a"), |v| format!("{v:>13.3}"))
+            };
+            row(&mut out, "slope", series.iter().map(slope));
+            row(
+                &mut out,
+                "theory",
+                series.iter().map(|s| format!("{:>13}", s.expected)),
+            );
+            let verdict = |s: &Series| format!("{:>13}", if s.passes() { "pass" } else { "FAIL" });
+            row(&mut out, "verdict", series.iter().map(verdict));
             let _ = writeln!(
                 out,
                 "  (slopes fitted over tau <= {} ms; * = below {:.0e}, at rounding level, not fitted)",
                 trim_float(first.fit_max_tau * 1e3),
                 ROUNDING_FLOOR
             );
-            if section.series.iter().all(|s| s.actpu_ns.is_some()) {
-                let _ = write!(out, "{:>10}", "ACTPU(us)");
-                for s in &section.series {
-                    let _ = write!(out, " {:>13}", s.name);
-                }
-                let _ = writeln!(out);
+            if series.iter().all(|s| s.actpu_ns.is_some()) {
+                row(&mut out, "ACTPU(us)", names());
                 for (i, tau) in first.taus.iter().enumerate() {
-                    let _ = write!(out, "{:>10}", trim_float(tau * 1e3));
-                    for s in &section.series {
+                    let cells = series.iter().map(|s| {
                         let a = s.actpu_ns.as_ref().map_or(f64::NAN, |a| a[i]);
-                        let _ = write!(out, " {:>13.4}", a * 1e-3);
-                    }
-                    let _ = writeln!(out);
+                        format!("{:>13.4}", a * 1e-3)
+                    });
+                    row(&mut out, &trim_float(tau * 1e3), cells);
                 }
             }
         }
@@ -202,6 +187,15 @@ impl Report {
         root["pass"] = json!(self.passes());
         root
     }
+}
+
+/// One table row: a right-aligned label, then each cell after a space.
+fn row(out: &mut String, label: &str, cells: impl Iterator<Item = String>) {
+    let _ = write!(out, "{label:>10}");
+    for c in cells {
+        let _ = write!(out, " {c}");
+    }
+    let _ = writeln!(out);
 }
 
 fn trim_float(v: f64) -> String {

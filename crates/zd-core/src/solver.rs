@@ -135,7 +135,9 @@ impl ZdSolver {
                 reason: "the sampling gap must be finite and positive",
             });
         }
+        // One analysis for both checks; the stepper need not repeat it.
         let analysis = formula.analyze()?;
+        analysis.check_stability(config.stability)?;
         analysis.check_gain(config.h)?;
         let (m, n) = problem.dims();
         let order = formula.order().min(crate::backward::MAX_BACKWARD_ORDER);
@@ -143,7 +145,7 @@ impl ZdSolver {
             config,
             m,
             n,
-            stepper: Stepper::with_policy(formula, n, config.stability)?,
+            stepper: Stepper::with_policy(formula, n, StabilityPolicy::AllowUnstable)?,
             f_history: BackwardEstimator::new(m, order)?,
             x_history: BackwardEstimator::new(n, order)?,
             f: vec![0.0; m],

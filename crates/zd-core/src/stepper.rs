@@ -3,12 +3,12 @@
 use crate::error::{check_len, check_vector};
 use crate::formula::{Formula, MAX_INSTANTS};
 use crate::history::History;
-use crate::{CoreError, Result};
+use crate::Result;
 
 /// Whether a stepper accepts a formula that fails the root condition.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum StabilityPolicy {
-    /// Refuse 0-unstable formulas with [`CoreError::ZeroUnstable`] (the default).
+    /// Refuse 0-unstable formulas with [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) (the default).
     #[default]
     RequireZeroStable,
     /// Step with any consistent formula, stable or not (for experiments).
@@ -62,8 +62,8 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// A stepper using caller-provided storage (for `no_std` without `alloc`).
     ///
     /// # Errors
-    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula under
-    /// [`StabilityPolicy::RequireZeroStable`]; [`CoreError::DimensionMismatch`]
+    /// [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) for a 0-unstable formula under
+    /// [`StabilityPolicy::RequireZeroStable`]; [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch)
     /// for short storage; analysis errors.
     pub fn with_storage(
         formula: Formula,
@@ -72,12 +72,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
         policy: StabilityPolicy,
     ) -> Result<Self> {
         if policy == StabilityPolicy::RequireZeroStable {
-            let analysis = formula.analyze()?;
-            if !analysis.zero_stable() {
-                return Err(CoreError::ZeroUnstable {
-                    max_parasitic_modulus: analysis.max_parasitic_modulus(),
-                });
-            }
+            formula.analyze()?.check_stability(policy)?;
         }
         Ok(Self {
             formula,
@@ -110,7 +105,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// remembers `x_k` ([`predict`](Self::predict) followed by [`commit`](Self::commit)).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`] naming the
+    /// [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch) or [`CoreError::NotFinite`](crate::CoreError::NotFinite) naming the
     /// argument; also `NotFinite` for `x_next` if the result overflowed. In
     /// every error case the stepper's history is unchanged.
     pub fn step(&mut self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
@@ -151,7 +146,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// Remembers `x_k` as the newest past value (after a [`predict`](Self::predict)).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`]; nothing is stored then.
+    /// [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch) or [`CoreError::NotFinite`](crate::CoreError::NotFinite); nothing is stored then.
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
         self.past.push(x_k)
     }
@@ -163,7 +158,7 @@ impl Stepper<alloc::vec::Vec<f64>> {
     /// 0-unstable formulas.
     ///
     /// # Errors
-    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula.
+    /// [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) for a 0-unstable formula.
     pub fn new(formula: Formula, dim: usize) -> Result<Self> {
         Self::with_policy(formula, dim, StabilityPolicy::RequireZeroStable)
     }
@@ -171,7 +166,7 @@ impl Stepper<alloc::vec::Vec<f64>> {
     /// A stepper owning its history, with an explicit stability policy.
     ///
     /// # Errors
-    /// [`CoreError::ZeroUnstable`] for a 0-unstable formula under
+    /// [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) for a 0-unstable formula under
     /// [`StabilityPolicy::RequireZeroStable`].
     pub fn with_policy(formula: Formula, dim: usize, policy: StabilityPolicy) -> Result<Self> {
         let len = dim * (formula.instants() - 2);
@@ -182,7 +177,7 @@ impl Stepper<alloc::vec::Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue;
+    use crate::{catalogue, CoreError};
 
     #[test]
     fn startup_rule_then_formula() {

@@ -6,7 +6,6 @@ mod frame;
 pub mod samples;
 pub mod serial;
 pub mod stewart;
-mod trig;
 
 pub use error::{KinematicsError, Result};
 pub use frame::Frame;

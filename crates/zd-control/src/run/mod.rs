@@ -123,15 +123,18 @@ pub fn run_closed_loop<T: Tracker + ?Sized>(
     for k in 0..=steps {
         let t = k as f64 * tau;
         let desired = path.sample(t);
-        let (pos_err, ori_err) = if k < steps {
+        // Error and position at θ_k: from the update itself, or, after the
+        // last update, from one more forward kinematics.
+        let (pos_err, ori_err, position) = if k < steps {
             let start = Instant::now();
             let info = tracker
                 .update(&desired, &theta, &mut next)
                 .map_err(|e| diverged(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
-            (info.position_error, info.orientation_error)
+            (info.position_error, info.orientation_error, info.position)
         } else {
-            tracker.error_at(&theta, &desired)?
+            let (p, o) = tracker.error_at(&theta, &desired)?;
+            (p, o, tracker.position_at(&theta)?)
         };
         // e_k belongs to the steady state when k = j + 1 with j ≥ K/2.
         if k > steps / 2 {
@@ -140,10 +143,9 @@ pub fn run_closed_loop<T: Tracker + ?Sized>(
         }
         max_error = max_error.max(pos_err);
         if let Some(tr) = &mut trace {
-            let p = tracker.position_at(&theta)?;
             tr.times.push(t);
             tr.thetas.extend_from_slice(&theta);
-            tr.actual.extend_from_slice(p.as_slice());
+            tr.actual.extend_from_slice(position.as_slice());
             tr.desired.extend_from_slice(desired.position.as_slice());
             tr.errors.push(pos_err);
         }

@@ -66,12 +66,7 @@ impl Law {
                 // One analysis serves both checks: the gain range and the
                 // root condition (the stepper is then built without repeating it).
                 let analysis = f.analyze()?;
-                if stability == StabilityPolicy::RequireZeroStable && !analysis.zero_stable() {
-                    return Err(zd_core::CoreError::ZeroUnstable {
-                        max_parasitic_modulus: analysis.max_parasitic_modulus(),
-                    }
-                    .into());
-                }
+                analysis.check_stability(stability)?;
                 analysis.check_gain(h)?;
                 (
                     Some(Stepper::with_policy(f, n, StabilityPolicy::AllowUnstable)?),

@@ -229,6 +229,7 @@ impl SerialTracker {
         self.law.commit(theta_k, desired)?;
         self.stats.record(clamped, info.damped(), info.sigma_min);
         Ok(StepInfo {
+            position: self.data.tip_position(),
             position_error,
             orientation_error,
             damped: info.damped(),

@@ -182,7 +182,8 @@ impl StewartTracker {
         legs_next: &mut [f64],
     ) -> Result<StepInfo> {
         let pose = self.pose_of(legs_k)?;
-        self.step_with_pose(desired, legs_k, &pose, legs_next)
+        // The forward kinematics left the IK Jacobian at `pose` in `self.data`.
+        self.update_at(desired, legs_k, &pose, legs_next)
     }
 
     /// One real-time update with the pose reported by a sensor.
@@ -190,6 +191,19 @@ impl StewartTracker {
     /// # Errors
     /// As [`StewartTracker::step`].
     pub fn step_with_pose(
+        &mut self,
+        desired: &PathSample,
+        legs_k: &[f64],
+        pose_k: &PlatformPose,
+        legs_next: &mut [f64],
+    ) -> Result<StepInfo> {
+        self.geometry.ik_jacobian(pose_k, &mut self.data)?;
+        self.update_at(desired, legs_k, pose_k, legs_next)
+    }
+
+    /// The update from the measured pose, with `self.data` holding the IK
+    /// Jacobian at `pose_k`.
+    fn update_at(
         &mut self,
         desired: &PathSample,
         legs_k: &[f64],
@@ -205,7 +219,6 @@ impl StewartTracker {
             });
         }
         self.law.check_sample(desired)?;
-        self.geometry.ik_jacobian(pose_k, &mut self.data)?;
         let (position_error, orientation_error) =
             self.law
                 .task_error(&pose_k.position, &pose_k.rotation, desired, &mut self.e);
@@ -231,6 +244,7 @@ impl StewartTracker {
         self.pose = *pose_k;
         self.stats.record(clamped, false, f64::INFINITY);
         Ok(StepInfo {
+            position: pose_k.position,
             position_error,
             orientation_error,
             damped: false,

@@ -119,6 +119,19 @@ impl Analysis {
         self.best
     }
 
+    /// Checks the root condition unless `policy` allows 0-unstable formulas.
+    ///
+    /// # Errors
+    /// [`CoreError::ZeroUnstable`] under [`crate::StabilityPolicy::RequireZeroStable`].
+    pub fn check_stability(&self, policy: crate::StabilityPolicy) -> Result<()> {
+        if policy == crate::StabilityPolicy::RequireZeroStable && !self.zero_stable {
+            return Err(CoreError::ZeroUnstable {
+                max_parasitic_modulus: self.max_parasitic_modulus,
+            });
+        }
+        Ok(())
+    }
+
     /// Checks that `h` lies strictly inside a stable interval.
     ///
     /// # Errors
@@ -221,6 +234,7 @@ impl CharPoly {
     }
 
     /// `Q` with `P = (η − 1)Q` by synthetic division in `f64`.
+    #[cfg(feature = "alloc")]
     pub fn deflated(&self) -> [f64; MAX_INSTANTS] {
         let mut q = [0.0; MAX_INSTANTS];
         let mut acc = 0.0;
@@ -377,6 +391,7 @@ impl CharPoly {
     }
 
     /// The stable interval that starts at 0, if any.
+    #[cfg(feature = "alloc")]
     pub fn gain_range_from_zero(&self) -> Result<Option<GainInterval>> {
         let (intervals, count) = self.stable_intervals()?;
         Ok(intervals[..count].iter().find(|i| i.lo == 0.0).copied())

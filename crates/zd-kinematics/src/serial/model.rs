@@ -88,9 +88,6 @@ pub struct ChainJoint {
     pub(crate) r0k: Matrix3<f64>,
     pub(crate) r0kk: Matrix3<f64>,
     pub(crate) r0axis: Vector3<f64>,
-    /// `Some((k, sign))` when the axis is `sign·e_k`: the loop then applies
-    /// an elementary rotation instead of Rodrigues' formula.
-    pub(crate) aligned: Option<(usize, f64)>,
 }
 
 impl ChainJoint {
@@ -118,17 +115,6 @@ impl ChainJoint {
             r0k: origin.r * k,
             r0kk: origin.r * k * k,
             r0axis: origin.r * axis,
-            aligned: (0..3).find_map(|k| {
-                let mut e = Vector3::zeros();
-                e[k] = 1.0;
-                if axis == e {
-                    Some((k, 1.0))
-                } else if axis == -e {
-                    Some((k, -1.0))
-                } else {
-                    None
-                }
-            }),
         }
     }
 }
@@ -313,25 +299,12 @@ impl SerialChain {
             let value = joint.multiplier * q[joint.coordinate] + joint.offset;
             p += r * joint.p0;
             match joint.kind {
-                JointKind::Revolute | JointKind::Continuous => match joint.aligned {
-                    Some((k, sign)) => {
-                        // r ← (r R0) R_k(sign·q): two columns of r R0 rotate.
-                        let a = r * joint.r0;
-                        let (s, c) = crate::trig::sin_cos(sign * value);
-                        let (i, l) = ((k + 1) % 3, (k + 2) % 3);
-                        let (ci, cl) = (a.column(i).into_owned(), a.column(l).into_owned());
-                        r = a;
-                        r.set_column(i, &(ci * c + cl * s));
-                        r.set_column(l, &(cl * c - ci * s));
-                        data.axes[j] = a.column(k) * sign;
-                    }
-                    None => {
-                        let (s, c) = crate::trig::sin_cos(value);
-                        let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
-                        data.axes[j] = r * joint.r0axis;
-                        r *= m;
-                    }
-                },
+                JointKind::Revolute | JointKind::Continuous => {
+                    let (s, c) = libm::sincos(value);
+                    let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
+                    data.axes[j] = r * joint.r0axis;
+                    r *= m;
+                }
                 JointKind::Prismatic => {
                     let axis = r * joint.r0axis;
                     data.axes[j] = axis;

@@ -59,6 +59,9 @@ impl StewartGeometry {
     /// iteration count and residual when the tolerance is not met within the
     /// cap (unreachable legs, a singular pose). It never returns a pose it
     /// did not converge to, and always ends within `max_iterations`.
+    ///
+    /// On success `data` holds the IK and IK Jacobian at the returned pose,
+    /// so a caller needs not evaluate them again.
     pub fn forward_kinematics_with(
         &self,
         legs: &[f64; 6],
@@ -85,6 +88,11 @@ impl StewartGeometry {
         }
         check_pose(guess)?;
         let mut pose = *guess;
+        // Start from an orthonormal R, so rounding drift cannot build up over
+        // a run of warm-started solves (each solve multiplies in only a few
+        // exact rotations after this).
+        let start = Rotation3::from_matrix_unchecked(pose.rotation);
+        pose.rotation = Rotation3::from_matrix_eps(&pose.rotation, 1e-15, 4, start).into_inner();
         let mut residual = f64::INFINITY;
         for iteration in 0..=options.max_iterations {
             self.ik_jacobian(&pose, data)?;
@@ -94,10 +102,6 @@ impl StewartGeometry {
                 break;
             }
             if residual <= options.tolerance {
-                // Keep R orthonormal against rounding drift over warm-started solves.
-                let guess = Rotation3::from_matrix_unchecked(pose.rotation);
-                pose.rotation =
-                    Rotation3::from_matrix_eps(&pose.rotation, 1e-15, 4, guess).into_inner();
                 return Ok((
                     pose,
                     FkReport {
