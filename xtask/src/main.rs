@@ -1,6 +1,7 @@
 //! `cargo xtask <command>`: project automation (see `cargo xtask help`).
 
 mod bench;
+mod fuzz;
 mod soak;
 mod verify_order;
 
@@ -20,6 +21,11 @@ commands:
   soak [--steps N]
       Example 1 with ZD-III at 1 ms for N updates (default 10^7): the error
       must stay at its MSSTE level, nothing may become NaN.
+  fuzz <urdf|scenario|formula> [--time SECONDS]
+      Run a cargo-fuzz target (needs `cargo install cargo-fuzz`; no
+      sanitizer, so the stable toolchain serves) seeded with the shipped
+      files, for SECONDS (default 60). CI runs the seeded property-test
+      versions of the same targets instead.
   help
       This text.
 ";
@@ -30,6 +36,7 @@ fn main() -> ExitCode {
         Some("verify-order") => verify_order::main(&args[1..]),
         Some("bench") => bench::main(&args[1..]),
         Some("soak") => soak::main(&args[1..]),
+        Some("fuzz") => fuzz::main(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{HELP}");
             return ExitCode::SUCCESS;

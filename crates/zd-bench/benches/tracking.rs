@@ -99,6 +99,60 @@ fn serial(c: &mut Criterion) {
     grp.finish();
 }
 
+/// The tracker's step alone, the desired samples computed beforehand (one
+/// period of the path, replayed in order): what the targets of issue 6
+/// measure, the desired path being the caller's.
+fn presampled(c: &mut Criterion) {
+    fn replay<const N: usize>(
+        grp: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+        id: &str,
+        mut t: SerialTracker,
+        samples: &[zd_control::path::PathSample],
+        start: [f64; N],
+    ) {
+        let (mut x, mut next, mut k) = (start, [0.0; N], 0usize);
+        grp.bench_function(id, |b| {
+            b.iter(|| {
+                t.step(&samples[k], &x, &mut next).unwrap();
+                x = next;
+                k += 1;
+                if k == samples.len() {
+                    k = 0;
+                }
+            })
+        });
+    }
+    let mut grp = c.benchmark_group("serial-step");
+    let clover = example1::path();
+    let period = (example1::PERIOD / 1e-3).round() as usize;
+    let samples: Vec<_> = (0..period)
+        .map(|k| clover.sample(k as f64 * 1e-3))
+        .collect();
+    for name in ["NI", "ZD-III"] {
+        let cfg = example1::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let t = SerialTracker::new(example1::chain(), cfg).unwrap();
+        let id = format!("example1-planar5/{name}");
+        replay(&mut grp, &id, t, &samples, example1::theta0());
+    }
+    let panda = samples::panda().unwrap();
+    let mut d = panda.data();
+    panda
+        .forward_kinematics(&mut d, &samples::PANDA_READY)
+        .unwrap();
+    let circle = FixedOrientation {
+        path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
+        rotation: *d.tip_rotation(),
+    };
+    let samples: Vec<_> = (0..4000).map(|k| circle.sample(k as f64 * 1e-3)).collect();
+    for task in [Task::Position, Task::Pose] {
+        let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);
+        let t = SerialTracker::new(panda.clone(), cfg).unwrap();
+        let id = format!("panda-7dof-{}/ZD-III", task.name());
+        replay(&mut grp, &id, t, &samples, samples::PANDA_READY);
+    }
+    grp.finish();
+}
+
 /// The parts of an update separately: the minimum-norm solve and the formula step.
 fn parts(c: &mut Criterion) {
     use zd_core::{catalogue, min_norm_scratch_len, min_norm_solve, Damping, Stepper};
@@ -159,5 +213,5 @@ fn parts(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, stewart, serial, parts);
+criterion_group!(benches, stewart, serial, presampled, parts);
 criterion_main!(benches);

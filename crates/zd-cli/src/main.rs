@@ -1,7 +1,6 @@
 //! `zd`: the command-line front of the zd workspace.
 
 mod commands;
-mod scenario;
 
 use std::process::ExitCode;
 

@@ -82,9 +82,9 @@ impl GeometrySpec {
     /// Reads a geometry file (TOML with the keys of the `[geometry]` table).
     pub fn load(file: &Path) -> Result<StewartGeometry> {
         let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read geometry {}", file.display()))?;
+            .with_context(|| format!("cannot read geometry {}", shown(file)))?;
         let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
-        spec.build("").with_context(|| file.display().to_string())
+        spec.build("").with_context(|| shown(file))
     }
 
     /// The geometry; `prefix` names the table in messages (`"geometry."`).
@@ -214,11 +214,19 @@ impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(file: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read scenario {}", file.display()))?;
-        let parsed: ScenarioFile =
-            toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
+            .with_context(|| format!("cannot read scenario {}", shown(file)))?;
+        Self::parse(&text, file)
+    }
+
+    /// Reads and checks scenario text; `file` names it in errors and files
+    /// it refers to (URDF, waypoints) are relative to its folder.
+    ///
+    /// # Errors
+    /// A one-line error naming the field (and the line, for TOML syntax).
+    pub fn parse(text: &str, file: &Path) -> Result<Self> {
+        let parsed: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         let dir = file.parent().unwrap_or(Path::new("."));
-        Self::from_file(parsed, dir).with_context(|| file.display().to_string())
+        Self::from_file(parsed, dir).with_context(|| shown(file))
     }
 
     fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
@@ -471,7 +479,7 @@ impl Scenario {
                 chain, task, urdf, ..
             } => format!(
                 "{} ({} joints, task {}, path {}, derivative {:?}, h = {})",
-                urdf.display(),
+                shown(urdf),
                 chain.dof(),
                 task.name(),
                 self.path.name(),
@@ -637,14 +645,20 @@ fn build_path(
     ))
 }
 
+/// A path as typed, with control characters (a newline in a file name)
+/// escaped so that every message stays on one line.
+fn shown(path: &Path) -> String {
+    path.display().to_string().escape_debug().to_string()
+}
+
 /// One line: "FILE line L: message".
 fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
     let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            anyhow!("{} line {line}: {msg}", file.display())
+            anyhow!("{} line {line}: {msg}", shown(file))
         }
-        None => anyhow!("{}: {msg}", file.display()),
+        None => anyhow!("{}: {msg}", shown(file)),
     }
 }

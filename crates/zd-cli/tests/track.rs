@@ -188,3 +188,44 @@ fn bad_scenarios_name_the_field() {
     let out = zd(&["track", &scenario("ok.toml", GOOD), "--plot", "x.png"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_gain_at_the_edge_of_its_range_is_noted() {
+    let path = scenario(
+        "edge.toml",
+        &GOOD
+            .replace("h = 0.1", "h = 0.27")
+            .replace("duration = 20.0", "duration = 2.0"),
+    );
+    let out = zd(&["track", &path]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let notes: Vec<&str> = text.lines().filter(|l| l.starts_with("note:")).collect();
+    // ZD-III at both taus; NI has no gain.
+    assert_eq!(notes.len(), 2, "{text}");
+    assert!(
+        notes[0].contains("ZD-III") && notes[0].contains("edge of its stable range"),
+        "{}",
+        notes[0]
+    );
+    let out = zd(&["track", &path, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs[0]["edge_of_range"], false);
+    assert_eq!(runs[2]["edge_of_range"], true);
+    assert_eq!(runs[2]["zero_unstable"], false);
+    assert!(runs[2]["spectral_radius"].as_f64().unwrap() < 1.0);
+    // The default gain is not flagged.
+    let calm = zd(&[
+        "track",
+        &scenario(
+            "calm.toml",
+            &GOOD.replace("duration = 20.0", "duration = 2.0"),
+        ),
+    ]);
+    assert!(!String::from_utf8_lossy(&calm.stdout).contains("note:"));
+}

@@ -11,6 +11,6 @@ pub mod tracker;
 pub use error::{ControlError, Result};
 pub use run::{run_closed_loop, run_wall_clock, RunOptions, RunSummary};
 pub use tracker::{
-    Algorithm, Derivative, LimitPolicy, SerialTracker, StepInfo, StewartConfig, StewartTracker,
-    Tracker, TrackerConfig, TrackerStats,
+    Algorithm, Derivative, GainReport, LimitPolicy, SerialTracker, StepInfo, StewartConfig,
+    StewartTracker, Tracker, TrackerConfig, TrackerStats,
 };

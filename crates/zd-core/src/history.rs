@@ -81,11 +81,26 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
         if self.capacity == 0 {
             return Ok(());
         }
-        self.head = (self.head + 1) % self.capacity;
+        self.head = if self.head + 1 == self.capacity {
+            0
+        } else {
+            self.head + 1
+        };
         let at = self.head * self.dim;
         self.storage.as_mut()[at..at + self.dim].copy_from_slice(x);
         self.len = (self.len + 1).min(self.capacity);
         Ok(())
+    }
+
+    /// Ring slot of the `age`-th most recent vector (`age < capacity`),
+    /// without a division.
+    #[inline]
+    fn slot(&self, age: usize) -> usize {
+        if age <= self.head {
+            self.head - age
+        } else {
+            self.head + self.capacity - age
+        }
     }
 
     /// The `age`-th most recent vector (0 = newest), if held.
@@ -93,8 +108,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
         if age >= self.len {
             return None;
         }
-        let slot = (self.head + self.capacity - age) % self.capacity;
-        let at = slot * self.dim;
+        let at = self.slot(age) * self.dim;
         Some(&self.storage.as_ref()[at..at + self.dim])
     }
 
@@ -115,8 +129,8 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
         }
         out.iter_mut().for_each(|o| *o = 0.0);
         for (age, &w) in weights.iter().enumerate() {
-            let slot = (self.head + self.capacity - age) % self.capacity;
-            let x = &self.storage.as_ref()[slot * self.dim..(slot + 1) * self.dim];
+            let at = self.slot(age) * self.dim;
+            let x = &self.storage.as_ref()[at..at + self.dim];
             for (o, &xi) in out.iter_mut().zip(x) {
                 *o += w * xi;
             }

@@ -126,11 +126,24 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
         check_vector("tau_xdot", tau_xdot, dim)?;
         check_len("x_next", x_next, dim)?;
         let rule = if self.is_warm() {
-            let n = self.formula.instants();
-            self.past.combine(&self.weights[2..n], x_next)?;
-            let (w0, w1) = (self.weights[0], self.weights[1]);
-            for ((o, &x), &d) in x_next.iter_mut().zip(x_k).zip(tau_xdot) {
-                *o += w1 * x + w0 * d;
+            // One pass over the entries with the number of past values fixed
+            // at compile time for the usual formula lengths.
+            let (past, w) = (&self.past, &self.weights);
+            match self.formula.instants() - 2 {
+                0 => combine_fixed::<S, 0>(past, w, x_k, tau_xdot, x_next),
+                1 => combine_fixed::<S, 1>(past, w, x_k, tau_xdot, x_next),
+                2 => combine_fixed::<S, 2>(past, w, x_k, tau_xdot, x_next),
+                3 => combine_fixed::<S, 3>(past, w, x_k, tau_xdot, x_next),
+                4 => combine_fixed::<S, 4>(past, w, x_k, tau_xdot, x_next),
+                5 => combine_fixed::<S, 5>(past, w, x_k, tau_xdot, x_next),
+                6 => combine_fixed::<S, 6>(past, w, x_k, tau_xdot, x_next),
+                p => {
+                    self.past.combine(&self.weights[2..2 + p], x_next)?;
+                    let (w0, w1) = (self.weights[0], self.weights[1]);
+                    for ((o, &x), &d) in x_next.iter_mut().zip(x_k).zip(tau_xdot) {
+                        *o += w1 * x + w0 * d;
+                    }
+                }
             }
             StepRule::Formula
         } else {
@@ -149,6 +162,30 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch) or [`CoreError::NotFinite`](crate::CoreError::NotFinite); nothing is stored then.
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
         self.past.push(x_k)
+    }
+}
+
+/// `out = w₁x + w₀·τẋ + Σ_{j<P} w_{2+j}·(j-th most recent value)`, the
+/// history holding at least `P` values of the right length.
+#[inline]
+fn combine_fixed<S: AsRef<[f64]> + AsMut<[f64]>, const P: usize>(
+    past: &History<S>,
+    w: &[f64; MAX_INSTANTS],
+    x: &[f64],
+    tau_xdot: &[f64],
+    out: &mut [f64],
+) {
+    let values: [&[f64]; P] = core::array::from_fn(|age| past.get(age).unwrap_or_default());
+    let wp: [f64; P] = core::array::from_fn(|j| w[2 + j]);
+    let (w0, w1) = (w[0], w[1]);
+    for ((o, &xi), &di) in out.iter_mut().zip(x).zip(tau_xdot) {
+        *o = w1 * xi + w0 * di;
+    }
+    // Pass by pass (no index checks), the same sums in the same order.
+    for (wj, v) in wp.iter().zip(values) {
+        for (o, &vi) in out.iter_mut().zip(v) {
+            *o += wj * vi;
+        }
     }
 }
 
@@ -239,6 +276,22 @@ mod tests {
             Err(CoreError::ZeroUnstable { .. })
         ));
         assert!(Stepper::with_policy(f, 1, StabilityPolicy::AllowUnstable).is_ok());
+    }
+
+    #[test]
+    fn long_formulas_take_the_general_combination() {
+        // x_{k+1} = x_{k-8} + 9·τẋ_k: ten instants, eight past values (beyond
+        // the fixed-size cases); x = t is reproduced exactly.
+        let f = Formula::parse("1/9, 0, 0, 0, 0, 0, 0, 0, 0, -1/9").unwrap();
+        let mut s = Stepper::with_policy(f, 2, StabilityPolicy::AllowUnstable).unwrap();
+        let mut out = [0.0; 2];
+        for k in 0..20 {
+            let rule = s
+                .step(&[k as f64, -(k as f64)], &[1.0, -1.0], &mut out)
+                .unwrap();
+            assert_eq!(rule == StepRule::Formula, k >= 8, "k = {k}");
+            assert_eq!(out, [k as f64 + 1.0, -(k as f64) - 1.0], "k = {k}");
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@
 #[non_exhaustive]
 pub enum KinematicsError {
     /// The file could not be read.
-    #[error("cannot read {path}: {message}")]
+    #[error("cannot read {}: {message}", path.escape_debug())]
     Io {
         /// The path given.
         path: String,

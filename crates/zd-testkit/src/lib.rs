@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+pub mod mutate;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

@@ -11,8 +11,8 @@ use zd_kinematics::stewart::StewartGeometry;
 use zd_kinematics::SerialChain;
 use zd_kinematics::Task;
 
-use crate::scenario::{Robot, Scenario};
 use zd_cli::plot::{self, Panel, Series};
+use zd_cli::scenario::{Robot, Scenario};
 
 /// Arguments of `zd track`.
 #[derive(Args)]
@@ -44,6 +44,11 @@ struct RunJson {
     p99_ns: f64,
     clamps: u64,
     damped_steps: u64,
+    h: f64,
+    spectral_radius: f64,
+    edge_of_range: bool,
+    zero_unstable: bool,
+    cautions: Vec<String>,
 }
 
 /// Runs `zd track`.
@@ -94,6 +99,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
                 p99_ns: r.timing.p99_ns,
                 clamps: r.clamps,
                 damped_steps: r.damped_steps,
+                h: r.gain.h,
+                spectral_radius: r.gain.spectral_radius,
+                edge_of_range: r.gain.edge_of_range,
+                zero_unstable: r.gain.zero_unstable,
+                cautions: r.gain.cautions(),
             })
             .collect();
         println!(
@@ -133,6 +143,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
                 r.clamps,
                 r.damped_steps
             );
+        }
+        for r in &runs {
+            for c in r.gain.cautions() {
+                println!("note: {} at tau = {}: {c}", r.algorithm, r.tau);
+            }
         }
     }
     Ok(())

@@ -112,7 +112,10 @@ impl Waypoints {
     /// [`ControlError::Path`] when the file cannot be read, else as [`Waypoints::from_csv`].
     pub fn from_csv_file(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| ControlError::Path {
-            reason: format!("cannot read {}: {e}", path.display()),
+            reason: format!(
+                "cannot read {}: {e}",
+                path.display().to_string().escape_debug()
+            ),
         })?;
         Self::from_csv(&text)
     }

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use crate::error::{ControlError, Result};
 use crate::path::DesiredPath;
-use crate::tracker::Tracker;
+use crate::tracker::{GainReport, Tracker};
 
 /// The recorded trace of a run: one row per instant `t_0 … t_K`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -80,6 +80,9 @@ pub struct RunSummary {
     pub damped_steps: u64,
     /// Smallest singular value of the task Jacobian seen.
     pub min_sigma: f64,
+    /// Where the gain sits in the formula's stability analysis (edge of the
+    /// stable range, 0-unstable opt-in): see [`GainReport::cautions`].
+    pub gain: GainReport,
     /// The final input `θ_K` (joints, or legs for a Stewart platform).
     pub final_theta: Vec<f64>,
     /// The trace, when asked for.
@@ -171,6 +174,7 @@ pub fn run_closed_loop<T: Tracker + ?Sized>(
         clamps: stats.clamps,
         damped_steps: stats.damped_steps,
         min_sigma: stats.min_sigma,
+        gain: tracker.gain_report(),
         final_theta: theta,
         trace,
     })

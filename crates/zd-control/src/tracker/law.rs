@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 use zd_core::{backward_weights, BackwardEstimator, History, StabilityPolicy, Stepper};
 
-use super::{rotation_log, Algorithm, Derivative, LimitPolicy};
+use super::{rotation_log, Algorithm, Derivative, GainReport, LimitPolicy};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
 
@@ -41,6 +41,7 @@ pub(crate) struct Law {
     velocity: BackwardEstimator<Vec<f64>>,
     rotations: History<Vec<f64>>,
     order: usize,
+    gain: GainReport,
 }
 
 impl Law {
@@ -60,17 +61,27 @@ impl Law {
                 reason: format!("the sampling gap must be finite and positive, got {tau}"),
             });
         }
-        let (stepper, order) = match algorithm {
-            Algorithm::Newton => (None, 1),
+        let (stepper, order, gain) = match algorithm {
+            Algorithm::Newton => (None, 1, GainReport::newton()),
             Algorithm::Zd(f) => {
                 // One analysis serves both checks: the gain range and the
                 // root condition (the stepper is then built without repeating it).
                 let analysis = f.analyze()?;
                 analysis.check_stability(stability)?;
-                analysis.check_gain(h)?;
+                if analysis.zero_stable() {
+                    analysis.check_gain(h)?;
+                } else if !h.is_finite() || h <= 0.0 {
+                    // A 0-unstable formula (opt-in) has no stable range to
+                    // check against; the gain must still be a gain.
+                    return Err(ControlError::InvalidConfig {
+                        field: "h",
+                        reason: format!("the gain h = λτ must be finite and positive, got {h}"),
+                    });
+                }
                 (
                     Some(Stepper::with_policy(f, n, StabilityPolicy::AllowUnstable)?),
                     f.order().min(zd_core::MAX_BACKWARD_ORDER),
+                    GainReport::from_analysis(&analysis, h)?,
                 )
             }
         };
@@ -84,11 +95,17 @@ impl Law {
             velocity: BackwardEstimator::new(shape.position_dim, order)?,
             rotations: History::new(9, order),
             order,
+            gain,
         })
     }
 
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
+    }
+
+    /// Where the gain sits in the stability analysis.
+    pub fn gain_report(&self) -> GainReport {
+        self.gain
     }
 
     /// Forgets all history.
@@ -176,16 +193,17 @@ impl Law {
                 for ((o, &x), &d) in next.iter_mut().zip(x_k).zip(tau_xdot) {
                     *o = x + d;
                 }
+                if let Some(index) = next.iter().position(|v| !v.is_finite()) {
+                    return Err(ControlError::NotFinite {
+                        what: "next command",
+                        index,
+                    });
+                }
             }
+            // The stepper checks its inputs and its result.
             Some(s) => {
                 s.predict(x_k, tau_xdot, next)?;
             }
-        }
-        if let Some(index) = next.iter().position(|v| !v.is_finite()) {
-            return Err(ControlError::NotFinite {
-                what: "next command",
-                index,
-            });
         }
         Ok(())
     }

@@ -6,7 +6,7 @@ use zd_kinematics::serial::JointLimits;
 use zd_kinematics::{ChainData, SerialChain, Task};
 
 use super::law::{apply_limits, Law, TaskShape};
-use super::{Algorithm, Derivative, LimitPolicy, StepInfo, Tracker, TrackerStats};
+use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
 
@@ -264,5 +264,8 @@ impl Tracker for SerialTracker {
     }
     fn stats(&self) -> TrackerStats {
         self.stats
+    }
+    fn gain_report(&self) -> GainReport {
+        self.law.gain_report()
     }
 }

@@ -6,7 +6,7 @@ use zd_core::StabilityPolicy;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 
 use super::law::{apply_limits, task_error, Law, TaskShape};
-use super::{Algorithm, Derivative, LimitPolicy, StepInfo, Tracker, TrackerStats};
+use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
 
@@ -294,5 +294,8 @@ impl Tracker for StewartTracker {
     }
     fn stats(&self) -> TrackerStats {
         self.stats
+    }
+    fn gain_report(&self) -> GainReport {
+        self.law.gain_report()
     }
 }

@@ -13,7 +13,10 @@
 //! ```
 
 mod data;
+#[cfg(test)]
+mod fast_path_tests;
 mod model;
+mod planar;
 mod urdf;
 
 pub use data::ChainData;

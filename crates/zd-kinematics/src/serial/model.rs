@@ -2,6 +2,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
+use super::planar::{self, PlanarJoint};
 use super::ChainData;
 use crate::error::{check_vector, KinematicsError, Result};
 use crate::frame::Frame;
@@ -147,6 +148,8 @@ pub struct SerialChain {
     pub(crate) tool: Frame,
     pub(crate) tip_and_tool: Frame,
     pub(crate) actuated: Vec<usize>,
+    /// Set when every joint turns about the base z axis (the fast path).
+    pub(crate) planar: Option<Vec<PlanarJoint>>,
 }
 
 impl SerialChain {
@@ -215,7 +218,22 @@ impl SerialChain {
             tip_offset,
             tool: Frame::identity(),
             tip_and_tool: tip_offset,
-        })
+            planar: None,
+        }
+        .with_fast_paths())
+    }
+
+    /// Detects the chains a specialised loop serves (planar ones).
+    pub(crate) fn with_fast_paths(mut self) -> Self {
+        self.planar = planar::planar_joints(&self.joints);
+        self
+    }
+
+    /// Whether every joint turns about the base z axis, so forward
+    /// kinematics and the Jacobian take the planar fast path (one `sincos`
+    /// and a 2-D rotation per joint; same results up to rounding).
+    pub fn is_planar(&self) -> bool {
+        self.planar.is_some()
     }
 
     /// The same chain with a fixed tool transform after the tip link.
@@ -293,6 +311,18 @@ impl SerialChain {
     pub fn forward_kinematics(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
         check_vector("q", q, self.dof())?;
         data.check_shape(self)?;
+        if let Some(pl) = &self.planar {
+            planar::forward(
+                &self.joints,
+                pl,
+                &self.tip_and_tool,
+                data,
+                q,
+                self.dof(),
+                false,
+            );
+            return Ok(());
+        }
         let mut r = Matrix3::identity();
         let mut p = Vector3::zeros();
         for (j, (joint, slot)) in self.joints.iter().zip(data.frames.iter_mut()).enumerate() {
@@ -325,6 +355,20 @@ impl SerialChain {
     /// # Errors
     /// As [`SerialChain::forward_kinematics`].
     pub fn compute_jacobian(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
+        if let Some(pl) = &self.planar {
+            check_vector("q", q, self.dof())?;
+            data.check_shape(self)?;
+            planar::forward(
+                &self.joints,
+                pl,
+                &self.tip_and_tool,
+                data,
+                q,
+                self.dof(),
+                true,
+            );
+            return Ok(());
+        }
         self.forward_kinematics(data, q)?;
         let n = self.dof();
         let jac = &mut data.jacobian;

@@ -348,7 +348,9 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
         tool: Frame::identity(),
         tip_and_tool: pending,
         actuated,
-    })
+        planar: None,
+    }
+    .with_fast_paths())
 }
 
 fn limits_of(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {

@@ -7,6 +7,8 @@
 use crate::error::check_len;
 use crate::{CoreError, Result};
 
+mod fixed;
+
 /// Damped-least-squares policy.
 ///
 /// With `σ_min` the smallest singular value of `J`, the solve uses
@@ -110,6 +112,33 @@ pub fn min_norm_solve(
     check_len("right-hand side", v, m)?;
     check_len("solution", out, n)?;
     check_len("scratch", scratch, min_norm_scratch_len(m, n))?;
+    if m <= n {
+        // Task sizes up to 6 rows: the same solve with the size fixed at
+        // compile time (the warm vector stays in the same scratch slot).
+        let warm = &mut scratch[m * m + n + m..];
+        match m {
+            1 => return fixed::solve_wide::<1>(jac, n, v, out, damping, warm),
+            2 => return fixed::solve_wide::<2>(jac, n, v, out, damping, warm),
+            3 => return fixed::solve_wide::<3>(jac, n, v, out, damping, warm),
+            4 => return fixed::solve_wide::<4>(jac, n, v, out, damping, warm),
+            5 => return fixed::solve_wide::<5>(jac, n, v, out, damping, warm),
+            6 => return fixed::solve_wide::<6>(jac, n, v, out, damping, warm),
+            _ => {}
+        }
+    }
+    solve_general(jac, m, n, v, out, damping, scratch)
+}
+
+/// The solve for any size (lengths checked by [`min_norm_solve`]).
+fn solve_general(
+    jac: &[f64],
+    m: usize,
+    n: usize,
+    v: &[f64],
+    out: &mut [f64],
+    damping: Damping,
+    scratch: &mut [f64],
+) -> Result<SolveInfo> {
     let k = m.min(n);
     let wide = m <= n;
     let (a, rest) = scratch.split_at_mut(k * k);
@@ -280,10 +309,11 @@ mod tests {
         assert_relative_eq!(x[1], 1.4, epsilon = 1e-14);
         assert!(!info.damped());
         // Eigenvalues of JJᵀ = [[5,5],[5,10]]: (15 ± √125)/2.
+        // Two rows: σ_min in closed form, exact to rounding.
         assert_relative_eq!(
             info.sigma_min,
             ((15.0 - 125f64.sqrt()) / 2.0).sqrt(),
-            epsilon = 1e-3
+            max_relative = 1e-14
         );
         // Wide: minimum norm solution is orthogonal to the null space.
         let (x, _) = solve(
@@ -325,5 +355,80 @@ mod tests {
         assert_relative_eq!(info.sigma_min, eps, epsilon = 1e-9);
         let expected = Damping::DEFAULT.mu_squared(eps).sqrt();
         assert_relative_eq!(info.mu, expected, epsilon = 1e-9);
+    }
+
+    /// Seeded values in `[-1, 1)` (SplitMix64).
+    fn seeded(seed: u64, len: usize) -> Vec<f64> {
+        let mut state = seed;
+        (0..len)
+            .map(|_| {
+                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                let mut z = state;
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                z ^= z >> 31;
+                (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            })
+            .collect()
+    }
+
+    #[test]
+    fn fixed_size_solves_match_the_general_path() {
+        let mut damped = 0;
+        for m in 1..=6 {
+            for n in m..m + 4 {
+                for case in 0..20u64 {
+                    let mut j = seeded(1000 * m as u64 + 10 * n as u64 + case, m * n);
+                    // Every fourth case nearly rank-deficient: row 0 ≈ row m−1 scaled.
+                    if case % 4 == 3 && m > 1 {
+                        for c in 0..n {
+                            j[(m - 1) * n + c] = 0.5 * j[c] + 1e-4 * j[(m - 1) * n + c];
+                        }
+                    }
+                    let v = seeded(7 + case, m);
+                    let len = min_norm_scratch_len(m, n);
+                    let (mut s1, mut s2) = (vec![0.0; len], vec![0.0; len]);
+                    let (mut x1, mut x2) = (vec![0.0; n], vec![0.0; n]);
+                    // Two solves each, so the warm start is exercised too.
+                    for _ in 0..2 {
+                        let a = min_norm_solve(&j, m, n, &v, &mut x1, Damping::DEFAULT, &mut s1)
+                            .unwrap();
+                        let b = solve_general(&j, m, n, &v, &mut x2, Damping::DEFAULT, &mut s2)
+                            .unwrap();
+                        // Two rows: exact σ_min against the general path's
+                        // inverse-iteration estimate (an upper bound, up to the
+                        // rounding of an ill-conditioned Gram matrix).
+                        if m == 2 {
+                            assert!(
+                                a.sigma_min <= b.sigma_min * (1.0 + 1e-6),
+                                "{} vs {}",
+                                a.sigma_min,
+                                b.sigma_min
+                            );
+                            assert_relative_eq!(a.sigma_min, b.sigma_min, max_relative = 1e-2);
+                        } else {
+                            assert_relative_eq!(a.sigma_min, b.sigma_min, epsilon = 1e-10);
+                        }
+                        if m != 2 {
+                            assert_relative_eq!(a.mu, b.mu, epsilon = 1e-12);
+                        }
+                        let scale = x2.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+                        for (p, q) in x1.iter().zip(&x2) {
+                            assert!((p - q).abs() <= 1e-10 * scale, "m {m} n {n}: {p} vs {q}");
+                        }
+                        damped += usize::from(a.damped());
+                    }
+                }
+            }
+        }
+        assert!(damped > 0, "no damped case was exercised");
+        // An exactly singular 3 × 4 matrix without damping is refused by both.
+        let j = [1.0, 2.0, 3.0, 4.0, 2.0, 4.0, 6.0, 8.0, 0.0, 1.0, 0.0, 1.0];
+        let mut s = vec![0.0; min_norm_scratch_len(3, 4)];
+        let mut x = [0.0; 4];
+        let r = min_norm_solve(&j, 3, 4, &[1.0; 3], &mut x, Damping::NONE, &mut s);
+        assert_eq!(r.unwrap_err(), CoreError::Singular);
+        let r = solve_general(&j, 3, 4, &[1.0; 3], &mut x, Damping::NONE, &mut s);
+        assert_eq!(r.unwrap_err(), CoreError::Singular);
     }
 }

@@ -1,0 +1,137 @@
+//! Seeded fuzzing of the scenario parser: mutated versions of the shipped
+//! scenarios never panic or hang; each ends in a one-line error or a
+//! scenario whose trackers build (the parser builds them all to check).
+
+use std::path::{Path, PathBuf};
+
+use proptest::prelude::*;
+use zd_cli::scenario::Scenario;
+use zd_testkit::mutate::{apply, edits, runner};
+
+/// Fragments of real scenario files and of values a user may type.
+const FRAGMENTS: &[&str] = &[
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1",
+    "0",
+    "1e-300",
+    "\"",
+    "[",
+    "]",
+    ",",
+    "=",
+    "\n",
+    "#",
+    "[path]",
+    "[geometry]",
+    "kind = \"clover\"",
+    "kind = \"waypoints\"",
+    "kind = \"cylinder-rose\"",
+    "robot = \"stewart\"",
+    "task = \"pose\"",
+    "algorithms = [\"NI\", \"zd-wide6\", \"ZD-IV\"]",
+    "tau = [0.01, 0.005]",
+    "h = 0.27",
+    "derivative = \"unknown\"",
+    "joint_limits = \"error\"",
+    "theta0 = [1, 2]",
+    "pose0 = [0, 0, 1, 0.1, 0.1, 0.1]",
+    "urdf = \"missing.urdf\"",
+    "ü",
+    "\u{0}",
+];
+
+fn shipped() -> Vec<(PathBuf, String)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4, "the shipped scenarios are found");
+    files
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            (p, text)
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_scenario_parses() {
+    for (path, text) in shipped() {
+        Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+    }
+}
+
+#[test]
+fn mutated_scenarios_never_panic() {
+    let sources = shipped();
+    let outcomes = [std::cell::Cell::new(0usize), std::cell::Cell::new(0usize)];
+    runner(400, 23)
+        .run(&(0..sources.len(), edits(FRAGMENTS)), |(which, edits)| {
+            let (path, text) = &sources[which];
+            let mutated = apply(text, &edits);
+            let result = std::panic::catch_unwind(|| Scenario::parse(&mutated, path));
+            prop_assert!(result.is_ok(), "the parser panicked on {:?}", edits);
+            match result.unwrap() {
+                Ok(s) => {
+                    prop_assert!(!s.taus.is_empty() && s.duration > 0.0 && s.h.is_finite());
+                    outcomes[0].set(outcomes[0].get() + 1);
+                }
+                Err(e) => {
+                    let msg = format!("{e:#}");
+                    prop_assert!(!msg.contains('\n'), "one-line message: {}", msg);
+                    prop_assert!(!msg.is_empty());
+                    outcomes[1].set(outcomes[1].get() + 1);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let (ok, err) = (outcomes[0].get(), outcomes[1].get());
+    assert!(ok > 20 && err > 20, "valid {ok}, errors {err}");
+}
+
+#[test]
+fn a_non_finite_value_names_its_field() {
+    let (path, text) = shipped()
+        .into_iter()
+        .find(|(p, _)| p.ends_with("example1.toml"))
+        .unwrap();
+    for (from, to, field) in [
+        ("duration = ", "duration = nan #", "duration"),
+        ("tau = ", "tau = inf #", "tau"),
+    ] {
+        let bad = text.replacen(from, to, 1);
+        assert_ne!(bad, text);
+        let msg = format!("{:#}", Scenario::parse(&bad, &path).err().unwrap());
+        assert!(msg.contains(field), "{field}: {msg}");
+    }
+}
+
+#[test]
+fn a_file_name_with_a_newline_stays_on_one_line() {
+    // Found by `cargo fuzz run scenario`: a TOML escape put a newline into
+    // the URDF file name, and the "cannot read" message broke in two.
+    let (path, text) = shipped()
+        .into_iter()
+        .find(|(p, _)| p.ends_with("example1.toml"))
+        .unwrap();
+    for (from, to) in [
+        ("planar5.urdf\"", "plan\\nar5.urdf\""),
+        (
+            "kind = \"clover\"",
+            "kind = \"waypoints\"\nfile = \"a\\nb.csv\"",
+        ),
+    ] {
+        let bad = text.replacen(from, to, 1);
+        assert_ne!(bad, text);
+        let msg = format!("{:#}", Scenario::parse(&bad, &path).err().unwrap());
+        assert!(!msg.contains('\n') && msg.contains("\\n"), "{msg}");
+    }
+}

@@ -1,0 +1,183 @@
+//! Motion through singular configurations: a path through the base of a
+//! two-link arm (folded, rank 1), a path out to full stretch and back, and
+//! the gain report a run summary carries.
+
+use nalgebra::Vector3;
+use zd_control::path::{DesiredPath, Line, PathSample};
+use zd_control::{
+    run_closed_loop, Algorithm, Derivative, RunOptions, RunSummary, SerialTracker, TrackerConfig,
+};
+use zd_core::{Formula, StabilityPolicy};
+use zd_kinematics::{SerialChain, Task};
+
+/// Two unit links; elbow-up joint angles putting the tip at `(x, y)`.
+fn two_link_ik(x: f64, y: f64) -> [f64; 2] {
+    let c2 = (x * x + y * y - 2.0) / 2.0;
+    let q2 = c2.clamp(-1.0, 1.0).acos();
+    [y.atan2(x) - q2.sin().atan2(1.0 + q2.cos()), q2]
+}
+
+fn run(name: &str, path: &dyn DesiredPath, theta0: &[f64], duration: f64) -> RunSummary {
+    let arm = SerialChain::planar(&[1.0, 1.0]).unwrap();
+    let mut cfg = TrackerConfig::new(Algorithm::parse(name).unwrap(), Task::Planar, 0.01);
+    cfg.derivative = Derivative::Known;
+    let mut t = SerialTracker::new(arm, cfg).unwrap();
+    run_closed_loop(
+        &mut t,
+        path,
+        theta0,
+        RunOptions {
+            duration,
+            record_trace: true,
+        },
+    )
+    .unwrap()
+}
+
+/// Largest error over the samples at or after `t`.
+fn max_error_after(r: &RunSummary, t: f64) -> f64 {
+    let trace = r.trace.as_ref().unwrap();
+    trace
+        .times
+        .iter()
+        .zip(&trace.errors)
+        .filter(|(s, _)| **s >= t)
+        .fold(0.0, |m, (_, e)| m.max(*e))
+}
+
+#[test]
+fn a_path_through_the_base_is_damped_and_recovers() {
+    // From (0.5, 0) through the base (0, 0), where the folded arm's Jacobian
+    // has rank 1 and the first column vanishes, to (−0.5, 0) in 4 s; held.
+    let path = Line::new(
+        Vector3::new(0.5, 0.0, 0.0),
+        Vector3::new(-0.5, 0.0, 0.0),
+        4.0,
+    )
+    .unwrap();
+    let theta0 = two_link_ik(0.5, 0.0);
+    for name in ["NI", "ZD-I", "ZD-II", "ZD-III"] {
+        let r = run(name, &path, &theta0, 20.0);
+        let trace = r.trace.as_ref().unwrap();
+        assert!(
+            trace.thetas.iter().all(|v| v.is_finite()),
+            "{name}: finite joints"
+        );
+        assert!(r.damped_steps > 0, "{name}: damping engaged");
+        assert!(
+            r.min_sigma < 0.05,
+            "{name}: the singularity was met ({})",
+            r.min_sigma
+        );
+        // The error stays bounded through the singularity ...
+        assert!(r.max_error < 0.05, "{name}: {}", r.max_error);
+        // ... that comes back down once the path is regular and held.
+        let late = max_error_after(&r, 12.0);
+        assert!(late < 1e-6, "{name}: error after the singularity {late}");
+        println!(
+            "through the base, {name}: damped {} of {} steps, min sigma {:.2e}, max error {:.3e} m, after 12 s {:.1e} m",
+            r.damped_steps, r.steps, r.min_sigma, r.max_error, late
+        );
+    }
+}
+
+#[test]
+fn a_path_to_full_stretch_and_back_stays_finite() {
+    // Out along x to the boundary of the workspace (2 m, the arm straight,
+    // rank 1) and back to 1.5 m.
+    struct ToStretch;
+    impl DesiredPath for ToStretch {
+        fn sample(&self, t: f64) -> PathSample {
+            let w = std::f64::consts::PI / 8.0;
+            let (s, ds) = if t < 8.0 {
+                ((w * t).sin().powi(2), w * (2.0 * w * t).sin())
+            } else {
+                (0.0, 0.0)
+            };
+            PathSample::translational(
+                Vector3::new(1.5 + 0.5 * s, 0.0, 0.0),
+                Vector3::new(0.5 * ds, 0.0, 0.0),
+            )
+        }
+        fn name(&self) -> &str {
+            "to-full-stretch"
+        }
+    }
+    let theta0 = two_link_ik(1.5, 0.0);
+    for name in ["NI", "ZD-I", "ZD-II", "ZD-III"] {
+        let r = run(name, &ToStretch, &theta0, 24.0);
+        let trace = r.trace.as_ref().unwrap();
+        assert!(trace.thetas.iter().all(|v| v.is_finite()), "{name}");
+        assert!(
+            r.damped_steps > 0,
+            "{name}: damping engaged near full stretch"
+        );
+        assert!(r.max_error < 0.1, "{name}: {}", r.max_error);
+        let late = max_error_after(&r, 16.0);
+        assert!(late < 1e-6, "{name}: error after returning {late}");
+        println!(
+            "to full stretch, {name}: damped {} of {} steps, min sigma {:.2e}, max error {:.3e} m, after 16 s {:.1e} m",
+            r.damped_steps, r.steps, r.min_sigma, r.max_error, late
+        );
+    }
+}
+
+#[test]
+fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
+    let path = Line::new(
+        Vector3::new(1.2, 0.3, 0.0),
+        Vector3::new(0.9, 0.6, 0.0),
+        1.0,
+    )
+    .unwrap();
+    let theta0 = two_link_ik(1.2, 0.3);
+    let arm = SerialChain::planar(&[1.0, 1.0]).unwrap();
+    let opts = RunOptions {
+        duration: 2.0,
+        record_trace: false,
+    };
+    let summary = |cfg: TrackerConfig| {
+        let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
+        run_closed_loop(&mut t, &path, &theta0, opts).unwrap()
+    };
+    let zd3 = Algorithm::parse("ZD-III").unwrap();
+    // ZD-III is stable for h ∈ (0, (√17 − 3)/4 ≈ 0.2808).
+    let mut cfg = TrackerConfig::new(zd3, Task::Planar, 0.01);
+    let calm = summary(cfg).gain;
+    assert!(!calm.edge_of_range && !calm.zero_unstable && calm.cautions().is_empty());
+    let (lo, hi) = calm.stable_range.unwrap();
+    assert!(lo == 0.0 && (hi - (17f64.sqrt() - 3.0) / 4.0).abs() < 1e-9);
+    cfg.h = 0.27;
+    let edge = summary(cfg).gain;
+    assert!(edge.edge_of_range && edge.spectral_radius > calm.spectral_radius);
+    assert!(edge.spectral_radius < 1.0);
+    let notes = edge.cautions();
+    assert_eq!(notes.len(), 1);
+    assert!(
+        notes[0].contains("edge of its stable range") && notes[0].contains("0.27"),
+        "{}",
+        notes[0]
+    );
+    // A 0-unstable formula (parasitic root −1.5... of 1/3, 1/2, −1, 1/6)
+    // builds only with the opt-in, and the summary says so.
+    let unstable = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
+    let mut cfg = TrackerConfig::new(Algorithm::with_formula(unstable), Task::Planar, 0.01);
+    assert!(SerialTracker::new(arm.clone(), cfg).is_err());
+    cfg.stability = StabilityPolicy::AllowUnstable;
+    let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
+    let r = run_closed_loop(
+        &mut t,
+        &path,
+        &theta0,
+        RunOptions {
+            duration: 0.1,
+            ..opts
+        },
+    )
+    .unwrap();
+    assert!(r.gain.zero_unstable && r.gain.spectral_radius > 1.0);
+    assert!(r.gain.cautions()[0].contains("0-unstable"));
+    // NI has no gain to flag.
+    let ni = summary(TrackerConfig::new(Algorithm::Newton, Task::Planar, 0.01)).gain;
+    assert!(ni.cautions().is_empty() && ni.stable_range.is_none());
+}

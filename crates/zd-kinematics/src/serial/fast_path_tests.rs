@@ -1,0 +1,138 @@
+//! The planar fast path against the general loop.
+
+use super::{ChainSpec, SerialChain};
+use crate::samples;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+
+/// Seeded SplitMix64 in `[-1, 1)`.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// A random planar URDF: yaw-only origins with z offsets, ±z axes,
+/// fixed joints between, a mimic joint.
+fn random_planar_urdf(rng: &mut Rng, n: usize) -> String {
+    let mut s = String::from("<robot name=\"r\"><link name=\"l0\"/>");
+    let mut link = 0;
+    for i in 0..n {
+        if rng.next() > 0.3 {
+            s += &format!(
+                "<joint name=\"f{i}\" type=\"fixed\"><parent link=\"l{link}\"/><child link=\"l{}\"/>\
+                 <origin xyz=\"{} {} {}\" rpy=\"0 0 {}\"/></joint><link name=\"l{}\"/>",
+                link + 1, rng.next(), rng.next(), rng.next(), 3.0 * rng.next(), link + 1
+            );
+            link += 1;
+        }
+        let axis = if rng.next() > 0.0 { "0 0 1" } else { "0 0 -1" };
+        let mimic = if i == n - 1 && n > 1 {
+            "<mimic joint=\"j0\" multiplier=\"-0.7\" offset=\"0.2\"/>".to_string()
+        } else {
+            String::new()
+        };
+        s += &format!(
+            "<joint name=\"j{i}\" type=\"continuous\"><parent link=\"l{link}\"/><child link=\"l{}\"/>\
+             <origin xyz=\"{} {} {}\" rpy=\"0 0 {}\"/><axis xyz=\"{axis}\"/>{mimic}</joint><link name=\"l{}\"/>",
+            link + 1, rng.next(), rng.next(), 0.1 * rng.next(), 3.0 * rng.next(), link + 1
+        );
+        link += 1;
+    }
+    s + "</robot>"
+}
+
+/// Fast paths and the general loop agree on frames, axes, tip and Jacobian.
+fn assert_same_as_general(chain: &SerialChain, q: &[f64]) {
+    let mut general = chain.clone();
+    general.planar = None;
+    let (mut fast_d, mut gen_d) = (chain.data(), general.data());
+    chain.compute_jacobian(&mut fast_d, q).unwrap();
+    general.compute_jacobian(&mut gen_d, q).unwrap();
+    let close = |a: &[f64], b: &[f64], what: &str| {
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
+                "{what}[{i}]: {x} vs {y}"
+            );
+        }
+    };
+    close(fast_d.jacobian(), gen_d.jacobian(), "jacobian");
+    close(
+        fast_d.tip.p.as_slice(),
+        gen_d.tip.p.as_slice(),
+        "tip position",
+    );
+    close(
+        fast_d.tip.r.as_slice(),
+        gen_d.tip.r.as_slice(),
+        "tip rotation",
+    );
+    for j in 0..fast_d.frames.len() {
+        close(
+            fast_d.frames[j].r.as_slice(),
+            gen_d.frames[j].r.as_slice(),
+            "frame r",
+        );
+        close(
+            fast_d.frames[j].p.as_slice(),
+            gen_d.frames[j].p.as_slice(),
+            "frame p",
+        );
+        close(fast_d.axes[j].as_slice(), gen_d.axes[j].as_slice(), "axis");
+    }
+    // Forward kinematics alone gives the same tip.
+    let mut fk = chain.data();
+    chain.forward_kinematics(&mut fk, q).unwrap();
+    assert_eq!(fk.tip, fast_d.tip);
+}
+
+#[test]
+fn fast_path_matches_the_general_loop() {
+    let mut rng = Rng(0x5eed_0006);
+    let tool = Isometry3::from_parts(
+        Translation3::new(0.1, -0.2, 0.3),
+        UnitQuaternion::from_euler_angles(0.3, -0.4, 0.5),
+    );
+    let chains = [
+        SerialChain::planar(&[1.0; 5]).unwrap(),
+        SerialChain::planar(&[0.3, 0.0, 1.7])
+            .unwrap()
+            .with_tool(tool)
+            .unwrap(),
+        SerialChain::from_urdf_str(samples::PLANAR5_URDF, &ChainSpec::default()).unwrap(),
+    ];
+    for chain in &chains {
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..chain.dof()).map(|_| 4.0 * rng.next()).collect();
+            assert!(chain.is_planar());
+            assert_same_as_general(chain, &q);
+        }
+    }
+    for case in 0..60 {
+        let urdf = random_planar_urdf(&mut rng, 1 + case % 9);
+        let chain = SerialChain::from_urdf_str(&urdf, &ChainSpec::default())
+            .unwrap()
+            .with_tool(tool)
+            .unwrap();
+        assert!(chain.is_planar());
+        let q: Vec<f64> = (0..chain.dof()).map(|_| 4.0 * rng.next()).collect();
+        assert_same_as_general(&chain, &q);
+    }
+}
+
+#[test]
+fn spatial_chains_take_the_general_loop() {
+    assert!(!samples::panda().unwrap().is_planar());
+    assert!(!samples::spatial_arm(6).unwrap().is_planar());
+    // One joint axis tilted off z by 1e-9 rad is not planar.
+    let urdf = samples::PLANAR5_URDF.replacen("0 0 1\"", "0 1e-9 1\"", 1);
+    assert_ne!(urdf, samples::PLANAR5_URDF);
+    let chain = SerialChain::from_urdf_str(&urdf, &ChainSpec::default()).unwrap();
+    assert!(!chain.is_planar());
+}
