@@ -77,6 +77,18 @@ pub enum ControlError {
         /// Time.
         time: f64,
     },
+    /// An update inside a run failed: the error, with the step it happened at.
+    // Not `source`: the message already holds the inner error, and a source
+    // would print it twice in a chain of causes.
+    #[error("step {step} (t = {time:.6} s): {error}")]
+    AtStep {
+        /// Step index.
+        step: usize,
+        /// Time.
+        time: f64,
+        /// What the update reported.
+        error: Box<ControlError>,
+    },
 }
 
 /// Shorthand for `Result<T, ControlError>`.

@@ -92,14 +92,23 @@ fn leg_limit_policies() {
     assert!(clamped.final_theta.iter().all(|l| (0.9..=1.12).contains(l)));
     let ignored = run(LimitPolicy::Ignore).unwrap();
     assert_eq!(ignored.clamps, 0);
-    match run(LimitPolicy::Error).unwrap_err() {
-        ControlError::LegLimit {
-            leg,
-            min,
-            max,
-            value,
-        } => {
-            assert!((1..=6).contains(&leg) && min == 0.9 && max == 1.12 && value > 1.12);
+    let err = run(LimitPolicy::Error).unwrap_err();
+    // The run names the step; the step names the leg.
+    assert!(err.to_string().starts_with("step "), "{err}");
+    match err {
+        ControlError::AtStep { step, time, error } => {
+            assert!(step > 0 && (time - step as f64 * 0.01).abs() < 1e-12);
+            match *error {
+                ControlError::LegLimit {
+                    leg,
+                    min,
+                    max,
+                    value,
+                } => {
+                    assert!((1..=6).contains(&leg) && min == 0.9 && max == 1.12 && value > 1.12);
+                }
+                other => panic!("{other}"),
+            }
         }
         other => panic!("{other}"),
     }

@@ -235,7 +235,12 @@ fn joint_limit_policies() {
         },
     )
     .unwrap_err();
-    match e {
+    // The run names the step, the step names the joint.
+    let ControlError::AtStep { step, error, .. } = e else {
+        panic!("{e}")
+    };
+    assert!(step > 0);
+    match *error {
         ControlError::JointLimit {
             joint, min, max, ..
         } => assert_eq!((joint.as_str(), min, max), ("j2", -0.5, 0.5)),

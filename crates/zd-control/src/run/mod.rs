@@ -104,7 +104,8 @@ pub struct RunOptions {
 ///
 /// # Errors
 /// [`ControlError::InvalidConfig`] for a bad duration, [`ControlError::Diverged`]
-/// when the state stops being finite, or any step error.
+/// when the state stops being finite, or a step's error inside
+/// [`ControlError::AtStep`] with the step and time it happened at.
 pub fn run_closed_loop<T: Tracker + ?Sized>(
     tracker: &mut T,
     path: &dyn DesiredPath,
@@ -197,14 +198,21 @@ pub(crate) fn checked_steps(duration: f64, tau: f64) -> Result<usize> {
     Ok(steps as usize)
 }
 
+/// An update's error inside a run: a non-finite next state is the run
+/// diverging; anything else is reported with the step it happened at.
 pub(crate) fn diverged(e: ControlError, step: usize, time: f64) -> ControlError {
     match e {
         ControlError::NotFinite {
-            what: "theta_next", ..
-        } => ControlError::Diverged { step, time },
-        ControlError::Core(zd_core::CoreError::NotFinite { what: "x_next", .. }) => {
+            what: "next command",
+            ..
+        }
+        | ControlError::Core(zd_core::CoreError::NotFinite { what: "x_next", .. }) => {
             ControlError::Diverged { step, time }
         }
-        other => other,
+        other => ControlError::AtStep {
+            step,
+            time,
+            error: Box::new(other),
+        },
     }
 }

@@ -90,7 +90,10 @@ impl SerialTracker {
     /// [`ControlError::InvalidConfig`] for a bad τ or a chain without joints;
     /// [`zd_core::CoreError::UnstableGain`] (wrapped) when `h` is outside the
     /// formula's stable range; [`zd_core::CoreError::ZeroUnstable`] for a
-    /// 0-unstable formula without the opt-in.
+    /// 0-unstable formula without the opt-in. With the opt-in
+    /// ([`StabilityPolicy::AllowUnstable`]) a 0-unstable formula has no
+    /// stable range, so any finite positive `h` is taken, and
+    /// [`Tracker::gain_report`] (in every run summary) says so.
     pub fn new(chain: SerialChain, config: TrackerConfig) -> Result<Self> {
         let n = chain.dof();
         if n == 0 {
