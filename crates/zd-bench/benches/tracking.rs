@@ -54,6 +54,21 @@ fn stewart(c: &mut Criterion) {
     grp.finish();
 }
 
+/// The Panda and a 5 cm circle through its ready pose's tip, the tip's
+/// orientation held.
+fn panda_circle() -> (zd_kinematics::SerialChain, FixedOrientation<Circle>) {
+    let panda = samples::panda().unwrap();
+    let mut d = panda.data();
+    panda
+        .forward_kinematics(&mut d, &samples::PANDA_READY)
+        .unwrap();
+    let circle = FixedOrientation {
+        path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
+        rotation: *d.tip_rotation(),
+    };
+    (panda, circle)
+}
+
 fn serial(c: &mut Criterion) {
     let mut grp = c.benchmark_group("serial-update");
     let clover = example1::path();
@@ -72,15 +87,7 @@ fn serial(c: &mut Criterion) {
             })
         });
     }
-    let panda = samples::panda().unwrap();
-    let mut d = panda.data();
-    panda
-        .forward_kinematics(&mut d, &samples::PANDA_READY)
-        .unwrap();
-    let circle = FixedOrientation {
-        path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
-        rotation: *d.tip_rotation(),
-    };
+    let (panda, circle) = panda_circle();
     for task in [Task::Position, Task::Pose] {
         let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);
         let mut t = SerialTracker::new(panda.clone(), cfg).unwrap();
@@ -134,15 +141,7 @@ fn presampled(c: &mut Criterion) {
         let id = format!("example1-planar5/{name}");
         replay(&mut grp, &id, t, &samples, example1::theta0());
     }
-    let panda = samples::panda().unwrap();
-    let mut d = panda.data();
-    panda
-        .forward_kinematics(&mut d, &samples::PANDA_READY)
-        .unwrap();
-    let circle = FixedOrientation {
-        path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
-        rotation: *d.tip_rotation(),
-    };
+    let (panda, circle) = panda_circle();
     let samples: Vec<_> = (0..4000).map(|k| circle.sample(k as f64 * 1e-3)).collect();
     for task in [Task::Position, Task::Pose] {
         let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);

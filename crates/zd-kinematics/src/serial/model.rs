@@ -304,6 +304,17 @@ impl SerialChain {
         self.tool.to_isometry()
     }
 
+    /// Runs the planar fast path (with the Jacobian if asked) when the chain
+    /// takes it, `q` and `data` already checked; false otherwise.
+    fn planar_fast_path(&self, data: &mut ChainData, q: &[f64], jacobian: bool) -> bool {
+        let Some(pl) = &self.planar else {
+            return false;
+        };
+        let n = self.dof();
+        planar::forward(&self.joints, pl, &self.tip_and_tool, data, q, n, jacobian);
+        true
+    }
+
     /// Forward kinematics: every joint frame and the tip, into `data`.
     ///
     /// # Errors
@@ -311,16 +322,7 @@ impl SerialChain {
     pub fn forward_kinematics(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
         check_vector("q", q, self.dof())?;
         data.check_shape(self)?;
-        if let Some(pl) = &self.planar {
-            planar::forward(
-                &self.joints,
-                pl,
-                &self.tip_and_tool,
-                data,
-                q,
-                self.dof(),
-                false,
-            );
+        if self.planar_fast_path(data, q, false) {
             return Ok(());
         }
         let mut r = Matrix3::identity();
@@ -355,18 +357,10 @@ impl SerialChain {
     /// # Errors
     /// As [`SerialChain::forward_kinematics`].
     pub fn compute_jacobian(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
-        if let Some(pl) = &self.planar {
+        if self.is_planar() {
             check_vector("q", q, self.dof())?;
             data.check_shape(self)?;
-            planar::forward(
-                &self.joints,
-                pl,
-                &self.tip_and_tool,
-                data,
-                q,
-                self.dof(),
-                true,
-            );
+            self.planar_fast_path(data, q, true);
             return Ok(());
         }
         self.forward_kinematics(data, q)?;
