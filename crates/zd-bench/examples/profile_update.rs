@@ -1,5 +1,5 @@
 //! Drives the hot paths for a profiler: `valgrind --tool=callgrind
-//! target/release/examples/profile_update [fk|planar|pose|stewart]`.
+//! target/release/examples/profile_update [fk|planar|position|pose|stewart]`.
 
 use std::hint::black_box;
 
@@ -39,7 +39,12 @@ fn main() {
             }
             black_box(th);
         }
-        "pose" => {
+        "position" | "pose" => {
+            let task = if what == "pose" {
+                Task::Pose
+            } else {
+                Task::Position
+            };
             let panda = samples::panda().unwrap();
             let mut d = panda.data();
             panda
@@ -49,7 +54,7 @@ fn main() {
                 path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
                 rotation: *d.tip_rotation(),
             };
-            let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), Task::Pose, 1e-3);
+            let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 1e-3);
             let mut t = SerialTracker::new(panda, cfg).unwrap();
             let (mut q, mut next) = (samples::PANDA_READY, [0.0; 7]);
             for k in 0..n {
