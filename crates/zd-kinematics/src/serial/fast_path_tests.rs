@@ -1,4 +1,4 @@
-//! The planar fast path against the general loop.
+//! The fast paths (planar chains, aligned joints) against the general loop.
 
 use super::{ChainSpec, SerialChain};
 use crate::samples;
@@ -51,6 +51,7 @@ fn random_planar_urdf(rng: &mut Rng, n: usize) -> String {
 fn assert_same_as_general(chain: &SerialChain, q: &[f64]) {
     let mut general = chain.clone();
     general.planar = None;
+    general.joints.iter_mut().for_each(|j| j.aligned = None);
     let (mut fast_d, mut gen_d) = (chain.data(), general.data());
     chain.compute_jacobian(&mut fast_d, q).unwrap();
     general.compute_jacobian(&mut gen_d, q).unwrap();
@@ -135,4 +136,88 @@ fn spatial_chains_take_the_general_loop() {
     assert_ne!(urdf, samples::PLANAR5_URDF);
     let chain = SerialChain::from_urdf_str(&urdf, &ChainSpec::default()).unwrap();
     assert!(!chain.is_planar());
+}
+
+/// A random URDF whose origins turn by multiples of π/2 about random axes
+/// and whose joint axes are ±x, ±y or ±z, every fourth joint a general one.
+fn random_aligned_urdf(rng: &mut Rng, n: usize) -> String {
+    let quarter = |v: f64| (2.0 * v).round() * std::f64::consts::FRAC_PI_2;
+    let mut s = String::from("<robot name=\"a\"><link name=\"l0\"/>");
+    for i in 0..n {
+        let axis = ["1 0 0", "0 1 0", "0 0 1", "-1 0 0", "0 -1 0", "0 0 -1"]
+            [((rng.next() + 1.0) * 3.0) as usize % 6];
+        let rpy = if i % 4 == 3 {
+            format!("{} {} {}", rng.next(), rng.next(), rng.next())
+        } else {
+            format!(
+                "{} {} {}",
+                quarter(rng.next()),
+                quarter(rng.next()),
+                quarter(rng.next())
+            )
+        };
+        s += &format!(
+            "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{i}\"/><child link=\"l{}\"/>\
+             <origin xyz=\"{} {} {}\" rpy=\"{rpy}\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint><link name=\"l{}\"/>",
+            i + 1,
+            rng.next(),
+            rng.next(),
+            rng.next(),
+            i + 1
+        );
+    }
+    s + "</robot>"
+}
+
+#[test]
+fn aligned_joints_match_the_general_loop() {
+    let mut rng = Rng(0x5eed_a119);
+    let mut chains = vec![samples::panda().unwrap(), samples::spatial_arm(7).unwrap()];
+    for case in 0..40 {
+        let urdf = random_aligned_urdf(&mut rng, 1 + case % 8);
+        chains.push(SerialChain::from_urdf_str(&urdf, &ChainSpec::default()).unwrap());
+    }
+    let mut aligned = 0;
+    let mut general = 0;
+    for chain in &chains {
+        for j in &chain.joints {
+            if j.aligned.is_some() {
+                aligned += 1;
+            } else {
+                general += 1;
+            }
+        }
+        for _ in 0..5 {
+            let q: Vec<f64> = (0..chain.dof()).map(|_| 3.0 * rng.next()).collect();
+            assert_same_as_general(chain, &q);
+        }
+    }
+    // Every Panda joint takes the aligned form; both forms are exercised.
+    assert!(samples::panda()
+        .unwrap()
+        .joints
+        .iter()
+        .all(|j| j.aligned.is_some()));
+    assert!(
+        aligned > 100 && general > 20,
+        "aligned {aligned}, general {general}"
+    );
+}
+
+#[test]
+fn a_chain_without_movable_joints_evaluates() {
+    let urdf = "<robot name=\"f\"><link name=\"a\"/><link name=\"b\"/>\
+                <joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/>\
+                <origin xyz=\"1 2 3\" rpy=\"0.1 0.2 0.3\"/></joint></robot>";
+    let chain = SerialChain::from_urdf_str(urdf, &ChainSpec::default()).unwrap();
+    assert_eq!(chain.dof(), 0);
+    let mut general = chain.clone();
+    general.planar = None;
+    for c in [&chain, &general] {
+        let mut d = c.data();
+        c.compute_jacobian(&mut d, &[]).unwrap();
+        assert!(d.jacobian().is_empty());
+        assert_eq!(d.tip_position(), nalgebra::Vector3::new(1.0, 2.0, 3.0));
+    }
 }

@@ -89,6 +89,85 @@ pub struct ChainJoint {
     pub(crate) r0k: Matrix3<f64>,
     pub(crate) r0kk: Matrix3<f64>,
     pub(crate) r0axis: Vector3<f64>,
+    /// Set for a revolute joint whose origin rotation is a signed
+    /// permutation and whose axis is a coordinate axis (most URDFs, all
+    /// DH-derived ones): then the joint's motion is a column shuffle and one
+    /// 2-D turn of two columns instead of two 3 × 3 products.
+    pub(crate) aligned: Option<Aligned>,
+}
+
+/// The aligned form of a joint: `R0 = [σ₀e_{c₀} σ₁e_{c₁} σ₂e_{c₂}]`, axis
+/// `σ·e_a`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Aligned {
+    /// Column `k` of `r·R0` is `sign[k]` times column `source[k]` of `r`.
+    source: [usize; 3],
+    sign: [f64; 3],
+    /// The axis index `a` and the two columns `(i, k)` the motion mixes:
+    /// `e_i ↦ c e_i + s e_k`, `e_k ↦ −s e_i + c e_k`.
+    axis: usize,
+    mix: (usize, usize),
+    axis_sign: f64,
+}
+
+/// Entries this close to 0 or ±1 count as exact (`cos(π/2)` is 6e-17).
+const ALIGNED_TOLERANCE: f64 = 1e-15;
+
+impl Aligned {
+    /// The aligned form of a joint, if it has one.
+    fn detect(kind: JointKind, r0: &Matrix3<f64>, axis: &Vector3<f64>) -> Option<Self> {
+        if kind == JointKind::Prismatic {
+            return None;
+        }
+        // The index and sign of the one entry of `v` that is ±1, the others 0.
+        let unit = |v: [f64; 3]| -> Option<(usize, f64)> {
+            let mut found = None;
+            for (i, x) in v.iter().enumerate() {
+                if (x.abs() - 1.0).abs() <= ALIGNED_TOLERANCE {
+                    if found.is_some() {
+                        return None;
+                    }
+                    found = Some((i, x.signum()));
+                } else if x.abs() > ALIGNED_TOLERANCE {
+                    return None;
+                }
+            }
+            found
+        };
+        let mut source = [0; 3];
+        let mut sign = [0.0; 3];
+        for k in 0..3 {
+            let (i, sg) = unit([r0[(0, k)], r0[(1, k)], r0[(2, k)]])?;
+            source[k] = i;
+            sign[k] = sg;
+        }
+        let (a, axis_sign) = unit([axis.x, axis.y, axis.z])?;
+        Some(Self {
+            source,
+            sign,
+            axis: a,
+            mix: ((a + 1) % 3, (a + 2) % 3),
+            axis_sign,
+        })
+    }
+
+    /// `r · R0 · Rot(axis, value)` from `r` and `(sin, cos)` of the value,
+    /// and the world joint axis.
+    #[inline]
+    fn apply(&self, r: &Matrix3<f64>, s: f64, c: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        let col = |k: usize| {
+            let src = self.source[k];
+            Vector3::new(r[(0, src)], r[(1, src)], r[(2, src)]) * self.sign[k]
+        };
+        let mut cols = [col(0), col(1), col(2)];
+        let s = s * self.axis_sign;
+        let (i, k) = self.mix;
+        let (ci, ck) = (cols[i], cols[k]);
+        cols[i] = ci * c + ck * s;
+        cols[k] = ck * c - ci * s;
+        let axis = cols[self.axis] * self.axis_sign;
+        (Matrix3::from_columns(&cols), axis)
+    }
 }
 
 impl ChainJoint {
@@ -116,6 +195,7 @@ impl ChainJoint {
             r0k: origin.r * k,
             r0kk: origin.r * k * k,
             r0axis: origin.r * axis,
+            aligned: Aligned::detect(kind, &origin.r, &axis),
         }
     }
 }
@@ -327,19 +407,24 @@ impl SerialChain {
         }
         let mut r = Matrix3::identity();
         let mut p = Vector3::zeros();
-        for (j, (joint, slot)) in self.joints.iter().zip(data.frames.iter_mut()).enumerate() {
+        let slots = data.frames.iter_mut().zip(data.axes.iter_mut());
+        for (joint, (slot, axis_slot)) in self.joints.iter().zip(slots) {
             let value = joint.multiplier * q[joint.coordinate] + joint.offset;
             p += r * joint.p0;
             match joint.kind {
                 JointKind::Revolute | JointKind::Continuous => {
                     let (s, c) = libm::sincos(value);
-                    let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
-                    data.axes[j] = r * joint.r0axis;
-                    r *= m;
+                    if let Some(aligned) = &joint.aligned {
+                        (r, *axis_slot) = aligned.apply(&r, s, c);
+                    } else {
+                        let m = joint.r0 + joint.r0k * s + joint.r0kk * (1.0 - c);
+                        *axis_slot = r * joint.r0axis;
+                        r *= m;
+                    }
                 }
                 JointKind::Prismatic => {
                     let axis = r * joint.r0axis;
-                    data.axes[j] = axis;
+                    *axis_slot = axis;
                     p += axis * value;
                     r *= joint.r0;
                 }
@@ -365,23 +450,28 @@ impl SerialChain {
         }
         self.forward_kinematics(data, q)?;
         let n = self.dof();
-        let jac = &mut data.jacobian;
-        jac.iter_mut().for_each(|v| *v = 0.0);
+        if n == 0 {
+            return Ok(());
+        }
+        data.jacobian.iter_mut().for_each(|v| *v = 0.0);
         let tip = data.tip.p;
-        for (j, joint) in self.joints.iter().enumerate() {
-            let z = data.axes[j];
-            let col = joint.coordinate;
-            let m = joint.multiplier;
+        // Six row slices, so the column writes need one index check each.
+        let mut rows = data.jacobian.chunks_exact_mut(n);
+        let mut row = || rows.next().unwrap_or_default();
+        let [vx, vy, vz, wx, wy, wz] = [row(), row(), row(), row(), row(), row()];
+        let joints = self.joints.iter().zip(&data.axes).zip(&data.frames);
+        for ((joint, z), frame) in joints {
+            let (col, m) = (joint.coordinate, joint.multiplier);
             let (lin, ang) = match joint.kind {
-                JointKind::Revolute | JointKind::Continuous => {
-                    (z.cross(&(tip - data.frames[j].p)), z)
-                }
-                JointKind::Prismatic => (z, Vector3::zeros()),
+                JointKind::Revolute | JointKind::Continuous => (z.cross(&(tip - frame.p)), *z),
+                JointKind::Prismatic => (*z, Vector3::zeros()),
             };
-            for row in 0..3 {
-                jac[row * n + col] += m * lin[row];
-                jac[(row + 3) * n + col] += m * ang[row];
-            }
+            vx[col] += m * lin.x;
+            vy[col] += m * lin.y;
+            vz[col] += m * lin.z;
+            wx[col] += m * ang.x;
+            wy[col] += m * ang.y;
+            wz[col] += m * ang.z;
         }
         Ok(())
     }
