@@ -90,9 +90,10 @@ pub struct ChainJoint {
     pub(crate) r0kk: Matrix3<f64>,
     pub(crate) r0axis: Vector3<f64>,
     /// Set for a revolute joint whose origin rotation is a signed
-    /// permutation and whose axis is a coordinate axis (URDFs from DH tables
-    /// with twists of 0 and ±π/2, the Panda's): then the joint's motion is a column shuffle and one
-    /// 2-D turn of two columns instead of two 3 × 3 products.
+    /// permutation and whose axis is a coordinate axis (URDFs from DH
+    /// tables with twists of 0 and ±π/2, the Panda's): then the joint's
+    /// motion is a column shuffle and one 2-D turn of two columns instead
+    /// of two 3 × 3 products.
     pub(crate) aligned: Option<Aligned>,
 }
 
