@@ -2,12 +2,8 @@
 
 use std::process::Command;
 
-fn robot(name: &str) -> String {
-    format!(
-        "{}/../zd-kinematics/robots/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+mod common;
+use common::robot;
 
 #[test]
 fn bench_reports_per_update_times() {

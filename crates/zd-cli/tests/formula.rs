@@ -1,23 +1,7 @@
 //! `zd formula`: outputs, JSON keys, exit statuses.
 
-use std::process::{Command, Output};
-
-fn zd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args(args)
-        .output()
-        .expect("run zd")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = zd(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+mod common;
+use common::{json, zd};
 
 #[test]
 fn list_json_has_name_instants_order() {

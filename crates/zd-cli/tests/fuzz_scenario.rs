@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use zd_cli::scenario::Scenario;
-use zd_testkit::mutate::{apply, edits, runner};
+use zd_testkit::mutate::{apply, edits};
+use zd_testkit::seeded_runner as runner;
 
 /// Fragments of real scenario files and of values a user may type.
 const FRAGMENTS: &[&str] = &[

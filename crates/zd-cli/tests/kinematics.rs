@@ -1,20 +1,7 @@
 //! `zd kinematics`: description, evaluation JSON, errors.
 
-use std::process::{Command, Output};
-
-fn zd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args(args)
-        .output()
-        .expect("run zd")
-}
-
-fn robot(name: &str) -> String {
-    format!(
-        "{}/../zd-kinematics/robots/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+mod common;
+use common::{robot, zd};
 
 #[test]
 fn evaluates_planar5_as_its_closed_form() {

@@ -1,24 +1,9 @@
 //! `zd stewart ik|fk` and Stewart scenarios for `zd track`.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn zd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args(args)
-        .output()
-        .expect("run zd")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = zd(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{json, zd};
 
 #[test]
 fn ik_then_fk_round_trips() {

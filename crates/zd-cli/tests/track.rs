@@ -1,18 +1,7 @@
 //! `zd track`: scenario files, outputs, and one-line errors naming the field.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn zd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args(args)
-        .output()
-        .expect("run zd")
-}
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{repo, zd};
 
 /// Writes a scenario next to the shipped robots and returns its path.
 fn scenario(name: &str, body: &str) -> String {

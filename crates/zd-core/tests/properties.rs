@@ -1,7 +1,7 @@
 //! Seeded property tests of the analysis on random consistent formulas.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use zd_core::{poly, Formula, Rational};
 
 /// A random consistent formula: free a_2 … a_{N-1}, then a_0, a_1 from
@@ -22,14 +22,7 @@ fn consistent(free: &[i128], den: i128) -> Option<Formula> {
 }
 
 fn runner() -> TestRunner {
-    TestRunner::new_with_rng(
-        Config {
-            cases: 256,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
-    )
+    zd_testkit::seeded_runner(256, 7)
 }
 
 #[test]

@@ -4,7 +4,8 @@
 
 use proptest::prelude::*;
 use zd_kinematics::{samples, ChainSpec, SerialChain};
-use zd_testkit::mutate::{apply, edits, runner};
+use zd_testkit::mutate::{apply, edits};
+use zd_testkit::seeded_runner as runner;
 
 const MIXED: &str = include_str!("fixtures/mixed.urdf");
 

@@ -5,21 +5,14 @@ use std::f64::consts::FRAC_PI_2;
 use approx::assert_relative_eq;
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use zd_kinematics::serial::JointKind;
 use zd_kinematics::{samples, ChainSpec, SerialChain, Task};
 
 const MIXED: &str = include_str!("fixtures/mixed.urdf");
 
 fn runner(cases: u32) -> TestRunner {
-    TestRunner::new_with_rng(
-        Config {
-            cases,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[42; 32]),
-    )
+    zd_testkit::seeded_runner(cases, 42)
 }
 
 fn planar_closed_form(q: &[f64]) -> (f64, f64) {

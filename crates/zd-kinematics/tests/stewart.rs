@@ -2,19 +2,12 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::KinematicsError;
 
 fn runner(cases: u32) -> TestRunner {
-    TestRunner::new_with_rng(
-        Config {
-            cases,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[5; 32]),
-    )
+    zd_testkit::seeded_runner(cases, 5)
 }
 
 /// Poses within ±0.15 m and ±0.25 rad of home: the workspace of Example 2.

@@ -3,6 +3,21 @@
 
 pub mod mutate;
 
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+/// A proptest runner with `cases` cases, a fixed seed byte and no failure
+/// files: the same cases on every run and machine.
+pub fn seeded_runner(cases: u32, seed: u8) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
+    )
+}
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

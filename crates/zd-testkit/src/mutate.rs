@@ -1,10 +1,10 @@
 //! Seeded text mutation for the fuzz tests of the loaders (URDF, scenario
 //! TOML): edits that delete, duplicate or replace spans, or splice in
 //! fragments the parser meets in practice. The property-test versions of the
-//! fuzz targets draw edit lists from [`edits`] with a fixed seed ([`runner`]).
+//! fuzz targets draw edit lists from [`edits`] with a fixed seed
+//! ([`crate::seeded_runner`]).
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 /// One edit of a text (positions and lengths are reduced modulo the text).
 #[derive(Debug, Clone)]
@@ -64,19 +64,6 @@ pub fn edits(fragments: &'static [&'static str]) -> impl Strategy<Value = Vec<Ed
             .prop_map(|(a, n, f)| Edit::Replace(a, n, f)),
     ];
     prop::collection::vec(one, 1..4)
-}
-
-/// A test runner with `cases` cases and a fixed seed byte: the same cases
-/// on every run and machine.
-pub fn runner(cases: u32, seed: u8) -> TestRunner {
-    TestRunner::new_with_rng(
-        Config {
-            cases,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
-    )
 }
 
 #[cfg(test)]

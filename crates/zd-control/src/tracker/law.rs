@@ -6,7 +6,7 @@
 //! serial arm, `J_IK` for a Stewart platform); everything else is here.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{backward_weights, BackwardEstimator, History, StabilityPolicy, Stepper};
+use zd_core::{backward_weights, BackwardEstimator, CoreError, History, StabilityPolicy, Stepper};
 
 use super::{rotation_log, Algorithm, Derivative, GainReport, LimitPolicy};
 use crate::error::{check_vector, ControlError, Result};
@@ -68,15 +68,12 @@ impl Law {
                 // root condition (the stepper is then built without repeating it).
                 let analysis = f.analyze()?;
                 analysis.check_stability(stability)?;
-                if analysis.zero_stable() {
-                    analysis.check_gain(h)?;
-                } else if !h.is_finite() || h <= 0.0 {
-                    // A 0-unstable formula (opt-in) has no stable range to
-                    // check against; the gain must still be a gain.
-                    return Err(ControlError::InvalidConfig {
-                        field: "h",
-                        reason: format!("the gain h = λτ must be finite and positive, got {h}"),
-                    });
+                match analysis.check_gain(h) {
+                    // A 0-unstable formula (accepted by opt-in above) has no
+                    // stable range; the gain must still be a finite positive gain,
+                    // which check_gain tested first.
+                    Err(CoreError::UnstableGain { .. }) if !analysis.zero_stable() => {}
+                    other => other?,
                 }
                 (
                     Some(Stepper::with_policy(f, n, StabilityPolicy::AllowUnstable)?),
@@ -117,8 +114,49 @@ impl Law {
         self.rotations.clear();
     }
 
+    /// The first half of a step, at the measured pose `(p, r)`: checks the
+    /// desired sample, writes the task error into `e` and the task-rate
+    /// command into `u` (see [`Law::task_rate`]); returns the error norms.
+    /// Changes nothing.
+    pub fn begin(
+        &self,
+        desired: &PathSample,
+        p: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        e: &mut [f64],
+        u: &mut [f64],
+    ) -> Result<(f64, f64)> {
+        self.check_sample(desired)?;
+        let norms = self.task_error(p, r, desired, e);
+        self.task_rate(desired, e, u)?;
+        Ok(norms)
+    }
+
+    /// The second half, once the tracker has mapped `u` to the input-rate
+    /// term `τẋ_k`: writes `x_{k+1}` into `next`, applies the limit policy
+    /// (`limits(i)` gives input `i`'s bounds, `violation` builds the error
+    /// for [`LimitPolicy::Error`]), and only then stores the step. Returns
+    /// how many inputs were clamped; on any error nothing is stored.
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        &mut self,
+        x_k: &[f64],
+        tau_xdot: &[f64],
+        desired: &PathSample,
+        next: &mut [f64],
+        policy: LimitPolicy,
+        limits: impl Fn(usize) -> (Option<f64>, Option<f64>),
+        violation: impl FnOnce(usize, f64, f64, f64) -> ControlError,
+    ) -> Result<usize> {
+        self.predict(x_k, tau_xdot, next)?;
+        let clamped = apply_limits(policy, next, limits)
+            .map_err(|(i, value, min, max)| violation(i, value, min, max))?;
+        self.commit(x_k, desired)?;
+        Ok(clamped)
+    }
+
     /// Checks a desired sample for what this law will read of it.
-    pub fn check_sample(&self, s: &PathSample) -> Result<()> {
+    fn check_sample(&self, s: &PathSample) -> Result<()> {
         let pd = self.shape.position_dim;
         let known = self.derivative == Derivative::Known && self.stepper.is_some();
         check_vector("desired position", &s.position.as_slice()[..pd], pd)?;
@@ -148,7 +186,7 @@ impl Law {
 
     /// The task-rate command `u` the input map is applied to: `−e` for NI
     /// (one Newton step), `τ·ẋ_d − h·e` for ZD with `τ·ẋ_d` known or estimated.
-    pub fn task_rate(&self, desired: &PathSample, e: &[f64], u: &mut [f64]) -> Result<()> {
+    fn task_rate(&self, desired: &PathSample, e: &[f64], u: &mut [f64]) -> Result<()> {
         let (pd, m) = (self.shape.position_dim, self.shape.dim());
         if self.stepper.is_none() {
             for (ui, ei) in u[..m].iter_mut().zip(e) {
@@ -187,7 +225,7 @@ impl Law {
 
     /// `x_{k+1}` from `x_k` and the input-rate term `τẋ_k` (NI: `x_k + τẋ_k`;
     /// ZD: the formula with its startup rule). Changes nothing.
-    pub fn predict(&self, x_k: &[f64], tau_xdot: &[f64], next: &mut [f64]) -> Result<()> {
+    fn predict(&self, x_k: &[f64], tau_xdot: &[f64], next: &mut [f64]) -> Result<()> {
         match &self.stepper {
             None => {
                 for ((o, &x), &d) in next.iter_mut().zip(x_k).zip(tau_xdot) {
@@ -209,7 +247,7 @@ impl Law {
     }
 
     /// Stores `x_k` and the desired sample once the step has succeeded.
-    pub fn commit(&mut self, x_k: &[f64], desired: &PathSample) -> Result<()> {
+    fn commit(&mut self, x_k: &[f64], desired: &PathSample) -> Result<()> {
         if let Some(s) = &mut self.stepper {
             s.commit(x_k)?;
             if self.derivative == Derivative::Unknown {
@@ -225,7 +263,7 @@ impl Law {
 }
 
 /// `e = [p − p_d; log(R R_dᵀ)]` into `e`; returns the two parts' norms.
-pub(crate) fn task_error(
+fn task_error(
     shape: TaskShape,
     p: &Vector3<f64>,
     r: &Matrix3<f64>,
@@ -248,7 +286,7 @@ pub(crate) fn task_error(
 /// Applies a limit policy to a command: returns how many entries were
 /// clamped, or the first violation under [`LimitPolicy::Error`] as
 /// `(index, value, min, max)`.
-pub(crate) fn apply_limits(
+fn apply_limits(
     policy: LimitPolicy,
     command: &mut [f64],
     limits: impl Fn(usize) -> (Option<f64>, Option<f64>),

@@ -5,7 +5,7 @@ use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, StabilityPolicy};
 use zd_kinematics::serial::JointLimits;
 use zd_kinematics::{ChainData, SerialChain, Task};
 
-use super::law::{apply_limits, Law, TaskShape};
+use super::law::{Law, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
@@ -198,15 +198,14 @@ impl SerialTracker {
                 found: theta_next.len(),
             });
         }
-        self.law.check_sample(desired)?;
         self.chain.compute_jacobian(&mut self.data, theta_k)?;
-        let (position_error, orientation_error) = self.law.task_error(
+        let (position_error, orientation_error) = self.law.begin(
+            desired,
             &self.data.tip_position(),
             self.data.tip_rotation(),
-            desired,
             &mut self.e,
-        );
-        self.law.task_rate(desired, &self.e, &mut self.u)?;
+            &mut self.u,
+        )?;
         // τθ̇_k := J⁺ u_k.
         let jac = self.data.task_jacobian(self.config.task);
         let info = min_norm_solve(
@@ -218,18 +217,24 @@ impl SerialTracker {
             self.config.damping,
             &mut self.scratch,
         )?;
-        self.law.predict(theta_k, &self.theta_dot, theta_next)?;
-        let limits = &self.limits;
-        let clamped = apply_limits(self.config.joint_limits, theta_next, |i| {
-            (limits[i].lower, limits[i].upper)
-        })
-        .map_err(|(i, value, min, max)| ControlError::JointLimit {
-            joint: self.chain.joint_names()[i].to_string(),
-            value,
-            min,
-            max,
-        })?;
-        self.law.commit(theta_k, desired)?;
+        let (limits, chain) = (&self.limits, &self.chain);
+        let clamped = self.law.finish(
+            theta_k,
+            &self.theta_dot,
+            desired,
+            theta_next,
+            self.config.joint_limits,
+            |i| (limits[i].lower, limits[i].upper),
+            |i, value, min, max| ControlError::JointLimit {
+                joint: chain
+                    .actuated_joints()
+                    .nth(i)
+                    .map_or_else(String::new, |j| j.name.clone()),
+                value,
+                min,
+                max,
+            },
+        )?;
         self.stats.record(clamped, info.damped(), info.sigma_min);
         Ok(StepInfo {
             position: self.data.tip_position(),

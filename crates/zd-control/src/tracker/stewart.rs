@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use zd_core::StabilityPolicy;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 
-use super::law::{apply_limits, task_error, Law, TaskShape};
+use super::law::{Law, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
@@ -218,29 +218,33 @@ impl StewartTracker {
                 found: legs_next.len(),
             });
         }
-        self.law.check_sample(desired)?;
-        let (position_error, orientation_error) =
-            self.law
-                .task_error(&pose_k.position, &pose_k.rotation, desired, &mut self.e);
-        self.law.task_rate(desired, &self.e, &mut self.u)?;
+        let (position_error, orientation_error) = self.law.begin(
+            desired,
+            &pose_k.position,
+            &pose_k.rotation,
+            &mut self.e,
+            &mut self.u,
+        )?;
         // τ·l̇_k := J_IK(x_a,k) u_k.
         let j = self.data.jacobian();
         for (r, ld) in self.ldot.iter_mut().enumerate() {
             *ld = (0..6).map(|c| j[(r, c)] * self.u[c]).sum();
         }
-        self.law.predict(&legs, &self.ldot, legs_next)?;
         let limits = self.geometry.leg_limits();
-        let clamped = apply_limits(self.config.leg_limits, legs_next, |_| match limits {
-            Some(l) => (Some(l.min), Some(l.max)),
-            None => (None, None),
-        })
-        .map_err(|(i, value, min, max)| ControlError::LegLimit {
-            leg: i + 1,
-            value,
-            min,
-            max,
-        })?;
-        self.law.commit(&legs, desired)?;
+        let clamped = self.law.finish(
+            &legs,
+            &self.ldot,
+            desired,
+            legs_next,
+            self.config.leg_limits,
+            |_| limits.map_or((None, None), |l| (Some(l.min), Some(l.max))),
+            |i, value, min, max| ControlError::LegLimit {
+                leg: i + 1,
+                value,
+                min,
+                max,
+            },
+        )?;
         self.pose = *pose_k;
         self.stats.record(clamped, false, f64::INFINITY);
         Ok(StepInfo {
@@ -281,13 +285,9 @@ impl Tracker for StewartTracker {
     fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
         let pose = self.pose_of(x)?;
         let mut e = [0.0; 6];
-        Ok(task_error(
-            SHAPE,
-            &pose.position,
-            &pose.rotation,
-            desired,
-            &mut e,
-        ))
+        Ok(self
+            .law
+            .task_error(&pose.position, &pose.rotation, desired, &mut e))
     }
     fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>> {
         Ok(self.pose_of(x)?.position)

@@ -275,11 +275,13 @@ pub struct Design {
     pub evaluations: usize,
 }
 
-/// SplitMix64: small, seedable, the same stream on every platform.
-struct SplitMix(u64);
+/// SplitMix64: small, seedable, the same stream on every platform (also
+/// the crate's tests' seeded source).
+pub(crate) struct SplitMix(pub(crate) u64);
 
 impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
+    /// The next value in `[0, 1)`.
+    pub(crate) fn next_f64(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

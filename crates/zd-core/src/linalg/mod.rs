@@ -357,19 +357,10 @@ mod tests {
         assert_relative_eq!(info.mu, expected, epsilon = 1e-9);
     }
 
-    /// Seeded values in `[-1, 1)` (SplitMix64).
+    /// Seeded values in `[-1, 1)`.
     fn seeded(seed: u64, len: usize) -> Vec<f64> {
-        let mut state = seed;
-        (0..len)
-            .map(|_| {
-                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-                let mut z = state;
-                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-                z ^= z >> 31;
-                (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-            })
-            .collect()
+        let mut rng = crate::formula::design::SplitMix(seed);
+        (0..len).map(|_| 2.0 * rng.next_f64() - 1.0).collect()
     }
 
     #[test]

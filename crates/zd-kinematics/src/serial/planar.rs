@@ -45,9 +45,9 @@ pub(crate) fn planar_joints(joints: &[ChainJoint]) -> Option<Vec<PlanarJoint>> {
             {
                 return None;
             }
-            let alpha = libm::atan2(r[(1, 0)], r[(0, 0)]);
+            // A turn about z by α: the first column is (cos α, sin α, 0).
             Some(PlanarJoint {
-                origin: (libm::cos(alpha), libm::sin(alpha)),
+                origin: (r[(0, 0)], r[(1, 0)]),
                 sigma: j.axis.z.signum(),
             })
         })
