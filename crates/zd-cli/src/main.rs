@@ -52,6 +52,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A run that did not track: the table said so.
+        Err(e) if e.is::<commands::track::RunsFailed>() => ExitCode::from(1),
         Err(e) => {
             // One line: the chain of causes joined.
             let msg = format!("{e:#}").replace('\n', " ");

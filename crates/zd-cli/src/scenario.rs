@@ -11,21 +11,33 @@ use serde::Deserialize;
 use zd_control::path::{
     Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Waypoints,
 };
+use zd_control::run::{steps_shown, MAX_STEPS, MAX_TOTAL_STEPS};
 use zd_control::{
-    Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tracker,
-    TrackerConfig,
+    Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tolerance,
+    Tracker, TrackerConfig,
 };
+use zd_core::Damping;
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 use zd_kinematics::{ChainSpec, SerialChain, Task};
 
-/// One value or a list (for `tau`).
-#[derive(Deserialize, Debug, Clone)]
-#[serde(untagged)]
-pub enum OneOrMany {
-    /// A single value.
-    One(f64),
-    /// A list.
-    Many(Vec<f64>),
+/// The sampling gaps as written: one number or a list of numbers.
+fn taus_of(v: &toml::Value) -> Result<Vec<f64>> {
+    let number = |v: &toml::Value, at: &str| match v {
+        toml::Value::Float(x) => Ok(*x),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        other => bail!(
+            "tau{at}: expected a number of seconds, got a {}",
+            other.type_str()
+        ),
+    };
+    match v {
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(x, &format!("[{i}]")))
+            .collect(),
+        one => Ok(vec![number(one, "")?]),
+    }
 }
 
 /// The scenario file as written.
@@ -48,8 +60,8 @@ pub struct ScenarioFile {
     pub pose0: Option<Vec<f64>>,
     /// Stewart platforms: anchors and leg limits (default: SPEC §5's geometry).
     pub geometry: Option<GeometrySpec>,
-    /// Sampling gap(s) in seconds.
-    pub tau: OneOrMany,
+    /// Sampling gap(s) in seconds: a number or a list.
+    pub tau: toml::Value,
     /// Run length in seconds.
     pub duration: f64,
     /// Gain h = λτ (default 0.1).
@@ -62,8 +74,47 @@ pub struct ScenarioFile {
     pub joint_limits: Option<String>,
     /// The same for a Stewart platform's leg limits.
     pub leg_limits: Option<String>,
+    /// Largest steady-state position error (m) that still counts as
+    /// tracking (default: 1 % of the path's size).
+    pub tolerance: Option<f64>,
+    /// The same for the orientation (rad, pose tasks; default 0.01).
+    pub tolerance_rad: Option<f64>,
+    /// Accept a task with more rows than the arm has joints (tracked in
+    /// the least-squares sense).
+    pub underactuated: Option<bool>,
+    /// Damped least squares near singularities.
+    pub damping: Option<DampingSpec>,
     /// The desired path.
     pub path: PathSpec,
+}
+
+/// The `[damping]` table: damped least squares engages when the smallest
+/// singular value of the task Jacobian, position rows divided by the
+/// chain's length, falls below `threshold`.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Unit-free `σ_min` threshold (default 0.05).
+    pub threshold: Option<f64>,
+    /// The damping reached at `σ_min = 0` (default 0.05).
+    pub max_damping: Option<f64>,
+}
+
+impl DampingSpec {
+    fn build(&self) -> Result<Damping> {
+        let d = Damping::DEFAULT;
+        let threshold = self.threshold.unwrap_or(d.threshold);
+        let max_damping = self.max_damping.unwrap_or(d.max_damping);
+        for (field, v) in [("threshold", threshold), ("max_damping", max_damping)] {
+            if !v.is_finite() || v < 0.0 {
+                bail!("damping.{field} = {v}: must be finite and at least 0");
+            }
+        }
+        Ok(Damping {
+            threshold,
+            max_damping,
+        })
+    }
 }
 
 /// A Stewart geometry table: `[geometry]` in a scenario, or a file for `zd stewart`.
@@ -208,6 +259,14 @@ pub struct Scenario {
     pub limits: LimitPolicy,
     /// The desired path.
     pub path: Box<dyn DesiredPath>,
+    /// The `tolerance` and `tolerance_rad` keys as given.
+    tolerance: (Option<f64>, Option<f64>),
+    /// Least-squares tracking of a task with more rows than joints accepted.
+    pub underactuated: bool,
+    /// Damped least squares near singularities.
+    pub damping: Damping,
+    /// Where the scenario came from, for messages.
+    pub file: PathBuf,
 }
 
 impl Scenario {
@@ -226,14 +285,13 @@ impl Scenario {
     pub fn parse(text: &str, file: &Path) -> Result<Self> {
         let parsed: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         let dir = file.parent().unwrap_or(Path::new("."));
-        Self::from_file(parsed, dir).with_context(|| shown(file))
+        let mut scenario = Self::from_file(parsed, dir).with_context(|| shown(file))?;
+        scenario.file = file.to_path_buf();
+        Ok(scenario)
     }
 
     fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
-        let taus = match &s.tau {
-            OneOrMany::One(t) => vec![*t],
-            OneOrMany::Many(v) => v.clone(),
-        };
+        let taus = taus_of(&s.tau)?;
         if taus.is_empty() {
             bail!("tau: the list is empty");
         }
@@ -248,11 +306,25 @@ impl Scenario {
                 s.duration
             );
         }
+        let mut total = 0.0;
         for &t in &taus {
-            let steps = s.duration / t;
-            if !(2.0..=1e8).contains(&steps) {
-                bail!("duration / tau = {steps:.0} updates for tau = {t}: need between 2 and 1e8");
+            let steps = (s.duration / t).round();
+            if !(2.0..=MAX_STEPS).contains(&steps) {
+                bail!(
+                    "duration / tau = {} updates for tau = {t:e} s: need between 2 and {MAX_STEPS:e}",
+                    steps_shown(s.duration / t)
+                );
             }
+            total += steps;
+        }
+        let total = total * s.algorithms.len() as f64;
+        if total > MAX_TOTAL_STEPS {
+            bail!(
+                "the scenario asks for {} updates in all ({} algorithms x {} values of tau); the most is {MAX_TOTAL_STEPS:e}: shorten duration or the lists",
+                steps_shown(total),
+                s.algorithms.len(),
+                taus.len()
+            );
         }
         let h = s.h.unwrap_or(0.1);
         if !h.is_finite() || h <= 0.0 {
@@ -317,6 +389,13 @@ impl Scenario {
                     anyhow!("task: {task_name:?} is not one of planar, position, pose")
                 })?;
                 let n = chain.dof();
+                if n == 0 {
+                    bail!(
+                        "urdf: the chain from {:?} to {:?} has no actuated joints; name another base or tip",
+                        chain.base_link(),
+                        chain.tip_link()
+                    );
+                }
                 let theta0 = match &s.theta0 {
                     Some(t) => {
                         if t.len() != n {
@@ -332,8 +411,13 @@ impl Scenario {
                         }
                         t.clone()
                     }
-                    None => chain.joint_limits().iter().map(|l| l.middle()).collect(),
+                    None => chain.middle_configuration(),
                 };
+                if s.joint_limits.as_deref() != Some("ignore") {
+                    chain.check_limits(&theta0).map_err(|e| {
+                        anyhow!("theta0: {e} (joint_limits = \"ignore\" accepts it)")
+                    })?;
+                }
                 // The tip's start pose anchors paths without an explicit centre.
                 let mut data = chain.data();
                 chain
@@ -405,7 +489,7 @@ impl Scenario {
         let (path, velocity_known) = build_path(
             &s.path,
             dir,
-            task,
+            (task, s.duration),
             start,
             start_rotation,
             matches!(robot, Robot::Stewart { .. }),
@@ -417,6 +501,16 @@ impl Scenario {
             Some("unknown") => Derivative::Unknown,
             Some(other) => bail!("derivative: {other:?} is not one of known, unknown"),
         };
+        check_aliasing(&*path, &taus)?;
+        let tolerance = (
+            positive("tolerance", s.tolerance)?,
+            positive("tolerance_rad", s.tolerance_rad)?,
+        );
+        if matches!(robot, Robot::Stewart { .. })
+            && (s.underactuated.is_some() || s.damping.is_some())
+        {
+            bail!("underactuated, [damping]: only for serial arms");
+        }
         let scenario = Self {
             robot,
             taus,
@@ -426,13 +520,24 @@ impl Scenario {
             derivative,
             limits,
             path,
+            tolerance,
+            underactuated: s.underactuated.unwrap_or(false),
+            damping: s
+                .damping
+                .map(|d| d.build())
+                .transpose()?
+                .unwrap_or(Damping::DEFAULT),
+            file: PathBuf::new(),
         };
-        // Build every tracker once (gain range, formula stability) before running any.
+        // Build every tracker once (task size, gain range, formula
+        // stability) before running any.
         for (a, name) in scenario.algorithms.iter().zip(&s.algorithms) {
             for &tau in &scenario.taus {
-                scenario
-                    .tracker(*a, tau)
-                    .map_err(|e| anyhow!("h: {name}: {e}"))?;
+                scenario.tracker(*a, tau).map_err(|e| match e {
+                    zd_control::ControlError::Underactuated { .. } => anyhow!("task: {e}"),
+                    zd_control::ControlError::Core(_) => anyhow!("h: {name}: {e}"),
+                    other => anyhow!("{name}: {other}"),
+                })?;
             }
         }
         Ok(scenario)
@@ -455,6 +560,8 @@ impl Scenario {
                 c.h = self.h;
                 c.derivative = self.derivative;
                 c.joint_limits = self.limits;
+                c.underactuated = self.underactuated;
+                c.damping = self.damping;
                 Ok((
                     Box::new(SerialTracker::new(chain.clone(), c)?),
                     theta0.clone(),
@@ -469,6 +576,24 @@ impl Scenario {
                 let legs = t.legs_at(pose0)?.to_vec();
                 Ok((Box::new(t), legs))
             }
+        }
+    }
+
+    /// The tolerance every run is judged against: the scenario's keys, or
+    /// 1 % of the path's size and 0.01 rad.
+    pub fn tolerance(&self) -> Tolerance {
+        let default = Tolerance::for_size(self.path.size().unwrap_or(0.0));
+        Tolerance {
+            position: self.tolerance.0.unwrap_or(default.position),
+            orientation: self.tolerance.1.unwrap_or(default.orientation),
+        }
+    }
+
+    /// What loading the robot noticed and tolerated (the URDF's warnings).
+    pub fn warnings(&self) -> &[String] {
+        match &self.robot {
+            Robot::Serial { chain, .. } => chain.warnings(),
+            Robot::Stewart { .. } => &[],
         }
     }
 
@@ -501,6 +626,48 @@ impl Scenario {
             Robot::Serial { task, .. } => *task,
             Robot::Stewart { .. } => Task::Pose,
         }
+    }
+}
+
+/// A periodic path must be sampled at least 20 times a period.
+fn check_aliasing(path: &dyn DesiredPath, taus: &[f64]) -> Result<()> {
+    let Some(period) = path.period() else {
+        return Ok(());
+    };
+    if let Some(t) = taus.iter().find(|&&t| period < 20.0 * t) {
+        bail!(
+            "tau = {t:e} s samples the {} path's period of {period:e} s fewer than 20 times: the samples alias; use tau <= {:e} s",
+            path.name(),
+            period / 20.0
+        );
+    }
+    Ok(())
+}
+
+/// Waypoints for a 3-D task need z, and must cover `[0, duration]`.
+fn check_waypoints(w: &Waypoints, task: Task, duration: f64) -> Result<()> {
+    if task.position_dim() == 3 && w.dimension() == 2 {
+        bail!(
+            "path.file: the rows are t,x,y without z, but the {} task is 3-D: give t,x,y,z",
+            task.name()
+        );
+    }
+    let (first, last) = w.time_range();
+    if first > 0.0 || last < duration {
+        bail!(
+            "path.file: the waypoints run from t = {first} s to t = {last} s, but the run needs [0, {duration}] s"
+        );
+    }
+    Ok(())
+}
+
+/// A `tolerance` or `tolerance_rad` key.
+fn positive(field: &str, v: Option<f64>) -> Result<Option<f64>> {
+    match v {
+        Some(x) if !x.is_finite() || x <= 0.0 => {
+            bail!("{field} = {x}: must be finite and positive")
+        }
+        other => Ok(other),
     }
 }
 
@@ -538,7 +705,7 @@ fn pair(field: &str, v: &Option<Vec<f64>>) -> Result<[f64; 2]> {
 fn build_path(
     p: &PathSpec,
     dir: &Path,
-    task: Task,
+    (task, duration): (Task, f64),
     start: Vector3<f64>,
     start_rotation: Matrix3<f64>,
     stewart: bool,
@@ -604,7 +771,9 @@ fn build_path(
                 .file
                 .as_deref()
                 .ok_or_else(|| anyhow!("path.file is required for kind = \"waypoints\""))?;
-            Box::new(Waypoints::from_csv_file(&dir.join(file)).map_err(path_err)?)
+            let w = Waypoints::from_csv_file(&dir.join(file)).map_err(path_err)?;
+            check_waypoints(&w, task, duration)?;
+            Box::new(w)
         }
         "cylinder-rose" => {
             let rose = CylinderRose::new(

@@ -23,6 +23,7 @@ duration = 20.0
 h = 0.1
 algorithms = ["NI", "ZD-III"]
 derivative = "known"
+tolerance = 0.01
 
 [path]
 kind = "clover"
@@ -54,6 +55,11 @@ fn json_summary_per_run() {
     assert!((ni - 6.286e-3).abs() < 1e-5, "{ni}");
     assert!((zd3 - 9.011e-8).abs() < 1e-10, "{zd3}");
     assert_eq!(runs[2]["clamps"], 0);
+    assert_eq!(v["tolerance"], 0.01);
+    for r in runs {
+        assert_eq!(r["verdict"], "tracked", "{r}");
+        assert_eq!(r["warnings"].as_array().unwrap().len(), 0);
+    }
 }
 
 #[test]
@@ -76,13 +82,26 @@ fn shipped_scenarios_run_and_write_csv_and_svg() {
             "--plot",
             svg.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
+        let text = String::from_utf8(out.stdout).unwrap();
+        // Example 1 at 10 ms: NI lags by 6.3 mm, over 1 % of the clover's
+        // 0.5 m radius: that run failed, and the exit status says so.
+        let expected = if name == "example1.toml" { 1 } else { 0 };
+        assert_eq!(
+            out.status.code(),
+            Some(expected),
+            "{name}: {text} {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let text = String::from_utf8(out.stdout).unwrap();
         assert!(text.contains("ZD-III"), "{text}");
+        if name == "example1.toml" {
+            let failed: Vec<&str> = text.lines().filter(|l| l.contains(" failed ")).collect();
+            assert_eq!(failed.len(), 1, "{text}");
+            assert!(
+                failed[0].starts_with("NI ") && failed[0].contains(" 10 "),
+                "{text}"
+            );
+            assert!(text.contains("tolerance 5.000e-3 m"), "{text}");
+        }
         let csv = std::fs::read_to_string(&csv).unwrap();
         assert!(csv.starts_with("algorithm,tau,t,theta1"), "{}", &csv[..40]);
         let svg = std::fs::read_to_string(&svg).unwrap();
@@ -193,9 +212,10 @@ fn a_gain_at_the_edge_of_its_range_is_noted() {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8_lossy(&out.stdout);
-    let notes: Vec<&str> = text.lines().filter(|l| l.starts_with("note:")).collect();
+    let notes: Vec<&str> = text.lines().filter(|l| l.starts_with("warning:")).collect();
     // ZD-III at both taus; NI has no gain.
     assert_eq!(notes.len(), 2, "{text}");
+    assert_eq!(text.matches(" degraded ").count(), 2, "{text}");
     assert!(
         notes[0].contains("ZD-III") && notes[0].contains("edge of its stable range"),
         "{}",
@@ -207,6 +227,7 @@ fn a_gain_at_the_edge_of_its_range_is_noted() {
     assert_eq!(runs[0]["edge_of_range"], false);
     assert_eq!(runs[2]["edge_of_range"], true);
     assert_eq!(runs[2]["zero_unstable"], false);
+    assert_eq!(runs[2]["verdict"], "degraded");
     assert!(runs[2]["spectral_radius"].as_f64().unwrap() < 1.0);
     // The default gain is not flagged.
     let calm = zd(&[
@@ -216,5 +237,6 @@ fn a_gain_at_the_edge_of_its_range_is_noted() {
             &GOOD.replace("duration = 20.0", "duration = 2.0"),
         ),
     ]);
-    assert!(!String::from_utf8_lossy(&calm.stdout).contains("note:"));
+    assert!(!String::from_utf8_lossy(&calm.stdout).contains("warning:"));
+    assert_eq!(calm.status.code(), Some(0));
 }

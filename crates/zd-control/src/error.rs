@@ -37,6 +37,16 @@ pub enum ControlError {
         /// Longest leg.
         max: f64,
     },
+    /// A task with more rows than the chain has joints, without the opt-in.
+    #[error("the {task} task has {rows} rows but the chain has only {joints} actuated joints: it cannot be tracked exactly (opt in to underactuated tracking for least squares)")]
+    Underactuated {
+        /// The task's name.
+        task: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// The chain's actuated joints.
+        joints: usize,
+    },
     /// A configuration value that cannot be used.
     #[error("{field}: {reason}")]
     InvalidConfig {
@@ -89,6 +99,19 @@ pub enum ControlError {
         /// What the update reported.
         error: Box<ControlError>,
     },
+}
+
+impl ControlError {
+    /// Whether this is a divergence: a next state that came out non-finite
+    /// from finite inputs ([`zd_core::CoreError::Diverged`]) or a run that
+    /// diverged ([`ControlError::Diverged`]).
+    pub fn is_divergence(&self) -> bool {
+        match self {
+            ControlError::Diverged { .. } | ControlError::Core(CoreError::Diverged { .. }) => true,
+            ControlError::AtStep { error, .. } => error.is_divergence(),
+            _ => false,
+        }
+    }
 }
 
 /// Shorthand for `Result<T, ControlError>`.

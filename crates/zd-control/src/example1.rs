@@ -72,6 +72,7 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
         RunOptions {
             duration: DURATION,
             record_trace: false,
+            tolerance: None,
         },
     )
 }

@@ -55,6 +55,7 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
         RunOptions {
             duration: duration(),
             record_trace: false,
+            tolerance: None,
         },
     )
 }

@@ -9,7 +9,10 @@ pub mod run;
 pub mod tracker;
 
 pub use error::{ControlError, Result};
-pub use run::{run_closed_loop, run_wall_clock, RunOptions, RunSummary};
+pub use run::{
+    run_closed_loop, run_closed_loop_observed, run_wall_clock, RunOptions, RunSummary, Tolerance,
+    Verdict,
+};
 pub use tracker::{
     Algorithm, Derivative, GainReport, LimitPolicy, SerialTracker, StepInfo, StewartConfig,
     StewartTracker, Tracker, TrackerConfig, TrackerStats,

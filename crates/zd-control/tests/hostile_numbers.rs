@@ -41,6 +41,7 @@ fn every_numeric_input_is_checked_and_named() {
         let opts = RunOptions {
             duration: 0.1,
             record_trace: false,
+            tolerance: None,
         };
         names(
             run_closed_loop(&mut t, &example1::path(), &[0.1, bad, 0.1, 0.1, 0.1], opts),
@@ -80,6 +81,10 @@ fn every_numeric_input_is_checked_and_named() {
         names(CylinderRose::new(bad, 1.0, 3.0, 1.0), "speed");
         names(
             Waypoints::from_csv(&format!("t,x,y\n0,0,0\n1,{bad},0\n")),
+            "CSV line 3",
+        );
+        names(
+            Waypoints::new(vec![0.0, 1.0], vec![origin, nan3]),
             "waypoint 2",
         );
         // Tool offset and link lengths.

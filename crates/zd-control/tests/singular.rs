@@ -29,6 +29,7 @@ fn run(name: &str, path: &dyn DesiredPath, theta0: &[f64], duration: f64) -> Run
         RunOptions {
             duration,
             record_trace: true,
+            tolerance: None,
         },
     )
     .unwrap()
@@ -135,6 +136,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     let opts = RunOptions {
         duration: 2.0,
         record_trace: false,
+        tolerance: None,
     };
     let summary = |cfg: TrackerConfig| {
         let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
@@ -180,4 +182,51 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     // NI has no gain to flag.
     let ni = summary(TrackerConfig::new(Algorithm::Newton, Task::Planar, 0.01)).gain;
     assert!(ni.cautions().is_empty() && ni.stable_range.is_none());
+}
+
+/// Singularities are judged without units: Example 1's arm with 1 cm links
+/// (σ_min about 0.013 m, below any absolute threshold of the metre-sized
+/// arm) is far from singular, so it is never damped and keeps its orders.
+#[test]
+fn a_centimetre_arm_keeps_its_order() {
+    use zd_control::path::Clover;
+    use zd_control::{Algorithm, SerialTracker, TrackerConfig};
+    use zd_kinematics::{SerialChain, Task};
+    for (scale, tolerance_orders) in [(1.0, 0.1), (0.01, 0.1)] {
+        let arm = SerialChain::planar(&[scale; 5]).unwrap();
+        let theta0 = [std::f64::consts::FRAC_PI_6; 5];
+        let mut errors = Vec::new();
+        let taus = [0.01, 0.005];
+        for name in ["ZD-I", "ZD-III"] {
+            for tau in taus {
+                let config = TrackerConfig::new(Algorithm::parse(name).unwrap(), Task::Planar, tau);
+                let mut t = SerialTracker::new(arm.clone(), config).unwrap();
+                let start = t.tip_position(&theta0).unwrap();
+                let path = Clover::through(start, 0.5 * scale, 10.0).unwrap();
+                let r = zd_control::run_closed_loop(
+                    &mut t,
+                    &path,
+                    &theta0,
+                    RunOptions {
+                        duration: 20.0,
+                        record_trace: false,
+                        tolerance: None,
+                    },
+                )
+                .unwrap();
+                assert_eq!(r.damped_steps, 0, "scale {scale} {name}");
+                assert_eq!(r.verdict, zd_control::Verdict::Tracked);
+                errors.push(r.msste / scale);
+            }
+        }
+        let slope = |a: f64, b: f64| (a / b).log2();
+        assert!(
+            (slope(errors[0], errors[1]) - 2.0).abs() < tolerance_orders,
+            "{errors:?}"
+        );
+        assert!(
+            (slope(errors[2], errors[3]) - 4.0).abs() < 0.15,
+            "{errors:?}"
+        );
+    }
 }

@@ -41,6 +41,7 @@ fn run_turning(name: &str, derivative: Derivative, tau: f64) -> zd_control::RunS
     let opts = RunOptions {
         duration: 12.0,
         record_trace: false,
+        tolerance: None,
     };
     run_closed_loop(&mut t, &TurningRose(example2::path()), &legs, opts).unwrap()
 }
@@ -79,6 +80,7 @@ fn leg_limit_policies() {
     let opts = RunOptions {
         duration: 10.0,
         record_trace: false,
+        tolerance: None,
     };
     let run = |policy| {
         let mut c = example2::config(algo("ZD-II"), Derivative::Known, 0.01);

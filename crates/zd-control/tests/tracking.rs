@@ -28,6 +28,7 @@ fn run(
         RunOptions {
             duration,
             record_trace: false,
+            tolerance: None,
         },
     )
     .unwrap()
@@ -232,6 +233,7 @@ fn joint_limit_policies() {
         RunOptions {
             duration: 3.0,
             record_trace: false,
+            tolerance: None,
         },
     )
     .unwrap_err();

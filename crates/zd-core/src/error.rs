@@ -89,6 +89,24 @@ pub enum CoreError {
         /// Position of the first bad entry.
         index: usize,
     },
+    /// The next state `x_(k+1)` came out NaN or infinite although every
+    /// input was finite: the iteration diverged.
+    #[error("the next state x_(k+1)[{index}] is not finite: the iteration diverged")]
+    Diverged {
+        /// Position of the first bad entry.
+        index: usize,
+    },
+    /// The problem's Jacobian changes too fast for the gain: the coupling
+    /// `‖H_k − H_(k−1)‖/σ_min(H_k)` (times the backward-difference weights
+    /// when `f_t` is estimated) reached the formula's stability margin at
+    /// `h`, so convergence can no longer be certified.
+    #[error("the Jacobian keeps changing too fast for h: coupling {coupling:.3e} reaches the stability margin {margin:.3e} of the formula at h; use a smaller tau or a larger h")]
+    Uncertified {
+        /// `‖ΔH‖_F / σ_min`, weighted in estimated mode.
+        coupling: f64,
+        /// [`crate::Formula::stability_margin`] at `h`.
+        margin: f64,
+    },
     /// A scalar parameter is out of its domain (e.g. `τ ≤ 0`).
     #[error("{what} = {value} is invalid: {reason}")]
     InvalidParameter {
@@ -139,6 +157,14 @@ pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) 
         });
     }
     check_finite(what, values)
+}
+
+/// A non-finite entry of a computed next state is a divergence.
+pub(crate) fn check_next(values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(CoreError::Diverged { index }),
+        None => Ok(()),
+    }
 }
 
 /// Checks that every entry of `values` is finite.

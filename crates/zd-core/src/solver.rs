@@ -114,7 +114,24 @@ pub struct ZdSolver {
     dx: Vec<f64>,
     scratch: Vec<f64>,
     last: Option<SolveInfo>,
+    /// `H` at the previous step, for the coupling check.
+    jac_prev: Vec<f64>,
+    /// Steps since the last reset.
+    taken: usize,
+    /// The formula's stability margin at `h`, and what one unit of
+    /// `‖ΔH‖/σ_min` costs of it (1, or the backward weights' sum in
+    /// estimated mode).
+    margin: f64,
+    coupling_weight: f64,
+    /// Consecutive steps whose coupling reached the margin.
+    over: usize,
 }
+
+/// Consecutive steps over the stability margin that end a run with
+/// [`CoreError::Uncertified`]: a transient (the state moving fast toward the
+/// solution, `H` with it) passes; a Jacobian that keeps changing too fast
+/// does not.
+pub const UNCERTIFIED_STEPS: usize = 50;
 
 impl ZdSolver {
     /// A solver for `problem`'s dimensions with `formula`.
@@ -141,6 +158,19 @@ impl ZdSolver {
         analysis.check_gain(config.h)?;
         let (m, n) = problem.dims();
         let order = formula.order().min(crate::backward::MAX_BACKWARD_ORDER);
+        let coupling_weight = match config.derivative {
+            DerivativeMode::Known => 1.0,
+            // The estimate ∇f − H∇x carries Σ_j w_j (H_{k−j} − H_k)(x_{k−j} − x_k):
+            // each past state's coefficient moves by up to 2j|w_j| ‖ΔH‖/σ_min.
+            DerivativeMode::Estimated => {
+                let w = crate::backward::backward_weights(order)?;
+                1.0 + w
+                    .iter()
+                    .enumerate()
+                    .map(|(j, wj)| 2.0 * j as f64 * wj.abs())
+                    .sum::<f64>()
+            }
+        };
         Ok(Self {
             config,
             m,
@@ -155,6 +185,11 @@ impl ZdSolver {
             dx: vec![0.0; n],
             scratch: vec![0.0; min_norm_scratch_len(m, n)],
             last: None,
+            jac_prev: vec![0.0; m * n],
+            taken: 0,
+            margin: formula.stability_margin(config.h)?,
+            coupling_weight,
+            over: 0,
         })
     }
 
@@ -178,6 +213,8 @@ impl ZdSolver {
         self.stepper.reset();
         self.f_history.clear();
         self.x_history.clear();
+        self.taken = 0;
+        self.over = 0;
     }
 
     /// Predicts `x_{k+1}` from `x_k` at `t_k`, writing it into `x_next`.
@@ -185,8 +222,12 @@ impl ZdSolver {
     /// # Errors
     /// [`CoreError::DimensionMismatch`] / [`CoreError::NotFinite`] for bad
     /// `x_k` or for non-finite `f`, `H` or `f_t` from the problem;
-    /// [`CoreError::MissingTimeDerivative`]; [`CoreError::Singular`]. In every
-    /// error case the solver's history is unchanged.
+    /// [`CoreError::MissingTimeDerivative`]; [`CoreError::Singular`];
+    /// [`CoreError::Uncertified`] when `H` changed since the last step by
+    /// more than the formula's stability margin at `h` covers (a step that
+    /// would otherwise diverge silently); [`CoreError::Diverged`] for a
+    /// non-finite next state. In every error case the solver's history is
+    /// unchanged.
     pub fn step<P: Problem + ?Sized>(
         &mut self,
         problem: &mut P,
@@ -245,8 +286,39 @@ impl ZdSolver {
             &mut self.scratch,
         )?;
         self.xdot.iter_mut().for_each(|v| *v = -*v);
+        let over = self.check_coupling(&info)?;
         self.last = Some(info);
         self.stepper.step(x_k, &self.xdot, x_next)?;
+        self.jac_prev.copy_from_slice(&self.jac);
+        self.taken = self.taken.saturating_add(1);
+        self.over = over;
         Ok(())
+    }
+
+    /// The count of consecutive steps whose Jacobian changed faster than
+    /// the formula's stability margin at `h` covers (frozen-coefficient
+    /// argument of [`Formula::stability_margin`]); an error once it passes
+    /// [`UNCERTIFIED_STEPS`].
+    fn check_coupling(&self, info: &SolveInfo) -> Result<usize> {
+        if self.taken == 0 || info.sigma_min <= 0.0 {
+            return Ok(0);
+        }
+        let change = self
+            .jac
+            .iter()
+            .zip(&self.jac_prev)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>();
+        let coupling = self.coupling_weight * libm::sqrt(change) / info.sigma_min;
+        if coupling < self.margin {
+            return Ok(0);
+        }
+        if self.over >= UNCERTIFIED_STEPS {
+            return Err(CoreError::Uncertified {
+                coupling,
+                margin: self.margin,
+            });
+        }
+        Ok(self.over + 1)
     }
 }

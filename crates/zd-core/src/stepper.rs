@@ -152,7 +152,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
             }
             StepRule::Startup
         };
-        crate::error::check_finite("x_next", x_next)?;
+        crate::error::check_next(x_next)?;
         Ok(rule)
     }
 

@@ -77,3 +77,68 @@ fn formula_precision_is_measured_as_p() {
         assert!((slope - p).abs() < 0.1, "{name}: {slope}");
     }
 }
+
+/// `f(x, t) = A(t) x − b(t)` with `A(t) = 2·Rot(t)`, a Jacobian that turns
+/// a full circle every 2π s: differencing `f` along the computed trajectory
+/// fed the state back through `A`'s change and diverged at τ = 0.1 s inside
+/// the formula's gain range. The estimate in time alone must not.
+struct Turning;
+
+impl zd_core::Problem for Turning {
+    fn dims(&self) -> (usize, usize) {
+        (2, 2)
+    }
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]) {
+        let (s, c) = t.sin_cos();
+        let a = [2.0 * c, -2.0 * s, 2.0 * s, 2.0 * c];
+        let b = [(0.5 * t).sin(), (0.3 * t).cos()];
+        f[0] = a[0] * x[0] + a[1] * x[1] - b[0];
+        f[1] = a[2] * x[0] + a[3] * x[1] - b[1];
+        jac.copy_from_slice(&a);
+    }
+    fn time_derivative(&mut self, x: &[f64], t: f64, ft: &mut [f64]) -> bool {
+        let (s, c) = t.sin_cos();
+        ft[0] = -2.0 * s * x[0] - 2.0 * c * x[1] - 0.5 * (0.5 * t).cos();
+        ft[1] = 2.0 * c * x[0] - 2.0 * s * x[1] + 0.3 * (0.3 * t).sin();
+        true
+    }
+}
+
+#[test]
+fn a_jacobian_that_turns_too_fast_is_refused_not_diverged() {
+    let run = |name: &str, tau: f64, mode: DerivativeMode| -> Result<[f64; 4], CoreError> {
+        let mut config = SolverConfig::new(tau, 0.1);
+        config.derivative = mode;
+        let mut solver = ZdSolver::new(catalogue(name).unwrap(), &Turning, config)?;
+        let (mut x, mut next) = ([0.0, 0.0], [0.0, 0.0]);
+        let steps = (40.0 / tau) as usize;
+        // The largest residual in each quarter of the run.
+        let mut quarters = [0.0f64; 4];
+        for k in 0..steps {
+            solver.step(&mut Turning, &x, k as f64 * tau, &mut next)?;
+            let r = solver.residual();
+            let q = &mut quarters[4 * k / steps];
+            *q = q.max((r[0] * r[0] + r[1] * r[1]).sqrt());
+            x = next;
+        }
+        Ok(quarters)
+    };
+    // τ = 0.1 s: the Jacobian turns 0.1 rad a step, more than ZD-III's
+    // margin at h = 0.1 covers: a typed error, not a growing residual.
+    for mode in [DerivativeMode::Known, DerivativeMode::Estimated] {
+        let e = run("ZD-III", 0.1, mode).unwrap_err();
+        assert!(matches!(e, CoreError::Uncertified { .. }), "{mode:?}: {e}");
+    }
+    // Small enough a step, and every run that is not refused settles.
+    for (name, tau, mode) in [
+        ("ZD-I", 0.01, DerivativeMode::Known),
+        ("ZD-III", 0.01, DerivativeMode::Known),
+        ("ZD-III", 0.002, DerivativeMode::Estimated),
+    ] {
+        let q = run(name, tau, mode).unwrap_or_else(|e| panic!("{name} {tau} {mode:?}: {e}"));
+        assert!(
+            q[3] < 1e-2 && q[3] <= 2.0 * q[1],
+            "{name} {tau} {mode:?}: {q:?}"
+        );
+    }
+}

@@ -21,6 +21,26 @@ pub enum KinematicsError {
         /// The parser's message, on one line.
         message: String,
     },
+    /// An error about a URDF element, with the element's line.
+    #[error("line {line}: {error}")]
+    AtLine {
+        /// 1-based line of the element in the URDF text.
+        line: usize,
+        /// The error.
+        error: Box<KinematicsError>,
+    },
+    /// A joint value outside the joint's position limits.
+    #[error("joint {joint:?} is at {value}, outside its limits [{lower}, {upper}]")]
+    OutsideLimits {
+        /// The joint.
+        joint: String,
+        /// Its value.
+        value: f64,
+        /// Lower limit (−∞ when absent).
+        lower: f64,
+        /// Upper limit (+∞ when absent).
+        upper: f64,
+    },
     /// Two links share a name.
     #[error("duplicate link name {name:?}")]
     DuplicateLink {
@@ -60,7 +80,7 @@ pub enum KinematicsError {
         link: String,
     },
     /// No link is without a parent, or several are and no base was chosen.
-    #[error("cannot choose the base link: root links are [{}]; name one with --base", roots.join(", "))]
+    #[error("cannot choose the base link: root links are [{}]; name the base link", roots.join(", "))]
     AmbiguousRoot {
         /// The parentless links.
         roots: Vec<String>,
@@ -72,7 +92,7 @@ pub enum KinematicsError {
         name: String,
     },
     /// Several leaves below the base and no tip was chosen.
-    #[error("cannot choose the tip link: leaves below {base:?} are [{}]; name one with --tip", candidates.join(", "))]
+    #[error("cannot choose the tip link: leaves below {base:?} are [{}]; name the tip link", candidates.join(", "))]
     AmbiguousTip {
         /// The base link.
         base: String,
@@ -163,6 +183,17 @@ pub enum KinematicsError {
         /// What it must satisfy.
         reason: &'static str,
     },
+}
+
+impl KinematicsError {
+    /// The error without the line it was found at (for matching on the
+    /// variant): [`KinematicsError::AtLine`] unwrapped, anything else as is.
+    pub fn without_line(self) -> KinematicsError {
+        match self {
+            KinematicsError::AtLine { error, .. } => error.without_line(),
+            other => other,
+        }
+    }
 }
 
 /// Shorthand for `Result<T, KinematicsError>`.

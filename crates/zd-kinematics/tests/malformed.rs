@@ -3,7 +3,7 @@
 use zd_kinematics::{ChainSpec, KinematicsError, SerialChain};
 
 fn load(text: &str) -> Result<SerialChain, KinematicsError> {
-    SerialChain::from_urdf_str(text, &ChainSpec::default())
+    SerialChain::from_urdf_str(text, &ChainSpec::default()).map_err(KinematicsError::without_line)
 }
 
 fn robot(body: &str) -> String {
@@ -123,12 +123,12 @@ fn tip_not_below_base_unknown_and_ambiguous_ends() {
         load(&t).unwrap_err(),
         KinematicsError::AmbiguousRoot { .. }
     ));
-    // A single link: no tip below the base.
-    let t = robot("<link name=\"a\"/>");
-    assert!(matches!(
-        load(&t).unwrap_err(),
-        KinematicsError::AmbiguousTip { .. }
-    ));
+    // A single link (a cube, as ROS loads it): a chain without joints.
+    let chain = load(&robot("<link name=\"a\"/>")).unwrap();
+    assert_eq!((chain.dof(), chain.tip_link()), (0, "a"));
+    // No links at all.
+    let e = load("<robot name=\"r\"></robot>").unwrap_err();
+    assert!(e.to_string().contains("no <link> elements"), "{e}");
 }
 
 #[test]
@@ -196,39 +196,39 @@ fn floating_and_planar_joints_in_the_chain() {
 }
 
 #[test]
-fn unsupported_mimics() {
+fn mimics_of_joints_off_the_chain_load_as_independent_joints() {
     let mimic = |of: &str| format!("{LIMIT}<mimic joint=\"{of}\"/>");
-    // Mimics a joint that does not exist.
+    // Mimics a joint that does not exist (urdfdom loads it).
     let t = robot(&format!(
         "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>{}{}",
         joint("j1", "revolute", "a", "b", LIMIT),
         joint("j2", "revolute", "b", "c", &mimic("ghost"))
     ));
-    let e = load(&t).unwrap_err();
-    assert!(
-        matches!(&e, KinematicsError::UnsupportedMimic { joint, .. } if joint == "j2"),
-        "{e}"
-    );
-    // Mimics a joint off the chain.
+    let chain = load(&t).unwrap();
+    assert_eq!(chain.dof(), 2);
+    assert_eq!(chain.warnings().len(), 1);
+    assert!(chain.warnings()[0].contains("\"j2\" mimics \"ghost\", which does not exist"));
+    // Mimics a joint off the chain (a gripper's other finger).
     let t = robot(&format!(
         "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/><link name=\"d\"/>{}{}{}",
         joint("j1", "revolute", "a", "b", LIMIT),
         joint("j2", "revolute", "b", "c", &mimic("side")),
         joint("side", "revolute", "a", "d", LIMIT)
     ));
-    let e = SerialChain::from_urdf_str(&t, &ChainSpec::new(None, Some("c"))).unwrap_err();
-    assert!(
-        e.to_string().contains("not a movable joint of the chain"),
-        "{e}"
-    );
-    // A mimic of a mimic.
-    let t = robot(&format!(
-        "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/><link name=\"d\"/>{}{}{}",
-        joint("j1", "revolute", "a", "b", LIMIT),
-        joint("j2", "revolute", "b", "c", &mimic("j1")),
-        joint("j3", "revolute", "c", "d", &mimic("j2"))
-    ));
-    assert!(load(&t).unwrap_err().to_string().contains("itself a mimic"));
+    let chain = SerialChain::from_urdf_str(&t, &ChainSpec::new(None, Some("c"))).unwrap();
+    assert_eq!((chain.dof(), chain.joint_names()), (2, vec!["j1", "j2"]));
+    assert!(chain.warnings()[0].contains("not a movable joint of the chain"));
+    // A mimic of a mimic (on the chain) is still refused, whatever the order.
+    for (second, third) in [("j1", "j2"), ("j3", "j1")] {
+        let t = robot(&format!(
+            "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/><link name=\"d\"/>{}{}{}",
+            joint("j1", "revolute", "a", "b", LIMIT),
+            joint("j2", "revolute", "b", "c", &mimic(second)),
+            joint("j3", "revolute", "c", "d", &mimic(third))
+        ));
+        let e = load(&t).unwrap_err();
+        assert!(e.to_string().contains("itself a mimic"), "{e}");
+    }
 }
 
 #[test]
@@ -243,8 +243,62 @@ fn inverted_limits() {
             "<limit lower=\"1\" upper=\"-1\" effort=\"1\" velocity=\"1\"/>"
         )
     ));
-    assert!(matches!(
-        load(&t).unwrap_err(),
-        KinematicsError::InvalidLimits { .. }
-    ));
+    // urdfdom loads it; pybullet reads it as "no limits" (cube_no_rotation.urdf).
+    let chain = load(&t).unwrap();
+    assert_eq!(chain.joint_limits()[0].lower, None);
+    assert!(
+        chain.warnings()[0].contains("lower limit 1 above upper limit -1"),
+        "{:?}",
+        chain.warnings()
+    );
+}
+
+/// What ROS's parser reads must load: content kinematics does not need
+/// never makes a load fail (patterns met in iCub, Romeo, pybullet files).
+#[test]
+fn non_kinematic_content_never_fails_a_load() {
+    let j = joint("j", "revolute", "a", "b", LIMIT);
+    let bodies = [
+        // A texture without a filename, a material at the top level.
+        "<material name=\"m\"><texture/></material><link name=\"a\"><visual><geometry><box size=\"1 1 1\"/></geometry><material name=\"m\"><texture/></material></visual></link><link name=\"b\"/>",
+        // A mesh scale with 4 numbers, an unknown geometry type.
+        "<link name=\"a\"><collision><geometry><mesh filename=\"x.stl\" scale=\"1 1 1 1\"/></geometry></collision></link><link name=\"b\"><visual><geometry><cdf filename=\"y\"/></geometry></visual></link>",
+        // gazebo and transmission blocks, unknown elements, sub-elements twice.
+        "<gazebo reference=\"a\"><mu1>0.2</mu1></gazebo><transmission name=\"t\"><type>x</type></transmission><link name=\"a\"><inertial/><inertial/></link><link name=\"b\"/><ros2_control name=\"c\"/>",
+    ];
+    for body in bodies {
+        let chain = load(&robot(&format!("{body}{j}"))).unwrap_or_else(|e| panic!("{body}: {e}"));
+        assert_eq!(chain.dof(), 1);
+    }
+    // A joint's sub-element given twice: the first counts, as in urdfdom.
+    let twice = robot("<link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 0 0\"/><origin xyz=\"5 0 0\"/><axis xyz=\"0 0 1\"/><axis xyz=\"1 0 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/><dynamics damping=\"1\"/></joint>");
+    let chain = load(&twice).unwrap();
+    assert_eq!(chain.joints()[0].origin.translation.x, 1.0);
+    assert_eq!(chain.joints()[0].axis.z, 1.0);
+}
+
+#[test]
+fn deep_nesting_and_xacro_are_one_line_errors() {
+    let depth = 20_000;
+    let deep = format!(
+        "<robot name=\"r\"><link name=\"a\">{}{}</link></robot>",
+        "<x>".repeat(depth),
+        "</x>".repeat(depth)
+    );
+    let e = SerialChain::from_urdf_str(&deep, &ChainSpec::default()).unwrap_err();
+    assert!(e.to_string().contains("nested deeper than 500"), "{e}");
+    for text in [
+        "<robot name=\"r\">\n<link name=\"${prefix}base\"/></robot>",
+        "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<xacro:property name=\"l\" value=\"1\"/></robot>",
+    ] {
+        let e = SerialChain::from_urdf_str(text, &ChainSpec::default()).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("xacro") && e.contains("expand it first"), "{e}");
+    }
+    // Errors about an element carry its line.
+    let t = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/></joint></robot>";
+    let e = SerialChain::from_urdf_str(t, &ChainSpec::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "line 4: joint \"j\" is movable but its axis is zero"
+    );
 }

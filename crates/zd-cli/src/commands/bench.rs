@@ -48,6 +48,9 @@ pub struct BenchArgs {
     /// Updates to time, each one measured with the monotonic clock.
     #[arg(long, default_value_t = 20_000)]
     updates: usize,
+    /// Accept a task with more rows than the arm has joints (least squares).
+    #[arg(long)]
+    underactuated: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
@@ -83,6 +86,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let options = RunOptions {
         duration,
         record_trace: false,
+        tolerance: None,
     };
     let (summary, task, n) = match args.target.as_deref() {
         Some("stewart") => {
@@ -130,8 +134,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     );
                     q
                 }
-                None => chain.joint_limits().iter().map(|l| l.middle()).collect(),
+                None => chain.middle_configuration(),
             };
+            chain
+                .check_limits(&q0)
+                .map_err(|e| anyhow::anyhow!("--q0: {e}"))?;
             let mut data = chain.data();
             chain.forward_kinematics(&mut data, &q0)?;
             let path = FixedOrientation {
@@ -140,7 +147,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
             };
             let mut c = TrackerConfig::new(algorithm, task, args.tau);
             c.h = args.h;
-            let mut t = SerialTracker::new(chain, c)?;
+            c.underactuated = args.underactuated;
+            let mut t = SerialTracker::new(chain, c).map_err(|e| match e {
+                zd_control::ControlError::Underactuated { .. } => {
+                    anyhow::anyhow!("--task: {e} (--underactuated accepts it)")
+                }
+                other => other.into(),
+            })?;
             (
                 run_closed_loop(&mut t, &path, &q0, options)?,
                 task.name().to_string(),

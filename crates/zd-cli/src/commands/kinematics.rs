@@ -84,6 +84,9 @@ struct Evaluation {
 /// Runs `zd kinematics`.
 pub fn run(args: KinematicsArgs) -> Result<()> {
     let chain = load_chain(&args.urdf, args.base.as_deref(), args.tip.as_deref())?;
+    for w in chain.warnings() {
+        eprintln!("warning: {w}");
+    }
     match &args.q {
         None => describe(&chain, args.json),
         Some(q) => {
@@ -97,6 +100,9 @@ pub fn run(args: KinematicsArgs) -> Result<()> {
                 chain.dof(),
                 chain.joint_names().join(", ")
             );
+            if let Err(e) = chain.check_limits(&q) {
+                eprintln!("warning: --q: {e}");
+            }
             evaluate(&chain, &q, args.json)
         }
     }

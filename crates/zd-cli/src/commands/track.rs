@@ -1,12 +1,12 @@
 //! `zd track SCENARIO.toml [--json] [--csv FILE] [--plot FILE.svg]`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
-use zd_control::run::Trace;
-use zd_control::{run_closed_loop, RunOptions, RunSummary};
+use zd_control::run::{Trace, TraceRow};
+use zd_control::{run_closed_loop_observed, RunOptions, RunSummary, Tolerance, Verdict};
 use zd_kinematics::stewart::StewartGeometry;
 use zd_kinematics::SerialChain;
 use zd_kinematics::Task;
@@ -35,21 +35,80 @@ pub struct TrackArgs {
 struct RunJson {
     algorithm: String,
     tau: f64,
-    steps: usize,
-    msste: f64,
-    msste_orientation: f64,
-    max_error: f64,
-    actpu_ns: f64,
-    median_ns: f64,
-    p99_ns: f64,
-    clamps: u64,
-    damped_steps: u64,
-    h: f64,
-    spectral_radius: f64,
-    edge_of_range: bool,
-    zero_unstable: bool,
-    cautions: Vec<String>,
+    verdict: &'static str,
+    warnings: Vec<String>,
+    steps: Option<usize>,
+    msste: Option<f64>,
+    msste_orientation: Option<f64>,
+    max_error: Option<f64>,
+    actpu_ns: Option<f64>,
+    median_ns: Option<f64>,
+    p99_ns: Option<f64>,
+    clamps: Option<u64>,
+    damped_steps: Option<u64>,
+    min_sigma: Option<f64>,
+    h: Option<f64>,
+    spectral_radius: Option<f64>,
+    edge_of_range: Option<bool>,
+    zero_unstable: Option<bool>,
 }
+
+/// One run of the scenario: its summary, or the error it ended in.
+struct Run {
+    algorithm: &'static str,
+    tau: f64,
+    outcome: std::result::Result<RunSummary, String>,
+}
+
+impl Run {
+    fn verdict(&self) -> Verdict {
+        self.outcome.as_ref().map_or(Verdict::Failed, |r| r.verdict)
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        match &self.outcome {
+            Ok(r) => r.warnings.clone(),
+            Err(e) => vec![format!("the run ended in an error: {e}")],
+        }
+    }
+
+    fn json(&self) -> RunJson {
+        let r = self.outcome.as_ref().ok();
+        RunJson {
+            algorithm: self.algorithm.to_string(),
+            tau: self.tau,
+            verdict: self.verdict().name(),
+            warnings: self.warnings(),
+            steps: r.map(|r| r.steps),
+            msste: r.map(|r| r.msste),
+            msste_orientation: r.map(|r| r.msste_orientation),
+            max_error: r.map(|r| r.max_error),
+            actpu_ns: r.map(|r| r.timing.mean_ns),
+            median_ns: r.map(|r| r.timing.median_ns),
+            p99_ns: r.map(|r| r.timing.p99_ns),
+            clamps: r.map(|r| r.clamps),
+            damped_steps: r.map(|r| r.damped_steps),
+            min_sigma: r.map(|r| r.min_sigma).filter(|s| s.is_finite()),
+            h: r.map(|r| r.gain.h),
+            spectral_radius: r.map(|r| r.gain.spectral_radius),
+            edge_of_range: r.map(|r| r.gain.edge_of_range),
+            zero_unstable: r.map(|r| r.gain.zero_unstable),
+        }
+    }
+}
+
+/// The failure exit (1): at least one run did not track. Its table is
+/// already printed, so it carries no message of its own.
+#[derive(Debug)]
+pub struct RunsFailed;
+
+impl std::fmt::Display for RunsFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a run did not track")
+    }
+}
+
+impl std::error::Error for RunsFailed {}
 
 /// Runs `zd track`.
 pub fn run(args: TrackArgs) -> Result<()> {
@@ -59,117 +118,239 @@ pub fn run(args: TrackArgs) -> Result<()> {
         }
     }
     let scenario = Scenario::load(&args.scenario)?;
-    let record = args.csv.is_some() || args.plot.is_some();
+    // Open the output files first: a missing or read-only folder fails now,
+    // not after the runs.
+    let mut csv = args.csv.as_deref().map(CsvSink::create).transpose()?;
+    let plot_file = args
+        .plot
+        .as_deref()
+        .map(|p| {
+            std::fs::File::create(p).with_context(|| format!("--plot: cannot create {}", shown(p)))
+        })
+        .transpose()?;
+    let tolerance = scenario.tolerance();
     let mut runs = Vec::new();
+    let first_tau = scenario.taus[0];
     for algorithm in &scenario.algorithms {
         for &tau in &scenario.taus {
             let (mut tracker, x0) = scenario.tracker(*algorithm, tau)?;
-            let r = run_closed_loop(
+            let keep = (plot_file.is_some() && tau == first_tau)
+                .then(|| Decimator::new(scenario.duration / tau));
+            let mut keep = keep;
+            let mut outcome = run_closed_loop_observed(
                 tracker.as_mut(),
                 &*scenario.path,
                 &x0,
                 RunOptions {
                     duration: scenario.duration,
-                    record_trace: record,
+                    record_trace: false,
+                    tolerance: Some(tolerance),
+                },
+                &mut |row| {
+                    if let Some(c) = &mut csv {
+                        c.row(algorithm.name(), tau, row);
+                    }
+                    if let Some(d) = &mut keep {
+                        d.push(row);
+                    }
                 },
             )
-            .with_context(|| format!("{} at tau = {tau}", algorithm.name()))?;
-            runs.push(r);
+            .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
+            if let (Some(d), Ok(r)) = (keep, &mut outcome) {
+                r.trace = Some(d.trace);
+            }
+            runs.push(Run {
+                algorithm: algorithm.name(),
+                tau,
+                outcome,
+            });
         }
     }
-    if let Some(path) = &args.csv {
-        std::fs::write(path, csv(&runs)).with_context(|| format!("writing {}", path.display()))?;
-    }
-    if let Some(path) = &args.plot {
-        std::fs::write(path, figure(&scenario, &runs)?)
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
+    // The results first, so that a failed write never loses them.
     if args.json {
-        let rows: Vec<RunJson> = runs
-            .iter()
-            .map(|r| RunJson {
-                algorithm: r.algorithm.clone(),
-                tau: r.tau,
-                steps: r.steps,
-                msste: r.msste,
-                msste_orientation: r.msste_orientation,
-                max_error: r.max_error,
-                actpu_ns: r.timing.mean_ns,
-                median_ns: r.timing.median_ns,
-                p99_ns: r.timing.p99_ns,
-                clamps: r.clamps,
-                damped_steps: r.damped_steps,
-                h: r.gain.h,
-                spectral_radius: r.gain.spectral_radius,
-                edge_of_range: r.gain.edge_of_range,
-                zero_unstable: r.gain.zero_unstable,
-                cautions: r.gain.cautions(),
-            })
-            .collect();
+        let rows: Vec<RunJson> = runs.iter().map(Run::json).collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(&serde_json::json!({ "runs": rows }))?
+            serde_json::to_string_pretty(&serde_json::json!({
+                "scenario": shown(&scenario.file),
+                "tolerance": tolerance.position,
+                "tolerance_rad": tolerance.orientation,
+                "warnings": scenario.warnings(),
+                "runs": rows,
+            }))?
         );
     } else {
-        println!("{}", scenario.describe());
-        let ori = scenario.task() == Task::Pose;
-        print!(
-            "{:<10} {:>9} {:>12} {:>12}",
-            "algorithm", "tau (ms)", "MSSTE (m)", "max err (m)"
-        );
-        if ori {
-            print!(" {:>12}", "MSSTE (rad)");
+        print_table(&scenario, &runs, tolerance);
+    }
+    if let Some(c) = csv {
+        c.finish()?;
+    }
+    if let (Some(mut file), Some(path)) = (plot_file, &args.plot) {
+        let drawn: Vec<RunSummary> = runs
+            .iter()
+            .filter_map(|r| r.outcome.as_ref().ok())
+            .filter(|r| r.trace.is_some())
+            .cloned()
+            .collect();
+        if drawn.is_empty() {
+            bail!("--plot: no run at the first tau finished; nothing to draw");
         }
-        println!(
-            " {:>11} {:>10} {:>10} {:>7} {:>7}",
-            "ACTPU (us)", "median", "p99", "clamps", "damped"
-        );
-        for r in &runs {
-            print!(
-                "{:<10} {:>9} {:>12.3e} {:>12.3e}",
-                r.algorithm,
-                r.tau * 1e3,
-                r.msste,
-                r.max_error
-            );
-            if ori {
-                print!(" {:>12.3e}", r.msste_orientation);
-            }
-            println!(
-                " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7}",
-                r.timing.mean_ns * 1e-3,
-                r.timing.median_ns * 1e-3,
-                r.timing.p99_ns * 1e-3,
-                r.clamps,
-                r.damped_steps
-            );
-        }
-        for r in &runs {
-            for c in r.gain.cautions() {
-                println!("note: {} at tau = {}: {c}", r.algorithm, r.tau);
-            }
-        }
+        let svg = figure(&scenario, &drawn)?;
+        std::io::Write::write_all(&mut file, svg.as_bytes())
+            .with_context(|| format!("--plot: writing {}", shown(path)))?;
+    }
+    if runs.iter().any(|r| r.verdict() == Verdict::Failed) {
+        return Err(RunsFailed.into());
     }
     Ok(())
 }
 
-fn csv(runs: &[RunSummary]) -> String {
-    let mut out = String::new();
-    for (i, r) in runs.iter().enumerate() {
-        let Some(trace) = &r.trace else { continue };
-        let body = trace.to_csv();
-        let mut lines = body.lines();
-        let header = lines.next().unwrap_or_default();
-        if i == 0 {
-            out.push_str("algorithm,tau,");
-            out.push_str(header);
-            out.push('\n');
+fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
+    println!("{}", scenario.describe());
+    let ori = scenario.task() == Task::Pose;
+    print!("tolerance {:.3e} m", tolerance.position);
+    if ori {
+        print!(", {:.3e} rad", tolerance.orientation);
+    }
+    println!(" (steady-state window, the second half of the run)");
+    for w in scenario.warnings() {
+        println!("warning: {w}");
+    }
+    print!(
+        "{:<10} {:>9} {:>9} {:>12} {:>12}",
+        "algorithm", "tau (ms)", "verdict", "MSSTE (m)", "max err (m)"
+    );
+    if ori {
+        print!(" {:>12}", "MSSTE (rad)");
+    }
+    println!(
+        " {:>11} {:>10} {:>10} {:>7} {:>7}",
+        "ACTPU (us)", "median", "p99", "clamps", "damped"
+    );
+    for run in runs {
+        print!(
+            "{:<10} {:>9} {:>9}",
+            run.algorithm,
+            run.tau * 1e3,
+            run.verdict().name()
+        );
+        let Ok(r) = &run.outcome else {
+            println!(" (ended in an error)");
+            continue;
+        };
+        print!(" {:>12.3e} {:>12.3e}", r.msste, r.max_error);
+        if ori {
+            print!(" {:>12.3e}", r.msste_orientation);
         }
-        for line in lines {
-            out.push_str(&format!("{},{},{line}\n", r.algorithm, r.tau));
+        println!(
+            " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7}",
+            r.timing.mean_ns * 1e-3,
+            r.timing.median_ns * 1e-3,
+            r.timing.p99_ns * 1e-3,
+            r.clamps,
+            r.damped_steps
+        );
+    }
+    for run in runs {
+        for w in run.warnings() {
+            println!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
         }
     }
-    out
+}
+
+/// The CSV trace of every run, streamed to its file row by row.
+struct CsvSink {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+    header: bool,
+    error: Option<std::io::Error>,
+}
+
+impl CsvSink {
+    fn create(path: &Path) -> Result<Self> {
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("--csv: cannot create {}", shown(path)))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: std::io::BufWriter::new(file),
+            header: false,
+            error: None,
+        })
+    }
+
+    fn row(&mut self, algorithm: &str, tau: f64, row: &TraceRow<'_>) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = self.write_row(algorithm, tau, row) {
+            self.error = Some(e);
+        }
+    }
+
+    fn write_row(&mut self, algorithm: &str, tau: f64, row: &TraceRow<'_>) -> std::io::Result<()> {
+        use std::io::Write;
+        if !self.header {
+            self.header = true;
+            write!(self.out, "algorithm,tau,t")?;
+            for j in 0..row.input.len() {
+                write!(self.out, ",theta{}", j + 1)?;
+            }
+            writeln!(self.out, ",x,y,z,x_d,y_d,z_d,error")?;
+        }
+        write!(self.out, "{algorithm},{tau},{}", row.time)?;
+        for v in row.input {
+            write!(self.out, ",{v}")?;
+        }
+        for v in row.position.iter().chain(row.desired.position.iter()) {
+            write!(self.out, ",{v}")?;
+        }
+        writeln!(self.out, ",{}", row.position_error)
+    }
+
+    fn finish(mut self) -> Result<()> {
+        use std::io::Write;
+        let flushed = self.out.flush();
+        match self.error.take().map_or(flushed, Err) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(anyhow::anyhow!("--csv: writing {}: {e}", shown(&self.path))),
+        }
+    }
+}
+
+/// Keeps about [`Decimator::ROWS`] rows of a run for a plot: every
+/// `stride`-th row, with the largest error of the rows it stands for.
+struct Decimator {
+    stride: usize,
+    worst: f64,
+    trace: Trace,
+}
+
+impl Decimator {
+    /// Rows a plot keeps per run (more than a screen's pixels across).
+    const ROWS: f64 = 4000.0;
+
+    fn new(steps: f64) -> Self {
+        Self {
+            stride: ((steps / Self::ROWS).ceil() as usize).max(1),
+            worst: 0.0,
+            trace: Trace::default(),
+        }
+    }
+
+    fn push(&mut self, row: &TraceRow<'_>) {
+        self.worst = self.worst.max(row.position_error);
+        if row.step.is_multiple_of(self.stride) {
+            self.trace.push(&TraceRow {
+                position_error: self.worst,
+                ..*row
+            });
+            self.worst = 0.0;
+        }
+    }
+}
+
+fn shown(p: &Path) -> String {
+    p.display().to_string().escape_debug().to_string()
 }
 
 /// The paper's Fig. 1 (serial arms) or Fig. 2 (Stewart platform) for the

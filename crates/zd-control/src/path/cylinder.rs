@@ -69,6 +69,13 @@ impl DesiredPath for CylinderRose {
     fn name(&self) -> &str {
         "cylinder-rose"
     }
+    fn size(&self) -> Option<f64> {
+        Some(self.radius)
+    }
+    /// One petal, `2π/(kω)`.
+    fn period(&self) -> Option<f64> {
+        Some(self.lap_time() / self.petals)
+    }
 }
 
 #[cfg(test)]

@@ -47,6 +47,10 @@ impl DesiredPath for Line {
     fn name(&self) -> &str {
         "line"
     }
+    /// The line's length.
+    fn size(&self) -> Option<f64> {
+        Some((self.end - self.start).norm())
+    }
 }
 
 #[cfg(test)]

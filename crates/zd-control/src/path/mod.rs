@@ -56,6 +56,22 @@ pub trait DesiredPath: Send + Sync {
     fn velocity_known(&self) -> bool {
         true
     }
+
+    /// The path's size in metres, for the default tracking tolerance (1 %
+    /// of it): a circle's or clover's radius, a Lissajous figure's larger
+    /// amplitude, a line's length, the diagonal of the waypoints' bounding
+    /// box. `None` (the default) lets a run measure the bounding-box
+    /// diagonal of the positions it samples.
+    fn size(&self) -> Option<f64> {
+        None
+    }
+
+    /// The shortest period of the path's motion in seconds, if it repeats
+    /// (a Lissajous figure's faster axis): a sampling gap must be well
+    /// below it, or the samples alias.
+    fn period(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A path with its orientation held at a fixed rotation (pose tasks).
@@ -81,6 +97,12 @@ impl<P: DesiredPath> DesiredPath for FixedOrientation<P> {
     fn velocity_known(&self) -> bool {
         self.path.velocity_known()
     }
+    fn size(&self) -> Option<f64> {
+        self.path.size()
+    }
+    fn period(&self) -> Option<f64> {
+        self.path.period()
+    }
 }
 
 impl<P: DesiredPath + ?Sized> DesiredPath for Box<P> {
@@ -92,6 +114,12 @@ impl<P: DesiredPath + ?Sized> DesiredPath for Box<P> {
     }
     fn velocity_known(&self) -> bool {
         (**self).velocity_known()
+    }
+    fn size(&self) -> Option<f64> {
+        (**self).size()
+    }
+    fn period(&self) -> Option<f64> {
+        (**self).period()
     }
 }
 

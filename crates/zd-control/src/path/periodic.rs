@@ -29,6 +29,8 @@ impl Ring {
 
     /// Both curves are at `c + radius·x̂` at `t = 0`.
     fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+        // The radius first: a bad radius must be named, not the centre made from it.
+        check_positive_param("radius", radius)?;
         Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
     }
 }
@@ -72,6 +74,12 @@ impl DesiredPath for Circle {
     }
     fn name(&self) -> &str {
         "circle"
+    }
+    fn size(&self) -> Option<f64> {
+        Some(self.0.radius)
+    }
+    fn period(&self) -> Option<f64> {
+        Some(self.0.period)
     }
 }
 
@@ -117,6 +125,12 @@ impl DesiredPath for Clover {
     }
     fn name(&self) -> &str {
         "clover"
+    }
+    fn size(&self) -> Option<f64> {
+        Some(self.0.radius)
+    }
+    fn period(&self) -> Option<f64> {
+        Some(self.0.period)
     }
 }
 
@@ -169,6 +183,8 @@ impl Lissajous {
         phase: f64,
         period: f64,
     ) -> Result<Self> {
+        check_positive_param("amplitude x", amplitude[0])?;
+        super::check_finite_param("phase", phase)?;
         let offset = Vector3::new(amplitude[0] * phase.sin(), 0.0, 0.0);
         Self::new(start - offset, amplitude, frequency, phase, period)
     }
@@ -189,6 +205,14 @@ impl DesiredPath for Lissajous {
     }
     fn name(&self) -> &str {
         "lissajous"
+    }
+    /// The larger amplitude.
+    fn size(&self) -> Option<f64> {
+        Some(self.amplitude[0].max(self.amplitude[1]))
+    }
+    /// The faster axis's period, `period / max(f_x, f_y)`.
+    fn period(&self) -> Option<f64> {
+        Some(self.period / self.frequency[0].max(self.frequency[1]))
     }
 }
 

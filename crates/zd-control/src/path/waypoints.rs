@@ -15,86 +15,59 @@ pub struct Waypoints {
     points: Vec<Vector3<f64>>,
     /// Second derivatives at the knots.
     m: Vec<Vector3<f64>>,
+    /// 2 for `t,x,y` rows, 3 for `t,x,y,z`.
+    dimension: usize,
 }
 
 impl Waypoints {
-    /// A spline through the given waypoints.
+    /// A spline through the given waypoints (3-D).
     ///
     /// # Errors
     /// [`ControlError::Path`] for fewer than two points, non-finite values or
-    /// times that do not strictly increase (naming the index).
+    /// times that do not strictly increase (naming the waypoint, from 1).
     pub fn new(times: Vec<f64>, points: Vec<Vector3<f64>>) -> Result<Self> {
-        let bad = |reason: String| ControlError::Path { reason };
         if times.len() != points.len() {
-            return Err(bad(format!(
-                "{} times but {} points",
-                times.len(),
-                points.len()
-            )));
+            return Err(ControlError::Path {
+                reason: format!("{} times but {} points", times.len(), points.len()),
+            });
         }
-        if times.len() < 2 {
-            return Err(bad("waypoints need at least 2 rows".into()));
-        }
-        for (i, (t, p)) in times.iter().zip(&points).enumerate() {
-            if !t.is_finite() || p.iter().any(|v| !v.is_finite()) {
-                return Err(bad(format!("waypoint {} has a non-finite value", i + 1)));
-            }
-            if i > 0 && *t <= times[i - 1] {
-                return Err(bad(format!(
-                    "waypoint {}: time {t} does not increase (previous {})",
-                    i + 1,
-                    times[i - 1]
-                )));
-            }
-        }
-        let m = natural_spline_moments(&times, &points);
-        Ok(Self { times, points, m })
+        let labels: Vec<String> = (1..=times.len()).map(|i| format!("waypoint {i}")).collect();
+        Self::checked(times, points, 3, &labels)
     }
 
-    /// Parses CSV rows `t,x,y[,z]` (an optional header line, `#` comments and
-    /// blank lines are skipped).
+    /// Parses CSV rows `t,x,y` or `t,x,y,z`, every row with the same number
+    /// of columns (an optional header line, `#` comments and blank lines are
+    /// skipped). Errors name the line of the text, counted from 1 with every
+    /// line included.
     ///
     /// # Errors
-    /// [`ControlError::Path`] naming the line of a malformed row, else as [`Waypoints::new`].
+    /// [`ControlError::Path`] naming the line of a malformed row, a row whose
+    /// column count differs from the first row's, or as [`Waypoints::new`].
     pub fn from_csv(text: &str) -> Result<Self> {
-        let mut times = Vec::new();
-        let mut points = Vec::new();
-        let mut header_seen = false;
+        let (mut times, mut points, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+        let mut columns: Option<(usize, usize)> = None;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            let parsed: std::result::Result<Vec<f64>, _> =
-                fields.iter().map(|f| f.parse::<f64>()).collect();
-            let values = match parsed {
-                Ok(v) => v,
-                Err(_)
-                    if times.is_empty()
-                        && !header_seen
-                        && fields.iter().any(|f| f.chars().any(char::is_alphabetic)) =>
-                {
-                    header_seen = true;
-                    continue;
-                }
-                Err(_) => {
+            let Some(values) = parse_row(line, n + 1, times.is_empty() && labels.is_empty())?
+            else {
+                labels.push(String::new()); // the header: no more headers after it
+                continue;
+            };
+            match columns {
+                None => columns = Some((values.len(), n + 1)),
+                Some((c, first)) if c != values.len() => {
                     return Err(ControlError::Path {
                         reason: format!(
-                            "CSV line {}: expected numbers t,x,y[,z], got {line:?}",
-                            n + 1
+                            "CSV line {}: {} columns, but line {first} has {c}; every row needs the same columns",
+                            n + 1,
+                            values.len()
                         ),
                     })
                 }
-            };
-            if values.len() != 3 && values.len() != 4 {
-                return Err(ControlError::Path {
-                    reason: format!(
-                        "CSV line {}: expected 3 or 4 columns (t,x,y[,z]), got {}",
-                        n + 1,
-                        values.len()
-                    ),
-                });
+                Some(_) => {}
             }
             times.push(values[0]);
             points.push(Vector3::new(
@@ -102,8 +75,11 @@ impl Waypoints {
                 values[2],
                 values.get(3).copied().unwrap_or(0.0),
             ));
+            labels.push(format!("CSV line {}", n + 1));
         }
-        Self::new(times, points)
+        labels.retain(|l| !l.is_empty());
+        let dimension = columns.map_or(3, |(c, _)| c - 1);
+        Self::checked(times, points, dimension, &labels)
     }
 
     /// Reads [`Waypoints::from_csv`] from a file.
@@ -111,19 +87,89 @@ impl Waypoints {
     /// # Errors
     /// [`ControlError::Path`] when the file cannot be read, else as [`Waypoints::from_csv`].
     pub fn from_csv_file(path: &std::path::Path) -> Result<Self> {
+        let shown = path.display().to_string().escape_debug().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ControlError::Path {
-            reason: format!(
-                "cannot read {}: {e}",
-                path.display().to_string().escape_debug()
-            ),
+            reason: format!("cannot read {shown}: {e}"),
         })?;
-        Self::from_csv(&text)
+        Self::from_csv(&text).map_err(|e| match e {
+            ControlError::Path { reason } => ControlError::Path {
+                reason: format!("{shown}: {reason}"),
+            },
+            other => other,
+        })
     }
 
     /// Time of the first and last waypoint.
     pub fn time_range(&self) -> (f64, f64) {
         (self.times[0], self.times[self.times.len() - 1])
     }
+
+    /// 2 when the rows gave `t,x,y` (z is 0), 3 for `t,x,y,z`.
+    pub fn dimension(&self) -> usize {
+        self.dimension
+    }
+
+    /// Validates the rows (`labels` name them in messages) and builds the spline.
+    fn checked(
+        times: Vec<f64>,
+        points: Vec<Vector3<f64>>,
+        dimension: usize,
+        labels: &[String],
+    ) -> Result<Self> {
+        let bad = |reason: String| ControlError::Path { reason };
+        if times.len() < 2 {
+            return Err(bad(format!(
+                "waypoints need at least 2 rows, got {}",
+                times.len()
+            )));
+        }
+        for (i, (t, p)) in times.iter().zip(&points).enumerate() {
+            if !t.is_finite() || p.iter().any(|v| !v.is_finite()) {
+                return Err(bad(format!("{} has a non-finite value", labels[i])));
+            }
+            if i > 0 && *t <= times[i - 1] {
+                return Err(bad(format!(
+                    "{}: time {t} does not increase (previous {})",
+                    labels[i],
+                    times[i - 1]
+                )));
+            }
+        }
+        let m = natural_spline_moments(&times, &points);
+        Ok(Self {
+            times,
+            points,
+            m,
+            dimension,
+        })
+    }
+}
+
+/// One CSV row as numbers; `Ok(None)` for a header (allowed as the first row).
+fn parse_row(line: &str, number: usize, may_be_header: bool) -> Result<Option<Vec<f64>>> {
+    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    let parsed: std::result::Result<Vec<f64>, _> =
+        fields.iter().map(|f| f.parse::<f64>()).collect();
+    let values = match parsed {
+        Ok(v) => v,
+        Err(_) if may_be_header && fields.iter().any(|f| f.chars().any(char::is_alphabetic)) => {
+            return Ok(None)
+        }
+        Err(_) => {
+            return Err(ControlError::Path {
+                reason: format!("CSV line {number}: expected numbers t,x,y[,z], got {line:?}"),
+            })
+        }
+    };
+    if values.len() != 3 && values.len() != 4 {
+        return Err(ControlError::Path {
+            reason: format!(
+                "CSV line {number}: expected 3 or 4 columns (t,x,y[,z]), got {}",
+                values.len()
+            ),
+        });
+    }
+    Ok(Some(values))
 }
 
 /// Second derivatives of the natural cubic spline (Thomas algorithm).
@@ -179,6 +225,17 @@ impl DesiredPath for Waypoints {
     fn velocity_known(&self) -> bool {
         false
     }
+    /// The diagonal of the waypoints' bounding box.
+    fn size(&self) -> Option<f64> {
+        let (lo, hi) = self.points.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
+        Some((hi - lo).norm())
+    }
 }
 
 #[cfg(test)]
@@ -226,5 +283,36 @@ mod tests {
         assert!(Waypoints::from_csv("0,0,0\n").is_err());
         assert!(Waypoints::from_csv("0,0,0\n1,nan,0\n").is_err());
         assert!(Waypoints::from_csv("").is_err());
+    }
+
+    #[test]
+    fn rows_keep_one_shape_and_errors_count_every_line() {
+        // A row without z after rows with it: named by its line (comments count).
+        let e = Waypoints::from_csv("t,x,y,z\n# c\n0,0,0,0\n1,1,1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("CSV line 4") && e.contains("line 3 has 4"),
+            "{e}"
+        );
+        // Time errors name the line, not the row index.
+        let e = Waypoints::from_csv("t,x,y\n\n0,0,0\n# c\n0,1,1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("CSV line 5") && e.contains("does not increase"),
+            "{e}"
+        );
+        let e = Waypoints::from_csv("0,0,0\n1,inf,0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("CSV line 2"), "{e}");
+        assert_eq!(
+            Waypoints::from_csv("0,0,0\n1,1,1\n").unwrap().dimension(),
+            2
+        );
+        let w = Waypoints::from_csv("0,0,0,0\n1,3,4,12\n").unwrap();
+        assert_eq!(w.dimension(), 3);
+        assert_relative_eq!(w.size().unwrap(), 13.0);
     }
 }

@@ -3,16 +3,53 @@
 //! that steps at period τ and counts deadline misses.
 
 mod timing;
+mod verdict;
 mod wall_clock;
 
 pub use timing::Timing;
+pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
 
 use std::time::Instant;
 
+use nalgebra::Vector3;
+
 use crate::error::{ControlError, Result};
-use crate::path::DesiredPath;
-use crate::tracker::{GainReport, Tracker};
+use crate::path::{DesiredPath, PathSample};
+use crate::tracker::{GainReport, StepInfo, Tracker};
+use verdict::Evidence;
+
+/// The most updates one run may take (`T/τ`); a scenario caps the sum over
+/// its runs at [`MAX_TOTAL_STEPS`].
+pub const MAX_STEPS: f64 = 1e8;
+
+/// The most updates all runs of one scenario may take together.
+pub const MAX_TOTAL_STEPS: f64 = 2e8;
+
+/// One instant of a run, as an observer of [`run_closed_loop_observed`]
+/// sees it: the input `x_k`, the effector there, the desired sample, the
+/// errors, and what the update from `x_k` did.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceRow<'a> {
+    /// Instant index `k` (0 to `K`).
+    pub step: usize,
+    /// `t_k` (s).
+    pub time: f64,
+    /// The input `x_k` (joints or legs).
+    pub input: &'a [f64],
+    /// The effector's position at `x_k`.
+    pub position: Vector3<f64>,
+    /// The desired sample at `t_k`.
+    pub desired: &'a PathSample,
+    /// `‖p − p_d‖` at `x_k`.
+    pub position_error: f64,
+    /// `‖log(R R_dᵀ)‖` at `x_k` (0 unless the task is a pose).
+    pub orientation_error: f64,
+    /// Whether the update from `x_k` was damped (false on the last row).
+    pub damped: bool,
+    /// How many inputs the update from `x_k` clamped (0 on the last row).
+    pub clamped: usize,
+}
 
 /// The recorded trace of a run: one row per instant `t_0 … t_K`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -32,6 +69,17 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// Appends one row.
+    pub fn push(&mut self, row: &TraceRow<'_>) {
+        self.dof = row.input.len();
+        self.times.push(row.time);
+        self.thetas.extend_from_slice(row.input);
+        self.actual.extend_from_slice(row.position.as_slice());
+        self.desired
+            .extend_from_slice(row.desired.position.as_slice());
+        self.errors.push(row.position_error);
+    }
+
     /// Writes the trace as CSV: `t,theta1..thetan,x,y,z,xd,yd,zd,error`.
     pub fn to_csv(&self) -> String {
         use std::fmt::Write;
@@ -57,7 +105,7 @@ impl Trace {
     }
 }
 
-/// What a run measured.
+/// What a run measured, and whether it tracked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSummary {
     /// Algorithm name (`"ZD-III"`).
@@ -78,11 +126,21 @@ pub struct RunSummary {
     pub clamps: u64,
     /// Updates in which damping engaged.
     pub damped_steps: u64,
-    /// Smallest singular value of the task Jacobian seen.
+    /// Smallest singular value of the task Jacobian seen, with the position
+    /// rows scaled by the chain's length (so unit-free; `∞` where it is not
+    /// measured per step).
     pub min_sigma: f64,
+    /// The clamps and damped updates of the steady-state window.
+    pub window: WindowCounts,
     /// Where the gain sits in the formula's stability analysis (edge of the
     /// stable range, 0-unstable opt-in): see [`GainReport::cautions`].
     pub gain: GainReport,
+    /// The tolerance the run was judged against.
+    pub tolerance: Tolerance,
+    /// Whether it tracked.
+    pub verdict: Verdict,
+    /// Why the verdict is not [`Verdict::Tracked`], in words (empty when tracked).
+    pub warnings: Vec<String>,
     /// The final input `θ_K` (joints, or legs for a Stewart platform).
     pub final_theta: Vec<f64>,
     /// The trace, when asked for.
@@ -96,89 +154,218 @@ pub struct RunOptions {
     pub duration: f64,
     /// Record the full trace.
     pub record_trace: bool,
+    /// The tolerance of the verdict; `None`: [`Tolerance::for_size`] of the
+    /// path's [`DesiredPath::size`], or of the bounding-box diagonal of the
+    /// positions the run samples when the path has no size.
+    pub tolerance: Option<Tolerance>,
 }
 
 /// Runs a tracker (serial arm or Stewart platform) from the input `theta0`
 /// (joints or legs) along `path` for `K = round(T/τ)` updates. The robot is
 /// taken to reach each command: `x_{k+1}` becomes the next measured input.
+/// The summary's [`Verdict`] says whether it tracked.
 ///
 /// # Errors
-/// [`ControlError::InvalidConfig`] for a bad duration, [`ControlError::Diverged`]
-/// when the state stops being finite, or a step's error inside
-/// [`ControlError::AtStep`] with the step and time it happened at.
+/// [`ControlError::InvalidConfig`] for a bad duration or tolerance,
+/// [`ControlError::Diverged`] when the state stops being finite, or a step's
+/// error inside [`ControlError::AtStep`] with the step and time it happened at.
 pub fn run_closed_loop<T: Tracker + ?Sized>(
     tracker: &mut T,
     path: &dyn DesiredPath,
     theta0: &[f64],
     options: RunOptions,
 ) -> Result<RunSummary> {
+    let mut trace = options.record_trace.then(Trace::default);
+    let mut summary = run_closed_loop_observed(tracker, path, theta0, options, &mut |row| {
+        if let Some(t) = &mut trace {
+            t.push(row);
+        }
+    })?;
+    summary.trace = trace;
+    Ok(summary)
+}
+
+/// [`run_closed_loop`], handing every instant to `observe` as it happens
+/// (to stream a trace to a file, or to keep part of it) instead of
+/// recording it; the summary's `trace` is `None`.
+///
+/// # Errors
+/// As [`run_closed_loop`].
+pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
+    tracker: &mut T,
+    path: &dyn DesiredPath,
+    theta0: &[f64],
+    options: RunOptions,
+    observe: &mut dyn FnMut(&TraceRow<'_>),
+) -> Result<RunSummary> {
     let tau = tracker.tau();
     let steps = checked_steps(options.duration, tau)?;
+    if let Some(t) = options.tolerance {
+        check_tolerance(t)?;
+    }
     let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
     let mut theta = theta0.to_vec();
     let mut next = vec![0.0; n];
     let mut durations = Vec::with_capacity(steps);
-    let mut trace = options.record_trace.then(|| Trace {
-        dof: n,
-        ..Trace::default()
-    });
-    let (mut msste, mut msste_ori, mut max_error) = (0.0f64, 0.0f64, 0.0f64);
+    let mut acc = Accumulator::new(steps);
     for k in 0..=steps {
         let t = k as f64 * tau;
         let desired = path.sample(t);
-        // Error and position at θ_k: from the update itself, or, after the
-        // last update, from one more forward kinematics.
-        let (pos_err, ori_err, position) = if k < steps {
+        let row = if k < steps {
             let start = Instant::now();
             let info = tracker
                 .update(&desired, &theta, &mut next)
-                .map_err(|e| diverged(e, k, t))?;
+                .map_err(|e| at_step(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
-            (info.position_error, info.orientation_error, info.position)
+            acc.update(k, &info);
+            (
+                info.position_error,
+                info.orientation_error,
+                info.position,
+                info.damped,
+                info.clamped,
+            )
         } else {
+            // After the last update: one more forward kinematics.
             let (p, o) = tracker.error_at(&theta, &desired)?;
-            (p, o, tracker.position_at(&theta)?)
+            (p, o, tracker.position_at(&theta)?, false, 0)
         };
-        // e_k belongs to the steady state when k = j + 1 with j ≥ K/2.
-        if k > steps / 2 {
-            msste = msste.max(pos_err);
-            msste_ori = msste_ori.max(ori_err);
-        }
-        max_error = max_error.max(pos_err);
-        if let Some(tr) = &mut trace {
-            tr.times.push(t);
-            tr.thetas.extend_from_slice(&theta);
-            tr.actual.extend_from_slice(position.as_slice());
-            tr.desired.extend_from_slice(desired.position.as_slice());
-            tr.errors.push(pos_err);
-        }
+        acc.error(k, row.0, row.1, &desired.position);
+        observe(&TraceRow {
+            step: k,
+            time: t,
+            input: &theta,
+            position: row.2,
+            desired: &desired,
+            position_error: row.0,
+            orientation_error: row.1,
+            damped: row.3,
+            clamped: row.4,
+        });
         if k < steps {
             std::mem::swap(&mut theta, &mut next);
         }
     }
-    if !msste.is_finite() || !max_error.is_finite() {
+    if !acc.msste.is_finite() || !acc.max_error.is_finite() {
         return Err(ControlError::Diverged {
             step: steps,
             time: steps as f64 * tau,
         });
     }
+    let tolerance = options
+        .tolerance
+        .unwrap_or_else(|| Tolerance::for_size(path.size().unwrap_or_else(|| acc.extent())));
+    Ok(summarize(tracker, acc, tolerance, steps, durations, theta))
+}
+
+/// The summary once the loop is done (verdict included).
+fn summarize<T: Tracker + ?Sized>(
+    tracker: &T,
+    acc: Accumulator,
+    tolerance: Tolerance,
+    steps: usize,
+    mut durations: Vec<u64>,
+    final_theta: Vec<f64>,
+) -> RunSummary {
     let stats = tracker.stats();
-    Ok(RunSummary {
+    let gain = tracker.gain_report();
+    let (verdict, warnings) = Evidence {
+        msste: acc.msste,
+        msste_orientation: acc.msste_orientation,
+        tolerance,
+        window: acc.window,
+        min_sigma: stats.min_sigma,
+        gain: &gain,
+        least_squares: tracker.least_squares_note(),
+    }
+    .judge();
+    RunSummary {
         algorithm: tracker.algorithm_name().to_string(),
-        tau,
+        tau: tracker.tau(),
         steps,
-        msste,
-        msste_orientation: msste_ori,
-        max_error,
+        msste: acc.msste,
+        msste_orientation: acc.msste_orientation,
+        max_error: acc.max_error,
         timing: Timing::from_nanos(&mut durations),
         clamps: stats.clamps,
         damped_steps: stats.damped_steps,
         min_sigma: stats.min_sigma,
-        gain: tracker.gain_report(),
-        final_theta: theta,
-        trace,
-    })
+        window: acc.window,
+        gain,
+        tolerance,
+        verdict,
+        warnings,
+        final_theta,
+        trace: None,
+    }
+}
+
+/// Running maxima and counts over a run.
+struct Accumulator {
+    steps: usize,
+    msste: f64,
+    msste_orientation: f64,
+    max_error: f64,
+    window: WindowCounts,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+}
+
+impl Accumulator {
+    fn new(steps: usize) -> Self {
+        Self {
+            steps,
+            msste: 0.0,
+            msste_orientation: 0.0,
+            max_error: 0.0,
+            window: WindowCounts::default(),
+            lo: Vector3::repeat(f64::INFINITY),
+            hi: Vector3::repeat(f64::NEG_INFINITY),
+        }
+    }
+
+    /// The update from `x_k`: it belongs to the steady-state window when `k ≥ K/2`.
+    fn update(&mut self, k: usize, info: &StepInfo) {
+        if k >= self.steps / 2 {
+            self.window.updates += 1;
+            self.window.damped += u64::from(info.damped);
+            self.window.clamps += info.clamped as u64;
+        }
+    }
+
+    /// The errors at `x_k`: `e_k` belongs to the steady state when `k = j + 1` with `j ≥ K/2`.
+    fn error(&mut self, k: usize, position: f64, orientation: f64, desired: &Vector3<f64>) {
+        if k > self.steps / 2 {
+            self.msste = self.msste.max(position);
+            self.msste_orientation = self.msste_orientation.max(orientation);
+        }
+        // NaN must not hide in a max: it makes the run diverged.
+        self.max_error = if position.is_nan() {
+            f64::NAN
+        } else {
+            self.max_error.max(position)
+        };
+        self.lo = self.lo.inf(desired);
+        self.hi = self.hi.sup(desired);
+    }
+
+    /// The bounding-box diagonal of the desired positions seen.
+    fn extent(&self) -> f64 {
+        (self.hi - self.lo).norm()
+    }
+}
+
+fn check_tolerance(t: Tolerance) -> Result<()> {
+    for (field, v) in [("tolerance", t.position), ("tolerance_rad", t.orientation)] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(ControlError::InvalidConfig {
+                field,
+                reason: format!("must be finite and positive, got {v}"),
+            });
+        }
+    }
+    Ok(())
 }
 
 pub(crate) fn checked_steps(duration: f64, tau: f64) -> Result<usize> {
@@ -189,30 +376,41 @@ pub(crate) fn checked_steps(duration: f64, tau: f64) -> Result<usize> {
         });
     }
     let steps = (duration / tau).round();
-    if !(2.0..=1e9).contains(&steps) {
+    if !(2.0..=MAX_STEPS).contains(&steps) {
         return Err(ControlError::InvalidConfig {
             field: "duration",
-            reason: format!("T/τ = {steps} updates; need between 2 and 1e9"),
+            reason: format!(
+                "T/tau = {} updates for tau = {tau:e} s; need between 2 and {MAX_STEPS:e}",
+                steps_shown(duration / tau)
+            ),
         });
     }
     Ok(steps as usize)
 }
 
-/// An update's error inside a run: a non-finite next state is the run
-/// diverging; anything else is reported with the step it happened at.
-pub(crate) fn diverged(e: ControlError, step: usize, time: f64) -> ControlError {
-    match e {
-        ControlError::NotFinite {
-            what: "next command",
-            ..
-        }
-        | ControlError::Core(zd_core::CoreError::NotFinite { what: "x_next", .. }) => {
-            ControlError::Diverged { step, time }
-        }
-        other => ControlError::AtStep {
+/// An update count for a message: exact below 10^15, else in e-notation
+/// (never rounded to 0 or shown with hundreds of digits).
+pub fn steps_shown(steps: f64) -> String {
+    if steps.is_finite() && steps.abs() < 1e15 && steps.fract() == 0.0 {
+        format!("{steps:.0}")
+    } else if steps.is_finite() && steps.abs() < 1e15 && steps >= 1.0 {
+        format!("{steps:.3}")
+    } else {
+        format!("{steps:.3e}")
+    }
+}
+
+/// An update's error inside a run: a divergence becomes
+/// [`ControlError::Diverged`]; anything else is reported with the step it
+/// happened at.
+pub(crate) fn at_step(e: ControlError, step: usize, time: f64) -> ControlError {
+    if e.is_divergence() {
+        ControlError::Diverged { step, time }
+    } else {
+        ControlError::AtStep {
             step,
             time,
-            error: Box::new(other),
-        },
+            error: Box::new(e),
+        }
     }
 }

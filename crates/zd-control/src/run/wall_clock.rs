@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::{checked_steps, diverged, Timing};
+use super::{at_step, checked_steps, Timing};
 use crate::error::Result;
 use crate::path::DesiredPath;
 use crate::tracker::Tracker;
@@ -66,7 +66,7 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
         let desired = path.sample(k as f64 * tau);
         let info = tracker
             .update(&desired, &theta, &mut next)
-            .map_err(|e| diverged(e, k, k as f64 * tau))?;
+            .map_err(|e| at_step(e, k, k as f64 * tau))?;
         let end = Instant::now();
         let took = end - start;
         compute.push(took.as_nanos() as u64);

@@ -232,10 +232,7 @@ impl Law {
                     *o = x + d;
                 }
                 if let Some(index) = next.iter().position(|v| !v.is_finite()) {
-                    return Err(ControlError::NotFinite {
-                        what: "next command",
-                        index,
-                    });
+                    return Err(CoreError::Diverged { index }.into());
                 }
             }
             // The stepper checks its inputs and its result.

@@ -247,4 +247,9 @@ pub trait Tracker {
     fn stats(&self) -> TrackerStats;
     /// Where the gain sits in the formula's stability analysis.
     fn gain_report(&self) -> GainReport;
+    /// A note when the tracker follows its task only in the least-squares
+    /// sense (fewer inputs than task rows, accepted by opt-in); `None` otherwise.
+    fn least_squares_note(&self) -> Option<String> {
+        None
+    }
 }

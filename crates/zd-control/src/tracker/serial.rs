@@ -25,10 +25,18 @@ pub struct TrackerConfig {
     pub derivative: Derivative,
     /// Joint-limit policy.
     pub joint_limits: LimitPolicy,
-    /// Damped least squares near singularities.
+    /// Damped least squares near singularities, judged on the task
+    /// Jacobian with its position rows divided by the chain's
+    /// [`SerialChain::length_scale`] (unit-free, so the same threshold
+    /// serves a finger and a crane).
     pub damping: Damping,
     /// Whether a 0-unstable user formula is accepted.
     pub stability: StabilityPolicy,
+    /// Accept a task with more rows than the chain has joints (a pose task
+    /// on a 5-joint arm): it is then tracked in the least-squares sense,
+    /// and every run summary says so. Off by default: such a task is
+    /// refused with [`ControlError::Underactuated`].
+    pub underactuated: bool,
 }
 
 impl TrackerConfig {
@@ -43,6 +51,7 @@ impl TrackerConfig {
             joint_limits: LimitPolicy::Clamp,
             damping: Damping::DEFAULT,
             stability: StabilityPolicy::RequireZeroStable,
+            underactuated: false,
         }
     }
 }
@@ -76,6 +85,8 @@ pub struct SerialTracker {
     config: TrackerConfig,
     law: Law,
     limits: Vec<JointLimits>,
+    /// `1/L`: what the position rows of `J` and `u` are scaled by before the solve.
+    inv_length: f64,
     e: [f64; 6],
     u: [f64; 6],
     theta_dot: Vec<f64>,
@@ -88,6 +99,8 @@ impl SerialTracker {
     ///
     /// # Errors
     /// [`ControlError::InvalidConfig`] for a bad τ or a chain without joints;
+    /// [`ControlError::Underactuated`] for a task with more rows than the
+    /// chain has joints, unless [`TrackerConfig::underactuated`] is set;
     /// [`zd_core::CoreError::UnstableGain`] (wrapped) when `h` is outside the
     /// formula's stable range; [`zd_core::CoreError::ZeroUnstable`] for a
     /// 0-unstable formula without the opt-in. With the opt-in
@@ -100,6 +113,14 @@ impl SerialTracker {
             return Err(ControlError::InvalidConfig {
                 field: "chain",
                 reason: "the chain has no actuated joints".into(),
+            });
+        }
+        let rows = config.task.dim();
+        if n < rows && !config.underactuated {
+            return Err(ControlError::Underactuated {
+                task: config.task.name(),
+                rows,
+                joints: n,
             });
         }
         let shape = TaskShape {
@@ -118,6 +139,7 @@ impl SerialTracker {
         Ok(Self {
             data: chain.data(),
             limits: chain.joint_limits(),
+            inv_length: 1.0 / chain.length_scale(),
             law,
             e: [0.0; 6],
             u: [0.0; 6],
@@ -206,8 +228,15 @@ impl SerialTracker {
             &mut self.e,
             &mut self.u,
         )?;
-        // τθ̇_k := J⁺ u_k.
-        let jac = self.data.task_jacobian(self.config.task);
+        // τθ̇_k := J⁺ u_k, with the position rows of J and u divided by the
+        // chain's length (the same solution when J has full row rank; the
+        // singularity test on σ_min then has no units).
+        let pd = self.config.task.position_dim();
+        let jac = self.data.task_jacobian_mut(self.config.task);
+        let s = self.inv_length;
+        jac[..pd * n].iter_mut().for_each(|v| *v *= s);
+        self.u[..pd].iter_mut().for_each(|v| *v *= s);
+        let jac = &*jac;
         let info = min_norm_solve(
             jac,
             m,
@@ -275,5 +304,14 @@ impl Tracker for SerialTracker {
     }
     fn gain_report(&self) -> GainReport {
         self.law.gain_report()
+    }
+    fn least_squares_note(&self) -> Option<String> {
+        let (rows, n) = (self.config.task.dim(), self.chain.dof());
+        (n < rows).then(|| {
+            format!(
+                "least-squares tracking: the {} task has {rows} rows but the chain has {n} joints (underactuated = true)",
+                self.config.task.name()
+            )
+        })
     }
 }

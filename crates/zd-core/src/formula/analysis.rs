@@ -185,6 +185,36 @@ impl Formula {
         let p = self.characteristic_polynomial();
         CharPoly::new(&p[..self.instants()]).spectral_radius(h)
     }
+
+    /// The stability margin at gain `h`: `min_{|η|=1} |P(η) + h·η^{N-2}|`,
+    /// the distance from `h` to the boundary locus. Any change of the error
+    /// recursion's coefficients whose absolute values sum to less than it
+    /// moves no root across the unit circle (Rouché), so a recursion
+    /// stable at `h` stays stable. Sampled at 4096 points of the upper half
+    /// circle and reduced by 2 % for the sampling.
+    ///
+    /// # Errors
+    /// [`CoreError::NotFinite`] for a non-finite `h`.
+    pub fn stability_margin(&self, h: f64) -> Result<f64> {
+        if !h.is_finite() {
+            return Err(CoreError::NotFinite {
+                what: "h",
+                index: 0,
+            });
+        }
+        let full = self.characteristic_polynomial();
+        let p = &full[..self.instants()];
+        let shift = (self.instants() - 2) as f64;
+        const SAMPLES: usize = 4096;
+        let mut least = f64::INFINITY;
+        for i in 0..=SAMPLES {
+            let w = core::f64::consts::PI * i as f64 / SAMPLES as f64;
+            let eta = Complex64::from_polar(1.0, w);
+            let v = poly::eval(p, eta) + h * Complex64::from_polar(1.0, shift * w);
+            least = least.min(v.norm());
+        }
+        Ok(0.98 * least)
+    }
 }
 
 /// A characteristic polynomial in `f64`, highest degree first: the numeric

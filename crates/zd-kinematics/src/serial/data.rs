@@ -82,6 +82,12 @@ impl ChainData {
         &self.jacobian[..task.dim() * self.n]
     }
 
+    /// The task Jacobian, writable: for a caller that rescales rows before
+    /// its own solve (the next [`SerialChain::compute_jacobian`] overwrites it).
+    pub fn task_jacobian_mut(&mut self, task: Task) -> &mut [f64] {
+        &mut self.jacobian[..task.dim() * self.n]
+    }
+
     /// Task position of the tip: `(x, y)` or `(x, y, z)` into `out`.
     pub fn task_position(&self, task: Task, out: &mut [f64]) {
         for (o, v) in out

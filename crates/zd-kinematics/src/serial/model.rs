@@ -231,6 +231,8 @@ pub struct SerialChain {
     pub(crate) actuated: Vec<usize>,
     /// Set when every joint turns about the base z axis (the fast path).
     pub(crate) planar: Option<Vec<PlanarJoint>>,
+    /// What loading noticed and tolerated (a mimic of a joint off the chain).
+    pub(crate) warnings: Vec<String>,
 }
 
 impl SerialChain {
@@ -300,6 +302,7 @@ impl SerialChain {
             tool: Frame::identity(),
             tip_and_tool: tip_offset,
             planar: None,
+            warnings: Vec::new(),
         }
         .with_fast_paths())
     }
@@ -308,6 +311,29 @@ impl SerialChain {
     pub(crate) fn with_fast_paths(mut self) -> Self {
         self.planar = planar::planar_joints(&self.joints);
         self
+    }
+
+    /// The chain's length scale `L` (m): the distances between consecutive
+    /// movable joints, the tip and the tool, summed; prismatic joints add
+    /// their stroke where both limits are given. A Jacobian's position rows
+    /// divided by `L` are unit-free, so a singularity test on them holds
+    /// for a chain of any size. 1 for a chain without length (all joints at
+    /// one point).
+    pub fn length_scale(&self) -> f64 {
+        let offsets: f64 = self.joints.iter().skip(1).map(|j| j.p0.norm()).sum::<f64>()
+            + self.tip_and_tool.p.norm();
+        let strokes: f64 = self
+            .joints
+            .iter()
+            .filter(|j| j.kind == JointKind::Prismatic)
+            .filter_map(|j| Some(j.limits.upper? - j.limits.lower?))
+            .sum();
+        let l = offsets + strokes;
+        if l.is_finite() && l > 1e-12 {
+            l
+        } else {
+            1.0
+        }
     }
 
     /// Whether every joint turns about the base z axis, so forward
@@ -373,6 +399,37 @@ impl SerialChain {
     /// Limits of the actuated joints in `q` order.
     pub fn joint_limits(&self) -> Vec<JointLimits> {
         self.actuated_joints().map(|j| j.limits).collect()
+    }
+
+    /// The middle of every actuated joint's limits (0 where a limit is
+    /// missing): the default start configuration.
+    pub fn middle_configuration(&self) -> Vec<f64> {
+        self.actuated_joints().map(|j| j.limits.middle()).collect()
+    }
+
+    /// Checks that `q` lies within every actuated joint's position limits.
+    ///
+    /// # Errors
+    /// [`KinematicsError::OutsideLimits`] naming the first joint outside,
+    /// its value and its limits.
+    pub fn check_limits(&self, q: &[f64]) -> Result<()> {
+        for (j, &v) in self.actuated_joints().zip(q) {
+            if !j.limits.contains(v) {
+                return Err(KinematicsError::OutsideLimits {
+                    joint: j.name.clone(),
+                    value: v,
+                    lower: j.limits.lower.unwrap_or(f64::NEG_INFINITY),
+                    upper: j.limits.upper.unwrap_or(f64::INFINITY),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// What loading noticed and tolerated, one sentence each (a joint that
+    /// mimics a joint off the chain is loaded as an independent joint).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Every link on the chain from base to tip.

@@ -1,5 +1,8 @@
-//! Loading a chain from URDF text (urdf-rs parses; this module validates
-//! the tree and extracts the base-to-tip chain).
+//! Loading a chain from URDF text: [`filter`] keeps the kinematic part
+//! (as ROS's parser would read it), urdf-rs parses that, and this module
+//! validates the tree and extracts the base-to-tip chain.
+
+mod filter;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -55,8 +58,31 @@ impl SerialChain {
     /// non-finite number, a floating or planar joint on the chain, or an
     /// unsupported mimic relation.
     pub fn from_urdf_str(text: &str, spec: &ChainSpec) -> Result<Self> {
-        let robot = parse(text)?;
-        build(&robot, spec)
+        let kinematic = filter::kinematic_part(text)?;
+        let robot = parse(&kinematic.xml)?;
+        build(&robot, spec).map_err(|e| with_line(e, &kinematic))
+    }
+}
+
+/// Puts the line of the joint or link an error names in front of it.
+fn with_line(e: KinematicsError, k: &filter::Kinematic) -> KinematicsError {
+    let line = match &e {
+        KinematicsError::DuplicateLink { name } => k.link_lines.get(name),
+        KinematicsError::DuplicateJoint { name }
+        | KinematicsError::UnsupportedMimic { joint: name, .. }
+        | KinematicsError::ZeroAxis { joint: name }
+        | KinematicsError::NonFiniteValue { joint: name, .. }
+        | KinematicsError::InvalidLimits { joint: name, .. }
+        | KinematicsError::UnsupportedJoint { joint: name, .. }
+        | KinematicsError::MissingLink { joint: name, .. } => k.joint_lines.get(name),
+        _ => None,
+    };
+    match line {
+        Some(&line) => KinematicsError::AtLine {
+            line,
+            error: Box::new(e),
+        },
+        None => e,
     }
 }
 
@@ -104,6 +130,12 @@ fn kind_name(kind: &urdf_rs::JointType) -> &'static str {
 }
 
 fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
+    if robot.links.is_empty() {
+        return Err(KinematicsError::Urdf {
+            message: "the robot has no <link> elements".into(),
+        });
+    }
+    let mut warnings = Vec::new();
     // Names unique; every joint refers to existing links; tree structure.
     let mut links: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
@@ -208,13 +240,18 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
                 })
                 .map(|l| l.name.clone())
                 .collect();
-            if leaves.len() != 1 {
+            if leaves.is_empty() && !has_child.contains(base.as_str()) {
+                // Nothing below the base (a one-link object): a chain
+                // without joints, as the tree is.
+                base.clone()
+            } else if leaves.len() != 1 {
                 return Err(KinematicsError::AmbiguousTip {
                     base: base.clone(),
                     candidates: leaves,
                 });
+            } else {
+                leaves[0].clone()
             }
-            leaves[0].clone()
         }
     };
     if !is_below(&tip, &base) {
@@ -272,7 +309,7 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
                 joint: j.name.clone(),
             });
         }
-        let limits = limits_of(j, kind)?;
+        let limits = limits_of(j, kind, &mut warnings)?;
         joints.push(ChainJoint::new(
             j.name.clone(),
             kind,
@@ -288,56 +325,18 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
         });
         pending = Frame::identity();
     }
-    // Actuated coordinates and mimic relations.
-    let mut actuated = Vec::new();
-    let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
-    for (i, &ji) in path
+    let movable: Vec<&urdf_rs::Joint> = path
         .iter()
-        .filter(|&&ji| robot.joints[ji].joint_type != urdf_rs::JointType::Fixed)
-        .enumerate()
-    {
-        if robot.joints[ji].mimic.is_none() {
-            joints[i].coordinate = actuated.len();
-            actuated.push(i);
-        }
-    }
-    for (i, &ji) in path
-        .iter()
-        .filter(|&&ji| robot.joints[ji].joint_type != urdf_rs::JointType::Fixed)
-        .enumerate()
-    {
-        let Some(m) = &robot.joints[ji].mimic else {
-            continue;
-        };
-        let name = &robot.joints[ji].name;
-        let unsupported = |reason: String| KinematicsError::UnsupportedMimic {
-            joint: name.clone(),
-            reason,
-        };
-        let Some(src) = names.iter().position(|n| *n == m.joint) else {
-            return Err(unsupported(if joint_names.contains_key(m.joint.as_str()) {
-                format!("it mimics {:?}, which is not a movable joint of the chain from {base:?} to {tip:?}", m.joint)
-            } else {
-                format!("it mimics {:?}, which does not exist", m.joint)
-            }));
-        };
-        if joints[src].mimics.is_some() {
-            return Err(unsupported(format!("it mimics {:?}, which is itself a mimic joint (chains of mimics are not supported)", m.joint)));
-        }
-        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
-        if !multiplier.is_finite() || !offset.is_finite() {
-            return Err(KinematicsError::NonFiniteValue {
-                joint: name.clone(),
-                field: "mimic multiplier/offset",
-            });
-        }
-        let coordinate = joints[src].coordinate;
-        let j = &mut joints[i];
-        j.coordinate = coordinate;
-        j.multiplier = multiplier;
-        j.offset = offset;
-        j.mimics = Some(m.joint.clone());
-    }
+        .map(|&ji| &robot.joints[ji])
+        .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
+        .collect();
+    let context = MimicContext {
+        all_joints: &joint_names,
+        base: &base,
+        tip: &tip,
+    };
+    let (actuated, mimic_warnings) = resolve_mimics(&movable, &mut joints, &context)?;
+    warnings.extend(mimic_warnings);
     Ok(SerialChain {
         name: robot.name.clone(),
         base,
@@ -349,11 +348,87 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
         tip_and_tool: pending,
         actuated,
         planar: None,
+        warnings,
     }
     .with_fast_paths())
 }
 
-fn limits_of(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
+/// What mimic resolution needs to know of the whole robot.
+struct MimicContext<'a> {
+    all_joints: &'a HashMap<&'a str, usize>,
+    base: &'a str,
+    tip: &'a str,
+}
+
+/// Assigns the actuated coordinates: a joint is actuated unless it mimics
+/// a movable joint of the chain; a mimic of a joint off the chain (or of
+/// none) is loaded as a joint of its own, with a warning, as urdfdom
+/// loads it. Returns the actuated joints' indices and the warnings.
+fn resolve_mimics(
+    movable: &[&urdf_rs::Joint],
+    joints: &mut [ChainJoint],
+    c: &MimicContext<'_>,
+) -> Result<(Vec<usize>, Vec<String>)> {
+    let on_chain = |name: &str| movable.iter().position(|j| j.name == name);
+    let source: Vec<Option<usize>> = movable
+        .iter()
+        .map(|j| j.mimic.as_ref().and_then(|m| on_chain(&m.joint)))
+        .collect();
+    let mut warnings = Vec::new();
+    let mut actuated = Vec::new();
+    for (i, j) in movable.iter().enumerate() {
+        if source[i].is_some() {
+            continue;
+        }
+        if let Some(m) = &j.mimic {
+            let why = if c.all_joints.contains_key(m.joint.as_str()) {
+                format!(
+                    "which is not a movable joint of the chain from {:?} to {:?}",
+                    c.base, c.tip
+                )
+            } else {
+                "which does not exist".to_string()
+            };
+            warnings.push(format!(
+                "joint {:?} mimics {:?}, {why}: it is loaded as an independent joint",
+                j.name, m.joint
+            ));
+        }
+        joints[i].coordinate = actuated.len();
+        actuated.push(i);
+    }
+    for (i, j) in movable.iter().enumerate() {
+        let (Some(src), Some(m)) = (source[i], &j.mimic) else {
+            continue;
+        };
+        if source[src].is_some() {
+            return Err(KinematicsError::UnsupportedMimic {
+                joint: j.name.clone(),
+                reason: format!("it mimics {:?}, which is itself a mimic joint (chains of mimics are not supported)", m.joint),
+            });
+        }
+        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        if !multiplier.is_finite() || !offset.is_finite() {
+            return Err(KinematicsError::NonFiniteValue {
+                joint: j.name.clone(),
+                field: "mimic multiplier/offset",
+            });
+        }
+        let coordinate = joints[src].coordinate;
+        let cj = &mut joints[i];
+        cj.coordinate = coordinate;
+        cj.multiplier = multiplier;
+        cj.offset = offset;
+        cj.mimics = Some(m.joint.clone());
+    }
+    Ok((actuated, warnings))
+}
+
+fn limits_of(
+    j: &urdf_rs::Joint,
+    kind: JointKind,
+    warnings: &mut Vec<String>,
+) -> Result<JointLimits> {
     let l = &j.limit;
     for (v, field) in [(l.lower, "limit lower"), (l.upper, "limit upper")] {
         if v.is_nan() {
@@ -381,10 +456,16 @@ fn limits_of(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
         });
     }
     if l.lower > l.upper {
-        return Err(KinematicsError::InvalidLimits {
-            joint: j.name.clone(),
-            lower: l.lower,
-            upper: l.upper,
+        // urdfdom loads such a joint, and simulators (pybullet) read it as
+        // a joint without position limits: so does zd, with a warning.
+        warnings.push(format!(
+            "joint {:?} has lower limit {} above upper limit {}: read as no position limits",
+            j.name, l.lower, l.upper
+        ));
+        return Ok(JointLimits {
+            lower: None,
+            upper: None,
+            velocity,
         });
     }
     Ok(JointLimits {

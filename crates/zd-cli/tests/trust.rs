@@ -1,0 +1,297 @@
+//! Trust at the edges (docs/reliability.md, "Verdicts and refusals"): the
+//! scenarios of `tests/scenarios/` with the verdict and exit status each
+//! must give, the inputs refused before anything runs, and the memory of a
+//! long run with every output.
+
+mod common;
+use common::{repo, zd};
+
+fn shipped(name: &str) -> String {
+    repo()
+        .join("tests/scenarios")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// A scenario written beside the shipped ones (so its relative paths hold).
+fn variant(name: &str, from: &str, edit: impl Fn(String) -> String) -> String {
+    let text = std::fs::read_to_string(shipped(from)).unwrap();
+    let path = repo()
+        .join("tests/scenarios")
+        .join(format!("{}-{name}", std::process::id()));
+    std::fs::write(&path, edit(text)).unwrap();
+    path.display().to_string()
+}
+
+fn run_json(path: &str) -> (i32, serde_json::Value) {
+    let out = zd(&["track", path, "--json"]);
+    let v = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{path}: {e}: {}", String::from_utf8_lossy(&out.stderr));
+    });
+    (out.status.code().unwrap(), v)
+}
+
+/// `(exit status, the one stderr line)` of a refused scenario.
+fn refused(path: &str) -> (i32, String) {
+    let out = zd(&["track", path]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "{path}: {err}");
+    assert!(out.stdout.is_empty(), "nothing ran for {path}");
+    (out.status.code().unwrap(), err)
+}
+
+#[test]
+fn runs_that_did_not_track_fail_with_their_reasons() {
+    // A 7-joint arm from its singular mid-range start: every update damped,
+    // about 5 mm off on a 5 cm circle.
+    let (code, v) = run_json(&shipped("arm7-singular-start.toml"));
+    assert_eq!(code, 1);
+    assert_eq!(v["tolerance"], 5e-4);
+    for r in v["runs"].as_array().unwrap() {
+        assert_eq!(r["verdict"], "failed", "{r}");
+        let w: Vec<&str> = r["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap())
+            .collect();
+        assert!(w[0].contains("exceeds the tolerance 5.000e-4 m"), "{w:?}");
+        assert!(w.iter().any(|w| w.contains("updates were damped")), "{w:?}");
+        assert!(r["msste"].as_f64().unwrap() > 1e-3);
+    }
+    // Out of reach: a 10 m circle.
+    let (code, v) = run_json(&shipped("panda-10m-circle.toml"));
+    assert_eq!(code, 1);
+    assert_eq!(v["tolerance"], 0.1);
+    let runs = v["runs"].as_array().unwrap();
+    assert!(runs.iter().all(|r| r["verdict"] == "failed"), "{v}");
+    assert!(runs.iter().all(|r| r["msste"].as_f64().unwrap() > 1.0));
+}
+
+#[test]
+fn a_tolerance_can_be_given() {
+    // The same singular start judged against 1 cm: within it, but damped.
+    let p = variant("tol.toml", "arm7-singular-start.toml", |t| {
+        t.replace("tau = 0.001", "tau = 0.001\ntolerance = 0.01")
+    });
+    let (code, v) = run_json(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 0);
+    assert_eq!(v["tolerance"], 0.01);
+    for r in v["runs"].as_array().unwrap() {
+        assert_eq!(r["verdict"], "degraded", "{r}");
+    }
+}
+
+#[test]
+fn inputs_that_cannot_work_are_refused_before_anything_runs() {
+    for (name, needle) in [
+        (
+            "arm5-pose.toml",
+            "task: the pose task has 6 rows but the chain has only 5 actuated joints",
+        ),
+        (
+            "theta0-outside-limits.toml",
+            "theta0: joint \"panda_joint4\" is at 0.5, outside its limits [-3.0718, -0.0698]",
+        ),
+        (
+            "waypoints-no-z.toml",
+            "the rows are t,x,y without z, but the position task is 3-D",
+        ),
+        (
+            "aliased-circle.toml",
+            "tau = 1e-3 s samples the circle path's period of 1e-6 s fewer than 20 times",
+        ),
+    ] {
+        let (code, err) = refused(&shipped(name));
+        assert_eq!(code, 2, "{name}");
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(
+            err.contains(name),
+            "{name}: the message names the file: {err}"
+        );
+    }
+}
+
+#[test]
+fn underactuated_tasks_run_in_least_squares_by_opt_in() {
+    let p = variant("ls.toml", "arm5-pose.toml", |t| {
+        t.replace("tau = 0.001", "tau = 0.001\nunderactuated = true")
+    });
+    let (_, v) = run_json(&p);
+    std::fs::remove_file(&p).unwrap();
+    let r = &v["runs"][0];
+    let w = r["warnings"].to_string();
+    assert!(
+        w.contains("least-squares tracking: the pose task has 6 rows but the chain has 5 joints"),
+        "{w}"
+    );
+    assert_ne!(r["verdict"], "tracked");
+}
+
+#[test]
+fn waypoints_must_cover_the_run_and_keep_their_columns() {
+    let dir = std::env::temp_dir().join(format!("zd-trust-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("w.csv");
+    let scenario = |rows: &str| {
+        std::fs::write(&csv, rows).unwrap();
+        variant("wp.toml", "waypoints-no-z.toml", |t| {
+            t.replace("xy-waypoints.csv", &csv.display().to_string())
+        })
+    };
+    let p = scenario("t,x,y,z\n0,0.3,0,0.5\n0.5,0.31,0,0.5\n");
+    let (code, err) = refused(&p);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("run from t = 0 s to t = 0.5 s, but the run needs [0, 1] s"),
+        "{err}"
+    );
+    let p = scenario("t,x,y,z\n# a comment\n0,0.3,0,0.5\n0.5,0.31,0\n1,0.3,0,0.5\n");
+    let (code, err) = refused(&p);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("CSV line 4: 3 columns, but line 3 has 4"),
+        "{err}"
+    );
+    std::fs::remove_file(&p).unwrap();
+}
+
+#[test]
+fn messages_name_the_field() {
+    for (name, from, to, needle) in [
+        (
+            "nan-radius",
+            "radius = 0.1",
+            "radius = nan",
+            "radius = NaN must be finite and positive",
+        ),
+        (
+            "tau-string",
+            "tau = 0.001",
+            "tau = \"0.001\"",
+            "tau: expected a number of seconds, got a string",
+        ),
+        (
+            "tiny-tau",
+            "tau = 0.001",
+            "tau = 1e-300",
+            "duration / tau = 1.000e300 updates for tau = 1e-300 s",
+        ),
+        (
+            "too-many",
+            "duration = 1.0",
+            "duration = 1e6",
+            "duration / tau = 1000000000 updates",
+        ),
+    ] {
+        let p = variant(&format!("{name}.toml"), "aliased-circle.toml", |t| {
+            t.replace("period = 1e-6", "period = 1.0").replace(from, to)
+        });
+        let (code, err) = refused(&p);
+        std::fs::remove_file(&p).unwrap();
+        assert_eq!(code, 2, "{name}");
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(
+            !err.contains("OneOrMany") && !err.contains("untagged"),
+            "{err}"
+        );
+    }
+    // The sum over all runs is capped too.
+    let p = variant("total.toml", "aliased-circle.toml", |t| {
+        t.replace("period = 1e-6", "period = 1.0")
+            .replace("duration = 1.0", "duration = 1e5")
+            .replace(
+                "algorithms = [\"NI\"]",
+                "algorithms = [\"NI\", \"ZD-I\", \"ZD-III\"]",
+            )
+    });
+    let (_, err) = refused(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert!(
+        err.contains("3e8 updates in all (3 algorithms x 1 values of tau)")
+            || err.contains("300000000 updates in all"),
+        "{err}"
+    );
+    // A chain without joints is named as such (not blamed on h).
+    let urdf = std::env::temp_dir().join(format!("zd-one-link-{}.urdf", std::process::id()));
+    std::fs::write(&urdf, "<robot name=\"cube\"><link name=\"box\"/></robot>").unwrap();
+    let p = variant("cube.toml", "aliased-circle.toml", |t| {
+        t.replace(
+            "../../crates/zd-kinematics/robots/planar5.urdf",
+            &urdf.display().to_string(),
+        )
+        .replace("theta0 = [0.5, 0.5, 0.5, 0.5, 0.5]\n", "")
+        .replace("period = 1e-6", "period = 1.0")
+    });
+    let (code, err) = refused(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("urdf: the chain from \"box\" to \"box\" has no actuated joints"),
+        "{err}"
+    );
+}
+
+#[test]
+fn output_files_are_opened_before_the_runs() {
+    let p = shipped("panda-10m-circle.toml");
+    for flag in ["--csv", "--plot"] {
+        let out = zd(&["track", &p, flag, "/no/such/dir/out.svg"]);
+        assert_eq!(out.status.code(), Some(2), "{flag}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&format!("{flag}: cannot create")), "{err}");
+        assert!(out.stdout.is_empty(), "no run happened before the error");
+    }
+}
+
+#[test]
+fn a_million_step_run_streams_its_csv_in_bounded_memory() {
+    let dir = std::env::temp_dir().join(format!("zd-trust-mem-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = variant("long.toml", "aliased-circle.toml", |t| {
+        t.replace("period = 1e-6", "period = 10.0")
+            .replace("duration = 1.0", "duration = 1000.0")
+    });
+    let (csv, svg) = (dir.join("long.csv"), dir.join("long.svg"));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args([
+            "track",
+            &p,
+            "--csv",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The high-water mark of resident memory, read until the process ends.
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    let status = loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(line) = text.lines().find(|l| l.starts_with("VmHWM:")) {
+                let kb: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+                peak_kb = peak_kb.max(kb);
+            }
+        }
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    std::fs::remove_file(&p).unwrap();
+    assert!(status.success());
+    assert!(peak_kb > 0, "no memory reading");
+    assert!(peak_kb < 150 * 1024, "peak resident memory {peak_kb} kB");
+    // Every instant is in the CSV (header + 10^6 + 1 rows); the SVG is decimated.
+    let lines =
+        std::io::BufRead::lines(std::io::BufReader::new(std::fs::File::open(&csv).unwrap()))
+            .count();
+    assert_eq!(lines, 1_000_002);
+    let svg_len = std::fs::metadata(&svg).unwrap().len();
+    assert!(svg_len < 2_000_000, "SVG of {svg_len} bytes");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
