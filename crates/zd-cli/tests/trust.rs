@@ -295,3 +295,93 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
     assert!(svg_len < 2_000_000, "SVG of {svg_len} bytes");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn kinematics_warns_of_q_outside_the_limits_and_bench_refuses_underactuated_tasks() {
+    let panda = repo().join("crates/zd-kinematics/robots/panda.urdf");
+    let panda = panda.to_str().unwrap();
+    let out = zd(&["kinematics", "--urdf", panda, "--q", "0,0,0,0.5,0,1,0"]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("warning: --q: joint \"panda_joint4\" is at 0.5, outside its limits"),
+        "{err}"
+    );
+    let arm5 = repo().join("tests/robots/arm5.urdf");
+    let arm5 = arm5.to_str().unwrap();
+    let out = zd(&[
+        "bench",
+        "--urdf",
+        arm5,
+        "--task",
+        "pose",
+        "--updates",
+        "100",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--task: the pose task has 6 rows") && err.contains("--underactuated"),
+        "{err}"
+    );
+    let out = zd(&[
+        "bench",
+        "--urdf",
+        arm5,
+        "--task",
+        "pose",
+        "--updates",
+        "100",
+        "--underactuated",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn the_damping_table_sets_the_threshold() {
+    // A threshold above every sigma_min of the singular start's neighbourhood
+    // damps every update; a zero threshold damps none and the exactly
+    // singular start is an error of the run (failed, exit 1).
+    let p = variant("damp.toml", "arm7-singular-start.toml", |t| {
+        t.replace(
+            "[path]",
+            "[damping]\nthreshold = 0.5\nmax_damping = 0.01\n\n[path]",
+        )
+    });
+    let (code, v) = run_json(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 1);
+    assert_eq!(v["runs"][0]["damped_steps"], 4000);
+    let p = variant("nodamp.toml", "arm7-singular-start.toml", |t| {
+        t.replace(
+            "[path]",
+            "[damping]\nthreshold = 0.0\nmax_damping = 0.0\n\n[path]",
+        )
+    });
+    let (code, v) = run_json(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 1);
+    let w = v["runs"][0]["warnings"][0].as_str().unwrap();
+    assert!(
+        w.contains("the run ended in an error") && w.contains("singular"),
+        "{w}"
+    );
+    assert!(
+        w.contains("arm7-singular-start") || w.contains("nodamp.toml"),
+        "names the scenario: {w}"
+    );
+    let p = variant("baddamp.toml", "arm7-singular-start.toml", |t| {
+        t.replace("[path]", "[damping]\nthreshold = -1\n\n[path]")
+    });
+    let (code, err) = refused(&p);
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("damping.threshold = -1: must be finite and at least 0"),
+        "{err}"
+    );
+}

@@ -313,3 +313,35 @@ fn wall_clock_mode_counts_misses() {
     assert!(s.compute.median_ns > 0.0 && s.jitter.max_ns >= s.jitter.median_ns);
     assert!(s.max_error < 1e-3);
 }
+
+#[test]
+fn a_task_with_more_rows_than_joints_is_refused_unless_opted_in() {
+    let arm = SerialChain::planar(&[1.0; 2]).unwrap();
+    for task in [Task::Position, Task::Pose] {
+        let c = TrackerConfig::new(algo("ZD-III"), task, 0.01);
+        let e = SerialTracker::new(arm.clone(), c).unwrap_err();
+        assert_eq!(
+            e,
+            ControlError::Underactuated {
+                task: task.name(),
+                rows: task.dim(),
+                joints: 2
+            }
+        );
+        assert!(
+            !e.to_string().contains("--"),
+            "no CLI flag in a library error: {e}"
+        );
+    }
+    // Planar on two joints is square; opted in, a position task runs in least squares.
+    assert!(SerialTracker::new(
+        arm.clone(),
+        TrackerConfig::new(algo("NI"), Task::Planar, 0.01)
+    )
+    .is_ok());
+    let mut c = TrackerConfig::new(algo("ZD-III"), Task::Position, 0.01);
+    c.underactuated = true;
+    let t = SerialTracker::new(arm, c).unwrap();
+    let note = zd_control::Tracker::least_squares_note(&t).unwrap();
+    assert!(note.contains("3 rows but the chain has 2 joints"), "{note}");
+}
