@@ -91,3 +91,39 @@ fn no_registry_host_names_in_the_repository() {
         }
     }
 }
+
+/// The repository's own docs define what the code computes: nothing cites
+/// the working reference that readers of the repository do not have.
+#[test]
+fn nothing_cites_a_document_the_reader_lacks() {
+    let needle = ["SP", "EC"].concat();
+    let mut stack = vec![root()];
+    let mut bad = Vec::new();
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            if path.is_dir() {
+                if !name.starts_with('.') && name != "target" {
+                    stack.push(path);
+                }
+                continue;
+            }
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue;
+            };
+            for (i, line) in text.lines().enumerate() {
+                let cited = line.match_indices(&needle).any(|(at, _)| {
+                    let before = line[..at].chars().next_back();
+                    let after = line[at + needle.len()..].chars().next();
+                    !before.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                        && !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                });
+                if cited {
+                    bad.push(format!("{}:{}", path.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "cites the working reference: {bad:?}");
+}

@@ -12,7 +12,7 @@ cargo xtask <command>
 
 commands:
   verify-order [--json FILE] [--quick]
-      Measure the convergence orders (SPEC §6) and fail when a slope is off
+      Measure the convergence orders (docs/tracking.md) and fail when a slope is off
       its theory by more than 0.15 or a run is not finite.
   bench [--quick] [--json FILE] [--plot FILE.svg] [--report-only]
       Run the criterion benchmarks (zd-bench), print their medians, and

@@ -1,4 +1,4 @@
-//! `cargo xtask verify-order`: convergence orders measured from runs (SPEC §6).
+//! `cargo xtask verify-order`: convergence orders measured from runs (docs/tracking.md, docs/formulas.md).
 //!
 //! Each check is a series of errors over a τ grid with the order its theory
 //! predicts; the least-squares slope of log error against log τ must lie
@@ -309,7 +309,7 @@ enum Example {
     Two,
 }
 
-/// Example 1 (SPEC §4) or Example 2 (SPEC §5): MSSTE and ACTPU over the τ
+/// Example 1 or Example 2 (docs/tracking.md): MSSTE and ACTPU over the τ
 /// grid, slopes over τ ≤ 10 ms.
 fn example_section(
     example: Example,

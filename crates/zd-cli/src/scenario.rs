@@ -58,7 +58,7 @@ pub struct ScenarioFile {
     pub theta0: Option<Vec<f64>>,
     /// Stewart platforms: initial pose `[x, y, z]` or `[x, y, z, roll, pitch, yaw]` (default: home).
     pub pose0: Option<Vec<f64>>,
-    /// Stewart platforms: anchors and leg limits (default: SPEC §5's geometry).
+    /// Stewart platforms: anchors and leg limits (default: the paper's geometry, docs/tracking.md).
     pub geometry: Option<GeometrySpec>,
     /// Sampling gap(s) in seconds: a number or a list.
     pub tau: toml::Value,

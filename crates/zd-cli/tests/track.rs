@@ -49,7 +49,7 @@ fn json_summary_per_run() {
     for key in ["msste", "max_error", "actpu_ns", "clamps"] {
         assert!(runs[2].get(key).is_some(), "{key}");
     }
-    // The same numbers as Example 1 in code (SPEC §4): NI at 10 ms ~ 6.3e-3, ZD-III ~ 9e-8.
+    // The same numbers as Example 1 in code (docs/tracking.md): NI at 10 ms ~ 6.3e-3, ZD-III ~ 9e-8.
     let ni = runs[0]["msste"].as_f64().unwrap();
     let zd3 = runs[2]["msste"].as_f64().unwrap();
     assert!((ni - 6.286e-3).abs() < 1e-5, "{ni}");

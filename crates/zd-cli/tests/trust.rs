@@ -24,6 +24,26 @@ fn variant(name: &str, from: &str, edit: impl Fn(String) -> String) -> String {
     path.display().to_string()
 }
 
+/// [`run_json`] of a [`variant`], which is removed afterwards.
+fn run_variant(
+    name: &str,
+    from: &str,
+    edit: impl Fn(String) -> String,
+) -> (i32, serde_json::Value) {
+    let p = variant(name, from, edit);
+    let out = run_json(&p);
+    std::fs::remove_file(&p).unwrap();
+    out
+}
+
+/// [`refused`] of a [`variant`], which is removed afterwards.
+fn refused_variant(name: &str, from: &str, edit: impl Fn(String) -> String) -> (i32, String) {
+    let p = variant(name, from, edit);
+    let out = refused(&p);
+    std::fs::remove_file(&p).unwrap();
+    out
+}
+
 fn run_json(path: &str) -> (i32, serde_json::Value) {
     let out = zd(&["track", path, "--json"]);
     let v = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
@@ -72,11 +92,9 @@ fn runs_that_did_not_track_fail_with_their_reasons() {
 #[test]
 fn a_tolerance_can_be_given() {
     // The same singular start judged against 1 cm: within it, but damped.
-    let p = variant("tol.toml", "arm7-singular-start.toml", |t| {
+    let (code, v) = run_variant("tol.toml", "arm7-singular-start.toml", |t| {
         t.replace("tau = 0.001", "tau = 0.001\ntolerance = 0.01")
     });
-    let (code, v) = run_json(&p);
-    std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 0);
     assert_eq!(v["tolerance"], 0.01);
     for r in v["runs"].as_array().unwrap() {
@@ -116,11 +134,9 @@ fn inputs_that_cannot_work_are_refused_before_anything_runs() {
 
 #[test]
 fn underactuated_tasks_run_in_least_squares_by_opt_in() {
-    let p = variant("ls.toml", "arm5-pose.toml", |t| {
+    let (_, v) = run_variant("ls.toml", "arm5-pose.toml", |t| {
         t.replace("tau = 0.001", "tau = 0.001\nunderactuated = true")
     });
-    let (_, v) = run_json(&p);
-    std::fs::remove_file(&p).unwrap();
     let r = &v["runs"][0];
     let w = r["warnings"].to_string();
     assert!(
@@ -186,11 +202,9 @@ fn messages_name_the_field() {
             "duration / tau = 1000000000 updates",
         ),
     ] {
-        let p = variant(&format!("{name}.toml"), "aliased-circle.toml", |t| {
+        let (code, err) = refused_variant(&format!("{name}.toml"), "aliased-circle.toml", |t| {
             t.replace("period = 1e-6", "period = 1.0").replace(from, to)
         });
-        let (code, err) = refused(&p);
-        std::fs::remove_file(&p).unwrap();
         assert_eq!(code, 2, "{name}");
         assert!(err.contains(needle), "{name}: {err}");
         assert!(
@@ -199,7 +213,7 @@ fn messages_name_the_field() {
         );
     }
     // The sum over all runs is capped too.
-    let p = variant("total.toml", "aliased-circle.toml", |t| {
+    let (_, err) = refused_variant("total.toml", "aliased-circle.toml", |t| {
         t.replace("period = 1e-6", "period = 1.0")
             .replace("duration = 1.0", "duration = 1e5")
             .replace(
@@ -207,8 +221,6 @@ fn messages_name_the_field() {
                 "algorithms = [\"NI\", \"ZD-I\", \"ZD-III\"]",
             )
     });
-    let (_, err) = refused(&p);
-    std::fs::remove_file(&p).unwrap();
     assert!(
         err.contains("3e8 updates in all (3 algorithms x 1 values of tau)")
             || err.contains("300000000 updates in all"),
@@ -217,7 +229,7 @@ fn messages_name_the_field() {
     // A chain without joints is named as such (not blamed on h).
     let urdf = std::env::temp_dir().join(format!("zd-one-link-{}.urdf", std::process::id()));
     std::fs::write(&urdf, "<robot name=\"cube\"><link name=\"box\"/></robot>").unwrap();
-    let p = variant("cube.toml", "aliased-circle.toml", |t| {
+    let (code, err) = refused_variant("cube.toml", "aliased-circle.toml", |t| {
         t.replace(
             "../../crates/zd-kinematics/robots/planar5.urdf",
             &urdf.display().to_string(),
@@ -225,8 +237,6 @@ fn messages_name_the_field() {
         .replace("theta0 = [0.5, 0.5, 0.5, 0.5, 0.5]\n", "")
         .replace("period = 1e-6", "period = 1.0")
     });
-    let (code, err) = refused(&p);
-    std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 2);
     assert!(
         err.contains("urdf: the chain from \"box\" to \"box\" has no actuated joints"),
@@ -346,24 +356,20 @@ fn the_damping_table_sets_the_threshold() {
     // A threshold above every sigma_min of the singular start's neighbourhood
     // damps every update; a zero threshold damps none and the exactly
     // singular start is an error of the run (failed, exit 1).
-    let p = variant("damp.toml", "arm7-singular-start.toml", |t| {
+    let (code, v) = run_variant("damp.toml", "arm7-singular-start.toml", |t| {
         t.replace(
             "[path]",
             "[damping]\nthreshold = 0.5\nmax_damping = 0.01\n\n[path]",
         )
     });
-    let (code, v) = run_json(&p);
-    std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 1);
     assert_eq!(v["runs"][0]["damped_steps"], 4000);
-    let p = variant("nodamp.toml", "arm7-singular-start.toml", |t| {
+    let (code, v) = run_variant("nodamp.toml", "arm7-singular-start.toml", |t| {
         t.replace(
             "[path]",
             "[damping]\nthreshold = 0.0\nmax_damping = 0.0\n\n[path]",
         )
     });
-    let (code, v) = run_json(&p);
-    std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 1);
     let w = v["runs"][0]["warnings"][0].as_str().unwrap();
     assert!(
@@ -374,11 +380,9 @@ fn the_damping_table_sets_the_threshold() {
         w.contains("arm7-singular-start") || w.contains("nodamp.toml"),
         "names the scenario: {w}"
     );
-    let p = variant("baddamp.toml", "arm7-singular-start.toml", |t| {
+    let (code, err) = refused_variant("baddamp.toml", "arm7-singular-start.toml", |t| {
         t.replace("[path]", "[damping]\nthreshold = -1\n\n[path]")
     });
-    let (code, err) = refused(&p);
-    std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 2);
     assert!(
         err.contains("damping.threshold = -1: must be finite and at least 0"),

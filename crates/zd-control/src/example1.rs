@@ -1,4 +1,4 @@
-//! Example 1 exactly as SPEC §4 defines it: the planar 5-link arm (links 1 m)
+//! Example 1 exactly as the paper defines it (docs/tracking.md): the planar 5-link arm (links 1 m)
 //! tracking a four-leaf clover from `θ(0) = (π/6, …, π/6)`.
 
 use std::f64::consts::FRAC_PI_6;

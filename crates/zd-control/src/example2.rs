@@ -1,4 +1,4 @@
-//! Example 2 exactly as SPEC §5 defines it: the default Stewart platform
+//! Example 2 exactly as the paper defines it (docs/tracking.md): the default Stewart platform
 //! tracks the cylinder rose for two laps from the home pose.
 
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
@@ -18,7 +18,7 @@ pub fn duration() -> f64 {
     2.0 * CylinderRose::example2().lap_time()
 }
 
-/// The default geometry of SPEC §5.
+/// The paper's default geometry (docs/tracking.md).
 pub fn geometry() -> StewartGeometry {
     StewartGeometry::default()
 }

@@ -1,4 +1,4 @@
-//! Backward differences for derivatives that are not available (SPEC §2).
+//! Backward differences for derivatives that are not available (docs/formulas.md).
 //!
 //! `τ·ṙ_k ≈ Σ_j b_j r_{k−j}`, from current and past samples only.
 

@@ -1,6 +1,6 @@
 //! Measuring convergence orders from data: the log–log slope of errors
 //! against step sizes, the measured derivative precision of a formula, and
-//! the cubic test problem of SPEC §3 with a known solution.
+//! the cubic test problem of docs/formulas.md with a known solution.
 
 use crate::formula::Formula;
 
@@ -54,7 +54,7 @@ pub fn derivative_error(
     (sum / tau - xdot(t0)).abs()
 }
 
-/// The test problem of SPEC §3, `f(x, t) = (x − x*(t)) + 0.1 (x − x*(t))³`
+/// The test problem of docs/formulas.md, `f(x, t) = (x − x*(t)) + 0.1 (x − x*(t))³`
 /// elementwise, with the known solution
 /// `x*(t) = (sin t, 2 cos(t/2), 0.5 sin(0.7t) + 0.2 cos t)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

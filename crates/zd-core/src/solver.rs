@@ -1,4 +1,4 @@
-//! The generic ZD solver for time-varying nonlinear systems `f(x, t) = 0` (SPEC §3).
+//! The generic ZD solver for time-varying nonlinear systems `f(x, t) = 0` (docs/formulas.md).
 
 use alloc::vec;
 use alloc::vec::Vec;

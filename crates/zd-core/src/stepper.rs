@@ -18,7 +18,7 @@ pub enum StabilityPolicy {
 /// Which rule a step used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StepRule {
-    /// Euler forward, while the history is too short for the formula (SPEC §3).
+    /// Euler forward, while the history is too short for the formula (docs/formulas.md).
     Startup,
     /// The formula itself.
     Formula,
@@ -28,7 +28,7 @@ pub enum StepRule {
 /// the current value, its derivative estimate and the values it has seen.
 ///
 /// Until the stepper has seen `N − 2` past values it uses Euler forward
-/// (the startup rule of SPEC §3). A step with a bad input returns an error
+/// (the startup rule of docs/formulas.md). A step with a bad input returns an error
 /// and leaves the stepper as it was.
 ///
 /// # Example

@@ -1,4 +1,4 @@
-//! The generic ZD solver's measured error orders are p + 1 (SPEC §3).
+//! The generic ZD solver's measured error orders are p + 1 (docs/formulas.md).
 
 use zd_core::convergence::{cubic_steady_state_error, loglog_slope, CubicProblem};
 use zd_core::{catalogue, CoreError, DerivativeMode, SolverConfig, ZdSolver};

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Planar 5-link arm of SPEC Example 1: every link 1 m, revolute joints about z, base at the origin. -->
+<!-- Planar 5-link arm of the paper's Example 1 (docs/tracking.md): every link 1 m, revolute joints about z, base at the origin. -->
 <robot name="planar5">
   <link name="base"/>
   <link name="link1"/>

@@ -1,4 +1,4 @@
-//! Sample models: the planar arm of SPEC Example 1 and the URDF files
+//! Sample models: the planar arm of the paper's Example 1 and the URDF files
 //! shipped in `robots/`.
 
 use crate::error::Result;

@@ -1,5 +1,5 @@
 //! Look-ahead trackers: NI and ZD over any formula for serial arms
-//! (SPEC §4) and Stewart platforms (SPEC §5), one stepping law for all.
+//! and Stewart platforms (docs/tracking.md), one stepping law for all.
 
 mod law;
 mod orientation;
@@ -69,7 +69,7 @@ pub enum Derivative {
     /// The path's analytic velocity.
     #[default]
     Known,
-    /// Backward differences of the formula's order (SPEC §2).
+    /// Backward differences of the formula's order (docs/formulas.md).
     Unknown,
 }
 

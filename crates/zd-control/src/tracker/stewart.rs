@@ -1,4 +1,4 @@
-//! The Stewart-platform tracker (SPEC §5): the input is the six leg lengths,
+//! The Stewart-platform tracker (docs/tracking.md): the input is the six leg lengths,
 //! the actual pose is `FK(l)`, and `τ·l̇_k := J_IK(x_a,k)(τ·ẋ_d,k − h·e_k)`.
 
 use nalgebra::Vector3;

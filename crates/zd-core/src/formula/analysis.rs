@@ -1,5 +1,5 @@
 //! Root analysis of a formula: characteristic roots, 0-stability, the stable
-//! gain range of its ZD error recursion, and the best gain (SPEC §1).
+//! gain range of its ZD error recursion, and the best gain (docs/formulas.md).
 
 use num_complex::Complex64;
 use num_traits::Zero;

@@ -513,7 +513,7 @@ mod tests {
             Family::new(5, 0),
             Err(CoreError::DesignInfeasible { .. })
         ));
-        // 3 instants cannot be 0-stable at order 2 (SPEC §1: 2–3 instants reach O(τ) only).
+        // 3 instants cannot be 0-stable at order 2 (docs/formulas.md: 2–3 instants reach O(τ) only).
         let r = design(&DesignRequest::new(3, 2, Objective::GainRange, 1));
         assert!(
             matches!(r, Err(CoreError::DesignInfeasible { .. })),

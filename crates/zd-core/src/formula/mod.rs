@@ -1,4 +1,4 @@
-//! One-step-ahead discretization formulas as exact data (SPEC §1).
+//! One-step-ahead discretization formulas as exact data (docs/formulas.md).
 //!
 //! A formula with `N` instants approximates the derivative at `t_k` from the
 //! next value and past values:

@@ -1,5 +1,5 @@
 //! Minimum-norm solves `J⁺ v` for small dense Jacobians, with damped least
-//! squares that engages only near singularities (SPEC §4).
+//! squares that engages only near singularities (docs/formulas.md, docs/tracking.md).
 //!
 //! Matrices are row-major slices. All scratch memory is caller-provided, so
 //! the solve never allocates.

@@ -236,7 +236,7 @@ pub struct SerialChain {
 }
 
 impl SerialChain {
-    /// The planar arm of SPEC Example 1 in code: revolute joints about z, link
+    /// The planar arm of the paper's Example 1 in code: revolute joints about z, link
     /// `i` of length `lengths[i]` along its x axis, base at the origin; the
     /// tip is at the end of the last link.
     ///

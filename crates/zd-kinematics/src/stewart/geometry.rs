@@ -23,7 +23,7 @@ pub struct StewartGeometry {
 }
 
 impl Default for StewartGeometry {
-    /// SPEC §5's geometry: base anchors on radius 0.8 m at 15°, 105°, 135°,
+    /// The paper's geometry (docs/tracking.md): base anchors on radius 0.8 m at 15°, 105°, 135°,
     /// 225°, 255°, 345°; platform anchors on radius 0.5 m at 45°, 75°, 165°,
     /// 195°, 285°, 315°; all at z = 0 of their frames; no leg limits.
     fn default() -> Self {
@@ -121,7 +121,7 @@ pub struct PlatformPose {
 }
 
 impl PlatformPose {
-    /// SPEC §5's home pose: `p = (0, 0, 1)`, `R = I`.
+    /// The home pose (docs/tracking.md): `p = (0, 0, 1)`, `R = I`.
     pub fn home() -> Self {
         Self {
             position: Vector3::new(0.0, 0.0, 1.0),

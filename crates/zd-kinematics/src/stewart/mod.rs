@@ -1,4 +1,4 @@
-//! The Stewart platform (SPEC §5): six legs of controllable length join base
+//! The Stewart platform (docs/tracking.md): six legs of controllable length join base
 //! anchors to platform anchors. Inverse kinematics is closed form; forward
 //! kinematics is Newton's method on `IK(x) = l`, warm-started, with a
 //! tolerance, an iteration cap and a typed failure.
