@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use serde_json::{json, Map, Value};
 use zd_control::{example1, example2, Algorithm, Derivative};
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
-use zd_core::{DerivativeMode, SolverConfig, CATALOGUE};
+use zd_core::{SolverConfig, CATALOGUE};
 
 /// Largest allowed distance between a fitted slope and its theory.
 pub const TOLERANCE: f64 = 0.15;
@@ -264,7 +264,7 @@ fn formula_section(quick: bool) -> Section {
 }
 
 /// The generic ZD solver on the cubic test problem (slope p + 1).
-fn solver_section(mode: DerivativeMode, quick: bool) -> Result<Section> {
+fn solver_section(mode: Derivative, quick: bool) -> Result<Section> {
     let taus: &[f64] = if quick {
         &[0.04, 0.02, 0.01]
     } else {
@@ -291,8 +291,8 @@ fn solver_section(mode: DerivativeMode, quick: bool) -> Result<Section> {
         ));
     }
     let (label, key) = match mode {
-        DerivativeMode::Known => ("known", "derivative_known"),
-        DerivativeMode::Estimated => ("unknown (backward differences)", "derivative_unknown"),
+        Derivative::Known => ("known", "derivative_known"),
+        Derivative::Estimated => ("unknown (backward differences)", "derivative_unknown"),
     };
     Ok(Section {
         title: format!("ZD solver on f(x,t) = (x-x*) + 0.1(x-x*)^3, h = 0.1, T = 20 s, f_t {label}: steady-state error (theory: slope p+1)"),
@@ -324,7 +324,7 @@ fn example_section(
     };
     let names: &[&str] = match derivative {
         Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
-        Derivative::Unknown => &["ZD-I", "ZD-II", "ZD-III"],
+        Derivative::Estimated => &["ZD-I", "ZD-II", "ZD-III"],
     };
     series_section(example, derivative, names, &taus, "", progress)
 }
@@ -389,7 +389,7 @@ fn series_section(
     }
     let (mode, key) = match derivative {
         Derivative::Known => ("known", "derivative_known"),
-        Derivative::Unknown => (
+        Derivative::Estimated => (
             "unknown (backward differences of order p)",
             "derivative_unknown",
         ),
@@ -458,16 +458,16 @@ pub fn run(opts: &Options) -> Result<Report> {
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),
-            solver_section(DerivativeMode::Known, opts.quick)?,
-            solver_section(DerivativeMode::Estimated, opts.quick)?,
+            solver_section(Derivative::Known, opts.quick)?,
+            solver_section(Derivative::Estimated, opts.quick)?,
             example_section(Example::One, Derivative::Known, opts.quick, &progress)?,
-            example_section(Example::One, Derivative::Unknown, opts.quick, &progress)?,
+            example_section(Example::One, Derivative::Estimated, opts.quick, &progress)?,
             example_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
-            example_section(Example::Two, Derivative::Unknown, opts.quick, &progress)?,
+            example_section(Example::Two, Derivative::Estimated, opts.quick, &progress)?,
             zd4_section(Example::One, Derivative::Known, opts.quick, &progress)?,
-            zd4_section(Example::One, Derivative::Unknown, opts.quick, &progress)?,
+            zd4_section(Example::One, Derivative::Estimated, opts.quick, &progress)?,
             zd4_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
-            zd4_section(Example::Two, Derivative::Unknown, opts.quick, &progress)?,
+            zd4_section(Example::Two, Derivative::Estimated, opts.quick, &progress)?,
         ],
     })
 }

@@ -496,10 +496,12 @@ impl Scenario {
         )?;
         let derivative = match s.derivative.as_deref() {
             None if velocity_known => Derivative::Known,
-            None => Derivative::Unknown,
+            None => Derivative::Estimated,
             Some("known") => Derivative::Known,
-            Some("unknown") => Derivative::Unknown,
-            Some(other) => bail!("derivative: {other:?} is not one of known, unknown"),
+            Some("unknown" | "estimated") => Derivative::Estimated,
+            Some(other) => {
+                bail!("derivative: {other:?} is not one of known, unknown (or estimated)")
+            }
         };
         check_aliasing(&*path, &taus)?;
         let tolerance = (

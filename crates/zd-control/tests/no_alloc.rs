@@ -15,7 +15,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let mut planar: Vec<SerialTracker> = ["NI", "ZD-I", "ZD-II", "ZD-III"]
         .iter()
         .flat_map(|n| {
-            [Derivative::Known, Derivative::Unknown].map(|d| {
+            [Derivative::Known, Derivative::Estimated].map(|d| {
                 SerialTracker::new(
                     example1::chain(),
                     example1::config(Algorithm::parse(n).unwrap(), d, tau),
@@ -27,7 +27,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let clover = example1::path();
     let panda = samples::panda().unwrap();
     let mut pose_cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), Task::Pose, tau);
-    pose_cfg.derivative = Derivative::Unknown;
+    pose_cfg.derivative = Derivative::Estimated;
     let mut pose = SerialTracker::new(panda.clone(), pose_cfg).unwrap();
     let start = pose.tip_position(&samples::PANDA_READY).unwrap();
     let mut d = panda.data();
@@ -43,7 +43,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let mut q = samples::PANDA_READY;
     let mut qn = [0.0; 7];
     let rose = example2::path();
-    let mut stewart: Vec<StewartTracker> = [Derivative::Known, Derivative::Unknown]
+    let mut stewart: Vec<StewartTracker> = [Derivative::Known, Derivative::Estimated]
         .map(|d| {
             StewartTracker::new(
                 example2::geometry(),

@@ -52,7 +52,7 @@ fn time_varying_orientation_keeps_the_orders() {
     for (name, derivative) in [
         ("ZD-I", Derivative::Known),
         ("ZD-III", Derivative::Known),
-        ("ZD-III", Derivative::Unknown),
+        ("ZD-III", Derivative::Estimated),
     ] {
         let runs: Vec<_> = taus
             .iter()
@@ -118,7 +118,7 @@ fn leg_limit_policies() {
 
 #[test]
 fn bad_inputs_leave_the_tracker_unchanged() {
-    let c = example2::config(algo("ZD-III"), Derivative::Unknown, 0.01);
+    let c = example2::config(algo("ZD-III"), Derivative::Estimated, 0.01);
     let mut a = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
     let mut b = a.clone();
     let path = example2::path();

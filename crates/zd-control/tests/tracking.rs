@@ -63,7 +63,7 @@ fn example1_orders_at_a_coarse_grid() {
     let taus = [0.01, 0.005, 0.0025];
     for (derivative, names) in [
         (Derivative::Known, &["NI", "ZD-I", "ZD-II", "ZD-III"][..]),
-        (Derivative::Unknown, &["ZD-I", "ZD-II", "ZD-III"][..]),
+        (Derivative::Estimated, &["ZD-I", "ZD-II", "ZD-III"][..]),
     ] {
         for name in names {
             let a = algo(name);
@@ -102,7 +102,7 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
         for (name, derivative) in [
             ("ZD-I", Derivative::Known),
             ("ZD-III", Derivative::Known),
-            ("ZD-III", Derivative::Unknown),
+            ("ZD-III", Derivative::Estimated),
         ] {
             let errors: Vec<f64> = taus
                 .iter()
@@ -171,7 +171,7 @@ fn user_formulas_track_with_their_order() {
 
 #[test]
 fn a_bad_sample_leaves_the_state_unchanged() {
-    let cfg = example1::config(algo("ZD-III"), Derivative::Unknown, 0.01);
+    let cfg = example1::config(algo("ZD-III"), Derivative::Estimated, 0.01);
     let mut a = SerialTracker::new(example1::chain(), cfg).unwrap();
     let mut b = SerialTracker::new(example1::chain(), cfg).unwrap();
     let path = example1::path();

@@ -125,7 +125,7 @@ pub fn cubic_steady_state_error(
     duration: f64,
 ) -> crate::Result<f64> {
     let mut problem = CubicProblem {
-        known_derivative: config.derivative == crate::DerivativeMode::Known,
+        known_derivative: config.derivative == crate::Derivative::Known,
     };
     let mut solver = crate::ZdSolver::new(formula, &problem, config)?;
     let steps = libm::round(duration / config.tau) as usize;

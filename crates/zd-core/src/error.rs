@@ -107,6 +107,18 @@ pub enum CoreError {
         /// [`crate::Formula::stability_margin`] at `h`.
         margin: f64,
     },
+    /// A commanded input outside its limits under `LimitPolicy::Error`.
+    #[error("input {index} would move to {value:.6}, outside its limits [{min}, {max}]")]
+    LimitViolation {
+        /// Which input (from 0).
+        index: usize,
+        /// The commanded value.
+        value: f64,
+        /// Lower limit.
+        min: f64,
+        /// Upper limit.
+        max: f64,
+    },
     /// A scalar parameter is out of its domain (e.g. `τ ≤ 0`).
     #[error("{what} = {value} is invalid: {reason}")]
     InvalidParameter {
@@ -128,7 +140,7 @@ pub enum CoreError {
     #[error("minimum-norm solve failed: the Jacobian is singular and no damping is allowed")]
     Singular,
     /// The problem was asked for its time derivative `f_t` but does not provide it.
-    #[error("the problem does not provide f_t; use DerivativeMode::Estimated")]
+    #[error("the problem does not provide f_t; use Derivative::Estimated")]
     MissingTimeDerivative,
     /// A formula design request that cannot be met.
     #[error("no formula: {reason}")]

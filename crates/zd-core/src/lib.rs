@@ -10,6 +10,8 @@ pub mod convergence;
 mod error;
 pub mod formula;
 mod history;
+#[cfg(feature = "alloc")]
+pub mod law;
 mod linalg;
 pub mod poly;
 mod rational;
@@ -25,9 +27,11 @@ pub use formula::{
     catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS,
 };
 pub use history::History;
+#[cfg(feature = "alloc")]
+pub use law::{Derivative, GainReport, Law, LimitPolicy};
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 pub use num_complex::Complex64;
 pub use rational::{parse_rational, ratio, to_f64, Rational};
 #[cfg(feature = "alloc")]
-pub use solver::{DerivativeMode, Problem, SolverConfig, ZdSolver};
+pub use solver::{Problem, SolverConfig, ZdSolver};
 pub use stepper::{StabilityPolicy, StepRule, Stepper};

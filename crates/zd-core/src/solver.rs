@@ -6,8 +6,9 @@ use alloc::vec::Vec;
 use crate::backward::BackwardEstimator;
 use crate::error::{check_finite, check_vector};
 use crate::formula::Formula;
+use crate::law::{Derivative, Law, LimitPolicy};
 use crate::linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
-use crate::stepper::{StabilityPolicy, Stepper};
+use crate::stepper::StabilityPolicy;
 use crate::{CoreError, Result};
 
 /// A time-varying system `f(x, t) = 0`, `f: Rⁿ × R → Rᵐ`, as the ZD solver sees it.
@@ -27,19 +28,6 @@ pub trait Problem {
     }
 }
 
-/// Where `f_t` comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum DerivativeMode {
-    /// From [`Problem::time_derivative`].
-    #[default]
-    Known,
-    /// Estimated from past data with backward differences of the formula's order:
-    /// `τ·f_t ≈ ∇_p f_k − H_k ∇_p x_k` (the total derivative of `f` along the
-    /// computed trajectory minus its `x`-part), using only `f` and `x` at
-    /// current and past instants.
-    Estimated,
-}
-
 /// Settings of a [`ZdSolver`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverConfig {
@@ -47,8 +35,12 @@ pub struct SolverConfig {
     pub tau: f64,
     /// Gain `h = λτ`, checked against the formula's stable range.
     pub h: f64,
-    /// Where `f_t` comes from.
-    pub derivative: DerivativeMode,
+    /// Where `f_t` comes from: [`Problem::time_derivative`] (known), or
+    /// estimated with backward differences of the formula's order,
+    /// `τ·f_t ≈ ∇_p f_k − H_k ∇_p x_k` (the total derivative of `f` along the
+    /// computed trajectory minus its `x`-part), from `f` and `x` at current
+    /// and past instants.
+    pub derivative: Derivative,
     /// Damped least squares near singular `H`.
     pub damping: Damping,
     /// Whether a 0-unstable formula is accepted.
@@ -61,7 +53,7 @@ impl SolverConfig {
         Self {
             tau,
             h,
-            derivative: DerivativeMode::Known,
+            derivative: Derivative::Known,
             damping: Damping::DEFAULT,
             stability: StabilityPolicy::RequireZeroStable,
         }
@@ -104,12 +96,15 @@ pub struct ZdSolver {
     config: SolverConfig,
     m: usize,
     n: usize,
-    stepper: Stepper<Vec<f64>>,
+    law: Law,
     f_history: BackwardEstimator<Vec<f64>>,
     x_history: BackwardEstimator<Vec<f64>>,
     f: Vec<f64>,
     jac: Vec<f64>,
+    /// The feed-forward `−τ·f_t` (known or estimated).
     rhs: Vec<f64>,
+    /// The rate command `u = −τ·f_t − h·f`.
+    u: Vec<f64>,
     xdot: Vec<f64>,
     dx: Vec<f64>,
     scratch: Vec<f64>,
@@ -139,7 +134,8 @@ impl ZdSolver {
     /// # Errors
     /// [`CoreError::InvalidParameter`] for a bad `τ`, [`CoreError::UnstableGain`]
     /// for `h` outside the formula's stable range, [`CoreError::ZeroUnstable`]
-    /// for a 0-unstable formula without the opt-in.
+    /// for a 0-unstable formula without the opt-in (with it, any finite
+    /// positive `h`: the policy of [`Law::zd`]).
     pub fn new<P: Problem + ?Sized>(
         formula: Formula,
         problem: &P,
@@ -152,17 +148,14 @@ impl ZdSolver {
                 reason: "the sampling gap must be finite and positive",
             });
         }
-        // One analysis for both checks; the stepper need not repeat it.
-        let analysis = formula.analyze()?;
-        analysis.check_stability(config.stability)?;
-        analysis.check_gain(config.h)?;
         let (m, n) = problem.dims();
-        let order = formula.order().min(crate::backward::MAX_BACKWARD_ORDER);
+        let law = Law::zd(formula, n, config.h, config.stability)?;
+        let order = law.estimate_order();
         let coupling_weight = match config.derivative {
-            DerivativeMode::Known => 1.0,
+            Derivative::Known => 1.0,
             // The estimate ∇f − H∇x carries Σ_j w_j (H_{k−j} − H_k)(x_{k−j} − x_k):
             // each past state's coefficient moves by up to 2j|w_j| ‖ΔH‖/σ_min.
-            DerivativeMode::Estimated => {
+            Derivative::Estimated => {
                 let w = crate::backward::backward_weights(order)?;
                 1.0 + w
                     .iter()
@@ -175,12 +168,13 @@ impl ZdSolver {
             config,
             m,
             n,
-            stepper: Stepper::with_policy(formula, n, StabilityPolicy::AllowUnstable)?,
+            law,
             f_history: BackwardEstimator::new(m, order)?,
             x_history: BackwardEstimator::new(n, order)?,
             f: vec![0.0; m],
             jac: vec![0.0; m * n],
             rhs: vec![0.0; m],
+            u: vec![0.0; m],
             xdot: vec![0.0; n],
             dx: vec![0.0; n],
             scratch: vec![0.0; min_norm_scratch_len(m, n)],
@@ -210,7 +204,7 @@ impl ZdSolver {
 
     /// Forgets all history (next step starts with Euler).
     pub fn reset(&mut self) {
-        self.stepper.reset();
+        self.law.reset();
         self.f_history.clear();
         self.x_history.clear();
         self.taken = 0;
@@ -245,18 +239,18 @@ impl ZdSolver {
         problem.evaluate(x_k, t_k, &mut self.f, &mut self.jac);
         check_finite("f", &self.f)?;
         check_finite("jacobian", &self.jac)?;
-        let (tau, h) = (self.config.tau, self.config.h);
+        // The law's feed-forward τ·ẋ_d is −τ·f_t here: the error is f, and
+        // the rate the input map takes is u = −τ·f_t − h·f.
+        let tau = self.config.tau;
         match self.config.derivative {
-            DerivativeMode::Known => {
+            Derivative::Known => {
                 if !problem.time_derivative(x_k, t_k, &mut self.rhs) {
                     return Err(CoreError::MissingTimeDerivative);
                 }
                 check_finite("f_t", &self.rhs)?;
-                for (r, &f) in self.rhs.iter_mut().zip(&self.f) {
-                    *r = h * f + tau * *r;
-                }
+                self.rhs.iter_mut().for_each(|r| *r = -(tau * *r));
             }
-            DerivativeMode::Estimated => {
+            Derivative::Estimated => {
                 // Estimates as if f_k and x_k were stored; they are stored
                 // only once the step has succeeded.
                 self.f_history.estimate_next(&self.f, &mut self.rhs)?;
@@ -265,30 +259,35 @@ impl ZdSolver {
                     let h_dx: f64 = (0..self.n)
                         .map(|j| self.jac[i * self.n + j] * self.dx[j])
                         .sum();
-                    *r = h * self.f[i] + (*r - h_dx);
+                    *r = h_dx - *r;
                 }
-                self.solve_and_step(x_k, x_next)?;
-                self.f_history.push(&self.f)?;
-                return self.x_history.push(x_k);
             }
         }
-        self.solve_and_step(x_k, x_next)
+        self.law.rate(&self.f, &self.rhs, &mut self.u);
+        self.solve_and_step(x_k, x_next)?;
+        if self.config.derivative == Derivative::Estimated {
+            self.f_history.push(&self.f)?;
+            self.x_history.push(x_k)?;
+        }
+        Ok(())
     }
 
+    /// `τẋ_k = H⁺u`, then the law's step; stores nothing on error.
     fn solve_and_step(&mut self, x_k: &[f64], x_next: &mut [f64]) -> Result<()> {
         let info = min_norm_solve(
             &self.jac,
             self.m,
             self.n,
-            &self.rhs,
+            &self.u,
             &mut self.xdot,
             self.config.damping,
             &mut self.scratch,
         )?;
-        self.xdot.iter_mut().for_each(|v| *v = -*v);
         let over = self.check_coupling(&info)?;
+        self.law
+            .advance(x_k, &self.xdot, &[], LimitPolicy::Ignore, x_next)?;
+        self.law.commit(x_k)?;
         self.last = Some(info);
-        self.stepper.step(x_k, &self.xdot, x_next)?;
         self.jac_prev.copy_from_slice(&self.jac);
         self.taken = self.taken.saturating_add(1);
         self.over = over;

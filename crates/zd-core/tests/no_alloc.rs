@@ -1,7 +1,7 @@
 //! The stepper and the solver do not allocate per step (counting global allocator).
 
 use zd_core::convergence::CubicProblem as Cubic;
-use zd_core::{catalogue, BackwardEstimator, DerivativeMode, SolverConfig, Stepper, ZdSolver};
+use zd_core::{catalogue, BackwardEstimator, Derivative, SolverConfig, Stepper, ZdSolver};
 
 #[global_allocator]
 static GLOBAL: zd_testkit::CountingAllocator = zd_testkit::CountingAllocator;
@@ -23,7 +23,7 @@ fn steps_do_not_allocate() {
     )
     .unwrap();
     let mut config = SolverConfig::new(0.01, 0.1);
-    config.derivative = DerivativeMode::Estimated;
+    config.derivative = Derivative::Estimated;
     let mut solver_e = ZdSolver::new(catalogue("ZD-III").unwrap(), &estimated, config).unwrap();
     let (mut x, mut next, mut est) = ([0.1; 4], [0.0; 4], [0.0; 4]);
     let (mut y, mut ynext, mut z, mut znext) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);

@@ -1,12 +1,12 @@
 //! The generic ZD solver's measured error orders are p + 1 (docs/formulas.md).
 
 use zd_core::convergence::{cubic_steady_state_error, loglog_slope, CubicProblem};
-use zd_core::{catalogue, CoreError, DerivativeMode, SolverConfig, ZdSolver};
+use zd_core::{catalogue, CoreError, Derivative, SolverConfig, ZdSolver};
 
 #[test]
 fn solver_orders_are_two_three_four() {
     let taus = [0.04, 0.02, 0.01, 0.005];
-    for mode in [DerivativeMode::Known, DerivativeMode::Estimated] {
+    for mode in [Derivative::Known, Derivative::Estimated] {
         for (name, expected) in [("ZD-I", 2.0), ("ZD-II", 3.0), ("ZD-III", 4.0)] {
             let errors: Vec<f64> = taus
                 .iter()
@@ -106,7 +106,7 @@ impl zd_core::Problem for Turning {
 
 #[test]
 fn a_jacobian_that_turns_too_fast_is_refused_not_diverged() {
-    let run = |name: &str, tau: f64, mode: DerivativeMode| -> Result<[f64; 4], CoreError> {
+    let run = |name: &str, tau: f64, mode: Derivative| -> Result<[f64; 4], CoreError> {
         let mut config = SolverConfig::new(tau, 0.1);
         config.derivative = mode;
         let mut solver = ZdSolver::new(catalogue(name).unwrap(), &Turning, config)?;
@@ -125,15 +125,15 @@ fn a_jacobian_that_turns_too_fast_is_refused_not_diverged() {
     };
     // τ = 0.1 s: the Jacobian turns 0.1 rad a step, more than ZD-III's
     // margin at h = 0.1 covers: a typed error, not a growing residual.
-    for mode in [DerivativeMode::Known, DerivativeMode::Estimated] {
+    for mode in [Derivative::Known, Derivative::Estimated] {
         let e = run("ZD-III", 0.1, mode).unwrap_err();
         assert!(matches!(e, CoreError::Uncertified { .. }), "{mode:?}: {e}");
     }
     // Small enough a step, and every run that is not refused settles.
     for (name, tau, mode) in [
-        ("ZD-I", 0.01, DerivativeMode::Known),
-        ("ZD-III", 0.01, DerivativeMode::Known),
-        ("ZD-III", 0.002, DerivativeMode::Estimated),
+        ("ZD-I", 0.01, Derivative::Known),
+        ("ZD-III", 0.01, Derivative::Known),
+        ("ZD-III", 0.002, Derivative::Estimated),
     ] {
         let q = run(name, tau, mode).unwrap_or_else(|e| panic!("{name} {tau} {mode:?}: {e}"));
         assert!(
@@ -141,4 +141,26 @@ fn a_jacobian_that_turns_too_fast_is_refused_not_diverged() {
             "{name} {tau} {mode:?}: {q:?}"
         );
     }
+}
+
+/// The gain policy is the law's, shared with the trackers: a 0-unstable
+/// formula accepted by opt-in takes any finite positive gain.
+#[test]
+fn the_solver_takes_the_laws_gain_policy() {
+    let problem = CubicProblem {
+        known_derivative: true,
+    };
+    let unstable = zd_core::Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
+    let mut config = SolverConfig::new(0.01, 0.1);
+    assert!(matches!(
+        ZdSolver::new(unstable, &problem, config),
+        Err(CoreError::ZeroUnstable { .. })
+    ));
+    config.stability = zd_core::StabilityPolicy::AllowUnstable;
+    assert!(ZdSolver::new(unstable, &problem, config).is_ok());
+    config.h = -1.0;
+    assert!(matches!(
+        ZdSolver::new(unstable, &problem, config),
+        Err(CoreError::InvalidParameter { .. })
+    ));
 }

@@ -224,8 +224,8 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
         print!(" {:>12}", "MSSTE (rad)");
     }
     println!(
-        " {:>11} {:>10} {:>10} {:>7} {:>7}",
-        "ACTPU (us)", "median", "p99", "clamps", "damped"
+        " {:>11} {:>10} {:>10} {:>7} {:>7} {:>10}",
+        "ACTPU (us)", "median", "p99", "clamps", "damped", "min sigma"
     );
     for run in runs {
         print!(
@@ -242,13 +242,21 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
         if ori {
             print!(" {:>12.3e}", r.msste_orientation);
         }
+        // The smallest scaled sigma_min of the task Jacobian (a Stewart
+        // platform does not measure it: "-").
+        let sigma = if r.min_sigma.is_finite() {
+            format!("{:.3e}", r.min_sigma)
+        } else {
+            "-".into()
+        };
         println!(
-            " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7}",
+            " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7} {:>10}",
             r.timing.mean_ns * 1e-3,
             r.timing.median_ns * 1e-3,
             r.timing.p99_ns * 1e-3,
             r.clamps,
-            r.damped_steps
+            r.damped_steps,
+            sigma
         );
     }
     for run in runs {

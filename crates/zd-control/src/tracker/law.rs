@@ -6,7 +6,7 @@
 //! serial arm, `J_IK` for a Stewart platform); everything else is here.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{backward_weights, BackwardEstimator, CoreError, History, StabilityPolicy, Stepper};
+use zd_core::{backward_weights, BackwardEstimator, History, StabilityPolicy};
 
 use super::{rotation_log, Algorithm, Derivative, GainReport, LimitPolicy};
 use crate::error::{check_vector, ControlError, Result};
@@ -29,70 +29,65 @@ impl TaskShape {
     }
 }
 
-/// NI or ZD over a formula, for inputs of length `n`.
+/// The task side of the one ZD law ([`zd_core::Law`]): the task error,
+/// the feed-forward (known from the sample, or estimated from past samples
+/// with the orientation on the log chart), and the limits with their
+/// policy, for inputs of length `n`.
 #[derive(Clone, Debug)]
 pub(crate) struct Law {
     algorithm: Algorithm,
     shape: TaskShape,
     tau: f64,
-    h: f64,
     derivative: Derivative,
-    stepper: Option<Stepper<Vec<f64>>>,
+    core: zd_core::Law,
     velocity: BackwardEstimator<Vec<f64>>,
     rotations: History<Vec<f64>>,
-    order: usize,
-    gain: GainReport,
+    /// `τ·ẋ_d` of the current step (the feed-forward), task-sized.
+    feed_forward: [f64; 6],
+    limits: Vec<(f64, f64)>,
+    policy: LimitPolicy,
+}
+
+/// What builds a [`Law`]: the algorithm and its gain, the task, the inputs' limits.
+pub(crate) struct LawSpec {
+    pub algorithm: Algorithm,
+    pub shape: TaskShape,
+    pub tau: f64,
+    pub h: f64,
+    pub derivative: Derivative,
+    pub stability: StabilityPolicy,
+    /// `(lower, upper)` per input, ±∞ where there is none.
+    pub limits: Vec<(f64, f64)>,
+    pub policy: LimitPolicy,
 }
 
 impl Law {
     /// Checks τ and (for ZD) the gain against the formula's stable range.
-    pub fn new(
-        algorithm: Algorithm,
-        n: usize,
-        shape: TaskShape,
-        tau: f64,
-        h: f64,
-        derivative: Derivative,
-        stability: StabilityPolicy,
-    ) -> Result<Self> {
+    pub fn new(spec: LawSpec) -> Result<Self> {
+        let tau = spec.tau;
         if !tau.is_finite() || tau <= 0.0 {
             return Err(ControlError::InvalidConfig {
                 field: "tau",
                 reason: format!("the sampling gap must be finite and positive, got {tau}"),
             });
         }
-        let (stepper, order, gain) = match algorithm {
-            Algorithm::Newton => (None, 1, GainReport::newton()),
-            Algorithm::Zd(f) => {
-                // One analysis serves both checks: the gain range and the
-                // root condition (the stepper is then built without repeating it).
-                let analysis = f.analyze()?;
-                analysis.check_stability(stability)?;
-                match analysis.check_gain(h) {
-                    // A 0-unstable formula (accepted by opt-in above) has no
-                    // stable range; the gain must still be a finite positive gain,
-                    // which check_gain tested first.
-                    Err(CoreError::UnstableGain { .. }) if !analysis.zero_stable() => {}
-                    other => other?,
-                }
-                (
-                    Some(Stepper::with_policy(f, n, StabilityPolicy::AllowUnstable)?),
-                    f.order().min(zd_core::MAX_BACKWARD_ORDER),
-                    GainReport::from_analysis(&analysis, h)?,
-                )
-            }
+        let n = spec.limits.len();
+        let core = match spec.algorithm {
+            Algorithm::Newton => zd_core::Law::newton(n)?,
+            Algorithm::Zd(f) => zd_core::Law::zd(f, n, spec.h, spec.stability)?,
         };
+        let order = core.estimate_order();
         Ok(Self {
-            algorithm,
-            shape,
+            algorithm: spec.algorithm,
+            shape: spec.shape,
             tau,
-            h,
-            derivative,
-            stepper,
-            velocity: BackwardEstimator::new(shape.position_dim, order)?,
+            derivative: spec.derivative,
+            velocity: BackwardEstimator::new(spec.shape.position_dim, order)?,
             rotations: History::new(9, order),
-            order,
-            gain,
+            feed_forward: [0.0; 6],
+            core,
+            limits: spec.limits,
+            policy: spec.policy,
         })
     }
 
@@ -102,24 +97,22 @@ impl Law {
 
     /// Where the gain sits in the stability analysis.
     pub fn gain_report(&self) -> GainReport {
-        self.gain
+        self.core.gain_report()
     }
 
     /// Forgets all history.
     pub fn reset(&mut self) {
-        if let Some(s) = &mut self.stepper {
-            s.reset();
-        }
+        self.core.reset();
         self.velocity.clear();
         self.rotations.clear();
     }
 
     /// The first half of a step, at the measured pose `(p, r)`: checks the
     /// desired sample, writes the task error into `e` and the task-rate
-    /// command into `u` (see [`Law::task_rate`]); returns the error norms.
-    /// Changes nothing.
+    /// command `u = τ·ẋ_d − h·e` into `u` (NI: `−e`); returns the error
+    /// norms. Changes nothing the next step reads.
     pub fn begin(
-        &self,
+        &mut self,
         desired: &PathSample,
         p: &Vector3<f64>,
         r: &Matrix3<f64>,
@@ -128,29 +121,30 @@ impl Law {
     ) -> Result<(f64, f64)> {
         self.check_sample(desired)?;
         let norms = self.task_error(p, r, desired, e);
-        self.task_rate(desired, e, u)?;
+        let m = self.shape.dim();
+        if !self.core.is_newton() {
+            self.feed_forward(desired)?;
+        }
+        self.core
+            .rate(&e[..m], &self.feed_forward[..m], &mut u[..m]);
         Ok(norms)
     }
 
     /// The second half, once the tracker has mapped `u` to the input-rate
-    /// term `τẋ_k`: writes `x_{k+1}` into `next`, applies the limit policy
-    /// (`limits(i)` gives input `i`'s bounds, `violation` builds the error
-    /// for [`LimitPolicy::Error`]), and only then stores the step. Returns
-    /// how many inputs were clamped; on any error nothing is stored.
-    #[allow(clippy::too_many_arguments)]
+    /// term `τẋ_k`: writes `x_{k+1}` into `next` under the limit policy,
+    /// and only then stores the step. Returns how many inputs were clamped;
+    /// on any error nothing is stored, and a limit violation is
+    /// [`zd_core::CoreError::LimitViolation`] (the tracker names the input).
     pub fn finish(
         &mut self,
         x_k: &[f64],
         tau_xdot: &[f64],
         desired: &PathSample,
         next: &mut [f64],
-        policy: LimitPolicy,
-        limits: impl Fn(usize) -> (Option<f64>, Option<f64>),
-        violation: impl FnOnce(usize, f64, f64, f64) -> ControlError,
     ) -> Result<usize> {
-        self.predict(x_k, tau_xdot, next)?;
-        let clamped = apply_limits(policy, next, limits)
-            .map_err(|(i, value, min, max)| violation(i, value, min, max))?;
+        let clamped = self
+            .core
+            .advance(x_k, tau_xdot, &self.limits, self.policy, next)?;
         self.commit(x_k, desired)?;
         Ok(clamped)
     }
@@ -158,7 +152,7 @@ impl Law {
     /// Checks a desired sample for what this law will read of it.
     fn check_sample(&self, s: &PathSample) -> Result<()> {
         let pd = self.shape.position_dim;
-        let known = self.derivative == Derivative::Known && self.stepper.is_some();
+        let known = self.derivative == Derivative::Known && !self.core.is_newton();
         check_vector("desired position", &s.position.as_slice()[..pd], pd)?;
         if known {
             check_vector("desired velocity", &s.velocity.as_slice()[..pd], pd)?;
@@ -184,60 +178,32 @@ impl Law {
         task_error(self.shape, p, r, desired, e)
     }
 
-    /// The task-rate command `u` the input map is applied to: `−e` for NI
-    /// (one Newton step), `τ·ẋ_d − h·e` for ZD with `τ·ẋ_d` known or estimated.
-    fn task_rate(&self, desired: &PathSample, e: &[f64], u: &mut [f64]) -> Result<()> {
-        let (pd, m) = (self.shape.position_dim, self.shape.dim());
-        if self.stepper.is_none() {
-            for (ui, ei) in u[..m].iter_mut().zip(e) {
-                *ui = -ei;
-            }
-            return Ok(());
-        }
+    /// The feed-forward `τ·ẋ_d` of this step, known or estimated.
+    fn feed_forward(&mut self, desired: &PathSample) -> Result<()> {
+        let pd = self.shape.position_dim;
+        let ff = &mut self.feed_forward;
         match self.derivative {
             Derivative::Known => {
-                for (ui, v) in u[..pd].iter_mut().zip(desired.velocity.iter()) {
-                    *ui = self.tau * v;
+                for (f, v) in ff[..pd].iter_mut().zip(desired.velocity.iter()) {
+                    *f = self.tau * v;
                 }
                 if self.shape.orientation {
-                    for (ui, w) in u[pd..pd + 3]
+                    for (f, w) in ff[pd..pd + 3]
                         .iter_mut()
                         .zip(desired.angular_velocity.iter())
                     {
-                        *ui = self.tau * w;
+                        *f = self.tau * w;
                     }
                 }
             }
-            Derivative::Unknown => {
+            Derivative::Estimated => {
                 self.velocity
-                    .estimate_next(&desired.position.as_slice()[..pd], &mut u[..pd])?;
+                    .estimate_next(&desired.position.as_slice()[..pd], &mut ff[..pd])?;
                 if self.shape.orientation {
-                    let w = estimate_tau_omega(&self.rotations, self.order, &desired.rotation)?;
-                    u[pd..pd + 3].copy_from_slice(w.as_slice());
+                    let order = self.core.estimate_order();
+                    let w = estimate_tau_omega(&self.rotations, order, &desired.rotation)?;
+                    ff[pd..pd + 3].copy_from_slice(w.as_slice());
                 }
-            }
-        }
-        for (ui, ei) in u[..m].iter_mut().zip(e) {
-            *ui -= self.h * ei;
-        }
-        Ok(())
-    }
-
-    /// `x_{k+1}` from `x_k` and the input-rate term `τẋ_k` (NI: `x_k + τẋ_k`;
-    /// ZD: the formula with its startup rule). Changes nothing.
-    fn predict(&self, x_k: &[f64], tau_xdot: &[f64], next: &mut [f64]) -> Result<()> {
-        match &self.stepper {
-            None => {
-                for ((o, &x), &d) in next.iter_mut().zip(x_k).zip(tau_xdot) {
-                    *o = x + d;
-                }
-                if let Some(index) = next.iter().position(|v| !v.is_finite()) {
-                    return Err(CoreError::Diverged { index }.into());
-                }
-            }
-            // The stepper checks its inputs and its result.
-            Some(s) => {
-                s.predict(x_k, tau_xdot, next)?;
             }
         }
         Ok(())
@@ -245,14 +211,12 @@ impl Law {
 
     /// Stores `x_k` and the desired sample once the step has succeeded.
     fn commit(&mut self, x_k: &[f64], desired: &PathSample) -> Result<()> {
-        if let Some(s) = &mut self.stepper {
-            s.commit(x_k)?;
-            if self.derivative == Derivative::Unknown {
-                self.velocity
-                    .push(&desired.position.as_slice()[..self.shape.position_dim])?;
-                if self.shape.orientation {
-                    self.rotations.push(desired.rotation.as_slice())?;
-                }
+        self.core.commit(x_k)?;
+        if !self.core.is_newton() && self.derivative == Derivative::Estimated {
+            self.velocity
+                .push(&desired.position.as_slice()[..self.shape.position_dim])?;
+            if self.shape.orientation {
+                self.rotations.push(desired.rotation.as_slice())?;
             }
         }
         Ok(())
@@ -278,33 +242,6 @@ fn task_error(
     let w = rotation_log(&(r * desired.rotation.transpose()));
     e[pd..pd + 3].copy_from_slice(w.as_slice());
     (position, w.norm())
-}
-
-/// Applies a limit policy to a command: returns how many entries were
-/// clamped, or the first violation under [`LimitPolicy::Error`] as
-/// `(index, value, min, max)`.
-fn apply_limits(
-    policy: LimitPolicy,
-    command: &mut [f64],
-    limits: impl Fn(usize) -> (Option<f64>, Option<f64>),
-) -> std::result::Result<usize, (usize, f64, f64, f64)> {
-    if policy == LimitPolicy::Ignore {
-        return Ok(0);
-    }
-    let mut clamped = 0;
-    for (i, v) in command.iter_mut().enumerate() {
-        let (lo, hi) = limits(i);
-        let (lo_v, hi_v) = (lo.unwrap_or(f64::NEG_INFINITY), hi.unwrap_or(f64::INFINITY));
-        if *v >= lo_v && *v <= hi_v {
-            continue;
-        }
-        if policy == LimitPolicy::Error {
-            return Err((i, *v, lo_v, hi_v));
-        }
-        *v = v.clamp(lo_v, hi_v);
-        clamped += 1;
-    }
-    Ok(clamped)
 }
 
 /// `τ·ω_d` by backward differences on `log(R_{d,k−j} R_{d,k}ᵀ)` (the chart

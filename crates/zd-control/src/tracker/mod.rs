@@ -11,6 +11,7 @@ pub use serial::{SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartTracker};
 
 use nalgebra::Vector3;
+pub use zd_core::{Derivative, GainReport, LimitPolicy};
 use zd_core::{Formula, CATALOGUE};
 
 use crate::error::Result;
@@ -63,28 +64,6 @@ impl Algorithm {
     }
 }
 
-/// Where the desired path's derivative comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Derivative {
-    /// The path's analytic velocity.
-    #[default]
-    Known,
-    /// Backward differences of the formula's order (docs/formulas.md).
-    Unknown,
-}
-
-/// What to do when a commanded joint value leaves its URDF limits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum LimitPolicy {
-    /// Command it anyway.
-    Ignore,
-    /// Clamp it into the limits and count the clamp (the default).
-    #[default]
-    Clamp,
-    /// Refuse the step with [`crate::ControlError::JointLimit`] (or `LegLimit`).
-    Error,
-}
-
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
@@ -98,84 +77,6 @@ pub struct StepInfo {
     pub damped: bool,
     /// How many joints were clamped.
     pub clamped: usize,
-}
-
-/// How a tracker's formula and gain sit in the stability analysis: what a
-/// run summary reports so that a gain at the edge of its stable range, or a
-/// 0-unstable formula accepted by opt-in, is never silent.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GainReport {
-    /// The gain `h = λτ` (0 for NI, which has none).
-    pub h: f64,
-    /// The stable interval of `h` that contains the gain (`None` for NI and
-    /// for a gain outside every stable interval, possible only with a
-    /// 0-unstable formula).
-    pub stable_range: Option<(f64, f64)>,
-    /// Spectral radius of the error recursion at `h` (0 for NI): how much of
-    /// the error each step keeps; near 1 the error decays slowly.
-    pub spectral_radius: f64,
-    /// `h` lies in the top [`GainReport::EDGE_FRACTION`] of its stable
-    /// interval (or above `(1 − EDGE_FRACTION)·h_max` of an interval from 0),
-    /// where rounding or a slightly different τ can tip the loop into
-    /// instability.
-    pub edge_of_range: bool,
-    /// The formula fails the root condition and was accepted only through
-    /// [`zd_core::StabilityPolicy::AllowUnstable`]: its errors grow.
-    pub zero_unstable: bool,
-}
-
-impl GainReport {
-    /// The share of a stable interval, at its upper end, counted as its edge.
-    pub const EDGE_FRACTION: f64 = 0.1;
-
-    /// The report of NI (no gain, nothing to flag).
-    pub fn newton() -> Self {
-        Self {
-            h: 0.0,
-            stable_range: None,
-            spectral_radius: 0.0,
-            edge_of_range: false,
-            zero_unstable: false,
-        }
-    }
-
-    /// The report for `h` from a formula's analysis.
-    ///
-    /// # Errors
-    /// As [`zd_core::Formula::spectral_radius`].
-    pub fn from_analysis(analysis: &zd_core::Analysis, h: f64) -> Result<Self> {
-        let range = analysis
-            .stable_intervals()
-            .iter()
-            .find(|i| i.contains(h))
-            .map(|i| (i.lo, i.hi));
-        let edge = range.is_some_and(|(lo, hi)| h >= hi - Self::EDGE_FRACTION * (hi - lo));
-        Ok(Self {
-            h,
-            stable_range: range,
-            spectral_radius: analysis.formula().spectral_radius(h)?,
-            edge_of_range: edge,
-            zero_unstable: !analysis.zero_stable(),
-        })
-    }
-
-    /// One-line cautions for a run summary (empty when there is nothing to say).
-    pub fn cautions(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.zero_unstable {
-            out.push(format!(
-                "the formula is 0-unstable (accepted by opt-in): its errors grow; spectral radius {:.4} at h = {}",
-                self.spectral_radius, self.h
-            ));
-        }
-        if let (true, Some((lo, hi))) = (self.edge_of_range, self.stable_range) {
-            out.push(format!(
-                "h = {} is at the edge of its stable range ({lo:.6}, {hi:.6}): spectral radius {:.4}",
-                self.h, self.spectral_radius
-            ));
-        }
-        out
-    }
 }
 
 /// Counters over the tracker's life.

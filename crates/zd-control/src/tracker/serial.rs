@@ -1,11 +1,10 @@
 //! The serial-arm tracker: `τẋ_k := J⁺ u_k` over a chain loaded from URDF.
 
 use nalgebra::Vector3;
-use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, StabilityPolicy};
-use zd_kinematics::serial::JointLimits;
+use zd_core::{min_norm_scratch_len, min_norm_solve, CoreError, Damping, StabilityPolicy};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
-use super::law::{Law, TaskShape};
+use super::law::{Law, LawSpec, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
@@ -27,8 +26,8 @@ pub struct TrackerConfig {
     pub joint_limits: LimitPolicy,
     /// Damped least squares near singularities, judged on the task
     /// Jacobian with its position rows divided by the chain's
-    /// [`SerialChain::length_scale`] (unit-free, so the same threshold
-    /// serves a finger and a crane).
+    /// [`SerialChain::length_scale`] rounded to a power of two (unit-free,
+    /// so the same threshold serves a finger and a crane).
     pub damping: Damping,
     /// Whether a 0-unstable user formula is accepted.
     pub stability: StabilityPolicy,
@@ -84,8 +83,8 @@ pub struct SerialTracker {
     data: ChainData,
     config: TrackerConfig,
     law: Law,
-    limits: Vec<JointLimits>,
-    /// `1/L`: what the position rows of `J` and `u` are scaled by before the solve.
+    /// `1/L` rounded to a power of two: what the position rows of `J` and
+    /// `u` are scaled by before the solve.
     inv_length: f64,
     e: [f64; 6],
     u: [f64; 6],
@@ -127,19 +126,19 @@ impl SerialTracker {
             position_dim: config.task.position_dim(),
             orientation: config.task == Task::Pose,
         };
-        let law = Law::new(
-            config.algorithm,
-            n,
+        let law = Law::new(LawSpec {
+            algorithm: config.algorithm,
             shape,
-            config.tau,
-            config.h,
-            config.derivative,
-            config.stability,
-        )?;
+            tau: config.tau,
+            h: config.h,
+            derivative: config.derivative,
+            stability: config.stability,
+            limits: chain.actuated_joints().map(|j| j.limits.bounds()).collect(),
+            policy: config.joint_limits,
+        })?;
         Ok(Self {
             data: chain.data(),
-            limits: chain.joint_limits(),
-            inv_length: 1.0 / chain.length_scale(),
+            inv_length: inverse_length_scale(chain.length_scale()),
             law,
             e: [0.0; 6],
             u: [0.0; 6],
@@ -229,8 +228,8 @@ impl SerialTracker {
             &mut self.u,
         )?;
         // τθ̇_k := J⁺ u_k, with the position rows of J and u divided by the
-        // chain's length (the same solution when J has full row rank; the
-        // singularity test on σ_min then has no units).
+        // chain's length as a power of two (exact, so the same solution to
+        // the bit when undamped; the singularity test on σ_min has no units).
         let pd = self.config.task.position_dim();
         let jac = self.data.task_jacobian_mut(self.config.task);
         let s = self.inv_length;
@@ -246,24 +245,10 @@ impl SerialTracker {
             self.config.damping,
             &mut self.scratch,
         )?;
-        let (limits, chain) = (&self.limits, &self.chain);
-        let clamped = self.law.finish(
-            theta_k,
-            &self.theta_dot,
-            desired,
-            theta_next,
-            self.config.joint_limits,
-            |i| (limits[i].lower, limits[i].upper),
-            |i, value, min, max| ControlError::JointLimit {
-                joint: chain
-                    .actuated_joints()
-                    .nth(i)
-                    .map_or_else(String::new, |j| j.name.clone()),
-                value,
-                min,
-                max,
-            },
-        )?;
+        let clamped = self
+            .law
+            .finish(theta_k, &self.theta_dot, desired, theta_next)
+            .map_err(|e| self.named_limit(e))?;
         self.stats.record(clamped, info.damped(), info.sigma_min);
         Ok(StepInfo {
             position: self.data.tip_position(),
@@ -272,6 +257,38 @@ impl SerialTracker {
             damped: info.damped(),
             clamped,
         })
+    }
+}
+
+/// `1/L` rounded to the nearest power of two: scaling by it is exact in
+/// floating point, so an undamped solve gives the same bits as without it,
+/// and the singularity test is unit-free to within a factor of √2.
+fn inverse_length_scale(length: f64) -> f64 {
+    let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;
+    2f64.powi(-k)
+}
+
+impl SerialTracker {
+    /// A limit violation with the joint's name.
+    fn named_limit(&self, e: ControlError) -> ControlError {
+        match e {
+            ControlError::Core(CoreError::LimitViolation {
+                index,
+                value,
+                min,
+                max,
+            }) => ControlError::JointLimit {
+                joint: self
+                    .chain
+                    .actuated_joints()
+                    .nth(index)
+                    .map_or_else(String::new, |j| j.name.clone()),
+                value,
+                min,
+                max,
+            },
+            other => other,
+        }
     }
 }
 

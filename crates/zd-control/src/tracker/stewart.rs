@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use zd_core::StabilityPolicy;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 
-use super::law::{Law, TaskShape};
+use super::law::{Law, LawSpec, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
@@ -95,15 +95,19 @@ impl StewartTracker {
         config: StewartConfig,
         initial_pose: PlatformPose,
     ) -> Result<Self> {
-        let law = Law::new(
-            config.algorithm,
-            6,
-            SHAPE,
-            config.tau,
-            config.h,
-            config.derivative,
-            config.stability,
-        )?;
+        let legs = geometry
+            .leg_limits()
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.min, l.max));
+        let law = Law::new(LawSpec {
+            algorithm: config.algorithm,
+            shape: SHAPE,
+            tau: config.tau,
+            h: config.h,
+            derivative: config.derivative,
+            stability: config.stability,
+            limits: vec![legs; 6],
+            policy: config.leg_limits,
+        })?;
         check_vector("initial pose position", initial_pose.position.as_slice(), 3)?;
         check_vector("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
         Ok(Self {
@@ -230,21 +234,23 @@ impl StewartTracker {
         for (r, ld) in self.ldot.iter_mut().enumerate() {
             *ld = (0..6).map(|c| j[(r, c)] * self.u[c]).sum();
         }
-        let limits = self.geometry.leg_limits();
-        let clamped = self.law.finish(
-            &legs,
-            &self.ldot,
-            desired,
-            legs_next,
-            self.config.leg_limits,
-            |_| limits.map_or((None, None), |l| (Some(l.min), Some(l.max))),
-            |i, value, min, max| ControlError::LegLimit {
-                leg: i + 1,
-                value,
-                min,
-                max,
-            },
-        )?;
+        let clamped = self
+            .law
+            .finish(&legs, &self.ldot, desired, legs_next)
+            .map_err(|e| match e {
+                ControlError::Core(zd_core::CoreError::LimitViolation {
+                    index,
+                    value,
+                    min,
+                    max,
+                }) => ControlError::LegLimit {
+                    leg: index + 1,
+                    value,
+                    min,
+                    max,
+                },
+                other => other,
+            })?;
         self.pose = *pose_k;
         self.stats.record(clamped, false, f64::INFINITY);
         Ok(StepInfo {

@@ -52,6 +52,14 @@ impl JointLimits {
         self.upper.map_or(q, |u| q.min(u))
     }
 
+    /// `(lower, upper)`, with −∞ and +∞ where a limit is missing.
+    pub fn bounds(&self) -> (f64, f64) {
+        (
+            self.lower.unwrap_or(f64::NEG_INFINITY),
+            self.upper.unwrap_or(f64::INFINITY),
+        )
+    }
+
     /// The middle of the position limits, or 0 when either is missing.
     pub fn middle(&self) -> f64 {
         match (self.lower, self.upper) {

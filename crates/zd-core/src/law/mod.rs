@@ -1,0 +1,272 @@
+//! The one ZD law every solver and tracker steps with (docs/formulas.md,
+//! docs/tracking.md): the rate command `u = τ·ẋ_d − h·e` from an error and
+//! a feed-forward, and the step `x_{k+1}` from the formula, with limits,
+//! predicted first and committed only once the whole step has succeeded.
+//!
+//! NI (Newton iteration) is this law with Euler's formula, `h = 1` and no
+//! feed-forward: `x_{k+1} = x_k − J⁺ e_k`.
+
+mod gain;
+
+pub use gain::GainReport;
+
+use alloc::vec::Vec;
+
+use crate::backward::MAX_BACKWARD_ORDER;
+use crate::formula::{catalogue, Formula};
+use crate::stepper::{StabilityPolicy, Stepper};
+use crate::{CoreError, Result};
+
+/// Where the desired rate `τ·ẋ_d` (the feed-forward) comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Derivative {
+    /// Given: the path's analytic velocity, or the problem's `f_t`.
+    #[default]
+    Known,
+    /// Estimated from current and past samples by backward differences of
+    /// the formula's order (at most [`MAX_BACKWARD_ORDER`]).
+    Estimated,
+}
+
+/// What to do when a commanded input leaves its limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LimitPolicy {
+    /// Command it anyway.
+    Ignore,
+    /// Clamp it into the limits and count the clamp (the default).
+    #[default]
+    Clamp,
+    /// Refuse the step with [`CoreError::LimitViolation`].
+    Error,
+}
+
+/// NI, or ZD over a formula, for inputs of length `n`.
+#[derive(Clone, Debug)]
+pub struct Law {
+    stepper: Stepper<Vec<f64>>,
+    h: f64,
+    newton: bool,
+    gain: GainReport,
+}
+
+impl Law {
+    /// NI: Euler's formula with `h = 1` and no feed-forward.
+    ///
+    /// # Errors
+    /// None in practice (the Euler formula is in the catalogue).
+    pub fn newton(n: usize) -> Result<Self> {
+        let euler = catalogue("euler").ok_or(CoreError::DesignInfeasible {
+            reason: "the catalogue has no Euler formula",
+        })?;
+        Ok(Self {
+            stepper: Stepper::with_policy(euler, n, StabilityPolicy::AllowUnstable)?,
+            h: 1.0,
+            newton: true,
+            gain: GainReport::newton(),
+        })
+    }
+
+    /// ZD over `formula` at gain `h`: the one place where the gain and
+    /// 0-stability policy live. A 0-stable formula needs `h` inside a
+    /// stable interval; a 0-unstable one is refused unless `policy` is
+    /// [`StabilityPolicy::AllowUnstable`], and then any finite positive `h`
+    /// is taken (it has no stable range) and the gain report says so.
+    ///
+    /// # Errors
+    /// [`CoreError::ZeroUnstable`], [`CoreError::UnstableGain`],
+    /// [`CoreError::InvalidParameter`] for a non-finite or non-positive `h`.
+    pub fn zd(formula: Formula, n: usize, h: f64, policy: StabilityPolicy) -> Result<Self> {
+        let analysis = formula.analyze()?;
+        analysis.check_stability(policy)?;
+        match analysis.check_gain(h) {
+            // Accepted by opt-in above: a 0-unstable formula has no stable range.
+            Err(CoreError::UnstableGain { .. }) if !analysis.zero_stable() => {}
+            other => other?,
+        }
+        Ok(Self {
+            stepper: Stepper::with_policy(formula, n, StabilityPolicy::AllowUnstable)?,
+            h,
+            newton: false,
+            gain: GainReport::from_analysis(&analysis, h)?,
+        })
+    }
+
+    /// Whether this is NI (no feed-forward, `h = 1`).
+    pub fn is_newton(&self) -> bool {
+        self.newton
+    }
+
+    /// The gain `h` (1 for NI).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// The formula it steps with (Euler for NI).
+    pub fn formula(&self) -> &Formula {
+        self.stepper.formula()
+    }
+
+    /// The backward-difference order a feed-forward estimate needs: the
+    /// formula's order, at most [`MAX_BACKWARD_ORDER`] (1 for NI).
+    pub fn estimate_order(&self) -> usize {
+        if self.newton {
+            1
+        } else {
+            self.formula().order().min(MAX_BACKWARD_ORDER)
+        }
+    }
+
+    /// Where the gain sits in the formula's stability analysis.
+    pub fn gain_report(&self) -> GainReport {
+        self.gain
+    }
+
+    /// The rate command `u = τ·ẋ_d − h·e` into `u` (NI: `−e`; its
+    /// feed-forward is not read). Lengths as `e`.
+    pub fn rate(&self, e: &[f64], feed_forward: &[f64], u: &mut [f64]) {
+        if self.newton {
+            for (ui, ei) in u.iter_mut().zip(e) {
+                *ui = -ei;
+            }
+            return;
+        }
+        for ((ui, ei), fi) in u.iter_mut().zip(e).zip(feed_forward) {
+            *ui = fi - self.h * ei;
+        }
+    }
+
+    /// `x_{k+1}` into `next` from `x_k` and the input-rate term `τẋ_k`
+    /// (the formula, with Euler while its history is short), then the limit
+    /// policy with `limits[i] = (lower, upper)` (±∞ where there is none).
+    /// Returns how many inputs were clamped. Changes nothing: call
+    /// [`Law::commit`] once the whole step has succeeded.
+    ///
+    /// # Errors
+    /// [`CoreError::DimensionMismatch`] / [`CoreError::NotFinite`] for bad
+    /// inputs, [`CoreError::Diverged`] for a non-finite result,
+    /// [`CoreError::LimitViolation`] under [`LimitPolicy::Error`].
+    pub fn advance(
+        &self,
+        x_k: &[f64],
+        tau_xdot: &[f64],
+        limits: &[(f64, f64)],
+        policy: LimitPolicy,
+        next: &mut [f64],
+    ) -> Result<usize> {
+        self.stepper.predict(x_k, tau_xdot, next)?;
+        apply_limits(policy, limits, next)
+    }
+
+    /// Stores `x_k` as the newest past value (after [`Law::advance`]).
+    ///
+    /// # Errors
+    /// As [`Stepper::commit`].
+    pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
+        self.stepper.commit(x_k)
+    }
+
+    /// Forgets the history: the next step starts again with Euler.
+    pub fn reset(&mut self) {
+        self.stepper.reset();
+    }
+}
+
+/// Applies a limit policy to a command; returns how many entries were clamped.
+fn apply_limits(policy: LimitPolicy, limits: &[(f64, f64)], command: &mut [f64]) -> Result<usize> {
+    if policy == LimitPolicy::Ignore {
+        return Ok(0);
+    }
+    let mut clamped = 0;
+    for (index, (v, &(lo, hi))) in command.iter_mut().zip(limits).enumerate() {
+        if *v >= lo && *v <= hi {
+            continue;
+        }
+        if policy == LimitPolicy::Error {
+            return Err(CoreError::LimitViolation {
+                index,
+                value: *v,
+                min: lo,
+                max: hi,
+            });
+        }
+        *v = v.clamp(lo, hi);
+        clamped += 1;
+    }
+    Ok(clamped)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn newton_is_euler_with_unit_gain_and_no_feed_forward() {
+        let mut law = Law::newton(2).unwrap();
+        let mut u = [0.0; 2];
+        law.rate(&[0.5, -0.25], &[9.0, 9.0], &mut u);
+        assert_eq!(u, [-0.5, 0.25]);
+        let mut next = [0.0; 2];
+        let inf = (f64::NEG_INFINITY, f64::INFINITY);
+        law.advance(&[1.0, 2.0], &u, &[inf; 2], LimitPolicy::Clamp, &mut next)
+            .unwrap();
+        assert_eq!(next, [0.5, 2.25]);
+        law.commit(&[1.0, 2.0]).unwrap();
+        assert!(law.gain_report().cautions().is_empty());
+    }
+
+    #[test]
+    fn limits_clamp_or_refuse() {
+        let law = Law::zd(
+            catalogue("ZD-I").unwrap(),
+            2,
+            0.1,
+            StabilityPolicy::default(),
+        )
+        .unwrap();
+        let limits = [(-1.0, 1.0), (f64::NEG_INFINITY, f64::INFINITY)];
+        let mut next = [0.0; 2];
+        let n = law
+            .advance(
+                &[0.9, 5.0],
+                &[0.5, 5.0],
+                &limits,
+                LimitPolicy::Clamp,
+                &mut next,
+            )
+            .unwrap();
+        assert_eq!((n, next), (1, [1.0, 10.0]));
+        let e = law
+            .advance(
+                &[0.9, 5.0],
+                &[0.5, 5.0],
+                &limits,
+                LimitPolicy::Error,
+                &mut next,
+            )
+            .unwrap_err();
+        assert_eq!(
+            e,
+            CoreError::LimitViolation {
+                index: 0,
+                value: 1.4,
+                min: -1.0,
+                max: 1.0
+            }
+        );
+    }
+
+    #[test]
+    fn the_gain_policy_is_one_for_all() {
+        let zd3 = catalogue("ZD-III").unwrap();
+        assert!(matches!(
+            Law::zd(zd3, 1, 0.3, StabilityPolicy::default()),
+            Err(CoreError::UnstableGain { .. })
+        ));
+        // A 0-unstable formula by opt-in takes any finite positive gain.
+        let bad = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
+        assert!(Law::zd(bad, 1, 0.1, StabilityPolicy::default()).is_err());
+        let law = Law::zd(bad, 1, 5.0, StabilityPolicy::AllowUnstable).unwrap();
+        assert!(law.gain_report().zero_unstable);
+        assert!(Law::zd(bad, 1, -1.0, StabilityPolicy::AllowUnstable).is_err());
+    }
+}
