@@ -70,7 +70,27 @@ pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
         let angle = core::f64::consts::TAU * (j as f64 + 0.25) / degree as f64 + 0.4;
         *zj = Complex64::from_polar(radius, angle);
     }
-    let mut converged = false;
+    let converged = aberth(monic, z);
+    polish(monic, z);
+    if !converged {
+        // Multiple roots converge linearly; accept when residuals are small.
+        let scale: f64 = monic.iter().map(|c| c.abs()).sum();
+        let ok = z.iter().all(|zi| {
+            let r = eval(monic, *zi).norm();
+            r.is_finite() && r <= 1e-10 * scale * libm::pow(zi.norm().max(1.0), degree as f64)
+        });
+        if !ok {
+            return Err(CoreError::RootsNotConverged { degree });
+        }
+    }
+    sort_roots(z);
+    Ok(degree)
+}
+
+/// Aberth–Ehrlich iterations on the monic polynomial from the starting
+/// points in `z` (at most 500 sweeps); whether the steps fell below 1e-15.
+fn aberth(monic: &[f64], z: &mut [Complex64]) -> bool {
+    let degree = z.len();
     for _ in 0..500 {
         let mut max_step: f64 = 0.0;
         for i in 0..degree {
@@ -96,11 +116,15 @@ pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
             max_step = max_step.max(step.norm() / z[i].norm().max(1e-300));
         }
         if max_step < 1e-15 {
-            converged = true;
-            break;
+            return true;
         }
     }
-    // Newton polishing on the monic polynomial.
+    false
+}
+
+/// Newton polishing of each root on the monic polynomial, and negligible
+/// imaginary parts snapped to 0 (the polynomial is real).
+fn polish(monic: &[f64], z: &mut [Complex64]) {
     for zi in z.iter_mut() {
         for _ in 0..3 {
             let (p, dp) = eval_with_derivative(monic, *zi);
@@ -118,19 +142,6 @@ pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
             zi.im = 0.0;
         }
     }
-    if !converged {
-        // Multiple roots converge linearly; accept when residuals are small.
-        let scale: f64 = monic.iter().map(|c| c.abs()).sum();
-        let ok = z.iter().all(|zi| {
-            let r = eval(monic, *zi).norm();
-            r.is_finite() && r <= 1e-10 * scale * libm::pow(zi.norm().max(1.0), degree as f64)
-        });
-        if !ok {
-            return Err(CoreError::RootsNotConverged { degree });
-        }
-    }
-    sort_roots(z);
-    Ok(degree)
 }
 
 /// Sorts roots by decreasing modulus, then by increasing argument.

@@ -8,8 +8,8 @@ use clap::Args;
 use serde::Serialize;
 use zd_control::path::{Circle, FixedOrientation};
 use zd_control::{
-    run_closed_loop, Algorithm, RunOptions, SerialTracker, StewartConfig, StewartTracker,
-    TrackerConfig,
+    run_closed_loop, Algorithm, RunOptions, RunSummary, SerialTracker, StewartConfig,
+    StewartTracker, TrackerConfig,
 };
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 use zd_kinematics::Task;
@@ -70,6 +70,76 @@ struct Report {
     fits_tau: bool,
 }
 
+/// The default Stewart platform on a 2 cm circle from home.
+fn stewart(args: &BenchArgs, algorithm: Algorithm, options: RunOptions) -> Result<RunSummary> {
+    let mut c = StewartConfig::new(algorithm, args.tau);
+    c.h = args.h;
+    let home = PlatformPose::home();
+    let mut t = StewartTracker::new(StewartGeometry::default(), c, home)?;
+    let legs = t.legs_at(&home)?;
+    let path = FixedOrientation {
+        path: Circle::through(home.position, 0.02, 2.0)?,
+        rotation: home.rotation,
+    };
+    Ok(run_closed_loop(&mut t, &path, &legs, options)?)
+}
+
+/// The user's arm on a 2 cm circle from `--q0` (or mid-range), holding
+/// its start orientation: the summary, the task's name and the joints.
+fn serial(
+    args: &BenchArgs,
+    algorithm: Algorithm,
+    options: RunOptions,
+) -> Result<(RunSummary, String, usize)> {
+    let urdf = args
+        .urdf
+        .as_deref()
+        .context("--urdf is required (or use `zd bench stewart`)")?;
+    let chain = load_chain(urdf, args.base.as_deref(), args.tip.as_deref())?;
+    let task = Task::parse(&args.task).with_context(|| {
+        format!(
+            "--task: {:?} is not one of planar, position, pose",
+            args.task
+        )
+    })?;
+    let n = chain.dof();
+    let q0 = match &args.q0 {
+        Some(text) => {
+            let q = parse_list("--q0", text)?;
+            anyhow::ensure!(
+                q.len() == n,
+                "--q0 has {} values but the chain has {n} actuated joints",
+                q.len()
+            );
+            q
+        }
+        None => chain.middle_configuration(),
+    };
+    chain
+        .check_limits(&q0)
+        .map_err(|e| anyhow::anyhow!("--q0: {e}"))?;
+    let mut data = chain.data();
+    chain.forward_kinematics(&mut data, &q0)?;
+    let path = FixedOrientation {
+        path: Circle::through(data.tip_position(), 0.02, 2.0)?,
+        rotation: *data.tip_rotation(),
+    };
+    let mut c = TrackerConfig::new(algorithm, task, args.tau);
+    c.h = args.h;
+    c.underactuated = args.underactuated;
+    let mut t = SerialTracker::new(chain, c).map_err(|e| match e {
+        zd_control::ControlError::Underactuated { .. } => {
+            anyhow::anyhow!("--task: {e} (--underactuated accepts it)")
+        }
+        other => other.into(),
+    })?;
+    Ok((
+        run_closed_loop(&mut t, &path, &q0, options)?,
+        task.name().to_string(),
+        n,
+    ))
+}
+
 /// Runs `zd bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
     let algorithm = Algorithm::parse(&args.algorithm)
@@ -93,73 +163,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
             if args.urdf.is_some() {
                 bail!("--urdf: not used with `zd bench stewart`");
             }
-            let mut c = StewartConfig::new(algorithm, args.tau);
-            c.h = args.h;
-            let home = PlatformPose::home();
-            let mut t = StewartTracker::new(StewartGeometry::default(), c, home)?;
-            let legs = t.legs_at(&home)?;
-            let path = FixedOrientation {
-                path: Circle::through(home.position, 0.02, 2.0)?,
-                rotation: home.rotation,
-            };
-            (
-                run_closed_loop(&mut t, &path, &legs, options)?,
-                "pose".to_string(),
-                6,
-            )
+            (stewart(&args, algorithm, options)?, "pose".to_string(), 6)
         }
         Some(other) => bail!(
             "unknown bench target {other:?}; use `zd bench stewart` or `zd bench --urdf FILE`"
         ),
-        None => {
-            let urdf = args
-                .urdf
-                .as_deref()
-                .context("--urdf is required (or use `zd bench stewart`)")?;
-            let chain = load_chain(urdf, args.base.as_deref(), args.tip.as_deref())?;
-            let task = Task::parse(&args.task).with_context(|| {
-                format!(
-                    "--task: {:?} is not one of planar, position, pose",
-                    args.task
-                )
-            })?;
-            let n = chain.dof();
-            let q0 = match &args.q0 {
-                Some(text) => {
-                    let q = parse_list("--q0", text)?;
-                    anyhow::ensure!(
-                        q.len() == n,
-                        "--q0 has {} values but the chain has {n} actuated joints",
-                        q.len()
-                    );
-                    q
-                }
-                None => chain.middle_configuration(),
-            };
-            chain
-                .check_limits(&q0)
-                .map_err(|e| anyhow::anyhow!("--q0: {e}"))?;
-            let mut data = chain.data();
-            chain.forward_kinematics(&mut data, &q0)?;
-            let path = FixedOrientation {
-                path: Circle::through(data.tip_position(), 0.02, 2.0)?,
-                rotation: *data.tip_rotation(),
-            };
-            let mut c = TrackerConfig::new(algorithm, task, args.tau);
-            c.h = args.h;
-            c.underactuated = args.underactuated;
-            let mut t = SerialTracker::new(chain, c).map_err(|e| match e {
-                zd_control::ControlError::Underactuated { .. } => {
-                    anyhow::anyhow!("--task: {e} (--underactuated accepts it)")
-                }
-                other => other.into(),
-            })?;
-            (
-                run_closed_loop(&mut t, &path, &q0, options)?,
-                task.name().to_string(),
-                n,
-            )
-        }
+        None => serial(&args, algorithm, options)?,
     };
     let timing = summary.timing;
     let report = Report {

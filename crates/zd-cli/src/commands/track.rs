@@ -117,7 +117,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
             bail!("--plot {}: only .svg output is supported", p.display());
         }
     }
-    let scenario = Scenario::load(&args.scenario)?;
+    let mut scenario = Scenario::load(&args.scenario)?;
     // Open the output files first: a missing or read-only folder fails now,
     // not after the runs.
     let mut csv = args.csv.as_deref().map(CsvSink::create).transpose()?;
@@ -128,81 +128,99 @@ pub fn run(args: TrackArgs) -> Result<()> {
             std::fs::File::create(p).with_context(|| format!("--plot: cannot create {}", shown(p)))
         })
         .transpose()?;
-    let tolerance = scenario.tolerance();
-    let mut runs = Vec::new();
-    let first_tau = scenario.taus[0];
-    for algorithm in &scenario.algorithms {
-        for &tau in &scenario.taus {
-            let (mut tracker, x0) = scenario.tracker(*algorithm, tau)?;
-            let keep = (plot_file.is_some() && tau == first_tau)
-                .then(|| Decimator::new(scenario.duration / tau));
-            let mut keep = keep;
-            let mut outcome = run_closed_loop_observed(
-                tracker.as_mut(),
-                &*scenario.path,
-                &x0,
-                RunOptions {
-                    duration: scenario.duration,
-                    record_trace: false,
-                    tolerance: Some(tolerance),
-                },
-                &mut |row| {
-                    if let Some(c) = &mut csv {
-                        c.row(algorithm.name(), tau, row);
-                    }
-                    if let Some(d) = &mut keep {
-                        d.push(row);
-                    }
-                },
-            )
-            .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
-            if let (Some(d), Ok(r)) = (keep, &mut outcome) {
-                r.trace = Some(d.trace);
-            }
-            runs.push(Run {
-                algorithm: algorithm.name(),
-                tau,
-                outcome,
-            });
-        }
-    }
+    let runs = run_all(&mut scenario, csv.as_mut(), plot_file.is_some());
     // The results first, so that a failed write never loses them.
     if args.json {
-        let rows: Vec<RunJson> = runs.iter().map(Run::json).collect();
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&serde_json::json!({
-                "scenario": shown(&scenario.file),
-                "tolerance": tolerance.position,
-                "tolerance_rad": tolerance.orientation,
-                "warnings": scenario.warnings(),
-                "runs": rows,
-            }))?
-        );
+        print_json(&scenario, &runs)?;
     } else {
-        print_table(&scenario, &runs, tolerance);
+        print_table(&scenario, &runs, scenario.tolerance());
     }
     if let Some(c) = csv {
         c.finish()?;
     }
-    if let (Some(mut file), Some(path)) = (plot_file, &args.plot) {
-        let drawn: Vec<RunSummary> = runs
-            .iter()
-            .filter_map(|r| r.outcome.as_ref().ok())
-            .filter(|r| r.trace.is_some())
-            .cloned()
-            .collect();
-        if drawn.is_empty() {
-            bail!("--plot: no run at the first tau finished; nothing to draw");
-        }
-        let svg = figure(&scenario, &drawn)?;
-        std::io::Write::write_all(&mut file, svg.as_bytes())
-            .with_context(|| format!("--plot: writing {}", shown(path)))?;
+    if let (Some(file), Some(path)) = (plot_file, &args.plot) {
+        write_plot(&scenario, &runs, file, path)?;
     }
     if runs.iter().any(|r| r.verdict() == Verdict::Failed) {
         return Err(RunsFailed.into());
     }
     Ok(())
+}
+
+/// Every run of the scenario, streaming rows to the CSV and keeping a
+/// decimated trace of the runs at the first τ when a plot is asked for.
+fn run_all(scenario: &mut Scenario, mut csv: Option<&mut CsvSink>, plot: bool) -> Vec<Run> {
+    let options = RunOptions {
+        duration: scenario.duration,
+        record_trace: false,
+        tolerance: Some(scenario.tolerance()),
+    };
+    let first_tau = scenario.taus[0];
+    let mut runs = Vec::new();
+    for mut prepared in scenario.take_runs() {
+        let (name, tau) = (prepared.algorithm.name(), prepared.tau);
+        let mut keep = (plot && tau == first_tau).then(|| Decimator::new(options.duration / tau));
+        let mut outcome = run_closed_loop_observed(
+            prepared.tracker.as_mut(),
+            &*scenario.path,
+            &prepared.x0,
+            options,
+            &mut |row| {
+                if let Some(c) = csv.as_deref_mut() {
+                    c.row(name, tau, row);
+                }
+                if let Some(d) = &mut keep {
+                    d.push(row);
+                }
+            },
+        )
+        .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
+        if let (Some(d), Ok(r)) = (keep, &mut outcome) {
+            r.trace = Some(d.trace);
+        }
+        runs.push(Run {
+            algorithm: name,
+            tau,
+            outcome,
+        });
+    }
+    runs
+}
+
+fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
+    let tolerance = scenario.tolerance();
+    let rows: Vec<RunJson> = runs.iter().map(Run::json).collect();
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&serde_json::json!({
+            "scenario": shown(&scenario.file),
+            "tolerance": tolerance.position,
+            "tolerance_rad": tolerance.orientation,
+            "warnings": scenario.warnings(),
+            "runs": rows,
+        }))?
+    );
+    Ok(())
+}
+
+fn write_plot(
+    scenario: &Scenario,
+    runs: &[Run],
+    mut file: std::fs::File,
+    path: &Path,
+) -> Result<()> {
+    let drawn: Vec<RunSummary> = runs
+        .iter()
+        .filter_map(|r| r.outcome.as_ref().ok())
+        .filter(|r| r.trace.is_some())
+        .cloned()
+        .collect();
+    if drawn.is_empty() {
+        bail!("--plot: no run at the first tau finished; nothing to draw");
+    }
+    let svg = figure(scenario, &drawn)?;
+    std::io::Write::write_all(&mut file, svg.as_bytes())
+        .with_context(|| format!("--plot: writing {}", shown(path)))
 }
 
 fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {

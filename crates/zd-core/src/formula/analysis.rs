@@ -315,6 +315,15 @@ impl CharPoly {
     /// `h(ω) = −P(e^{iω}) e^{−i(N−2)ω}`. Between consecutive such values the
     /// verdict is constant and is read off the spectral radius at a midpoint.
     pub fn stable_intervals(&self) -> Result<([GainInterval; MAX_INTERVALS], usize)> {
+        let (mut critical, n_crit) = self.critical_gains();
+        let crit = &mut critical[..n_crit];
+        crit.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
+        self.intervals_between(crit)
+    }
+
+    /// The positive real values of the boundary locus `h(ω)`, `ω ∈ (0, π]`:
+    /// sign changes of `Im h` found on a grid and refined by bisection.
+    fn critical_gains(&self) -> ([f64; 4 * MAX_INSTANTS + 2], usize) {
         let p = self.coeffs();
         let shift = (self.n - 2) as f64;
         let locus = |w: f64| -> Complex64 {
@@ -346,42 +355,27 @@ impl CharPoly {
                 z = Complex64::from_polar(1.0, j as f64 * step);
                 zs = Complex64::from_polar(1.0, -shift * j as f64 * step);
             }
-            let w = if j == LOCUS_SAMPLES {
-                pi
-            } else {
-                j as f64 * step
-            };
             if j == LOCUS_SAMPLES {
                 // Im h(π) = 0 exactly for a real polynomial.
                 push(locus(pi).re, &mut critical);
                 break;
             }
+            let w = j as f64 * step;
             let im = (-poly::eval(p, z) * zs).im;
             if im == 0.0 {
                 push(locus(w).re, &mut critical);
             } else if im_prev != 0.0 && (im < 0.0) != (im_prev < 0.0) {
-                let (mut a, mut b, mut fa) = (w_prev, w, im_prev);
-                for _ in 0..200 {
-                    let m = 0.5 * (a + b);
-                    if m <= a || m >= b {
-                        break;
-                    }
-                    let fm = locus(m).im;
-                    if (fm < 0.0) == (fa < 0.0) {
-                        a = m;
-                        fa = fm;
-                    } else {
-                        b = m;
-                    }
-                }
-                push(locus(0.5 * (a + b)).re, &mut critical);
+                push(locus(bisect(&locus, w_prev, w, im_prev)).re, &mut critical);
             }
             w_prev = w;
             im_prev = im;
         }
-        let crit = &mut critical[..n_crit];
-        crit.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
-        // Walk the intervals between consecutive critical values.
+        (critical, n_crit)
+    }
+
+    /// The stable intervals between consecutive critical gains (sorted),
+    /// each verdict read off the spectral radius at a midpoint.
+    fn intervals_between(&self, crit: &[f64]) -> Result<([GainInterval; MAX_INTERVALS], usize)> {
         let mut out = [GainInterval { lo: 0.0, hi: 0.0 }; MAX_INTERVALS];
         let mut count = 0;
         let mut lo = 0.0;
@@ -498,6 +492,24 @@ fn root_condition(roots: &[Complex64]) -> bool {
     })
 }
 
+/// The zero of `Im locus` in `[a, b]` where it changes sign (`fa` its value
+/// at `a`), by bisection to the last bit (at most 200 halvings).
+fn bisect(locus: &impl Fn(f64) -> Complex64, mut a: f64, mut b: f64, mut fa: f64) -> f64 {
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        let fm = locus(m).im;
+        if (fm < 0.0) == (fa < 0.0) {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -313,82 +313,114 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
             reason: "must lie in (0, 1]",
         });
     }
-    let d = family.dimension();
     let radius = req.objective == Objective::Radius;
     let mut evaluations = 0usize;
-    let mut score = |t: &[f64]| -> Result<f64> {
-        evaluations += 1;
-        Ok(family
-            .evaluate(t, radius)?
-            .score(req.objective, req.max_parasitic))
+    let (best, best_t) = {
+        let mut score = |t: &[f64]| -> Result<f64> {
+            evaluations += 1;
+            Ok(family
+                .evaluate(t, radius)?
+                .score(req.objective, req.max_parasitic))
+        };
+        search(&family, req, &mut score)?
     };
-    let mut best_t = vec![0.0; d];
-    let mut best = score(&best_t)?;
-    if d > 0 {
-        // Natural scale of each free parameter: its basis direction has
-        // entries up to ‖e_k‖∞, so t_k of about 3/‖e_k‖∞ already changes the
-        // coefficients by O(1).
-        let scale: Vec<f64> = family
-            .basis
-            .iter()
-            .map(|e| {
-                3.0 / e
-                    .iter()
-                    .fold(0.0f64, |m, r| m.max(rational::to_f64(*r).abs()))
-                    .max(1.0)
-            })
-            .collect();
-        // Seeded global sampling.
-        let mut rng = SplitMix(req.seed ^ 0x5EED_0FF0_4D1A);
-        let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
-        for _ in 0..req.samples.max(1) {
-            let t: Vec<f64> = scale
-                .iter()
-                .map(|s| s * (2.0 * rng.next_f64() - 1.0))
-                .collect();
-            let s = score(&t)?;
-            starts.push((s, t));
-        }
-        starts.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap_or(core::cmp::Ordering::Equal));
-        starts.truncate(6);
-        // Compass search from each start, with a budget per start.
-        for (s0, t0) in starts {
-            let (mut s, mut t) = (s0, t0);
-            let mut step = 0.05;
-            let mut moves = 0;
-            while step > 1e-7 && moves < 4000 {
-                let mut improved = false;
-                for k in 0..d {
-                    for dir in [1.0, -1.0] {
-                        let mut c = t.clone();
-                        c[k] += dir * step * scale[k];
-                        let sc = score(&c)?;
-                        if sc > s {
-                            s = sc;
-                            t = c;
-                            improved = true;
-                        }
-                    }
-                }
-                moves += 1;
-                if !improved {
-                    step *= 0.5;
-                }
-            }
-            if s > best {
-                best = s;
-                best_t = t;
-            }
-        }
-    }
     if best <= -10.0 {
         return Err(CoreError::DesignInfeasible {
             reason: "no 0-stable member with a stable gain range was found (within the parasitic-root bound)",
         });
     }
-    // Round to a common denominator and re-check exactly: the first
-    // denominator within 0.5 % of the searched objective wins; failing
-    // that, the best rounding within 10 %.
+    round_exactly(&family, req, &best_t, best, evaluations)
+}
+
+/// A score of the family's parameters (higher is better).
+type Score<'a> = dyn FnMut(&[f64]) -> Result<f64> + 'a;
+
+/// The best parameters found: seeded global sampling, then a compass
+/// search from the six best samples.
+fn search(family: &Family, req: &DesignRequest, score: &mut Score<'_>) -> Result<(f64, Vec<f64>)> {
+    let d = family.dimension();
+    let mut best_t = vec![0.0; d];
+    let mut best = score(&best_t)?;
+    if d == 0 {
+        return Ok((best, best_t));
+    }
+    // Natural scale of each free parameter: its basis direction has
+    // entries up to ‖e_k‖∞, so t_k of about 3/‖e_k‖∞ already changes the
+    // coefficients by O(1).
+    let scale: Vec<f64> = family
+        .basis
+        .iter()
+        .map(|e| {
+            3.0 / e
+                .iter()
+                .fold(0.0f64, |m, r| m.max(rational::to_f64(*r).abs()))
+                .max(1.0)
+        })
+        .collect();
+    // Seeded global sampling.
+    let mut rng = SplitMix(req.seed ^ 0x5EED_0FF0_4D1A);
+    let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
+    for _ in 0..req.samples.max(1) {
+        let t: Vec<f64> = scale
+            .iter()
+            .map(|s| s * (2.0 * rng.next_f64() - 1.0))
+            .collect();
+        let s = score(&t)?;
+        starts.push((s, t));
+    }
+    starts.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap_or(core::cmp::Ordering::Equal));
+    starts.truncate(6);
+    for (s0, t0) in starts {
+        let (s, t) = compass(score, s0, t0, &scale)?;
+        if s > best {
+            best = s;
+            best_t = t;
+        }
+    }
+    Ok((best, best_t))
+}
+
+/// Compass search from `(s, t)`, with a budget of 4000 sweeps.
+fn compass(
+    score: &mut Score<'_>,
+    mut s: f64,
+    mut t: Vec<f64>,
+    scale: &[f64],
+) -> Result<(f64, Vec<f64>)> {
+    let mut step = 0.05;
+    let mut moves = 0;
+    while step > 1e-7 && moves < 4000 {
+        let mut improved = false;
+        for k in 0..t.len() {
+            for dir in [1.0, -1.0] {
+                let mut c = t.clone();
+                c[k] += dir * step * scale[k];
+                let sc = score(&c)?;
+                if sc > s {
+                    s = sc;
+                    t = c;
+                    improved = true;
+                }
+            }
+        }
+        moves += 1;
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    Ok((s, t))
+}
+
+/// Rounds the searched parameters to a common denominator and re-checks
+/// exactly: the first denominator within 0.5 % of the searched objective
+/// wins; failing that, the best rounding within 10 %.
+fn round_exactly(
+    family: &Family,
+    req: &DesignRequest,
+    best_t: &[f64],
+    best: f64,
+    evaluations: usize,
+) -> Result<Design> {
     let mut fallback: Option<Design> = None;
     for den in 1..=req.max_denominator.max(1) {
         let t: Vec<Rational> = best_t

@@ -3,6 +3,9 @@
 //! validates the tree and extracts the base-to-tip chain.
 
 mod filter;
+mod tree;
+
+use tree::Tree;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -130,208 +133,20 @@ fn kind_name(kind: &urdf_rs::JointType) -> &'static str {
 }
 
 fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
-    if robot.links.is_empty() {
-        return Err(KinematicsError::Urdf {
-            message: "the robot has no <link> elements".into(),
-        });
-    }
+    let tree = Tree::new(robot)?;
+    let base = tree.base(spec)?;
+    let tip = tree.tip(spec, &base)?;
+    let path = tree.path(&base, &tip);
     let mut warnings = Vec::new();
-    // Names unique; every joint refers to existing links; tree structure.
-    let mut links: HashMap<&str, usize> = HashMap::new();
-    for (i, l) in robot.links.iter().enumerate() {
-        if links.insert(l.name.as_str(), i).is_some() {
-            return Err(KinematicsError::DuplicateLink {
-                name: l.name.clone(),
-            });
-        }
-    }
-    let mut joint_names: HashMap<&str, usize> = HashMap::new();
-    let mut parent_joint: HashMap<&str, usize> = HashMap::new();
-    for (i, j) in robot.joints.iter().enumerate() {
-        if joint_names.insert(j.name.as_str(), i).is_some() {
-            return Err(KinematicsError::DuplicateJoint {
-                name: j.name.clone(),
-            });
-        }
-        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
-            if !links.contains_key(link.as_str()) {
-                return Err(KinematicsError::MissingLink {
-                    joint: j.name.clone(),
-                    role,
-                    link: link.clone(),
-                });
-            }
-        }
-        if let Some(&other) = parent_joint.get(j.child.link.as_str()) {
-            return Err(KinematicsError::MultipleParents {
-                link: j.child.link.clone(),
-                first: robot.joints[other].name.clone(),
-                second: j.name.clone(),
-            });
-        }
-        parent_joint.insert(j.child.link.as_str(), i);
-    }
-    // Cycles: walking up from any link must end at a root within #links steps.
-    for l in &robot.links {
-        let mut at = l.name.as_str();
-        let mut steps = 0;
-        while let Some(&j) = parent_joint.get(at) {
-            at = robot.joints[j].parent.link.as_str();
-            steps += 1;
-            if steps > robot.links.len() {
-                return Err(KinematicsError::Cycle {
-                    link: l.name.clone(),
-                });
-            }
-        }
-    }
-    let base = match &spec.base {
-        Some(b) => {
-            if !links.contains_key(b.as_str()) {
-                return Err(KinematicsError::UnknownLink { name: b.clone() });
-            }
-            b.clone()
-        }
-        None => {
-            let roots: Vec<String> = robot
-                .links
-                .iter()
-                .filter(|l| !parent_joint.contains_key(l.name.as_str()))
-                .map(|l| l.name.clone())
-                .collect();
-            if roots.len() != 1 {
-                return Err(KinematicsError::AmbiguousRoot { roots });
-            }
-            roots[0].clone()
-        }
-    };
-    let is_below = |link: &str, ancestor: &str| -> bool {
-        let mut at = link;
-        loop {
-            if at == ancestor {
-                return true;
-            }
-            match parent_joint.get(at) {
-                Some(&j) => at = robot.joints[j].parent.link.as_str(),
-                None => return false,
-            }
-        }
-    };
-    let tip = match &spec.tip {
-        Some(t) => {
-            if !links.contains_key(t.as_str()) {
-                return Err(KinematicsError::UnknownLink { name: t.clone() });
-            }
-            t.clone()
-        }
-        None => {
-            let has_child: std::collections::HashSet<&str> = robot
-                .joints
-                .iter()
-                .map(|j| j.parent.link.as_str())
-                .collect();
-            let leaves: Vec<String> = robot
-                .links
-                .iter()
-                .filter(|l| {
-                    !has_child.contains(l.name.as_str())
-                        && l.name != base
-                        && is_below(&l.name, &base)
-                })
-                .map(|l| l.name.clone())
-                .collect();
-            if leaves.is_empty() && !has_child.contains(base.as_str()) {
-                // Nothing below the base (a one-link object): a chain
-                // without joints, as the tree is.
-                base.clone()
-            } else if leaves.len() != 1 {
-                return Err(KinematicsError::AmbiguousTip {
-                    base: base.clone(),
-                    candidates: leaves,
-                });
-            } else {
-                leaves[0].clone()
-            }
-        }
-    };
-    if !is_below(&tip, &base) {
-        return Err(KinematicsError::TipNotBelowBase { base, tip });
-    }
-    // The joints from base to tip, in order.
-    let mut path = Vec::new();
-    let mut at = tip.as_str();
-    while at != base {
-        let j = parent_joint[at];
-        path.push(j);
-        at = robot.joints[j].parent.link.as_str();
-    }
-    path.reverse();
-
-    let mut joints: Vec<ChainJoint> = Vec::new();
-    let mut chain_links = vec![ChainLink {
-        name: base.clone(),
-        after_joint: None,
-        offset: nalgebra::Isometry3::identity(),
-        frame: Frame::identity(),
-    }];
-    let mut pending = Frame::identity();
-    for &ji in &path {
-        let j = &robot.joints[ji];
-        finite3(&j.origin.xyz.0, &j.name, "origin xyz")?;
-        finite3(&j.origin.rpy.0, &j.name, "origin rpy")?;
-        let origin = pending.compose(&Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0));
-        let kind = match j.joint_type {
-            urdf_rs::JointType::Fixed => {
-                pending = origin;
-                chain_links.push(ChainLink {
-                    name: j.child.link.clone(),
-                    after_joint: joints.len().checked_sub(1),
-                    offset: pending.to_isometry(),
-                    frame: pending,
-                });
-                continue;
-            }
-            urdf_rs::JointType::Revolute => JointKind::Revolute,
-            urdf_rs::JointType::Continuous => JointKind::Continuous,
-            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-            ref other => {
-                return Err(KinematicsError::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    kind: kind_name(other).into(),
-                })
-            }
-        };
-        finite3(&j.axis.xyz.0, &j.name, "axis")?;
-        let axis = Vector3::from(j.axis.xyz.0);
-        let norm = axis.norm();
-        if norm < 1e-12 {
-            return Err(KinematicsError::ZeroAxis {
-                joint: j.name.clone(),
-            });
-        }
-        let limits = limits_of(j, kind, &mut warnings)?;
-        joints.push(ChainJoint::new(
-            j.name.clone(),
-            kind,
-            axis / norm,
-            origin,
-            limits,
-        ));
-        chain_links.push(ChainLink {
-            name: j.child.link.clone(),
-            after_joint: Some(joints.len() - 1),
-            offset: nalgebra::Isometry3::identity(),
-            frame: Frame::identity(),
-        });
-        pending = Frame::identity();
-    }
+    let folded = fold(robot, &base, &path, &mut warnings)?;
+    let mut joints = folded.joints;
     let movable: Vec<&urdf_rs::Joint> = path
         .iter()
         .map(|&ji| &robot.joints[ji])
         .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
         .collect();
     let context = MimicContext {
-        all_joints: &joint_names,
+        all_joints: &tree.joints,
         base: &base,
         tip: &tip,
     };
@@ -342,15 +157,102 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
         base,
         tip,
         joints,
-        links: chain_links,
-        tip_offset: pending,
+        links: folded.links,
+        tip_offset: folded.tip_offset,
         tool: Frame::identity(),
-        tip_and_tool: pending,
+        tip_and_tool: folded.tip_offset,
         actuated,
         planar: None,
         warnings,
     }
     .with_fast_paths())
+}
+
+/// The chain's joints and links with fixed joints folded into the next
+/// movable joint's origin (or into the tip offset after the last one).
+struct Folded {
+    joints: Vec<ChainJoint>,
+    links: Vec<ChainLink>,
+    tip_offset: Frame,
+}
+
+/// Walks the joints from base to tip, folding fixed joints and reading
+/// each movable joint's kind, axis and limits.
+fn fold(
+    robot: &urdf_rs::Robot,
+    base: &str,
+    path: &[usize],
+    warnings: &mut Vec<String>,
+) -> Result<Folded> {
+    let mut joints: Vec<ChainJoint> = Vec::new();
+    let mut links = vec![ChainLink {
+        name: base.to_string(),
+        after_joint: None,
+        offset: nalgebra::Isometry3::identity(),
+        frame: Frame::identity(),
+    }];
+    let mut pending = Frame::identity();
+    for &ji in path {
+        let j = &robot.joints[ji];
+        finite3(&j.origin.xyz.0, &j.name, "origin xyz")?;
+        finite3(&j.origin.rpy.0, &j.name, "origin rpy")?;
+        let origin = pending.compose(&Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0));
+        let Some(kind) = movable_kind(j)? else {
+            pending = origin;
+            links.push(ChainLink {
+                name: j.child.link.clone(),
+                after_joint: joints.len().checked_sub(1),
+                offset: pending.to_isometry(),
+                frame: pending,
+            });
+            continue;
+        };
+        let axis = unit_axis(j)?;
+        let limits = limits_of(j, kind, warnings)?;
+        joints.push(ChainJoint::new(j.name.clone(), kind, axis, origin, limits));
+        links.push(ChainLink {
+            name: j.child.link.clone(),
+            after_joint: Some(joints.len() - 1),
+            offset: nalgebra::Isometry3::identity(),
+            frame: Frame::identity(),
+        });
+        pending = Frame::identity();
+    }
+    Ok(Folded {
+        joints,
+        links,
+        tip_offset: pending,
+    })
+}
+
+/// The kind of a movable joint, `None` for a fixed one; floating, planar
+/// and spherical joints cannot be part of a serial chain.
+fn movable_kind(j: &urdf_rs::Joint) -> Result<Option<JointKind>> {
+    Ok(Some(match j.joint_type {
+        urdf_rs::JointType::Fixed => return Ok(None),
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        ref other => {
+            return Err(KinematicsError::UnsupportedJoint {
+                joint: j.name.clone(),
+                kind: kind_name(other).into(),
+            })
+        }
+    }))
+}
+
+/// The joint's axis, normalised; a zero axis on a movable joint is an error.
+fn unit_axis(j: &urdf_rs::Joint) -> Result<Vector3<f64>> {
+    finite3(&j.axis.xyz.0, &j.name, "axis")?;
+    let axis = Vector3::from(j.axis.xyz.0);
+    let norm = axis.norm();
+    if norm < 1e-12 {
+        return Err(KinematicsError::ZeroAxis {
+            joint: j.name.clone(),
+        });
+    }
+    Ok(axis / norm)
 }
 
 /// What mimic resolution needs to know of the whole robot.

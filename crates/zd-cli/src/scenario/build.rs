@@ -1,0 +1,344 @@
+//! From the file as written to a scenario ready to run: every field checked
+//! and named in its error, the robot loaded, the path built, and every
+//! tracker built once (task size, gain range, formula stability) before
+//! anything runs.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Result};
+use nalgebra::{Matrix3, Vector3};
+use zd_control::run::{steps_shown, MAX_STEPS, MAX_TOTAL_STEPS};
+use zd_control::{Algorithm, ControlError, Derivative, LimitPolicy};
+use zd_core::Damping;
+use zd_kinematics::stewart::{PlatformPose, StewartData};
+use zd_kinematics::{ChainSpec, SerialChain, Task};
+
+use super::path::{build_path, check_aliasing};
+use super::schema::ScenarioFile;
+use super::{PreparedRun, Robot, Scenario};
+
+/// The robot with the pose its paths start from.
+struct Start {
+    robot: Robot,
+    limits: LimitPolicy,
+    position: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    task: Task,
+}
+
+impl Scenario {
+    pub(super) fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
+        let taus = taus_of(&s.tau)?;
+        check_run_length(&taus, s.duration, s.algorithms.len())?;
+        let h = s.h.unwrap_or(0.1);
+        if !h.is_finite() || h <= 0.0 {
+            bail!("h = {h}: must be finite and positive");
+        }
+        let algorithms = algorithms_of(&s.algorithms)?;
+        let start = match s.robot.as_deref() {
+            None | Some("serial") => serial_robot(&s, dir)?,
+            Some("stewart") => stewart_robot(&s)?,
+            Some(other) => bail!("robot: {other:?} is not one of serial, stewart"),
+        };
+        let stewart = matches!(start.robot, Robot::Stewart { .. });
+        let (path, velocity_known) = build_path(
+            &s.path,
+            dir,
+            (start.task, s.duration),
+            start.position,
+            start.rotation,
+            stewart,
+        )?;
+        check_aliasing(&*path, &taus)?;
+        if stewart && (s.underactuated.is_some() || s.damping.is_some()) {
+            bail!("underactuated, [damping]: only for serial arms");
+        }
+        let mut scenario = Self {
+            robot: start.robot,
+            taus,
+            duration: s.duration,
+            h,
+            algorithms,
+            derivative: derivative_of(s.derivative.as_deref(), velocity_known)?,
+            limits: start.limits,
+            path,
+            tolerance: (
+                positive("tolerance", s.tolerance)?,
+                positive("tolerance_rad", s.tolerance_rad)?,
+            ),
+            underactuated: s.underactuated.unwrap_or(false),
+            damping: s
+                .damping
+                .map(|d| d.build())
+                .transpose()?
+                .unwrap_or(Damping::DEFAULT),
+            file: PathBuf::new(),
+            prepared: Vec::new(),
+        };
+        scenario.prepared = scenario.prepare(&s.algorithms)?;
+        Ok(scenario)
+    }
+
+    /// Every tracker of the scenario, built once, in run order.
+    fn prepare(&self, names: &[String]) -> Result<Vec<PreparedRun>> {
+        let mut runs = Vec::new();
+        for (&algorithm, name) in self.algorithms.iter().zip(names) {
+            for &tau in &self.taus {
+                let (tracker, x0) = self.tracker(algorithm, tau).map_err(|e| match e {
+                    ControlError::Underactuated { .. } => anyhow!("task: {e}"),
+                    ControlError::Core(_) => anyhow!("h: {name}: {e}"),
+                    other => anyhow!("{name}: {other}"),
+                })?;
+                runs.push(PreparedRun {
+                    algorithm,
+                    tau,
+                    tracker,
+                    x0,
+                });
+            }
+        }
+        Ok(runs)
+    }
+}
+
+/// The sampling gaps as written: one number or a list of numbers.
+fn taus_of(v: &toml::Value) -> Result<Vec<f64>> {
+    let number = |v: &toml::Value, at: &str| match v {
+        toml::Value::Float(x) => Ok(*x),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        other => bail!(
+            "tau{at}: expected a number of seconds, got a {}",
+            other.type_str()
+        ),
+    };
+    let taus = match v {
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(x, &format!("[{i}]")))
+            .collect::<Result<Vec<_>>>()?,
+        one => vec![number(one, "")?],
+    };
+    if taus.is_empty() {
+        bail!("tau: the list is empty");
+    }
+    for (i, t) in taus.iter().enumerate() {
+        if !t.is_finite() || *t <= 0.0 {
+            bail!("tau[{i}] = {t}: must be finite and positive (seconds)");
+        }
+    }
+    Ok(taus)
+}
+
+/// The duration, and the update counts per run and in all.
+fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()> {
+    if !duration.is_finite() || duration <= 0.0 {
+        bail!("duration = {duration}: must be finite and positive (seconds)");
+    }
+    let mut total = 0.0;
+    for &t in taus {
+        let steps = (duration / t).round();
+        if !(2.0..=MAX_STEPS).contains(&steps) {
+            bail!(
+                "duration / tau = {} updates for tau = {t:e} s: need between 2 and {MAX_STEPS:e}",
+                steps_shown(duration / t)
+            );
+        }
+        total += steps;
+    }
+    let total = total * algorithms as f64;
+    if total > MAX_TOTAL_STEPS {
+        bail!(
+            "the scenario asks for {} updates in all ({algorithms} algorithms x {} values of tau); the most is {MAX_TOTAL_STEPS:e}: shorten duration or the lists",
+            steps_shown(total),
+            taus.len()
+        );
+    }
+    Ok(())
+}
+
+fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
+    if names.is_empty() {
+        bail!("algorithms: the list is empty");
+    }
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            Algorithm::parse(name).ok_or_else(|| {
+                let known: Vec<&str> = std::iter::once("NI")
+                    .chain(
+                        zd_core::CATALOGUE
+                            .iter()
+                            .flat_map(|e| [e.algorithm, e.name]),
+                    )
+                    .collect();
+                anyhow!(
+                    "algorithms[{i}]: unknown algorithm {name:?}; known: {}",
+                    known.join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+fn limit_policy(field: &str, v: Option<&str>) -> Result<LimitPolicy> {
+    Ok(match v {
+        None | Some("clamp") => LimitPolicy::Clamp,
+        Some("ignore") => LimitPolicy::Ignore,
+        Some("error") => LimitPolicy::Error,
+        Some(other) => bail!("{field}: {other:?} is not one of ignore, clamp, error"),
+    })
+}
+
+fn derivative_of(v: Option<&str>, velocity_known: bool) -> Result<Derivative> {
+    Ok(match v {
+        None if velocity_known => Derivative::Known,
+        None => Derivative::Estimated,
+        Some("known") => Derivative::Known,
+        Some("unknown" | "estimated") => Derivative::Estimated,
+        Some(other) => bail!("derivative: {other:?} is not one of known, unknown (or estimated)"),
+    })
+}
+
+/// Keys that belong to the other kind of robot.
+fn refuse(fields: &[(&str, bool)], why: &str) -> Result<()> {
+    match fields.iter().find(|(_, given)| *given) {
+        Some((field, _)) => bail!("{field}: {why}"),
+        None => Ok(()),
+    }
+}
+
+fn serial_robot(s: &ScenarioFile, dir: &Path) -> Result<Start> {
+    refuse(
+        &[
+            ("pose0", s.pose0.is_some()),
+            ("geometry", s.geometry.is_some()),
+            ("leg_limits", s.leg_limits.is_some()),
+        ],
+        "only for robot = \"stewart\"",
+    )?;
+    let urdf = dir.join(
+        s.urdf
+            .as_deref()
+            .ok_or_else(|| anyhow!("urdf: required for a serial arm"))?,
+    );
+    let chain =
+        SerialChain::from_urdf_file(&urdf, &ChainSpec::new(s.base.as_deref(), s.tip.as_deref()))
+            .map_err(|e| anyhow!("urdf: {e}"))?;
+    let task_name = s
+        .task
+        .as_deref()
+        .ok_or_else(|| anyhow!("task: required for a serial arm (planar, position or pose)"))?;
+    let task = Task::parse(task_name)
+        .ok_or_else(|| anyhow!("task: {task_name:?} is not one of planar, position, pose"))?;
+    let theta0 = theta0_of(s, &chain)?;
+    // The tip's start pose anchors paths without an explicit centre.
+    let mut data = chain.data();
+    chain
+        .forward_kinematics(&mut data, &theta0)
+        .map_err(|e| anyhow!("theta0: {e}"))?;
+    Ok(Start {
+        position: data.tip_position(),
+        rotation: *data.tip_rotation(),
+        limits: limit_policy("joint_limits", s.joint_limits.as_deref())?,
+        robot: Robot::Serial {
+            chain,
+            task,
+            theta0,
+            urdf,
+        },
+        task,
+    })
+}
+
+/// The start joints: given (one per actuated joint, finite, within the
+/// limits unless they are ignored) or the middle of the limits.
+fn theta0_of(s: &ScenarioFile, chain: &SerialChain) -> Result<Vec<f64>> {
+    let n = chain.dof();
+    if n == 0 {
+        bail!(
+            "urdf: the chain from {:?} to {:?} has no actuated joints; name another base or tip",
+            chain.base_link(),
+            chain.tip_link()
+        );
+    }
+    let theta0 = match &s.theta0 {
+        Some(t) if t.len() != n => bail!(
+            "theta0: has {} values but the chain has {n} actuated joints ({})",
+            t.len(),
+            chain.joint_names().join(", ")
+        ),
+        Some(t) => {
+            if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+                bail!("theta0[{i}] is not finite");
+            }
+            t.clone()
+        }
+        None => chain.middle_configuration(),
+    };
+    if s.joint_limits.as_deref() != Some("ignore") {
+        chain
+            .check_limits(&theta0)
+            .map_err(|e| anyhow!("theta0: {e} (joint_limits = \"ignore\" accepts it)"))?;
+    }
+    Ok(theta0)
+}
+
+fn stewart_robot(s: &ScenarioFile) -> Result<Start> {
+    refuse(
+        &[
+            ("urdf", s.urdf.is_some()),
+            ("base", s.base.is_some()),
+            ("tip", s.tip.is_some()),
+            ("task", s.task.is_some()),
+            ("theta0", s.theta0.is_some()),
+            ("joint_limits", s.joint_limits.is_some()),
+        ],
+        "not used for robot = \"stewart\" (the task is the platform pose; use pose0, [geometry], leg_limits)",
+    )?;
+    let geometry = s.geometry.clone().unwrap_or_default().build("geometry.")?;
+    let pose0 = pose0_of(s.pose0.as_deref())?;
+    geometry
+        .inverse_kinematics(&pose0, &mut StewartData::default())
+        .map_err(|e| anyhow!("pose0: {e}"))?;
+    Ok(Start {
+        robot: Robot::Stewart { geometry, pose0 },
+        limits: limit_policy("leg_limits", s.leg_limits.as_deref())?,
+        position: pose0.position,
+        rotation: pose0.rotation,
+        task: Task::Pose,
+    })
+}
+
+/// `[x, y, z]` or `[x, y, z, roll, pitch, yaw]`; absent: the home pose.
+fn pose0_of(v: Option<&[f64]>) -> Result<PlatformPose> {
+    let Some(v) = v else {
+        return Ok(PlatformPose::home());
+    };
+    if v.len() != 3 && v.len() != 6 {
+        bail!(
+            "pose0: needs [x, y, z] or [x, y, z, roll, pitch, yaw], got {} values",
+            v.len()
+        );
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        bail!("pose0[{i}] is not finite");
+    }
+    let rpy = if v.len() == 6 {
+        [v[3], v[4], v[5]]
+    } else {
+        [0.0; 3]
+    };
+    PlatformPose::from_xyz_rpy([v[0], v[1], v[2]], rpy).map_err(|e| anyhow!("pose0: {e}"))
+}
+
+/// A `tolerance` or `tolerance_rad` key.
+fn positive(field: &str, v: Option<f64>) -> Result<Option<f64>> {
+    match v {
+        Some(x) if !x.is_finite() || x <= 0.0 => {
+            bail!("{field} = {x}: must be finite and positive")
+        }
+        other => Ok(other),
+    }
+}

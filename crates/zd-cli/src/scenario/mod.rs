@@ -1,0 +1,218 @@
+//! Scenario files for `zd track` (TOML): what to track, with what, how long.
+//!
+//! Every field is checked when the file is read, and a bad one is a
+//! one-line error naming it. `schema` is the file as written, `build` turns
+//! it into a [`Scenario`], `path` builds and checks the desired path.
+
+mod build;
+mod path;
+mod schema;
+
+pub use schema::{DampingSpec, GeometrySpec, PathSpec, ScenarioFile};
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context, Result};
+use zd_control::path::DesiredPath;
+use zd_control::{
+    Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tolerance,
+    Tracker, TrackerConfig,
+};
+use zd_core::Damping;
+use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
+use zd_kinematics::{SerialChain, Task};
+
+/// One run of a scenario, its tracker built when the scenario was read.
+pub struct PreparedRun {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// The sampling gap.
+    pub tau: f64,
+    /// The tracker, fresh.
+    pub tracker: Box<dyn Tracker>,
+    /// The input it starts from (joints, or legs).
+    pub x0: Vec<f64>,
+}
+
+/// The robot of a scenario.
+pub enum Robot {
+    /// A serial arm from URDF.
+    Serial {
+        /// The chain.
+        chain: SerialChain,
+        /// The task.
+        task: Task,
+        /// Initial joints.
+        theta0: Vec<f64>,
+        /// Where the URDF came from.
+        urdf: PathBuf,
+    },
+    /// A Stewart platform.
+    Stewart {
+        /// Its geometry.
+        geometry: StewartGeometry,
+        /// Initial pose.
+        pose0: PlatformPose,
+    },
+}
+
+/// A scenario ready to run.
+pub struct Scenario {
+    /// What is tracked with.
+    pub robot: Robot,
+    /// Sampling gaps.
+    pub taus: Vec<f64>,
+    /// Run length.
+    pub duration: f64,
+    /// Gain.
+    pub h: f64,
+    /// Algorithms in order.
+    pub algorithms: Vec<Algorithm>,
+    /// Derivative mode.
+    pub derivative: Derivative,
+    /// Joint- or leg-limit policy.
+    pub limits: LimitPolicy,
+    /// The desired path.
+    pub path: Box<dyn DesiredPath>,
+    /// The `tolerance` and `tolerance_rad` keys as given.
+    tolerance: (Option<f64>, Option<f64>),
+    /// Least-squares tracking of a task with more rows than joints accepted.
+    pub underactuated: bool,
+    /// Damped least squares near singularities.
+    pub damping: Damping,
+    /// Where the scenario came from, for messages.
+    pub file: PathBuf,
+    /// Every run's tracker, built once when the file was read.
+    prepared: Vec<PreparedRun>,
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(file: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(file)
+            .with_context(|| format!("cannot read scenario {}", shown(file)))?;
+        Self::parse(&text, file)
+    }
+
+    /// Reads and checks scenario text; `file` names it in errors and files
+    /// it refers to (URDF, waypoints) are relative to its folder.
+    ///
+    /// # Errors
+    /// A one-line error naming the field (and the line, for TOML syntax).
+    pub fn parse(text: &str, file: &Path) -> Result<Self> {
+        let parsed: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let dir = file.parent().unwrap_or(Path::new("."));
+        let mut scenario = Self::from_file(parsed, dir).with_context(|| shown(file))?;
+        scenario.file = file.to_path_buf();
+        Ok(scenario)
+    }
+
+    /// The runs in order (every algorithm at every τ), each with the
+    /// tracker built when the file was read; taking them leaves none.
+    pub fn take_runs(&mut self) -> Vec<PreparedRun> {
+        std::mem::take(&mut self.prepared)
+    }
+
+    /// A tracker for `algorithm` at `tau`, with the input it starts from.
+    pub fn tracker(
+        &self,
+        algorithm: Algorithm,
+        tau: f64,
+    ) -> zd_control::Result<(Box<dyn Tracker>, Vec<f64>)> {
+        match &self.robot {
+            Robot::Serial {
+                chain,
+                task,
+                theta0,
+                ..
+            } => {
+                let mut c = TrackerConfig::new(algorithm, *task, tau);
+                c.h = self.h;
+                c.derivative = self.derivative;
+                c.joint_limits = self.limits;
+                c.underactuated = self.underactuated;
+                c.damping = self.damping;
+                Ok((
+                    Box::new(SerialTracker::new(chain.clone(), c)?),
+                    theta0.clone(),
+                ))
+            }
+            Robot::Stewart { geometry, pose0 } => {
+                let mut c = StewartConfig::new(algorithm, tau);
+                c.h = self.h;
+                c.derivative = self.derivative;
+                c.leg_limits = self.limits;
+                let mut t = StewartTracker::new(*geometry, c, *pose0)?;
+                let legs = t.legs_at(pose0)?.to_vec();
+                Ok((Box::new(t), legs))
+            }
+        }
+    }
+
+    /// The tolerance every run is judged against: the scenario's keys, or
+    /// 1 % of the path's size and 0.01 rad.
+    pub fn tolerance(&self) -> Tolerance {
+        let default = Tolerance::for_size(self.path.size().unwrap_or(0.0));
+        Tolerance {
+            position: self.tolerance.0.unwrap_or(default.position),
+            orientation: self.tolerance.1.unwrap_or(default.orientation),
+        }
+    }
+
+    /// What loading the robot noticed and tolerated (the URDF's warnings).
+    pub fn warnings(&self) -> &[String] {
+        match &self.robot {
+            Robot::Serial { chain, .. } => chain.warnings(),
+            Robot::Stewart { .. } => &[],
+        }
+    }
+
+    /// One line describing the robot and the task.
+    pub fn describe(&self) -> String {
+        match &self.robot {
+            Robot::Serial {
+                chain, task, urdf, ..
+            } => format!(
+                "{} ({} joints, task {}, path {}, derivative {:?}, h = {})",
+                shown(urdf),
+                chain.dof(),
+                task.name(),
+                self.path.name(),
+                self.derivative,
+                self.h
+            ),
+            Robot::Stewart { .. } => format!(
+                "Stewart platform (6 legs, pose task, path {}, derivative {:?}, h = {})",
+                self.path.name(),
+                self.derivative,
+                self.h
+            ),
+        }
+    }
+
+    /// The task the trackers control.
+    pub fn task(&self) -> Task {
+        match &self.robot {
+            Robot::Serial { task, .. } => *task,
+            Robot::Stewart { .. } => Task::Pose,
+        }
+    }
+}
+
+/// A path as typed, with control characters (a newline in a file name)
+/// escaped so that every message stays on one line.
+fn shown(path: &Path) -> String {
+    path.display().to_string().escape_debug().to_string()
+}
+
+/// One line: "FILE line L: message".
+fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
+    let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            anyhow!("{} line {line}: {msg}", shown(file))
+        }
+        None => anyhow!("{}: {msg}", shown(file)),
+    }
+}

@@ -1,0 +1,191 @@
+//! The scenario file as written: the TOML schema, each table with its
+//! defaults. Building a scenario from it is `build.rs`.
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use nalgebra::Vector3;
+use serde::Deserialize;
+use zd_core::Damping;
+use zd_kinematics::stewart::StewartGeometry;
+
+use super::{shown, toml_error};
+
+/// The scenario file as written.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// `serial` (default) or `stewart`.
+    pub robot: Option<String>,
+    /// Serial arms: URDF file, relative to the scenario file.
+    pub urdf: Option<String>,
+    /// Base link.
+    pub base: Option<String>,
+    /// Tip link.
+    pub tip: Option<String>,
+    /// Serial arms: `planar`, `position` or `pose`.
+    pub task: Option<String>,
+    /// Serial arms: initial joint values (default: the middle of each joint's limits, 0 where unlimited).
+    pub theta0: Option<Vec<f64>>,
+    /// Stewart platforms: initial pose `[x, y, z]` or `[x, y, z, roll, pitch, yaw]` (default: home).
+    pub pose0: Option<Vec<f64>>,
+    /// Stewart platforms: anchors and leg limits (default: the paper's geometry, docs/tracking.md).
+    pub geometry: Option<GeometrySpec>,
+    /// Sampling gap(s) in seconds: a number or a list.
+    pub tau: toml::Value,
+    /// Run length in seconds.
+    pub duration: f64,
+    /// Gain h = λτ (default 0.1).
+    pub h: Option<f64>,
+    /// Algorithms: `NI`, catalogue trackers (`ZD-III`) or formula names.
+    pub algorithms: Vec<String>,
+    /// `known` or `unknown` (default: known for analytic paths, unknown for waypoints).
+    pub derivative: Option<String>,
+    /// `ignore`, `clamp` (default) or `error`, for joint limits.
+    pub joint_limits: Option<String>,
+    /// The same for a Stewart platform's leg limits.
+    pub leg_limits: Option<String>,
+    /// Largest steady-state position error (m) that still counts as
+    /// tracking (default: 1 % of the path's size).
+    pub tolerance: Option<f64>,
+    /// The same for the orientation (rad, pose tasks; default 0.01).
+    pub tolerance_rad: Option<f64>,
+    /// Accept a task with more rows than the arm has joints (tracked in
+    /// the least-squares sense).
+    pub underactuated: Option<bool>,
+    /// Damped least squares near singularities.
+    pub damping: Option<DampingSpec>,
+    /// The desired path.
+    pub path: PathSpec,
+}
+
+/// The `[damping]` table: damped least squares engages when the smallest
+/// singular value of the task Jacobian, position rows divided by the
+/// chain's length, falls below `threshold`.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Unit-free `σ_min` threshold (default 0.05).
+    pub threshold: Option<f64>,
+    /// The damping reached at `σ_min = 0` (default 0.05).
+    pub max_damping: Option<f64>,
+}
+
+impl DampingSpec {
+    pub(super) fn build(&self) -> Result<Damping> {
+        let d = Damping::DEFAULT;
+        let threshold = self.threshold.unwrap_or(d.threshold);
+        let max_damping = self.max_damping.unwrap_or(d.max_damping);
+        for (field, v) in [("threshold", threshold), ("max_damping", max_damping)] {
+            if !v.is_finite() || v < 0.0 {
+                bail!("damping.{field} = {v}: must be finite and at least 0");
+            }
+        }
+        Ok(Damping {
+            threshold,
+            max_damping,
+        })
+    }
+}
+
+/// A Stewart geometry table: `[geometry]` in a scenario, or a file for `zd stewart`.
+#[derive(Deserialize, Debug, Clone, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// Six base anchors `[x, y, z]` (base frame, m).
+    pub base_anchors: Option<Vec<Vec<f64>>>,
+    /// Six platform anchors `[x, y, z]` (platform frame, m).
+    pub platform_anchors: Option<Vec<Vec<f64>>>,
+    /// `[min, max]` leg length (m).
+    pub leg_limits: Option<Vec<f64>>,
+}
+
+impl GeometrySpec {
+    /// Reads a geometry file (TOML with the keys of the `[geometry]` table).
+    pub fn load(file: &Path) -> Result<StewartGeometry> {
+        let text = std::fs::read_to_string(file)
+            .with_context(|| format!("cannot read geometry {}", shown(file)))?;
+        let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
+        spec.build("").with_context(|| shown(file))
+    }
+
+    /// The geometry; `prefix` names the table in messages (`"geometry."`).
+    pub fn build(&self, prefix: &str) -> Result<StewartGeometry> {
+        let default = StewartGeometry::default();
+        let anchors = |field: &str,
+                       v: &Option<Vec<Vec<f64>>>,
+                       fallback: &[Vector3<f64>; 6]|
+         -> Result<[Vector3<f64>; 6]> {
+            let Some(v) = v else { return Ok(*fallback) };
+            if v.len() != 6 {
+                bail!("{prefix}{field}: needs 6 anchors, got {}", v.len());
+            }
+            let mut out = [Vector3::zeros(); 6];
+            for (i, a) in v.iter().enumerate() {
+                if a.len() != 3 {
+                    bail!(
+                        "{prefix}{field}[{i}]: needs [x, y, z], got {} values",
+                        a.len()
+                    );
+                }
+                if a.iter().any(|x| !x.is_finite()) {
+                    bail!("{prefix}{field}[{i}] is not finite");
+                }
+                out[i] = Vector3::new(a[0], a[1], a[2]);
+            }
+            Ok(out)
+        };
+        let base = anchors("base_anchors", &self.base_anchors, default.base_anchors())?;
+        let platform = anchors(
+            "platform_anchors",
+            &self.platform_anchors,
+            default.platform_anchors(),
+        )?;
+        let g =
+            StewartGeometry::new(base, platform).map_err(|e| anyhow!("{prefix}anchors: {e}"))?;
+        match &self.leg_limits {
+            None => Ok(g),
+            Some(l) if l.len() == 2 => g
+                .with_leg_limits(l[0], l[1])
+                .map_err(|e| anyhow!("{prefix}leg_limits: {e}")),
+            Some(l) => bail!(
+                "{prefix}leg_limits: needs [min, max], got {} values",
+                l.len()
+            ),
+        }
+    }
+}
+
+/// The `[path]` table.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// `circle`, `clover`, `lissajous`, `line` or `waypoints`.
+    pub kind: String,
+    /// Circle and clover size (m).
+    pub radius: Option<f64>,
+    /// Period of circle, clover, Lissajous (s).
+    pub period: Option<f64>,
+    /// Centre `[x, y]` or `[x, y, z]`; absent: chosen so that r_d(0) is the tip's start.
+    pub center: Option<Vec<f64>>,
+    /// Lissajous amplitudes `[a_x, a_y]` (m).
+    pub amplitude: Option<Vec<f64>>,
+    /// Lissajous frequencies `[f_x, f_y]` (per period).
+    pub frequency: Option<Vec<f64>>,
+    /// Lissajous phase of x (rad).
+    pub phase: Option<f64>,
+    /// Line end point.
+    pub end: Option<Vec<f64>>,
+    /// Line travel time (s).
+    pub time: Option<f64>,
+    /// Waypoints CSV file (`t,x,y[,z]` rows), relative to the scenario file.
+    pub file: Option<String>,
+    /// Cylinder rose: angular speed ω (rad/s), default 0.6.
+    pub speed: Option<f64>,
+    /// Cylinder rose: petal factor k, default 2.5.
+    pub petals: Option<f64>,
+    /// Cylinder rose: base height z₀ (m), default 1.
+    pub height: Option<f64>,
+    /// Pose tasks: held orientation as roll, pitch, yaw (rad); default: the tip's start orientation.
+    pub rpy: Option<Vec<f64>>,
+}
