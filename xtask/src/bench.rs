@@ -64,21 +64,30 @@ fn read_row(new_dir: &Path) -> Result<Option<Row>> {
 }
 
 /// `cargo xtask bench [--quick] [--json FILE]`.
-pub fn main(args: &[String]) -> Result<bool> {
-    let mut quick = false;
-    let mut json: Option<PathBuf> = None;
-    let mut plot: Option<PathBuf> = None;
-    let mut run = true;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--quick" => quick = true,
-            "--json" => json = Some(it.next().context("--json needs a file name")?.into()),
-            "--plot" => plot = Some(it.next().context("--plot needs a file name")?.into()),
-            "--report-only" => run = false,
-            other => bail!("unknown option {other:?} for bench (options: --quick, --json FILE, --plot FILE.svg, --report-only)"),
-        }
-    }
+/// Options of `cargo xtask bench`.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct Options {
+    /// Shorter warm-up and measurement (noisier).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the medians to this file as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Draw the scaling benchmarks (update time against joints) as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Read the last results without running the benchmarks.
+    #[arg(long)]
+    pub report_only: bool,
+}
+
+pub fn main(opts: &Options) -> Result<bool> {
+    let (quick, json, plot, run) = (
+        opts.quick,
+        opts.json.clone(),
+        opts.plot.clone(),
+        !opts.report_only,
+    );
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
@@ -123,7 +132,7 @@ pub fn main(args: &[String]) -> Result<bool> {
 
 /// The scaling benchmarks (`scaling-*/<series>/<n>`) as time against n.
 pub fn scaling_plot(rows: &[Row]) -> String {
-    use zd_cli::plot::{render, Panel, Series};
+    use zd_plot::{render, Panel, Series};
     const COLORS: [&str; 3] = ["#1f77b4", "#2ca02c", "#d62728"];
     let mut series: Vec<Series> = Vec::new();
     for row in rows.iter().filter(|r| r.id.starts_with("scaling-")) {

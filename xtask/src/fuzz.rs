@@ -25,30 +25,26 @@ const TARGETS: &[(&str, &[&str])] = &[
 ];
 
 /// `cargo xtask fuzz <target> [--time SECONDS]`.
-pub fn main(args: &[String]) -> Result<bool> {
+/// Options of `cargo xtask fuzz`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Options {
+    /// The target: urdf, scenario or formula.
+    pub target: String,
+    /// How long to fuzz, in seconds.
+    #[arg(long, default_value_t = 60)]
+    pub time: u64,
+}
+
+pub fn main(opts: &Options) -> Result<bool> {
     let names: Vec<&str> = TARGETS.iter().map(|t| t.0).collect();
-    let Some(target) = args.first() else {
-        bail!("fuzz needs a target: one of {}", names.join(", "));
-    };
+    let target = &opts.target;
     let Some((_, seeds)) = TARGETS.iter().find(|t| t.0 == target) else {
         bail!(
             "unknown fuzz target {target:?} (targets: {})",
             names.join(", ")
         );
     };
-    let mut time = 60u64;
-    let mut it = args[1..].iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--time" => {
-                let v = it.next().context("--time needs a number of seconds")?;
-                time = v
-                    .parse()
-                    .with_context(|| format!("--time {v:?}: not a whole number of seconds"))?;
-            }
-            other => bail!("unknown option {other:?} for fuzz (options: --time SECONDS)"),
-        }
-    }
+    let time = opts.time;
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let probe = Command::new(&cargo).args(["fuzz", "--version"]).output();

@@ -7,43 +7,51 @@ mod verify_order;
 
 use std::process::ExitCode;
 
-const HELP: &str = "\
-cargo xtask <command>
+use clap::{Parser, Subcommand};
 
-commands:
-  verify-order [--json FILE] [--quick]
-      Measure the convergence orders (docs/tracking.md) and fail when a slope is off
-      its theory by more than 0.15 or a run is not finite.
-  bench [--quick] [--json FILE] [--plot FILE.svg] [--report-only]
-      Run the criterion benchmarks (zd-bench), print their medians, and
-      plot the scaling benchmarks (update time against joints);
-      --report-only reads the last results without running.
-  soak [--steps N]
-      Example 1 with ZD-III at 1 ms for N updates (default 10^7): the error
-      must stay at its MSSTE level, nothing may become NaN.
-  fuzz <urdf|scenario|formula> [--time SECONDS]
-      Run a cargo-fuzz target (needs `cargo install cargo-fuzz`; no
-      sanitizer, so the stable toolchain serves) seeded with the shipped
-      files, for SECONDS (default 60). CI runs the seeded property-test
-      versions of the same targets instead.
-  help
-      This text.
-";
+/// Project automation for zd.
+#[derive(Parser)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Measure the convergence orders (docs/tracking.md) and fail when a
+    /// slope is off its theory by more than 0.15 or a run is not finite.
+    VerifyOrder(verify_order::Options),
+    /// Run the criterion benchmarks (zd-bench), print their medians, and
+    /// plot the scaling benchmarks (update time against joints).
+    Bench(bench::Options),
+    /// Example 1 with ZD-III at 1 ms for N updates: the error must stay at
+    /// its MSSTE level, nothing may become NaN.
+    Soak(soak::Options),
+    /// Run a cargo-fuzz target (needs `cargo install cargo-fuzz`; no
+    /// sanitizer, so the stable toolchain serves) seeded with the shipped
+    /// files. CI runs the seeded property-test versions of the same targets.
+    Fuzz(fuzz::Options),
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("verify-order") => verify_order::main(&args[1..]),
-        Some("bench") => bench::main(&args[1..]),
-        Some("soak") => soak::main(&args[1..]),
-        Some("fuzz") => fuzz::main(&args[1..]),
-        Some("help") | Some("--help") | Some("-h") | None => {
-            print!("{HELP}");
-            return ExitCode::SUCCESS;
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help prints and succeeds; a bad flag is exit 2.
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
-        Some(other) => Err(anyhow::anyhow!(
-            "unknown command {other:?}; try `cargo xtask help`"
-        )),
+    };
+    let result = match cli.command {
+        Command::VerifyOrder(o) => verify_order::main(&o),
+        Command::Bench(o) => bench::main(&o),
+        Command::Soak(o) => soak::main(&o),
+        Command::Fuzz(o) => fuzz::main(&o),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

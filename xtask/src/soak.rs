@@ -83,21 +83,16 @@ pub fn run(steps: u64) -> Result<Soak> {
 }
 
 /// `cargo xtask soak [--steps N]`; `Ok(false)` when the error grew or drifted.
-pub fn main(args: &[String]) -> Result<bool> {
-    let mut steps: u64 = 10_000_000;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--steps" => {
-                steps = it
-                    .next()
-                    .context("--steps needs a number")?
-                    .parse()
-                    .context("--steps needs a number")?
-            }
-            other => bail!("unknown option {other:?} for soak (options: --steps N)"),
-        }
-    }
+/// Options of `cargo xtask soak`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Options {
+    /// Updates to run.
+    #[arg(long, default_value_t = 10_000_000)]
+    pub steps: u64,
+}
+
+pub fn main(opts: &Options) -> Result<bool> {
+    let steps = opts.steps;
     let start = std::time::Instant::now();
     let s = run(steps)?;
     let secs = start.elapsed().as_secs_f64();

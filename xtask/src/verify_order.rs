@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use serde_json::{json, Map, Value};
 use zd_control::{example1, example2, Algorithm, Derivative};
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
@@ -204,29 +204,14 @@ fn trim_float(v: f64) -> String {
 }
 
 /// Options of one run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, clap::Args)]
 pub struct Options {
     /// Write every number to this file as JSON.
+    #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// A coarser, faster grid (used by the test suite).
+    #[arg(long)]
     pub quick: bool,
-}
-
-impl Options {
-    fn parse(args: &[String]) -> Result<Self> {
-        let mut opts = Self::default();
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            match a.as_str() {
-                "--json" => opts.json = Some(it.next().context("--json needs a file name")?.into()),
-                "--quick" => opts.quick = true,
-                other => bail!(
-                    "unknown option {other:?} for verify-order (options: --json FILE, --quick)"
-                ),
-            }
-        }
-        Ok(opts)
-    }
 }
 
 /// Derivative precision of every catalogue formula (slope p).
@@ -473,9 +458,8 @@ pub fn run(opts: &Options) -> Result<Report> {
 }
 
 /// `cargo xtask verify-order [--json FILE] [--quick]`; `Ok(false)` when a check fails.
-pub fn main(args: &[String]) -> Result<bool> {
-    let opts = Options::parse(args)?;
-    let report = run(&opts)?;
+pub fn main(opts: &Options) -> Result<bool> {
+    let report = run(opts)?;
     print!("{}", report.text());
     if let Some(path) = &opts.json {
         std::fs::write(

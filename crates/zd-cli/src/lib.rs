@@ -1,5 +1,4 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
-pub mod plot;
 pub mod scenario;

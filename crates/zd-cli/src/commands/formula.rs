@@ -430,7 +430,7 @@ fn family_plot(
     points: &[FamilyPoint],
     marks: &[(String, f64, f64, f64)],
 ) -> String {
-    use zd_cli::plot::{render, Panel, Series};
+    use zd_plot::{render, Panel, Series};
     let free = args.instants - 1;
     let mut h = vec![Series {
         points: points

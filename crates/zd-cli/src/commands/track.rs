@@ -11,8 +11,8 @@ use zd_kinematics::stewart::StewartGeometry;
 use zd_kinematics::SerialChain;
 use zd_kinematics::Task;
 
-use zd_cli::plot::{self, Panel, Series};
 use zd_cli::scenario::{Robot, Scenario};
+use zd_plot::{self as plot, Panel, Series};
 
 /// Arguments of `zd track`.
 #[derive(Args)]

@@ -1,5 +1,5 @@
-//! Minimal SVG plots (no plotting dependency): polylines in a framed,
-//! equal-aspect or free-aspect panel, with axis labels and a legend.
+#![doc = include_str!("../README.md")]
+#![deny(missing_docs)]
 
 use std::fmt::Write;
 
