@@ -14,6 +14,7 @@ pub use run::{
     Verdict,
 };
 pub use tracker::{
-    Algorithm, Derivative, GainReport, LimitPolicy, SerialTracker, StepInfo, StewartConfig,
-    StewartTracker, Tracker, TrackerConfig, TrackerStats,
+    Algorithm, Derivative, GainReport, LawConfig, LimitPolicy, MapInfo, Measured, Plant, SerialArm,
+    SerialTracker, StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker,
+    TrackerConfig, TrackerStats, ZdTracker,
 };

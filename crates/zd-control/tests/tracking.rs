@@ -345,3 +345,77 @@ fn a_task_with_more_rows_than_joints_is_refused_unless_opted_in() {
     let note = zd_control::Tracker::least_squares_note(&t).unwrap();
     assert!(note.contains("3 rows but the chain has 2 joints"), "{note}");
 }
+
+/// An outside plant reuses the law: a point in the plane whose input is
+/// its position (the input map is the identity) tracks a circle with
+/// ZD-III's order.
+#[test]
+fn an_outside_plant_reuses_the_law() {
+    use nalgebra::Vector3;
+    use zd_control::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+    use zd_kinematics::Task;
+
+    struct Point {
+        at: [f64; 2],
+    }
+    impl Plant for Point {
+        fn input_dim(&self) -> usize {
+            2
+        }
+        fn task(&self) -> Task {
+            Task::Planar
+        }
+        fn limits(&self) -> Vec<(f64, f64)> {
+            vec![(f64::NEG_INFINITY, f64::INFINITY); 2]
+        }
+        fn measure(&mut self, x: &[f64]) -> zd_control::Result<Measured> {
+            self.at = [x[0], x[1]];
+            self.pose_at(x)
+        }
+        fn pose_at(&mut self, x: &[f64]) -> zd_control::Result<Measured> {
+            Ok(Measured {
+                position: Vector3::new(x[0], x[1], 0.0),
+                rotation: Matrix3::identity(),
+            })
+        }
+        fn map(&mut self, u: &mut [f64], tau_xdot: &mut [f64]) -> zd_control::Result<MapInfo> {
+            tau_xdot.copy_from_slice(u);
+            Ok(MapInfo {
+                damped: false,
+                sigma_min: 1.0,
+            })
+        }
+    }
+    let errors: Vec<f64> = [0.02, 0.01]
+        .iter()
+        .map(|&tau| {
+            let config = LawConfig {
+                algorithm: algo("ZD-III"),
+                tau,
+                h: 0.1,
+                derivative: Derivative::Known,
+                stability: zd_core::StabilityPolicy::RequireZeroStable,
+                limits: LimitPolicy::Ignore,
+                underactuated: false,
+            };
+            let mut t = ZdTracker::with_plant(Point { at: [0.0; 2] }, config).unwrap();
+            let path = Circle::new(Vector3::zeros(), 1.0, 5.0).unwrap();
+            let r = run_closed_loop(
+                &mut t,
+                &path,
+                &[1.0, 0.0],
+                RunOptions {
+                    duration: 10.0,
+                    record_trace: false,
+                    tolerance: None,
+                },
+            )
+            .unwrap();
+            assert_eq!(r.verdict, zd_control::Verdict::Tracked);
+            assert_eq!(t.plant().at.len(), 2);
+            r.msste
+        })
+        .collect();
+    let slope = (errors[0] / errors[1]).log2();
+    assert!((slope - 4.0).abs() < 0.2, "{errors:?} slope {slope}");
+}

@@ -3,12 +3,14 @@
 
 mod law;
 mod orientation;
+mod plant;
 mod serial;
 mod stewart;
 
 pub use orientation::rotation_log;
-pub use serial::{SerialTracker, TrackerConfig};
-pub use stewart::{StewartConfig, StewartTracker};
+pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+pub use serial::{SerialArm, SerialTracker, TrackerConfig};
+pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
 use nalgebra::Vector3;
 pub use zd_core::{Derivative, GainReport, LimitPolicy};

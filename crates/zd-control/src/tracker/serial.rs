@@ -1,13 +1,12 @@
 //! The serial-arm tracker: `τẋ_k := J⁺ u_k` over a chain loaded from URDF.
 
 use nalgebra::Vector3;
-use zd_core::{min_norm_scratch_len, min_norm_solve, CoreError, Damping, StabilityPolicy};
+use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, StabilityPolicy};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
-use super::law::{Law, LawSpec, TaskShape};
-use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
-use crate::error::{check_vector, ControlError, Result};
-use crate::path::PathSample;
+use super::plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+use super::{Algorithm, Derivative, LimitPolicy};
+use crate::error::{ControlError, Result};
 
 /// Settings of a [`SerialTracker`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +54,119 @@ impl TrackerConfig {
     }
 }
 
+/// A serial arm as a [`Plant`]: the input is the joint vector, the
+/// measurement its forward kinematics, the input map `τθ̇ := J⁺u` (with the
+/// position rows judged without units, damped near singularities).
+#[derive(Clone, Debug)]
+pub struct SerialArm {
+    chain: SerialChain,
+    data: ChainData,
+    config: TrackerConfig,
+    /// `1/L` rounded to a power of two: what the position rows of `J` and
+    /// `u` are scaled by before the solve.
+    inv_length: f64,
+    scratch: Vec<f64>,
+}
+
+impl SerialArm {
+    /// The plant of `chain` for a tracker with `config`.
+    pub fn new(chain: SerialChain, config: TrackerConfig) -> Self {
+        Self {
+            data: chain.data(),
+            inv_length: inverse_length_scale(chain.length_scale()),
+            scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
+            chain,
+            config,
+        }
+    }
+
+    /// The chain.
+    pub fn chain(&self) -> &SerialChain {
+        &self.chain
+    }
+}
+
+impl Plant for SerialArm {
+    fn input_dim(&self) -> usize {
+        self.chain.dof()
+    }
+    fn task(&self) -> Task {
+        self.config.task
+    }
+    fn limits(&self) -> Vec<(f64, f64)> {
+        self.chain
+            .actuated_joints()
+            .map(|j| j.limits.bounds())
+            .collect()
+    }
+    fn io_names(&self) -> (&'static str, &'static str) {
+        ("theta_k", "theta_next")
+    }
+    fn measure(&mut self, theta: &[f64]) -> Result<Measured> {
+        self.chain.compute_jacobian(&mut self.data, theta)?;
+        Ok(self.measured())
+    }
+    fn pose_at(&mut self, theta: &[f64]) -> Result<Measured> {
+        self.chain.forward_kinematics(&mut self.data, theta)?;
+        Ok(self.measured())
+    }
+    fn map(&mut self, u: &mut [f64], theta_dot: &mut [f64]) -> Result<MapInfo> {
+        // τθ̇_k := J⁺ u_k, with the position rows of J and u divided by the
+        // chain's length as a power of two (exact, so the same solution to
+        // the bit when undamped; the singularity test on σ_min has no units).
+        let (task, n) = (self.config.task, self.chain.dof());
+        let pd = task.position_dim();
+        let jac = self.data.task_jacobian_mut(task);
+        let s = self.inv_length;
+        if s != 1.0 {
+            jac[..pd * n].iter_mut().for_each(|v| *v *= s);
+            u[..pd].iter_mut().for_each(|v| *v *= s);
+        }
+        let info = min_norm_solve(
+            jac,
+            task.dim(),
+            n,
+            u,
+            theta_dot,
+            self.config.damping,
+            &mut self.scratch,
+        )?;
+        Ok(MapInfo {
+            damped: info.damped(),
+            sigma_min: info.sigma_min,
+        })
+    }
+    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
+        ControlError::JointLimit {
+            joint: self
+                .chain
+                .actuated_joints()
+                .nth(index)
+                .map_or_else(String::new, |j| j.name.clone()),
+            value,
+            min,
+            max,
+        }
+    }
+}
+
+impl SerialArm {
+    fn measured(&self) -> Measured {
+        Measured {
+            position: self.data.tip_position(),
+            rotation: *self.data.tip_rotation(),
+        }
+    }
+}
+
+/// `1/L` rounded to the nearest power of two: scaling by it is exact in
+/// floating point, so an undamped solve gives the same bits as without it,
+/// and the singularity test is unit-free to within a factor of √2.
+fn inverse_length_scale(length: f64) -> f64 {
+    let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;
+    2f64.powi(-k)
+}
+
 /// A look-ahead tracker for a serial arm: during `[t_k, t_{k+1})` it computes
 /// `θ_{k+1}` from the desired sample at `t_k`, the measured `θ_k` and its own
 /// history. Built once; [`SerialTracker::step`] does not allocate.
@@ -77,23 +189,9 @@ impl TrackerConfig {
 /// let err = (tracker.tip_position(&theta).unwrap() - path.sample(10.0).position).norm();
 /// assert!(err < 1e-5);
 /// ```
-#[derive(Clone, Debug)]
-pub struct SerialTracker {
-    chain: SerialChain,
-    data: ChainData,
-    config: TrackerConfig,
-    law: Law,
-    /// `1/L` rounded to a power of two: what the position rows of `J` and
-    /// `u` are scaled by before the solve.
-    inv_length: f64,
-    e: [f64; 6],
-    u: [f64; 6],
-    theta_dot: Vec<f64>,
-    scratch: Vec<f64>,
-    stats: TrackerStats,
-}
+pub type SerialTracker = ZdTracker<SerialArm>;
 
-impl SerialTracker {
+impl ZdTracker<SerialArm> {
     /// Builds a tracker for `chain`.
     ///
     /// # Errors
@@ -105,70 +203,28 @@ impl SerialTracker {
     /// 0-unstable formula without the opt-in. With the opt-in
     /// ([`StabilityPolicy::AllowUnstable`]) a 0-unstable formula has no
     /// stable range, so any finite positive `h` is taken, and
-    /// [`Tracker::gain_report`] (in every run summary) says so.
+    /// [`super::Tracker::gain_report`] (in every run summary) says so.
     pub fn new(chain: SerialChain, config: TrackerConfig) -> Result<Self> {
-        let n = chain.dof();
-        if n == 0 {
-            return Err(ControlError::InvalidConfig {
-                field: "chain",
-                reason: "the chain has no actuated joints".into(),
-            });
-        }
-        let rows = config.task.dim();
-        if n < rows && !config.underactuated {
-            return Err(ControlError::Underactuated {
-                task: config.task.name(),
-                rows,
-                joints: n,
-            });
-        }
-        let shape = TaskShape {
-            position_dim: config.task.position_dim(),
-            orientation: config.task == Task::Pose,
-        };
-        let law = Law::new(LawSpec {
+        let law = LawConfig {
             algorithm: config.algorithm,
-            shape,
             tau: config.tau,
             h: config.h,
             derivative: config.derivative,
             stability: config.stability,
-            limits: chain.actuated_joints().map(|j| j.limits.bounds()).collect(),
-            policy: config.joint_limits,
-        })?;
-        Ok(Self {
-            data: chain.data(),
-            inv_length: inverse_length_scale(chain.length_scale()),
-            law,
-            e: [0.0; 6],
-            u: [0.0; 6],
-            theta_dot: vec![0.0; n],
-            scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), n)],
-            stats: TrackerStats::new(),
-            chain,
-            config,
-        })
+            limits: config.joint_limits,
+            underactuated: config.underactuated,
+        };
+        Self::with_plant(SerialArm::new(chain, config), law)
     }
 
     /// The chain it tracks with.
     pub fn chain(&self) -> &SerialChain {
-        &self.chain
+        &self.plant().chain
     }
 
     /// Its settings.
     pub fn config(&self) -> &TrackerConfig {
-        &self.config
-    }
-
-    /// Counters so far.
-    pub fn stats(&self) -> TrackerStats {
-        self.stats
-    }
-
-    /// Forgets the history (the next step starts with Euler and fresh estimates).
-    pub fn reset(&mut self) {
-        self.law.reset();
-        self.stats = TrackerStats::new();
+        &self.plant().config
     }
 
     /// Tip position `g(θ)` (uses the tracker's workspace; no allocation).
@@ -176,159 +232,6 @@ impl SerialTracker {
     /// # Errors
     /// As [`SerialChain::forward_kinematics`].
     pub fn tip_position(&mut self, theta: &[f64]) -> Result<Vector3<f64>> {
-        self.chain.forward_kinematics(&mut self.data, theta)?;
-        Ok(self.data.tip_position())
-    }
-
-    /// The task error at `θ` against a desired sample:
-    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` (the second is 0 unless the task is a pose).
-    ///
-    /// # Errors
-    /// As [`SerialChain::forward_kinematics`].
-    pub fn task_error(&mut self, theta: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
-        self.chain.forward_kinematics(&mut self.data, theta)?;
-        let mut e = [0.0; 6];
-        Ok(self.law.task_error(
-            &self.data.tip_position(),
-            self.data.tip_rotation(),
-            desired,
-            &mut e,
-        ))
-    }
-
-    /// One real-time update: from the desired sample at `t_k` and the
-    /// measured `θ_k`, writes `θ_{k+1}` into `theta_next`.
-    ///
-    /// # Errors
-    /// [`ControlError::DimensionMismatch`] / [`ControlError::NotFinite`] for
-    /// bad inputs, [`ControlError::JointLimit`] under [`LimitPolicy::Error`],
-    /// and solver errors. In every error case the tracker's state is unchanged.
-    pub fn step(
-        &mut self,
-        desired: &PathSample,
-        theta_k: &[f64],
-        theta_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        let n = self.chain.dof();
-        let m = self.config.task.dim();
-        check_vector("theta_k", theta_k, n)?;
-        if theta_next.len() != n {
-            return Err(ControlError::DimensionMismatch {
-                what: "theta_next",
-                expected: n,
-                found: theta_next.len(),
-            });
-        }
-        self.chain.compute_jacobian(&mut self.data, theta_k)?;
-        let (position_error, orientation_error) = self.law.begin(
-            desired,
-            &self.data.tip_position(),
-            self.data.tip_rotation(),
-            &mut self.e,
-            &mut self.u,
-        )?;
-        // τθ̇_k := J⁺ u_k, with the position rows of J and u divided by the
-        // chain's length as a power of two (exact, so the same solution to
-        // the bit when undamped; the singularity test on σ_min has no units).
-        let pd = self.config.task.position_dim();
-        let jac = self.data.task_jacobian_mut(self.config.task);
-        let s = self.inv_length;
-        jac[..pd * n].iter_mut().for_each(|v| *v *= s);
-        self.u[..pd].iter_mut().for_each(|v| *v *= s);
-        let jac = &*jac;
-        let info = min_norm_solve(
-            jac,
-            m,
-            n,
-            &self.u[..m],
-            &mut self.theta_dot,
-            self.config.damping,
-            &mut self.scratch,
-        )?;
-        let clamped = self
-            .law
-            .finish(theta_k, &self.theta_dot, desired, theta_next)
-            .map_err(|e| self.named_limit(e))?;
-        self.stats.record(clamped, info.damped(), info.sigma_min);
-        Ok(StepInfo {
-            position: self.data.tip_position(),
-            position_error,
-            orientation_error,
-            damped: info.damped(),
-            clamped,
-        })
-    }
-}
-
-/// `1/L` rounded to the nearest power of two: scaling by it is exact in
-/// floating point, so an undamped solve gives the same bits as without it,
-/// and the singularity test is unit-free to within a factor of √2.
-fn inverse_length_scale(length: f64) -> f64 {
-    let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;
-    2f64.powi(-k)
-}
-
-impl SerialTracker {
-    /// A limit violation with the joint's name.
-    fn named_limit(&self, e: ControlError) -> ControlError {
-        match e {
-            ControlError::Core(CoreError::LimitViolation {
-                index,
-                value,
-                min,
-                max,
-            }) => ControlError::JointLimit {
-                joint: self
-                    .chain
-                    .actuated_joints()
-                    .nth(index)
-                    .map_or_else(String::new, |j| j.name.clone()),
-                value,
-                min,
-                max,
-            },
-            other => other,
-        }
-    }
-}
-
-impl Tracker for SerialTracker {
-    fn input_dim(&self) -> usize {
-        self.chain.dof()
-    }
-    fn tau(&self) -> f64 {
-        self.config.tau
-    }
-    fn algorithm_name(&self) -> &'static str {
-        self.law.algorithm().name()
-    }
-    fn update(
-        &mut self,
-        desired: &PathSample,
-        x_k: &[f64],
-        x_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        self.step(desired, x_k, x_next)
-    }
-    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
-        self.task_error(x, desired)
-    }
-    fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>> {
-        self.tip_position(x)
-    }
-    fn stats(&self) -> TrackerStats {
-        self.stats
-    }
-    fn gain_report(&self) -> GainReport {
-        self.law.gain_report()
-    }
-    fn least_squares_note(&self) -> Option<String> {
-        let (rows, n) = (self.config.task.dim(), self.chain.dof());
-        (n < rows).then(|| {
-            format!(
-                "least-squares tracking: the {} task has {rows} rows but the chain has {n} joints (underactuated = true)",
-                self.config.task.name()
-            )
-        })
+        Ok(self.plant_mut().pose_at(theta)?.position)
     }
 }

@@ -1,12 +1,12 @@
 //! The Stewart-platform tracker (docs/tracking.md): the input is the six leg lengths,
 //! the actual pose is `FK(l)`, and `τ·l̇_k := J_IK(x_a,k)(τ·ẋ_d,k − h·e_k)`.
 
-use nalgebra::Vector3;
 use zd_core::StabilityPolicy;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
+use zd_kinematics::Task;
 
-use super::law::{Law, LawSpec, TaskShape};
-use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
+use super::plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+use super::{Algorithm, Derivative, LimitPolicy, StepInfo};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
 
@@ -44,6 +44,101 @@ impl StewartConfig {
     }
 }
 
+/// A Stewart platform as a [`Plant`]: the input is the six leg lengths,
+/// the measurement their forward kinematics warm-started at the last pose
+/// (or a sensor's pose), the input map `τl̇ := J_IK u`.
+#[derive(Clone, Debug)]
+pub struct StewartPlatform {
+    geometry: StewartGeometry,
+    config: StewartConfig,
+    data: StewartData,
+    pose: PlatformPose,
+}
+
+impl StewartPlatform {
+    /// The last measured pose.
+    pub fn pose(&self) -> PlatformPose {
+        self.pose
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &StewartGeometry {
+        &self.geometry
+    }
+
+    /// The pose of leg lengths `legs`, by forward kinematics warm-started
+    /// at the last measured pose (which it does not change); the IK
+    /// Jacobian at that pose is left in the workspace.
+    fn pose_of(&mut self, legs: &[f64]) -> Result<PlatformPose> {
+        let legs = as_legs(legs)?;
+        let (pose, _) = self.geometry.forward_kinematics_with(
+            &legs,
+            &self.pose,
+            &mut self.data,
+            self.config.fk,
+        )?;
+        Ok(pose)
+    }
+}
+
+impl Plant for StewartPlatform {
+    fn input_dim(&self) -> usize {
+        6
+    }
+    fn task(&self) -> Task {
+        Task::Pose
+    }
+    fn limits(&self) -> Vec<(f64, f64)> {
+        let legs = self
+            .geometry
+            .leg_limits()
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.min, l.max));
+        vec![legs; 6]
+    }
+    fn io_names(&self) -> (&'static str, &'static str) {
+        ("legs", "legs_next")
+    }
+    fn measure(&mut self, legs: &[f64]) -> Result<Measured> {
+        let pose = self.pose_of(legs)?;
+        Ok(measured(&pose))
+    }
+    fn pose_at(&mut self, legs: &[f64]) -> Result<Measured> {
+        self.measure(legs)
+    }
+    fn map(&mut self, u: &mut [f64], ldot: &mut [f64]) -> Result<MapInfo> {
+        // τ·l̇_k := J_IK(x_a,k) u_k.
+        let j = self.data.jacobian();
+        for (r, ld) in ldot.iter_mut().enumerate() {
+            *ld = (0..6).map(|c| j[(r, c)] * u[c]).sum();
+        }
+        Ok(MapInfo {
+            damped: false,
+            sigma_min: f64::INFINITY,
+        })
+    }
+    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
+        ControlError::LegLimit {
+            leg: index + 1,
+            value,
+            min,
+            max,
+        }
+    }
+    fn accept(&mut self, m: &Measured) {
+        self.pose = PlatformPose {
+            position: m.position,
+            rotation: m.rotation,
+        };
+    }
+}
+
+fn measured(pose: &PlatformPose) -> Measured {
+    Measured {
+        position: pose.position,
+        rotation: pose.rotation,
+    }
+}
+
 /// A look-ahead tracker for a Stewart platform: from the desired pose at
 /// `t_k` and the measured leg lengths `l_k` (the pose is their forward
 /// kinematics, warm-started at the last pose, or given by a sensor) it
@@ -66,25 +161,9 @@ impl StewartConfig {
 /// let err = (t.pose().position - path.sample(19.99).position).norm();
 /// assert!(err < 1e-4);
 /// ```
-#[derive(Clone, Debug)]
-pub struct StewartTracker {
-    geometry: StewartGeometry,
-    config: StewartConfig,
-    law: Law,
-    data: StewartData,
-    pose: PlatformPose,
-    e: [f64; 6],
-    u: [f64; 6],
-    ldot: [f64; 6],
-    stats: TrackerStats,
-}
+pub type StewartTracker = ZdTracker<StewartPlatform>;
 
-const SHAPE: TaskShape = TaskShape {
-    position_dim: 3,
-    orientation: true,
-};
-
-impl StewartTracker {
+impl ZdTracker<StewartPlatform> {
     /// A tracker whose first forward kinematics starts from `initial_pose`.
     ///
     /// # Errors
@@ -95,58 +174,40 @@ impl StewartTracker {
         config: StewartConfig,
         initial_pose: PlatformPose,
     ) -> Result<Self> {
-        let legs = geometry
-            .leg_limits()
-            .map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.min, l.max));
-        let law = Law::new(LawSpec {
+        let law = LawConfig {
             algorithm: config.algorithm,
-            shape: SHAPE,
             tau: config.tau,
             h: config.h,
             derivative: config.derivative,
             stability: config.stability,
-            limits: vec![legs; 6],
-            policy: config.leg_limits,
-        })?;
-        check_vector("initial pose position", initial_pose.position.as_slice(), 3)?;
-        check_vector("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
-        Ok(Self {
+            limits: config.leg_limits,
+            underactuated: false,
+        };
+        let plant = StewartPlatform {
             geometry,
             config,
-            law,
             data: StewartData::default(),
             pose: initial_pose,
-            e: [0.0; 6],
-            u: [0.0; 6],
-            ldot: [0.0; 6],
-            stats: TrackerStats::new(),
-        })
+        };
+        let tracker = Self::with_plant(plant, law)?;
+        check_vector("initial pose position", initial_pose.position.as_slice(), 3)?;
+        check_vector("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
+        Ok(tracker)
     }
 
     /// The geometry.
     pub fn geometry(&self) -> &StewartGeometry {
-        &self.geometry
+        self.plant().geometry()
     }
 
     /// Its settings.
     pub fn config(&self) -> &StewartConfig {
-        &self.config
+        &self.plant().config
     }
 
     /// The last measured pose.
     pub fn pose(&self) -> PlatformPose {
-        self.pose
-    }
-
-    /// Counters so far.
-    pub fn stats(&self) -> TrackerStats {
-        self.stats
-    }
-
-    /// Forgets the history.
-    pub fn reset(&mut self) {
-        self.law.reset();
-        self.stats = TrackerStats::new();
+        self.plant().pose()
     }
 
     /// Leg lengths of a pose (closed-form IK).
@@ -154,8 +215,9 @@ impl StewartTracker {
     /// # Errors
     /// Kinematics errors for a bad pose.
     pub fn legs_at(&mut self, pose: &PlatformPose) -> Result<[f64; 6]> {
-        self.geometry.inverse_kinematics(pose, &mut self.data)?;
-        Ok(*self.data.legs())
+        let p = self.plant_mut();
+        p.geometry.inverse_kinematics(pose, &mut p.data)?;
+        Ok(*p.data.legs())
     }
 
     /// The pose of leg lengths `legs`, by forward kinematics warm-started at
@@ -164,36 +226,13 @@ impl StewartTracker {
     /// # Errors
     /// [`zd_kinematics::KinematicsError::NotConverged`] (wrapped) and input errors.
     pub fn pose_of(&mut self, legs: &[f64]) -> Result<PlatformPose> {
-        let legs = as_legs(legs)?;
-        let (pose, _) = self.geometry.forward_kinematics_with(
-            &legs,
-            &self.pose,
-            &mut self.data,
-            self.config.fk,
-        )?;
-        Ok(pose)
-    }
-
-    /// One real-time update, measuring the pose by forward kinematics of `legs_k`.
-    ///
-    /// # Errors
-    /// Input errors, forward-kinematics failure, [`ControlError::LegLimit`]
-    /// under [`LimitPolicy::Error`]. The state is unchanged on error.
-    pub fn step(
-        &mut self,
-        desired: &PathSample,
-        legs_k: &[f64],
-        legs_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        let pose = self.pose_of(legs_k)?;
-        // The forward kinematics left the IK Jacobian at `pose` in `self.data`.
-        self.update_at(desired, legs_k, &pose, legs_next)
+        self.plant_mut().pose_of(legs)
     }
 
     /// One real-time update with the pose reported by a sensor.
     ///
     /// # Errors
-    /// As [`StewartTracker::step`].
+    /// As [`ZdTracker::step`].
     pub fn step_with_pose(
         &mut self,
         desired: &PathSample,
@@ -201,65 +240,10 @@ impl StewartTracker {
         pose_k: &PlatformPose,
         legs_next: &mut [f64],
     ) -> Result<StepInfo> {
-        self.geometry.ik_jacobian(pose_k, &mut self.data)?;
-        self.update_at(desired, legs_k, pose_k, legs_next)
-    }
-
-    /// The update from the measured pose, with `self.data` holding the IK
-    /// Jacobian at `pose_k`.
-    fn update_at(
-        &mut self,
-        desired: &PathSample,
-        legs_k: &[f64],
-        pose_k: &PlatformPose,
-        legs_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        let legs = as_legs(legs_k)?;
-        if legs_next.len() != 6 {
-            return Err(ControlError::DimensionMismatch {
-                what: "legs_next",
-                expected: 6,
-                found: legs_next.len(),
-            });
-        }
-        let (position_error, orientation_error) = self.law.begin(
-            desired,
-            &pose_k.position,
-            &pose_k.rotation,
-            &mut self.e,
-            &mut self.u,
-        )?;
-        // τ·l̇_k := J_IK(x_a,k) u_k.
-        let j = self.data.jacobian();
-        for (r, ld) in self.ldot.iter_mut().enumerate() {
-            *ld = (0..6).map(|c| j[(r, c)] * self.u[c]).sum();
-        }
-        let clamped = self
-            .law
-            .finish(&legs, &self.ldot, desired, legs_next)
-            .map_err(|e| match e {
-                ControlError::Core(zd_core::CoreError::LimitViolation {
-                    index,
-                    value,
-                    min,
-                    max,
-                }) => ControlError::LegLimit {
-                    leg: index + 1,
-                    value,
-                    min,
-                    max,
-                },
-                other => other,
-            })?;
-        self.pose = *pose_k;
-        self.stats.record(clamped, false, f64::INFINITY);
-        Ok(StepInfo {
-            position: pose_k.position,
-            position_error,
-            orientation_error,
-            damped: false,
-            clamped,
-        })
+        self.check_io(legs_k, legs_next)?;
+        let p = self.plant_mut();
+        p.geometry.ik_jacobian(pose_k, &mut p.data)?;
+        self.update_from(desired, legs_k, &measured(pose_k), legs_next)
     }
 }
 
@@ -268,40 +252,4 @@ fn as_legs(legs: &[f64]) -> Result<[f64; 6]> {
     let mut l = [0.0; 6];
     l.copy_from_slice(legs);
     Ok(l)
-}
-
-impl Tracker for StewartTracker {
-    fn input_dim(&self) -> usize {
-        6
-    }
-    fn tau(&self) -> f64 {
-        self.config.tau
-    }
-    fn algorithm_name(&self) -> &'static str {
-        self.law.algorithm().name()
-    }
-    fn update(
-        &mut self,
-        desired: &PathSample,
-        x_k: &[f64],
-        x_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        self.step(desired, x_k, x_next)
-    }
-    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
-        let pose = self.pose_of(x)?;
-        let mut e = [0.0; 6];
-        Ok(self
-            .law
-            .task_error(&pose.position, &pose.rotation, desired, &mut e))
-    }
-    fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>> {
-        Ok(self.pose_of(x)?.position)
-    }
-    fn stats(&self) -> TrackerStats {
-        self.stats
-    }
-    fn gain_report(&self) -> GainReport {
-        self.law.gain_report()
-    }
 }

@@ -1,0 +1,312 @@
+//! One tracker over any plant: the law (task side in `law.rs`, core in
+//! `zd_core::Law`) with a [`Plant`] that says what is measured, maps task
+//! rates to input rates and gives the limits. [`SerialArm`](super::SerialArm)
+//! and [`StewartPlatform`](super::StewartPlatform) are the shipped plants; an
+//! outside plant (a user's robot, a simulator's model) implements the trait
+//! and reuses the law.
+
+use nalgebra::{Matrix3, Vector3};
+use zd_core::{CoreError, StabilityPolicy};
+use zd_kinematics::Task;
+
+use super::law::{Law, LawSpec, TaskShape};
+use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
+use crate::error::{check_vector, ControlError, Result};
+use crate::path::PathSample;
+
+/// The effector's pose a plant measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// Position (base frame).
+    pub position: Vector3<f64>,
+    /// Rotation (base frame).
+    pub rotation: Matrix3<f64>,
+}
+
+/// What a plant's input map did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapInfo {
+    /// Whether damping engaged.
+    pub damped: bool,
+    /// The smallest singular value it judged (unit-free; `∞` when the map
+    /// is not a solve).
+    pub sigma_min: f64,
+}
+
+/// What a tracker needs of the robot it drives.
+pub trait Plant {
+    /// Length of the input vector (joints, legs).
+    fn input_dim(&self) -> usize;
+    /// The task space.
+    fn task(&self) -> Task;
+    /// `(lower, upper)` per input, ±∞ where there is none.
+    fn limits(&self) -> Vec<(f64, f64)>;
+    /// Names of the input `x_k` and of the output `x_{k+1}` in messages.
+    fn io_names(&self) -> (&'static str, &'static str) {
+        ("x_k", "x_next")
+    }
+    /// Measures the effector at input `x` and readies the input map there.
+    ///
+    /// # Errors
+    /// The plant's own (kinematics, a failed measurement).
+    fn measure(&mut self, x: &[f64]) -> Result<Measured>;
+    /// The effector at input `x`, without readying the map.
+    ///
+    /// # Errors
+    /// As [`Plant::measure`].
+    fn pose_at(&mut self, x: &[f64]) -> Result<Measured>;
+    /// `τẋ := M u` at the last measurement (`J⁺` for an arm, `J_IK` for a
+    /// platform); `u` is the task-sized rate command, which the map may
+    /// rescale in place.
+    ///
+    /// # Errors
+    /// A singular map without damping, and the like.
+    fn map(&mut self, u: &mut [f64], tau_xdot: &mut [f64]) -> Result<MapInfo>;
+    /// The error for input `index` outside its limits (by default the
+    /// core's [`CoreError::LimitViolation`]).
+    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
+        CoreError::LimitViolation {
+            index,
+            value,
+            min,
+            max,
+        }
+        .into()
+    }
+    /// The step from `measured` succeeded (a plant that warm-starts its
+    /// measurement keeps it). Nothing by default.
+    fn accept(&mut self, measured: &Measured) {
+        let _ = measured;
+    }
+}
+
+/// The law's settings, whatever the plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawConfig {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// Sampling gap τ (s).
+    pub tau: f64,
+    /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
+    pub h: f64,
+    /// Desired-path derivative known or estimated.
+    pub derivative: Derivative,
+    /// Whether a 0-unstable user formula is accepted.
+    pub stability: StabilityPolicy,
+    /// What to do at the inputs' limits.
+    pub limits: LimitPolicy,
+    /// Accept a task with more rows than the plant has inputs (least squares).
+    pub underactuated: bool,
+}
+
+/// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
+/// `x_{k+1}` from the desired sample at `t_k`, the measured `x_k` and its
+/// own history. Built once; a step does not allocate (for the shipped plants).
+#[derive(Clone, Debug)]
+pub struct ZdTracker<P> {
+    plant: P,
+    law: Law,
+    tau: f64,
+    e: [f64; 6],
+    u: [f64; 6],
+    xdot: Vec<f64>,
+    stats: TrackerStats,
+}
+
+impl<P: Plant> ZdTracker<P> {
+    /// A tracker for `plant`.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] for a bad τ or a plant without inputs;
+    /// [`ControlError::Underactuated`] for a task with more rows than
+    /// inputs without the opt-in; the gain and formula errors of
+    /// [`zd_core::Law::zd`].
+    pub fn with_plant(plant: P, config: LawConfig) -> Result<Self> {
+        let (n, task) = (plant.input_dim(), plant.task());
+        if n == 0 {
+            return Err(ControlError::InvalidConfig {
+                field: "chain",
+                reason: "the chain has no actuated joints".into(),
+            });
+        }
+        if n < task.dim() && !config.underactuated {
+            return Err(ControlError::Underactuated {
+                task: task.name(),
+                rows: task.dim(),
+                joints: n,
+            });
+        }
+        let law = Law::new(LawSpec {
+            algorithm: config.algorithm,
+            shape: TaskShape {
+                position_dim: task.position_dim(),
+                orientation: task == Task::Pose,
+            },
+            tau: config.tau,
+            h: config.h,
+            derivative: config.derivative,
+            stability: config.stability,
+            limits: plant.limits(),
+            policy: config.limits,
+        })?;
+        Ok(Self {
+            plant,
+            law,
+            tau: config.tau,
+            e: [0.0; 6],
+            u: [0.0; 6],
+            xdot: vec![0.0; n],
+            stats: TrackerStats::new(),
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> TrackerStats {
+        self.stats
+    }
+
+    /// Forgets the history (the next step starts with Euler and fresh estimates).
+    pub fn reset(&mut self) {
+        self.law.reset();
+        self.stats = TrackerStats::new();
+    }
+
+    /// The task error at input `x` against a desired sample:
+    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` (the second is 0 unless the task is a pose).
+    ///
+    /// # Errors
+    /// As [`Plant::pose_at`].
+    pub fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
+        let m = self.plant.pose_at(x)?;
+        let mut e = [0.0; 6];
+        Ok(self
+            .law
+            .task_error(&m.position, &m.rotation, desired, &mut e))
+    }
+
+    /// One real-time update: from the desired sample at `t_k` and the
+    /// measured input `x_k`, writes `x_{k+1}` into `x_next`.
+    ///
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] / [`ControlError::NotFinite`] for
+    /// bad inputs, the plant's limit error under [`LimitPolicy::Error`], and
+    /// the plant's and the law's errors. In every error case the tracker's
+    /// state is unchanged.
+    pub fn step(
+        &mut self,
+        desired: &PathSample,
+        x_k: &[f64],
+        x_next: &mut [f64],
+    ) -> Result<StepInfo> {
+        self.check_io(x_k, x_next)?;
+        let measured = self.plant.measure(x_k)?;
+        self.update_from(desired, x_k, &measured, x_next)
+    }
+
+    /// Checks the lengths of `x_k` and `x_next` and that `x_k` is finite.
+    pub(crate) fn check_io(&self, x_k: &[f64], x_next: &[f64]) -> Result<()> {
+        let n = self.plant.input_dim();
+        let (input, output) = self.plant.io_names();
+        check_vector(input, x_k, n)?;
+        if x_next.len() != n {
+            return Err(ControlError::DimensionMismatch {
+                what: output,
+                expected: n,
+                found: x_next.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The update from a pose already measured at `x_k` (the plant's map
+    /// readied there; `x_k` and `x_next` checked).
+    pub(crate) fn update_from(
+        &mut self,
+        desired: &PathSample,
+        x_k: &[f64],
+        measured: &Measured,
+        x_next: &mut [f64],
+    ) -> Result<StepInfo> {
+        let (position_error, orientation_error) = self.law.begin(
+            desired,
+            &measured.position,
+            &measured.rotation,
+            &mut self.e,
+            &mut self.u,
+        )?;
+        let m = self.plant.task().dim();
+        let info = self.plant.map(&mut self.u[..m], &mut self.xdot)?;
+        let clamped = self
+            .law
+            .finish(x_k, &self.xdot, desired, x_next)
+            .map_err(|e| match e {
+                ControlError::Core(CoreError::LimitViolation {
+                    index,
+                    value,
+                    min,
+                    max,
+                }) => self.plant.limit_error(index, value, min, max),
+                other => other,
+            })?;
+        self.plant.accept(measured);
+        self.stats.record(clamped, info.damped, info.sigma_min);
+        Ok(StepInfo {
+            position: measured.position,
+            position_error,
+            orientation_error,
+            damped: info.damped,
+            clamped,
+        })
+    }
+
+    pub(crate) fn plant_mut(&mut self) -> &mut P {
+        &mut self.plant
+    }
+}
+
+impl<P: Plant> Tracker for ZdTracker<P> {
+    fn input_dim(&self) -> usize {
+        self.plant.input_dim()
+    }
+    fn tau(&self) -> f64 {
+        self.tau
+    }
+    fn algorithm_name(&self) -> &'static str {
+        self.law.algorithm().name()
+    }
+    fn update(
+        &mut self,
+        desired: &PathSample,
+        x_k: &[f64],
+        x_next: &mut [f64],
+    ) -> Result<StepInfo> {
+        self.step(desired, x_k, x_next)
+    }
+    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
+        self.task_error(x, desired)
+    }
+    fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>> {
+        Ok(self.plant.pose_at(x)?.position)
+    }
+    fn stats(&self) -> TrackerStats {
+        self.stats
+    }
+    fn gain_report(&self) -> GainReport {
+        self.law.gain_report()
+    }
+    fn least_squares_note(&self) -> Option<String> {
+        let (task, n) = (self.plant.task(), self.plant.input_dim());
+        (n < task.dim()).then(|| {
+            format!(
+                "least-squares tracking: the {} task has {} rows but the chain has {n} joints (accepted by opt-in)",
+                task.name(),
+                task.dim()
+            )
+        })
+    }
+}
