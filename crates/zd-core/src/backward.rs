@@ -177,12 +177,9 @@ mod tests {
             assert_eq!(nums.len(), order + 1);
             for m in 0..=order + 1 {
                 let mut sum = Rational::from_integer(0);
-                let mut fact = 1i128;
-                for f in 2..=m as i128 {
-                    fact *= f;
-                }
                 for (j, &n) in nums.iter().enumerate() {
-                    sum += Rational::new(n * (-(j as i128)).pow(m as u32), den * fact);
+                    let term = crate::rational::power_over_factorial(-(j as i128), m).unwrap();
+                    sum += Rational::new(n, *den) * term;
                 }
                 let expected = if m == 1 { 1 } else { 0 };
                 if m <= order {

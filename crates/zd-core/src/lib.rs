@@ -15,6 +15,7 @@ pub mod law;
 mod linalg;
 pub mod poly;
 mod rational;
+mod rng;
 #[cfg(feature = "alloc")]
 mod solver;
 mod stepper;
@@ -32,6 +33,7 @@ pub use law::{Derivative, GainReport, Law, LimitPolicy};
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 pub use num_complex::Complex64;
 pub use rational::{parse_rational, ratio, to_f64, Rational};
+pub use rng::SplitMix;
 #[cfg(feature = "alloc")]
 pub use solver::{Problem, SolverConfig, ZdSolver};
 pub use stepper::{StabilityPolicy, StepRule, Stepper};

@@ -36,6 +36,19 @@ pub(crate) fn mul(a: Rational, b: Rational) -> Result<Rational> {
 }
 
 /// `a / b`, or [`CoreError::Overflow`] (also for `b = 0`).
+/// `s^j / j!` exactly: the term of a Taylor moment at the offset `s`.
+///
+/// # Errors
+/// [`CoreError::Overflow`] when the power or the factorial overflows.
+pub(crate) fn power_over_factorial(s: i128, j: usize) -> Result<Rational> {
+    let (mut power, mut factorial) = (1i128, 1i128);
+    for k in 1..=j as i128 {
+        power = power.checked_mul(s).ok_or(CoreError::Overflow)?;
+        factorial = factorial.checked_mul(k).ok_or(CoreError::Overflow)?;
+    }
+    Ok(Rational::new(power, factorial))
+}
+
 pub(crate) fn div(a: Rational, b: Rational) -> Result<Rational> {
     if b.is_zero() {
         return Err(CoreError::Overflow);

@@ -81,17 +81,8 @@ impl Family {
                            // V[j][i] = s_i^j / j!, s_i = 1 − i; rows j = 0..=p over all N columns.
         let mut v = vec![vec![Rational::zero(); instants]; k];
         for (j, row) in v.iter_mut().enumerate() {
-            let mut fact: i128 = 1;
-            for f in 2..=j as i128 {
-                fact = fact.checked_mul(f).ok_or(CoreError::Overflow)?;
-            }
             for (i, cell) in row.iter_mut().enumerate() {
-                let s = 1 - i as i128;
-                let mut pow: i128 = 1;
-                for _ in 0..j {
-                    pow = pow.checked_mul(s).ok_or(CoreError::Overflow)?;
-                }
-                *cell = Rational::new(pow, fact);
+                *cell = rational::power_over_factorial(1 - i as i128, j)?;
             }
         }
         let mut rhs = vec![Rational::zero(); k];
@@ -275,22 +266,6 @@ pub struct Design {
     pub evaluations: usize,
 }
 
-/// SplitMix64: small, seedable, the same stream on every platform (also
-/// the crate's tests' seeded source).
-pub(crate) struct SplitMix(pub(crate) u64);
-
-impl SplitMix {
-    /// The next value in `[0, 1)`.
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Searches the family for the best 0-stable member, rounds it to
 /// small-denominator fractions and re-checks it exactly.
 ///
@@ -358,7 +333,7 @@ fn search(family: &Family, req: &DesignRequest, score: &mut Score<'_>) -> Result
         })
         .collect();
     // Seeded global sampling.
-    let mut rng = SplitMix(req.seed ^ 0x5EED_0FF0_4D1A);
+    let mut rng = crate::rng::SplitMix(req.seed ^ 0x5EED_0FF0_4D1A);
     let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
     for _ in 0..req.samples.max(1) {
         let t: Vec<f64> = scale

@@ -232,20 +232,12 @@ impl Formula {
 
 /// `M_j = Σ a_i (1 − i)^j / j!`, exactly.
 fn moment(coeffs: &[Rational], j: usize) -> Result<Rational> {
-    let mut factorial: i128 = 1;
-    for k in 2..=j as i128 {
-        factorial = factorial.checked_mul(k).ok_or(CoreError::Overflow)?;
-    }
     let mut sum = Rational::zero();
     for (i, &a) in coeffs.iter().enumerate() {
-        let s = 1 - i as i128;
-        let mut power: i128 = 1;
-        for _ in 0..j {
-            power = power.checked_mul(s).ok_or(CoreError::Overflow)?;
-        }
-        sum = rational::add(sum, rational::mul(a, Rational::from_integer(power))?)?;
+        let term = rational::power_over_factorial(1 - i as i128, j)?;
+        sum = rational::add(sum, rational::mul(a, term)?)?;
     }
-    rational::div(sum, Rational::from_integer(factorial))
+    Ok(sum)
 }
 
 #[cfg(test)]

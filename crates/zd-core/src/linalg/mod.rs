@@ -359,7 +359,7 @@ mod tests {
 
     /// Seeded values in `[-1, 1)`.
     fn seeded(seed: u64, len: usize) -> Vec<f64> {
-        let mut rng = crate::formula::design::SplitMix(seed);
+        let mut rng = crate::rng::SplitMix(seed);
         (0..len).map(|_| 2.0 * rng.next_f64() - 1.0).collect()
     }
 

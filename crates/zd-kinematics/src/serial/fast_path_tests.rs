@@ -4,16 +4,11 @@ use super::{ChainSpec, SerialChain};
 use crate::samples;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
-/// Seeded SplitMix64 in `[-1, 1)`.
-struct Rng(u64);
+/// The workspace's seeded generator, in `[-1, 1)`.
+struct Rng(zd_core::SplitMix);
 impl Rng {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        self.0.next_signed()
     }
 }
 
@@ -95,7 +90,7 @@ fn assert_same_as_general(chain: &SerialChain, q: &[f64]) {
 
 #[test]
 fn fast_path_matches_the_general_loop() {
-    let mut rng = Rng(0x5eed_0006);
+    let mut rng = Rng(zd_core::SplitMix(0x5eed_0006));
     let tool = Isometry3::from_parts(
         Translation3::new(0.1, -0.2, 0.3),
         UnitQuaternion::from_euler_angles(0.3, -0.4, 0.5),
@@ -172,7 +167,7 @@ fn random_aligned_urdf(rng: &mut Rng, n: usize) -> String {
 
 #[test]
 fn aligned_joints_match_the_general_loop() {
-    let mut rng = Rng(0x5eed_a119);
+    let mut rng = Rng(zd_core::SplitMix(0x5eed_a119));
     let mut chains = vec![samples::panda().unwrap(), samples::spatial_arm(7).unwrap()];
     for case in 0..40 {
         let urdf = random_aligned_urdf(&mut rng, 1 + case % 8);
