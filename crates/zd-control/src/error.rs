@@ -1,18 +1,22 @@
 //! The one error type of zd-control.
 
-use zd_core::CoreError;
+use zd_core::{CoreError, InputError};
 use zd_kinematics::KinematicsError;
 
 /// Everything that can go wrong building a tracker, stepping it or running it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControlError {
+    /// A bad input (a wrong length, a non-finite value, a parameter out of
+    /// its domain), in the workspace's shared words, whichever layer found it.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// From the formulas, the stepper or the linear algebra.
     #[error(transparent)]
-    Core(#[from] CoreError),
+    Core(CoreError),
     /// From the kinematics.
     #[error(transparent)]
-    Kinematics(#[from] KinematicsError),
+    Kinematics(KinematicsError),
     /// A commanded joint value outside its limits under `LimitPolicy::Error`.
     #[error("joint {joint:?} would move to {value:.6}, outside its limits [{min}, {max}]")]
     JointLimit {
@@ -54,24 +58,6 @@ pub enum ControlError {
         field: &'static str,
         /// What is wrong.
         reason: String,
-    },
-    /// A NaN or infinite value in an input.
-    #[error("{what}[{index}] is not finite")]
-    NotFinite {
-        /// Which input.
-        what: &'static str,
-        /// First bad index.
-        index: usize,
-    },
-    /// A vector of the wrong length.
-    #[error("{what} has length {found}, expected {expected}")]
-    DimensionMismatch {
-        /// Which input.
-        what: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        found: usize,
     },
     /// A desired path that cannot be built (bad waypoints, parameters).
     #[error("path: {reason}")]
@@ -118,15 +104,24 @@ impl ControlError {
 pub type Result<T> = std::result::Result<T, ControlError>;
 
 pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(ControlError::DimensionMismatch {
-            what,
-            expected,
-            found: values.len(),
-        });
+    Ok(zd_core::check_input(what, values, expected)?)
+}
+
+/// Input errors keep their one name at this layer, wherever they were found.
+impl From<CoreError> for ControlError {
+    fn from(e: CoreError) -> Self {
+        match e {
+            CoreError::Input(i) => ControlError::Input(i),
+            other => ControlError::Core(other),
+        }
     }
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(ControlError::NotFinite { what, index }),
-        None => Ok(()),
+}
+
+impl From<KinematicsError> for ControlError {
+    fn from(e: KinematicsError) -> Self {
+        match e {
+            KinematicsError::Input(i) => ControlError::Input(i),
+            other => ControlError::Kinematics(other),
+        }
     }
 }

@@ -132,7 +132,7 @@ fn bad_inputs_leave_the_tracker_unchanged() {
             bad[4] = f64::NAN;
             assert!(matches!(
                 a.step(&s, &bad, &mut na),
-                Err(ControlError::NotFinite { .. })
+                Err(ControlError::Input(zd_core::InputError::NotFinite { .. }))
             ));
             let far = [5.0, 0.1, 5.0, 0.1, 5.0, 0.1];
             assert!(

@@ -74,7 +74,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> BackwardEstimator<S> {
     /// Wraps `storage` (at least [`Self::storage_len`] long).
     ///
     /// # Errors
-    /// [`CoreError::BackwardOrder`] or [`CoreError::DimensionMismatch`].
+    /// [`CoreError::BackwardOrder`] or [`crate::InputError::DimensionMismatch`].
     pub fn with_storage(storage: S, dim: usize, order: usize) -> Result<Self> {
         if !(1..=MAX_BACKWARD_ORDER).contains(&order) {
             return Err(CoreError::BackwardOrder { order });
@@ -106,7 +106,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> BackwardEstimator<S> {
     /// Writes `τ·ṙ_k` (an estimate) into `out`.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] when `out` has the wrong length.
+    /// [`crate::InputError::DimensionMismatch`] when `out` has the wrong length.
     pub fn estimate(&self, out: &mut [f64]) -> Result<()> {
         let order = self.current_order();
         if order == 0 {
@@ -122,7 +122,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> BackwardEstimator<S> {
     /// give after pushing `newest` as `r_k`, without storing it.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`].
+    /// [`crate::InputError::DimensionMismatch`] or [`crate::InputError::NotFinite`].
     pub fn estimate_next(&self, newest: &[f64], out: &mut [f64]) -> Result<()> {
         let dim = self.history.dim();
         crate::error::check_vector("backward sample", newest, dim)?;

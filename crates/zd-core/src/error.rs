@@ -2,6 +2,77 @@
 
 use crate::Rational;
 
+/// A bad input, in the words every crate of the workspace uses: zd-core,
+/// zd-kinematics and zd-control report these three the same way (their
+/// errors wrap this one), each naming the argument.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// A slice had the wrong length.
+    #[error("{what} has length {found}, expected {expected}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A value that must be finite was NaN or infinite.
+    #[error("{what}[{index}] is not finite")]
+    NotFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Position of the first bad entry.
+        index: usize,
+    },
+    /// A scalar parameter is out of its domain (e.g. `τ ≤ 0`).
+    #[error("{what} = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+}
+
+/// Checks that `values` has length `expected` and only finite entries.
+///
+/// # Errors
+/// [`InputError::DimensionMismatch`] or [`InputError::NotFinite`] naming `what`.
+pub fn check_input(
+    what: &'static str,
+    values: &[f64],
+    expected: usize,
+) -> core::result::Result<(), InputError> {
+    check_length(what, values, expected)?;
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(InputError::NotFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// Checks the length of a slice.
+///
+/// # Errors
+/// [`InputError::DimensionMismatch`] naming `what`.
+pub fn check_length(
+    what: &'static str,
+    values: &[f64],
+    expected: usize,
+) -> core::result::Result<(), InputError> {
+    if values.len() != expected {
+        return Err(InputError::DimensionMismatch {
+            what,
+            expected,
+            found: values.len(),
+        });
+    }
+    Ok(())
+}
+
 /// Everything that can go wrong in zd-core: building a formula, analysing it,
 /// stepping with it, or solving with it.
 ///
@@ -10,6 +81,10 @@ use crate::Rational;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CoreError {
+    /// A bad input (a wrong length, a non-finite value, a parameter out of
+    /// its domain): the vocabulary every crate of the workspace shares.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// A formula needs at least two instants (`x_{k+1}` and `x_k`).
     #[error("a formula needs at least 2 instants, got {instants}")]
     TooFewInstants {
@@ -71,24 +146,6 @@ pub enum CoreError {
         /// Name of the formula.
         formula: &'static str,
     },
-    /// A slice had the wrong length.
-    #[error("{what} has length {found}, expected {expected}")]
-    DimensionMismatch {
-        /// Which argument.
-        what: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        found: usize,
-    },
-    /// A value that must be finite was NaN or infinite.
-    #[error("{what}[{index}] is not finite")]
-    NotFinite {
-        /// Which argument.
-        what: &'static str,
-        /// Position of the first bad entry.
-        index: usize,
-    },
     /// The next state `x_(k+1)` came out NaN or infinite although every
     /// input was finite: the iteration diverged.
     #[error("the next state x_(k+1)[{index}] is not finite: the iteration diverged")]
@@ -118,16 +175,6 @@ pub enum CoreError {
         min: f64,
         /// Upper limit.
         max: f64,
-    },
-    /// A scalar parameter is out of its domain (e.g. `τ ≤ 0`).
-    #[error("{what} = {value} is invalid: {reason}")]
-    InvalidParameter {
-        /// Which parameter.
-        what: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it must satisfy.
-        reason: &'static str,
     },
     /// A backward difference of an unsupported order was asked for.
     #[error("backward differences exist for orders 1 to 4, got {order}")]
@@ -159,16 +206,19 @@ pub enum CoreError {
 /// Shorthand for `Result<T, CoreError>`.
 pub type Result<T> = core::result::Result<T, CoreError>;
 
-/// Checks that `values` has length `expected` and only finite entries.
+/// [`check_input`] as a [`CoreError`].
 pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(CoreError::DimensionMismatch {
-            what,
-            expected,
-            found: values.len(),
-        });
-    }
-    check_finite(what, values)
+    Ok(check_input(what, values, expected)?)
+}
+
+/// Checks that every entry of `values` is finite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    Ok(check_input(what, values, values.len())?)
+}
+
+/// Checks the length of an output slice.
+pub(crate) fn check_len(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    Ok(check_length(what, values, expected)?)
 }
 
 /// A non-finite entry of a computed next state is a divergence.
@@ -177,24 +227,4 @@ pub(crate) fn check_next(values: &[f64]) -> Result<()> {
         Some(index) => Err(CoreError::Diverged { index }),
         None => Ok(()),
     }
-}
-
-/// Checks that every entry of `values` is finite.
-pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(CoreError::NotFinite { what, index }),
-        None => Ok(()),
-    }
-}
-
-/// Checks the length of an output slice.
-pub(crate) fn check_len(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(CoreError::DimensionMismatch {
-            what,
-            expected,
-            found: values.len(),
-        });
-    }
-    Ok(())
 }

@@ -26,15 +26,15 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
     /// Wraps `storage` (at least `dim · capacity` long).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] when the storage is too short.
+    /// [`crate::InputError::DimensionMismatch`] when the storage is too short.
     pub fn with_storage(storage: S, dim: usize, capacity: usize) -> Result<Self> {
         let need = Self::storage_len(dim, capacity);
         if storage.as_ref().len() < need {
-            return Err(CoreError::DimensionMismatch {
+            return Err(CoreError::Input(crate::InputError::DimensionMismatch {
                 what: "history storage",
                 expected: need,
                 found: storage.as_ref().len(),
-            });
+            }));
         }
         Ok(Self {
             storage,
@@ -74,7 +74,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
     /// Stores `x` as the newest vector, dropping the oldest when full.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] or [`CoreError::NotFinite`]; then
+    /// [`crate::InputError::DimensionMismatch`] or [`crate::InputError::NotFinite`]; then
     /// nothing is stored.
     pub fn push(&mut self, x: &[f64]) -> Result<()> {
         check_vector("history sample", x, self.dim)?;
@@ -116,16 +116,16 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
     /// `weights.len()` ages (all of which must be held).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] when `out` has the wrong length or
+    /// [`crate::InputError::DimensionMismatch`] when `out` has the wrong length or
     /// fewer vectors are held than weights given.
     pub fn combine(&self, weights: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("combination output", out, self.dim)?;
         if weights.len() > self.len {
-            return Err(CoreError::DimensionMismatch {
+            return Err(CoreError::Input(crate::InputError::DimensionMismatch {
                 what: "history depth",
                 expected: weights.len(),
                 found: self.len,
-            });
+            }));
         }
         out.iter_mut().for_each(|o| *o = 0.0);
         for (age, &w) in weights.iter().enumerate() {

@@ -23,7 +23,7 @@ mod stepper;
 pub use backward::{
     backward_weights, BackwardEstimator, BACKWARD_COEFFICIENTS, MAX_BACKWARD_ORDER,
 };
-pub use error::{CoreError, Result};
+pub use error::{check_input, check_length, CoreError, InputError, Result};
 pub use formula::{
     catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS,
 };

@@ -35,8 +35,8 @@ pub const MAX_DEGREE: usize = 16;
 /// Returns the degree (number of roots written).
 ///
 /// # Errors
-/// [`CoreError::DimensionMismatch`] when the degree exceeds [`MAX_DEGREE`] or
-/// `out` is too short, [`CoreError::NotFinite`] for a non-finite coefficient,
+/// [`crate::InputError::DimensionMismatch`] when the degree exceeds [`MAX_DEGREE`] or
+/// `out` is too short, [`crate::InputError::NotFinite`] for a non-finite coefficient,
 /// [`CoreError::RootsNotConverged`] if the iteration fails (not seen in practice).
 pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
     crate::error::check_finite("polynomial coefficient", coeffs)?;
@@ -50,11 +50,11 @@ pub fn roots(coeffs: &[f64], out: &mut [Complex64]) -> Result<usize> {
     }
     let degree = coeffs.len() - 1;
     if degree > MAX_DEGREE || out.len() < degree {
-        return Err(CoreError::DimensionMismatch {
+        return Err(CoreError::Input(crate::InputError::DimensionMismatch {
             what: "polynomial roots",
             expected: degree.min(MAX_DEGREE),
             found: out.len().min(degree),
-        });
+        }));
     }
     // Normalise to a monic polynomial.
     let mut monic = [0.0f64; MAX_DEGREE + 1];
@@ -209,7 +209,7 @@ mod tests {
         let mut out = [Complex64::new(0.0, 0.0); MAX_DEGREE];
         assert!(matches!(
             roots(&[1.0, f64::NAN], &mut out),
-            Err(CoreError::NotFinite { .. })
+            Err(CoreError::Input(crate::InputError::NotFinite { .. }))
         ));
     }
 }

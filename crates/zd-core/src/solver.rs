@@ -132,7 +132,7 @@ impl ZdSolver {
     /// A solver for `problem`'s dimensions with `formula`.
     ///
     /// # Errors
-    /// [`CoreError::InvalidParameter`] for a bad `τ`, [`CoreError::UnstableGain`]
+    /// [`crate::InputError::InvalidParameter`] for a bad `τ`, [`CoreError::UnstableGain`]
     /// for `h` outside the formula's stable range, [`CoreError::ZeroUnstable`]
     /// for a 0-unstable formula without the opt-in (with it, any finite
     /// positive `h`: the policy of [`Law::zd`]).
@@ -142,11 +142,11 @@ impl ZdSolver {
         config: SolverConfig,
     ) -> Result<Self> {
         if !config.tau.is_finite() || config.tau <= 0.0 {
-            return Err(CoreError::InvalidParameter {
+            return Err(CoreError::Input(crate::InputError::InvalidParameter {
                 what: "tau",
                 value: config.tau,
                 reason: "the sampling gap must be finite and positive",
-            });
+            }));
         }
         let (m, n) = problem.dims();
         let law = Law::zd(formula, n, config.h, config.stability)?;
@@ -214,7 +214,7 @@ impl ZdSolver {
     /// Predicts `x_{k+1}` from `x_k` at `t_k`, writing it into `x_next`.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] / [`CoreError::NotFinite`] for bad
+    /// [`crate::InputError::DimensionMismatch`] / [`crate::InputError::NotFinite`] for bad
     /// `x_k` or for non-finite `f`, `H` or `f_t` from the problem;
     /// [`CoreError::MissingTimeDerivative`]; [`CoreError::Singular`];
     /// [`CoreError::Uncertified`] when `H` changed since the last step by
@@ -231,10 +231,10 @@ impl ZdSolver {
     ) -> Result<()> {
         check_vector("x_k", x_k, self.n)?;
         if !t_k.is_finite() {
-            return Err(CoreError::NotFinite {
+            return Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "t_k",
                 index: 0,
-            });
+            }));
         }
         problem.evaluate(x_k, t_k, &mut self.f, &mut self.jac);
         check_finite("f", &self.f)?;

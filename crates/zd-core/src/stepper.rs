@@ -63,7 +63,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     ///
     /// # Errors
     /// [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) for a 0-unstable formula under
-    /// [`StabilityPolicy::RequireZeroStable`]; [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch)
+    /// [`StabilityPolicy::RequireZeroStable`]; [`crate::InputError::DimensionMismatch`](crate::InputError::DimensionMismatch)
     /// for short storage; analysis errors.
     pub fn with_storage(
         formula: Formula,
@@ -105,7 +105,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// remembers `x_k` ([`predict`](Self::predict) followed by [`commit`](Self::commit)).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch) or [`CoreError::NotFinite`](crate::CoreError::NotFinite) naming the
+    /// [`crate::InputError::DimensionMismatch`](crate::InputError::DimensionMismatch) or [`crate::InputError::NotFinite`](crate::InputError::NotFinite) naming the
     /// argument; also `NotFinite` for `x_next` if the result overflowed. In
     /// every error case the stepper's history is unchanged.
     pub fn step(&mut self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
@@ -159,7 +159,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// Remembers `x_k` as the newest past value (after a [`predict`](Self::predict)).
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`](crate::CoreError::DimensionMismatch) or [`CoreError::NotFinite`](crate::CoreError::NotFinite); nothing is stored then.
+    /// [`crate::InputError::DimensionMismatch`](crate::InputError::DimensionMismatch) or [`crate::InputError::NotFinite`](crate::InputError::NotFinite); nothing is stored then.
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
         self.past.push(x_k)
     }
@@ -241,21 +241,24 @@ mod tests {
         s.step(&[0.0, 0.0], &[1.0, 1.0], &mut out).unwrap();
         assert!(matches!(
             s.step(&[f64::NAN, 0.0], &[1.0, 1.0], &mut out),
-            Err(CoreError::NotFinite {
+            Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "x_k",
                 index: 0
-            })
+            }))
         ));
         assert!(matches!(
             s.step(&[0.0], &[1.0, 1.0], &mut out),
-            Err(CoreError::DimensionMismatch { what: "x_k", .. })
+            Err(CoreError::Input(crate::InputError::DimensionMismatch {
+                what: "x_k",
+                ..
+            }))
         ));
         assert!(matches!(
             s.step(&[0.0, 0.0], &[1.0, f64::INFINITY], &mut out),
-            Err(CoreError::NotFinite {
+            Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "tau_xdot",
                 index: 1
-            })
+            }))
         ));
         // Still only one past value: the next step is still Euler.
         assert_eq!(

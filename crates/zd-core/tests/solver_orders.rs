@@ -161,6 +161,8 @@ fn the_solver_takes_the_laws_gain_policy() {
     config.h = -1.0;
     assert!(matches!(
         ZdSolver::new(unstable, &problem, config),
-        Err(CoreError::InvalidParameter { .. })
+        Err(CoreError::Input(
+            zd_core::InputError::InvalidParameter { .. }
+        ))
     ));
 }

@@ -7,6 +7,10 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum KinematicsError {
+    /// A bad input (a wrong length, a non-finite value, a parameter out of
+    /// its domain), in the workspace's shared words.
+    #[error(transparent)]
+    Input(#[from] zd_core::InputError),
     /// The file could not be read.
     #[error("cannot read {}: {message}", path.escape_debug())]
     Io {
@@ -147,24 +151,6 @@ pub enum KinematicsError {
         /// Upper limit.
         upper: f64,
     },
-    /// A vector of the wrong length.
-    #[error("{what} has length {found}, expected {expected}")]
-    DimensionMismatch {
-        /// Which argument.
-        what: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        found: usize,
-    },
-    /// A NaN or infinite input.
-    #[error("{what}[{index}] is not finite")]
-    NotFinite {
-        /// Which argument.
-        what: &'static str,
-        /// First bad index.
-        index: usize,
-    },
     /// Stewart forward kinematics did not reach its tolerance.
     #[error("forward kinematics did not converge: residual {residual:.3e} m after {iterations} iterations (unreachable leg lengths or a singular pose)")]
     NotConverged {
@@ -172,16 +158,6 @@ pub enum KinematicsError {
         iterations: usize,
         /// Largest leg residual at the last iterate (m).
         residual: f64,
-    },
-    /// A parameter outside its domain.
-    #[error("{what} = {value} is invalid: {reason}")]
-    InvalidParameter {
-        /// Which parameter.
-        what: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it must satisfy.
-        reason: &'static str,
     },
 }
 
@@ -201,15 +177,5 @@ pub type Result<T> = std::result::Result<T, KinematicsError>;
 
 /// Checks length and finiteness of an input vector.
 pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(KinematicsError::DimensionMismatch {
-            what,
-            expected,
-            found: values.len(),
-        });
-    }
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(KinematicsError::NotFinite { what, index }),
-        None => Ok(()),
-    }
+    Ok(zd_core::check_input(what, values, expected)?)
 }

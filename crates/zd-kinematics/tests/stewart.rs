@@ -155,7 +155,10 @@ fn bad_inputs_are_typed_errors() {
     let home = PlatformPose::home();
     assert!(matches!(
         g.forward_kinematics(&[1.0, 1.0, f64::NAN, 1.0, 1.0, 1.0], &home, &mut d),
-        Err(KinematicsError::NotFinite { index: 2, .. })
+        Err(KinematicsError::Input(zd_core::InputError::NotFinite {
+            index: 2,
+            ..
+        }))
     ));
     assert!(g
         .forward_kinematics(&[1.0, 1.0, -1.0, 1.0, 1.0, 1.0], &home, &mut d)
@@ -177,7 +180,10 @@ fn bad_inputs_are_typed_errors() {
     nan[3].y = f64::NAN;
     assert!(matches!(
         StewartGeometry::new(nan, *g.platform_anchors()),
-        Err(KinematicsError::NotFinite { index: 3, .. })
+        Err(KinematicsError::Input(zd_core::InputError::NotFinite {
+            index: 3,
+            ..
+        }))
     ));
     assert!(g.with_leg_limits(1.0, 0.5).is_err());
     assert_eq!(

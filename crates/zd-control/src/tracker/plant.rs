@@ -193,7 +193,7 @@ impl<P: Plant> ZdTracker<P> {
     /// measured input `x_k`, writes `x_{k+1}` into `x_next`.
     ///
     /// # Errors
-    /// [`ControlError::DimensionMismatch`] / [`ControlError::NotFinite`] for
+    /// [`zd_core::InputError::DimensionMismatch`] / [`zd_core::InputError::NotFinite`] for
     /// bad inputs, the plant's limit error under [`LimitPolicy::Error`], and
     /// the plant's and the law's errors. In every error case the tracker's
     /// state is unchanged.
@@ -214,11 +214,13 @@ impl<P: Plant> ZdTracker<P> {
         let (input, output) = self.plant.io_names();
         check_vector(input, x_k, n)?;
         if x_next.len() != n {
-            return Err(ControlError::DimensionMismatch {
-                what: output,
-                expected: n,
-                found: x_next.len(),
-            });
+            return Err(ControlError::Input(
+                zd_core::InputError::DimensionMismatch {
+                    what: output,
+                    expected: n,
+                    found: x_next.len(),
+                },
+            ));
         }
         Ok(())
     }

@@ -135,15 +135,15 @@ impl Analysis {
     /// Checks that `h` lies strictly inside a stable interval.
     ///
     /// # Errors
-    /// [`CoreError::InvalidParameter`] for a non-finite or non-positive `h`,
+    /// [`crate::InputError::InvalidParameter`] for a non-finite or non-positive `h`,
     /// [`CoreError::UnstableGain`] naming the stable range otherwise.
     pub fn check_gain(&self, h: f64) -> Result<()> {
         if !h.is_finite() || h <= 0.0 {
-            return Err(CoreError::InvalidParameter {
+            return Err(CoreError::Input(crate::InputError::InvalidParameter {
                 what: "h",
                 value: h,
                 reason: "the gain h = λτ must be finite and positive",
-            });
+            }));
         }
         if self.stable_intervals().iter().any(|i| i.contains(h)) {
             Ok(())
@@ -180,7 +180,7 @@ impl Formula {
     /// root modulus of `P(η) + h·η^{N-2}`.
     ///
     /// # Errors
-    /// [`CoreError::NotFinite`] for a non-finite `h`.
+    /// [`crate::InputError::NotFinite`] for a non-finite `h`.
     pub fn spectral_radius(&self, h: f64) -> Result<f64> {
         let p = self.characteristic_polynomial();
         CharPoly::new(&p[..self.instants()]).spectral_radius(h)
@@ -194,13 +194,13 @@ impl Formula {
     /// circle and reduced by 2 % for the sampling.
     ///
     /// # Errors
-    /// [`CoreError::NotFinite`] for a non-finite `h`.
+    /// [`crate::InputError::NotFinite`] for a non-finite `h`.
     pub fn stability_margin(&self, h: f64) -> Result<f64> {
         if !h.is_finite() {
-            return Err(CoreError::NotFinite {
+            return Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "h",
                 index: 0,
-            });
+            }));
         }
         let full = self.characteristic_polynomial();
         let p = &full[..self.instants()];
@@ -300,10 +300,10 @@ impl CharPoly {
     /// Largest root modulus of `P(η) + h·η^{N-2}`.
     pub fn spectral_radius(&self, h: f64) -> Result<f64> {
         if !h.is_finite() {
-            return Err(CoreError::NotFinite {
+            return Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "h",
                 index: 0,
-            });
+            }));
         }
         let mut p = self.p;
         p[1] += h;
@@ -573,11 +573,11 @@ mod tests {
         ));
         assert!(matches!(
             a.check_gain(f64::NAN),
-            Err(CoreError::InvalidParameter { .. })
+            Err(CoreError::Input(crate::InputError::InvalidParameter { .. }))
         ));
         assert!(matches!(
             a.check_gain(-0.1),
-            Err(CoreError::InvalidParameter { .. })
+            Err(CoreError::Input(crate::InputError::InvalidParameter { .. }))
         ));
     }
 

@@ -116,15 +116,15 @@ impl Family {
     /// The member at exact parameters `t`.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`], [`CoreError::Overflow`], or the
+    /// [`crate::InputError::DimensionMismatch`], [`CoreError::Overflow`], or the
     /// formula's own validation (e.g. `a_0 = 0` at this member).
     pub fn member(&self, t: &[Rational]) -> Result<Formula> {
         if t.len() != self.dimension() {
-            return Err(CoreError::DimensionMismatch {
+            return Err(CoreError::Input(crate::InputError::DimensionMismatch {
                 what: "family parameters",
                 expected: self.dimension(),
                 found: t.len(),
-            });
+            }));
         }
         let mut a = self.particular.clone();
         for (tk, e) in t.iter().zip(&self.basis) {
@@ -282,11 +282,11 @@ pub struct Design {
 pub fn design(req: &DesignRequest) -> Result<Design> {
     let family = Family::new(req.instants, req.order)?;
     if !(req.max_parasitic > 0.0 && req.max_parasitic <= 1.0) {
-        return Err(CoreError::InvalidParameter {
+        return Err(CoreError::Input(crate::InputError::InvalidParameter {
             what: "max_parasitic",
             value: req.max_parasitic,
             reason: "must lie in (0, 1]",
-        });
+        }));
     }
     let radius = req.objective == Objective::Radius;
     let mut evaluations = 0usize;

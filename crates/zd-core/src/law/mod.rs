@@ -74,7 +74,7 @@ impl Law {
     ///
     /// # Errors
     /// [`CoreError::ZeroUnstable`], [`CoreError::UnstableGain`],
-    /// [`CoreError::InvalidParameter`] for a non-finite or non-positive `h`.
+    /// [`crate::InputError::InvalidParameter`] for a non-finite or non-positive `h`.
     pub fn zd(formula: Formula, n: usize, h: f64, policy: StabilityPolicy) -> Result<Self> {
         let analysis = formula.analyze()?;
         analysis.check_stability(policy)?;
@@ -142,7 +142,7 @@ impl Law {
     /// [`Law::commit`] once the whole step has succeeded.
     ///
     /// # Errors
-    /// [`CoreError::DimensionMismatch`] / [`CoreError::NotFinite`] for bad
+    /// [`crate::InputError::DimensionMismatch`] / [`crate::InputError::NotFinite`] for bad
     /// inputs, [`CoreError::Diverged`] for a non-finite result,
     /// [`CoreError::LimitViolation`] under [`LimitPolicy::Error`].
     pub fn advance(

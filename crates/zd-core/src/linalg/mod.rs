@@ -87,7 +87,7 @@ pub const fn min_norm_scratch_len(m: usize, n: usize) -> usize {
 /// to call (warm start): keep the same scratch for a sequence of solves.
 ///
 /// # Errors
-/// [`CoreError::DimensionMismatch`] for wrong lengths; [`CoreError::Singular`]
+/// [`crate::InputError::DimensionMismatch`] for wrong lengths; [`CoreError::Singular`]
 /// when `J` is rank-deficient and `damping` is [`Damping::NONE`].
 ///
 /// # Example

@@ -32,11 +32,13 @@ impl ChainData {
 
     pub(crate) fn check_shape(&self, chain: &SerialChain) -> Result<()> {
         if self.frames.len() != chain.joints.len() || self.n != chain.dof() {
-            return Err(KinematicsError::DimensionMismatch {
-                what: "chain data (made for another chain)",
-                expected: chain.joints.len(),
-                found: self.frames.len(),
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::DimensionMismatch {
+                    what: "chain data (made for another chain)",
+                    expected: chain.joints.len(),
+                    found: self.frames.len(),
+                },
+            ));
         }
         Ok(())
     }

@@ -249,22 +249,26 @@ impl SerialChain {
     /// tip is at the end of the last link.
     ///
     /// # Errors
-    /// [`KinematicsError::InvalidParameter`] for no links or a non-finite or
+    /// [`zd_core::InputError::InvalidParameter`] for no links or a non-finite or
     /// negative length.
     pub fn planar(lengths: &[f64]) -> Result<Self> {
         if lengths.is_empty() {
-            return Err(KinematicsError::InvalidParameter {
-                what: "number of links",
-                value: 0.0,
-                reason: "a planar arm needs at least one link",
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "number of links",
+                    value: 0.0,
+                    reason: "a planar arm needs at least one link",
+                },
+            ));
         }
         if let Some(&l) = lengths.iter().find(|l| !l.is_finite() || **l < 0.0) {
-            return Err(KinematicsError::InvalidParameter {
-                what: "link length",
-                value: l,
-                reason: "lengths must be finite and non-negative",
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "link length",
+                    value: l,
+                    reason: "lengths must be finite and non-negative",
+                },
+            ));
         }
         let mut joints = Vec::new();
         let mut links = vec![ChainLink {
@@ -354,7 +358,7 @@ impl SerialChain {
     /// The same chain with a fixed tool transform after the tip link.
     ///
     /// # Errors
-    /// [`KinematicsError::NotFinite`] for a non-finite tool transform.
+    /// [`zd_core::InputError::NotFinite`] for a non-finite tool transform.
     pub fn with_tool(mut self, tool: Isometry3<f64>) -> Result<Self> {
         let t = tool.translation.vector;
         let q = tool.rotation.coords;
@@ -464,7 +468,7 @@ impl SerialChain {
     /// Forward kinematics: every joint frame and the tip, into `data`.
     ///
     /// # Errors
-    /// [`KinematicsError::DimensionMismatch`] or [`KinematicsError::NotFinite`] for `q`.
+    /// [`zd_core::InputError::DimensionMismatch`] or [`zd_core::InputError::NotFinite`] for `q`.
     pub fn forward_kinematics(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
         check_vector("q", q, self.dof())?;
         data.check_shape(self)?;

@@ -54,7 +54,7 @@ impl StewartGeometry {
     /// 0.5 rad so a far guess cannot jump to a mirror solution.
     ///
     /// # Errors
-    /// [`KinematicsError::NotFinite`] / [`KinematicsError::InvalidParameter`]
+    /// [`zd_core::InputError::NotFinite`] / [`zd_core::InputError::InvalidParameter`]
     /// for bad legs or options; [`KinematicsError::NotConverged`] with the
     /// iteration count and residual when the tolerance is not met within the
     /// cap (unreachable legs, a singular pose). It never returns a pose it
@@ -71,20 +71,24 @@ impl StewartGeometry {
     ) -> Result<(PlatformPose, FkReport)> {
         check_vector("legs", legs, 6)?;
         if let Some(i) = legs.iter().position(|&l| l <= 0.0) {
-            return Err(KinematicsError::InvalidParameter {
-                what: "leg length",
-                value: legs[i],
-                reason: "leg lengths must be positive",
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "leg length",
+                    value: legs[i],
+                    reason: "leg lengths must be positive",
+                },
+            ));
         }
         if !(options.tolerance.is_finite() && options.tolerance > 0.0)
             || options.max_iterations == 0
         {
-            return Err(KinematicsError::InvalidParameter {
-                what: "fk tolerance",
-                value: options.tolerance,
-                reason: "need a finite positive tolerance and at least one iteration",
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "fk tolerance",
+                    value: options.tolerance,
+                    reason: "need a finite positive tolerance and at least one iteration",
+                },
+            ));
         }
         check_pose(guess)?;
         let mut pose = *guess;

@@ -42,14 +42,17 @@ impl StewartGeometry {
     /// A geometry from six base and six platform anchors.
     ///
     /// # Errors
-    /// [`KinematicsError::NotFinite`] naming the anchor, or
-    /// [`KinematicsError::InvalidParameter`] when the anchors of either frame
+    /// [`zd_core::InputError::NotFinite`] naming the anchor, or
+    /// [`zd_core::InputError::InvalidParameter`] when the anchors of either frame
     /// do not span a plane (all on one line: the platform could not be held).
     pub fn new(base: [Vector3<f64>; 6], platform: [Vector3<f64>; 6]) -> Result<Self> {
         for (what, set) in [("base anchor", &base), ("platform anchor", &platform)] {
             for (i, a) in set.iter().enumerate() {
                 if a.iter().any(|v| !v.is_finite()) {
-                    return Err(KinematicsError::NotFinite { what, index: i });
+                    return Err(KinematicsError::Input(zd_core::InputError::NotFinite {
+                        what,
+                        index: i,
+                    }));
                 }
             }
             // Spread: the anchors' covariance must have rank ≥ 2.
@@ -61,15 +64,17 @@ impl StewartGeometry {
             let mut e = [eig[0], eig[1], eig[2]];
             e.sort_by(|a, b| b.partial_cmp(a).unwrap_or(std::cmp::Ordering::Equal));
             if e[1] <= 1e-12 * e[0].max(1e-300) {
-                return Err(KinematicsError::InvalidParameter {
-                    what: if what == "base anchor" {
-                        "base anchors"
-                    } else {
-                        "platform anchors"
+                return Err(KinematicsError::Input(
+                    zd_core::InputError::InvalidParameter {
+                        what: if what == "base anchor" {
+                            "base anchors"
+                        } else {
+                            "platform anchors"
+                        },
+                        value: e[1],
+                        reason: "the six anchors lie on one line",
                     },
-                    value: e[1],
-                    reason: "the six anchors lie on one line",
-                });
+                ));
             }
         }
         Ok(Self {
@@ -82,14 +87,16 @@ impl StewartGeometry {
     /// The same geometry with leg-length limits.
     ///
     /// # Errors
-    /// [`KinematicsError::InvalidParameter`] unless `0 ≤ min < max`, both finite.
+    /// [`zd_core::InputError::InvalidParameter`] unless `0 ≤ min < max`, both finite.
     pub fn with_leg_limits(mut self, min: f64, max: f64) -> Result<Self> {
         if !(min.is_finite() && max.is_finite() && min >= 0.0 && min < max) {
-            return Err(KinematicsError::InvalidParameter {
-                what: "leg limits",
-                value: min,
-                reason: "need finite 0 <= min < max",
-            });
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "leg limits",
+                    value: min,
+                    reason: "need finite 0 <= min < max",
+                },
+            ));
         }
         self.limits = Some(LegLimits { min, max });
         Ok(self)
@@ -132,7 +139,7 @@ impl PlatformPose {
     /// A pose from a position and roll, pitch, yaw (rad; `R = Rz·Ry·Rx`).
     ///
     /// # Errors
-    /// [`KinematicsError::NotFinite`] for a non-finite value.
+    /// [`zd_core::InputError::NotFinite`] for a non-finite value.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Result<Self> {
         crate::error::check_vector("pose", &[xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]], 6)?;
         Ok(Self {

@@ -7,8 +7,8 @@ impl StewartGeometry {
     /// Leg lengths `l_i = ‖p + R b_i − a_i‖` and unit vectors `n_i` for a pose.
     ///
     /// # Errors
-    /// [`KinematicsError::NotFinite`] for a non-finite pose;
-    /// [`KinematicsError::InvalidParameter`] when a leg has zero length (its
+    /// [`zd_core::InputError::NotFinite`] for a non-finite pose;
+    /// [`zd_core::InputError::InvalidParameter`] when a leg has zero length (its
     /// direction is undefined).
     pub fn inverse_kinematics(&self, pose: &PlatformPose, data: &mut StewartData) -> Result<()> {
         check_pose(pose)?;
@@ -16,11 +16,13 @@ impl StewartGeometry {
             let d = pose.position + pose.rotation * self.platform[i] - self.base[i];
             let l = d.norm();
             if l <= 1e-12 {
-                return Err(KinematicsError::InvalidParameter {
-                    what: "leg length",
-                    value: l,
-                    reason: "a leg has zero length at this pose",
-                });
+                return Err(KinematicsError::Input(
+                    zd_core::InputError::InvalidParameter {
+                        what: "leg length",
+                        value: l,
+                        reason: "a leg has zero length at this pose",
+                    },
+                ));
             }
             data.legs[i] = l;
             data.units[i] = d / l;
