@@ -42,6 +42,7 @@ pub enum InputError {
 ///
 /// # Errors
 /// [`InputError::DimensionMismatch`] or [`InputError::NotFinite`] naming `what`.
+#[inline]
 pub fn check_input(
     what: &'static str,
     values: &[f64],
@@ -58,6 +59,7 @@ pub fn check_input(
 ///
 /// # Errors
 /// [`InputError::DimensionMismatch`] naming `what`.
+#[inline]
 pub fn check_length(
     what: &'static str,
     values: &[f64],
