@@ -25,6 +25,12 @@ pub enum KinematicsError {
         /// The parser's message, on one line.
         message: String,
     },
+    /// A pose given with a number of values other than 3 or 6.
+    #[error("needs [x, y, z] or [x, y, z, roll, pitch, yaw], got {found} values")]
+    PoseValues {
+        /// How many were given.
+        found: usize,
+    },
     /// An error about a URDF element, with the element's line.
     #[error("line {line}: {error}")]
     AtLine {

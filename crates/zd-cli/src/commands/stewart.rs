@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
@@ -74,18 +74,7 @@ fn geometry(common: &Common) -> Result<StewartGeometry> {
 
 fn pose(flag: &str, text: &str) -> Result<PlatformPose> {
     let v = parse_list(flag, text)?;
-    if v.len() != 3 && v.len() != 6 {
-        bail!(
-            "{flag}: needs x,y,z or x,y,z,roll,pitch,yaw, got {} values",
-            v.len()
-        );
-    }
-    let rpy = if v.len() == 6 {
-        [v[3], v[4], v[5]]
-    } else {
-        [0.0; 3]
-    };
-    PlatformPose::from_xyz_rpy([v[0], v[1], v[2]], rpy).map_err(|e| anyhow!("{flag}: {e}"))
+    PlatformPose::from_values(&v).map_err(|e| anyhow!("{flag}: {e}"))
 }
 
 /// Runs `zd stewart`.

@@ -313,24 +313,9 @@ fn stewart_robot(s: &ScenarioFile) -> Result<Start> {
 
 /// `[x, y, z]` or `[x, y, z, roll, pitch, yaw]`; absent: the home pose.
 fn pose0_of(v: Option<&[f64]>) -> Result<PlatformPose> {
-    let Some(v) = v else {
-        return Ok(PlatformPose::home());
-    };
-    if v.len() != 3 && v.len() != 6 {
-        bail!(
-            "pose0: needs [x, y, z] or [x, y, z, roll, pitch, yaw], got {} values",
-            v.len()
-        );
-    }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        bail!("pose0[{i}] is not finite");
-    }
-    let rpy = if v.len() == 6 {
-        [v[3], v[4], v[5]]
-    } else {
-        [0.0; 3]
-    };
-    PlatformPose::from_xyz_rpy([v[0], v[1], v[2]], rpy).map_err(|e| anyhow!("pose0: {e}"))
+    v.map_or(Ok(PlatformPose::home()), |v| {
+        PlatformPose::from_values(v).map_err(|e| anyhow!("pose0: {e}"))
+    })
 }
 
 /// A `tolerance` or `tolerance_rad` key.

@@ -148,6 +148,21 @@ impl PlatformPose {
         })
     }
 
+    /// The pose written as `[x, y, z]` (no rotation) or
+    /// `[x, y, z, roll, pitch, yaw]` (m, rad): the one reading of a pose
+    /// that the command line and scenario files share.
+    ///
+    /// # Errors
+    /// [`KinematicsError::PoseValues`] for another count,
+    /// [`zd_core::InputError::NotFinite`] for a non-finite value.
+    pub fn from_values(v: &[f64]) -> Result<Self> {
+        match *v {
+            [x, y, z] => Self::from_xyz_rpy([x, y, z], [0.0; 3]),
+            [x, y, z, r, p, w] => Self::from_xyz_rpy([x, y, z], [r, p, w]),
+            _ => Err(KinematicsError::PoseValues { found: v.len() }),
+        }
+    }
+
     /// Roll, pitch, yaw of the rotation.
     pub fn rpy(&self) -> [f64; 3] {
         let (r, p, y) = Rotation3::from_matrix_unchecked(self.rotation).euler_angles();
