@@ -10,7 +10,7 @@ mod waypoints;
 
 pub use cylinder::CylinderRose;
 pub use line::Line;
-pub use periodic::{Circle, Clover, Lissajous};
+pub use periodic::{Circle, CircleCurve, Clover, CloverCurve, Lissajous, Ring, RingCurve};
 pub use waypoints::Waypoints;
 
 use nalgebra::{Matrix3, Vector3};

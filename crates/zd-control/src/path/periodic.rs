@@ -1,22 +1,38 @@
 //! Periodic paths in a plane parallel to the base xy-plane.
 
 use std::f64::consts::TAU;
+use std::marker::PhantomData;
 
 use nalgebra::Vector3;
 
 use super::{check_positive_param, check_vec3, DesiredPath, PathSample};
 use crate::Result;
 
-/// Centre, size and period shared by the circle and the clover.
+/// The curve a [`Ring`] path draws: its offset from the centre and its
+/// velocity at phase `s`, for radius `r` and angular rate `w`.
+pub trait RingCurve: Clone + core::fmt::Debug + PartialEq + Send + Sync {
+    /// The path's name in reports.
+    const NAME: &'static str;
+    /// `(offset, velocity)` at phase `s = w·t`.
+    fn at(r: f64, w: f64, s: f64) -> (Vector3<f64>, Vector3<f64>);
+}
+
+/// A closed curve about a centre in a plane parallel to the base xy-plane,
+/// of size `radius`, drawn once every `period`: the circle and the clover.
 #[derive(Clone, Debug, PartialEq)]
-struct Ring {
+pub struct Ring<C> {
     center: Vector3<f64>,
     radius: f64,
     period: f64,
+    curve: PhantomData<C>,
 }
 
-impl Ring {
-    fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+impl<C: RingCurve> Ring<C> {
+    /// The curve about `center`.
+    ///
+    /// # Errors
+    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
+    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
         check_vec3("center", &center)?;
         check_positive_param("radius", radius)?;
         check_positive_param("period", period)?;
@@ -24,115 +40,77 @@ impl Ring {
             center,
             radius,
             period,
+            curve: PhantomData,
         })
     }
 
-    /// Both curves are at `c + radius·x̂` at `t = 0`.
-    fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
+    /// The curve of `radius` and `period` that passes through `start` at
+    /// `t = 0` (both curves are at `c + radius·x̂` then, so the centre is
+    /// `start − radius·x̂`).
+    ///
+    /// # Errors
+    /// As [`Ring::new`].
+    pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
         // The radius first: a bad radius must be named, not the centre made from it.
         check_positive_param("radius", radius)?;
         Self::new(start - Vector3::new(radius, 0.0, 0.0), radius, period)
     }
 }
 
-/// `c + radius·[cos s, sin s, 0]`, `s = 2πt/period`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Circle(Ring);
-
-impl Circle {
-    /// A circle about `center`.
-    ///
-    /// # Errors
-    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
-    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Ring::new(center, radius, period).map(Self)
-    }
-
-    /// The circle of `radius` and `period` that passes through `start` at
-    /// `t = 0` (its centre is `start − radius·x̂`).
-    ///
-    /// # Errors
-    /// As [`Circle::new`].
-    pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Ring::through(start, radius, period).map(Self)
-    }
-}
-
-impl DesiredPath for Circle {
+impl<C: RingCurve> DesiredPath for Ring<C> {
     fn sample(&self, t: f64) -> PathSample {
-        let Ring {
-            center,
-            radius,
-            period,
-        } = &self.0;
-        let w = TAU / period;
-        let (s, c) = (w * t).sin_cos();
-        PathSample::translational(
-            center + *radius * Vector3::new(c, s, 0.0),
-            radius * w * Vector3::new(-s, c, 0.0),
-        )
+        let w = TAU / self.period;
+        let (offset, velocity) = C::at(self.radius, w, w * t);
+        PathSample::translational(self.center + offset, velocity)
     }
     fn name(&self) -> &str {
-        "circle"
+        C::NAME
     }
     fn size(&self) -> Option<f64> {
-        Some(self.0.radius)
+        Some(self.radius)
     }
     fn period(&self) -> Option<f64> {
-        Some(self.0.period)
+        Some(self.period)
     }
 }
 
-/// The four-leaf clover of Example 1:
-/// `c + radius·cos(2s)·[cos s, sin s, 0]`, `s = 2πt/period`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Clover(Ring);
+/// The circle's curve: `radius·[cos s, sin s, 0]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CircleCurve;
 
-impl Clover {
-    /// A clover about `center`.
-    ///
-    /// # Errors
-    /// [`crate::ControlError::Path`] for a non-finite centre or a non-positive radius or period.
-    pub fn new(center: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Ring::new(center, radius, period).map(Self)
-    }
-
-    /// The clover that passes through `start` at `t = 0` (centre `start − radius·x̂`).
-    ///
-    /// # Errors
-    /// As [`Clover::new`].
-    pub fn through(start: Vector3<f64>, radius: f64, period: f64) -> Result<Self> {
-        Ring::through(start, radius, period).map(Self)
+impl RingCurve for CircleCurve {
+    const NAME: &'static str = "circle";
+    fn at(r: f64, w: f64, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let (s, c) = s.sin_cos();
+        (
+            r * Vector3::new(c, s, 0.0),
+            r * w * Vector3::new(-s, c, 0.0),
+        )
     }
 }
 
-impl DesiredPath for Clover {
-    fn sample(&self, t: f64) -> PathSample {
-        let Ring {
-            center,
-            radius,
-            period,
-        } = &self.0;
-        let w = TAU / period;
-        let s = w * t;
+/// The four-leaf clover's curve: `radius·cos(2s)·[cos s, sin s, 0]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CloverCurve;
+
+impl RingCurve for CloverCurve {
+    const NAME: &'static str = "clover";
+    fn at(r: f64, w: f64, s: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (ss, cs) = s.sin_cos();
         let (s2, c2) = (2.0 * s).sin_cos();
-        let r = *radius;
-        PathSample::translational(
-            center + r * c2 * Vector3::new(cs, ss, 0.0),
+        (
+            r * c2 * Vector3::new(cs, ss, 0.0),
             r * w * Vector3::new(-2.0 * s2 * cs - c2 * ss, -2.0 * s2 * ss + c2 * cs, 0.0),
         )
     }
-    fn name(&self) -> &str {
-        "clover"
-    }
-    fn size(&self) -> Option<f64> {
-        Some(self.0.radius)
-    }
-    fn period(&self) -> Option<f64> {
-        Some(self.0.period)
-    }
 }
+
+/// `c + radius·[cos s, sin s, 0]`, `s = 2πt/period`.
+pub type Circle = Ring<CircleCurve>;
+
+/// The four-leaf clover of Example 1:
+/// `c + radius·cos(2s)·[cos s, sin s, 0]`, `s = 2πt/period`.
+pub type Clover = Ring<CloverCurve>;
 
 /// `c + [a_x sin(f_x s + φ), a_y sin(f_y s), 0]`, `s = 2πt/period`.
 #[derive(Clone, Debug, PartialEq)]
