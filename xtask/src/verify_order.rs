@@ -294,6 +294,15 @@ enum Example {
     Two,
 }
 
+/// The τ grid of an example section: `full`, or three coarse values.
+fn grid(quick: bool, full: &[f64]) -> Vec<f64> {
+    if quick {
+        vec![0.01, 0.005, 0.0025]
+    } else {
+        full.to_vec()
+    }
+}
+
 /// Example 1 or Example 2 (docs/tracking.md): MSSTE and ACTPU over the τ
 /// grid, slopes over τ ≤ 10 ms.
 fn example_section(
@@ -302,11 +311,7 @@ fn example_section(
     quick: bool,
     progress: &Progress,
 ) -> Result<Section> {
-    let taus: Vec<f64> = if quick {
-        vec![0.01, 0.005, 0.0025]
-    } else {
-        example1::TAUS.to_vec()
-    };
+    let taus = grid(quick, &example1::TAUS);
     let names: &[&str] = match derivative {
         Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
         Derivative::Estimated => &["ZD-I", "ZD-II", "ZD-III"],
@@ -322,11 +327,7 @@ fn zd4_section(
     quick: bool,
     progress: &Progress,
 ) -> Result<Section> {
-    let taus: Vec<f64> = if quick {
-        vec![0.01, 0.005, 0.0025]
-    } else {
-        ZD4_TAUS.to_vec()
-    };
+    let taus = grid(quick, &ZD4_TAUS);
     series_section(
         example,
         derivative,

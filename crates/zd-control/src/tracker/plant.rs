@@ -99,6 +99,40 @@ pub struct LawConfig {
     pub underactuated: bool,
 }
 
+impl LawConfig {
+    /// The algorithm at `tau` with gain `h` and the feed-forward `derivative`;
+    /// 0-stable formulas only, limits clamped, no underactuated task.
+    pub fn new(algorithm: Algorithm, tau: f64, h: f64, derivative: Derivative) -> Self {
+        Self {
+            algorithm,
+            tau,
+            h,
+            derivative,
+            stability: StabilityPolicy::RequireZeroStable,
+            limits: LimitPolicy::Clamp,
+            underactuated: false,
+        }
+    }
+
+    /// With this stability policy.
+    pub fn with_stability(mut self, stability: StabilityPolicy) -> Self {
+        self.stability = stability;
+        self
+    }
+
+    /// With this limit policy.
+    pub fn with_limits(mut self, limits: LimitPolicy) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// Accepting (or not) a task with more rows than inputs.
+    pub fn with_underactuated(mut self, underactuated: bool) -> Self {
+        self.underactuated = underactuated;
+        self
+    }
+}
+
 /// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
 /// `x_{k+1}` from the desired sample at `t_k`, the measured `x_k` and its
 /// own history. Built once; a step does not allocate (for the shipped plants).

@@ -205,15 +205,10 @@ impl ZdTracker<SerialArm> {
     /// stable range, so any finite positive `h` is taken, and
     /// [`super::Tracker::gain_report`] (in every run summary) says so.
     pub fn new(chain: SerialChain, config: TrackerConfig) -> Result<Self> {
-        let law = LawConfig {
-            algorithm: config.algorithm,
-            tau: config.tau,
-            h: config.h,
-            derivative: config.derivative,
-            stability: config.stability,
-            limits: config.joint_limits,
-            underactuated: config.underactuated,
-        };
+        let law = LawConfig::new(config.algorithm, config.tau, config.h, config.derivative)
+            .with_stability(config.stability)
+            .with_limits(config.joint_limits)
+            .with_underactuated(config.underactuated);
         Self::with_plant(SerialArm::new(chain, config), law)
     }
 

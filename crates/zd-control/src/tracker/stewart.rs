@@ -174,15 +174,9 @@ impl ZdTracker<StewartPlatform> {
         config: StewartConfig,
         initial_pose: PlatformPose,
     ) -> Result<Self> {
-        let law = LawConfig {
-            algorithm: config.algorithm,
-            tau: config.tau,
-            h: config.h,
-            derivative: config.derivative,
-            stability: config.stability,
-            limits: config.leg_limits,
-            underactuated: false,
-        };
+        let law = LawConfig::new(config.algorithm, config.tau, config.h, config.derivative)
+            .with_stability(config.stability)
+            .with_limits(config.leg_limits);
         let plant = StewartPlatform {
             geometry,
             config,

@@ -126,14 +126,13 @@ pub fn min_norm_solve(
             _ => {}
         }
     }
-    solve_general(jac, m, n, v, out, damping, scratch)
+    solve_general(jac, (m, n), v, out, damping, scratch)
 }
 
-/// The solve for any size (lengths checked by [`min_norm_solve`]).
+/// The solve for any size `(m, n)` (lengths checked by [`min_norm_solve`]).
 fn solve_general(
     jac: &[f64],
-    m: usize,
-    n: usize,
+    (m, n): (usize, usize),
     v: &[f64],
     out: &mut [f64],
     damping: Damping,
@@ -384,7 +383,7 @@ mod tests {
                     for _ in 0..2 {
                         let a = min_norm_solve(&j, m, n, &v, &mut x1, Damping::DEFAULT, &mut s1)
                             .unwrap();
-                        let b = solve_general(&j, m, n, &v, &mut x2, Damping::DEFAULT, &mut s2)
+                        let b = solve_general(&j, (m, n), &v, &mut x2, Damping::DEFAULT, &mut s2)
                             .unwrap();
                         // Two rows: exact σ_min against the general path's
                         // inverse-iteration estimate (an upper bound, up to the
@@ -419,7 +418,7 @@ mod tests {
         let mut x = [0.0; 4];
         let r = min_norm_solve(&j, 3, 4, &[1.0; 3], &mut x, Damping::NONE, &mut s);
         assert_eq!(r.unwrap_err(), CoreError::Singular);
-        let r = solve_general(&j, 3, 4, &[1.0; 3], &mut x, Damping::NONE, &mut s);
+        let r = solve_general(&j, (3, 4), &[1.0; 3], &mut x, Damping::NONE, &mut s);
         assert_eq!(r.unwrap_err(), CoreError::Singular);
     }
 }
