@@ -67,7 +67,7 @@ struct Output {
 
 fn geometry(common: &Common) -> Result<StewartGeometry> {
     match &common.geometry {
-        Some(file) => GeometrySpec::load(file),
+        Some(file) => Ok(GeometrySpec::load(file)?),
         None => Ok(StewartGeometry::default()),
     }
 }

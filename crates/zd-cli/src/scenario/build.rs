@@ -297,7 +297,11 @@ fn stewart_robot(s: &ScenarioFile) -> Result<Start> {
         ],
         "not used for robot = \"stewart\" (the task is the platform pose; use pose0, [geometry], leg_limits)",
     )?;
-    let geometry = s.geometry.clone().unwrap_or_default().build("geometry.")?;
+    let geometry = s
+        .geometry
+        .clone()
+        .unwrap_or_default()
+        .build_anyhow("geometry.")?;
     let pose0 = pose0_of(s.pose0.as_deref())?;
     geometry
         .inverse_kinematics(&pose0, &mut StewartData::default())

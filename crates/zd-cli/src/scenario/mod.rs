@@ -12,7 +12,7 @@ pub use schema::{DampingSpec, GeometrySpec, PathSpec, ScenarioFile};
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Context};
 use zd_control::path::DesiredPath;
 use zd_control::{
     Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tolerance,
@@ -21,6 +21,30 @@ use zd_control::{
 use zd_core::Damping;
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 use zd_kinematics::{SerialChain, Task};
+
+/// A scenario that cannot be used: one line naming the file, the field
+/// (or the TOML line) and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioError {
+    message: String,
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl From<anyhow::Error> for ScenarioError {
+    /// The chain of causes on one line.
+    fn from(e: anyhow::Error) -> Self {
+        Self {
+            message: format!("{e:#}").replace('\n', " "),
+        }
+    }
+}
 
 /// One run of a scenario, its tracker built when the scenario was read.
 pub struct PreparedRun {
@@ -88,9 +112,10 @@ pub struct Scenario {
 
 impl Scenario {
     /// Reads and checks a scenario file.
-    pub fn load(file: &Path) -> Result<Self> {
+    pub fn load(file: &Path) -> std::result::Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read scenario {}", shown(file)))?;
+            .with_context(|| format!("cannot read scenario {}", shown(file)))
+            .map_err(ScenarioError::from)?;
         Self::parse(&text, file)
     }
 
@@ -99,7 +124,7 @@ impl Scenario {
     ///
     /// # Errors
     /// A one-line error naming the field (and the line, for TOML syntax).
-    pub fn parse(text: &str, file: &Path) -> Result<Self> {
+    pub fn parse(text: &str, file: &Path) -> std::result::Result<Self, ScenarioError> {
         let parsed: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         let dir = file.parent().unwrap_or(Path::new("."));
         let mut scenario = Self::from_file(parsed, dir).with_context(|| shown(file))?;

@@ -102,15 +102,26 @@ pub struct GeometrySpec {
 
 impl GeometrySpec {
     /// Reads a geometry file (TOML with the keys of the `[geometry]` table).
-    pub fn load(file: &Path) -> Result<StewartGeometry> {
+    pub fn load(file: &Path) -> std::result::Result<StewartGeometry, super::ScenarioError> {
+        Ok(Self::load_anyhow(file)?)
+    }
+
+    fn load_anyhow(file: &Path) -> Result<StewartGeometry> {
         let text = std::fs::read_to_string(file)
             .with_context(|| format!("cannot read geometry {}", shown(file)))?;
         let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
-        spec.build("").with_context(|| shown(file))
+        spec.build_anyhow("").with_context(|| shown(file))
     }
 
     /// The geometry; `prefix` names the table in messages (`"geometry."`).
-    pub fn build(&self, prefix: &str) -> Result<StewartGeometry> {
+    pub fn build(
+        &self,
+        prefix: &str,
+    ) -> std::result::Result<StewartGeometry, super::ScenarioError> {
+        Ok(self.build_anyhow(prefix)?)
+    }
+
+    pub(super) fn build_anyhow(&self, prefix: &str) -> Result<StewartGeometry> {
         let default = StewartGeometry::default();
         let anchors = |field: &str,
                        v: &Option<Vec<Vec<f64>>>,

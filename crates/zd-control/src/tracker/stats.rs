@@ -1,0 +1,57 @@
+//! What a step did and what a tracker counted over its life.
+
+use nalgebra::Vector3;
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// The effector's actual position at `x_k` (the FK the update computed).
+    pub position: Vector3<f64>,
+    /// `‖position part of e_k‖` at the measured `θ_k`.
+    pub position_error: f64,
+    /// `‖log(R_a R_dᵀ)‖` at `θ_k` (0 unless the task is a pose).
+    pub orientation_error: f64,
+    /// Whether damped least squares engaged.
+    pub damped: bool,
+    /// How many joints were clamped.
+    pub clamped: usize,
+}
+
+/// Counters over the tracker's life.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerStats {
+    /// Steps taken.
+    pub steps: u64,
+    /// Joint clamps (a step clamping two joints counts two).
+    pub clamps: u64,
+    /// Steps in which damping engaged.
+    pub damped_steps: u64,
+    /// Smallest singular value of the task Jacobian seen (serial arms;
+    /// `∞` where it is not measured per step).
+    pub min_sigma: f64,
+}
+
+impl TrackerStats {
+    /// All counters at zero.
+    pub fn new() -> Self {
+        Self {
+            steps: 0,
+            clamps: 0,
+            damped_steps: 0,
+            min_sigma: f64::INFINITY,
+        }
+    }
+
+    pub(crate) fn record(&mut self, clamped: usize, damped: bool, sigma: f64) {
+        self.steps += 1;
+        self.clamps += clamped as u64;
+        self.damped_steps += u64::from(damped);
+        self.min_sigma = self.min_sigma.min(sigma);
+    }
+}
+
+impl Default for TrackerStats {
+    fn default() -> Self {
+        Self::new()
+    }
+}
