@@ -317,20 +317,11 @@ impl CsvSink {
         use std::io::Write;
         if !self.header {
             self.header = true;
-            write!(self.out, "algorithm,tau,t")?;
-            for j in 0..row.input.len() {
-                write!(self.out, ",theta{}", j + 1)?;
-            }
-            writeln!(self.out, ",x,y,z,x_d,y_d,z_d,error")?;
+            write!(self.out, "algorithm,tau,")?;
+            zd_control::run::csv_header(&mut self.out, row.input.len())?;
         }
-        write!(self.out, "{algorithm},{tau},{}", row.time)?;
-        for v in row.input {
-            write!(self.out, ",{v}")?;
-        }
-        for v in row.position.iter().chain(row.desired.position.iter()) {
-            write!(self.out, ",{v}")?;
-        }
-        writeln!(self.out, ",{}", row.position_error)
+        write!(self.out, "{algorithm},{tau},")?;
+        row.write_csv(&mut self.out)
     }
 
     fn finish(mut self) -> Result<()> {

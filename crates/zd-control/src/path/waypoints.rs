@@ -46,14 +46,15 @@ impl Waypoints {
     pub fn from_csv(text: &str) -> Result<Self> {
         let (mut times, mut points, mut labels) = (Vec::new(), Vec::new(), Vec::new());
         let mut columns: Option<(usize, usize)> = None;
+        // Only the first row that is not blank or a comment may be a header.
+        let mut first = true;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let Some(values) = parse_row(line, n + 1, times.is_empty() && labels.is_empty())?
-            else {
-                labels.push(String::new()); // the header: no more headers after it
+            let may_be_header = std::mem::replace(&mut first, false);
+            let Some(values) = parse_row(line, n + 1, may_be_header)? else {
                 continue;
             };
             match columns {
@@ -77,7 +78,6 @@ impl Waypoints {
             ));
             labels.push(format!("CSV line {}", n + 1));
         }
-        labels.retain(|l| !l.is_empty());
         let dimension = columns.map_or(3, |(c, _)| c - 1);
         Self::checked(times, points, dimension, &labels)
     }

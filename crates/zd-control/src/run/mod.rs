@@ -82,27 +82,66 @@ impl Trace {
 
     /// Writes the trace as CSV: `t,theta1..thetan,x,y,z,xd,yd,zd,error`.
     pub fn to_csv(&self) -> String {
-        use std::fmt::Write;
-        let mut s = String::from("t");
-        for j in 0..self.dof {
-            let _ = write!(s, ",theta{}", j + 1);
+        let mut s = Vec::new();
+        // Writing into memory cannot fail.
+        let _ = csv_header(&mut s, self.dof);
+        for (k, &t) in self.times.iter().enumerate() {
+            let _ = csv_row(
+                &mut s,
+                t,
+                &self.thetas[k * self.dof..(k + 1) * self.dof],
+                &self.actual[3 * k..3 * k + 3],
+                &self.desired[3 * k..3 * k + 3],
+                self.errors[k],
+            );
         }
-        s.push_str(",x,y,z,x_d,y_d,z_d,error\n");
-        for (k, t) in self.times.iter().enumerate() {
-            let _ = write!(s, "{t}");
-            for v in &self.thetas[k * self.dof..(k + 1) * self.dof] {
-                let _ = write!(s, ",{v}");
-            }
-            for v in self.actual[3 * k..3 * k + 3]
-                .iter()
-                .chain(&self.desired[3 * k..3 * k + 3])
-            {
-                let _ = write!(s, ",{v}");
-            }
-            let _ = writeln!(s, ",{}", self.errors[k]);
-        }
-        s
+        String::from_utf8(s).unwrap_or_default()
     }
+}
+
+impl TraceRow<'_> {
+    /// This instant as a CSV row of [`csv_header`]'s columns.
+    ///
+    /// # Errors
+    /// The writer's.
+    pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        csv_row(
+            w,
+            self.time,
+            self.input,
+            self.position.as_slice(),
+            self.desired.position.as_slice(),
+            self.position_error,
+        )
+    }
+}
+
+/// The trace's CSV header for `dof` inputs:
+/// `t,theta1..thetan,x,y,z,x_d,y_d,z_d,error`.
+///
+/// # Errors
+/// The writer's.
+pub fn csv_header(w: &mut impl std::io::Write, dof: usize) -> std::io::Result<()> {
+    write!(w, "t")?;
+    for j in 0..dof {
+        write!(w, ",theta{}", j + 1)?;
+    }
+    writeln!(w, ",x,y,z,x_d,y_d,z_d,error")
+}
+
+fn csv_row(
+    w: &mut impl std::io::Write,
+    t: f64,
+    input: &[f64],
+    actual: &[f64],
+    desired: &[f64],
+    error: f64,
+) -> std::io::Result<()> {
+    write!(w, "{t}")?;
+    for v in input.iter().chain(actual).chain(desired) {
+        write!(w, ",{v}")?;
+    }
+    writeln!(w, ",{error}")
 }
 
 /// What a run measured, and whether it tracked.
@@ -208,7 +247,8 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let mut theta = theta0.to_vec();
     let mut next = vec![0.0; n];
     let mut durations = Vec::with_capacity(steps);
-    let mut acc = Accumulator::new(steps);
+    // The sampled extent is only needed for a default tolerance of a sizeless path.
+    let mut acc = Accumulator::new(steps, options.tolerance.is_none() && path.size().is_none());
     for k in 0..=steps {
         let t = k as f64 * tau;
         let desired = path.sample(t);
@@ -304,6 +344,8 @@ fn summarize<T: Tracker + ?Sized>(
 /// Running maxima and counts over a run.
 struct Accumulator {
     steps: usize,
+    /// Whether to keep the desired positions' bounding box.
+    extent: bool,
     msste: f64,
     msste_orientation: f64,
     max_error: f64,
@@ -313,9 +355,10 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn new(steps: usize) -> Self {
+    fn new(steps: usize, extent: bool) -> Self {
         Self {
             steps,
+            extent,
             msste: 0.0,
             msste_orientation: 0.0,
             max_error: 0.0,
@@ -346,8 +389,10 @@ impl Accumulator {
         } else {
             self.max_error.max(position)
         };
-        self.lo = self.lo.inf(desired);
-        self.hi = self.hi.sup(desired);
+        if self.extent {
+            self.lo = self.lo.inf(desired);
+            self.hi = self.hi.sup(desired);
+        }
     }
 
     /// The bounding-box diagonal of the desired positions seen.

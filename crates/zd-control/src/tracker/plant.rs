@@ -247,16 +247,7 @@ impl<P: Plant> ZdTracker<P> {
         let n = self.plant.input_dim();
         let (input, output) = self.plant.io_names();
         check_vector(input, x_k, n)?;
-        if x_next.len() != n {
-            return Err(ControlError::Input(
-                zd_core::InputError::DimensionMismatch {
-                    what: output,
-                    expected: n,
-                    found: x_next.len(),
-                },
-            ));
-        }
-        Ok(())
+        Ok(zd_core::check_length(output, x_next, n)?)
     }
 
     /// The update from a pose already measured at `x_k` (the plant's map

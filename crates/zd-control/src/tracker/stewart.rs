@@ -241,8 +241,9 @@ impl ZdTracker<StewartPlatform> {
     }
 }
 
+/// Six leg lengths as an array (the forward kinematics checks them finite).
 fn as_legs(legs: &[f64]) -> Result<[f64; 6]> {
-    check_vector("legs", legs, 6)?;
+    zd_core::check_length("legs", legs, 6)?;
     let mut l = [0.0; 6];
     l.copy_from_slice(legs);
     Ok(l)

@@ -59,6 +59,7 @@ pub(super) fn kinematic_part(text: &str) -> Result<Kinematic> {
     // costs memory (bounded by MAX_DEPTH) and never the stack.
     let mut open: Vec<Place> = Vec::new();
     let mut state = State::default();
+    let mut lines = LineCounter::default();
     loop {
         let at = reader.buffer_position() as usize;
         let event = reader
@@ -67,7 +68,7 @@ pub(super) fn kinematic_part(text: &str) -> Result<Kinematic> {
         match &event {
             Event::Start(e) | Event::Empty(e) => {
                 let empty = matches!(event, Event::Empty(_));
-                let line = line_of(text, at);
+                let line = lines.line(text, at);
                 let place =
                     state.element(open.last().copied(), e, text, at, line, empty, &mut out)?;
                 if !empty {
@@ -222,7 +223,29 @@ fn xml_error(text: &str, at: usize, message: &str) -> KinematicsError {
     }
 }
 
-/// The 1-based line of byte offset `at`.
+/// Lines of increasing offsets, counted once: each call scans only the
+/// text since the previous one (a line count from the start per element
+/// would be quadratic in the file's size).
+#[derive(Default)]
+struct LineCounter {
+    at: usize,
+    newlines: usize,
+}
+
+impl LineCounter {
+    /// The 1-based line of byte offset `at` (offsets must not decrease).
+    fn line(&mut self, text: &str, at: usize) -> usize {
+        let at = at.min(text.len()).max(self.at);
+        self.newlines += text.as_bytes()[self.at..at]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.at = at;
+        self.newlines + 1
+    }
+}
+
+/// The 1-based line of byte offset `at` (for one error).
 fn line_of(text: &str, at: usize) -> usize {
     let at = at.min(text.len());
     text.as_bytes()[..at]
