@@ -2,6 +2,7 @@
 
 mod bench;
 mod fuzz;
+mod package;
 mod soak;
 mod verify_order;
 
@@ -32,6 +33,9 @@ enum Command {
     /// sanitizer, so the stable toolchain serves) seeded with the shipped
     /// files. CI runs the seeded property-test versions of the same targets.
     Fuzz(fuzz::Options),
+    /// Package the library crates in dependency order and build and run
+    /// each unpacked package's tests against the others (no upload).
+    Package(package::Options),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
         Command::Bench(o) => bench::main(&o),
         Command::Soak(o) => soak::main(&o),
         Command::Fuzz(o) => fuzz::main(&o),
+        Command::Package(o) => package::main(&o),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -29,7 +29,7 @@ pub fn run(steps: u64) -> Result<Soak> {
     }
     let tau = 0.001;
     let cfg = example1::config(
-        Algorithm::parse("ZD-III").context("ZD-III")?,
+        "ZD-III".parse::<Algorithm>().context("ZD-III")?,
         Derivative::Known,
         tau,
     );

@@ -356,7 +356,7 @@ fn series_section(
     };
     let mut series = Vec::new();
     for name in names {
-        let algorithm = Algorithm::parse(name).context("catalogue algorithm")?;
+        let algorithm = name.parse::<Algorithm>().context("catalogue algorithm")?;
         let (mut msste, mut actpu) = (Vec::new(), Vec::new());
         for &tau in &taus {
             let r = match example {

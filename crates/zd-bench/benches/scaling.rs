@@ -27,7 +27,7 @@ fn closed_loop_bench(
         rotation: *d.tip_rotation(),
     };
     let n = chain.dof();
-    let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 1e-3);
+    let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 1e-3);
     let mut t = SerialTracker::new(chain, cfg).unwrap();
     let (mut q, mut next) = (q0, vec![0.0; n]);
     let mut k = 0u64;
@@ -79,8 +79,11 @@ fn batch(c: &mut Criterion) {
     let make = || -> Vec<(SerialTracker, [f64; 5])> {
         (0..512)
             .map(|i| {
-                let mut cfg =
-                    example1::config(Algorithm::parse("ZD-III").unwrap(), Derivative::Known, 1e-3);
+                let mut cfg = example1::config(
+                    "ZD-III".parse::<Algorithm>().unwrap(),
+                    Derivative::Known,
+                    1e-3,
+                );
                 cfg.h = 0.01 + 0.0005 * i as f64;
                 (
                     SerialTracker::new(example1::chain(), cfg).unwrap(),

@@ -37,7 +37,7 @@ fn stewart(c: &mut Criterion) {
         })
     });
     for name in ["NI", "ZD-III"] {
-        let cfg = example2::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let cfg = example2::config(name.parse::<Algorithm>().unwrap(), Derivative::Known, 0.001);
         let mut t = StewartTracker::new(g, cfg, example2::pose0()).unwrap();
         let mut l = t.legs_at(&example2::pose0()).unwrap();
         let mut next = [0.0; 6];
@@ -73,7 +73,7 @@ fn serial(c: &mut Criterion) {
     let mut grp = c.benchmark_group("serial-update");
     let clover = example1::path();
     for name in ["NI", "ZD-I", "ZD-II", "ZD-III"] {
-        let cfg = example1::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let cfg = example1::config(name.parse::<Algorithm>().unwrap(), Derivative::Known, 0.001);
         let mut t = SerialTracker::new(example1::chain(), cfg).unwrap();
         let mut theta = example1::theta0();
         let mut next = [0.0; 5];
@@ -89,7 +89,7 @@ fn serial(c: &mut Criterion) {
     }
     let (panda, circle) = panda_circle();
     for task in [Task::Position, Task::Pose] {
-        let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);
+        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 0.001);
         let mut t = SerialTracker::new(panda.clone(), cfg).unwrap();
         let mut q = samples::PANDA_READY;
         let mut next = [0.0; 7];
@@ -136,7 +136,7 @@ fn presampled(c: &mut Criterion) {
         .map(|k| clover.sample(k as f64 * 1e-3))
         .collect();
     for name in ["NI", "ZD-III"] {
-        let cfg = example1::config(Algorithm::parse(name).unwrap(), Derivative::Known, 0.001);
+        let cfg = example1::config(name.parse::<Algorithm>().unwrap(), Derivative::Known, 0.001);
         let t = SerialTracker::new(example1::chain(), cfg).unwrap();
         let id = format!("example1-planar5/{name}");
         replay(&mut grp, &id, t, &samples, example1::theta0());
@@ -144,7 +144,7 @@ fn presampled(c: &mut Criterion) {
     let (panda, circle) = panda_circle();
     let samples: Vec<_> = (0..4000).map(|k| circle.sample(k as f64 * 1e-3)).collect();
     for task in [Task::Position, Task::Pose] {
-        let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 0.001);
+        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 0.001);
         let t = SerialTracker::new(panda.clone(), cfg).unwrap();
         let id = format!("panda-7dof-{}/ZD-III", task.name());
         replay(&mut grp, &id, t, &samples, samples::PANDA_READY);

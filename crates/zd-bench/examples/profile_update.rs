@@ -26,7 +26,7 @@ fn main() {
         }
         "planar" => {
             let cfg = example1::config(
-                Algorithm::parse("ZD-III").unwrap(),
+                "ZD-III".parse::<Algorithm>().unwrap(),
                 Derivative::Known,
                 0.001,
             );
@@ -54,7 +54,7 @@ fn main() {
                 path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
                 rotation: *d.tip_rotation(),
             };
-            let cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), task, 1e-3);
+            let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 1e-3);
             let mut t = SerialTracker::new(panda, cfg).unwrap();
             let (mut q, mut next) = (samples::PANDA_READY, [0.0; 7]);
             for k in 0..n {
@@ -65,8 +65,11 @@ fn main() {
             black_box(q);
         }
         _ => {
-            let cfg =
-                example2::config(Algorithm::parse("ZD-III").unwrap(), Derivative::Known, 1e-3);
+            let cfg = example2::config(
+                "ZD-III".parse::<Algorithm>().unwrap(),
+                Derivative::Known,
+                1e-3,
+            );
             let mut t = StewartTracker::new(example2::geometry(), cfg, example2::pose0()).unwrap();
             let mut l = t.legs_at(&example2::pose0()).unwrap();
             let (mut next, path) = ([0.0; 6], example2::path());

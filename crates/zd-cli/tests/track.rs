@@ -145,7 +145,7 @@ fn bad_scenarios_name_the_field() {
         (
             "bad-task.toml",
             GOOD.replace("task = \"planar\"", "task = \"planer\""),
-            "task: \"planer\"",
+            "task: unknown task \"planer\": expected one of planar, position, pose",
         ),
         (
             "bad-path.toml",

@@ -59,6 +59,17 @@ pub enum ControlError {
         /// What is wrong.
         reason: String,
     },
+    /// A desired rotation that is not a rotation (not orthonormal, or a
+    /// reflection): an all-zero matrix, a typo, an unnormalised product.
+    #[error("{what} is not a rotation: max |RᵀR − I| = {orthogonality:.3e}, det R = {determinant:.6} (need an orthonormal matrix with det +1)")]
+    NotARotation {
+        /// Which argument.
+        what: &'static str,
+        /// Largest entry of `|RᵀR − I|`.
+        orthogonality: f64,
+        /// Its determinant.
+        determinant: f64,
+    },
     /// A desired path that cannot be built (bad waypoints, parameters).
     #[error("path: {reason}")]
     Path {

@@ -55,7 +55,7 @@ pub fn path() -> Clover {
 pub fn config(algorithm: Algorithm, derivative: Derivative, tau: f64) -> TrackerConfig {
     let mut c = TrackerConfig::new(algorithm, Task::Planar, tau);
     c.h = H;
-    c.derivative = derivative;
+    c.derivative = Some(derivative);
     c
 }
 

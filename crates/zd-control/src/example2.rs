@@ -37,7 +37,7 @@ pub fn path() -> CylinderRose {
 pub fn config(algorithm: Algorithm, derivative: Derivative, tau: f64) -> StewartConfig {
     let mut c = StewartConfig::new(algorithm, tau);
     c.h = H;
-    c.derivative = derivative;
+    c.derivative = Some(derivative);
     c
 }
 

@@ -22,7 +22,7 @@ fn names<T, E: std::fmt::Display>(r: Result<T, E>, field: &str) {
 
 #[test]
 fn every_numeric_input_is_checked_and_named() {
-    let zd3 = Algorithm::parse("ZD-III").unwrap();
+    let zd3 = "ZD-III".parse::<Algorithm>().unwrap();
     let origin = Vector3::zeros();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let nan3 = Vector3::new(0.0, bad, 0.0);

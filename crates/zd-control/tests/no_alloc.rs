@@ -18,7 +18,7 @@ fn ten_thousand_steps_allocate_nothing() {
             [Derivative::Known, Derivative::Estimated].map(|d| {
                 SerialTracker::new(
                     example1::chain(),
-                    example1::config(Algorithm::parse(n).unwrap(), d, tau),
+                    example1::config(n.parse::<Algorithm>().unwrap(), d, tau),
                 )
                 .unwrap()
             })
@@ -26,10 +26,10 @@ fn ten_thousand_steps_allocate_nothing() {
         .collect();
     let clover = example1::path();
     let panda = samples::panda().unwrap();
-    let mut pose_cfg = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), Task::Pose, tau);
-    pose_cfg.derivative = Derivative::Estimated;
+    let mut pose_cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Pose, tau);
+    pose_cfg.derivative = Some(Derivative::Estimated);
     let mut pose = SerialTracker::new(panda.clone(), pose_cfg).unwrap();
-    let start = pose.tip_position(&samples::PANDA_READY).unwrap();
+    let start = pose.tip_pose(&samples::PANDA_READY).unwrap().position;
     let mut d = panda.data();
     panda
         .forward_kinematics(&mut d, &samples::PANDA_READY)
@@ -47,7 +47,7 @@ fn ten_thousand_steps_allocate_nothing() {
         .map(|d| {
             StewartTracker::new(
                 example2::geometry(),
-                example2::config(Algorithm::parse("ZD-III").unwrap(), d, tau),
+                example2::config("ZD-III".parse::<Algorithm>().unwrap(), d, tau),
                 example2::pose0(),
             )
             .unwrap()

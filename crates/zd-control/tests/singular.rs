@@ -19,8 +19,8 @@ fn two_link_ik(x: f64, y: f64) -> [f64; 2] {
 
 fn run(name: &str, path: &dyn DesiredPath, theta0: &[f64], duration: f64) -> RunSummary {
     let arm = SerialChain::planar(&[1.0, 1.0]).unwrap();
-    let mut cfg = TrackerConfig::new(Algorithm::parse(name).unwrap(), Task::Planar, 0.01);
-    cfg.derivative = Derivative::Known;
+    let mut cfg = TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Planar, 0.01);
+    cfg.derivative = Some(Derivative::Known);
     let mut t = SerialTracker::new(arm, cfg).unwrap();
     run_closed_loop(
         &mut t,
@@ -142,12 +142,12 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
         let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
         run_closed_loop(&mut t, &path, &theta0, opts).unwrap()
     };
-    let zd3 = Algorithm::parse("ZD-III").unwrap();
+    let zd3 = "ZD-III".parse::<Algorithm>().unwrap();
     // ZD-III is stable for h ∈ (0, (√17 − 3)/4 ≈ 0.2808).
     let mut cfg = TrackerConfig::new(zd3, Task::Planar, 0.01);
     let calm = summary(cfg).gain;
     assert!(!calm.edge_of_range && !calm.zero_unstable && calm.cautions().is_empty());
-    let (lo, hi) = calm.stable_range.unwrap();
+    let zd_core::GainInterval { lo, hi } = calm.stable_range.unwrap();
     assert!(lo == 0.0 && (hi - (17f64.sqrt() - 3.0) / 4.0).abs() < 1e-9);
     cfg.h = 0.27;
     let edge = summary(cfg).gain;
@@ -199,9 +199,10 @@ fn a_centimetre_arm_keeps_its_order() {
         let taus = [0.01, 0.005];
         for name in ["ZD-I", "ZD-III"] {
             for tau in taus {
-                let config = TrackerConfig::new(Algorithm::parse(name).unwrap(), Task::Planar, tau);
+                let config =
+                    TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Planar, tau);
                 let mut t = SerialTracker::new(arm.clone(), config).unwrap();
-                let start = t.tip_position(&theta0).unwrap();
+                let start = t.tip_pose(&theta0).unwrap().position;
                 let path = Clover::through(start, 0.5 * scale, 10.0).unwrap();
                 let r = zd_control::run_closed_loop(
                     &mut t,

@@ -10,7 +10,7 @@ use zd_core::convergence::loglog_slope;
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 
 fn algo(name: &str) -> Algorithm {
-    Algorithm::parse(name).unwrap()
+    name.parse::<Algorithm>().unwrap()
 }
 
 /// The rose with the platform also turning: `R_d(t) = Rz(0.2 sin t)·Rx(0.1 sin 0.7t)`.
@@ -18,15 +18,16 @@ struct TurningRose(CylinderRose);
 
 impl DesiredPath for TurningRose {
     fn sample(&self, t: f64) -> PathSample {
-        let mut s = self.0.sample(t);
+        let s = self.0.sample(t);
         let (a, b) = (0.2 * t.sin(), 0.1 * (0.7 * t).sin());
         let (da, db) = (0.2 * t.cos(), 0.07 * (0.7 * t).cos());
         let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), a);
         let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), b);
-        s.rotation = *(rz * rx).matrix();
         // ω = ȧ ẑ + Rz(a)·(ḃ x̂), in the base frame.
-        s.angular_velocity = da * Vector3::z() + rz * (db * Vector3::x());
-        s
+        s.with_orientation(
+            *(rz * rx).matrix(),
+            da * Vector3::z() + rz * (db * Vector3::x()),
+        )
     }
     fn name(&self) -> &str {
         "turning-rose"
@@ -35,7 +36,7 @@ impl DesiredPath for TurningRose {
 
 fn run_turning(name: &str, derivative: Derivative, tau: f64) -> zd_control::RunSummary {
     let mut c = example2::config(algo(name), derivative, tau);
-    c.derivative = derivative;
+    c.derivative = Some(derivative);
     let mut t = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
     let legs = t.legs_at(&example2::pose0()).unwrap();
     let opts = RunOptions {
@@ -140,7 +141,9 @@ fn bad_inputs_leave_the_tracker_unchanged() {
                 "unreachable legs: FK fails, typed"
             );
             let mut nan_sample = s;
-            nan_sample.rotation[(1, 1)] = f64::NAN;
+            if let Some(o) = &mut nan_sample.orientation {
+                o.rotation[(1, 1)] = f64::NAN;
+            }
             assert!(a.step(&nan_sample, &la, &mut na).is_err());
             assert!(a.step(&s, &la[..5], &mut na).is_err());
         }

@@ -10,7 +10,7 @@ use zd_core::{convergence::loglog_slope, CoreError, Formula};
 use zd_kinematics::{samples, ChainSpec, SerialChain, Task};
 
 fn algo(name: &str) -> Algorithm {
-    Algorithm::parse(name).unwrap()
+    name.parse::<Algorithm>().unwrap()
 }
 
 fn run(
@@ -89,7 +89,7 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
         TrackerConfig::new(algo("NI"), Task::Pose, 0.01),
     )
     .unwrap();
-    let start = probe.tip_position(&q0).unwrap();
+    let start = probe.tip_pose(&q0).unwrap().position;
     let mut d = panda.data();
     panda.forward_kinematics(&mut d, &q0).unwrap();
     let rotation: Matrix3<f64> = *d.tip_rotation();
@@ -108,7 +108,7 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
                 .iter()
                 .map(|&tau| {
                     let mut c = TrackerConfig::new(algo(name), task, tau);
-                    c.derivative = derivative;
+                    c.derivative = Some(derivative);
                     let r = run(panda.clone(), c, &path, &q0, 8.0);
                     assert_eq!(r.clamps, 0);
                     if task == Task::Pose {
@@ -152,10 +152,11 @@ fn unstable_gain_is_refused_with_its_range() {
 
 #[test]
 fn user_formulas_track_with_their_order() {
-    // Taylor–Zhang typed in by hand: the same numbers as ZD-II.
+    // Taylor–Zhang typed in by hand: recognised, and the same numbers as ZD-II.
     let f = Formula::parse("1, -3/2, 1, -1/2").unwrap();
-    let user = Algorithm::with_formula(f);
-    assert_eq!(user.name(), "user");
+    assert_eq!(Algorithm::with_formula(f).name(), "ZD-II");
+    let user = Algorithm::with_formula(f.with_name("typed-in").unwrap());
+    assert_eq!(user.name(), "typed-in");
     assert_eq!(user.expected_order(), 3);
     let a = example1::run(user, Derivative::Known, 0.005).unwrap();
     let b = example1::run(algo("ZD-II"), Derivative::Known, 0.005).unwrap();
@@ -261,7 +262,7 @@ fn a_path_out_of_reach_is_damped_and_stays_finite() {
         example1::config(algo("ZD-III"), Derivative::Known, 0.01),
     )
     .unwrap();
-    let start = probe.tip_position(&theta0).unwrap();
+    let start = probe.tip_pose(&theta0).unwrap().position;
     struct OutAndBack(Vector3<f64>);
     impl DesiredPath for OutAndBack {
         fn sample(&self, t: f64) -> PathSample {
@@ -393,7 +394,7 @@ fn an_outside_plant_reuses_the_law() {
                 algorithm: algo("ZD-III"),
                 tau,
                 h: 0.1,
-                derivative: Derivative::Known,
+                derivative: Some(Derivative::Known),
                 stability: zd_core::StabilityPolicy::RequireZeroStable,
                 limits: LimitPolicy::Ignore,
                 underactuated: false,

@@ -4,11 +4,10 @@
 use std::process::{Child, Command};
 use std::time::Duration;
 
-use nalgebra::Vector3;
 use zd_control::path::PathSample;
 use zd_control::{
-    example1, run_wall_clock, Algorithm, Derivative, GainReport, SerialTracker, StepInfo, Tracker,
-    TrackerStats,
+    example1, run_wall_clock, Algorithm, Derivative, GainReport, Measured, SerialTracker, StepInfo,
+    Tracker, TrackerStats,
 };
 
 /// A tracker that overruns its period on every `every`-th update (it sleeps
@@ -26,10 +25,10 @@ impl Tracker for Overrunning {
     fn tau(&self) -> f64 {
         self.inner.tau()
     }
-    fn algorithm_name(&self) -> &'static str {
-        self.inner.algorithm_name()
+    fn algorithm(&self) -> &Algorithm {
+        self.inner.algorithm()
     }
-    fn update(
+    fn step(
         &mut self,
         desired: &PathSample,
         x_k: &[f64],
@@ -39,13 +38,13 @@ impl Tracker for Overrunning {
         if self.calls.is_multiple_of(self.every) {
             std::thread::sleep(Duration::from_secs_f64(3.0 * self.tau()));
         }
-        self.inner.update(desired, x_k, x_next)
+        self.inner.step(desired, x_k, x_next)
     }
-    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> zd_control::Result<(f64, f64)> {
-        self.inner.error_at(x, desired)
+    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> zd_control::Result<(f64, f64)> {
+        self.inner.task_error(x, desired)
     }
-    fn position_at(&mut self, x: &[f64]) -> zd_control::Result<Vector3<f64>> {
-        self.inner.position_at(x)
+    fn tip_pose(&mut self, x: &[f64]) -> zd_control::Result<Measured> {
+        self.inner.tip_pose(x)
     }
     fn stats(&self) -> TrackerStats {
         self.inner.stats()
@@ -87,7 +86,11 @@ fn misses_under_load_are_counted() {
     let tau = 1e-3;
     let inner = SerialTracker::new(
         example1::chain(),
-        example1::config(Algorithm::parse("ZD-III").unwrap(), Derivative::Known, tau),
+        example1::config(
+            "ZD-III".parse::<Algorithm>().unwrap(),
+            Derivative::Known,
+            tau,
+        ),
     )
     .unwrap();
     let mut tracker = Overrunning {

@@ -89,13 +89,13 @@ impl crate::Problem for CubicProblem {
         (3, 3)
     }
 
-    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]) {
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut crate::JacobianMut<'_>) {
         let s = Self::solution(t);
-        jac.iter_mut().for_each(|v| *v = 0.0);
+        jac.fill(0.0);
         for i in 0..3 {
             let e = x[i] - s[i];
             f[i] = e + 0.1 * e * e * e;
-            jac[i * 3 + i] = 1.0 + 0.3 * e * e;
+            jac[(i, i)] = 1.0 + 0.3 * e * e;
         }
     }
 

@@ -1,5 +1,6 @@
 //! The one error type of zd-core.
 
+use crate::formula::FormulaName;
 use crate::Rational;
 
 /// A bad input, in the words every crate of the workspace uses: zd-core,
@@ -101,6 +102,14 @@ pub enum CoreError {
         /// The supported maximum.
         max: usize,
     },
+    /// A formula name that is empty or longer than [`crate::MAX_NAME_LEN`] bytes.
+    #[error("a formula name has 1 to {max} bytes, got {len}")]
+    NameTooLong {
+        /// Its length in bytes.
+        len: usize,
+        /// The supported maximum.
+        max: usize,
+    },
     /// `a_0 = 0`: the formula cannot be solved for `x_{k+1}`.
     #[error(
         "coefficient a_0 is zero: the formula is not one-step-ahead (cannot be solved for x_(k+1))"
@@ -143,10 +152,19 @@ pub enum CoreError {
     UnstableGain {
         /// The rejected gain.
         h: f64,
-        /// Upper end of the stable range that contains small gains (0 if none).
+        /// Upper end of the stable range that contains small gains.
         hi: f64,
         /// Name of the formula.
-        formula: &'static str,
+        formula: FormulaName,
+    },
+    /// No gain `h > 0` makes the formula's recursion stable, so no ZD
+    /// stepper can be built on it.
+    #[error("formula {formula} has no stable gain: no h > 0 keeps its roots inside the unit circle (h = {h} asked for)")]
+    NoStableGain {
+        /// The asked-for gain.
+        h: f64,
+        /// Name of the formula.
+        formula: FormulaName,
     },
     /// The next state `x_(k+1)` came out NaN or infinite although every
     /// input was finite: the iteration diverged.

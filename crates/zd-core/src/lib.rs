@@ -5,7 +5,13 @@
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
+/// The nalgebra this crate is built on (its [`JacobianMut`] is a nalgebra
+/// view): use it through this path so that the versions always match.
+pub use nalgebra;
+
 mod backward;
+#[cfg(feature = "alloc")]
+mod choice;
 pub mod convergence;
 mod error;
 pub mod formula;
@@ -13,6 +19,7 @@ mod history;
 #[cfg(feature = "alloc")]
 pub mod law;
 mod linalg;
+mod macros;
 pub mod poly;
 mod rational;
 mod rng;
@@ -23,17 +30,22 @@ mod stepper;
 pub use backward::{
     backward_weights, BackwardEstimator, BACKWARD_COEFFICIENTS, MAX_BACKWARD_ORDER,
 };
+#[cfg(feature = "alloc")]
+pub use choice::{parse_choice, UnknownName};
 pub use error::{check_input, check_length, CoreError, InputError, Result};
 pub use formula::{
-    catalogue, Analysis, CatalogueEntry, Formula, GainInterval, CATALOGUE, MAX_INSTANTS,
+    catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, CATALOGUE,
+    MAX_INSTANTS, MAX_NAME_LEN,
 };
 pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{Derivative, GainReport, Law, LimitPolicy};
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
+#[cfg(feature = "faer")]
+pub use linalg::{min_norm_solve_dense, DenseWorkspace, DENSE_CROSSOVER};
 pub use num_complex::Complex64;
 pub use rational::{parse_rational, ratio, to_f64, Rational};
 pub use rng::SplitMix;
 #[cfg(feature = "alloc")]
-pub use solver::{Problem, SolverConfig, ZdSolver};
+pub use solver::{JacobianMut, Problem, SolverConfig, ZdSolver};
 pub use stepper::{StabilityPolicy, StepRule, Stepper};

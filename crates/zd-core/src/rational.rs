@@ -84,6 +84,12 @@ pub fn parse_rational(text: &str, index: usize) -> Result<Rational> {
 
 /// Parses `[-+]digits[.digits][e[-+]digits]` exactly.
 fn parse_decimal(text: &str) -> core::result::Result<Rational, &'static str> {
+    if !text
+        .bytes()
+        .all(|c| c.is_ascii_digit() || matches!(c, b'+' | b'-' | b'.' | b'e' | b'E'))
+    {
+        return Err("unexpected character (use integers, decimals or a/b)");
+    }
     let (mantissa, exponent) = match text.find(['e', 'E']) {
         Some(at) => {
             let exp: i32 = text[at + 1..].parse().map_err(|_| "malformed exponent")?;

@@ -3,6 +3,8 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use nalgebra::Dyn;
+
 use crate::backward::BackwardEstimator;
 use crate::error::{check_finite, check_vector};
 use crate::formula::Formula;
@@ -11,14 +13,20 @@ use crate::linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 use crate::stepper::StabilityPolicy;
 use crate::{CoreError, Result};
 
+/// The Jacobian `H = ∂f/∂x` that [`Problem::evaluate`] writes: an `m × n`
+/// nalgebra matrix view. Index it as `jac[(i, j)]` (row `i`, column `j`) or
+/// copy a matrix into it with `jac.copy_from(&h)`; its storage order is the
+/// solver's business, so no layout can be mistaken for another.
+pub type JacobianMut<'a> = nalgebra::MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
+
 /// A time-varying system `f(x, t) = 0`, `f: Rⁿ × R → Rᵐ`, as the ZD solver sees it.
 pub trait Problem {
     /// `(m, n)`: length of `f` and of `x`.
     fn dims(&self) -> (usize, usize);
 
-    /// Writes `f(x, t)` into `f` (length m) and `H = ∂f/∂x` into `jac`
-    /// (row-major m × n).
-    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]);
+    /// Writes `f(x, t)` into `f` (length m) and `H = ∂f/∂x` into the
+    /// `m × n` view `jac`.
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut JacobianMut<'_>);
 
     /// Writes `f_t = ∂f/∂t` at `(x, t)` into `ft` and returns true, or returns
     /// false when the problem does not know it (the default).
@@ -30,6 +38,8 @@ pub trait Problem {
 
 /// Settings of a [`ZdSolver`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct SolverConfig {
     /// Sampling gap `τ > 0`.
     pub tau: f64,
@@ -47,6 +57,13 @@ pub struct SolverConfig {
     pub stability: StabilityPolicy,
 }
 
+impl Default for SolverConfig {
+    /// `τ = 1 ms`, `h = 0.1`; the rest as [`SolverConfig::new`].
+    fn default() -> Self {
+        Self::new(1e-3, 0.1)
+    }
+}
+
 impl SolverConfig {
     /// `τ`, `h`, derivative known, default damping, 0-stable formulas only.
     pub fn new(tau: f64, h: f64) -> Self {
@@ -60,6 +77,19 @@ impl SolverConfig {
     }
 }
 
+crate::with_setters!(SolverConfig {
+    /// With this sampling gap `τ`.
+    with_tau: tau: f64,
+    /// With this gain `h`.
+    with_h: h: f64,
+    /// With `f_t` known or estimated.
+    with_derivative: derivative: Derivative,
+    /// With this damping near singular `H`.
+    with_damping: damping: Damping,
+    /// With this stability policy.
+    with_stability: stability: StabilityPolicy,
+});
+
 /// Discrete-time ZD for `f(x_{k+1}, t_{k+1}) = 0`: during `[t_k, t_{k+1})`
 /// it predicts `x_{k+1}` from
 /// `τẋ_k := −H⁺(x_k, t_k)(h·f(x_k, t_k) + τ·f_t(x_k, t_k))` and the formula.
@@ -68,14 +98,14 @@ impl SolverConfig {
 ///
 /// # Example
 /// ```
-/// use zd_core::{catalogue, Problem, SolverConfig, ZdSolver};
+/// use zd_core::{catalogue, JacobianMut, Problem, SolverConfig, ZdSolver};
 /// /// f(x, t) = x − sin t: the solution is x*(t) = sin t.
 /// struct Sine;
 /// impl Problem for Sine {
 ///     fn dims(&self) -> (usize, usize) { (1, 1) }
-///     fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]) {
+///     fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut JacobianMut<'_>) {
 ///         f[0] = x[0] - t.sin();
-///         jac[0] = 1.0;
+///         jac[(0, 0)] = 1.0;
 ///     }
 ///     fn time_derivative(&mut self, _x: &[f64], t: f64, ft: &mut [f64]) -> bool {
 ///         ft[0] = -t.cos();
@@ -120,6 +150,16 @@ pub struct ZdSolver {
     coupling_weight: f64,
     /// Consecutive steps whose coupling reached the margin.
     over: usize,
+    /// faer's kernels for large systems (feature `faer`, from
+    /// [`crate::DENSE_CROSSOVER`] rows).
+    #[cfg(feature = "faer")]
+    dense: Option<crate::DenseWorkspace>,
+}
+
+/// The row-major `m × n` buffer `data` as a matrix view.
+fn row_major(data: &mut [f64], m: usize, n: usize) -> JacobianMut<'_> {
+    // Row i, column j at i·n + j: a row stride of n, a column stride of 1.
+    JacobianMut::from_slice_with_strides_generic(data, Dyn(m), Dyn(n), Dyn(n), Dyn(1))
 }
 
 /// Consecutive steps over the stability margin that end a run with
@@ -184,6 +224,8 @@ impl ZdSolver {
             margin: formula.stability_margin(config.h)?,
             coupling_weight,
             over: 0,
+            #[cfg(feature = "faer")]
+            dense: (m.min(n) >= crate::DENSE_CROSSOVER).then(|| crate::DenseWorkspace::new(m, n)),
         })
     }
 
@@ -236,7 +278,12 @@ impl ZdSolver {
                 index: 0,
             }));
         }
-        problem.evaluate(x_k, t_k, &mut self.f, &mut self.jac);
+        problem.evaluate(
+            x_k,
+            t_k,
+            &mut self.f,
+            &mut row_major(&mut self.jac, self.m, self.n),
+        );
         check_finite("f", &self.f)?;
         check_finite("jacobian", &self.jac)?;
         // The law's feed-forward τ·ẋ_d is −τ·f_t here: the error is f, and
@@ -274,15 +321,7 @@ impl ZdSolver {
 
     /// `τẋ_k = H⁺u`, then the law's step; stores nothing on error.
     fn solve_and_step(&mut self, x_k: &[f64], x_next: &mut [f64]) -> Result<()> {
-        let info = min_norm_solve(
-            &self.jac,
-            self.m,
-            self.n,
-            &self.u,
-            &mut self.xdot,
-            self.config.damping,
-            &mut self.scratch,
-        )?;
+        let info = self.solve()?;
         let over = self.check_coupling(&info)?;
         self.law
             .advance(x_k, &self.xdot, &[], LimitPolicy::Ignore, x_next)?;
@@ -292,6 +331,30 @@ impl ZdSolver {
         self.taken = self.taken.saturating_add(1);
         self.over = over;
         Ok(())
+    }
+
+    /// `τẋ_k = H⁺u` into `xdot`: faer's kernels for a large system (feature
+    /// `faer`), the slice loops otherwise.
+    fn solve(&mut self) -> Result<SolveInfo> {
+        #[cfg(feature = "faer")]
+        if let Some(dense) = &mut self.dense {
+            return crate::min_norm_solve_dense(
+                &self.jac,
+                &self.u,
+                &mut self.xdot,
+                self.config.damping,
+                dense,
+            );
+        }
+        min_norm_solve(
+            &self.jac,
+            self.m,
+            self.n,
+            &self.u,
+            &mut self.xdot,
+            self.config.damping,
+            &mut self.scratch,
+        )
     }
 
     /// The count of consecutive steps whose Jacobian changed faster than

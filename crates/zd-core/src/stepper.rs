@@ -7,6 +7,8 @@ use crate::Result;
 
 /// Whether a stepper accepts a formula that fails the root condition.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum StabilityPolicy {
     /// Refuse 0-unstable formulas with [`CoreError::ZeroUnstable`](crate::CoreError::ZeroUnstable) (the default).
     #[default]
@@ -17,6 +19,8 @@ pub enum StabilityPolicy {
 
 /// Which rule a step used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum StepRule {
     /// Euler forward, while the history is too short for the formula (docs/formulas.md).
     Startup,

@@ -88,13 +88,13 @@ impl zd_core::Problem for Turning {
     fn dims(&self) -> (usize, usize) {
         (2, 2)
     }
-    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut [f64]) {
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut zd_core::JacobianMut<'_>) {
         let (s, c) = t.sin_cos();
         let a = [2.0 * c, -2.0 * s, 2.0 * s, 2.0 * c];
         let b = [(0.5 * t).sin(), (0.3 * t).cos()];
         f[0] = a[0] * x[0] + a[1] * x[1] - b[0];
         f[1] = a[2] * x[0] + a[3] * x[1] - b[1];
-        jac.copy_from_slice(&a);
+        jac.copy_from(&zd_core::nalgebra::Matrix2::from_row_slice(&a));
     }
     fn time_derivative(&mut self, x: &[f64], t: f64, ft: &mut [f64]) -> bool {
         let (s, c) = t.sin_cos();
@@ -165,4 +165,82 @@ fn the_solver_takes_the_laws_gain_policy() {
             zd_core::InputError::InvalidParameter { .. }
         ))
     ));
+}
+
+/// `f(x, t) = A(t) x − b(t)` with `n = 64` (above the dense crossover, so
+/// faer's kernels solve it when the `faer` feature is on): `A(t)` is a
+/// dominant diagonal `8 + sin(t + i)` plus a coupling `0.1 cos(t)` between
+/// neighbours, `b_i(t) = sin(t + 0.1 i)`.
+struct Chain64;
+
+impl Chain64 {
+    const N: usize = 64;
+    fn a(t: f64) -> zd_core::nalgebra::DMatrix<f64> {
+        let n = Self::N;
+        zd_core::nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                8.0 + (t + i as f64).sin()
+            } else if i.abs_diff(j) == 1 {
+                0.1 * t.cos()
+            } else {
+                0.0
+            }
+        })
+    }
+    fn b(t: f64) -> zd_core::nalgebra::DVector<f64> {
+        zd_core::nalgebra::DVector::from_fn(Self::N, |i, _| (t + 0.1 * i as f64).sin())
+    }
+}
+
+impl zd_core::Problem for Chain64 {
+    fn dims(&self) -> (usize, usize) {
+        (Self::N, Self::N)
+    }
+    fn evaluate(&mut self, x: &[f64], t: f64, f: &mut [f64], jac: &mut zd_core::JacobianMut<'_>) {
+        let a = Self::a(t);
+        let r = &a * zd_core::nalgebra::DVector::from_column_slice(x) - Self::b(t);
+        f.copy_from_slice(r.as_slice());
+        jac.copy_from(&a);
+    }
+    fn time_derivative(&mut self, x: &[f64], t: f64, ft: &mut [f64]) -> bool {
+        let n = Self::N;
+        let da = zd_core::nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                (t + i as f64).cos()
+            } else if i.abs_diff(j) == 1 {
+                -0.1 * t.sin()
+            } else {
+                0.0
+            }
+        });
+        let db = zd_core::nalgebra::DVector::from_fn(n, |i, _| (t + 0.1 * i as f64).cos());
+        let r = da * zd_core::nalgebra::DVector::from_column_slice(x) - db;
+        ft.copy_from_slice(r.as_slice());
+        true
+    }
+}
+
+#[test]
+fn a_large_system_is_solved_with_the_order_of_its_formula() {
+    let run = |tau: f64| {
+        let f = zd_core::catalogue("ZD-III").unwrap();
+        let mut solver = ZdSolver::new(f, &Chain64, SolverConfig::new(tau, 0.1)).unwrap();
+        let (mut x, mut next) = (vec![0.0; Chain64::N], vec![0.0; Chain64::N]);
+        let steps = (4.0 / tau).round() as usize;
+        for k in 0..steps {
+            solver
+                .step(&mut Chain64, &x, k as f64 * tau, &mut next)
+                .unwrap();
+            std::mem::swap(&mut x, &mut next);
+        }
+        let t = steps as f64 * tau;
+        let exact = Chain64::a(t).lu().solve(&Chain64::b(t)).unwrap();
+        (zd_core::nalgebra::DVector::from_column_slice(&x) - exact).amax()
+    };
+    let taus = [0.01, 0.005, 0.0025];
+    let errors: Vec<f64> = taus.iter().map(|&t| run(t)).collect();
+    let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+    assert!(errors[2] < 1e-8, "{errors:?}");
+    eprintln!("large system: {errors:?}, slope {slope:.2}");
+    assert!(slope > 3.5, "slope {slope}: {errors:?}");
 }

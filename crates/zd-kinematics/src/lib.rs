@@ -1,6 +1,10 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+/// The nalgebra this crate's types are made of: use it through this path
+/// so that the versions always match.
+pub use nalgebra;
+
 mod error;
 mod frame;
 pub mod samples;

@@ -301,8 +301,15 @@ fn task_maps_are_row_prefixes() {
     );
     let m = data.jacobian_matrix();
     assert_eq!(m[(4, 2)], data.jacobian()[4 * 7 + 2]);
-    assert_eq!(Task::parse("pose"), Some(Task::Pose));
-    assert_eq!(Task::parse("Pose"), None);
+    assert_eq!("pose".parse::<Task>(), Ok(Task::Pose));
+    assert_eq!("Pose".parse::<Task>(), Ok(Task::Pose));
+    assert_eq!(
+        "joint".parse::<Task>().unwrap_err().to_string(),
+        "unknown task \"joint\": expected one of planar, position, pose"
+    );
+    for t in [Task::Planar, Task::Position, Task::Pose] {
+        assert_eq!(t.to_string().parse::<Task>(), Ok(t));
+    }
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
 use zd_control::path::{Circle, FixedOrientation};
@@ -96,12 +96,7 @@ fn serial(
         .as_deref()
         .context("--urdf is required (or use `zd bench stewart`)")?;
     let chain = load_chain(urdf, args.base.as_deref(), args.tip.as_deref())?;
-    let task = Task::parse(&args.task).with_context(|| {
-        format!(
-            "--task: {:?} is not one of planar, position, pose",
-            args.task
-        )
-    })?;
+    let task: Task = args.task.parse().map_err(|e| anyhow!("--task: {e}"))?;
     let n = chain.dof();
     let q0 = match &args.q0 {
         Some(text) => {
@@ -142,8 +137,10 @@ fn serial(
 
 /// Runs `zd bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
-    let algorithm = Algorithm::parse(&args.algorithm)
-        .with_context(|| format!("--algorithm: unknown algorithm {:?}", args.algorithm))?;
+    let algorithm: Algorithm = args
+        .algorithm
+        .parse()
+        .map_err(|e| anyhow!("--algorithm: {e}"))?;
     anyhow::ensure!(
         (100..=10_000_000).contains(&args.updates),
         "--updates must be between 100 and 10000000"

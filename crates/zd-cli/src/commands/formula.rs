@@ -170,7 +170,7 @@ fn list(json: bool) -> Result<()> {
 /// Everything `zd formula analyze` reports, in its JSON shape.
 #[derive(Serialize)]
 pub struct FormulaReport {
-    name: &'static str,
+    name: String,
     reference: &'static str,
     instants: usize,
     coefficients: Vec<String>,
@@ -191,7 +191,7 @@ impl FormulaReport {
     pub fn new(formula: &Formula) -> Result<Self> {
         let a: Analysis = formula.analyze()?;
         Ok(Self {
-            name: formula.name(),
+            name: formula.name().to_string(),
             reference: formula.reference(),
             instants: formula.instants(),
             coefficients: formula

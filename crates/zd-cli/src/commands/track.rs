@@ -55,7 +55,7 @@ struct RunJson {
 
 /// One run of the scenario: its summary, or the error it ended in.
 struct Run {
-    algorithm: &'static str,
+    algorithm: String,
     tau: f64,
     outcome: std::result::Result<RunSummary, String>,
 }
@@ -158,7 +158,7 @@ fn run_all(scenario: &mut Scenario, mut csv: Option<&mut CsvSink>, plot: bool) -
     let first_tau = scenario.taus[0];
     let mut runs = Vec::new();
     for mut prepared in scenario.take_runs() {
-        let (name, tau) = (prepared.algorithm.name(), prepared.tau);
+        let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
         let mut keep = (plot && tau == first_tau).then(|| Decimator::new(options.duration / tau));
         let mut outcome = run_closed_loop_observed(
             prepared.tracker.as_mut(),
@@ -167,7 +167,7 @@ fn run_all(scenario: &mut Scenario, mut csv: Option<&mut CsvSink>, plot: bool) -
             options,
             &mut |row| {
                 if let Some(c) = csv.as_deref_mut() {
-                    c.row(name, tau, row);
+                    c.row(&name, tau, row);
                 }
                 if let Some(d) = &mut keep {
                     d.push(row);

@@ -165,40 +165,24 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            Algorithm::parse(name).ok_or_else(|| {
-                let known: Vec<&str> = std::iter::once("NI")
-                    .chain(
-                        zd_core::CATALOGUE
-                            .iter()
-                            .flat_map(|e| [e.algorithm, e.name]),
-                    )
-                    .collect();
-                anyhow!(
-                    "algorithms[{i}]: unknown algorithm {name:?}; known: {}",
-                    known.join(", ")
-                )
-            })
+            name.parse::<Algorithm>()
+                .map_err(|e| anyhow!("algorithms[{i}]: {e}"))
         })
         .collect()
 }
 
 fn limit_policy(field: &str, v: Option<&str>) -> Result<LimitPolicy> {
-    Ok(match v {
-        None | Some("clamp") => LimitPolicy::Clamp,
-        Some("ignore") => LimitPolicy::Ignore,
-        Some("error") => LimitPolicy::Error,
-        Some(other) => bail!("{field}: {other:?} is not one of ignore, clamp, error"),
+    v.map_or(Ok(LimitPolicy::Clamp), |text| {
+        text.parse().map_err(|e| anyhow!("{field}: {e}"))
     })
 }
 
 fn derivative_of(v: Option<&str>, velocity_known: bool) -> Result<Derivative> {
-    Ok(match v {
-        None if velocity_known => Derivative::Known,
-        None => Derivative::Estimated,
-        Some("known") => Derivative::Known,
-        Some("unknown" | "estimated") => Derivative::Estimated,
-        Some(other) => bail!("derivative: {other:?} is not one of known, unknown (or estimated)"),
-    })
+    match v {
+        None if velocity_known => Ok(Derivative::Known),
+        None => Ok(Derivative::Estimated),
+        Some(text) => text.parse().map_err(|e| anyhow!("derivative: {e}")),
+    }
 }
 
 /// Keys that belong to the other kind of robot.
@@ -230,8 +214,7 @@ fn serial_robot(s: &ScenarioFile, dir: &Path) -> Result<Start> {
         .task
         .as_deref()
         .ok_or_else(|| anyhow!("task: required for a serial arm (planar, position or pose)"))?;
-    let task = Task::parse(task_name)
-        .ok_or_else(|| anyhow!("task: {task_name:?} is not one of planar, position, pose"))?;
+    let task: Task = task_name.parse().map_err(|e| anyhow!("task: {e}"))?;
     let theta0 = theta0_of(s, &chain)?;
     // The tip's start pose anchors paths without an explicit centre.
     let mut data = chain.data();

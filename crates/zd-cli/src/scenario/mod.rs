@@ -153,7 +153,7 @@ impl Scenario {
             } => {
                 let mut c = TrackerConfig::new(algorithm, *task, tau);
                 c.h = self.h;
-                c.derivative = self.derivative;
+                c.derivative = Some(self.derivative);
                 c.joint_limits = self.limits;
                 c.underactuated = self.underactuated;
                 c.damping = self.damping;
@@ -165,7 +165,7 @@ impl Scenario {
             Robot::Stewart { geometry, pose0 } => {
                 let mut c = StewartConfig::new(algorithm, tau);
                 c.h = self.h;
-                c.derivative = self.derivative;
+                c.derivative = Some(self.derivative);
                 c.leg_limits = self.limits;
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
                 let legs = t.legs_at(pose0)?.to_vec();

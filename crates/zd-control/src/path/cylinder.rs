@@ -1,6 +1,6 @@
 //! The desired path of Example 2, in cylindrical coordinates.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{check_finite_param, check_positive_param, DesiredPath, PathSample};
 use crate::Result;
@@ -10,10 +10,10 @@ use crate::Result;
 /// `ω = 0.6`, `a = 0.2`, `k = 2.5`, `z₀ = 1`: one closed lap in `2π/ω`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CylinderRose {
-    speed: f64,
-    radius: f64,
-    petals: f64,
-    height: f64,
+    pub(super) speed: f64,
+    pub(super) radius: f64,
+    pub(super) petals: f64,
+    pub(super) height: f64,
 }
 
 impl CylinderRose {
@@ -61,10 +61,12 @@ impl DesiredPath for CylinderRose {
         let dr = -2.0 * a * a * sk * ck * k; // dr/dε
         let z = (r * sk).powi(2) + self.height;
         let dz = 2.0 * (r * sk) * (dr * sk + r * k * ck); // dz/dε
+                                                          // The platform holds the home orientation, R_d = I (the paper's Example 2).
         PathSample::translational(
             Vector3::new(r * ce, r * se, z),
             w * Vector3::new(dr * ce - r * se, dr * se + r * ce, dz),
         )
+        .with_orientation(Matrix3::identity(), Vector3::zeros())
     }
     fn name(&self) -> &str {
         "cylinder-rose"

@@ -10,9 +10,9 @@ use crate::Result;
 /// held at `end` afterwards and at `start` before `t = 0`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Line {
-    start: Vector3<f64>,
-    end: Vector3<f64>,
-    duration: f64,
+    pub(super) start: Vector3<f64>,
+    pub(super) end: Vector3<f64>,
+    pub(super) duration: f64,
 }
 
 impl Line {

@@ -6,6 +6,8 @@
 mod cylinder;
 mod line;
 mod periodic;
+#[cfg(feature = "serde")]
+mod serde_repr;
 mod waypoints;
 
 pub use cylinder::CylinderRose;
@@ -17,26 +19,65 @@ use nalgebra::{Matrix3, Vector3};
 
 /// One sample of a desired path at time `t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PathSample {
     /// Desired position (base frame; planar tasks use x and y).
     pub position: Vector3<f64>,
-    /// Its time derivative.
+    /// Its time derivative (for a path built from samples, the
+    /// interpolant's).
     pub velocity: Vector3<f64>,
-    /// Desired orientation (pose tasks).
+    /// Whether `velocity` is the path's own: false for paths built from
+    /// samples, whose trackers (by default) estimate the derivative from
+    /// the positions instead, as the formula's order needs.
+    pub velocity_known: bool,
+    /// Desired orientation (pose tasks). `None` for a path without one: a
+    /// pose task then holds the orientation the tool had at its first step
+    /// (never a silent turn to the identity).
+    pub orientation: Option<Orientation>,
+}
+
+/// A desired orientation and its rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Orientation {
+    /// Rotation (base frame); a tracker refuses a matrix that is not a
+    /// rotation.
     pub rotation: Matrix3<f64>,
-    /// Desired angular velocity in the base frame (pose tasks).
+    /// Angular velocity in the base frame.
     pub angular_velocity: Vector3<f64>,
 }
 
 impl PathSample {
-    /// A sample at `position` moving with `velocity`, orientation identity and at rest.
+    /// A sample at `position` moving with `velocity` (known), without an
+    /// orientation.
     pub fn translational(position: Vector3<f64>, velocity: Vector3<f64>) -> Self {
         Self {
             position,
             velocity,
-            rotation: Matrix3::identity(),
-            angular_velocity: Vector3::zeros(),
+            velocity_known: true,
+            orientation: None,
         }
+    }
+
+    /// The same sample with this orientation and angular velocity.
+    #[must_use]
+    pub fn with_orientation(
+        mut self,
+        rotation: Matrix3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) -> Self {
+        self.orientation = Some(Orientation {
+            rotation,
+            angular_velocity,
+        });
+        self
+    }
+
+    /// The same sample with its velocity marked as not the path's own.
+    #[must_use]
+    pub fn with_velocity_unknown(mut self) -> Self {
+        self.velocity_known = false;
+        self
     }
 }
 
@@ -51,8 +92,9 @@ pub trait DesiredPath: Send + Sync {
     /// A short name for reports.
     fn name(&self) -> &str;
 
-    /// Whether [`PathSample::velocity`] is meaningful. Paths built from
-    /// samples (waypoints) say no: trackers estimate the derivative.
+    /// Whether [`PathSample::velocity`] is the path's own (as its samples'
+    /// [`PathSample::velocity_known`] say). Paths built from samples
+    /// (waypoints) say no: trackers estimate the derivative.
     fn velocity_known(&self) -> bool {
         true
     }
@@ -76,6 +118,7 @@ pub trait DesiredPath: Send + Sync {
 
 /// A path with its orientation held at a fixed rotation (pose tasks).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FixedOrientation<P> {
     /// The translational path.
     pub path: P,
@@ -85,11 +128,9 @@ pub struct FixedOrientation<P> {
 
 impl<P: DesiredPath> DesiredPath for FixedOrientation<P> {
     fn sample(&self, t: f64) -> PathSample {
-        PathSample {
-            rotation: self.rotation,
-            angular_velocity: Vector3::zeros(),
-            ..self.path.sample(t)
-        }
+        self.path
+            .sample(t)
+            .with_orientation(self.rotation, Vector3::zeros())
     }
     fn name(&self) -> &str {
         self.path.name()

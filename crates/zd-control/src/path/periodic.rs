@@ -21,10 +21,10 @@ pub trait RingCurve: Clone + core::fmt::Debug + PartialEq + Send + Sync {
 /// of size `radius`, drawn once every `period`: the circle and the clover.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ring<C> {
-    center: Vector3<f64>,
-    radius: f64,
-    period: f64,
-    curve: PhantomData<C>,
+    pub(super) center: Vector3<f64>,
+    pub(super) radius: f64,
+    pub(super) period: f64,
+    pub(super) curve: PhantomData<C>,
 }
 
 impl<C: RingCurve> Ring<C> {
@@ -115,11 +115,11 @@ pub type Clover = Ring<CloverCurve>;
 /// `c + [a_x sin(f_x s + φ), a_y sin(f_y s), 0]`, `s = 2πt/period`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lissajous {
-    center: Vector3<f64>,
-    amplitude: [f64; 2],
-    frequency: [f64; 2],
-    phase: f64,
-    period: f64,
+    pub(super) center: Vector3<f64>,
+    pub(super) amplitude: [f64; 2],
+    pub(super) frequency: [f64; 2],
+    pub(super) phase: f64,
+    pub(super) period: f64,
 }
 
 impl Lissajous {

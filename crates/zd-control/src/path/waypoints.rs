@@ -11,12 +11,12 @@ use crate::{ControlError, Result};
 /// tracked with the derivative estimated, unless the user says otherwise.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Waypoints {
-    times: Vec<f64>,
-    points: Vec<Vector3<f64>>,
+    pub(super) times: Vec<f64>,
+    pub(super) points: Vec<Vector3<f64>>,
     /// Second derivatives at the knots.
-    m: Vec<Vector3<f64>>,
+    pub(super) m: Vec<Vector3<f64>>,
     /// 2 for `t,x,y` rows, 3 for `t,x,y,z`.
-    dimension: usize,
+    pub(super) dimension: usize,
 }
 
 impl Waypoints {
@@ -26,13 +26,26 @@ impl Waypoints {
     /// [`ControlError::Path`] for fewer than two points, non-finite values or
     /// times that do not strictly increase (naming the waypoint, from 1).
     pub fn new(times: Vec<f64>, points: Vec<Vector3<f64>>) -> Result<Self> {
+        Self::with_dimension(times, points, 3)
+    }
+
+    /// As [`Waypoints::new`], for a path of `dimension` 2 (the points' z is
+    /// not part of it) or 3.
+    ///
+    /// # Errors
+    /// As [`Waypoints::new`].
+    pub(crate) fn with_dimension(
+        times: Vec<f64>,
+        points: Vec<Vector3<f64>>,
+        dimension: usize,
+    ) -> Result<Self> {
         if times.len() != points.len() {
             return Err(ControlError::Path {
                 reason: format!("{} times but {} points", times.len(), points.len()),
             });
         }
         let labels: Vec<String> = (1..=times.len()).map(|i| format!("waypoint {i}")).collect();
-        Self::checked(times, points, 3, &labels)
+        Self::checked(times, points, dimension, &labels)
     }
 
     /// Parses CSV rows `t,x,y` or `t,x,y,z`, every row with the same number
@@ -201,10 +214,12 @@ impl DesiredPath for Waypoints {
     fn sample(&self, t: f64) -> PathSample {
         let (t0, t1) = self.time_range();
         if t <= t0 {
-            return PathSample::translational(self.points[0], Vector3::zeros());
+            return PathSample::translational(self.points[0], Vector3::zeros())
+                .with_velocity_unknown();
         }
         if t >= t1 {
-            return PathSample::translational(self.points[self.points.len() - 1], Vector3::zeros());
+            return PathSample::translational(self.points[self.points.len() - 1], Vector3::zeros())
+                .with_velocity_unknown();
         }
         let i = self
             .times
@@ -217,7 +232,7 @@ impl DesiredPath for Waypoints {
         let (p0, p1) = (self.points[i], self.points[i + 1]);
         let pos = a * p0 + b * p1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0);
         let vel = (p1 - p0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * (h / 6.0);
-        PathSample::translational(pos, vel)
+        PathSample::translational(pos, vel).with_velocity_unknown()
     }
     fn name(&self) -> &str {
         "waypoints"

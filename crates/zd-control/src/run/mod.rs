@@ -10,6 +10,7 @@ pub use timing::Timing;
 pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
 
+use std::fmt;
 use std::time::Instant;
 
 use nalgebra::Vector3;
@@ -53,6 +54,7 @@ pub struct TraceRow<'a> {
 
 /// The recorded trace of a run: one row per instant `t_0 … t_K`.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Trace {
     /// Number of joints per row.
     pub dof: usize,
@@ -146,6 +148,7 @@ fn csv_row(
 
 /// What a run measured, and whether it tracked.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RunSummary {
     /// Algorithm name (`"ZD-III"`).
     pub algorithm: String,
@@ -188,6 +191,8 @@ pub struct RunSummary {
 
 /// Options of [`run_closed_loop`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct RunOptions {
     /// Run length `T` (s); `K = round(T/τ)` updates.
     pub duration: f64,
@@ -197,6 +202,63 @@ pub struct RunOptions {
     /// path's [`DesiredPath::size`], or of the bounding-box diagonal of the
     /// positions the run samples when the path has no size.
     pub tolerance: Option<Tolerance>,
+}
+
+impl Default for RunOptions {
+    /// 10 s, no trace, the default tolerance.
+    fn default() -> Self {
+        Self {
+            duration: 10.0,
+            record_trace: false,
+            tolerance: None,
+        }
+    }
+}
+
+impl RunOptions {
+    /// A run of `duration` seconds, no trace, the default tolerance.
+    pub fn new(duration: f64) -> Self {
+        Self {
+            duration,
+            ..Self::default()
+        }
+    }
+
+    /// Judged against this tolerance instead of the default.
+    #[must_use]
+    pub fn with_tolerance(mut self, tolerance: Tolerance) -> Self {
+        self.tolerance = Some(tolerance);
+        self
+    }
+}
+
+zd_core::with_setters!(RunOptions {
+    /// Of this length `T` (s).
+    with_duration: duration: f64,
+    /// Recording (or not) the full trace.
+    with_trace: record_trace: bool,
+});
+
+/// One line: algorithm, τ, updates, MSSTE (and orientation MSSTE when
+/// tracked), ACTPU and the verdict, e.g.
+/// `ZD-III τ = 0.01 s, 1000 updates: MSSTE 3.1e-7 m, ACTPU 1.2 µs, tracked`.
+impl fmt::Display for RunSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} τ = {} s, {} updates: MSSTE {:.3e} m",
+            self.algorithm, self.tau, self.steps, self.msste
+        )?;
+        if self.msste_orientation > 0.0 {
+            write!(f, ", {:.3e} rad", self.msste_orientation)?;
+        }
+        write!(
+            f,
+            ", ACTPU {:.3} µs, {}",
+            self.timing.mean_ns / 1000.0,
+            self.verdict
+        )
+    }
 }
 
 /// Runs a tracker (serial arm or Stewart platform) from the input `theta0`
@@ -255,7 +317,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         let row = if k < steps {
             let start = Instant::now();
             let info = tracker
-                .update(&desired, &theta, &mut next)
+                .step(&desired, &theta, &mut next)
                 .map_err(|e| at_step(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
             acc.update(k, &info);
@@ -268,8 +330,8 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             )
         } else {
             // After the last update: one more forward kinematics.
-            let (p, o) = tracker.error_at(&theta, &desired)?;
-            (p, o, tracker.position_at(&theta)?, false, 0)
+            let (p, o) = tracker.task_error(&theta, &desired)?;
+            (p, o, tracker.tip_pose(&theta)?.position, false, 0)
         };
         acc.error(k, row.0, row.1, &desired.position);
         observe(&TraceRow {
@@ -321,7 +383,7 @@ fn summarize<T: Tracker + ?Sized>(
     }
     .judge();
     RunSummary {
-        algorithm: tracker.algorithm_name().to_string(),
+        algorithm: tracker.algorithm().name().to_string(),
         tau: tracker.tau(),
         steps,
         msste: acc.msste,

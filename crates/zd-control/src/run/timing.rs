@@ -2,6 +2,7 @@
 
 /// Statistics of per-update compute times (monotonic clock), in nanoseconds.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Timing {
     /// Mean: the paper's ACTPU (average computing time per update).
     pub mean_ns: f64,

@@ -8,6 +8,8 @@ use crate::tracker::GainReport;
 
 /// What a run achieved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Verdict {
     /// The steady-state error stayed within the tolerance, with no clamp,
     /// damped step or gain caution in the steady-state window.
@@ -39,6 +41,7 @@ impl fmt::Display for Verdict {
 
 /// The largest steady-state errors a run may have and still count as tracking.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Tolerance {
     /// Position (m).
     pub position: f64,
@@ -71,6 +74,7 @@ impl Tolerance {
 /// What happened in the steady-state window (the updates `k ≥ K/2`), the
 /// evidence a verdict is drawn from.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WindowCounts {
     /// Updates in the window.
     pub updates: u64,

@@ -9,6 +9,7 @@ use crate::tracker::Tracker;
 
 /// What a wall-clock run measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WallClockSummary {
     /// Updates made.
     pub steps: usize,
@@ -65,7 +66,7 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
         jitter.push((start - deadline).as_nanos() as u64);
         let desired = path.sample(k as f64 * tau);
         let info = tracker
-            .update(&desired, &theta, &mut next)
+            .step(&desired, &theta, &mut next)
             .map_err(|e| at_step(e, k, k as f64 * tau))?;
         let end = Instant::now();
         let took = end - start;

@@ -1,8 +1,24 @@
 //! The tracking algorithms: NI, or ZD over a formula.
 
-use zd_core::{Formula, CATALOGUE};
+use std::fmt;
+use std::str::FromStr;
+
+use zd_core::{Formula, UnknownName, CATALOGUE};
 
 /// A tracking algorithm.
+///
+/// It reads from its name, ignoring case: `"NI"`, a catalogue tracker
+/// (`"ZD-III"`) or a catalogue formula (`"lzlm-2018"`); its [`Display`](fmt::Display)
+/// is [`Algorithm::name`].
+///
+/// ```
+/// use zd_control::Algorithm;
+/// let zd3: Algorithm = "zd-iii".parse().unwrap();
+/// assert_eq!(zd3.to_string(), "ZD-III");
+/// assert_eq!(zd3.expected_order(), 4);
+/// let e = "ZD-9".parse::<Algorithm>().unwrap_err().to_string();
+/// assert!(e.starts_with("unknown algorithm \"ZD-9\": expected one of NI, ZD-I, ZD-II, ZD-III"));
+/// ```
 // A formula is a few hundred bytes of exact data; the enum is a `Copy`
 // configuration value built once, so boxing it would buy nothing.
 #[allow(clippy::large_enum_variant)]
@@ -15,27 +31,18 @@ pub enum Algorithm {
 }
 
 impl Algorithm {
-    /// `"NI"`, a catalogue tracker (`"ZD-III"`) or a catalogue formula name
-    /// (`"lzlm-2018"`), ignoring case.
-    pub fn parse(name: &str) -> Option<Self> {
-        if name.eq_ignore_ascii_case("NI") {
-            return Some(Algorithm::Newton);
-        }
-        zd_core::catalogue(name).map(Algorithm::Zd)
-    }
-
     /// ZD with a user formula.
     pub fn with_formula(formula: Formula) -> Self {
         Algorithm::Zd(formula)
     }
 
     /// Report name: `"NI"`, the catalogue tracker name (`"ZD-III"`), or the formula's name.
-    pub fn name(&self) -> &'static str {
+    pub fn name(&self) -> &str {
         match self {
             Algorithm::Newton => "NI",
             Algorithm::Zd(f) => CATALOGUE
                 .iter()
-                .find(|e| e.name == f.name() && e.formula().coefficients() == f.coefficients())
+                .find(|e| e.name == f.name() && e.matches(f.coefficients()))
                 .map_or(f.name(), |e| e.algorithm),
         }
     }
@@ -45,6 +52,73 @@ impl Algorithm {
         match self {
             Algorithm::Newton => 1,
             Algorithm::Zd(f) => f.order() + 1,
+        }
+    }
+}
+
+/// `NI`, a catalogue tracker name or a catalogue formula name, ignoring case.
+impl FromStr for Algorithm {
+    type Err = UnknownName;
+    fn from_str(text: &str) -> Result<Self, UnknownName> {
+        let name = text.trim();
+        if name.eq_ignore_ascii_case("NI") {
+            return Ok(Algorithm::Newton);
+        }
+        zd_core::catalogue(name)
+            .map(Algorithm::Zd)
+            .ok_or_else(|| UnknownName {
+                what: "algorithm",
+                given: name.into(),
+                valid: std::iter::once("NI")
+                    .chain(CATALOGUE.iter().map(|e| e.algorithm))
+                    .chain(CATALOGUE.iter().map(|e| e.name))
+                    .collect(),
+            })
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Serde (feature `serde`): NI and catalogue algorithms as their names
+/// (`"ZD-III"`), a user formula as the formula itself.
+#[cfg(feature = "serde")]
+mod serde_impl {
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    use zd_core::Formula;
+
+    use super::Algorithm;
+
+    // A transient value of one (de)serialization, like the `Algorithm` it
+    // stands for: boxing the formula would buy nothing.
+    #[allow(clippy::large_enum_variant)]
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Name(String),
+        Formula(Formula),
+    }
+
+    impl Serialize for Algorithm {
+        fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            match self {
+                Algorithm::Zd(f) if self.name() == f.name() => Repr::Formula(*f),
+                _ => Repr::Name(self.name().into()),
+            }
+            .serialize(serializer)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Algorithm {
+        fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+            match Repr::deserialize(deserializer)? {
+                Repr::Name(name) => name.parse().map_err(D::Error::custom),
+                Repr::Formula(f) => Ok(Algorithm::Zd(f)),
+            }
         }
     }
 }

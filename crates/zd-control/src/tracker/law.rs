@@ -38,7 +38,16 @@ pub(crate) struct Law {
     algorithm: Algorithm,
     shape: TaskShape,
     tau: f64,
-    derivative: Derivative,
+    /// The derivative mode asked for; `None` follows the path (known when
+    /// its samples say their velocity is the path's own).
+    derivative: Option<Derivative>,
+    /// The mode in use since the last reset (settled by the first step).
+    mode: Option<Derivative>,
+    /// The orientation a pose task holds when its path has none: the
+    /// tool's at the first step since the last reset.
+    held: Option<Matrix3<f64>>,
+    /// This step's desired orientation and `τ·ω_d` (pose tasks).
+    target: Matrix3<f64>,
     core: zd_core::Law,
     velocity: BackwardEstimator<Vec<f64>>,
     rotations: History<Vec<f64>>,
@@ -54,7 +63,7 @@ pub(crate) struct LawSpec {
     pub shape: TaskShape,
     pub tau: f64,
     pub h: f64,
-    pub derivative: Derivative,
+    pub derivative: Option<Derivative>,
     pub stability: StabilityPolicy,
     /// `(lower, upper)` per input, ±∞ where there is none.
     pub limits: Vec<(f64, f64)>,
@@ -82,6 +91,9 @@ impl Law {
             shape: spec.shape,
             tau,
             derivative: spec.derivative,
+            mode: spec.derivative,
+            held: None,
+            target: Matrix3::identity(),
             velocity: BackwardEstimator::new(spec.shape.position_dim, order)?,
             rotations: History::new(9, order),
             feed_forward: [0.0; 6],
@@ -91,8 +103,8 @@ impl Law {
         })
     }
 
-    pub fn algorithm(&self) -> Algorithm {
-        self.algorithm
+    pub fn algorithm(&self) -> &Algorithm {
+        &self.algorithm
     }
 
     /// Where the gain sits in the stability analysis.
@@ -105,6 +117,27 @@ impl Law {
         self.core.reset();
         self.velocity.clear();
         self.rotations.clear();
+        self.mode = self.derivative;
+        self.held = None;
+    }
+
+    /// The derivative mode for a step on `desired`: the one in use, or (at
+    /// the first step, following the path) what the sample says.
+    fn mode_for(&self, desired: &PathSample) -> Derivative {
+        self.mode.unwrap_or(if desired.velocity_known {
+            Derivative::Known
+        } else {
+            Derivative::Estimated
+        })
+    }
+
+    /// The orientation to track at a step whose tool is at `r`: the
+    /// sample's, or the held one (`r` itself before the first step).
+    fn desired_rotation(&self, desired: &PathSample, r: &Matrix3<f64>) -> Matrix3<f64> {
+        match &desired.orientation {
+            Some(o) => o.rotation,
+            None => self.held.unwrap_or(*r),
+        }
     }
 
     /// The first half of a step, at the measured pose `(p, r)`: checks the
@@ -119,11 +152,13 @@ impl Law {
         e: &mut [f64],
         u: &mut [f64],
     ) -> Result<(f64, f64)> {
-        self.check_sample(desired)?;
-        let norms = self.task_error(p, r, desired, e);
+        let mode = self.mode_for(desired);
+        self.check_sample(desired, mode)?;
+        self.target = self.desired_rotation(desired, r);
+        let norms = task_error(self.shape, p, r, &desired.position, &self.target, e);
         let m = self.shape.dim();
         if !self.core.is_newton() {
-            self.feed_forward(desired)?;
+            self.feed_forward(desired, mode)?;
         }
         self.core
             .rate(&e[..m], &self.feed_forward[..m], &mut u[..m]);
@@ -150,24 +185,25 @@ impl Law {
     }
 
     /// Checks a desired sample for what this law will read of it.
-    fn check_sample(&self, s: &PathSample) -> Result<()> {
+    fn check_sample(&self, s: &PathSample, mode: Derivative) -> Result<()> {
         let pd = self.shape.position_dim;
-        let known = self.derivative == Derivative::Known && !self.core.is_newton();
+        let known = mode == Derivative::Known && !self.core.is_newton();
         check_vector("desired position", &s.position.as_slice()[..pd], pd)?;
         if known {
             check_vector("desired velocity", &s.velocity.as_slice()[..pd], pd)?;
         }
-        if self.shape.orientation {
-            check_vector("desired rotation", s.rotation.as_slice(), 9)?;
+        if let (true, Some(o)) = (self.shape.orientation, &s.orientation) {
+            check_rotation("desired rotation", &o.rotation)?;
             if known {
-                check_vector("desired angular velocity", s.angular_velocity.as_slice(), 3)?;
+                check_vector("desired angular velocity", o.angular_velocity.as_slice(), 3)?;
             }
         }
         Ok(())
     }
 
     /// The task error `e = [p − p_d; log(R R_dᵀ)]` into `e`, returning the
-    /// norms of its position and orientation parts.
+    /// norms of its position and orientation parts (against the held
+    /// orientation when the sample has none).
     pub fn task_error(
         &self,
         p: &Vector3<f64>,
@@ -175,23 +211,24 @@ impl Law {
         desired: &PathSample,
         e: &mut [f64],
     ) -> (f64, f64) {
-        task_error(self.shape, p, r, desired, e)
+        let rd = self.desired_rotation(desired, r);
+        task_error(self.shape, p, r, &desired.position, &rd, e)
     }
 
     /// The feed-forward `τ·ẋ_d` of this step, known or estimated.
-    fn feed_forward(&mut self, desired: &PathSample) -> Result<()> {
+    fn feed_forward(&mut self, desired: &PathSample, mode: Derivative) -> Result<()> {
         let pd = self.shape.position_dim;
         let ff = &mut self.feed_forward;
-        match self.derivative {
+        match mode {
             Derivative::Known => {
                 for (f, v) in ff[..pd].iter_mut().zip(desired.velocity.iter()) {
                     *f = self.tau * v;
                 }
                 if self.shape.orientation {
-                    for (f, w) in ff[pd..pd + 3]
-                        .iter_mut()
-                        .zip(desired.angular_velocity.iter())
-                    {
+                    let omega = desired
+                        .orientation
+                        .map_or(Vector3::zeros(), |o| o.angular_velocity);
+                    for (f, w) in ff[pd..pd + 3].iter_mut().zip(omega.iter()) {
                         *f = self.tau * w;
                     }
                 }
@@ -201,7 +238,7 @@ impl Law {
                     .estimate_next(&desired.position.as_slice()[..pd], &mut ff[..pd])?;
                 if self.shape.orientation {
                     let order = self.core.estimate_order();
-                    let w = estimate_tau_omega(&self.rotations, order, &desired.rotation)?;
+                    let w = estimate_tau_omega(&self.rotations, order, &self.target)?;
                     ff[pd..pd + 3].copy_from_slice(w.as_slice());
                 }
             }
@@ -209,14 +246,20 @@ impl Law {
         Ok(())
     }
 
-    /// Stores `x_k` and the desired sample once the step has succeeded.
+    /// Stores `x_k`, the desired sample and the settled derivative mode
+    /// once the step has succeeded.
     fn commit(&mut self, x_k: &[f64], desired: &PathSample) -> Result<()> {
         self.core.commit(x_k)?;
-        if !self.core.is_newton() && self.derivative == Derivative::Estimated {
+        let mode = self.mode_for(desired);
+        self.mode = Some(mode);
+        if self.shape.orientation && desired.orientation.is_none() {
+            self.held.get_or_insert(self.target);
+        }
+        if !self.core.is_newton() && mode == Derivative::Estimated {
             self.velocity
                 .push(&desired.position.as_slice()[..self.shape.position_dim])?;
             if self.shape.orientation {
-                self.rotations.push(desired.rotation.as_slice())?;
+                self.rotations.push(self.target.as_slice())?;
             }
         }
         Ok(())
@@ -228,18 +271,19 @@ fn task_error(
     shape: TaskShape,
     p: &Vector3<f64>,
     r: &Matrix3<f64>,
-    desired: &PathSample,
+    pd_desired: &Vector3<f64>,
+    rd: &Matrix3<f64>,
     e: &mut [f64],
 ) -> (f64, f64) {
     let pd = shape.position_dim;
     for i in 0..pd {
-        e[i] = p[i] - desired.position[i];
+        e[i] = p[i] - pd_desired[i];
     }
     let position = e[..pd].iter().map(|v| v * v).sum::<f64>().sqrt();
     if !shape.orientation {
         return (position, 0.0);
     }
-    let w = rotation_log(&(r * desired.rotation.transpose()));
+    let w = rotation_log(&(r * rd.transpose()));
     e[pd..pd + 3].copy_from_slice(w.as_slice());
     (position, w.norm())
 }
@@ -265,4 +309,24 @@ fn estimate_tau_omega(
         acc += *wj * rotation_log(&(past * current.transpose()));
     }
     Ok(acc)
+}
+
+/// Largest deviation of `RᵀR` from `I`, and of `det R` from 1, that a
+/// desired rotation may have: a rotation normalised in `f64` is far inside,
+/// a typo or an all-zero matrix far outside.
+pub(crate) const ROTATION_TOLERANCE: f64 = 1e-6;
+
+/// Checks that `r` is finite and a rotation (orthonormal, `det = +1`).
+pub(crate) fn check_rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
+    check_vector(what, r.as_slice(), 9)?;
+    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+    let det = r.determinant();
+    if off > ROTATION_TOLERANCE || (det - 1.0).abs() > ROTATION_TOLERANCE {
+        return Err(ControlError::NotARotation {
+            what,
+            orthogonality: off,
+            determinant: det,
+        });
+    }
+    Ok(())
 }

@@ -17,38 +17,37 @@ pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
 pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
-use nalgebra::Vector3;
 pub use zd_core::{Derivative, GainReport, LimitPolicy};
 
 use crate::error::Result;
 use crate::path::PathSample;
 
 /// What every tracker offers a runner: one real-time update and the error
-/// and tip position at a given input.
+/// and tip pose at a given input. [`ZdTracker`] has the same methods under
+/// the same names, so a tracker is used alike with or without the trait.
 pub trait Tracker {
     /// Length of the input vector (joints or legs).
     fn input_dim(&self) -> usize;
     /// Sampling gap τ.
     fn tau(&self) -> f64;
-    /// Algorithm name for reports.
-    fn algorithm_name(&self) -> &'static str;
+    /// The algorithm (its [`Algorithm::name`] goes into reports).
+    fn algorithm(&self) -> &Algorithm;
     /// One update: from the desired sample at `t_k` and the measured input
     /// `x_k`, writes `x_{k+1}`.
     ///
     /// # Errors
     /// The tracker's own; the state is unchanged on error.
-    fn update(&mut self, desired: &PathSample, x_k: &[f64], x_next: &mut [f64])
-        -> Result<StepInfo>;
+    fn step(&mut self, desired: &PathSample, x_k: &[f64], x_next: &mut [f64]) -> Result<StepInfo>;
     /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` at input `x`.
     ///
     /// # Errors
     /// Kinematics errors.
-    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)>;
-    /// The effector position at input `x`.
+    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)>;
+    /// The effector's pose (position and rotation) at input `x`.
     ///
     /// # Errors
     /// Kinematics errors.
-    fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>>;
+    fn tip_pose(&mut self, x: &[f64]) -> Result<Measured>;
     /// Counters so far.
     fn stats(&self) -> TrackerStats;
     /// Where the gain sits in the formula's stability analysis.

@@ -16,6 +16,7 @@ use crate::path::PathSample;
 
 /// The effector's pose a plant measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Measured {
     /// Position (base frame).
     pub position: Vector3<f64>,
@@ -25,6 +26,7 @@ pub struct Measured {
 
 /// What a plant's input map did.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MapInfo {
     /// Whether damping engaged.
     pub damped: bool,
@@ -81,7 +83,16 @@ pub trait Plant {
 }
 
 /// The law's settings, whatever the plant.
+///
+/// ```
+/// use zd_control::{Derivative, LawConfig, LimitPolicy};
+/// let c = LawConfig::default().with_tau(0.002).with_derivative(Derivative::Estimated);
+/// assert_eq!((c.algorithm.name(), c.tau, c.h), ("ZD-III", 0.002, 0.1));
+/// assert_eq!(c.limits, LimitPolicy::Clamp);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct LawConfig {
     /// The algorithm.
     pub algorithm: Algorithm,
@@ -89,8 +100,10 @@ pub struct LawConfig {
     pub tau: f64,
     /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
     pub h: f64,
-    /// Desired-path derivative known or estimated.
-    pub derivative: Derivative,
+    /// Desired-path derivative known or estimated; `None` (the default)
+    /// follows the path: known when its samples say their velocity is the
+    /// path's own ([`PathSample::velocity_known`]), estimated otherwise.
+    pub derivative: Option<Derivative>,
     /// Whether a 0-unstable user formula is accepted.
     pub stability: StabilityPolicy,
     /// What to do at the inputs' limits.
@@ -99,39 +112,63 @@ pub struct LawConfig {
     pub underactuated: bool,
 }
 
+impl Default for LawConfig {
+    /// ZD-III at 1 kHz (τ = 1 ms), `h = 0.1`, the derivative following the
+    /// path, 0-stable formulas only, limits clamped, no underactuated task.
+    fn default() -> Self {
+        Self::new(Algorithm::Zd(zd3()), 1e-3, 0.1)
+    }
+}
+
+/// The paper's ZD-III formula, the default algorithm.
+pub(crate) fn zd3() -> zd_core::Formula {
+    zd_core::CATALOGUE[2].formula()
+}
+
 impl LawConfig {
-    /// The algorithm at `tau` with gain `h` and the feed-forward `derivative`;
-    /// 0-stable formulas only, limits clamped, no underactuated task.
-    pub fn new(algorithm: Algorithm, tau: f64, h: f64, derivative: Derivative) -> Self {
+    /// The algorithm at `tau` with gain `h`; the derivative following the
+    /// path, 0-stable formulas only, limits clamped, no underactuated task.
+    pub fn new(algorithm: Algorithm, tau: f64, h: f64) -> Self {
         Self {
             algorithm,
             tau,
             h,
-            derivative,
+            derivative: None,
             stability: StabilityPolicy::RequireZeroStable,
             limits: LimitPolicy::Clamp,
             underactuated: false,
         }
     }
 
-    /// With this stability policy.
-    pub fn with_stability(mut self, stability: StabilityPolicy) -> Self {
-        self.stability = stability;
+    /// With the derivative known or estimated, whatever the path says.
+    #[must_use]
+    pub fn with_derivative(mut self, derivative: Derivative) -> Self {
+        self.derivative = Some(derivative);
         self
     }
 
-    /// With this limit policy.
-    pub fn with_limits(mut self, limits: LimitPolicy) -> Self {
-        self.limits = limits;
-        self
-    }
-
-    /// Accepting (or not) a task with more rows than inputs.
-    pub fn with_underactuated(mut self, underactuated: bool) -> Self {
-        self.underactuated = underactuated;
+    /// With this derivative mode, `None` following the path.
+    #[must_use]
+    pub fn with_derivative_option(mut self, derivative: Option<Derivative>) -> Self {
+        self.derivative = derivative;
         self
     }
 }
+
+zd_core::with_setters!(LawConfig {
+    /// With this algorithm.
+    with_algorithm: algorithm: Algorithm,
+    /// With this sampling gap τ (s).
+    with_tau: tau: f64,
+    /// With this gain `h`.
+    with_h: h: f64,
+    /// With this stability policy.
+    with_stability: stability: StabilityPolicy,
+    /// With this limit policy.
+    with_limits: limits: LimitPolicy,
+    /// Accepting (or not) a task with more rows than inputs.
+    with_underactuated: underactuated: bool,
+});
 
 /// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
 /// `x_{k+1}` from the desired sample at `t_k`, the measured `x_k` and its
@@ -210,8 +247,18 @@ impl<P: Plant> ZdTracker<P> {
         self.stats = TrackerStats::new();
     }
 
+    /// The effector's pose at input `x` (uses the tracker's workspace; no
+    /// allocation).
+    ///
+    /// # Errors
+    /// As [`Plant::pose_at`].
+    pub fn tip_pose(&mut self, x: &[f64]) -> Result<Measured> {
+        self.plant.pose_at(x)
+    }
+
     /// The task error at input `x` against a desired sample:
-    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` (the second is 0 unless the task is a pose).
+    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` (the second is 0 unless the task is a
+    /// pose; against the held orientation when the sample has none).
     ///
     /// # Errors
     /// As [`Plant::pose_at`].
@@ -303,22 +350,17 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     fn tau(&self) -> f64 {
         self.tau
     }
-    fn algorithm_name(&self) -> &'static str {
-        self.law.algorithm().name()
+    fn algorithm(&self) -> &Algorithm {
+        self.law.algorithm()
     }
-    fn update(
-        &mut self,
-        desired: &PathSample,
-        x_k: &[f64],
-        x_next: &mut [f64],
-    ) -> Result<StepInfo> {
-        self.step(desired, x_k, x_next)
+    fn step(&mut self, desired: &PathSample, x_k: &[f64], x_next: &mut [f64]) -> Result<StepInfo> {
+        ZdTracker::step(self, desired, x_k, x_next)
     }
-    fn error_at(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
-        self.task_error(x, desired)
+    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
+        ZdTracker::task_error(self, x, desired)
     }
-    fn position_at(&mut self, x: &[f64]) -> Result<Vector3<f64>> {
-        Ok(self.plant.pose_at(x)?.position)
+    fn tip_pose(&mut self, x: &[f64]) -> Result<Measured> {
+        ZdTracker::tip_pose(self, x)
     }
     fn stats(&self) -> TrackerStats {
         self.stats

@@ -1,15 +1,28 @@
 //! The serial-arm tracker: `τẋ_k := J⁺ u_k` over a chain loaded from URDF.
 
-use nalgebra::Vector3;
+use std::sync::Arc;
+
 use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, StabilityPolicy};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
-use super::plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::{Algorithm, Derivative, LimitPolicy};
 use crate::error::{ControlError, Result};
 
 /// Settings of a [`SerialTracker`].
+///
+/// ```
+/// use zd_control::{Algorithm, TrackerConfig};
+/// use zd_kinematics::Task;
+/// let c = TrackerConfig::default()
+///     .with_algorithm("ZD-II".parse::<Algorithm>().unwrap())
+///     .with_task(Task::Position)
+///     .with_tau(0.005);
+/// assert_eq!((c.algorithm.name(), c.task, c.tau, c.derivative), ("ZD-II", Task::Position, 0.005, None));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct TrackerConfig {
     /// The algorithm.
     pub algorithm: Algorithm,
@@ -19,8 +32,10 @@ pub struct TrackerConfig {
     pub tau: f64,
     /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
     pub h: f64,
-    /// Desired-path derivative known or estimated.
-    pub derivative: Derivative,
+    /// Desired-path derivative known or estimated; `None` (the default)
+    /// follows the path: known when its samples say their velocity is the
+    /// path's own, estimated otherwise.
+    pub derivative: Option<Derivative>,
     /// Joint-limit policy.
     pub joint_limits: LimitPolicy,
     /// Damped least squares near singularities, judged on the task
@@ -37,29 +52,76 @@ pub struct TrackerConfig {
     pub underactuated: bool,
 }
 
+impl Default for TrackerConfig {
+    /// ZD-III on the pose task at 1 kHz; the rest as [`TrackerConfig::new`].
+    fn default() -> Self {
+        Self::new(Algorithm::Zd(zd3()), Task::Pose, 1e-3)
+    }
+}
+
 impl TrackerConfig {
-    /// `h = 0.1`, derivative known, limits clamped, default damping.
+    /// `h = 0.1`, the derivative following the path, limits clamped,
+    /// default damping, 0-stable formulas only, no underactuated task.
     pub fn new(algorithm: Algorithm, task: Task, tau: f64) -> Self {
         Self {
             algorithm,
             task,
             tau,
             h: 0.1,
-            derivative: Derivative::Known,
+            derivative: None,
             joint_limits: LimitPolicy::Clamp,
             damping: Damping::DEFAULT,
             stability: StabilityPolicy::RequireZeroStable,
             underactuated: false,
         }
     }
+
+    /// With the derivative known or estimated, whatever the path says.
+    #[must_use]
+    pub fn with_derivative(mut self, derivative: Derivative) -> Self {
+        self.derivative = Some(derivative);
+        self
+    }
+
+    /// The law's part of these settings.
+    pub fn law(&self) -> LawConfig {
+        LawConfig {
+            algorithm: self.algorithm,
+            tau: self.tau,
+            h: self.h,
+            derivative: self.derivative,
+            stability: self.stability,
+            limits: self.joint_limits,
+            underactuated: self.underactuated,
+        }
+    }
 }
+
+zd_core::with_setters!(TrackerConfig {
+    /// With this algorithm.
+    with_algorithm: algorithm: Algorithm,
+    /// With this task.
+    with_task: task: Task,
+    /// With this sampling gap τ (s).
+    with_tau: tau: f64,
+    /// With this gain `h`.
+    with_h: h: f64,
+    /// With this joint-limit policy.
+    with_joint_limits: joint_limits: LimitPolicy,
+    /// With this damping near singularities.
+    with_damping: damping: Damping,
+    /// With this stability policy.
+    with_stability: stability: StabilityPolicy,
+    /// Accepting (or not) a task with more rows than joints.
+    with_underactuated: underactuated: bool,
+});
 
 /// A serial arm as a [`Plant`]: the input is the joint vector, the
 /// measurement its forward kinematics, the input map `τθ̇ := J⁺u` (with the
 /// position rows judged without units, damped near singularities).
 #[derive(Clone, Debug)]
 pub struct SerialArm {
-    chain: SerialChain,
+    chain: Arc<SerialChain>,
     data: ChainData,
     config: TrackerConfig,
     /// `1/L` rounded to a power of two: what the position rows of `J` and
@@ -69,8 +131,11 @@ pub struct SerialArm {
 }
 
 impl SerialArm {
-    /// The plant of `chain` for a tracker with `config`.
-    pub fn new(chain: SerialChain, config: TrackerConfig) -> Self {
+    /// The plant of `chain` for a tracker with `config`. The chain is
+    /// shared, not copied: pass an `Arc<SerialChain>` to drive many arms
+    /// (or trackers) from one model.
+    pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Self {
+        let chain = chain.into();
         Self {
             data: chain.data(),
             inv_length: inverse_length_scale(chain.length_scale()),
@@ -81,7 +146,7 @@ impl SerialArm {
     }
 
     /// The chain.
-    pub fn chain(&self) -> &SerialChain {
+    pub fn chain(&self) -> &Arc<SerialChain> {
         &self.chain
     }
 }
@@ -176,17 +241,17 @@ fn inverse_length_scale(length: f64) -> f64 {
 /// use zd_control::{Algorithm, SerialTracker, TrackerConfig, path::{Clover, DesiredPath}};
 /// use zd_kinematics::{SerialChain, Task};
 /// let arm = SerialChain::planar(&[1.0; 5]).unwrap();
-/// let config = TrackerConfig::new(Algorithm::parse("ZD-III").unwrap(), Task::Planar, 0.01);
+/// let config = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Planar, 0.01);
 /// let mut tracker = SerialTracker::new(arm, config).unwrap();
 /// let mut theta = [std::f64::consts::FRAC_PI_6; 5];
-/// let start = tracker.tip_position(&theta).unwrap();
+/// let start = tracker.tip_pose(&theta).unwrap().position;
 /// let path = Clover::through(start, 0.5, 10.0).unwrap();
 /// let mut next = [0.0; 5];
 /// for k in 0..1000 {
 ///     tracker.step(&path.sample(k as f64 * 0.01), &theta, &mut next).unwrap();
 ///     theta = next;
 /// }
-/// let err = (tracker.tip_position(&theta).unwrap() - path.sample(10.0).position).norm();
+/// let err = (tracker.tip_pose(&theta).unwrap().position - path.sample(10.0).position).norm();
 /// assert!(err < 1e-5);
 /// ```
 pub type SerialTracker = ZdTracker<SerialArm>;
@@ -204,29 +269,20 @@ impl ZdTracker<SerialArm> {
     /// ([`StabilityPolicy::AllowUnstable`]) a 0-unstable formula has no
     /// stable range, so any finite positive `h` is taken, and
     /// [`super::Tracker::gain_report`] (in every run summary) says so.
-    pub fn new(chain: SerialChain, config: TrackerConfig) -> Result<Self> {
-        let law = LawConfig::new(config.algorithm, config.tau, config.h, config.derivative)
-            .with_stability(config.stability)
-            .with_limits(config.joint_limits)
-            .with_underactuated(config.underactuated);
-        Self::with_plant(SerialArm::new(chain, config), law)
+    ///
+    /// The chain is shared, not copied: one `Arc<SerialChain>` serves many
+    /// trackers (a `SerialChain` is moved into a new `Arc`).
+    pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Result<Self> {
+        Self::with_plant(SerialArm::new(chain, config), config.law())
     }
 
     /// The chain it tracks with.
-    pub fn chain(&self) -> &SerialChain {
+    pub fn chain(&self) -> &Arc<SerialChain> {
         &self.plant().chain
     }
 
     /// Its settings.
     pub fn config(&self) -> &TrackerConfig {
         &self.plant().config
-    }
-
-    /// Tip position `g(θ)` (uses the tracker's workspace; no allocation).
-    ///
-    /// # Errors
-    /// As [`SerialChain::forward_kinematics`].
-    pub fn tip_position(&mut self, theta: &[f64]) -> Result<Vector3<f64>> {
-        Ok(self.plant_mut().pose_at(theta)?.position)
     }
 }

@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepInfo {
     /// The effector's actual position at `x_k` (the FK the update computed).
     pub position: Vector3<f64>,
@@ -19,6 +20,7 @@ pub struct StepInfo {
 
 /// Counters over the tracker's life.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TrackerStats {
     /// Steps taken.
     pub steps: u64,

@@ -5,13 +5,15 @@ use zd_core::StabilityPolicy;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::Task;
 
-use super::plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::{Algorithm, Derivative, LimitPolicy, StepInfo};
 use crate::error::{check_vector, ControlError, Result};
 use crate::path::PathSample;
 
 /// Settings of a [`StewartTracker`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct StewartConfig {
     /// The algorithm.
     pub algorithm: Algorithm,
@@ -19,8 +21,9 @@ pub struct StewartConfig {
     pub tau: f64,
     /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
     pub h: f64,
-    /// Desired-path derivative known or estimated.
-    pub derivative: Derivative,
+    /// Desired-path derivative known or estimated; `None` (the default)
+    /// follows the path.
+    pub derivative: Option<Derivative>,
     /// Leg-length limit policy (applies when the geometry has limits).
     pub leg_limits: LimitPolicy,
     /// Whether a 0-unstable user formula is accepted.
@@ -29,20 +32,58 @@ pub struct StewartConfig {
     pub fk: FkOptions,
 }
 
+impl Default for StewartConfig {
+    /// ZD-III at 1 kHz; the rest as [`StewartConfig::new`].
+    fn default() -> Self {
+        Self::new(Algorithm::Zd(zd3()), 1e-3)
+    }
+}
+
 impl StewartConfig {
-    /// `h = 0.1`, derivative known, limits clamped, default FK options.
+    /// `h = 0.1`, the derivative following the path, limits clamped,
+    /// default FK options.
     pub fn new(algorithm: Algorithm, tau: f64) -> Self {
         Self {
             algorithm,
             tau,
             h: 0.1,
-            derivative: Derivative::Known,
+            derivative: None,
             leg_limits: LimitPolicy::Clamp,
             stability: StabilityPolicy::RequireZeroStable,
             fk: FkOptions::default(),
         }
     }
+
+    /// With the derivative known or estimated, whatever the path says.
+    #[must_use]
+    pub fn with_derivative(mut self, derivative: Derivative) -> Self {
+        self.derivative = Some(derivative);
+        self
+    }
+
+    /// The law's part of these settings.
+    pub fn law(&self) -> LawConfig {
+        LawConfig::new(self.algorithm, self.tau, self.h)
+            .with_stability(self.stability)
+            .with_limits(self.leg_limits)
+            .with_derivative_option(self.derivative)
+    }
 }
+
+zd_core::with_setters!(StewartConfig {
+    /// With this algorithm.
+    with_algorithm: algorithm: Algorithm,
+    /// With this sampling gap τ (s).
+    with_tau: tau: f64,
+    /// With this gain `h`.
+    with_h: h: f64,
+    /// With this leg-limit policy.
+    with_leg_limits: leg_limits: LimitPolicy,
+    /// With this stability policy.
+    with_stability: stability: StabilityPolicy,
+    /// With these forward-kinematics options.
+    with_fk: fk: FkOptions,
+});
 
 /// A Stewart platform as a [`Plant`]: the input is the six leg lengths,
 /// the measurement their forward kinematics warm-started at the last pose
@@ -149,7 +190,7 @@ fn measured(pose: &PlatformPose) -> Measured {
 /// use zd_control::path::{CylinderRose, DesiredPath};
 /// use zd_control::{Algorithm, StewartConfig, StewartTracker};
 /// use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
-/// let config = StewartConfig::new(Algorithm::parse("ZD-III").unwrap(), 0.01);
+/// let config = StewartConfig::new("ZD-III".parse::<Algorithm>().unwrap(), 0.01);
 /// let mut t = StewartTracker::new(StewartGeometry::default(), config, PlatformPose::home()).unwrap();
 /// let path = CylinderRose::example2();
 /// let mut legs = t.legs_at(&PlatformPose::home()).unwrap();
@@ -174,9 +215,7 @@ impl ZdTracker<StewartPlatform> {
         config: StewartConfig,
         initial_pose: PlatformPose,
     ) -> Result<Self> {
-        let law = LawConfig::new(config.algorithm, config.tau, config.h, config.derivative)
-            .with_stability(config.stability)
-            .with_limits(config.leg_limits);
+        let law = config.law();
         let plant = StewartPlatform {
             geometry,
             config,

@@ -30,6 +30,7 @@ const MAX_INTERVALS: usize = 16;
 /// An open interval `(lo, hi)` of gains `h = λτ` for which the ZD error
 /// recursion of a formula is asymptotically stable.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GainInterval {
     /// Lower end (exclusive).
     pub lo: f64,
@@ -136,7 +137,8 @@ impl Analysis {
     ///
     /// # Errors
     /// [`crate::InputError::InvalidParameter`] for a non-finite or non-positive `h`,
-    /// [`CoreError::UnstableGain`] naming the stable range otherwise.
+    /// [`CoreError::UnstableGain`] naming the stable range otherwise, or
+    /// [`CoreError::NoStableGain`] when there is none.
     pub fn check_gain(&self, h: f64) -> Result<()> {
         if !h.is_finite() || h <= 0.0 {
             return Err(CoreError::Input(crate::InputError::InvalidParameter {
@@ -146,14 +148,17 @@ impl Analysis {
             }));
         }
         if self.stable_intervals().iter().any(|i| i.contains(h)) {
-            Ok(())
-        } else {
-            Err(CoreError::UnstableGain {
-                h,
-                hi: self.gain_range().map_or(0.0, |r| r.hi),
-                formula: self.formula.name(),
-            })
+            return Ok(());
         }
+        let formula = *self.formula.label();
+        Err(match self.gain_range() {
+            Some(range) => CoreError::UnstableGain {
+                h,
+                hi: range.hi,
+                formula,
+            },
+            None => CoreError::NoStableGain { h, formula },
+        })
     }
 }
 

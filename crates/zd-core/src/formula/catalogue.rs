@@ -1,6 +1,7 @@
 //! The catalogue of named formulas, as exact data with their references.
 
 use super::Formula;
+use crate::Rational;
 
 /// One catalogue formula: exact integer numerators over a common denominator,
 /// with its names and literature reference.
@@ -23,9 +24,18 @@ impl CatalogueEntry {
     pub fn formula(&self) -> Formula {
         // The catalogue is checked by a unit test, so this cannot fail.
         match Formula::from_integers(self.numerators, self.denominator) {
-            Ok(f) => f.with_name(self.name, self.reference),
+            Ok(f) => f,
             Err(_) => unreachable!("catalogue entry {} is invalid", self.name),
         }
+    }
+
+    /// Whether `coefficients` are exactly this entry's.
+    pub fn matches(&self, coefficients: &[Rational]) -> bool {
+        coefficients.len() == self.numerators.len()
+            && coefficients
+                .iter()
+                .zip(self.numerators)
+                .all(|(c, &n)| *c == Rational::new(n, self.denominator))
     }
 }
 
@@ -99,11 +109,9 @@ mod tests {
     #[test]
     fn every_entry_is_valid_and_unique() {
         for (i, e) in CATALOGUE.iter().enumerate() {
-            assert!(
-                Formula::from_integers(e.numerators, e.denominator).is_ok(),
-                "{}",
-                e.name
-            );
+            let f = Formula::from_integers(e.numerators, e.denominator).unwrap();
+            assert_eq!((f.name(), f.reference()), (e.name, e.reference));
+            assert!(e.matches(f.coefficients()));
             for other in &CATALOGUE[i + 1..] {
                 assert_ne!(e.name, other.name);
                 assert_ne!(e.algorithm, other.algorithm);

@@ -15,9 +15,15 @@ mod analysis;
 mod catalogue;
 #[cfg(feature = "alloc")]
 pub mod design;
+mod name;
+#[cfg(feature = "serde")]
+mod serde_impl;
 
 pub use analysis::{Analysis, GainInterval, GAIN_RANGE_TOLERANCE, UNIT_CIRCLE_TOLERANCE};
 pub use catalogue::{catalogue, CatalogueEntry, CATALOGUE};
+pub use name::{FormulaName, MAX_NAME_LEN};
+
+use core::fmt;
 
 use num_traits::{One, Zero};
 
@@ -33,6 +39,9 @@ const MAX_MOMENT: usize = MAX_INSTANTS + 1;
 /// A validated one-step-ahead discretization formula with exact coefficients.
 ///
 /// It is `Copy` and holds no heap memory, so it works in `no_std` builds.
+/// A formula built from coefficients that match a catalogue entry takes
+/// that entry's name and reference; any other is named `"user"` until
+/// [`Formula::with_name`] names it.
 ///
 /// # Example
 /// ```
@@ -41,10 +50,12 @@ const MAX_MOMENT: usize = MAX_INSTANTS + 1;
 /// assert_eq!(f.instants(), 5);
 /// assert_eq!(f.order(), 3);
 /// assert_eq!(f.error_constant(), Rational::new(7, 36));
+/// assert_eq!(f.name(), "lzlm-2018"); // the paper's ZD-III formula
+/// assert_eq!(f.to_string(), "lzlm-2018 (4/9, 1/18, -1/3, -5/18, 1/9)");
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Formula {
-    name: &'static str,
+    name: FormulaName,
     reference: &'static str,
     len: usize,
     coeffs: [Rational; MAX_INSTANTS],
@@ -53,7 +64,8 @@ pub struct Formula {
 }
 
 impl Formula {
-    /// Builds a formula from exact coefficients `a_0 … a_{N-1}`.
+    /// Builds a formula from exact coefficients `a_0 … a_{N-1}`, named
+    /// after the catalogue entry with the same coefficients if there is one.
     ///
     /// # Errors
     /// [`CoreError::TooFewInstants`], [`CoreError::TooManyInstants`],
@@ -61,6 +73,16 @@ impl Formula {
     /// (`M_0 ≠ 0` or `M_1 ≠ 1`), or [`CoreError::Overflow`] when the exact
     /// moments do not fit 128-bit fractions.
     pub fn new(coefficients: &[Rational]) -> Result<Self> {
+        let formula = Self::unnamed(coefficients)?;
+        Ok(match CATALOGUE.iter().find(|e| e.matches(coefficients)) {
+            Some(entry) => formula.named_as(entry),
+            None => formula,
+        })
+    }
+
+    /// [`Formula::new`] without the catalogue lookup (which builds the
+    /// catalogue's own formulas).
+    fn unnamed(coefficients: &[Rational]) -> Result<Self> {
         let len = coefficients.len();
         if len < 2 {
             return Err(CoreError::TooFewInstants { instants: len });
@@ -88,7 +110,7 @@ impl Formula {
             error_constant = moment(coefficients, order + 1)?;
         }
         Ok(Self {
-            name: "user",
+            name: USER,
             reference: "user-supplied coefficients",
             len,
             coeffs,
@@ -149,17 +171,41 @@ impl Formula {
         Self::new(&coeffs[..len])
     }
 
-    /// The same formula under another name and literature reference.
+    /// The same formula under another name (1 to [`MAX_NAME_LEN`] bytes).
+    ///
+    /// # Errors
+    /// [`CoreError::NameTooLong`].
+    pub fn with_name(mut self, name: &str) -> Result<Self> {
+        self.name = FormulaName::new(name)?;
+        Ok(self)
+    }
+
+    /// The same formula with another literature reference or provenance.
     #[must_use]
-    pub fn with_name(mut self, name: &'static str, reference: &'static str) -> Self {
-        self.name = name;
+    pub fn with_reference(mut self, reference: &'static str) -> Self {
         self.reference = reference;
         self
     }
 
-    /// Short name (`"lzlm-2018"`, or `"user"` for built formulas).
-    pub fn name(&self) -> &'static str {
-        self.name
+    /// The catalogue entry's name and reference.
+    fn named_as(mut self, entry: &CatalogueEntry) -> Self {
+        // Catalogue names are short literals, checked by a unit test.
+        if let Ok(name) = FormulaName::new(entry.name) {
+            self.name = name;
+        }
+        self.reference = entry.reference;
+        self
+    }
+
+    /// Short name (`"lzlm-2018"`, or `"user"` for a formula that is not in
+    /// the catalogue and was not named).
+    pub fn name(&self) -> &str {
+        self.name.as_str()
+    }
+
+    /// The name as a `Copy` value (what errors carry).
+    pub fn label(&self) -> &FormulaName {
+        &self.name
     }
 
     /// Literature reference or provenance.
@@ -227,6 +273,26 @@ impl Formula {
             *wi = -exact_or_float(self.coeffs[i]);
         }
         w
+    }
+}
+
+/// The name of formulas that are not in the catalogue.
+const USER: FormulaName = match FormulaName::from_literal("user") {
+    Some(name) => name,
+    None => panic!("the name \"user\" fits"),
+};
+
+/// `name (a_0, a_1, …)` with the coefficients as reduced fractions.
+impl fmt::Display for Formula {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (", self.name)?;
+        for (i, c) in self.coefficients().iter().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            write!(f, "{c}")?;
+        }
+        f.write_str(")")
     }
 }
 

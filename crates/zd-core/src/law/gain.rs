@@ -4,20 +4,21 @@ use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
 
-use crate::formula::Analysis;
+use crate::formula::{Analysis, GainInterval};
 use crate::Result;
 
 /// How a tracker's formula and gain sit in the stability analysis: what a
 /// run summary reports so that a gain at the edge of its stable range, or a
 /// 0-unstable formula accepted by opt-in, is never silent.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GainReport {
     /// The gain `h = λτ` (0 for NI, which has none).
     pub h: f64,
     /// The stable interval of `h` that contains the gain (`None` for NI and
     /// for a gain outside every stable interval, possible only with a
     /// 0-unstable formula).
-    pub stable_range: Option<(f64, f64)>,
+    pub stable_range: Option<GainInterval>,
     /// Spectral radius of the error recursion at `h` (0 for NI): how much of
     /// the error each step keeps; near 1 the error decays slowly.
     pub spectral_radius: f64,
@@ -55,8 +56,8 @@ impl GainReport {
             .stable_intervals()
             .iter()
             .find(|i| i.contains(h))
-            .map(|i| (i.lo, i.hi));
-        let edge = range.is_some_and(|(lo, hi)| h >= hi - Self::EDGE_FRACTION * (hi - lo));
+            .copied();
+        let edge = range.is_some_and(|i| h >= i.hi - Self::EDGE_FRACTION * (i.hi - i.lo));
         Ok(Self {
             h,
             stable_range: range,
@@ -75,7 +76,7 @@ impl GainReport {
                 self.spectral_radius, self.h
             ));
         }
-        if let (true, Some((lo, hi))) = (self.edge_of_range, self.stable_range) {
+        if let (true, Some(GainInterval { lo, hi })) = (self.edge_of_range, self.stable_range) {
             out.push(format!(
                 "h = {} is at the edge of its stable range ({lo:.6}, {hi:.6}): spectral radius {:.4}",
                 self.h, self.spectral_radius

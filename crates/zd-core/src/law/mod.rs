@@ -19,6 +19,8 @@ use crate::{CoreError, Result};
 
 /// Where the desired rate `τ·ẋ_d` (the feed-forward) comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Derivative {
     /// Given: the path's analytic velocity, or the problem's `f_t`.
     #[default]
@@ -30,6 +32,8 @@ pub enum Derivative {
 
 /// What to do when a commanded input leaves its limits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum LimitPolicy {
     /// Command it anyway.
     Ignore,
@@ -39,6 +43,26 @@ pub enum LimitPolicy {
     /// Refuse the step with [`CoreError::LimitViolation`].
     Error,
 }
+
+crate::named_choices!(
+    Derivative,
+    "derivative",
+    [
+        ("known", Derivative::Known),
+        ("estimated", Derivative::Estimated),
+        ("unknown", Derivative::Estimated),
+    ]
+);
+
+crate::named_choices!(
+    LimitPolicy,
+    "limit policy",
+    [
+        ("ignore", LimitPolicy::Ignore),
+        ("clamp", LimitPolicy::Clamp),
+        ("error", LimitPolicy::Error),
+    ]
+);
 
 /// NI, or ZD over a formula, for inputs of length `n`.
 #[derive(Clone, Debug)]
@@ -80,7 +104,8 @@ impl Law {
         analysis.check_stability(policy)?;
         match analysis.check_gain(h) {
             // Accepted by opt-in above: a 0-unstable formula has no stable range.
-            Err(CoreError::UnstableGain { .. }) if !analysis.zero_stable() => {}
+            Err(CoreError::UnstableGain { .. } | CoreError::NoStableGain { .. })
+                if !analysis.zero_stable() => {}
             other => other?,
         }
         Ok(Self {

@@ -7,7 +7,12 @@
 use crate::error::check_len;
 use crate::{CoreError, Result};
 
+#[cfg(feature = "faer")]
+mod dense;
 mod fixed;
+
+#[cfg(feature = "faer")]
+pub use dense::{min_norm_solve_dense, DenseWorkspace, DENSE_CROSSOVER};
 
 /// Damped-least-squares policy.
 ///
@@ -16,6 +21,7 @@ mod fixed;
 /// `σ_min < threshold`, and the exact pseudo-inverse (`μ = 0`) otherwise, so
 /// regular configurations keep the algorithms' order.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Damping {
     /// `σ_min` below which damping engages.
     pub threshold: f64,
@@ -126,17 +132,42 @@ pub fn min_norm_solve(
             _ => {}
         }
     }
-    solve_general(jac, (m, n), v, out, damping, scratch)
+    solve_general(jac, (m, n), v, out, damping, scratch, &mut SliceKernel)
 }
 
-/// The solve for any size `(m, n)` (lengths checked by [`min_norm_solve`]).
-fn solve_general(
+/// The two dense kernels of the general solve: the Gram matrix
+/// `JJᵀ + μ²I` (wide) or `JᵀJ + μ²I` (tall) into full symmetric row-major
+/// storage, and its Cholesky factor in place (the lower triangle becomes
+/// `L`). [`SliceKernel`] loops over slices; the `faer` feature adds a
+/// blocked, vectorised one for large systems.
+pub(crate) trait Kernel {
+    /// `a = JJᵀ + μ²I` (wide) or `JᵀJ + μ²I` (tall).
+    fn gram(&mut self, jac: &[f64], m: usize, n: usize, wide: bool, a: &mut [f64], mu2: f64);
+    /// `A = LLᵀ` in place; false if a pivot `L_jj²` is `≤ min_pivot`.
+    fn cholesky(&mut self, a: &mut [f64], k: usize, min_pivot: f64) -> bool;
+}
+
+/// The slice loops: fastest for small systems, no dependencies, `no_std`.
+pub(crate) struct SliceKernel;
+
+impl Kernel for SliceKernel {
+    fn gram(&mut self, jac: &[f64], m: usize, n: usize, wide: bool, a: &mut [f64], mu2: f64) {
+        gram(jac, m, n, wide, a, mu2);
+    }
+    fn cholesky(&mut self, a: &mut [f64], k: usize, min_pivot: f64) -> bool {
+        cholesky_in_place(a, k, min_pivot)
+    }
+}
+
+/// The solve for any size `(m, n)` (lengths checked by the caller).
+pub(crate) fn solve_general(
     jac: &[f64],
     (m, n): (usize, usize),
     v: &[f64],
     out: &mut [f64],
     damping: Damping,
     scratch: &mut [f64],
+    kernel: &mut impl Kernel,
 ) -> Result<SolveInfo> {
     let k = m.min(n);
     let wide = m <= n;
@@ -144,7 +175,7 @@ fn solve_general(
     let (y, rest) = rest.split_at_mut(m.max(n));
     let (z, w) = rest.split_at_mut(k);
     // Gram matrix: JJᵀ (wide) or JᵀJ (tall).
-    gram(jac, m, n, wide, a, 0.0);
+    kernel.gram(jac, m, n, wide, a, 0.0);
     let scale = (0..k).fold(0.0f64, |s, i| s.max(a[i * k + i]));
     // Right-hand side in the Gram space.
     if wide {
@@ -156,7 +187,7 @@ fn solve_general(
     }
     // Keep an undamped copy of the Gram diagonal to re-damp if needed.
     let mut sigma_min = 0.0;
-    let factored = cholesky_in_place(a, k, 1e-14 * scale.max(f64::MIN_POSITIVE));
+    let factored = kernel.cholesky(a, k, 1e-14 * scale.max(f64::MIN_POSITIVE));
     if factored {
         sigma_min = libm::sqrt(smallest_eigenvalue(a, k, z, w));
     }
@@ -166,8 +197,8 @@ fn solve_general(
             return Err(CoreError::Singular);
         }
         // Rebuild the Gram matrix, damp, refactor.
-        gram(jac, m, n, wide, a, mu2);
-        if !cholesky_in_place(a, k, 0.0) {
+        kernel.gram(jac, m, n, wide, a, mu2);
+        if !kernel.cholesky(a, k, 0.0) {
             return Err(CoreError::Singular);
         }
     }
@@ -383,8 +414,16 @@ mod tests {
                     for _ in 0..2 {
                         let a = min_norm_solve(&j, m, n, &v, &mut x1, Damping::DEFAULT, &mut s1)
                             .unwrap();
-                        let b = solve_general(&j, (m, n), &v, &mut x2, Damping::DEFAULT, &mut s2)
-                            .unwrap();
+                        let b = solve_general(
+                            &j,
+                            (m, n),
+                            &v,
+                            &mut x2,
+                            Damping::DEFAULT,
+                            &mut s2,
+                            &mut SliceKernel,
+                        )
+                        .unwrap();
                         // Two rows: exact σ_min against the general path's
                         // inverse-iteration estimate (an upper bound, up to the
                         // rounding of an ill-conditioned Gram matrix).
@@ -418,7 +457,15 @@ mod tests {
         let mut x = [0.0; 4];
         let r = min_norm_solve(&j, 3, 4, &[1.0; 3], &mut x, Damping::NONE, &mut s);
         assert_eq!(r.unwrap_err(), CoreError::Singular);
-        let r = solve_general(&j, (3, 4), &[1.0; 3], &mut x, Damping::NONE, &mut s);
+        let r = solve_general(
+            &j,
+            (3, 4),
+            &[1.0; 3],
+            &mut x,
+            Damping::NONE,
+            &mut s,
+            &mut SliceKernel,
+        );
         assert_eq!(r.unwrap_err(), CoreError::Singular);
     }
 }

@@ -24,7 +24,11 @@ pub use model::{ChainJoint, ChainLink, JointKind, JointLimits, SerialChain};
 pub use urdf::ChainSpec;
 
 /// The task a tracker controls, and the rows of the geometric Jacobian it uses.
+///
+/// It reads from its name, ignoring case: `"Pose".parse::<Task>()`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Task {
     /// Tip `(x, y)` in the base frame (Jacobian rows 0–1).
     Planar,
@@ -51,23 +55,14 @@ impl Task {
             Task::Position | Task::Pose => 3,
         }
     }
-
-    /// Parses `planar`, `position` or `pose`.
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "planar" => Some(Task::Planar),
-            "position" => Some(Task::Position),
-            "pose" => Some(Task::Pose),
-            _ => None,
-        }
-    }
-
-    /// The name `parse` accepts.
-    pub fn name(self) -> &'static str {
-        match self {
-            Task::Planar => "planar",
-            Task::Position => "position",
-            Task::Pose => "pose",
-        }
-    }
 }
+
+zd_core::named_choices!(
+    Task,
+    "task",
+    [
+        ("planar", Task::Planar),
+        ("position", Task::Position),
+        ("pose", Task::Pose),
+    ]
+);

@@ -31,6 +31,7 @@ impl JointKind {
 
 /// Limits of a joint, as far as the URDF gives them.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct JointLimits {
     /// Lower position limit (rad or m).
     pub lower: Option<f64>,

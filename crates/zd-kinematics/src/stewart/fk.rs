@@ -8,6 +8,7 @@ use crate::error::{check_vector, KinematicsError, Result};
 
 /// Tolerance and iteration cap of the forward kinematics.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FkOptions {
     /// Converged when every leg residual `|IK(x)_i − l_i|` is at most this (m).
     pub tolerance: f64,
@@ -27,6 +28,7 @@ impl Default for FkOptions {
 
 /// How a forward-kinematics solve went.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FkReport {
     /// Newton iterations made.
     pub iterations: usize,

@@ -6,6 +6,7 @@ use crate::error::{KinematicsError, Result};
 
 /// Allowed leg lengths (the same for all six legs).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LegLimits {
     /// Shortest leg (m).
     pub min: f64,
@@ -16,6 +17,14 @@ pub struct LegLimits {
 /// Where the six legs attach: base anchors `a_i` in the base frame and
 /// platform anchors `b_i` in the platform frame; leg `i` joins `a_i` to `b_i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        try_from = "serde_repr::GeometryRepr",
+        into = "serde_repr::GeometryRepr"
+    )
+)]
 pub struct StewartGeometry {
     pub(crate) base: [Vector3<f64>; 6],
     pub(crate) platform: [Vector3<f64>; 6],
@@ -120,6 +129,7 @@ impl StewartGeometry {
 
 /// A platform pose: position `p` and rotation `R` (platform to base).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PlatformPose {
     /// Position of the platform frame's origin in the base frame (m).
     pub position: Vector3<f64>,
@@ -215,5 +225,45 @@ impl StewartData {
             .fold(f64::INFINITY, |m, &v| m.min(v))
             .max(0.0)
             .sqrt()
+    }
+}
+
+#[cfg(feature = "serde")]
+mod serde_repr {
+    //! A geometry as plain anchors, read back through [`StewartGeometry::new`]
+    //! and [`StewartGeometry::with_leg_limits`] so that it is validated.
+
+    use nalgebra::Vector3;
+
+    use super::{LegLimits, StewartGeometry};
+    use crate::KinematicsError;
+
+    #[derive(serde::Serialize, serde::Deserialize)]
+    pub struct GeometryRepr {
+        base: [[f64; 3]; 6],
+        platform: [[f64; 3]; 6],
+        #[serde(default)]
+        leg_limits: Option<LegLimits>,
+    }
+
+    impl From<StewartGeometry> for GeometryRepr {
+        fn from(g: StewartGeometry) -> Self {
+            Self {
+                base: g.base.map(Into::into),
+                platform: g.platform.map(Into::into),
+                leg_limits: g.limits,
+            }
+        }
+    }
+
+    impl TryFrom<GeometryRepr> for StewartGeometry {
+        type Error = KinematicsError;
+        fn try_from(r: GeometryRepr) -> Result<Self, KinematicsError> {
+            let g = StewartGeometry::new(r.base.map(Vector3::from), r.platform.map(Vector3::from))?;
+            match r.leg_limits {
+                Some(l) => g.with_leg_limits(l.min, l.max),
+                None => Ok(g),
+            }
+        }
     }
 }
