@@ -176,3 +176,30 @@ fn family_scan_finds_the_zero_stable_interval() {
     let out = zd(&["formula", "family", "--instants", "7", "--order", "4"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn analyze_at_a_gain_reports_the_noise_gains() {
+    let v = json(&[
+        "formula", "analyze", "--name", "ZD-III", "--h", "0.1", "--json",
+    ]);
+    let zd3 = zd_core::catalogue("ZD-III").unwrap();
+    for (key, history) in [
+        ("noise_gain", zd_core::HistorySource::Measured),
+        ("noise_gain_commanded", zd_core::HistorySource::Commanded),
+    ] {
+        let exact = zd3.noise_gain(0.1, history).unwrap();
+        assert_eq!(v[key].as_f64().unwrap(), exact, "{key}");
+    }
+    assert!((v["noise_gain"].as_f64().unwrap() - 1.6235).abs() < 1e-4);
+    assert!((v["spectral_radius"].as_f64().unwrap() - 0.9374).abs() < 1e-4);
+    // Without --h the keys are absent; an unstable h is refused by name.
+    let plain = json(&["formula", "analyze", "--name", "ZD-III", "--json"]);
+    assert!(plain.get("noise_gain").is_none());
+    let out = zd(&["formula", "analyze", "--name", "ZD-III", "--h", "0.5"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("--h: gain h = 0.5 is outside the stable range"),
+        "{err}"
+    );
+}

@@ -389,3 +389,102 @@ fn the_damping_table_sets_the_threshold() {
         "{err}"
     );
 }
+
+#[test]
+fn a_servo_plant_is_simulated_and_its_lag_fails_the_runs() {
+    let path = repo()
+        .join("scenarios/panda-servo.toml")
+        .display()
+        .to_string();
+    let (code, v) = run_json(&path);
+    assert_eq!(code, 1, "every run lags past its tolerance");
+    assert_eq!(v["plant"], "servo gain 0.1");
+    let msste = |i: usize| v["runs"][i]["msste"].as_f64().unwrap();
+    // The lag of a first-order servo (docs/real-plants.md): NI τv/kp, ZD-III
+    // (8/18)(1 − kp)τv/(kp·h), with v = 0.0785 m/s, kp = h = 0.1.
+    let v_tip = 2.0 * std::f64::consts::PI * 0.05 / 4.0;
+    assert!(
+        (msste(0) / (1e-3 * v_tip / 0.1) - 1.0).abs() < 0.01,
+        "{}",
+        msste(0)
+    );
+    let zd3 = 8.0 / 18.0 * 0.9 * 1e-3 * v_tip / 0.01;
+    assert!((msste(2) / zd3 - 1.0).abs() < 0.01, "{}", msste(2));
+    for i in 0..3 {
+        assert_eq!(v["runs"][i]["verdict"], "failed");
+    }
+}
+
+#[test]
+fn a_bad_plant_is_refused_by_its_key() {
+    let servo = repo().join("scenarios/panda-servo.toml");
+    let text = std::fs::read_to_string(&servo).unwrap();
+    for (edit, expected) in [
+        ("servo_gain = 1.5", "plant.servo_gain: 1.5 is not in (0, 1]"),
+        (
+            "servo_gain = 0.1\nservo_time_constant = 0.01",
+            "plant: servo_gain and servo_time_constant: give one of them",
+        ),
+        (
+            "servo_gain = 0.1\nnoise_sigma = -1.0",
+            "plant.noise_sigma: -1 must be finite and non-negative",
+        ),
+        ("servo_gain = 0.1\nlag = 2", "unknown field `lag`"),
+    ] {
+        let p = repo().join(format!("scenarios/{}-bad-plant.toml", std::process::id()));
+        std::fs::write(&p, text.replace("servo_gain = 0.1        # fraction of the gap closed per step (or servo_time_constant, s)", edit)).unwrap();
+        let (code, err) = refused(&p.display().to_string());
+        std::fs::remove_file(&p).unwrap();
+        assert_eq!(code, 2);
+        assert!(err.contains(expected), "{edit}: {err}");
+    }
+}
+
+#[test]
+fn a_law_that_knows_the_servo_tracks_through_it() {
+    let servo = repo().join("scenarios/panda-servo.toml");
+    let text = std::fs::read_to_string(&servo).unwrap();
+    let known = text
+        .replace("# [model]", "[model]")
+        .replace("# servo_gain = 0.1", "servo_gain = 0.1");
+    let p = repo().join(format!("scenarios/{}-known-servo.toml", std::process::id()));
+    std::fs::write(&p, &known).unwrap();
+    let (code, v) = run_json(&p.display().to_string());
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 0);
+    assert_eq!(v["model"], "measured history, servo gain 0.1");
+    let msste = |i: usize| v["runs"][i]["msste"].as_f64().unwrap();
+    // NI and ZD-I keep their ideal-plant lags; ZD-III its 1e-12 m.
+    assert!(
+        msste(0) < 1e-4 && msste(2) < 1e-11,
+        "{} {}",
+        msste(0),
+        msste(2)
+    );
+    for (edit, expected) in [
+        (
+            "history = \"guess\"",
+            "model.history: unknown history \"guess\": expected one of measured, commanded",
+        ),
+        (
+            "servo_gain = \"estimate\"",
+            "model.servo_gain: \"estimate\" (identifying the gain online) is not implemented yet",
+        ),
+        (
+            "latency = 2",
+            "model.latency: predicting across a latency is not implemented yet",
+        ),
+        ("servo_gain = 1.5", "model.servo_gain = 1.5"),
+    ] {
+        let bad = known.replace(
+            "servo_gain = 0.1      # the law",
+            &format!("{edit}\n# the law"),
+        );
+        let p = repo().join(format!("scenarios/{}-bad-model.toml", std::process::id()));
+        std::fs::write(&p, bad).unwrap();
+        let (code, err) = refused(&p.display().to_string());
+        std::fs::remove_file(&p).unwrap();
+        assert_eq!(code, 2);
+        assert!(err.contains(expected), "{edit}: {err}");
+    }
+}

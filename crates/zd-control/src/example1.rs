@@ -73,6 +73,7 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
             duration: DURATION,
             record_trace: false,
             tolerance: None,
+            ..RunOptions::default()
         },
     )
 }

@@ -56,6 +56,7 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
             duration: duration(),
             record_trace: false,
             tolerance: None,
+            ..RunOptions::default()
         },
     )
 }

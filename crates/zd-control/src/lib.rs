@@ -13,7 +13,7 @@ pub use path::{
     Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Orientation,
     PathSample, Waypoints,
 };
-pub use run::{Timing, Trace, TraceRow, WindowCounts};
+pub use run::{PlantModel, Servo, Timing, Trace, TraceRow, WindowCounts};
 pub use zd_core::{Formula, GainInterval};
 pub use zd_kinematics::{ChainSpec, SerialChain, Task};
 
@@ -25,9 +25,9 @@ pub use run::{
     Verdict,
 };
 pub use tracker::{
-    Algorithm, Derivative, GainReport, LawConfig, LimitPolicy, MapInfo, Measured, Plant, SerialArm,
-    SerialTracker, StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker,
-    TrackerConfig, TrackerStats, ZdTracker,
+    Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy, MapInfo, Measured,
+    Plant, PlantKnowledge, SerialArm, SerialTracker, StepInfo, StewartConfig, StewartPlatform,
+    StewartTracker, Tracker, TrackerConfig, TrackerStats, ZdTracker,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

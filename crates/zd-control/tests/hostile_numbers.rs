@@ -42,6 +42,7 @@ fn every_numeric_input_is_checked_and_named() {
             duration: 0.1,
             record_trace: false,
             tolerance: None,
+            ..RunOptions::default()
         };
         names(
             run_closed_loop(&mut t, &example1::path(), &[0.1, bad, 0.1, 0.1, 0.1], opts),

@@ -30,6 +30,7 @@ fn run(name: &str, path: &dyn DesiredPath, theta0: &[f64], duration: f64) -> Run
             duration,
             record_trace: true,
             tolerance: None,
+            ..RunOptions::default()
         },
     )
     .unwrap()
@@ -137,6 +138,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
         duration: 2.0,
         record_trace: false,
         tolerance: None,
+        ..RunOptions::default()
     };
     let summary = |cfg: TrackerConfig| {
         let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
@@ -212,6 +214,7 @@ fn a_centimetre_arm_keeps_its_order() {
                         duration: 20.0,
                         record_trace: false,
                         tolerance: None,
+                        ..RunOptions::default()
                     },
                 )
                 .unwrap();

@@ -43,6 +43,7 @@ fn run_turning(name: &str, derivative: Derivative, tau: f64) -> zd_control::RunS
         duration: 12.0,
         record_trace: false,
         tolerance: None,
+        ..RunOptions::default()
     };
     run_closed_loop(&mut t, &TurningRose(example2::path()), &legs, opts).unwrap()
 }
@@ -82,6 +83,7 @@ fn leg_limit_policies() {
         duration: 10.0,
         record_trace: false,
         tolerance: None,
+        ..RunOptions::default()
     };
     let run = |policy| {
         let mut c = example2::config(algo("ZD-II"), Derivative::Known, 0.01);

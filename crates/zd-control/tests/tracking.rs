@@ -29,6 +29,7 @@ fn run(
             duration,
             record_trace: false,
             tolerance: None,
+            ..RunOptions::default()
         },
     )
     .unwrap()
@@ -235,6 +236,7 @@ fn joint_limit_policies() {
             duration: 3.0,
             record_trace: false,
             tolerance: None,
+            ..RunOptions::default()
         },
     )
     .unwrap_err();
@@ -390,15 +392,9 @@ fn an_outside_plant_reuses_the_law() {
     let errors: Vec<f64> = [0.02, 0.01]
         .iter()
         .map(|&tau| {
-            let config = LawConfig {
-                algorithm: algo("ZD-III"),
-                tau,
-                h: 0.1,
-                derivative: Some(Derivative::Known),
-                stability: zd_core::StabilityPolicy::RequireZeroStable,
-                limits: LimitPolicy::Ignore,
-                underactuated: false,
-            };
+            let config = LawConfig::new(algo("ZD-III"), tau, 0.1)
+                .with_derivative(Derivative::Known)
+                .with_limits(LimitPolicy::Ignore);
             let mut t = ZdTracker::with_plant(Point { at: [0.0; 2] }, config).unwrap();
             let path = Circle::new(Vector3::zeros(), 1.0, 5.0).unwrap();
             let r = run_closed_loop(
@@ -409,6 +405,7 @@ fn an_outside_plant_reuses_the_law() {
                     duration: 10.0,
                     record_trace: false,
                     tolerance: None,
+                    ..RunOptions::default()
                 },
             )
             .unwrap();

@@ -34,12 +34,12 @@ pub use backward::{
 pub use choice::{parse_choice, UnknownName};
 pub use error::{check_input, check_length, CoreError, InputError, Result};
 pub use formula::{
-    catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, CATALOGUE,
-    MAX_INSTANTS, MAX_NAME_LEN,
+    catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, HistorySource,
+    CATALOGUE, MAX_INSTANTS, MAX_NAME_LEN,
 };
 pub use history::History;
 #[cfg(feature = "alloc")]
-pub use law::{Derivative, GainReport, Law, LimitPolicy};
+pub use law::{Derivative, GainReport, Law, LimitPolicy, PlantKnowledge};
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]
 pub use linalg::{min_norm_solve_dense, DenseWorkspace, DENSE_CROSSOVER};

@@ -25,11 +25,31 @@ impl SplitMix {
     pub fn next_signed(&mut self) -> f64 {
         2.0 * self.next_f64() - 1.0
     }
+
+    /// The next standard normal value (Box–Muller on two uniform draws).
+    pub fn next_gaussian(&mut self) -> f64 {
+        let u1 = 1.0 - self.next_f64(); // in (0, 1], so the logarithm is finite
+        let u2 = self.next_f64();
+        libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(core::f64::consts::TAU * u2)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gaussian_draws_have_mean_zero_and_unit_variance() {
+        let mut r = SplitMix(3);
+        let n = 200_000;
+        let draws: alloc::vec::Vec<f64> = (0..n).map(|_| r.next_gaussian()).collect();
+        let mean = draws.iter().sum::<f64>() / n as f64;
+        let var = draws.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
+        // Standard errors: 1/√n ≈ 2.2e-3 for the mean, √(2/n) ≈ 3.2e-3 for the variance.
+        assert!(mean.abs() < 0.01, "{mean}");
+        assert!((var - 1.0).abs() < 0.015, "{var}");
+        assert!(draws.iter().all(|x| x.is_finite()));
+    }
 
     #[test]
     fn the_stream_is_splitmix64() {

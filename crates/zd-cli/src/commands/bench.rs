@@ -154,6 +154,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         duration,
         record_trace: false,
         tolerance: None,
+        ..RunOptions::default()
     };
     let (summary, task, n) = match args.target.as_deref() {
         Some("stewart") => {

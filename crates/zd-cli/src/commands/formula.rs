@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use serde::Serialize;
-use zd_core::{catalogue, Analysis, Formula, CATALOGUE};
+use zd_core::{catalogue, Analysis, Formula, HistorySource, CATALOGUE};
 
 /// `zd formula …`
 #[derive(Subcommand)]
@@ -84,6 +84,10 @@ pub struct AnalyzeArgs {
     /// Coefficients a_0,…,a_{N-1}: fractions or exact decimals.
     #[arg(long, allow_hyphen_values = true)]
     coeffs: Option<String>,
+    /// Also report the law at this gain h = λτ: its spectral radius and
+    /// its noise gains (docs/formulas.md).
+    #[arg(long, allow_hyphen_values = true)]
+    h: Option<f64>,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
@@ -101,7 +105,10 @@ pub fn run(cmd: FormulaCommand) -> Result<()> {
                 (None, Some(coeffs)) => Formula::parse(coeffs).context("--coeffs")?,
                 (None, None) => bail!("give --name or --coeffs"),
             };
-            let report = FormulaReport::new(&formula)?;
+            let mut report = FormulaReport::new(&formula)?;
+            if let Some(h) = args.h {
+                report.at_gain(&formula, h).context("--h")?;
+            }
             if args.json {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
@@ -184,6 +191,15 @@ pub struct FormulaReport {
     stable_intervals: Vec<[f64; 2]>,
     h_best: Option<f64>,
     rho_best: Option<f64>,
+    /// With `--h`: the gain, its spectral radius and noise gains.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    h: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spectral_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    noise_gain: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    noise_gain_commanded: Option<f64>,
 }
 
 impl FormulaReport {
@@ -209,7 +225,21 @@ impl FormulaReport {
             stable_intervals: a.stable_intervals().iter().map(|r| [r.lo, r.hi]).collect(),
             h_best: a.best_gain().map(|b| b.0),
             rho_best: a.best_gain().map(|b| b.1),
+            h: None,
+            spectral_radius: None,
+            noise_gain: None,
+            noise_gain_commanded: None,
         })
+    }
+
+    /// Adds the law at gain `h`: spectral radius and noise gains.
+    fn at_gain(&mut self, formula: &Formula, h: f64) -> Result<()> {
+        let a = formula.analyze()?;
+        self.h = Some(h);
+        self.spectral_radius = Some(formula.spectral_radius(h)?);
+        self.noise_gain = Some(a.noise_gain(h, HistorySource::Measured)?);
+        self.noise_gain_commanded = Some(a.noise_gain(h, HistorySource::Commanded)?);
+        Ok(())
     }
 
     /// The report for a person.
@@ -265,6 +295,18 @@ impl FormulaReport {
         }
         if let (Some(h), Some(rho)) = (self.h_best, self.rho_best) {
             let _ = writeln!(s, "best h         {h:.6} (spectral radius {rho:.6})");
+        }
+        if let (Some(h), Some(rho), Some(g), Some(gc)) = (
+            self.h,
+            self.spectral_radius,
+            self.noise_gain,
+            self.noise_gain_commanded,
+        ) {
+            let _ = writeln!(s, "at h = {h}     spectral radius {rho:.6}");
+            let _ = writeln!(
+                s,
+                "noise gain     {g:.6} (measured history), {gc:.6} (commanded history): RMS error per RMS measurement noise"
+            );
         }
         s
     }

@@ -154,6 +154,7 @@ fn run_all(scenario: &mut Scenario, mut csv: Option<&mut CsvSink>, plot: bool) -
         duration: scenario.duration,
         record_trace: false,
         tolerance: Some(scenario.tolerance()),
+        plant: scenario.plant,
     };
     let first_tau = scenario.taus[0];
     let mut runs = Vec::new();
@@ -196,6 +197,8 @@ fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
             "scenario": shown(&scenario.file),
             "tolerance": tolerance.position,
             "tolerance_rad": tolerance.orientation,
+            "plant": scenario.plant.to_string(),
+            "model": scenario.model.to_string(),
             "warnings": scenario.warnings(),
             "runs": rows,
         }))?
@@ -231,6 +234,7 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
         print!(", {:.3e} rad", tolerance.orientation);
     }
     println!(" (steady-state window, the second half of the run)");
+    println!("plant: {}; model: {}", scenario.plant, scenario.model);
     for w in scenario.warnings() {
         println!("warning: {w}");
     }

@@ -72,6 +72,13 @@ impl Scenario {
                 .map(|d| d.build())
                 .transpose()?
                 .unwrap_or(Damping::DEFAULT),
+            plant: s.plant.map(|p| p.build()).transpose()?.unwrap_or_default(),
+            model: s
+                .model
+                .as_ref()
+                .map(|m| m.build())
+                .transpose()?
+                .unwrap_or_default(),
             file: PathBuf::new(),
             prepared: Vec::new(),
         };
@@ -226,7 +233,7 @@ fn serial_robot(s: &ScenarioFile, dir: &Path) -> Result<Start> {
         rotation: *data.tip_rotation(),
         limits: limit_policy("joint_limits", s.joint_limits.as_deref())?,
         robot: Robot::Serial {
-            chain,
+            chain: chain.into(),
             task,
             theta0,
             urdf,

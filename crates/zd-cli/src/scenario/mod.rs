@@ -8,7 +8,7 @@ mod build;
 mod path;
 mod schema;
 
-pub use schema::{DampingSpec, GeometrySpec, PathSpec, ScenarioFile};
+pub use schema::{DampingSpec, GeometrySpec, ModelSpec, PathSpec, PlantSpec, ScenarioFile};
 
 use std::path::{Path, PathBuf};
 
@@ -59,11 +59,13 @@ pub struct PreparedRun {
 }
 
 /// The robot of a scenario.
+// One value per scenario: boxing the Stewart geometry would buy nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Robot {
     /// A serial arm from URDF.
     Serial {
-        /// The chain.
-        chain: SerialChain,
+        /// The chain, one model shared by every run's tracker.
+        chain: std::sync::Arc<SerialChain>,
         /// The task.
         task: Task,
         /// Initial joints.
@@ -104,6 +106,10 @@ pub struct Scenario {
     pub underactuated: bool,
     /// Damped least squares near singularities.
     pub damping: Damping,
+    /// The simulated plant every run closes its loop through.
+    pub plant: zd_control::PlantModel,
+    /// What every run's law knows of the plant.
+    pub model: zd_core::PlantKnowledge,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
     /// Every run's tracker, built once when the file was read.
@@ -157,8 +163,9 @@ impl Scenario {
                 c.joint_limits = self.limits;
                 c.underactuated = self.underactuated;
                 c.damping = self.damping;
+                c.model = self.model;
                 Ok((
-                    Box::new(SerialTracker::new(chain.clone(), c)?),
+                    Box::new(SerialTracker::new(std::sync::Arc::clone(chain), c)?),
                     theta0.clone(),
                 ))
             }
@@ -167,6 +174,7 @@ impl Scenario {
                 c.h = self.h;
                 c.derivative = Some(self.derivative);
                 c.leg_limits = self.limits;
+                c.model = self.model;
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
                 let legs = t.legs_at(pose0)?.to_vec();
                 Ok((Box::new(t), legs))
@@ -198,7 +206,7 @@ impl Scenario {
             Robot::Serial {
                 chain, task, urdf, ..
             } => format!(
-                "{} ({} joints, task {}, path {}, derivative {:?}, h = {})",
+                "{} ({} joints, task {}, path {}, derivative {}, h = {})",
                 shown(urdf),
                 chain.dof(),
                 task.name(),
@@ -207,7 +215,7 @@ impl Scenario {
                 self.h
             ),
             Robot::Stewart { .. } => format!(
-                "Stewart platform (6 legs, pose task, path {}, derivative {:?}, h = {})",
+                "Stewart platform (6 legs, pose task, path {}, derivative {}, h = {})",
                 self.path.name(),
                 self.derivative,
                 self.h

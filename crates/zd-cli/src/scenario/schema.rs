@@ -6,7 +6,8 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
-use zd_core::Damping;
+use zd_control::PlantModel;
+use zd_core::{Damping, PlantKnowledge};
 use zd_kinematics::stewart::StewartGeometry;
 
 use super::{shown, toml_error};
@@ -55,6 +56,10 @@ pub struct ScenarioFile {
     pub underactuated: Option<bool>,
     /// Damped least squares near singularities.
     pub damping: Option<DampingSpec>,
+    /// The simulated plant the loop closes through (default: ideal).
+    pub plant: Option<PlantSpec>,
+    /// What the law knows of the plant (default: nothing, the paper's law).
+    pub model: Option<ModelSpec>,
     /// The desired path.
     pub path: PathSpec,
 }
@@ -85,6 +90,85 @@ impl DampingSpec {
             threshold,
             max_damping,
         })
+    }
+}
+
+/// The `[plant]` table (docs/real-plants.md): a first-order servo
+/// (`servo_gain`, the fraction of the gap closed per step, or
+/// `servo_time_constant` in seconds), a `latency` in steps, Gaussian
+/// `noise_sigma` on the measured inputs with its `seed`, and `quantization`
+/// (rad or m per count).
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Fraction of the gap closed per step, in (0, 1].
+    pub servo_gain: Option<f64>,
+    /// Servo time constant (s).
+    pub servo_time_constant: Option<f64>,
+    /// Steps between a command and the servo acting on it.
+    pub latency: Option<usize>,
+    /// Measurement noise (rad or m).
+    pub noise_sigma: Option<f64>,
+    /// Seed of the noise (default 0).
+    pub seed: Option<u64>,
+    /// Measurement counts (rad or m per count).
+    pub quantization: Option<f64>,
+}
+
+impl PlantSpec {
+    pub(super) fn build(&self) -> Result<PlantModel> {
+        let mut p = PlantModel::default();
+        match (self.servo_gain, self.servo_time_constant) {
+            (Some(_), Some(_)) => {
+                bail!("plant: servo_gain and servo_time_constant: give one of them")
+            }
+            (Some(kp), None) => p = p.with_servo_gain(kp),
+            (None, Some(t)) => p = p.with_servo_time_constant(t),
+            (None, None) => {}
+        }
+        p = p
+            .with_latency(self.latency.unwrap_or(0))
+            .with_noise(self.noise_sigma.unwrap_or(0.0), self.seed.unwrap_or(0))
+            .with_quantization(self.quantization.unwrap_or(0.0));
+        p.check().map_err(|e| anyhow!("plant.{e}"))?;
+        Ok(p)
+    }
+}
+
+/// The `[model]` table (docs/real-plants.md): what the law knows of its
+/// plant, `history = "measured" | "commanded"` and a first-order servo's
+/// `servo_gain`.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Where the formula's values come from.
+    pub history: Option<String>,
+    /// The servo's fraction of the gap closed per step.
+    pub servo_gain: Option<toml::Value>,
+    /// Steps of latency to predict across (not implemented yet: refused).
+    pub latency: Option<toml::Value>,
+}
+
+impl ModelSpec {
+    pub(super) fn build(&self) -> Result<PlantKnowledge> {
+        let mut m = PlantKnowledge::default();
+        if let Some(h) = &self.history {
+            m = m.with_history(h.parse().map_err(|e| anyhow!("model.history: {e}"))?);
+        }
+        match &self.servo_gain {
+            None => {}
+            Some(toml::Value::Float(kp)) => m = m.with_servo_gain(*kp),
+            Some(toml::Value::Integer(kp)) => m = m.with_servo_gain(*kp as f64),
+            Some(toml::Value::String(s)) if s == "estimate" => bail!(
+                "model.servo_gain: \"estimate\" (identifying the gain online) is not implemented yet; give the gain"
+            ),
+            Some(other) => bail!("model.servo_gain: expected a number in (0, 1], got {other}"),
+        }
+        if self.latency.is_some() {
+            bail!("model.latency: predicting across a latency is not implemented yet");
+        }
+        m.check().map_err(|e| anyhow!("model.{e}"))?;
+        Ok(m)
     }
 }
 

@@ -2,10 +2,12 @@
 //! `θ_{k+1}`), with MSSTE, the maximum error and ACTPU; and a wall-clock mode
 //! that steps at period τ and counts deadline misses.
 
+mod plant_model;
 mod timing;
 mod verdict;
 mod wall_clock;
 
+pub use plant_model::{PlantModel, Servo, MAX_LATENCY};
 pub use timing::Timing;
 pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
@@ -18,6 +20,7 @@ use nalgebra::Vector3;
 use crate::error::{ControlError, Result};
 use crate::path::{DesiredPath, PathSample};
 use crate::tracker::{GainReport, StepInfo, Tracker};
+use plant_model::PlantState;
 use verdict::Evidence;
 
 /// The most updates one run may take (`T/τ`); a scenario caps the sum over
@@ -187,6 +190,8 @@ pub struct RunSummary {
     pub final_theta: Vec<f64>,
     /// The trace, when asked for.
     pub trace: Option<Trace>,
+    /// The simulated plant the run closed its loop through.
+    pub plant: PlantModel,
 }
 
 /// Options of [`run_closed_loop`].
@@ -202,6 +207,9 @@ pub struct RunOptions {
     /// path's [`DesiredPath::size`], or of the bounding-box diagonal of the
     /// positions the run samples when the path has no size.
     pub tolerance: Option<Tolerance>,
+    /// The simulated plant the loop closes through (default: ideal, which
+    /// reaches each command and is measured exactly).
+    pub plant: PlantModel,
 }
 
 impl Default for RunOptions {
@@ -211,6 +219,7 @@ impl Default for RunOptions {
             duration: 10.0,
             record_trace: false,
             tolerance: None,
+            plant: PlantModel::default(),
         }
     }
 }
@@ -237,6 +246,8 @@ zd_core::with_setters!(RunOptions {
     with_duration: duration: f64,
     /// Recording (or not) the full trace.
     with_trace: record_trace: bool,
+    /// Closing the loop through this simulated plant.
+    with_plant: plant: PlantModel,
 });
 
 /// One line: algorithm, τ, updates, MSSTE (and orientation MSSTE when
@@ -262,9 +273,12 @@ impl fmt::Display for RunSummary {
 }
 
 /// Runs a tracker (serial arm or Stewart platform) from the input `theta0`
-/// (joints or legs) along `path` for `K = round(T/τ)` updates. The robot is
-/// taken to reach each command: `x_{k+1}` becomes the next measured input.
-/// The summary's [`Verdict`] says whether it tracked.
+/// (joints or legs) along `path` for `K = round(T/τ)` updates, through the
+/// options' plant: the ideal plant reaches each command (`x_{k+1}` becomes
+/// the next measured input); another moves by its servo, acts on commands
+/// after its latency, and is measured through its noise and counts, while
+/// the errors are those of its true inputs. The summary's [`Verdict`] says
+/// whether it tracked.
 ///
 /// # Errors
 /// [`ControlError::InvalidConfig`] for a bad duration or tolerance,
@@ -306,7 +320,9 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     }
     let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
-    let mut theta = theta0.to_vec();
+    let mut plant = PlantState::new(options.plant, theta0, tau)?;
+    let exact = options.plant.measures_exactly();
+    let mut measured = theta0.to_vec();
     let mut next = vec![0.0; n];
     let mut durations = Vec::with_capacity(steps);
     // The sampled extent is only needed for a default tolerance of a sizeless path.
@@ -314,30 +330,30 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     for k in 0..=steps {
         let t = k as f64 * tau;
         let desired = path.sample(t);
+        plant.measure(&mut measured);
         let row = if k < steps {
             let start = Instant::now();
             let info = tracker
-                .step(&desired, &theta, &mut next)
+                .step(&desired, &measured, &mut next)
                 .map_err(|e| at_step(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
             acc.update(k, &info);
-            (
-                info.position_error,
-                info.orientation_error,
-                info.position,
-                info.damped,
-                info.clamped,
-            )
+            let (p, o, position) = if exact {
+                (info.position_error, info.orientation_error, info.position)
+            } else {
+                true_errors(tracker, plant.truth(), &desired).map_err(|e| at_step(e, k, t))?
+            };
+            (p, o, position, info.damped, info.clamped)
         } else {
             // After the last update: one more forward kinematics.
-            let (p, o) = tracker.task_error(&theta, &desired)?;
-            (p, o, tracker.tip_pose(&theta)?.position, false, 0)
+            let (p, o, position) = true_errors(tracker, plant.truth(), &desired)?;
+            (p, o, position, false, 0)
         };
         acc.error(k, row.0, row.1, &desired.position);
         observe(&TraceRow {
             step: k,
             time: t,
-            input: &theta,
+            input: plant.truth(),
             position: row.2,
             desired: &desired,
             position_error: row.0,
@@ -346,7 +362,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             clamped: row.4,
         });
         if k < steps {
-            std::mem::swap(&mut theta, &mut next);
+            plant.command(&next);
         }
     }
     if !acc.msste.is_finite() || !acc.max_error.is_finite() {
@@ -358,7 +374,27 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let tolerance = options
         .tolerance
         .unwrap_or_else(|| Tolerance::for_size(path.size().unwrap_or_else(|| acc.extent())));
-    Ok(summarize(tracker, acc, tolerance, steps, durations, theta))
+    let mut summary = summarize(
+        tracker,
+        acc,
+        tolerance,
+        steps,
+        durations,
+        plant.truth().to_vec(),
+    );
+    summary.plant = options.plant;
+    Ok(summary)
+}
+
+/// The position and orientation errors, and the effector position, at the
+/// true input `x`.
+fn true_errors<T: Tracker + ?Sized>(
+    tracker: &mut T,
+    x: &[f64],
+    desired: &PathSample,
+) -> Result<(f64, f64, Vector3<f64>)> {
+    let (p, o) = tracker.task_error(x, desired)?;
+    Ok((p, o, tracker.tip_pose(x)?.position))
 }
 
 /// The summary once the loop is done (verdict included).
@@ -400,6 +436,7 @@ fn summarize<T: Tracker + ?Sized>(
         warnings,
         final_theta,
         trace: None,
+        plant: PlantModel::default(),
     }
 }
 

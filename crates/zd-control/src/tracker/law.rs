@@ -68,6 +68,8 @@ pub(crate) struct LawSpec {
     /// `(lower, upper)` per input, ±∞ where there is none.
     pub limits: Vec<(f64, f64)>,
     pub policy: LimitPolicy,
+    /// What the law knows of the plant.
+    pub model: zd_core::PlantKnowledge,
 }
 
 impl Law {
@@ -84,7 +86,8 @@ impl Law {
         let core = match spec.algorithm {
             Algorithm::Newton => zd_core::Law::newton(n)?,
             Algorithm::Zd(f) => zd_core::Law::zd(f, n, spec.h, spec.stability)?,
-        };
+        }
+        .with_plant(spec.model)?;
         let order = core.estimate_order();
         Ok(Self {
             algorithm: spec.algorithm,

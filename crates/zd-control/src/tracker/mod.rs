@@ -17,7 +17,7 @@ pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
 pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
-pub use zd_core::{Derivative, GainReport, LimitPolicy};
+pub use zd_core::{Derivative, GainReport, HistorySource, LimitPolicy, PlantKnowledge};
 
 use crate::error::Result;
 use crate::path::PathSample;

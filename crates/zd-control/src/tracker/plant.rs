@@ -6,7 +6,7 @@
 //! and reuses the law.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{CoreError, StabilityPolicy};
+use zd_core::{CoreError, PlantKnowledge, StabilityPolicy};
 use zd_kinematics::Task;
 
 use super::law::{Law, LawSpec, TaskShape};
@@ -110,6 +110,10 @@ pub struct LawConfig {
     pub limits: LimitPolicy,
     /// Accept a task with more rows than the plant has inputs (least squares).
     pub underactuated: bool,
+    /// What the law knows of the plant between its command and the next
+    /// measurement (docs/real-plants.md; default: a plant that reaches each
+    /// command).
+    pub model: PlantKnowledge,
 }
 
 impl Default for LawConfig {
@@ -137,6 +141,7 @@ impl LawConfig {
             stability: StabilityPolicy::RequireZeroStable,
             limits: LimitPolicy::Clamp,
             underactuated: false,
+            model: PlantKnowledge::default(),
         }
     }
 
@@ -168,6 +173,8 @@ zd_core::with_setters!(LawConfig {
     with_limits: limits: LimitPolicy,
     /// Accepting (or not) a task with more rows than inputs.
     with_underactuated: underactuated: bool,
+    /// Knowing this much of the plant.
+    with_model: model: PlantKnowledge,
 });
 
 /// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
@@ -219,6 +226,7 @@ impl<P: Plant> ZdTracker<P> {
             stability: config.stability,
             limits: plant.limits(),
             policy: config.limits,
+            model: config.model,
         })?;
         Ok(Self {
             plant,

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, StabilityPolicy};
+use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, PlantKnowledge, StabilityPolicy};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
@@ -50,6 +50,10 @@ pub struct TrackerConfig {
     /// and every run summary says so. Off by default: such a task is
     /// refused with [`ControlError::Underactuated`].
     pub underactuated: bool,
+    /// What the law knows of the plant between its command and the next
+    /// measurement (docs/real-plants.md; default: a plant that reaches each
+    /// command).
+    pub model: PlantKnowledge,
 }
 
 impl Default for TrackerConfig {
@@ -73,6 +77,7 @@ impl TrackerConfig {
             damping: Damping::DEFAULT,
             stability: StabilityPolicy::RequireZeroStable,
             underactuated: false,
+            model: PlantKnowledge::default(),
         }
     }
 
@@ -93,6 +98,7 @@ impl TrackerConfig {
             stability: self.stability,
             limits: self.joint_limits,
             underactuated: self.underactuated,
+            model: self.model,
         }
     }
 }
@@ -114,6 +120,8 @@ zd_core::with_setters!(TrackerConfig {
     with_stability: stability: StabilityPolicy,
     /// Accepting (or not) a task with more rows than joints.
     with_underactuated: underactuated: bool,
+    /// Knowing this much of the plant.
+    with_model: model: PlantKnowledge,
 });
 
 /// A serial arm as a [`Plant`]: the input is the joint vector, the

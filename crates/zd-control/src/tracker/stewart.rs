@@ -1,7 +1,7 @@
 //! The Stewart-platform tracker (docs/tracking.md): the input is the six leg lengths,
 //! the actual pose is `FK(l)`, and `τ·l̇_k := J_IK(x_a,k)(τ·ẋ_d,k − h·e_k)`.
 
-use zd_core::StabilityPolicy;
+use zd_core::{PlantKnowledge, StabilityPolicy};
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::Task;
 
@@ -30,6 +30,8 @@ pub struct StewartConfig {
     pub stability: StabilityPolicy,
     /// Tolerance and cap of the forward kinematics that measures the pose.
     pub fk: FkOptions,
+    /// What the law knows of the plant (docs/real-plants.md).
+    pub model: PlantKnowledge,
 }
 
 impl Default for StewartConfig {
@@ -51,6 +53,7 @@ impl StewartConfig {
             leg_limits: LimitPolicy::Clamp,
             stability: StabilityPolicy::RequireZeroStable,
             fk: FkOptions::default(),
+            model: PlantKnowledge::default(),
         }
     }
 
@@ -67,6 +70,7 @@ impl StewartConfig {
             .with_stability(self.stability)
             .with_limits(self.leg_limits)
             .with_derivative_option(self.derivative)
+            .with_model(self.model)
     }
 }
 
@@ -83,6 +87,8 @@ zd_core::with_setters!(StewartConfig {
     with_stability: stability: StabilityPolicy,
     /// With these forward-kinematics options.
     with_fk: fk: FkOptions,
+    /// Knowing this much of the plant.
+    with_model: model: PlantKnowledge,
 });
 
 /// A Stewart platform as a [`Plant`]: the input is the six leg lengths,

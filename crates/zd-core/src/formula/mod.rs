@@ -16,12 +16,14 @@ mod catalogue;
 #[cfg(feature = "alloc")]
 pub mod design;
 mod name;
+mod noise;
 #[cfg(feature = "serde")]
 mod serde_impl;
 
 pub use analysis::{Analysis, GainInterval, GAIN_RANGE_TOLERANCE, UNIT_CIRCLE_TOLERANCE};
 pub use catalogue::{catalogue, CatalogueEntry, CATALOGUE};
 pub use name::{FormulaName, MAX_NAME_LEN};
+pub use noise::HistorySource;
 
 use core::fmt;
 

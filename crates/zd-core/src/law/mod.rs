@@ -7,9 +7,12 @@
 //! feed-forward: `x_{k+1} = x_k − J⁺ e_k`.
 
 mod gain;
+mod plant;
 
 pub use gain::GainReport;
+pub use plant::PlantKnowledge;
 
+use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::backward::MAX_BACKWARD_ORDER;
@@ -71,6 +74,13 @@ pub struct Law {
     h: f64,
     newton: bool,
     gain: GainReport,
+    plant: PlantKnowledge,
+    /// The target `x*_k` of the last committed step (commanded history),
+    /// valid once `has_target`.
+    target: Vec<f64>,
+    has_target: bool,
+    /// The target of the step being taken, stored by [`Law::commit`].
+    pending: Vec<f64>,
 }
 
 impl Law {
@@ -82,12 +92,12 @@ impl Law {
         let euler = catalogue("euler").ok_or(CoreError::DesignInfeasible {
             reason: "the catalogue has no Euler formula",
         })?;
-        Ok(Self {
-            stepper: Stepper::with_policy(euler, n, StabilityPolicy::AllowUnstable)?,
-            h: 1.0,
-            newton: true,
-            gain: GainReport::newton(),
-        })
+        Ok(Self::assemble(
+            Stepper::with_policy(euler, n, StabilityPolicy::AllowUnstable)?,
+            1.0,
+            true,
+            GainReport::newton(),
+        ))
     }
 
     /// ZD over `formula` at gain `h`: the one place where the gain and
@@ -108,12 +118,41 @@ impl Law {
                 if !analysis.zero_stable() => {}
             other => other?,
         }
-        Ok(Self {
-            stepper: Stepper::with_policy(formula, n, StabilityPolicy::AllowUnstable)?,
+        Ok(Self::assemble(
+            Stepper::with_policy(formula, n, StabilityPolicy::AllowUnstable)?,
             h,
-            newton: false,
-            gain: GainReport::from_analysis(&analysis, h)?,
-        })
+            false,
+            GainReport::from_analysis(&analysis, h)?,
+        ))
+    }
+
+    fn assemble(stepper: Stepper<Vec<f64>>, h: f64, newton: bool, gain: GainReport) -> Self {
+        let n = stepper.dim();
+        Self {
+            stepper,
+            h,
+            newton,
+            gain,
+            plant: PlantKnowledge::default(),
+            target: vec![0.0; n],
+            has_target: false,
+            pending: vec![0.0; n],
+        }
+    }
+
+    /// The same law for a plant it knows this much of (docs/real-plants.md).
+    ///
+    /// # Errors
+    /// As [`PlantKnowledge::check`].
+    pub fn with_plant(mut self, plant: PlantKnowledge) -> Result<Self> {
+        plant.check()?;
+        self.plant = plant;
+        Ok(self)
+    }
+
+    /// What it knows of its plant.
+    pub fn plant(&self) -> &PlantKnowledge {
+        &self.plant
     }
 
     /// Whether this is NI (no feed-forward, `h = 1`).
@@ -163,36 +202,75 @@ impl Law {
     /// `x_{k+1}` into `next` from `x_k` and the input-rate term `τẋ_k`
     /// (the formula, with Euler while its history is short), then the limit
     /// policy with `limits[i] = (lower, upper)` (±∞ where there is none).
-    /// Returns how many inputs were clamped. Changes nothing: call
-    /// [`Law::commit`] once the whole step has succeeded.
+    /// Returns how many inputs were clamped. Changes nothing the next step
+    /// reads: call [`Law::commit`] once the whole step has succeeded.
+    ///
+    /// With [`PlantKnowledge`], the formula steps from the last target
+    /// instead of `x_k` (commanded history), and `next` is the command that
+    /// moves a first-order servo of the known gain from `x_k` to the target
+    /// (the limits apply to the target).
     ///
     /// # Errors
     /// [`crate::InputError::DimensionMismatch`] / [`crate::InputError::NotFinite`] for bad
     /// inputs, [`CoreError::Diverged`] for a non-finite result,
     /// [`CoreError::LimitViolation`] under [`LimitPolicy::Error`].
     pub fn advance(
-        &self,
+        &mut self,
         x_k: &[f64],
         tau_xdot: &[f64],
         limits: &[(f64, f64)],
         policy: LimitPolicy,
         next: &mut [f64],
     ) -> Result<usize> {
-        self.stepper.predict(x_k, tau_xdot, next)?;
-        apply_limits(policy, limits, next)
+        let base = self.base(x_k);
+        self.stepper.predict(base, tau_xdot, next)?;
+        let clamped = apply_limits(policy, limits, next)?;
+        if self.plant.is_ideal() {
+            return Ok(clamped);
+        }
+        crate::check_length("x_k", x_k, self.pending.len())?;
+        self.pending.copy_from_slice(next);
+        if let Some(kp) = self.plant.servo_gain.filter(|&kp| kp < 1.0) {
+            for (c, x) in next.iter_mut().zip(x_k) {
+                *c = x + (*c - x) / kp;
+            }
+            crate::error::check_next(next)?;
+        }
+        Ok(clamped)
     }
 
-    /// Stores `x_k` as the newest past value (after [`Law::advance`]).
+    /// The value the formula steps from: `x_k`, or the last target under
+    /// commanded history.
+    fn base<'a>(&'a self, x_k: &'a [f64]) -> &'a [f64] {
+        if self.plant.history == crate::HistorySource::Commanded && self.has_target {
+            &self.target
+        } else {
+            x_k
+        }
+    }
+
+    /// Stores the newest past value (`x_k`, or the last target under
+    /// commanded history) after [`Law::advance`], and the step's target.
     ///
     /// # Errors
     /// As [`Stepper::commit`].
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
-        self.stepper.commit(x_k)
+        if self.plant.history == crate::HistorySource::Commanded && self.has_target {
+            self.stepper.commit(&self.target)?;
+        } else {
+            self.stepper.commit(x_k)?;
+        }
+        if !self.plant.is_ideal() {
+            self.target.copy_from_slice(&self.pending);
+            self.has_target = true;
+        }
+        Ok(())
     }
 
     /// Forgets the history: the next step starts again with Euler.
     pub fn reset(&mut self) {
         self.stepper.reset();
+        self.has_target = false;
     }
 }
 
@@ -241,7 +319,7 @@ mod tests {
 
     #[test]
     fn limits_clamp_or_refuse() {
-        let law = Law::zd(
+        let mut law = Law::zd(
             catalogue("ZD-I").unwrap(),
             2,
             0.1,

@@ -1,0 +1,190 @@
+//! Runs through simulated plants (docs/real-plants.md): the ideal plant is
+//! the runner of old to the bit; a first-order servo reproduces the lag
+//! that pybullet's position control measured on the Panda.
+
+use std::sync::Arc;
+
+use zd_control::{
+    run_closed_loop, Algorithm, Circle, HistorySource, PlantKnowledge, PlantModel, RunOptions,
+    RunSummary, SerialChain, SerialTracker, Task, TrackerConfig, Verdict,
+};
+use zd_core::convergence::loglog_slope;
+use zd_kinematics::samples;
+
+/// A 5 cm circle at 0.0785 m/s (period 4 s) on the Panda's position task
+/// at 1 kHz, 8 s, through `plant`, with the paper's law.
+fn run(chain: &Arc<SerialChain>, algorithm: &str, plant: PlantModel) -> RunSummary {
+    run_knowing(chain, algorithm, 1e-3, PlantKnowledge::default(), plant)
+}
+
+#[test]
+fn the_ideal_plant_is_the_runner_of_old() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let a = run(&chain, "ZD-III", PlantModel::default());
+    assert!(a.plant.is_ideal() && a.msste < 1e-11, "{}", a.msste);
+}
+
+#[test]
+fn a_first_order_servo_lags_as_measured_in_physics() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let (tau, v, kp, h) = (1e-3, 2.0 * std::f64::consts::PI * 0.05 / 4.0, 0.1, 0.1);
+    let servo = PlantModel::default().with_servo_gain(kp);
+    // The lag model fitted to pybullet (real-plant issue): NI τv/kp, ZD-I
+    // (1 − kp)τv/(kp h), ZD-III (8/18)(1 − kp)τv/(kp h).
+    for (name, model) in [
+        ("NI", tau * v / kp),
+        ("ZD-I", (1.0 - kp) * tau * v / (kp * h)),
+        ("ZD-III", 8.0 / 18.0 * (1.0 - kp) * tau * v / (kp * h)),
+    ] {
+        let r = run(&chain, name, servo);
+        eprintln!("{name}: MSSTE {:.4e} m, lag model {model:.4e} m", r.msste);
+        assert!(
+            (r.msste / model - 1.0).abs() < 0.05,
+            "{name}: {} vs {model}",
+            r.msste
+        );
+    }
+}
+
+#[test]
+fn latency_noise_and_counts_are_seeded_and_cost_accuracy() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let ideal = run(&chain, "ZD-III", PlantModel::default()).msste;
+    let late = run(&chain, "ZD-III", PlantModel::default().with_latency(1));
+    let noisy = PlantModel::default()
+        .with_noise(1e-5, 3)
+        .with_quantization(1e-6);
+    let (a, b) = (run(&chain, "ZD-III", noisy), run(&chain, "ZD-III", noisy));
+    assert_eq!(a.final_theta, b.final_theta, "the same seed, the same run");
+    assert!(
+        late.msste > 1e3 * ideal && late.msste.is_finite(),
+        "{}",
+        late.msste
+    );
+    assert!(a.msste > 1e3 * ideal && a.msste < 1e-3, "{}", a.msste);
+    let other = run(&chain, "ZD-III", noisy.with_noise(1e-5, 4));
+    assert_ne!(other.final_theta, a.final_theta);
+}
+
+/// The circle of [`run`] at sampling gap `tau`, with a law that knows `model`.
+fn run_knowing(
+    chain: &Arc<SerialChain>,
+    algorithm: &str,
+    tau: f64,
+    model: PlantKnowledge,
+    plant: PlantModel,
+) -> RunSummary {
+    let config = TrackerConfig::default()
+        .with_algorithm(algorithm.parse::<Algorithm>().unwrap())
+        .with_task(Task::Position)
+        .with_tau(tau)
+        .with_model(model);
+    let mut t = SerialTracker::new(Arc::clone(chain), config).unwrap();
+    let q0 = samples::PANDA_READY;
+    let start = t.tip_pose(&q0).unwrap().position;
+    let circle = Circle::through(start, 0.05, 4.0).unwrap();
+    run_closed_loop(&mut t, &circle, &q0, RunOptions::new(8.0).with_plant(plant)).unwrap()
+}
+
+#[test]
+fn a_law_that_knows_its_servo_keeps_its_order() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let servo = PlantModel::default().with_servo_gain(0.1);
+    let taus = [0.01, 0.005, 0.0025, 0.001];
+    let knowing = PlantKnowledge::default().with_servo_gain(0.1);
+    let errors: Vec<f64> = taus
+        .iter()
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, knowing, servo).msste)
+        .collect();
+    let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+    eprintln!("ZD-III knowing its servo: {errors:?}, slope {slope:.2}");
+    assert!(slope >= 3.5, "slope {slope}: {errors:?}");
+    assert!(errors[3] < 1e-11, "{errors:?}");
+    // Commanded history alone adds integral action: order 2 (measured in
+    // physics: 1.3e-5 m at 1 ms).
+    let commanded = PlantKnowledge::default().with_history(HistorySource::Commanded);
+    let c: Vec<f64> = [0.002, 0.001]
+        .iter()
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, commanded, servo).msste)
+        .collect();
+    eprintln!("ZD-III with commanded history: {c:?}");
+    assert!(c[1] < 3e-5 && c[1] > 3e-6, "{c:?}");
+    let slope = (c[0] / c[1]).log2();
+    assert!((slope - 2.0).abs() < 0.3, "slope {slope}: {c:?}");
+    // The paper's law on the ideal plant is untouched by the default model.
+    let ideal = run_knowing(
+        &chain,
+        "ZD-III",
+        0.001,
+        PlantKnowledge::default(),
+        PlantModel::default(),
+    );
+    assert!(ideal.msste < 1e-11);
+}
+
+#[test]
+fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let servo = PlantModel::default().with_servo_gain(0.1);
+    let mut results = Vec::new();
+    for kp in [0.12, 0.08] {
+        for history in [HistorySource::Measured, HistorySource::Commanded] {
+            let model = PlantKnowledge::default()
+                .with_servo_gain(kp)
+                .with_history(history);
+            let r = run_knowing(&chain, "ZD-III", 0.001, model, servo);
+            eprintln!(
+                "servo gain known as {kp} (truth 0.1), {history} history: MSSTE {:.3e} m, {}",
+                r.msste, r.verdict
+            );
+            results.push(r);
+        }
+    }
+    // Known 20 % high: the command falls short, a lag is left, far below
+    // the 3.1e-3 m of the law that does not know its servo.
+    assert!(
+        results[0].msste < 1e-4 && results[1].msste < 1e-6,
+        "{}",
+        results[1].msste
+    );
+    // Known 20 % low: every command overshoots by a quarter. Stepping from
+    // the measurement, the loop is lost and the run says so; stepping from
+    // its own targets, the law absorbs it.
+    assert_eq!(results[2].verdict, Verdict::Failed, "{}", results[2].msste);
+    assert!(results[3].msste < 1e-6, "{}", results[3].msste);
+}
+
+#[test]
+fn a_bad_model_is_refused() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let config =
+        TrackerConfig::default().with_model(PlantKnowledge::default().with_servo_gain(0.0));
+    let e = SerialTracker::new(chain, config).unwrap_err().to_string();
+    assert!(e.contains("servo_gain"), "{e}");
+}
+
+#[test]
+fn measurement_noise_is_amplified_by_the_formula_and_less_from_its_own_targets() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let sigma = 1e-5;
+    let noisy = PlantModel::default().with_noise(sigma, 11);
+    let mut out = Vec::new();
+    for name in ["NI", "ZD-III"] {
+        for history in [HistorySource::Measured, HistorySource::Commanded] {
+            let model = PlantKnowledge::default().with_history(history);
+            let r = run_knowing(&chain, name, 0.001, model, noisy);
+            eprintln!(
+                "{name}, {history} history, noise {sigma:e} rad: MSSTE {:.3e} m",
+                r.msste
+            );
+            out.push(r.msste);
+        }
+    }
+    // NI's error stays its lag τv (7.85e-5 m): immune to the noise to first
+    // order. ZD-III's is the noise, amplified by the formula it steps with
+    // (its ideal-plant error is 1e-12 m); stepping from its own targets it
+    // sees about a quarter of it.
+    assert!((out[0] / 7.854e-5 - 1.0).abs() < 0.05, "{out:?}");
+    assert!(out[2] > 1e-6 && out[2] < 1e-4, "{out:?}");
+    assert!(out[3] < out[2] / 3.0, "{out:?}");
+}
