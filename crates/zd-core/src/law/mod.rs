@@ -75,6 +75,8 @@ pub struct Law {
     newton: bool,
     gain: GainReport,
     plant: PlantKnowledge,
+    /// `plant.is_ideal()`, kept: the paper's law takes no detour.
+    ideal: bool,
     /// The target `x*_k` of the last committed step (commanded history),
     /// valid once `has_target`.
     target: Vec<f64>,
@@ -134,6 +136,7 @@ impl Law {
             newton,
             gain,
             plant: PlantKnowledge::default(),
+            ideal: true,
             target: vec![0.0; n],
             has_target: false,
             pending: vec![0.0; n],
@@ -147,6 +150,7 @@ impl Law {
     pub fn with_plant(mut self, plant: PlantKnowledge) -> Result<Self> {
         plant.check()?;
         self.plant = plant;
+        self.ideal = plant.is_ideal();
         Ok(self)
     }
 
@@ -222,12 +226,13 @@ impl Law {
         policy: LimitPolicy,
         next: &mut [f64],
     ) -> Result<usize> {
+        if self.ideal {
+            self.stepper.predict(x_k, tau_xdot, next)?;
+            return apply_limits(policy, limits, next);
+        }
         let base = self.base(x_k);
         self.stepper.predict(base, tau_xdot, next)?;
         let clamped = apply_limits(policy, limits, next)?;
-        if self.plant.is_ideal() {
-            return Ok(clamped);
-        }
         crate::check_length("x_k", x_k, self.pending.len())?;
         self.pending.copy_from_slice(next);
         if let Some(kp) = self.plant.servo_gain.filter(|&kp| kp < 1.0) {
@@ -255,15 +260,16 @@ impl Law {
     /// # Errors
     /// As [`Stepper::commit`].
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
+        if self.ideal {
+            return self.stepper.commit(x_k);
+        }
         if self.plant.history == crate::HistorySource::Commanded && self.has_target {
             self.stepper.commit(&self.target)?;
         } else {
             self.stepper.commit(x_k)?;
         }
-        if !self.plant.is_ideal() {
-            self.target.copy_from_slice(&self.pending);
-            self.has_target = true;
-        }
+        self.target.copy_from_slice(&self.pending);
+        self.has_target = true;
         Ok(())
     }
 
