@@ -471,8 +471,8 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
             "model.servo_gain: \"estimate\" (identifying the gain online) is not implemented yet",
         ),
         (
-            "latency = 2",
-            "model.latency: predicting across a latency is not implemented yet",
+            "latency = -2",
+            "invalid value: integer `-2`, expected usize",
         ),
         ("servo_gain = 1.5", "model.servo_gain = 1.5"),
     ] {
@@ -487,4 +487,29 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
         assert_eq!(code, 2);
         assert!(err.contains(expected), "{edit}: {err}");
     }
+}
+
+#[test]
+fn a_law_that_knows_the_latency_tracks_through_it() {
+    let servo = repo().join("scenarios/panda-servo.toml");
+    let text = std::fs::read_to_string(&servo).unwrap();
+    let late = text
+        .replace("servo_gain = 0.1        # fraction", "# fraction")
+        .replace(
+            "# latency = 0           # steps between",
+            "latency = 2 # steps between",
+        )
+        .replace("# [model]", "[model]")
+        .replace(
+            "# latency = 0           # steps to",
+            "latency = 2 # steps to",
+        );
+    let p = repo().join(format!("scenarios/{}-late.toml", std::process::id()));
+    std::fs::write(&p, &late).unwrap();
+    let (code, v) = run_json(&p.display().to_string());
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(v["plant"], "ideal servo, latency 2 steps");
+    assert_eq!(v["model"], "measured history, latency 2 steps");
+    assert_eq!(code, 0, "{v}");
+    assert!(v["runs"][2]["msste"].as_f64().unwrap() < 1e-11, "{v}");
 }

@@ -188,3 +188,37 @@ fn measurement_noise_is_amplified_by_the_formula_and_less_from_its_own_targets()
     assert!(out[2] > 1e-6 && out[2] < 1e-4, "{out:?}");
     assert!(out[3] < out[2] / 3.0, "{out:?}");
 }
+
+#[test]
+fn a_law_that_knows_the_latency_predicts_across_it() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let taus = [0.01, 0.005, 0.0025, 0.001];
+    for (plant, model) in [
+        (
+            PlantModel::default().with_latency(2),
+            PlantKnowledge::default().with_latency(2),
+        ),
+        (
+            PlantModel::default().with_latency(1).with_servo_gain(0.1),
+            PlantKnowledge::default()
+                .with_latency(1)
+                .with_servo_gain(0.1),
+        ),
+    ] {
+        let blind = run_knowing(&chain, "ZD-III", 0.001, PlantKnowledge::default(), plant);
+        let errors: Vec<f64> = taus
+            .iter()
+            .map(|&tau| run_knowing(&chain, "ZD-III", tau, model, plant).msste)
+            .collect();
+        let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+        eprintln!(
+            "plant {plant}: the paper's law {:.3e} m ({}); knowing it {errors:?}, slope {slope:.2}",
+            blind.msste, blind.verdict
+        );
+        assert!(slope >= 3.5, "{plant}: slope {slope}: {errors:?}");
+        assert!(
+            errors[3] < 1e-10 && blind.msste > 1e4 * errors[3],
+            "{plant}: {errors:?}"
+        );
+    }
+}

@@ -136,8 +136,8 @@ impl PlantSpec {
 }
 
 /// The `[model]` table (docs/real-plants.md): what the law knows of its
-/// plant, `history = "measured" | "commanded"` and a first-order servo's
-/// `servo_gain`.
+/// plant, `history = "measured" | "commanded"`, a first-order servo's
+/// `servo_gain` and the `latency` in steps to predict across.
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
@@ -145,8 +145,8 @@ pub struct ModelSpec {
     pub history: Option<String>,
     /// The servo's fraction of the gap closed per step.
     pub servo_gain: Option<toml::Value>,
-    /// Steps of latency to predict across (not implemented yet: refused).
-    pub latency: Option<toml::Value>,
+    /// Steps of latency to predict across.
+    pub latency: Option<usize>,
 }
 
 impl ModelSpec {
@@ -164,9 +164,7 @@ impl ModelSpec {
             ),
             Some(other) => bail!("model.servo_gain: expected a number in (0, 1], got {other}"),
         }
-        if self.latency.is_some() {
-            bail!("model.latency: predicting across a latency is not implemented yet");
-        }
+        m = m.with_latency(self.latency.unwrap_or(0));
         m.check().map_err(|e| anyhow!("model.{e}"))?;
         Ok(m)
     }

@@ -321,7 +321,10 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
     let mut plant = PlantState::new(options.plant, theta0, tau)?;
-    let exact = options.plant.measures_exactly();
+    // The step's own errors are the true ones only for an exact measurement
+    // and a law that steps from it (no latency to predict across).
+    let lead = tracker.lead_steps();
+    let exact = options.plant.measures_exactly() && lead == 0;
     let mut measured = theta0.to_vec();
     let mut next = vec![0.0; n];
     let mut durations = Vec::with_capacity(steps);
@@ -331,10 +334,11 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         let t = k as f64 * tau;
         let desired = path.sample(t);
         plant.measure(&mut measured);
+        let ahead = (lead > 0).then(|| path.sample((k + lead) as f64 * tau));
         let row = if k < steps {
             let start = Instant::now();
             let info = tracker
-                .step(&desired, &measured, &mut next)
+                .step(ahead.as_ref().unwrap_or(&desired), &measured, &mut next)
                 .map_err(|e| at_step(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
             acc.update(k, &info);

@@ -36,8 +36,7 @@ impl Servo {
     }
 }
 
-/// Most steps of latency a plant model takes.
-pub const MAX_LATENCY: usize = 10_000;
+pub use zd_core::MAX_LATENCY;
 
 /// A simulated plant: a servo, a latency, and how the inputs are measured.
 /// The default is the ideal plant, which every number of the paper's
@@ -160,7 +159,11 @@ impl std::fmt::Display for PlantModel {
             Servo::TimeConstant(t) => parts.push(format!("servo time constant {t} s")),
         }
         if self.latency > 0 {
-            parts.push(format!("latency {} steps", self.latency));
+            parts.push(format!(
+                "latency {} step{}",
+                self.latency,
+                if self.latency == 1 { "" } else { "s" }
+            ));
         }
         if self.noise_sigma > 0.0 {
             parts.push(format!("noise {:e} (seed {})", self.noise_sigma, self.seed));

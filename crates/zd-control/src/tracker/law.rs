@@ -110,6 +110,17 @@ impl Law {
         &self.algorithm
     }
 
+    /// Steps of latency the law predicts across (0 without).
+    pub fn lead(&self) -> usize {
+        self.core.lead()
+    }
+
+    /// The state the next command will act on (see
+    /// [`zd_core::Law::predict_state`]).
+    pub fn predict_state(&self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
+        Ok(self.core.predict_state(x_k, out)?)
+    }
+
     /// Where the gain sits in the stability analysis.
     pub fn gain_report(&self) -> GainReport {
         self.core.gain_report()

@@ -50,6 +50,11 @@ pub trait Tracker {
     fn tip_pose(&mut self, x: &[f64]) -> Result<Measured>;
     /// Counters so far.
     fn stats(&self) -> TrackerStats;
+    /// How many steps ahead the desired sample handed to [`Tracker::step`]
+    /// must be: the latency in the law's model of its plant (0 by default).
+    fn lead_steps(&self) -> usize {
+        0
+    }
     /// Where the gain sits in the formula's stability analysis.
     fn gain_report(&self) -> GainReport;
     /// A note when the tracker follows its task only in the least-squares

@@ -188,6 +188,8 @@ pub struct ZdTracker<P> {
     e: [f64; 6],
     u: [f64; 6],
     xdot: Vec<f64>,
+    /// The state a command will act on, with latency in the law's model.
+    predicted: Vec<f64>,
     stats: TrackerStats,
 }
 
@@ -235,6 +237,7 @@ impl<P: Plant> ZdTracker<P> {
             e: [0.0; 6],
             u: [0.0; 6],
             xdot: vec![0.0; n],
+            predicted: vec![0.0; n],
             stats: TrackerStats::new(),
         })
     }
@@ -281,6 +284,11 @@ impl<P: Plant> ZdTracker<P> {
     /// One real-time update: from the desired sample at `t_k` and the
     /// measured input `x_k`, writes `x_{k+1}` into `x_next`.
     ///
+    /// With a latency of `L` steps in the law's model
+    /// ([`LawConfig::model`]), give the desired sample at `t_{k+L}`
+    /// ([`Tracker::lead_steps`]): the law steps from the state its command
+    /// will act on, predicted from `x_k` and the commands in flight.
+    ///
     /// # Errors
     /// [`zd_core::InputError::DimensionMismatch`] / [`zd_core::InputError::NotFinite`] for
     /// bad inputs, the plant's limit error under [`LimitPolicy::Error`], and
@@ -293,8 +301,27 @@ impl<P: Plant> ZdTracker<P> {
         x_next: &mut [f64],
     ) -> Result<StepInfo> {
         self.check_io(x_k, x_next)?;
-        let measured = self.plant.measure(x_k)?;
-        self.update_from(desired, x_k, &measured, x_next)
+        if self.law.lead() == 0 {
+            let measured = self.plant.measure(x_k)?;
+            return self.update_from(desired, x_k, &measured, x_next);
+        }
+        let mut predicted = std::mem::take(&mut self.predicted);
+        let result = self.step_predicted(desired, x_k, &mut predicted, x_next);
+        self.predicted = predicted;
+        result
+    }
+
+    /// [`ZdTracker::step`] from the state predicted across the latency.
+    fn step_predicted(
+        &mut self,
+        desired: &PathSample,
+        x_k: &[f64],
+        predicted: &mut [f64],
+        x_next: &mut [f64],
+    ) -> Result<StepInfo> {
+        self.law.predict_state(x_k, predicted)?;
+        let measured = self.plant.measure(predicted)?;
+        self.update_from(desired, predicted, &measured, x_next)
     }
 
     /// Checks the lengths of `x_k` and `x_next` and that `x_k` is finite.
@@ -372,6 +399,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     }
     fn stats(&self) -> TrackerStats {
         self.stats
+    }
+    fn lead_steps(&self) -> usize {
+        self.law.lead()
     }
     fn gain_report(&self) -> GainReport {
         self.law.gain_report()

@@ -10,7 +10,7 @@ mod gain;
 mod plant;
 
 pub use gain::GainReport;
-pub use plant::PlantKnowledge;
+pub use plant::{PlantKnowledge, MAX_LATENCY};
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -83,6 +83,13 @@ pub struct Law {
     has_target: bool,
     /// The target of the step being taken, stored by [`Law::commit`].
     pending: Vec<f64>,
+    /// The last `latency` commands, oldest at `head` (valid once
+    /// `in_flight_set`; before, the plant holds its start).
+    in_flight: Vec<Vec<f64>>,
+    head: usize,
+    in_flight_set: bool,
+    /// The command of the step being taken.
+    pending_command: Vec<f64>,
 }
 
 impl Law {
@@ -140,6 +147,10 @@ impl Law {
             target: vec![0.0; n],
             has_target: false,
             pending: vec![0.0; n],
+            in_flight: Vec::new(),
+            head: 0,
+            in_flight_set: false,
+            pending_command: vec![0.0; n],
         }
     }
 
@@ -151,7 +162,39 @@ impl Law {
         plant.check()?;
         self.plant = plant;
         self.ideal = plant.is_ideal();
+        self.in_flight = vec![vec![0.0; self.pending.len()]; plant.latency];
         Ok(self)
+    }
+
+    /// Steps of latency the law predicts across: a caller hands it the
+    /// desired sample this many steps ahead.
+    pub fn lead(&self) -> usize {
+        self.plant.latency
+    }
+
+    /// The state the next command will act on, into `out`: the measured
+    /// `x_k` moved by the known servo through the commands still in flight
+    /// (`x_k` itself without latency). Changes nothing.
+    ///
+    /// # Errors
+    /// [`crate::InputError::DimensionMismatch`] for wrong lengths.
+    pub fn predict_state(&self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
+        crate::check_length("x_k", x_k, self.pending.len())?;
+        crate::check_length("predicted state", out, self.pending.len())?;
+        out.copy_from_slice(x_k);
+        let kp = self.plant.servo_gain.unwrap_or(1.0);
+        let l = self.in_flight.len();
+        for j in 0..l {
+            let c: &[f64] = if self.in_flight_set {
+                &self.in_flight[(self.head + j) % l]
+            } else {
+                x_k
+            };
+            for (o, ci) in out.iter_mut().zip(c) {
+                *o = if kp == 1.0 { *ci } else { *o + kp * (ci - *o) };
+            }
+        }
+        Ok(())
     }
 
     /// What it knows of its plant.
@@ -241,6 +284,7 @@ impl Law {
             }
             crate::error::check_next(next)?;
         }
+        self.pending_command.copy_from_slice(next);
         Ok(clamped)
     }
 
@@ -270,6 +314,18 @@ impl Law {
         }
         self.target.copy_from_slice(&self.pending);
         self.has_target = true;
+        let l = self.in_flight.len();
+        if l > 0 {
+            if !self.in_flight_set {
+                // Until now the plant held its start, the first state stepped from.
+                self.in_flight
+                    .iter_mut()
+                    .for_each(|c| c.copy_from_slice(x_k));
+                self.in_flight_set = true;
+            }
+            self.in_flight[self.head].copy_from_slice(&self.pending_command);
+            self.head = (self.head + 1) % l;
+        }
         Ok(())
     }
 
@@ -277,6 +333,8 @@ impl Law {
     pub fn reset(&mut self) {
         self.stepper.reset();
         self.has_target = false;
+        self.in_flight_set = false;
+        self.head = 0;
     }
 }
 

@@ -28,7 +28,15 @@ pub struct PlantKnowledge {
     /// which such a servo moves exactly to the target `x*_{k+1}`. `None`:
     /// the plant reaches each command.
     pub servo_gain: Option<f64>,
+    /// Steps between a command and the servo acting on it: the law then
+    /// predicts the state the command will act on (the measurement moved
+    /// by the servo through the commands still in flight) and steps from
+    /// there, toward the desired sample `latency` steps ahead.
+    pub latency: usize,
 }
+
+/// Most steps of latency a plant (or a law's model of one) may have.
+pub const MAX_LATENCY: usize = 10_000;
 
 /// `measured history` or `commanded history`, with `, servo gain 0.1`
 /// when it makes up for a servo.
@@ -37,6 +45,10 @@ impl core::fmt::Display for PlantKnowledge {
         write!(f, "{} history", self.history)?;
         if let Some(kp) = self.servo_gain {
             write!(f, ", servo gain {kp}")?;
+        }
+        if self.latency > 0 {
+            let s = if self.latency == 1 { "" } else { "s" };
+            write!(f, ", latency {} step{s}", self.latency)?;
         }
         Ok(())
     }
@@ -57,16 +69,31 @@ impl PlantKnowledge {
         self
     }
 
-    /// Whether the law is the paper's (measured history, no servo).
+    /// With this many steps of latency to predict across.
+    #[must_use]
+    pub fn with_latency(mut self, latency: usize) -> Self {
+        self.latency = latency;
+        self
+    }
+
+    /// Whether the law is the paper's (measured history, no servo, no latency).
     pub fn is_ideal(&self) -> bool {
         *self == Self::default()
     }
 
-    /// Checks the servo gain.
+    /// Checks the servo gain and the latency.
     ///
     /// # Errors
-    /// [`InputError::InvalidParameter`] for a gain outside `(0, 1]`.
+    /// [`InputError::InvalidParameter`] for a gain outside `(0, 1]` or a
+    /// latency above [`MAX_LATENCY`].
     pub fn check(&self) -> Result<()> {
+        if self.latency > MAX_LATENCY {
+            return Err(CoreError::Input(InputError::InvalidParameter {
+                what: "latency",
+                value: self.latency as f64,
+                reason: "more steps than MAX_LATENCY (10000)",
+            }));
+        }
         match self.servo_gain {
             Some(kp) if !(kp > 0.0 && kp <= 1.0) => {
                 Err(CoreError::Input(InputError::InvalidParameter {
