@@ -391,14 +391,14 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
 }
 
 /// The position and orientation errors, and the effector position, at the
-/// true input `x`.
+/// true input `x` (one forward kinematics).
 fn true_errors<T: Tracker + ?Sized>(
     tracker: &mut T,
     x: &[f64],
     desired: &PathSample,
 ) -> Result<(f64, f64, Vector3<f64>)> {
-    let (p, o) = tracker.task_error(x, desired)?;
-    Ok((p, o, tracker.tip_pose(x)?.position))
+    let (m, p, o) = tracker.pose_and_error(x, desired)?;
+    Ok((p, o, m.position))
 }
 
 /// The summary once the loop is done (verdict included).

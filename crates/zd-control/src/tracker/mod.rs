@@ -48,6 +48,17 @@ pub trait Tracker {
     /// # Errors
     /// Kinematics errors.
     fn tip_pose(&mut self, x: &[f64]) -> Result<Measured>;
+    /// The effector's pose at input `x` with the task error there (what a
+    /// runner judges a true input by): [`Tracker::tip_pose`] and
+    /// [`Tracker::task_error`] at once, which a tracker may do with one
+    /// forward kinematics.
+    ///
+    /// # Errors
+    /// Kinematics errors.
+    fn pose_and_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(Measured, f64, f64)> {
+        let (p, o) = self.task_error(x, desired)?;
+        Ok((self.tip_pose(x)?, p, o))
+    }
     /// Counters so far.
     fn stats(&self) -> TrackerStats;
     /// How many steps ahead the desired sample handed to [`Tracker::step`]

@@ -274,11 +274,26 @@ impl<P: Plant> ZdTracker<P> {
     /// # Errors
     /// As [`Plant::pose_at`].
     pub fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
+        let (_, p, o) = self.pose_and_error(x, desired)?;
+        Ok((p, o))
+    }
+
+    /// The effector's pose at input `x` and the task error there, from one
+    /// forward kinematics.
+    ///
+    /// # Errors
+    /// As [`Plant::pose_at`].
+    pub fn pose_and_error(
+        &mut self,
+        x: &[f64],
+        desired: &PathSample,
+    ) -> Result<(Measured, f64, f64)> {
         let m = self.plant.pose_at(x)?;
         let mut e = [0.0; 6];
-        Ok(self
+        let (p, o) = self
             .law
-            .task_error(&m.position, &m.rotation, desired, &mut e))
+            .task_error(&m.position, &m.rotation, desired, &mut e);
+        Ok((m, p, o))
     }
 
     /// One real-time update: from the desired sample at `t_k` and the
@@ -396,6 +411,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     }
     fn tip_pose(&mut self, x: &[f64]) -> Result<Measured> {
         ZdTracker::tip_pose(self, x)
+    }
+    fn pose_and_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(Measured, f64, f64)> {
+        ZdTracker::pose_and_error(self, x, desired)
     }
     fn stats(&self) -> TrackerStats {
         self.stats

@@ -24,18 +24,9 @@ impl FormulaName {
     /// [`CoreError::NameTooLong`] when `text` is empty or longer than
     /// [`MAX_NAME_LEN`] bytes.
     pub fn new(text: &str) -> Result<Self> {
-        let len = text.len();
-        if len == 0 || len > MAX_NAME_LEN {
-            return Err(CoreError::NameTooLong {
-                len,
-                max: MAX_NAME_LEN,
-            });
-        }
-        let mut bytes = [0; MAX_NAME_LEN];
-        bytes[..len].copy_from_slice(text.as_bytes());
-        Ok(Self {
-            bytes,
-            len: len as u8,
+        Self::from_literal(text).ok_or(CoreError::NameTooLong {
+            len: text.len(),
+            max: MAX_NAME_LEN,
         })
     }
 

@@ -60,20 +60,7 @@ impl Formula {
     /// assert!((g - 0.1 / root).abs() < 1e-14);
     /// ```
     pub fn noise_gain(&self, h: f64, history: HistorySource) -> Result<f64> {
-        if self.spectral_radius(h)? >= 1.0 {
-            return Err(self
-                .analyze()?
-                .check_gain(h)
-                .err()
-                .unwrap_or(CoreError::UnstableGain {
-                    h,
-                    hi: 0.0,
-                    formula: *self.label(),
-                }));
-        }
-        let (a, b, d) = self.noise_recursion(h, history);
-        let p = lyapunov_sum(&a, &b, d)?;
-        Ok(libm::sqrt(p))
+        self.analyze()?.noise_gain(h, history)
     }
 
     /// The recursion `s_{k+1} = A s_k + B w_k` with the state
@@ -118,12 +105,15 @@ impl Formula {
 }
 
 impl Analysis {
-    /// [`Formula::noise_gain`] of the analysed formula.
+    /// [`Formula::noise_gain`] of the analysed formula, from its stable
+    /// gain range.
     ///
     /// # Errors
     /// As [`Formula::noise_gain`].
     pub fn noise_gain(&self, h: f64, history: HistorySource) -> Result<f64> {
-        self.formula().noise_gain(h, history)
+        self.check_gain(h)?;
+        let (a, b, d) = self.formula().noise_recursion(h, history);
+        Ok(libm::sqrt(lyapunov_sum(&a, &b, d)?))
     }
 }
 
