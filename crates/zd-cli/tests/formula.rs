@@ -144,6 +144,68 @@ fn design_reproduces_the_catalogue_entry_it_names() {
 }
 
 #[test]
+fn design_minimizes_the_noise_gain_at_a_gain() {
+    let args = |history: &'static str| {
+        [
+            "formula",
+            "design",
+            "--instants",
+            "6",
+            "--order",
+            "3",
+            "--minimize",
+            "noise-gain",
+            "--h",
+            "0.1",
+            "--history",
+            history,
+            "--json",
+        ]
+    };
+    let v = json(&args("measured"));
+    assert_eq!(v["provenance"]["objective"], "noise-gain");
+    assert!(v["order"].as_u64().unwrap() >= 3);
+    let coeffs: Vec<String> = v["coefficients"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap().to_owned())
+        .collect();
+    // The reported objective is the designed formula's own noise gain, as
+    // `zd formula analyze` reports it, and below ZD-III's at the same h.
+    let own = json(&[
+        "formula",
+        "analyze",
+        "--coeffs",
+        &coeffs.join(","),
+        "--h",
+        "0.1",
+        "--json",
+    ]);
+    assert_eq!(v["objective_value"], own["noise_gain"]);
+    let zd3 = json(&[
+        "formula", "analyze", "--name", "ZD-III", "--h", "0.1", "--json",
+    ]);
+    assert!(v["objective_value"].as_f64().unwrap() < zd3["noise_gain"].as_f64().unwrap());
+    let c = json(&args("commanded"));
+    assert!(c["objective_value"].as_f64().unwrap() < zd3["noise_gain_commanded"].as_f64().unwrap());
+    // A maximised objective is not minimised.
+    let out = zd(&[
+        "formula",
+        "design",
+        "--instants",
+        "5",
+        "--order",
+        "3",
+        "--minimize",
+        "radius",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("--minimize"), "{err}");
+}
+
+#[test]
 fn family_scan_finds_the_zero_stable_interval() {
     let out = zd(&[
         "formula",

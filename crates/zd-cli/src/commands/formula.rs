@@ -32,9 +32,19 @@ pub struct DesignArgs {
     /// Derivative precision p (the formula's error is O(tau^p)).
     #[arg(long)]
     order: usize,
-    /// gain-range (maximise h_max) or radius (minimise the best spectral radius).
+    /// gain-range (maximise h_max), radius (minimise the best spectral
+    /// radius) or noise-gain (minimise the noise gain at --h).
     #[arg(long, default_value = "gain-range")]
     objective: String,
+    /// Same as --objective noise-gain (`--minimize noise-gain`).
+    #[arg(long, value_name = "OBJECTIVE")]
+    minimize: Option<String>,
+    /// The gain at which the noise gain is judged.
+    #[arg(long, default_value_t = 0.1)]
+    h: f64,
+    /// measured or commanded: the history the noise gain is judged with.
+    #[arg(long, default_value = "measured")]
+    history: String,
     /// Seed of the search.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -334,22 +344,46 @@ struct Provenance {
     command: String,
 }
 
-fn design(args: DesignArgs) -> Result<()> {
-    use zd_core::formula::design::{design, DesignRequest, Objective};
-    let objective = Objective::parse(&args.objective).ok_or_else(|| {
-        anyhow::anyhow!(
-            "--objective: {:?} is not one of gain-range, radius",
-            args.objective
-        )
+/// The objective from `--objective`, or from `--minimize` (which names one
+/// to minimise: only `noise-gain` is).
+fn design_objective(args: &DesignArgs) -> Result<zd_core::formula::design::Objective> {
+    use zd_core::formula::design::Objective;
+    let (flag, name) = match &args.minimize {
+        Some(name) => ("--minimize", name),
+        None => ("--objective", &args.objective),
+    };
+    let objective = Objective::parse(name).ok_or_else(|| {
+        anyhow::anyhow!("{flag}: {name:?} is not one of gain-range, radius, noise-gain")
     })?;
+    if args.minimize.is_some() && !objective.minimizes() {
+        anyhow::bail!("--minimize: {name:?} is maximised; use --objective {name}");
+    }
+    Ok(objective)
+}
+
+fn design(args: DesignArgs) -> Result<()> {
+    use zd_core::formula::design::{design, DesignRequest};
+    let objective = design_objective(&args)?;
+    let history: zd_core::HistorySource = args
+        .history
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--history: {e}"))?;
     let mut req = DesignRequest::new(args.instants, args.order, objective, args.seed);
     req.max_parasitic = args.max_parasitic;
+    req.h = args.h;
+    req.history = history;
     let d = design(&req)?;
-    let command =
-        format!(
+    let mut command = format!(
         "zd formula design --instants {} --order {} --objective {} --seed {} --max-parasitic {}",
-        args.instants, args.order, objective.name(), args.seed, args.max_parasitic
+        args.instants,
+        args.order,
+        objective.name(),
+        args.seed,
+        args.max_parasitic
     );
+    if objective.minimizes() {
+        command.push_str(&format!(" --h {} --history {history}", args.h));
+    }
     let report = DesignReport {
         formula: FormulaReport::new(&d.formula)?,
         objective: objective.name(),

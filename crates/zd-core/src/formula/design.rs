@@ -15,6 +15,8 @@ use alloc::vec::Vec;
 use num_traits::{One, Zero};
 
 use super::analysis::CharPoly;
+use super::noise::noise_gain_of;
+use super::HistorySource;
 use super::{Formula, MAX_INSTANTS};
 use crate::rational::{self, Rational};
 use crate::{CoreError, Result};
@@ -26,14 +28,18 @@ pub enum Objective {
     GainRange,
     /// `1 − ρ_min`, with `ρ_min` the smallest spectral radius reachable for some `h`.
     Radius,
+    /// The smallest noise gain ([`Formula::noise_gain`]) at the request's
+    /// `h` and history source, among members stable at that `h`.
+    NoiseGain,
 }
 
 impl Objective {
-    /// `gain-range` or `radius`.
+    /// `gain-range`, `radius` or `noise-gain`.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "gain-range" => Some(Objective::GainRange),
             "radius" => Some(Objective::Radius),
+            "noise-gain" => Some(Objective::NoiseGain),
             _ => None,
         }
     }
@@ -43,6 +49,31 @@ impl Objective {
         match self {
             Objective::GainRange => "gain-range",
             Objective::Radius => "radius",
+            Objective::NoiseGain => "noise-gain",
+        }
+    }
+
+    /// Whether a smaller value is better (the noise gain); the search
+    /// maximises the score `1/(1 + g)` then.
+    pub fn minimizes(self) -> bool {
+        self == Objective::NoiseGain
+    }
+
+    /// The score the search maximises for an objective value.
+    fn score_of(self, value: f64) -> f64 {
+        if self.minimizes() {
+            1.0 / (1.0 + value)
+        } else {
+            value
+        }
+    }
+
+    /// The objective value of a score.
+    fn value_of(self, score: f64) -> f64 {
+        if self.minimizes() {
+            1.0 / score - 1.0
+        } else {
+            score
         }
     }
 }
@@ -154,6 +185,20 @@ impl Family {
     /// # Errors
     /// Root-finding failures.
     pub fn evaluate(&self, t: &[f64], with_radius: bool) -> Result<MemberStats> {
+        self.evaluate_for(t, with_radius, None)
+    }
+
+    /// [`Family::evaluate`], and with `noise = Some((h, history))` the
+    /// member's noise gain there (∞ when the law is not stable at `h`).
+    ///
+    /// # Errors
+    /// Root-finding failures.
+    pub fn evaluate_for(
+        &self,
+        t: &[f64],
+        with_radius: bool,
+        noise: Option<(f64, HistorySource)>,
+    ) -> Result<MemberStats> {
         let a = self.member_f64(t);
         let cp = CharPoly::new(&a[..self.instants]);
         if a[0] == 0.0 || !a[0].is_finite() {
@@ -166,11 +211,18 @@ impl Family {
             (true, Some(r)) => cp.minimise_radius(r)?.1,
             _ => 1.0,
         };
+        let noise_gain = match noise {
+            Some((h, history)) if cp.spectral_radius(h)? < 1.0 - 1e-9 => {
+                noise_gain_of(&a[..self.instants], h, history).unwrap_or(f64::INFINITY)
+            }
+            _ => f64::INFINITY,
+        };
         Ok(MemberStats {
             zero_stable: v.zero_stable,
             max_parasitic_modulus: v.max_parasitic_modulus,
             h_max: range.map_or(0.0, |r| r.hi),
             rho_min,
+            noise_gain,
         })
     }
 }
@@ -186,6 +238,8 @@ pub struct MemberStats {
     pub h_max: f64,
     /// Smallest reachable spectral radius (1 if not computed or none).
     pub rho_min: f64,
+    /// Noise gain at the asked `h` (∞ if not asked for or unstable there).
+    pub noise_gain: f64,
 }
 
 impl MemberStats {
@@ -195,6 +249,7 @@ impl MemberStats {
             max_parasitic_modulus: f64::INFINITY,
             h_max: 0.0,
             rho_min: 1.0,
+            noise_gain: f64::INFINITY,
         }
     }
 
@@ -206,13 +261,19 @@ impl MemberStats {
         if !self.max_parasitic_modulus.is_finite() {
             return -1e6;
         }
-        if !self.zero_stable || excess > 0.0 || self.h_max <= 0.0 {
-            return -10.0 - excess.max(0.0) - if self.h_max <= 0.0 { 1.0 } else { 0.0 };
+        let unusable = if objective == Objective::NoiseGain {
+            !self.noise_gain.is_finite()
+        } else {
+            self.h_max <= 0.0
+        };
+        if !self.zero_stable || excess > 0.0 || unusable {
+            return -10.0 - excess.max(0.0) - if unusable { 1.0 } else { 0.0 };
         }
-        match objective {
+        objective.score_of(match objective {
             Objective::GainRange => self.h_max,
             Objective::Radius => 1.0 - self.rho_min,
-        }
+            Objective::NoiseGain => self.noise_gain,
+        })
     }
 }
 
@@ -234,6 +295,10 @@ pub struct DesignRequest {
     pub samples: usize,
     /// Largest common denominator tried when rounding the winner.
     pub max_denominator: i128,
+    /// The gain at which [`Objective::NoiseGain`] is judged (default 0.1).
+    pub h: f64,
+    /// The history source [`Objective::NoiseGain`] is judged with.
+    pub history: HistorySource,
 }
 
 impl DesignRequest {
@@ -247,6 +312,8 @@ impl DesignRequest {
             max_parasitic: 0.99,
             samples: 3000,
             max_denominator: 400,
+            h: 0.1,
+            history: HistorySource::Measured,
         }
     }
 }
@@ -258,9 +325,10 @@ pub struct Design {
     pub formula: Formula,
     /// Its free parameters (exact).
     pub parameters: Vec<Rational>,
-    /// The objective of the rounded formula (from its exact coefficients).
+    /// The objective of the rounded formula (from its exact coefficients):
+    /// `h_max`, `1 − ρ_min` or the noise gain.
     pub objective_value: f64,
-    /// The best objective the float search reached.
+    /// The best objective the float search reached (same units).
     pub search_value: f64,
     /// Objective evaluations made.
     pub evaluations: usize,
@@ -289,19 +357,35 @@ pub fn design(req: &DesignRequest) -> Result<Design> {
         }));
     }
     let radius = req.objective == Objective::Radius;
+    let noise = if req.objective == Objective::NoiseGain {
+        if !(req.h.is_finite() && req.h > 0.0) {
+            return Err(CoreError::Input(crate::InputError::InvalidParameter {
+                what: "h",
+                value: req.h,
+                reason: "the noise gain is judged at a finite positive gain",
+            }));
+        }
+        Some((req.h, req.history))
+    } else {
+        None
+    };
     let mut evaluations = 0usize;
     let (best, best_t) = {
         let mut score = |t: &[f64]| -> Result<f64> {
             evaluations += 1;
             Ok(family
-                .evaluate(t, radius)?
+                .evaluate_for(t, radius, noise)?
                 .score(req.objective, req.max_parasitic))
         };
         search(&family, req, &mut score)?
     };
     if best <= -10.0 {
         return Err(CoreError::DesignInfeasible {
-            reason: "no 0-stable member with a stable gain range was found (within the parasitic-root bound)",
+            reason: if noise.is_some() {
+                "no 0-stable member stable at the asked h was found (within the parasitic-root bound)"
+            } else {
+                "no 0-stable member with a stable gain range was found (within the parasitic-root bound)"
+            },
         });
     }
     round_exactly(&family, req, &best_t, best, evaluations)
@@ -409,30 +493,43 @@ fn round_exactly(
         if !a.zero_stable() || a.max_parasitic_modulus() > req.max_parasitic {
             continue;
         }
-        let Some(range) = a.gain_range().filter(|r| r.lo == 0.0) else {
+        let Some(value) = exact_value(&a, req) else {
             continue;
         };
-        let value = match req.objective {
-            Objective::GainRange => range.hi,
-            Objective::Radius => 1.0 - a.best_gain().map_or(1.0, |b| b.1),
-        };
+        let score = req.objective.score_of(value);
         let candidate = Design {
             formula,
             parameters: t,
             objective_value: value,
-            search_value: best,
+            search_value: req.objective.value_of(best),
             evaluations,
         };
-        if value >= best - 0.005 * best.abs() {
+        if score >= best - 0.005 * best.abs() {
             return Ok(candidate);
         }
-        if value >= 0.9 * best && fallback.as_ref().is_none_or(|f| value > f.objective_value) {
+        let better = |f: &Design| score > req.objective.score_of(f.objective_value);
+        if score >= 0.9 * best && fallback.as_ref().is_none_or(better) {
             fallback = Some(candidate);
         }
     }
     fallback.ok_or(CoreError::DesignInfeasible {
         reason: "the best member found has no small-denominator rounding that keeps its objective",
     })
+}
+
+/// The objective of an exactly analysed member, or `None` when it has no
+/// stable gain range from 0 (no stable `h` for the noise gain).
+fn exact_value(a: &super::Analysis, req: &DesignRequest) -> Option<f64> {
+    match req.objective {
+        Objective::NoiseGain => a.noise_gain(req.h, req.history).ok(),
+        objective => {
+            let range = a.gain_range().filter(|r| r.lo == 0.0)?;
+            Some(match objective {
+                Objective::Radius => 1.0 - a.best_gain().map_or(1.0, |b| b.1),
+                _ => range.hi,
+            })
+        }
+    }
 }
 
 /// Exact Gaussian elimination on the leading `k × k` block of `v` (rows
@@ -613,5 +710,34 @@ mod search_tests {
             best < 0.9284,
             "better than the 2018 formula's 0.9284: {best}"
         );
+    }
+
+    #[test]
+    fn noise_gain_design_keeps_the_order_and_beats_the_2018_formula() {
+        let zd3 = catalogue("lzlm-2018").unwrap();
+        let reference = zd3.noise_gain(0.1, HistorySource::Measured).unwrap();
+        let mut req = DesignRequest::new(6, 3, Objective::NoiseGain, 1);
+        req.samples = 300;
+        let d = design(&req).unwrap();
+        assert!(d.formula.order() >= 3);
+        // The reported value is the exact formula's own noise gain.
+        let own = d.formula.noise_gain(0.1, HistorySource::Measured).unwrap();
+        assert_eq!(d.objective_value, own);
+        assert!(own < 0.6 * reference, "{own} vs ZD-III's {reference}");
+        // Commanded history is judged as asked.
+        req.history = HistorySource::Commanded;
+        let c = design(&req).unwrap();
+        let own = c.formula.noise_gain(0.1, HistorySource::Commanded).unwrap();
+        assert_eq!(c.objective_value, own);
+        assert!(own < zd3.noise_gain(0.1, HistorySource::Commanded).unwrap());
+        // A gain it cannot judge at is refused.
+        req.h = -1.0;
+        assert!(matches!(
+            design(&req),
+            Err(CoreError::Input(crate::InputError::InvalidParameter {
+                what: "h",
+                ..
+            }))
+        ));
     }
 }

@@ -62,46 +62,6 @@ impl Formula {
     pub fn noise_gain(&self, h: f64, history: HistorySource) -> Result<f64> {
         self.analyze()?.noise_gain(h, history)
     }
-
-    /// The recursion `s_{k+1} = A s_k + B w_k` with the state
-    /// `s_k = [θ_k, …, θ_{k+2−N}, w_{k−1}, …, w_{k+2−N}]` and its size.
-    fn noise_recursion(
-        &self,
-        h: f64,
-        history: HistorySource,
-    ) -> ([[f64; DIM]; DIM], [f64; DIM], usize) {
-        let n = self.instants();
-        let (past, d) = (n - 1, 2 * n - 3);
-        let a0 = self.coefficient_f64(0);
-        // c_i: the weight of x_{k+1−i}; the feedback −h·y_k joins a_1.
-        let c = |i: usize| self.coefficient_f64(i) + if i == 1 { h } else { 0.0 };
-        let mut a = [[0.0; DIM]; DIM];
-        let mut b = [0.0; DIM];
-        for i in 1..=past {
-            a[0][i - 1] = -c(i) / a0;
-        }
-        match history {
-            HistorySource::Measured => {
-                b[0] = -c(1) / a0;
-                for i in 2..=past {
-                    // w_{k+1−i} sits at index past + i − 2.
-                    a[0][past + i - 2] = -c(i) / a0;
-                }
-            }
-            HistorySource::Commanded => b[0] = -h / a0,
-        }
-        // Shift the past values down by one.
-        for i in 1..past {
-            a[i][i - 1] = 1.0;
-        }
-        if past >= 2 {
-            b[past] = 1.0; // w_k becomes the newest past noise value
-            for j in 1..past - 1 {
-                a[past + j][past + j - 1] = 1.0;
-            }
-        }
-        (a, b, d)
-    }
 }
 
 impl Analysis {
@@ -112,9 +72,64 @@ impl Analysis {
     /// As [`Formula::noise_gain`].
     pub fn noise_gain(&self, h: f64, history: HistorySource) -> Result<f64> {
         self.check_gain(h)?;
-        let (a, b, d) = self.formula().noise_recursion(h, history);
-        Ok(libm::sqrt(lyapunov_sum(&a, &b, d)?))
+        let f = self.formula();
+        let mut c = [0.0; MAX_INSTANTS];
+        for (i, ci) in c.iter_mut().enumerate().take(f.instants()) {
+            *ci = f.coefficient_f64(i);
+        }
+        noise_gain_of(&c[..f.instants()], h, history)
     }
+}
+
+/// The noise gain of the law over coefficients `a_0 … a_{N−1}` (given in
+/// `f64`) at `h`, for a caller that has checked the recursion is stable
+/// there (a formula family's search, or [`Analysis::noise_gain`]).
+///
+/// # Errors
+/// [`CoreError::Diverged`] when the Lyapunov sum is not finite.
+pub(crate) fn noise_gain_of(coeffs: &[f64], h: f64, history: HistorySource) -> Result<f64> {
+    let (a, b, d) = noise_recursion(coeffs, h, history);
+    Ok(libm::sqrt(lyapunov_sum(&a, &b, d)?))
+}
+
+/// The recursion `s_{k+1} = A s_k + B w_k` with the state
+/// `s_k = [θ_k, …, θ_{k+2−N}, w_{k−1}, …, w_{k+2−N}]` and its size.
+fn noise_recursion(
+    coeffs: &[f64],
+    h: f64,
+    history: HistorySource,
+) -> ([[f64; DIM]; DIM], [f64; DIM], usize) {
+    let n = coeffs.len();
+    let (past, d) = (n - 1, 2 * n - 3);
+    let a0 = coeffs[0];
+    // c_i: the weight of x_{k+1−i}; the feedback −h·y_k joins a_1.
+    let c = |i: usize| coeffs[i] + if i == 1 { h } else { 0.0 };
+    let mut a = [[0.0; DIM]; DIM];
+    let mut b = [0.0; DIM];
+    for i in 1..=past {
+        a[0][i - 1] = -c(i) / a0;
+    }
+    match history {
+        HistorySource::Measured => {
+            b[0] = -c(1) / a0;
+            for i in 2..=past {
+                // w_{k+1−i} sits at index past + i − 2.
+                a[0][past + i - 2] = -c(i) / a0;
+            }
+        }
+        HistorySource::Commanded => b[0] = -h / a0,
+    }
+    // Shift the past values down by one.
+    for i in 1..past {
+        a[i][i - 1] = 1.0;
+    }
+    if past >= 2 {
+        b[past] = 1.0; // w_k becomes the newest past noise value
+        for j in 1..past - 1 {
+            a[past + j][past + j - 1] = 1.0;
+        }
+    }
+    (a, b, d)
 }
 
 /// `P_00` of `P = Σ_{j≥0} A^j B Bᵀ (Aᵀ)^j` by doubling:
