@@ -467,8 +467,16 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
             "model.history: unknown history \"guess\": expected one of measured, commanded",
         ),
         (
-            "servo_gain = \"estimate\"",
-            "model.servo_gain: \"estimate\" (identifying the gain online) is not implemented yet",
+            "estimate_window = 20",
+            "model.estimate_window: only with servo_gain = \"estimate\"",
+        ),
+        (
+            "servo_gain = \"estimate\"\nestimate_window = 1",
+            "model.servo_gain estimate window = 1 is invalid: a window of 2 to 100000 steps",
+        ),
+        (
+            "servo_gain = \"guess\"",
+            "model.servo_gain: expected a number in (0, 1] or \"estimate\", got \"guess\"",
         ),
         (
             "latency = -2",
@@ -487,6 +495,29 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
         assert_eq!(code, 2);
         assert!(err.contains(expected), "{edit}: {err}");
     }
+}
+
+#[test]
+fn a_law_that_estimates_the_servo_tracks_through_it() {
+    let servo = repo().join("scenarios/panda-servo.toml");
+    let text = std::fs::read_to_string(&servo).unwrap();
+    let estimating = text
+        .replace("# [model]", "[model]")
+        .replace("# servo_gain = 0.1", "servo_gain = \"estimate\"");
+    let p = repo().join(format!("scenarios/{}-estimate.toml", std::process::id()));
+    std::fs::write(&p, &estimating).unwrap();
+    let (code, v) = run_json(&p.display().to_string());
+    std::fs::remove_file(&p).unwrap();
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(
+        v["model"],
+        "measured history, servo gain estimated over 50 steps"
+    );
+    for run in v["runs"].as_array().unwrap() {
+        let kp = run["servo_gain"].as_f64().unwrap();
+        assert!((kp - 0.1).abs() < 1e-9, "{run}");
+    }
+    assert!(v["runs"][2]["msste"].as_f64().unwrap() < 1e-11, "{v}");
 }
 
 #[test]

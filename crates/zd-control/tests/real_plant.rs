@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use zd_control::{
     run_closed_loop, Algorithm, Circle, HistorySource, PlantKnowledge, PlantModel, RunOptions,
-    RunSummary, SerialChain, SerialTracker, Task, TrackerConfig, Verdict,
+    RunSummary, SerialChain, SerialTracker, ServoEstimate, Task, TrackerConfig, Verdict,
 };
 use zd_core::convergence::loglog_slope;
 use zd_kinematics::samples;
@@ -152,6 +152,88 @@ fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
     // its own targets, the law absorbs it.
     assert_eq!(results[2].verdict, Verdict::Failed, "{}", results[2].msste);
     assert!(results[3].msste < 1e-6, "{}", results[3].msste);
+}
+
+#[test]
+fn a_servo_gain_estimated_online_keeps_the_order() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let servo = PlantModel::default().with_servo_gain(0.1);
+    let taus = [0.01, 0.005, 0.0025, 0.001];
+    let estimating = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default());
+    let runs: Vec<RunSummary> = taus
+        .iter()
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, estimating, servo))
+        .collect();
+    let errors: Vec<f64> = runs.iter().map(|r| r.msste).collect();
+    let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+    eprintln!("ZD-III estimating its servo: {errors:?}, slope {slope:.2}");
+    assert!(slope >= 3.5, "slope {slope}: {errors:?}");
+    for r in &runs {
+        let kp = r.servo_gain.unwrap();
+        assert!((kp - 0.1).abs() < 1e-9, "estimated {kp}");
+        assert_eq!(r.verdict, Verdict::Tracked);
+    }
+    // Across a latency, from noisy measurements: the estimate stays close
+    // and the error is the noise's, not the lag's.
+    let late = servo.with_latency(2).with_noise(1e-5, 5);
+    let model = estimating.with_latency(2);
+    let r = run_knowing(&chain, "ZD-III", 0.001, model, late);
+    let kp = r.servo_gain.unwrap();
+    eprintln!(
+        "latency 2, noise 1e-5: estimate {kp}, MSSTE {:.3e} m",
+        r.msste
+    );
+    assert!((kp - 0.1).abs() < 0.01, "estimated {kp}");
+    assert!(r.msste < 3e-4, "{}", r.msste);
+}
+
+#[test]
+fn an_estimate_outside_its_bound_is_not_taken() {
+    // A servo slower than the bound accepts: the estimate never leaves its
+    // initial 1, the law lags like the paper's, and the run says it failed.
+    let chain = Arc::new(samples::panda().unwrap());
+    let slow = PlantModel::default().with_servo_gain(0.005);
+    let bound = ServoEstimate {
+        min_gain: 0.01,
+        ..ServoEstimate::default()
+    };
+    let model = PlantKnowledge::default().with_estimated_servo_gain(bound);
+    let r = run_knowing(&chain, "ZD-III", 0.001, model, slow);
+    assert_eq!(r.servo_gain, Some(1.0));
+    assert_eq!(r.verdict, Verdict::Failed, "{}", r.msste);
+    // Allowed down to 0.001 it finds the gain and tracks.
+    let wide = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate {
+        min_gain: 0.001,
+        ..bound
+    });
+    let r = run_knowing(&chain, "ZD-III", 0.001, wide, slow);
+    assert!((r.servo_gain.unwrap() - 0.005).abs() < 1e-9);
+    assert_eq!(r.verdict, Verdict::Tracked, "{}", r.msste);
+    // Settings out of range are refused by name.
+    for (bad, what) in [
+        (ServoEstimate { window: 1, ..bound }, "window"),
+        (
+            ServoEstimate {
+                min_gain: 0.0,
+                ..bound
+            },
+            "min_gain",
+        ),
+        (
+            ServoEstimate {
+                initial: 2.0,
+                ..bound
+            },
+            "initial",
+        ),
+    ] {
+        let config = TrackerConfig::default()
+            .with_model(PlantKnowledge::default().with_estimated_servo_gain(bad));
+        let e = SerialTracker::new(Arc::clone(&chain), config)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(what), "{e}");
+    }
 }
 
 #[test]

@@ -39,7 +39,10 @@ pub use formula::{
 };
 pub use history::History;
 #[cfg(feature = "alloc")]
-pub use law::{Derivative, GainReport, Law, LimitPolicy, PlantKnowledge, MAX_LATENCY};
+pub use law::{
+    Derivative, GainReport, Law, LimitPolicy, PlantKnowledge, ServoEstimate, ServoGain,
+    MAX_LATENCY, MAX_WINDOW,
+};
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]
 pub use linalg::{min_norm_solve_dense, DenseWorkspace, DENSE_CROSSOVER};

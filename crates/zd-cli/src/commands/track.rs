@@ -51,6 +51,9 @@ struct RunJson {
     spectral_radius: Option<f64>,
     edge_of_range: Option<bool>,
     zero_unstable: Option<bool>,
+    /// The servo gain the law made up for at the end (its estimate when
+    /// the model identifies it online).
+    servo_gain: Option<f64>,
 }
 
 /// One run of the scenario: its summary, or the error it ended in.
@@ -93,6 +96,7 @@ impl Run {
             spectral_radius: r.map(|r| r.gain.spectral_radius),
             edge_of_range: r.map(|r| r.gain.edge_of_range),
             zero_unstable: r.map(|r| r.gain.zero_unstable),
+            servo_gain: r.and_then(|r| r.servo_gain),
         }
     }
 }
@@ -280,6 +284,23 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
             r.damped_steps,
             sigma
         );
+    }
+    if matches!(
+        scenario.model.servo_gain,
+        Some(zd_core::ServoGain::Estimate(_))
+    ) {
+        for run in runs {
+            if let Ok(RunSummary {
+                servo_gain: Some(kp),
+                ..
+            }) = &run.outcome
+            {
+                println!(
+                    "{} at tau = {} s: servo gain estimated {kp:.6}",
+                    run.algorithm, run.tau
+                );
+            }
+        }
     }
     for run in runs {
         for w in run.warnings() {

@@ -7,7 +7,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use zd_control::PlantModel;
-use zd_core::{Damping, PlantKnowledge};
+use zd_core::{Damping, PlantKnowledge, ServoEstimate};
 use zd_kinematics::stewart::StewartGeometry;
 
 use super::{shown, toml_error};
@@ -137,14 +137,17 @@ impl PlantSpec {
 
 /// The `[model]` table (docs/real-plants.md): what the law knows of its
 /// plant, `history = "measured" | "commanded"`, a first-order servo's
-/// `servo_gain` and the `latency` in steps to predict across.
+/// `servo_gain` (a number, or `"estimate"` with an optional
+/// `estimate_window`) and the `latency` in steps to predict across.
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
     /// Where the formula's values come from.
     pub history: Option<String>,
-    /// The servo's fraction of the gap closed per step.
+    /// The servo's fraction of the gap closed per step, or `"estimate"`.
     pub servo_gain: Option<toml::Value>,
+    /// Steps the online estimate's least squares runs over (default 50).
+    pub estimate_window: Option<usize>,
     /// Steps of latency to predict across.
     pub latency: Option<usize>,
 }
@@ -159,10 +162,21 @@ impl ModelSpec {
             None => {}
             Some(toml::Value::Float(kp)) => m = m.with_servo_gain(*kp),
             Some(toml::Value::Integer(kp)) => m = m.with_servo_gain(*kp as f64),
-            Some(toml::Value::String(s)) if s == "estimate" => bail!(
-                "model.servo_gain: \"estimate\" (identifying the gain online) is not implemented yet; give the gain"
-            ),
-            Some(other) => bail!("model.servo_gain: expected a number in (0, 1], got {other}"),
+            Some(toml::Value::String(s)) if s == "estimate" => {
+                let mut e = ServoEstimate::default();
+                if let Some(w) = self.estimate_window {
+                    e.window = w;
+                }
+                m = m.with_estimated_servo_gain(e);
+            }
+            Some(other) => {
+                bail!("model.servo_gain: expected a number in (0, 1] or \"estimate\", got {other}")
+            }
+        }
+        if self.estimate_window.is_some()
+            && !matches!(m.servo_gain, Some(zd_core::ServoGain::Estimate(_)))
+        {
+            bail!("model.estimate_window: only with servo_gain = \"estimate\"");
         }
         m = m.with_latency(self.latency.unwrap_or(0));
         m.check().map_err(|e| anyhow!("model.{e}"))?;

@@ -192,6 +192,10 @@ pub struct RunSummary {
     pub trace: Option<Trace>,
     /// The simulated plant the run closed its loop through.
     pub plant: PlantModel,
+    /// The servo gain the law made up for at the end of the run (its
+    /// online estimate, when it identified one); `None` without a servo
+    /// in its model.
+    pub servo_gain: Option<f64>,
 }
 
 /// Options of [`run_closed_loop`].
@@ -441,6 +445,7 @@ fn summarize<T: Tracker + ?Sized>(
         final_theta,
         trace: None,
         plant: PlantModel::default(),
+        servo_gain: tracker.servo_gain(),
     }
 }
 

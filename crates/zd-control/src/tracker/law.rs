@@ -117,8 +117,14 @@ impl Law {
 
     /// The state the next command will act on (see
     /// [`zd_core::Law::predict_state`]).
-    pub fn predict_state(&self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
+    pub fn predict_state(&mut self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
         Ok(self.core.predict_state(x_k, out)?)
+    }
+
+    /// The servo gain the law makes up for now (see
+    /// [`zd_core::Law::servo_gain`]).
+    pub fn servo_gain(&self) -> Option<f64> {
+        self.core.servo_gain()
     }
 
     /// Where the gain sits in the stability analysis.

@@ -17,7 +17,9 @@ pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
 pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
-pub use zd_core::{Derivative, GainReport, HistorySource, LimitPolicy, PlantKnowledge};
+pub use zd_core::{
+    Derivative, GainReport, HistorySource, LimitPolicy, PlantKnowledge, ServoEstimate, ServoGain,
+};
 
 use crate::error::Result;
 use crate::path::PathSample;
@@ -65,6 +67,11 @@ pub trait Tracker {
     /// must be: the latency in the law's model of its plant (0 by default).
     fn lead_steps(&self) -> usize {
         0
+    }
+    /// The servo gain the law makes up for now: the known one, or its
+    /// online estimate (`None` without a servo in its model).
+    fn servo_gain(&self) -> Option<f64> {
+        None
     }
     /// Where the gain sits in the formula's stability analysis.
     fn gain_report(&self) -> GainReport;

@@ -421,6 +421,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     fn lead_steps(&self) -> usize {
         self.law.lead()
     }
+    fn servo_gain(&self) -> Option<f64> {
+        self.law.servo_gain()
+    }
     fn gain_report(&self) -> GainReport {
         self.law.gain_report()
     }

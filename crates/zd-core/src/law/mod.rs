@@ -6,11 +6,14 @@
 //! NI (Newton iteration) is this law with Euler's formula, `h = 1` and no
 //! feed-forward: `x_{k+1} = x_k − J⁺ e_k`.
 
+mod estimate;
 mod gain;
 mod plant;
 
 pub use gain::GainReport;
-pub use plant::{PlantKnowledge, MAX_LATENCY};
+pub use plant::{PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
+
+use estimate::GainEstimator;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -90,6 +93,12 @@ pub struct Law {
     in_flight_set: bool,
     /// The command of the step being taken.
     pending_command: Vec<f64>,
+    /// The measurement handed to [`Law::predict_state`] this step (the law
+    /// steps from the prediction), valid while `measured_pending`.
+    pending_measured: Vec<f64>,
+    measured_pending: bool,
+    /// The online identification of the servo gain, when asked for.
+    estimator: Option<GainEstimator>,
 }
 
 impl Law {
@@ -151,6 +160,9 @@ impl Law {
             head: 0,
             in_flight_set: false,
             pending_command: vec![0.0; n],
+            pending_measured: vec![0.0; n],
+            measured_pending: false,
+            estimator: None,
         }
     }
 
@@ -163,7 +175,21 @@ impl Law {
         self.plant = plant;
         self.ideal = plant.is_ideal();
         self.in_flight = vec![vec![0.0; self.pending.len()]; plant.latency];
+        self.estimator = match plant.servo_gain {
+            Some(ServoGain::Estimate(e)) => Some(GainEstimator::new(e, self.pending.len())),
+            _ => None,
+        };
         Ok(self)
+    }
+
+    /// The servo gain the law makes up for now: the known one, or the
+    /// online estimate; `None` without a servo in its model.
+    pub fn servo_gain(&self) -> Option<f64> {
+        match (&self.plant.servo_gain, &self.estimator) {
+            (_, Some(e)) => Some(e.gain()),
+            (Some(g), None) => Some(g.initial()),
+            (None, None) => None,
+        }
     }
 
     /// Steps of latency the law predicts across: a caller hands it the
@@ -174,15 +200,20 @@ impl Law {
 
     /// The state the next command will act on, into `out`: the measured
     /// `x_k` moved by the known servo through the commands still in flight
-    /// (`x_k` itself without latency). Changes nothing.
+    /// (`x_k` itself without latency). Call it before [`Law::advance`] and
+    /// step from `out`: it keeps `x_k` as the step's measurement (which an
+    /// online servo estimate learns from at [`Law::commit`]) and changes
+    /// nothing else.
     ///
     /// # Errors
     /// [`crate::InputError::DimensionMismatch`] for wrong lengths.
-    pub fn predict_state(&self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
+    pub fn predict_state(&mut self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
         crate::check_length("x_k", x_k, self.pending.len())?;
         crate::check_length("predicted state", out, self.pending.len())?;
+        self.pending_measured.copy_from_slice(x_k);
+        self.measured_pending = true;
         out.copy_from_slice(x_k);
-        let kp = self.plant.servo_gain.unwrap_or(1.0);
+        let kp = self.servo_gain().unwrap_or(1.0);
         let l = self.in_flight.len();
         for j in 0..l {
             let c: &[f64] = if self.in_flight_set {
@@ -278,7 +309,7 @@ impl Law {
         let clamped = apply_limits(policy, limits, next)?;
         crate::check_length("x_k", x_k, self.pending.len())?;
         self.pending.copy_from_slice(next);
-        if let Some(kp) = self.plant.servo_gain.filter(|&kp| kp < 1.0) {
+        if let Some(kp) = self.servo_gain().filter(|&kp| kp < 1.0) {
             for (c, x) in next.iter_mut().zip(x_k) {
                 *c = x + (*c - x) / kp;
             }
@@ -314,6 +345,16 @@ impl Law {
         }
         self.target.copy_from_slice(&self.pending);
         self.has_target = true;
+        // The estimate learns from the measurement, not from a prediction.
+        let measured = if self.measured_pending {
+            &self.pending_measured
+        } else {
+            x_k
+        };
+        self.measured_pending = false;
+        if let Some(e) = self.estimator.as_mut() {
+            e.observe(measured);
+        }
         let l = self.in_flight.len();
         if l > 0 {
             if !self.in_flight_set {
@@ -323,8 +364,14 @@ impl Law {
                     .for_each(|c| c.copy_from_slice(x_k));
                 self.in_flight_set = true;
             }
+            if let Some(e) = self.estimator.as_mut() {
+                // The oldest command in flight is the one that acts from x_k.
+                e.arm(measured, &self.in_flight[self.head]);
+            }
             self.in_flight[self.head].copy_from_slice(&self.pending_command);
             self.head = (self.head + 1) % l;
+        } else if let Some(e) = self.estimator.as_mut() {
+            e.arm(measured, &self.pending_command);
         }
         Ok(())
     }
@@ -334,7 +381,11 @@ impl Law {
         self.stepper.reset();
         self.has_target = false;
         self.in_flight_set = false;
+        self.measured_pending = false;
         self.head = 0;
+        if let Some(e) = self.estimator.as_mut() {
+            e.reset();
+        }
     }
 }
 

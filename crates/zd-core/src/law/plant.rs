@@ -23,11 +23,11 @@ crate::named_choices!(
 pub struct PlantKnowledge {
     /// Where the formula's values come from.
     pub history: HistorySource,
-    /// A first-order servo that closes this fraction `k_p ∈ (0, 1]` of the
-    /// gap per step: the law then commands `c_k = x_k + (x*_{k+1} − x_k)/k_p`,
-    /// which such a servo moves exactly to the target `x*_{k+1}`. `None`:
-    /// the plant reaches each command.
-    pub servo_gain: Option<f64>,
+    /// A first-order servo that closes a fraction `k_p ∈ (0, 1]` of the gap
+    /// per step, known or estimated online: the law then commands
+    /// `c_k = x_k + (x*_{k+1} − x_k)/k_p`, which such a servo moves exactly
+    /// to the target `x*_{k+1}`. `None`: the plant reaches each command.
+    pub servo_gain: Option<ServoGain>,
     /// Steps between a command and the servo acting on it: the law then
     /// predicts the state the command will act on (the measurement moved
     /// by the servo through the commands still in flight) and steps from
@@ -38,13 +38,112 @@ pub struct PlantKnowledge {
 /// Most steps of latency a plant (or a law's model of one) may have.
 pub const MAX_LATENCY: usize = 10_000;
 
+/// The servo gain a law makes up for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum ServoGain {
+    /// This gain `k_p ∈ (0, 1]`.
+    Known(f64),
+    /// Identified online from the measured response (docs/real-plants.md).
+    Estimate(ServoEstimate),
+}
+
+/// Online identification of a first-order servo's gain: the least-squares
+/// `k̂_p = Σ Δx·g / Σ g²` over the last `window` steps (all joints), where
+/// `Δx = x_{k+1} − x_k` is the measured motion and `g = c − x_k` the gap
+/// of the command that acted. An estimate is accepted only when the window
+/// has moved enough (`Σ g² ≥ min_excitation`) and it lies in
+/// `[min_gain, 1]`; otherwise the last accepted one stays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct ServoEstimate {
+    /// Steps the least squares runs over (default 50).
+    pub window: usize,
+    /// The gain assumed until the first estimate is accepted (default 1:
+    /// the plant reaches each command).
+    pub initial: f64,
+    /// Smallest gain accepted (default 0.01): the command amplifies the
+    /// step by at most `1/min_gain`.
+    pub min_gain: f64,
+    /// Smallest `Σ g²` over the window (in squared input units) an
+    /// estimate is taken from (default 1e-14).
+    pub min_excitation: f64,
+}
+
+impl Default for ServoEstimate {
+    fn default() -> Self {
+        Self {
+            window: 50,
+            initial: 1.0,
+            min_gain: 0.01,
+            min_excitation: 1e-14,
+        }
+    }
+}
+
+/// Most steps an estimate's window may span.
+pub const MAX_WINDOW: usize = 100_000;
+
+impl ServoGain {
+    /// The gain assumed before any measurement.
+    pub fn initial(&self) -> f64 {
+        match *self {
+            ServoGain::Known(kp) => kp,
+            ServoGain::Estimate(e) => e.initial,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let bad = |what, value, reason| {
+            Err(CoreError::Input(InputError::InvalidParameter {
+                what,
+                value,
+                reason,
+            }))
+        };
+        let gap = "a first-order servo closes a fraction in (0, 1] of the gap per step";
+        match *self {
+            ServoGain::Known(kp) if !(kp > 0.0 && kp <= 1.0) => bad("servo_gain", kp, gap),
+            ServoGain::Estimate(e) if !(e.min_gain > 0.0 && e.min_gain <= 1.0) => {
+                bad("servo_gain estimate min_gain", e.min_gain, gap)
+            }
+            ServoGain::Estimate(e) if !(e.initial >= e.min_gain && e.initial <= 1.0) => bad(
+                "servo_gain estimate initial",
+                e.initial,
+                "must lie in [min_gain, 1]",
+            ),
+            ServoGain::Estimate(e) if e.window < 2 || e.window > MAX_WINDOW => bad(
+                "servo_gain estimate window",
+                e.window as f64,
+                "a window of 2 to 100000 steps",
+            ),
+            ServoGain::Estimate(e)
+                if !(e.min_excitation >= 0.0 && e.min_excitation.is_finite()) =>
+            {
+                bad(
+                    "servo_gain estimate min_excitation",
+                    e.min_excitation,
+                    "must be finite and not negative",
+                )
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// `measured history` or `commanded history`, with `, servo gain 0.1`
 /// when it makes up for a servo.
 impl core::fmt::Display for PlantKnowledge {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "{} history", self.history)?;
-        if let Some(kp) = self.servo_gain {
-            write!(f, ", servo gain {kp}")?;
+        match self.servo_gain {
+            Some(ServoGain::Known(kp)) => write!(f, ", servo gain {kp}")?,
+            Some(ServoGain::Estimate(e)) => {
+                write!(f, ", servo gain estimated over {} steps", e.window)?;
+            }
+            None => {}
         }
         if self.latency > 0 {
             let s = if self.latency == 1 { "" } else { "s" };
@@ -65,7 +164,14 @@ impl PlantKnowledge {
     /// With a first-order servo of gain `kp` to make up for.
     #[must_use]
     pub fn with_servo_gain(mut self, kp: f64) -> Self {
-        self.servo_gain = Some(kp);
+        self.servo_gain = Some(ServoGain::Known(kp));
+        self
+    }
+
+    /// With a first-order servo whose gain is identified online.
+    #[must_use]
+    pub fn with_estimated_servo_gain(mut self, estimate: ServoEstimate) -> Self {
+        self.servo_gain = Some(ServoGain::Estimate(estimate));
         self
     }
 
@@ -84,8 +190,8 @@ impl PlantKnowledge {
     /// Checks the servo gain and the latency.
     ///
     /// # Errors
-    /// [`InputError::InvalidParameter`] for a gain outside `(0, 1]` or a
-    /// latency above [`MAX_LATENCY`].
+    /// [`InputError::InvalidParameter`] for a gain outside `(0, 1]`, an
+    /// estimate's settings out of range, or a latency above [`MAX_LATENCY`].
     pub fn check(&self) -> Result<()> {
         if self.latency > MAX_LATENCY {
             return Err(CoreError::Input(InputError::InvalidParameter {
@@ -94,15 +200,6 @@ impl PlantKnowledge {
                 reason: "more steps than MAX_LATENCY (10000)",
             }));
         }
-        match self.servo_gain {
-            Some(kp) if !(kp > 0.0 && kp <= 1.0) => {
-                Err(CoreError::Input(InputError::InvalidParameter {
-                    what: "servo_gain",
-                    value: kp,
-                    reason: "a first-order servo closes a fraction in (0, 1] of the gap per step",
-                }))
-            }
-            _ => Ok(()),
-        }
+        self.servo_gain.as_ref().map_or(Ok(()), ServoGain::check)
     }
 }
