@@ -41,6 +41,19 @@ pub enum ControlError {
         /// Longest leg.
         max: f64,
     },
+    /// A command beyond a velocity, acceleration or jerk limit under
+    /// `MotionPolicy::Error`.
+    #[error("{input} would move with {quantity} {value:.6}, beyond its limit {limit:.6}")]
+    MotionLimit {
+        /// The input, named (`joint "panda_joint1"`, `leg 3`).
+        input: String,
+        /// `velocity`, `acceleration` or `jerk`.
+        quantity: &'static str,
+        /// The commanded value (per second, second², second³).
+        value: f64,
+        /// Its limit.
+        limit: f64,
+    },
     /// A task with more rows than the chain has joints, without the opt-in.
     #[error("the {task} task has {rows} rows but the chain has only {joints} actuated joints: it cannot be tracked exactly (opt in to underactuated tracking for least squares)")]
     Underactuated {

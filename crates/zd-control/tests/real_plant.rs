@@ -304,3 +304,61 @@ fn a_law_that_knows_the_latency_predicts_across_it() {
         );
     }
 }
+
+#[test]
+fn motion_limits_hold_the_command_stream_and_a_ramp_starts_it_from_rest() {
+    use zd_control::path::StartRamp;
+    use zd_control::{MotionLimits, MotionPolicy};
+    let chain = Arc::new(samples::panda().unwrap());
+    let q0 = samples::PANDA_READY;
+    let limits = MotionLimits {
+        velocity: vec![2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61],
+        acceleration: vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
+        jerk: vec![7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0],
+        policy: MotionPolicy::Scale,
+    };
+    let run = |limited: bool, ramp: f64| {
+        let config = TrackerConfig::default().with_task(Task::Position);
+        let mut t = SerialTracker::new(Arc::clone(&chain), config).unwrap();
+        if limited {
+            t = t.with_motion_limits(&limits).unwrap();
+        }
+        let start = t.tip_pose(&q0).unwrap().position;
+        let circle = StartRamp::new(Circle::through(start, 0.05, 4.0).unwrap(), ramp).unwrap();
+        run_closed_loop(&mut t, &circle, &q0, RunOptions::new(8.0)).unwrap()
+    };
+    let worst = |r: &RunSummary| {
+        let ratio = |p: &[f64], l: &[f64]| p.iter().zip(l).map(|(a, b)| a / b).fold(0.0, f64::max);
+        [
+            ratio(&r.peak_velocity, &limits.velocity),
+            ratio(&r.peak_acceleration, &limits.acceleration),
+            ratio(&r.peak_jerk, &limits.jerk),
+        ]
+    };
+    let free = run(false, 0.0);
+    let held = run(true, 0.0);
+    let ramped = run(true, 0.5);
+    eprintln!(
+        "peak/limit free {:?}, held {:?} ({} events), ramped {:?} ({} events)",
+        worst(&free),
+        worst(&held),
+        held.limit_events,
+        worst(&ramped),
+        ramped.limit_events
+    );
+    assert!(worst(&free)[1] > 10.0 && worst(&free)[2] > 20.0);
+    assert!(worst(&held).iter().all(|&x| x <= 1.0 + 1e-9));
+    assert!(
+        held.limit_events > 0 && held.msste < 1e-11,
+        "{}",
+        held.msste
+    );
+    assert_eq!(ramped.limit_events, 0);
+    assert!(worst(&ramped).iter().all(|&x| x < 0.2));
+    assert!(ramped.msste < 1e-11);
+    // Limits for the wrong number of joints are refused.
+    let t = SerialTracker::new(Arc::clone(&chain), TrackerConfig::default()).unwrap();
+    assert!(t
+        .with_motion_limits(&MotionLimits::none(6, MotionPolicy::Scale))
+        .is_err());
+}

@@ -196,6 +196,18 @@ pub enum CoreError {
         /// Upper limit.
         max: f64,
     },
+    /// A command beyond a motion limit under `MotionPolicy::Error`.
+    #[error("input {index} would move with {quantity} {value:.6}, beyond its limit {limit:.6}")]
+    MotionLimit {
+        /// Which input (from 0).
+        index: usize,
+        /// `velocity`, `acceleration` or `jerk`.
+        quantity: &'static str,
+        /// The commanded value (units per second, per second², per second³).
+        value: f64,
+        /// Its limit.
+        limit: f64,
+    },
     /// A backward difference of an unsupported order was asked for.
     #[error("backward differences exist for orders 1 to 4, got {order}")]
     BackwardOrder {

@@ -54,6 +54,12 @@ struct RunJson {
     /// The servo gain the law made up for at the end (its estimate when
     /// the model identifies it online).
     servo_gain: Option<f64>,
+    /// Per input: the command stream's largest speed, acceleration, jerk.
+    peak_velocity: Option<Vec<f64>>,
+    peak_acceleration: Option<Vec<f64>>,
+    peak_jerk: Option<Vec<f64>>,
+    /// Updates whose command the motion limits changed.
+    limit_events: Option<u64>,
 }
 
 /// One run of the scenario: its summary, or the error it ended in.
@@ -97,6 +103,10 @@ impl Run {
             edge_of_range: r.map(|r| r.gain.edge_of_range),
             zero_unstable: r.map(|r| r.gain.zero_unstable),
             servo_gain: r.and_then(|r| r.servo_gain),
+            peak_velocity: r.map(|r| r.peak_velocity.clone()),
+            peak_acceleration: r.map(|r| r.peak_acceleration.clone()),
+            peak_jerk: r.map(|r| r.peak_jerk.clone()),
+            limit_events: r.map(|r| r.limit_events),
         }
     }
 }
@@ -203,6 +213,8 @@ fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
             "tolerance_rad": tolerance.orientation,
             "plant": scenario.plant.to_string(),
             "model": scenario.model.to_string(),
+            "limits": limits_shown(scenario),
+            "start_ramp": scenario.start_ramp,
             "warnings": scenario.warnings(),
             "runs": rows,
         }))?
@@ -239,6 +251,7 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
     }
     println!(" (steady-state window, the second half of the run)");
     println!("plant: {}; model: {}", scenario.plant, scenario.model);
+    println!("limits: {}", limits_shown(scenario));
     for w in scenario.warnings() {
         println!("warning: {w}");
     }
@@ -285,6 +298,9 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
             sigma
         );
     }
+    if scenario.motion.is_some() {
+        print_peaks(scenario, runs);
+    }
     if matches!(
         scenario.model.servo_gain,
         Some(zd_core::ServoGain::Estimate(_))
@@ -305,6 +321,57 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
     for run in runs {
         for w in run.warnings() {
             println!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
+        }
+    }
+}
+
+/// The motion limits and the start ramp in words.
+fn limits_shown(scenario: &Scenario) -> String {
+    let mut parts = Vec::new();
+    if let Some(m) = &scenario.motion {
+        let named = [
+            ("velocity", &m.velocity),
+            ("acceleration", &m.acceleration),
+            ("jerk", &m.jerk),
+        ];
+        let given: Vec<&str> = named
+            .iter()
+            .filter(|(_, v)| v.iter().any(|x| x.is_finite()))
+            .map(|(n, _)| *n)
+            .collect();
+        parts.push(format!("{} ({})", given.join(", "), m.policy));
+    }
+    if scenario.start_ramp > 0.0 {
+        parts.push(format!("start ramp {} s", scenario.start_ramp));
+    }
+    if parts.is_empty() {
+        "none".into()
+    } else {
+        parts.join("; ")
+    }
+}
+
+/// Per run: the limit events and the largest ratio of each peak to its limit.
+fn print_peaks(scenario: &Scenario, runs: &[Run]) {
+    let Some(m) = &scenario.motion else { return };
+    let ratio = |peaks: &[f64], limits: &[f64]| {
+        peaks
+            .iter()
+            .zip(limits)
+            .map(|(p, l)| p / l)
+            .fold(0.0f64, f64::max)
+    };
+    for run in runs {
+        if let Ok(r) = &run.outcome {
+            println!(
+                "{} at tau = {} s: {} limit events; peak/limit velocity {:.3}, acceleration {:.3}, jerk {:.3}",
+                run.algorithm,
+                run.tau,
+                r.limit_events,
+                ratio(&r.peak_velocity, &m.velocity),
+                ratio(&r.peak_acceleration, &m.acceleration),
+                ratio(&r.peak_jerk, &m.jerk),
+            );
         }
     }
 }

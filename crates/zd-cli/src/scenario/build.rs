@@ -41,6 +41,8 @@ impl Scenario {
             Some(other) => bail!("robot: {other:?} is not one of serial, stewart"),
         };
         let stewart = matches!(start.robot, Robot::Stewart { .. });
+        let motion = motion_limits(&s, &start.robot)?;
+        let start_ramp = s.limits.as_ref().and_then(|l| l.start_ramp).unwrap_or(0.0);
         let (path, velocity_known) = build_path(
             &s.path,
             dir,
@@ -49,6 +51,16 @@ impl Scenario {
             start.rotation,
             stewart,
         )?;
+        let path: Box<dyn zd_control::path::DesiredPath> = if start_ramp != 0.0 {
+            Box::new(
+                zd_control::path::StartRamp::new(path, start_ramp).map_err(|e| match e {
+                    ControlError::Path { reason } => anyhow!("limits.{reason}"),
+                    other => anyhow!("limits: {other}"),
+                })?,
+            )
+        } else {
+            path
+        };
         check_aliasing(&*path, &taus)?;
         if stewart && (s.underactuated.is_some() || s.damping.is_some()) {
             bail!("underactuated, [damping]: only for serial arms");
@@ -79,6 +91,8 @@ impl Scenario {
                 .map(|m| m.build())
                 .transpose()?
                 .unwrap_or_default(),
+            motion,
+            start_ramp,
             file: PathBuf::new(),
             prepared: Vec::new(),
         };
@@ -189,6 +203,22 @@ fn derivative_of(v: Option<&str>, velocity_known: bool) -> Result<Derivative> {
         None if velocity_known => Ok(Derivative::Known),
         None => Ok(Derivative::Estimated),
         Some(text) => text.parse().map_err(|e| anyhow!("derivative: {e}")),
+    }
+}
+
+/// The `[limits]` table's motion limits for the robot's inputs.
+fn motion_limits(s: &ScenarioFile, robot: &Robot) -> Result<Option<zd_core::MotionLimits>> {
+    let Some(spec) = &s.limits else {
+        return Ok(None);
+    };
+    match robot {
+        Robot::Serial { chain, .. } => {
+            let velocity: Vec<Option<f64>> =
+                chain.joint_limits().iter().map(|l| l.velocity).collect();
+            let names = chain.joint_names();
+            spec.build(chain.dof(), Some((&velocity, &names)))
+        }
+        Robot::Stewart { .. } => spec.build(6, None),
     }
 }
 

@@ -110,6 +110,10 @@ pub struct Scenario {
     pub plant: zd_control::PlantModel,
     /// What every run's law knows of the plant.
     pub model: zd_core::PlantKnowledge,
+    /// Velocity, acceleration and jerk limits on every run's commands.
+    pub motion: Option<zd_core::MotionLimits>,
+    /// The start ramp the path was warped with (s; 0: none).
+    pub start_ramp: f64,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
     /// Every run's tracker, built once when the file was read.
@@ -164,10 +168,11 @@ impl Scenario {
                 c.underactuated = self.underactuated;
                 c.damping = self.damping;
                 c.model = self.model;
-                Ok((
-                    Box::new(SerialTracker::new(std::sync::Arc::clone(chain), c)?),
-                    theta0.clone(),
-                ))
+                let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
+                if let Some(m) = &self.motion {
+                    t = t.with_motion_limits(m)?;
+                }
+                Ok((Box::new(t), theta0.clone()))
             }
             Robot::Stewart { geometry, pose0 } => {
                 let mut c = StewartConfig::new(algorithm, tau);
@@ -176,6 +181,9 @@ impl Scenario {
                 c.leg_limits = self.limits;
                 c.model = self.model;
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
+                if let Some(m) = &self.motion {
+                    t = t.with_motion_limits(m)?;
+                }
                 let legs = t.legs_at(pose0)?.to_vec();
                 Ok((Box::new(t), legs))
             }

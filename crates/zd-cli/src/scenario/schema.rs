@@ -7,7 +7,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use zd_control::PlantModel;
-use zd_core::{Damping, PlantKnowledge, ServoEstimate};
+use zd_core::{Damping, MotionLimits, MotionPolicy, PlantKnowledge, ServoEstimate};
 use zd_kinematics::stewart::StewartGeometry;
 
 use super::{shown, toml_error};
@@ -60,6 +60,9 @@ pub struct ScenarioFile {
     pub plant: Option<PlantSpec>,
     /// What the law knows of the plant (default: nothing, the paper's law).
     pub model: Option<ModelSpec>,
+    /// Velocity, acceleration and jerk limits on the commands, and a
+    /// smooth start.
+    pub limits: Option<LimitsSpec>,
     /// The desired path.
     pub path: PathSpec,
 }
@@ -182,6 +185,86 @@ impl ModelSpec {
         m.check().map_err(|e| anyhow!("model.{e}"))?;
         Ok(m)
     }
+}
+
+/// The `[limits]` table (docs/real-plants.md, "Command limits"): per-input
+/// `velocity` (a list, or `"urdf"` for the URDF's), `acceleration` and
+/// `jerk` limits on the commands, the `policy` for a command beyond them,
+/// and a `start_ramp` in seconds over which the path starts from rest.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Per input (rad/s or m/s), or `"urdf"`.
+    pub velocity: Option<toml::Value>,
+    /// Per input (rad/s² or m/s²).
+    pub acceleration: Option<Vec<f64>>,
+    /// Per input (rad/s³ or m/s³).
+    pub jerk: Option<Vec<f64>>,
+    /// `scale` (default), `saturate` or `error`.
+    pub policy: Option<String>,
+    /// Seconds over which the path's speed rises from 0 (default 0: none).
+    pub start_ramp: Option<f64>,
+}
+
+impl LimitsSpec {
+    /// The motion limits for `n` inputs; `urdf` gives the URDF's velocity
+    /// limits (`None` for a robot without a URDF), with joint names.
+    pub(super) fn build(
+        &self,
+        n: usize,
+        urdf: Option<(&[Option<f64>], &[&str])>,
+    ) -> Result<Option<MotionLimits>> {
+        let policy: MotionPolicy = self
+            .policy
+            .as_deref()
+            .unwrap_or("scale")
+            .parse()
+            .map_err(|e| anyhow!("limits.policy: {e}"))?;
+        if self.velocity.is_none() && self.acceleration.is_none() && self.jerk.is_none() {
+            if self.policy.is_some() {
+                bail!("limits.policy: no velocity, acceleration or jerk limits to apply it to");
+            }
+            return Ok(None);
+        }
+        let mut m = MotionLimits::none(n, policy);
+        match &self.velocity {
+            None => {}
+            Some(toml::Value::String(s)) if s == "urdf" => {
+                let (limits, names) = urdf.ok_or_else(|| {
+                    anyhow!("limits.velocity = \"urdf\": only for a robot loaded from a URDF")
+                })?;
+                for (i, v) in limits.iter().enumerate() {
+                    m.velocity[i] = v.ok_or_else(|| {
+                        anyhow!(
+                            "limits.velocity = \"urdf\": joint {:?} has no velocity limit in the URDF",
+                            names[i]
+                        )
+                    })?;
+                }
+            }
+            Some(v) => m.velocity = per_input("limits.velocity", v.clone().try_into().ok(), n)?,
+        }
+        if let Some(a) = &self.acceleration {
+            m.acceleration = per_input("limits.acceleration", Some(a.clone()), n)?;
+        }
+        if let Some(j) = &self.jerk {
+            m.jerk = per_input("limits.jerk", Some(j.clone()), n)?;
+        }
+        m.check(n).map_err(|e| anyhow!("limits: {e}"))?;
+        Ok(Some(m))
+    }
+}
+
+/// A list of `n` positive limits.
+fn per_input(field: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>> {
+    let v = v.ok_or_else(|| anyhow!("{field}: expected a list of numbers"))?;
+    if v.len() != n {
+        bail!("{field}: {} values for {n} inputs", v.len());
+    }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !(**x > 0.0)) {
+        bail!("{field}[{i}] = {x}: a limit must be positive");
+    }
+    Ok(v)
 }
 
 /// A Stewart geometry table: `[geometry]` in a scenario, or a file for `zd stewart`.

@@ -6,6 +6,7 @@
 mod cylinder;
 mod line;
 mod periodic;
+mod ramp;
 #[cfg(feature = "serde")]
 mod serde_repr;
 mod waypoints;
@@ -13,6 +14,7 @@ mod waypoints;
 pub use cylinder::CylinderRose;
 pub use line::Line;
 pub use periodic::{Circle, CircleCurve, Clover, CloverCurve, Lissajous, Ring, RingCurve};
+pub use ramp::StartRamp;
 pub use waypoints::Waypoints;
 
 use nalgebra::{Matrix3, Vector3};

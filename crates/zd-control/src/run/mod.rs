@@ -2,6 +2,7 @@
 //! `θ_{k+1}`), with MSSTE, the maximum error and ACTPU; and a wall-clock mode
 //! that steps at period τ and counts deadline misses.
 
+mod peaks;
 mod plant_model;
 mod timing;
 mod verdict;
@@ -20,6 +21,7 @@ use nalgebra::Vector3;
 use crate::error::{ControlError, Result};
 use crate::path::{DesiredPath, PathSample};
 use crate::tracker::{GainReport, StepInfo, Tracker};
+use peaks::CommandPeaks;
 use plant_model::PlantState;
 use verdict::Evidence;
 
@@ -196,6 +198,15 @@ pub struct RunSummary {
     /// online estimate, when it identified one); `None` without a servo
     /// in its model.
     pub servo_gain: Option<f64>,
+    /// The largest speed of each input's commands, `max |c_k − c_{k−1}|/τ`,
+    /// with the commands before the first equal to the start (at rest).
+    pub peak_velocity: Vec<f64>,
+    /// The same for the acceleration, `max |Δ²c_k|/τ²`.
+    pub peak_acceleration: Vec<f64>,
+    /// The same for the jerk, `max |Δ³c_k|/τ³`.
+    pub peak_jerk: Vec<f64>,
+    /// Updates whose command the tracker's motion limits changed.
+    pub limit_events: u64,
 }
 
 /// Options of [`run_closed_loop`].
@@ -331,6 +342,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let exact = options.plant.measures_exactly() && lead == 0;
     let mut measured = theta0.to_vec();
     let mut next = vec![0.0; n];
+    let mut peaks = CommandPeaks::new(theta0, tau);
     let mut durations = Vec::with_capacity(steps);
     // The sampled extent is only needed for a default tolerance of a sizeless path.
     let mut acc = Accumulator::new(steps, options.tolerance.is_none() && path.size().is_none());
@@ -371,6 +383,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         });
         if k < steps {
             plant.command(&next);
+            peaks.push(&next);
         }
     }
     if !acc.msste.is_finite() || !acc.max_error.is_finite() {
@@ -391,6 +404,11 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         plant.truth().to_vec(),
     );
     summary.plant = options.plant;
+    [
+        summary.peak_velocity,
+        summary.peak_acceleration,
+        summary.peak_jerk,
+    ] = peaks.peaks;
     Ok(summary)
 }
 
@@ -446,6 +464,10 @@ fn summarize<T: Tracker + ?Sized>(
         trace: None,
         plant: PlantModel::default(),
         servo_gain: tracker.servo_gain(),
+        peak_velocity: Vec::new(),
+        peak_acceleration: Vec::new(),
+        peak_jerk: Vec::new(),
+        limit_events: stats.limit_events,
     }
 }
 

@@ -6,7 +6,7 @@
 //! serial arm, `J_IK` for a Stewart platform); everything else is here.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{backward_weights, BackwardEstimator, History, StabilityPolicy};
+use zd_core::{backward_weights, BackwardEstimator, History, MotionLimits, StabilityPolicy};
 
 use super::{rotation_log, Algorithm, Derivative, GainReport, LimitPolicy};
 use crate::error::{check_vector, ControlError, Result};
@@ -119,6 +119,18 @@ impl Law {
     /// [`zd_core::Law::predict_state`]).
     pub fn predict_state(&mut self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
         Ok(self.core.predict_state(x_k, out)?)
+    }
+
+    /// Limits on the commands' velocity, acceleration and jerk (see
+    /// [`zd_core::Law::with_motion_limits`]).
+    pub fn set_motion_limits(&mut self, limits: &MotionLimits, tau: f64) -> Result<()> {
+        self.core = self.core.clone().with_motion_limits(limits, tau)?;
+        Ok(())
+    }
+
+    /// Whether the motion limits changed the last command.
+    pub fn limited(&self) -> bool {
+        self.core.limited()
     }
 
     /// The servo gain the law makes up for now (see

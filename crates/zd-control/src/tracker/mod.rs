@@ -18,7 +18,8 @@ pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
 pub use zd_core::{
-    Derivative, GainReport, HistorySource, LimitPolicy, PlantKnowledge, ServoEstimate, ServoGain,
+    Derivative, GainReport, HistorySource, LimitPolicy, MotionLimits, MotionPolicy, PlantKnowledge,
+    ServoEstimate, ServoGain,
 };
 
 use crate::error::Result;

@@ -6,7 +6,7 @@
 //! and reuses the law.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{CoreError, PlantKnowledge, StabilityPolicy};
+use zd_core::{CoreError, MotionLimits, PlantKnowledge, StabilityPolicy};
 use zd_kinematics::Task;
 
 use super::law::{Law, LawSpec, TaskShape};
@@ -74,6 +74,10 @@ pub trait Plant {
             max,
         }
         .into()
+    }
+    /// Input `index` in words, for errors (`input 3` by default).
+    fn input_name(&self, index: usize) -> String {
+        format!("input {index}")
     }
     /// The step from `measured` succeeded (a plant that warm-starts its
     /// measurement keeps it). Nothing by default.
@@ -242,6 +246,17 @@ impl<P: Plant> ZdTracker<P> {
         })
     }
 
+    /// The same tracker with velocity, acceleration and jerk limits on the
+    /// commands it returns (docs/real-plants.md, "Command limits"); a step
+    /// whose command they change says so in [`StepInfo::limited`].
+    ///
+    /// # Errors
+    /// [`ControlError::Core`] for limits of the wrong length or not positive.
+    pub fn with_motion_limits(mut self, limits: &MotionLimits) -> Result<Self> {
+        self.law.set_motion_limits(limits, self.tau)?;
+        Ok(self)
+    }
+
     /// The plant.
     pub fn plant(&self) -> &P {
         &self.plant
@@ -375,16 +390,30 @@ impl<P: Plant> ZdTracker<P> {
                     min,
                     max,
                 }) => self.plant.limit_error(index, value, min, max),
+                ControlError::Core(CoreError::MotionLimit {
+                    index,
+                    quantity,
+                    value,
+                    limit,
+                }) => ControlError::MotionLimit {
+                    input: self.plant.input_name(index),
+                    quantity,
+                    value,
+                    limit,
+                },
                 other => other,
             })?;
         self.plant.accept(measured);
-        self.stats.record(clamped, info.damped, info.sigma_min);
+        let limited = self.law.limited();
+        self.stats
+            .record(clamped, info.damped, info.sigma_min, limited);
         Ok(StepInfo {
             position: measured.position,
             position_error,
             orientation_error,
             damped: info.damped,
             clamped,
+            limited,
         })
     }
 

@@ -209,13 +209,12 @@ impl Plant for SerialArm {
             sigma_min: info.sigma_min,
         })
     }
+    fn input_name(&self, index: usize) -> String {
+        format!("joint {:?}", self.joint_name(index))
+    }
     fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
         ControlError::JointLimit {
-            joint: self
-                .chain
-                .actuated_joints()
-                .nth(index)
-                .map_or_else(String::new, |j| j.name.clone()),
+            joint: self.joint_name(index),
             value,
             min,
             max,
@@ -224,6 +223,14 @@ impl Plant for SerialArm {
 }
 
 impl SerialArm {
+    /// The name of actuated joint `index`.
+    fn joint_name(&self, index: usize) -> String {
+        self.chain
+            .actuated_joints()
+            .nth(index)
+            .map_or_else(String::new, |j| j.name.clone())
+    }
+
     fn measured(&self) -> Measured {
         Measured {
             position: self.data.tip_position(),

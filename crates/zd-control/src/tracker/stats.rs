@@ -16,6 +16,8 @@ pub struct StepInfo {
     pub damped: bool,
     /// How many joints were clamped.
     pub clamped: usize,
+    /// Whether the motion limits changed the command.
+    pub limited: bool,
 }
 
 /// Counters over the tracker's life.
@@ -31,6 +33,8 @@ pub struct TrackerStats {
     /// Smallest singular value of the task Jacobian seen (serial arms;
     /// `∞` where it is not measured per step).
     pub min_sigma: f64,
+    /// Steps whose command the motion limits changed.
+    pub limit_events: u64,
 }
 
 impl TrackerStats {
@@ -41,11 +45,13 @@ impl TrackerStats {
             clamps: 0,
             damped_steps: 0,
             min_sigma: f64::INFINITY,
+            limit_events: 0,
         }
     }
 
-    pub(crate) fn record(&mut self, clamped: usize, damped: bool, sigma: f64) {
+    pub(crate) fn record(&mut self, clamped: usize, damped: bool, sigma: f64, limited: bool) {
         self.steps += 1;
+        self.limit_events += u64::from(limited);
         self.clamps += clamped as u64;
         self.damped_steps += u64::from(damped);
         self.min_sigma = self.min_sigma.min(sigma);

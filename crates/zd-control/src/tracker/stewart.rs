@@ -163,6 +163,9 @@ impl Plant for StewartPlatform {
             sigma_min: f64::INFINITY,
         })
     }
+    fn input_name(&self, index: usize) -> String {
+        format!("leg {}", index + 1)
+    }
     fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
         ControlError::LegLimit {
             leg: index + 1,

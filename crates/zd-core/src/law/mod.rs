@@ -8,12 +8,16 @@
 
 mod estimate;
 mod gain;
+mod motion;
 mod plant;
 
 pub use gain::GainReport;
 pub use plant::{PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 
+pub use motion::{MotionLimits, MotionPolicy};
+
 use estimate::GainEstimator;
+use motion::MotionLimiter;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -99,6 +103,10 @@ pub struct Law {
     measured_pending: bool,
     /// The online identification of the servo gain, when asked for.
     estimator: Option<GainEstimator>,
+    /// Velocity, acceleration and jerk limits on the commands.
+    motion: Option<MotionLimiter>,
+    /// Whether the motion limits changed the last command.
+    limited: bool,
 }
 
 impl Law {
@@ -163,7 +171,28 @@ impl Law {
             pending_measured: vec![0.0; n],
             measured_pending: false,
             estimator: None,
+            motion: None,
+            limited: false,
         }
+    }
+
+    /// The same law with velocity, acceleration and jerk limits on the
+    /// commands it sends, at sampling gap `tau` (docs/real-plants.md): the
+    /// commands before the first are taken as the start, at rest.
+    ///
+    /// # Errors
+    /// As [`MotionLimits::check`] for this law's inputs, and
+    /// [`crate::InputError::InvalidParameter`] for a bad `tau`.
+    pub fn with_motion_limits(mut self, limits: &MotionLimits, tau: f64) -> Result<Self> {
+        limits.check(self.pending.len())?;
+        self.motion = Some(MotionLimiter::new(limits, tau)?);
+        Ok(self)
+    }
+
+    /// Whether the motion limits changed the command of the last
+    /// [`Law::advance`].
+    pub fn limited(&self) -> bool {
+        self.limited
     }
 
     /// The same law for a plant it knows this much of (docs/real-plants.md).
@@ -302,21 +331,41 @@ impl Law {
     ) -> Result<usize> {
         if self.ideal {
             self.stepper.predict(x_k, tau_xdot, next)?;
-            return apply_limits(policy, limits, next);
+            let clamped = apply_limits(policy, limits, next)?;
+            self.limited = self.limit_motion(x_k, next)?;
+            return Ok(clamped);
         }
         let base = self.base(x_k);
         self.stepper.predict(base, tau_xdot, next)?;
         let clamped = apply_limits(policy, limits, next)?;
         crate::check_length("x_k", x_k, self.pending.len())?;
         self.pending.copy_from_slice(next);
-        if let Some(kp) = self.servo_gain().filter(|&kp| kp < 1.0) {
+        let kp = self.servo_gain().filter(|&kp| kp < 1.0);
+        if let Some(kp) = kp {
             for (c, x) in next.iter_mut().zip(x_k) {
                 *c = x + (*c - x) / kp;
             }
             crate::error::check_next(next)?;
         }
+        self.limited = self.limit_motion(x_k, next)?;
+        if self.limited {
+            // The target is where the servo takes the limited command.
+            let kp = kp.unwrap_or(1.0);
+            for ((t, c), x) in self.pending.iter_mut().zip(&*next).zip(x_k) {
+                *t = x + kp * (c - x);
+            }
+        }
         self.pending_command.copy_from_slice(next);
         Ok(clamped)
+    }
+
+    /// The motion limits on `command` (the step from `x_k` at the start);
+    /// whether they changed it.
+    fn limit_motion(&mut self, x_k: &[f64], command: &mut [f64]) -> Result<bool> {
+        match self.motion.as_mut() {
+            Some(m) => m.limit(x_k, command),
+            None => Ok(false),
+        }
     }
 
     /// The value the formula steps from: `x_k`, or the last target under
@@ -335,6 +384,9 @@ impl Law {
     /// # Errors
     /// As [`Stepper::commit`].
     pub fn commit(&mut self, x_k: &[f64]) -> Result<()> {
+        if let Some(m) = self.motion.as_mut() {
+            m.commit();
+        }
         if self.ideal {
             return self.stepper.commit(x_k);
         }
@@ -383,6 +435,9 @@ impl Law {
         self.in_flight_set = false;
         self.measured_pending = false;
         self.head = 0;
+        if let Some(m) = self.motion.as_mut() {
+            m.reset();
+        }
         if let Some(e) = self.estimator.as_mut() {
             e.reset();
         }
