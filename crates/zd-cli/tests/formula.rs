@@ -1,7 +1,7 @@
 //! `zd formula`: outputs, JSON keys, exit statuses.
 
 mod common;
-use common::{json, zd};
+use common::{json, repo, zd};
 
 #[test]
 fn list_json_has_name_instants_order() {
@@ -189,6 +189,24 @@ fn design_minimizes_the_noise_gain_at_a_gain() {
     assert!(v["objective_value"].as_f64().unwrap() < zd3["noise_gain"].as_f64().unwrap());
     let c = json(&args("commanded"));
     assert!(c["objective_value"].as_f64().unwrap() < zd3["noise_gain_commanded"].as_f64().unwrap());
+    // The designed formula runs in a scenario by its coefficients, with
+    // the order it was designed to keep.
+    let scenario = format!(
+        "urdf = \"{}/crates/zd-kinematics/robots/panda.urdf\"\ntask = \"position\"\n\
+         theta0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\ntau = [0.002, 0.001]\n\
+         duration = 8.0\nalgorithms = [\"{}\"]\n[path]\nkind = \"circle\"\nradius = 0.05\nperiod = 4.0\n",
+        repo().display(),
+        coeffs.join(",")
+    );
+    let file = std::env::temp_dir().join(format!("zd-designed-{}.toml", std::process::id()));
+    std::fs::write(&file, scenario).unwrap();
+    let run = json(&["track", file.to_str().unwrap(), "--json"]);
+    std::fs::remove_file(&file).unwrap();
+    let e: Vec<f64> = (0..2)
+        .map(|i| run["runs"][i]["msste"].as_f64().unwrap())
+        .collect();
+    let slope = (e[0] / e[1]).log2();
+    assert!(slope > 3.5 && e[1] < 1e-11, "{e:?}");
     // A maximised objective is not minimised.
     let out = zd(&[
         "formula",

@@ -186,6 +186,12 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
         .iter()
         .enumerate()
         .map(|(i, name)| {
+            // Coefficients (`zd formula design`'s output) name a user formula.
+            if name.contains(',') {
+                return zd_core::Formula::parse(name)
+                    .map(Algorithm::Zd)
+                    .map_err(|e| anyhow!("algorithms[{i}]: {name:?}: {e}"));
+            }
             name.parse::<Algorithm>()
                 .map_err(|e| anyhow!("algorithms[{i}]: {e}"))
         })

@@ -38,7 +38,8 @@ pub struct ScenarioFile {
     pub duration: f64,
     /// Gain h = λτ (default 0.1).
     pub h: Option<f64>,
-    /// Algorithms: `NI`, catalogue trackers (`ZD-III`) or formula names.
+    /// Algorithms: `NI`, catalogue trackers (`ZD-III`), formula names, or
+    /// a formula's coefficients (`"26/51, -5/34, …"`).
     pub algorithms: Vec<String>,
     /// `known` or `unknown` (default: known for analytic paths, unknown for waypoints).
     pub derivative: Option<String>,
@@ -261,7 +262,7 @@ fn per_input(field: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>> {
     if v.len() != n {
         bail!("{field}: {} values for {n} inputs", v.len());
     }
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !(**x > 0.0)) {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| x.is_nan() || **x <= 0.0) {
         bail!("{field}[{i}] = {x}: a limit must be positive");
     }
     Ok(v)

@@ -76,7 +76,7 @@ impl MotionLimits {
             ("jerk limits", &self.jerk),
         ] {
             crate::check_length(what, v, n)?;
-            if let Some(&bad) = v.iter().find(|x| !(**x > 0.0)) {
+            if let Some(&bad) = v.iter().find(|x| x.is_nan() || **x <= 0.0) {
                 return Err(CoreError::Input(InputError::InvalidParameter {
                     what,
                     value: bad,
