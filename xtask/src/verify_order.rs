@@ -10,7 +10,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use serde_json::{json, Map, Value};
-use zd_control::{example1, example2, Algorithm, Derivative};
+use zd_control::{
+    example1, example2, Algorithm, Derivative, PlantKnowledge, PlantModel, ServoEstimate,
+};
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
 use zd_core::{SolverConfig, CATALOGUE};
 
@@ -400,6 +402,76 @@ fn series_section(
     })
 }
 
+/// What the law is told of the servo plant in [`servo_section`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Told {
+    /// Nothing: the paper's law, which lags.
+    Nothing,
+    /// The servo's gain.
+    Gain,
+    /// To identify the gain online.
+    Estimate,
+}
+
+/// The servo gain of [`servo_section`]'s plant: the fraction of the gap
+/// closed per step (pybullet's position control at its default gains).
+pub const SERVO_GAIN: f64 = 0.1;
+
+/// Example 1 through a first-order servo (docs/real-plants.md): told the
+/// servo, or left to estimate it, every law keeps its order; told nothing,
+/// every law lags by `O(τ)`. The ideal-plant tables above are untouched.
+fn servo_section(told: Told, quick: bool, progress: &Progress) -> Result<Section> {
+    // The untold lag is fitted over τ ≤ 1 ms (below), which the quick grid
+    // does not reach: it takes the two finest instead.
+    let taus = if quick && told == Told::Nothing {
+        vec![0.001, 0.0005]
+    } else {
+        grid(quick, &example1::TAUS)
+    };
+    let plant = PlantModel::default().with_servo_gain(SERVO_GAIN);
+    let model = match told {
+        Told::Nothing => PlantKnowledge::default(),
+        Told::Gain => PlantKnowledge::default().with_servo_gain(SERVO_GAIN),
+        Told::Estimate => {
+            PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default())
+        }
+    };
+    let mut series = Vec::new();
+    for name in ["NI", "ZD-I", "ZD-II", "ZD-III"] {
+        let algorithm = name.parse::<Algorithm>().context("catalogue algorithm")?;
+        let mut msste = Vec::new();
+        for &tau in &taus {
+            let r = example1::run_on(algorithm, Derivative::Known, tau, model, plant)
+                .with_context(|| format!("example1 through a servo, {name}, tau = {tau}"))?;
+            msste.push(r.msste);
+            progress.tick(&format!("servo {name} tau={}ms", trim_float(tau * 1e3)));
+        }
+        // Told nothing, the lag is a sizeable part of the clover above
+        // 1 ms (0.3 m for ZD-I at 10 ms), beyond the linear lag law.
+        let (expected, fit_max_tau) = match told {
+            Told::Nothing => (1.0, 0.001),
+            _ => (algorithm.expected_order() as f64, 0.01),
+        };
+        series.push(Series::new(name, expected, &taus, msste, fit_max_tau));
+    }
+    let (what, key) = match told {
+        Told::Nothing => (
+            "the paper's law (told nothing): every law lags, O(tau)",
+            "untold",
+        ),
+        Told::Gain => ("the law told the servo gain", "gain_known"),
+        Told::Estimate => ("the law estimating the servo gain online", "gain_estimated"),
+    };
+    Ok(Section {
+        title: format!(
+            "Example 1 through a first-order servo closing {SERVO_GAIN} of the gap per step, derivative known, {what}: MSSTE (m)"
+        ),
+        key: vec!["real_plant".into(), "example1_servo".into(), key.into()],
+        error_key: "msste",
+        series,
+    })
+}
+
 /// A progress line on stderr while the runs go.
 pub struct Progress {
     total: usize,
@@ -440,7 +512,7 @@ pub fn run(opts: &Options) -> Result<Report> {
     let per_grid = if opts.quick { 3 } else { example1::TAUS.len() };
     let zd4_grid = if opts.quick { 3 } else { ZD4_TAUS.len() };
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let progress = Progress::new(14 * per_grid + 4 * zd4_grid, !opts.quick && tty);
+    let progress = Progress::new(26 * per_grid + 4 * zd4_grid, !opts.quick && tty);
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),
@@ -454,6 +526,9 @@ pub fn run(opts: &Options) -> Result<Report> {
             zd4_section(Example::One, Derivative::Estimated, opts.quick, &progress)?,
             zd4_section(Example::Two, Derivative::Known, opts.quick, &progress)?,
             zd4_section(Example::Two, Derivative::Estimated, opts.quick, &progress)?,
+            servo_section(Told::Nothing, opts.quick, &progress)?,
+            servo_section(Told::Gain, opts.quick, &progress)?,
+            servo_section(Told::Estimate, opts.quick, &progress)?,
         ],
     })
 }
@@ -521,6 +596,17 @@ mod tests {
                 }
             }
             assert!(ex["derivative_unknown"]["NI"].is_null());
+        }
+        // Through the servo: told it (or estimating it) ZD-III keeps order
+        // 4; told nothing, it lags at order 1.
+        let servo = &j["real_plant"]["example1_servo"];
+        for (key, expected) in [
+            ("gain_known", 4.0),
+            ("gain_estimated", 4.0),
+            ("untold", 1.0),
+        ] {
+            let s = servo[key]["ZD-III"]["slope"].as_f64().unwrap();
+            assert!((s - expected).abs() < TOLERANCE, "{key}: {s}");
         }
     }
 

@@ -7,8 +7,8 @@ use nalgebra::Vector3;
 use zd_kinematics::{SerialChain, Task};
 
 use crate::path::Clover;
-use crate::run::{run_closed_loop, RunOptions, RunSummary};
-use crate::tracker::{Algorithm, Derivative, SerialTracker, TrackerConfig};
+use crate::run::{run_closed_loop, PlantModel, RunOptions, RunSummary};
+use crate::tracker::{Algorithm, Derivative, PlantKnowledge, SerialTracker, TrackerConfig};
 use crate::Result;
 
 /// The τ grid (s): 100, 50, 10, 5, 1, 0.5 ms.
@@ -64,7 +64,29 @@ pub fn config(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Tracker
 /// # Errors
 /// As [`run_closed_loop`] (not expected for the catalogue algorithms).
 pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<RunSummary> {
-    let mut tracker = SerialTracker::new(chain(), config(algorithm, derivative, tau))?;
+    run_on(
+        algorithm,
+        derivative,
+        tau,
+        PlantKnowledge::default(),
+        PlantModel::default(),
+    )
+}
+
+/// One run of Example 1 through a simulated `plant`, with a law that knows
+/// `model` of it (docs/real-plants.md); [`run`] is the ideal plant.
+///
+/// # Errors
+/// As [`run_closed_loop`], and a bad model or plant.
+pub fn run_on(
+    algorithm: Algorithm,
+    derivative: Derivative,
+    tau: f64,
+    model: PlantKnowledge,
+    plant: PlantModel,
+) -> Result<RunSummary> {
+    let config = config(algorithm, derivative, tau).with_model(model);
+    let mut tracker = SerialTracker::new(chain(), config)?;
     run_closed_loop(
         &mut tracker,
         &path(),
@@ -73,7 +95,7 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
             duration: DURATION,
             record_trace: false,
             tolerance: None,
-            ..RunOptions::default()
+            plant,
         },
     )
 }
