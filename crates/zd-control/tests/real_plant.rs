@@ -362,3 +362,33 @@ fn motion_limits_hold_the_command_stream_and_a_ramp_starts_it_from_rest() {
         .with_motion_limits(&MotionLimits::none(6, MotionPolicy::Scale))
         .is_err());
 }
+
+#[test]
+fn a_servo_time_constant_is_a_gain_per_step_that_the_estimate_finds() {
+    let chain = Arc::new(samples::panda().unwrap());
+    let time_constant = 0.02;
+    let lagging = PlantModel::default().with_servo_time_constant(time_constant);
+    let estimating = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default());
+    let taus = [0.01, 0.005, 0.0025, 0.001];
+    let mut errors = Vec::new();
+    for &tau in &taus {
+        let kp = -(-tau / time_constant).exp_m1();
+        // The time constant is the gain 1 − exp(−τ/T) per step, to the bit.
+        let a = run_knowing(&chain, "NI", tau, PlantKnowledge::default(), lagging);
+        let b = run_knowing(
+            &chain,
+            "NI",
+            tau,
+            PlantKnowledge::default(),
+            PlantModel::default().with_servo_gain(kp),
+        );
+        assert_eq!(a.final_theta, b.final_theta);
+        let r = run_knowing(&chain, "ZD-III", tau, estimating, lagging);
+        let found = r.servo_gain.unwrap();
+        assert!((found - kp).abs() < 1e-9 * kp, "tau {tau}: {found} vs {kp}");
+        errors.push(r.msste);
+    }
+    let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+    eprintln!("ZD-III estimating a 20 ms servo: {errors:?}, slope {slope:.2}");
+    assert!(slope >= 3.5, "{errors:?}");
+}
