@@ -124,15 +124,15 @@ pub fn main(opts: &Options) -> Result<bool> {
         println!("wrote {}", path.display());
     }
     if let Some(path) = plot {
-        std::fs::write(&path, scaling_plot(&rows)).with_context(|| path.display().to_string())?;
+        zd_plot::write(&scaling_plot(&rows), &path).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
         println!("wrote {}", path.display());
     }
     Ok(true)
 }
 
 /// The scaling benchmarks (`scaling-*/<series>/<n>`) as time against n.
-pub fn scaling_plot(rows: &[Row]) -> String {
-    use zd_plot::{render, Panel, Series};
+pub fn scaling_plot(rows: &[Row]) -> zd_plot::Figure {
+    use zd_plot::{Figure, Panel, Series};
     const COLORS: [&str; 3] = ["#1f77b4", "#2ca02c", "#d62728"];
     let mut series: Vec<Series> = Vec::new();
     for row in rows.iter().filter(|r| r.id.starts_with("scaling-")) {
@@ -170,13 +170,17 @@ pub fn scaling_plot(rows: &[Row]) -> String {
         s.points
             .sort_by(|a, b| a[0].partial_cmp(&b[0]).unwrap_or(std::cmp::Ordering::Equal));
     }
-    render(&[Panel {
-        title: "ZD-III update time against the number of joints".into(),
-        x_label: "joints n".into(),
-        y_label: "median update (us)".into(),
-        equal_aspect: false,
-        series,
-    }])
+    let mut panel = Panel::new(
+        "ZD-III update time against the number of joints",
+        "joints n",
+        "median update (us)",
+    );
+    panel.series = series;
+    Figure {
+        title: "cargo xtask bench: scaling".into(),
+        panels: vec![panel],
+        columns: 1,
+    }
 }
 
 #[cfg(test)]
@@ -203,7 +207,7 @@ mod tests {
                 median_ns: 123.5
             }]
         );
-        let svg = scaling_plot(&[
+        let figure = scaling_plot(&[
             Row {
                 id: "scaling-planar/planar/2".into(),
                 median_ns: 100.0,
@@ -213,6 +217,7 @@ mod tests {
                 median_ns: 200.0,
             },
         ]);
+        let svg = zd_plot::render_svg(&figure).unwrap();
         assert!(svg.contains(">planar<") && svg.contains("polyline"));
         std::fs::write(new.join("estimates.json"), "{}").unwrap();
         assert!(collect(&dir).is_err());

@@ -118,8 +118,10 @@ fn stewart_scenario_tracks_example2() {
     let svg = std::fs::read_to_string(svg).unwrap();
     assert!(
         svg.contains("leg lengths")
-            && svg.contains("platform path")
-            && svg.contains("tracking error")
+            && svg.contains("tip path, top view")
+            && svg.contains("tip path, side view")
+            && svg.contains("position error")
+            && svg.contains("orientation error")
     );
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 8);

@@ -193,8 +193,31 @@ fn bad_scenarios_name_the_field() {
     }
     let out = zd(&["track", "/no/such/scenario.toml"]);
     assert_eq!(out.status.code(), Some(2));
-    let out = zd(&["track", &scenario("ok.toml", GOOD), "--plot", "x.png"]);
+    let out = zd(&["track", &scenario("ok.toml", GOOD), "--plot", "x.pdf"]);
     assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("--plot: x.pdf: a plot is written as .png or .svg, not .pdf"),
+        "{err}"
+    );
+    let out = zd(&[
+        "track",
+        &scenario("ok.toml", GOOD),
+        "--plot",
+        "x.svg",
+        "--plot-run",
+        "ZD-9@0.01",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("--plot-run: \"ZD-9\" is not one of the scenario's algorithms"),
+        "{err}"
+    );
+    assert!(
+        !std::path::Path::new("x.svg").exists(),
+        "nothing written before the runs"
+    );
 }
 
 #[test]

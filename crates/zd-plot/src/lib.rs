@@ -1,15 +1,22 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
-use std::fmt::Write;
+mod axis;
+mod draw;
+
+use std::path::Path;
+
+pub use axis::{nice_step, Scale};
 
 /// One drawn series.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Series {
-    /// Points in data coordinates.
+    /// Points in data coordinates (non-finite ones, and on a log axis the
+    /// non-positive ones, are skipped).
     pub points: Vec<[f64; 2]>,
-    /// Stroke colour.
+    /// Stroke colour, `#rrggbb`.
     pub color: &'static str,
-    /// SVG dash pattern ("" for solid).
+    /// Non-empty for a dashed line.
     pub dash: &'static str,
     /// Stroke width (px).
     pub width: f64,
@@ -19,262 +26,158 @@ pub struct Series {
     pub dots: bool,
 }
 
-/// A framed panel of series.
+impl Series {
+    /// A solid line of width 1.5 in `color`, labelled `label`.
+    pub fn line(points: Vec<[f64; 2]>, color: &'static str, label: impl Into<String>) -> Self {
+        Self {
+            points,
+            color,
+            dash: "",
+            width: 1.5,
+            label: label.into(),
+            dots: false,
+        }
+    }
+}
+
+/// A horizontal reference line across a panel (a limit, a tolerance).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Level {
+    /// Its height in data coordinates.
+    pub value: f64,
+    /// Colour, `#rrggbb`.
+    pub color: &'static str,
+    /// Legend label ("" for none).
+    pub label: String,
+}
+
+/// Marked points (clamped or damped steps, clipped outliers).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marks {
+    /// Where, in data coordinates.
+    pub points: Vec<[f64; 2]>,
+    /// Colour, `#rrggbb`.
+    pub color: &'static str,
+    /// Legend label ("" for none).
+    pub label: String,
+}
+
+/// A framed panel: axes, grid, series, reference levels, marks and a legend
+/// beside the plot (never over the curves).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
     /// Title above the panel.
     pub title: String,
-    /// Axis labels.
+    /// Horizontal axis label.
     pub x_label: String,
-    /// Axis labels.
+    /// Vertical axis label.
     pub y_label: String,
-    /// Same scale on both axes.
+    /// Same scale on both axes (a path drawn in space).
     pub equal_aspect: bool,
+    /// Horizontal axis scale.
+    pub x_scale: Scale,
+    /// Vertical axis scale. A log axis is fitted to the data's robust range:
+    /// values more than a decade below the 1st percentile are clipped to
+    /// the axis and marked.
+    pub y_scale: Scale,
     /// What to draw.
     pub series: Vec<Series>,
+    /// Horizontal reference lines.
+    pub levels: Vec<Level>,
+    /// Marked points.
+    pub marks: Vec<Marks>,
 }
 
-const W: f64 = 720.0;
-const H: f64 = 540.0;
-const MARGIN: f64 = 72.0;
-
-/// Renders panels side by side into one SVG document.
-pub fn render(panels: &[Panel]) -> String {
-    let total_w = W * panels.len() as f64;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{total_w}" height="{H}" viewBox="0 0 {total_w} {H}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    for (i, p) in panels.iter().enumerate() {
-        render_panel(&mut s, p, i as f64 * W);
-    }
-    s.push_str("</svg>\n");
-    s
-}
-
-fn render_panel(s: &mut String, p: &Panel, x0: f64) {
-    let view = View::fit(p, x0);
-    frame(s, p, &view);
-    for se in &p.series {
-        series(s, se, &view);
-    }
-    legend(s, p, x0);
-}
-
-/// Where a panel's data land on the page.
-struct View {
-    x0: f64,
-    xmin: f64,
-    xmax: f64,
-    ymin: f64,
-    ymax: f64,
-    sx: f64,
-    sy: f64,
-}
-
-impl View {
-    /// Bounds of the finite points, padded by 5 %, equal scales if asked.
-    fn fit(p: &Panel, x0: f64) -> Self {
-        let (mut xmin, mut xmax, mut ymin, mut ymax) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for q in p.series.iter().flat_map(|se| finite(&se.points)) {
-            xmin = xmin.min(q[0]);
-            xmax = xmax.max(q[0]);
-            ymin = ymin.min(q[1]);
-            ymax = ymax.max(q[1]);
-        }
-        if !xmin.is_finite() {
-            (xmin, xmax, ymin, ymax) = (0.0, 1.0, 0.0, 1.0);
-        }
-        let pad = |lo: f64, hi: f64| {
-            let d = (hi - lo).max(1e-9) * 0.05;
-            (lo - d, hi + d)
-        };
-        (xmin, xmax) = pad(xmin, xmax);
-        (ymin, ymax) = pad(ymin, ymax);
-        let (pw, ph) = (W - 2.0 * MARGIN, H - 2.0 * MARGIN);
-        let (mut sx, mut sy) = (pw / (xmax - xmin), ph / (ymax - ymin));
-        if p.equal_aspect {
-            let k = sx.min(sy);
-            let (cx, cy) = (0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
-            (sx, sy) = (k, k);
-            xmin = cx - 0.5 * pw / k;
-            xmax = cx + 0.5 * pw / k;
-            ymin = cy - 0.5 * ph / k;
-            ymax = cy + 0.5 * ph / k;
-        }
+impl Panel {
+    /// An empty panel with linear axes.
+    pub fn new(title: impl Into<String>, x_label: &str, y_label: &str) -> Self {
         Self {
-            x0,
-            xmin,
-            xmax,
-            ymin,
-            ymax,
-            sx,
-            sy,
-        }
-    }
-
-    fn map(&self, q: &[f64; 2]) -> (f64, f64) {
-        (
-            self.x0 + MARGIN + (q[0] - self.xmin) * self.sx,
-            H - MARGIN - (q[1] - self.ymin) * self.sy,
-        )
-    }
-}
-
-fn finite(points: &[[f64; 2]]) -> impl Iterator<Item = &[f64; 2]> {
-    points
-        .iter()
-        .filter(|q| q[0].is_finite() && q[1].is_finite())
-}
-
-/// The box, the title, the axis labels and five ticks per axis.
-fn frame(s: &mut String, p: &Panel, v: &View) {
-    let (x0, pw, ph) = (v.x0, W - 2.0 * MARGIN, H - 2.0 * MARGIN);
-    let _ = writeln!(
-        s,
-        r##"<rect x="{}" y="{MARGIN}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##,
-        x0 + MARGIN
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle" font-size="15">{}</text>"#,
-        x0 + W / 2.0,
-        MARGIN - 25.0,
-        escape(&p.title)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-        x0 + W / 2.0,
-        H - 15.0,
-        escape(&p.x_label)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle" transform="rotate(-90 {} {})">{}</text>"#,
-        x0 + 14.0,
-        H / 2.0,
-        x0 + 14.0,
-        H / 2.0,
-        escape(&p.y_label)
-    );
-    for k in 0..=4 {
-        let fx = v.xmin + (v.xmax - v.xmin) * k as f64 / 4.0;
-        let fy = v.ymin + (v.ymax - v.ymin) * k as f64 / 4.0;
-        let (px, _) = v.map(&[fx, v.ymin]);
-        let (_, py) = v.map(&[v.xmin, fy]);
-        let _ = writeln!(
-            s,
-            r#"<text x="{px:.1}" y="{}" text-anchor="middle" font-size="11">{}</text>"#,
-            H - MARGIN + 15.0,
-            tick(fx)
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{py:.1}" text-anchor="end" font-size="11">{}</text>"#,
-            x0 + MARGIN - 5.0,
-            tick(fy)
-        );
-    }
-}
-
-fn dash_attr(dash: &str) -> String {
-    if dash.is_empty() {
-        String::new()
-    } else {
-        format!(r#" stroke-dasharray="{dash}""#)
-    }
-}
-
-/// One series: its polyline, and its vertices when it has dots.
-fn series(s: &mut String, se: &Series, v: &View) {
-    let mut d = String::new();
-    for q in finite(&se.points) {
-        let (a, b) = v.map(q);
-        let _ = write!(d, "{a:.2},{b:.2} ");
-    }
-    let _ = writeln!(
-        s,
-        r#"<polyline points="{d}" fill="none" stroke="{}" stroke-width="{}"{}/>"#,
-        se.color,
-        se.width,
-        dash_attr(se.dash)
-    );
-    if se.dots {
-        for q in finite(&se.points) {
-            let (a, b) = v.map(q);
-            // A lone point is a marker: draw it large.
-            let r = if se.points.len() == 1 { 6 } else { 2 };
-            let _ = writeln!(
-                s,
-                r#"<circle cx="{a:.2}" cy="{b:.2}" r="{r}" fill="{}"/>"#,
-                se.color
-            );
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            equal_aspect: false,
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series: Vec::new(),
+            levels: Vec::new(),
+            marks: Vec::new(),
         }
     }
 }
 
-/// The labelled series, top left.
-fn legend(s: &mut String, p: &Panel, x0: f64) {
-    let mut ly = MARGIN + 18.0;
-    for se in p.series.iter().filter(|se| !se.label.is_empty()) {
-        let lx = x0 + MARGIN + 10.0;
-        let _ = writeln!(
-            s,
-            r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="2"{}/><text x="{}" y="{}">{}</text>"#,
-            lx + 30.0,
-            se.color,
-            dash_attr(se.dash),
-            lx + 36.0,
-            ly + 4.0,
-            escape(&se.label)
-        );
-        ly += 18.0;
+/// A titled grid of panels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// Title over the whole figure.
+    pub title: String,
+    /// The panels, filled row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row (at least 1).
+    pub columns: usize,
+}
+
+/// The file formats a figure is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Portable Network Graphics (a bitmap).
+    Png,
+    /// Scalable Vector Graphics.
+    Svg,
+}
+
+impl Format {
+    /// The format a file name asks for, by its extension (`.png`, `.svg`).
+    ///
+    /// # Errors
+    /// [`PlotError`] naming the extension otherwise.
+    pub fn from_path(path: &Path) -> Result<Self, PlotError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("png") => Ok(Format::Png),
+            Some("svg") => Ok(Format::Svg),
+            other => Err(PlotError(format!(
+                "{}: a plot is written as .png or .svg, not {}",
+                path.display(),
+                other.map_or("a file without an extension".to_string(), |e| format!(
+                    ".{e}"
+                ))
+            ))),
+        }
     }
 }
 
-fn tick(v: f64) -> String {
-    if v.abs() >= 1e4 || (v != 0.0 && v.abs() < 1e-3) {
-        format!("{v:.2e}")
-    } else {
-        format!("{v:.3}")
+/// Why a figure could not be drawn or written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlotError(pub String);
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
     }
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+impl std::error::Error for PlotError {}
+
+/// The figure as an SVG document.
+///
+/// # Errors
+/// [`PlotError`] when the drawing fails.
+pub fn render_svg(figure: &Figure) -> Result<String, PlotError> {
+    draw::svg(figure)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn renders_a_valid_looking_document() {
-        let svg = render(&[Panel {
-            title: "a < b".into(),
-            x_label: "x".into(),
-            y_label: "y".into(),
-            equal_aspect: true,
-            series: vec![Series {
-                points: vec![[0.0, 0.0], [1.0, 2.0], [f64::NAN, 1.0]],
-                color: "blue",
-                dash: "4 2",
-                width: 1.5,
-                label: "actual".into(),
-                dots: true,
-            }],
-        }]);
-        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-        assert!(svg.contains("a &lt; b") && svg.contains("polyline") && svg.contains("actual"));
-        assert!(!svg.contains("NaN"));
+/// Writes the figure to `path`, as PNG or SVG by its extension.
+///
+/// # Errors
+/// [`PlotError`] for another extension, a drawing or a write that fails.
+pub fn write(figure: &Figure, path: &Path) -> Result<(), PlotError> {
+    let io = |e: std::io::Error| PlotError(format!("{}: {e}", path.display()));
+    match Format::from_path(path)? {
+        Format::Svg => std::fs::write(path, render_svg(figure)?).map_err(io),
+        Format::Png => draw::png(figure, path),
     }
 }

@@ -77,7 +77,7 @@ pub struct FamilyArgs {
     /// Mark these formulas (catalogue names) on the plot.
     #[arg(long, value_delimiter = ',')]
     mark: Vec<String>,
-    /// Write an SVG plot.
+    /// Write a plot, PNG or SVG by the file's extension.
     #[arg(long)]
     plot: Option<std::path::PathBuf>,
     /// Print JSON instead of text.
@@ -471,8 +471,8 @@ fn family(args: FamilyArgs) -> Result<()> {
         ));
     }
     if let Some(path) = &args.plot {
-        std::fs::write(path, family_plot(&args, &points, &marks))
-            .with_context(|| format!("writing {}", path.display()))?;
+        zd_plot::write(&family_plot(&args, &points, &marks), path)
+            .map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&points)?);
@@ -505,8 +505,8 @@ fn family_plot(
     args: &FamilyArgs,
     points: &[FamilyPoint],
     marks: &[(String, f64, f64, f64)],
-) -> String {
-    use zd_plot::{render, Panel, Series};
+) -> zd_plot::Figure {
+    use zd_plot::{Figure, Level, Panel, Series};
     let free = args.instants - 1;
     let mut h = vec![Series {
         points: points
@@ -531,14 +531,7 @@ fn family_plot(
         label: "largest parasitic |eta|".into(),
         dots: false,
     }];
-    r.push(Series {
-        points: vec![[args.from, 1.0], [args.to, 1.0]],
-        color: "#888888",
-        dash: "4 3",
-        width: 1.0,
-        label: "|eta| = 1".into(),
-        dots: false,
-    });
+
     const COLORS: [&str; 4] = ["#d62728", "#ff7f0e", "#9467bd", "#8c564b"];
     for (i, (name, t, hm, rm)) in marks.iter().enumerate() {
         let c = COLORS[i % COLORS.len()];
@@ -559,23 +552,29 @@ fn family_plot(
             dots: true,
         });
     }
-    render(&[
-        Panel {
-            title: format!(
-                "{}-instant O(tau^{}) family: stable gain range (0, h_max)",
-                args.instants, args.order
-            ),
-            x_label: format!("free coefficient a_{free}"),
-            y_label: "h_max".into(),
-            equal_aspect: false,
-            series: h,
-        },
-        Panel {
-            title: "largest parasitic root modulus".into(),
-            x_label: format!("free coefficient a_{free}"),
-            y_label: "|eta|".into(),
-            equal_aspect: false,
-            series: r,
-        },
-    ])
+    let free_label = format!("free coefficient a_{free}");
+    let mut left = Panel::new(
+        format!(
+            "{}-instant O(tau^{}) family: stable gain range (0, h_max)",
+            args.instants, args.order
+        ),
+        &free_label,
+        "h_max",
+    );
+    left.series = h;
+    let mut right = Panel::new("largest parasitic root modulus", &free_label, "|eta|");
+    right.series = r;
+    right.levels.push(Level {
+        value: 1.0,
+        color: "#888888",
+        label: "|eta| = 1".into(),
+    });
+    Figure {
+        title: format!(
+            "zd formula family --instants {} --order {}: scan of a_{free} over [{}, {}]",
+            args.instants, args.order, args.from, args.to
+        ),
+        panels: vec![left, right],
+        columns: 2,
+    }
 }

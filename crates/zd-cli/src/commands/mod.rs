@@ -5,3 +5,4 @@ pub mod formula;
 pub mod kinematics;
 pub mod stewart;
 pub mod track;
+mod track_plot;

@@ -7,12 +7,10 @@ use clap::Args;
 use serde::Serialize;
 use zd_control::run::{Trace, TraceRow};
 use zd_control::{run_closed_loop_observed, RunOptions, RunSummary, Tolerance, Verdict};
-use zd_kinematics::stewart::StewartGeometry;
-use zd_kinematics::SerialChain;
 use zd_kinematics::Task;
 
-use zd_cli::scenario::{Robot, Scenario};
-use zd_plot::{self as plot, Panel, Series};
+use super::track_plot;
+use zd_cli::scenario::Scenario;
 
 /// Arguments of `zd track`.
 #[derive(Args)]
@@ -25,10 +23,15 @@ pub struct TrackArgs {
     /// Write the traces of all runs as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Draw the first run (robot motion, actual and desired path) and every
-    /// algorithm's error at the first tau, as SVG.
+    /// Draw a run (the tip's path in a top and a side view, its inputs
+    /// against their limits) and every algorithm's error at its tau, as PNG
+    /// or SVG by the file's extension.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// The run --plot draws, as ALGORITHM@TAU (ZD-III@0.001); default: the
+    /// first algorithm at the first tau.
+    #[arg(long, value_name = "ALGORITHM@TAU", requires = "plot")]
+    plot_run: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -127,11 +130,15 @@ impl std::error::Error for RunsFailed {}
 /// Runs `zd track`.
 pub fn run(args: TrackArgs) -> Result<()> {
     if let Some(p) = &args.plot {
-        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
-            bail!("--plot {}: only .svg output is supported", p.display());
-        }
+        zd_plot::Format::from_path(p).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
     }
+    let choice = args
+        .plot_run
+        .as_deref()
+        .map(track_plot::parse_plot_run)
+        .transpose()?;
     let mut scenario = Scenario::load(&args.scenario)?;
+    let drawn = track_plot::chosen(&scenario, choice.as_ref())?;
     // Open the output files first: a missing or read-only folder fails now,
     // not after the runs.
     let mut csv = args.csv.as_deref().map(CsvSink::create).transpose()?;
@@ -142,7 +149,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
             std::fs::File::create(p).with_context(|| format!("--plot: cannot create {}", shown(p)))
         })
         .transpose()?;
-    let runs = run_all(&mut scenario, csv.as_mut(), plot_file.is_some());
+    let plot_tau = plot_file.is_some().then_some(drawn.1);
+    let runs = run_all(&mut scenario, csv.as_mut(), plot_tau);
     // The results first, so that a failed write never loses them.
     if args.json {
         print_json(&scenario, &runs)?;
@@ -153,7 +161,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
         c.finish()?;
     }
     if let (Some(file), Some(path)) = (plot_file, &args.plot) {
-        write_plot(&scenario, &runs, file, path)?;
+        drop(file);
+        write_plot(&scenario, &runs, &drawn, path)?;
     }
     if runs.iter().any(|r| r.verdict() == Verdict::Failed) {
         return Err(RunsFailed.into());
@@ -163,18 +172,21 @@ pub fn run(args: TrackArgs) -> Result<()> {
 
 /// Every run of the scenario, streaming rows to the CSV and keeping a
 /// decimated trace of the runs at the first τ when a plot is asked for.
-fn run_all(scenario: &mut Scenario, mut csv: Option<&mut CsvSink>, plot: bool) -> Vec<Run> {
+fn run_all(
+    scenario: &mut Scenario,
+    mut csv: Option<&mut CsvSink>,
+    plot_tau: Option<f64>,
+) -> Vec<Run> {
     let options = RunOptions {
         duration: scenario.duration,
         record_trace: false,
         tolerance: Some(scenario.tolerance()),
         plant: scenario.plant,
     };
-    let first_tau = scenario.taus[0];
     let mut runs = Vec::new();
     for mut prepared in scenario.take_runs() {
         let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
-        let mut keep = (plot && tau == first_tau).then(|| Decimator::new(options.duration / tau));
+        let mut keep = (plot_tau == Some(tau)).then(|| Decimator::new(options.duration / tau));
         let mut outcome = run_closed_loop_observed(
             prepared.tracker.as_mut(),
             &*scenario.path,
@@ -222,24 +234,25 @@ fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
     Ok(())
 }
 
-fn write_plot(
-    scenario: &Scenario,
-    runs: &[Run],
-    mut file: std::fs::File,
-    path: &Path,
-) -> Result<()> {
-    let drawn: Vec<RunSummary> = runs
+fn write_plot(scenario: &Scenario, runs: &[Run], drawn: &(String, f64), path: &Path) -> Result<()> {
+    let finished: Vec<RunSummary> = runs
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok())
         .filter(|r| r.trace.is_some())
         .cloned()
         .collect();
-    if drawn.is_empty() {
-        bail!("--plot: no run at the first tau finished; nothing to draw");
-    }
-    let svg = figure(scenario, &drawn)?;
-    std::io::Write::write_all(&mut file, svg.as_bytes())
-        .with_context(|| format!("--plot: writing {}", shown(path)))
+    let Some(run) = finished
+        .iter()
+        .find(|r| r.algorithm == drawn.0 && r.tau == drawn.1)
+    else {
+        bail!(
+            "--plot: the run {}@{} ended in an error; nothing to draw",
+            drawn.0,
+            drawn.1
+        );
+    };
+    let figure = track_plot::figure(scenario, &finished, run)?;
+    zd_plot::write(&figure, path).map_err(|e| anyhow::anyhow!("--plot: {e}"))
 }
 
 fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
@@ -431,6 +444,9 @@ impl CsvSink {
 struct Decimator {
     stride: usize,
     worst: f64,
+    worst_orientation: f64,
+    damped: bool,
+    clamped: usize,
     trace: Trace,
 }
 
@@ -442,237 +458,36 @@ impl Decimator {
         Self {
             stride: ((steps / Self::ROWS).ceil() as usize).max(1),
             worst: 0.0,
+            worst_orientation: 0.0,
+            damped: false,
+            clamped: 0,
             trace: Trace::default(),
         }
     }
 
+    /// Keeps every `stride`-th row, with the largest errors and any damped
+    /// or clamped step of the rows it stands for.
     fn push(&mut self, row: &TraceRow<'_>) {
         self.worst = self.worst.max(row.position_error);
+        self.worst_orientation = self.worst_orientation.max(row.orientation_error);
+        self.damped |= row.damped;
+        self.clamped = self.clamped.max(row.clamped);
         if row.step.is_multiple_of(self.stride) {
             self.trace.push(&TraceRow {
                 position_error: self.worst,
+                orientation_error: self.worst_orientation,
+                damped: self.damped,
+                clamped: self.clamped,
                 ..*row
             });
             self.worst = 0.0;
+            self.worst_orientation = 0.0;
+            self.damped = false;
+            self.clamped = 0;
         }
     }
 }
 
 fn shown(p: &Path) -> String {
     p.display().to_string().escape_debug().to_string()
-}
-
-/// The paper's Fig. 1 (serial arms) or Fig. 2 (Stewart platform) for the
-/// first run, beside the error over time of every algorithm at the first τ.
-fn figure(scenario: &Scenario, runs: &[RunSummary]) -> Result<String> {
-    let run = &runs[0];
-    let trace = run.trace.as_ref().context("no trace recorded")?;
-    let left = match &scenario.robot {
-        Robot::Serial { chain, task, .. } => arm_panel(chain, *task, run, trace)?,
-        Robot::Stewart { geometry, .. } => stewart_panel(geometry, run, trace),
-    };
-    let mut panels = vec![left];
-    if let Robot::Stewart { .. } = &scenario.robot {
-        panels.push(legs_panel(run, trace));
-    }
-    panels.push(error_panel(runs, run.tau));
-    Ok(plot::render(&panels))
-}
-
-const COLORS: [&str; 6] = [
-    "#d62728", "#ff7f0e", "#2ca02c", "#1f77b4", "#9467bd", "#8c564b",
-];
-
-/// The arm at 24 instants with the actual and desired tip paths (top view for spatial arms).
-fn arm_panel(chain: &SerialChain, task: Task, run: &RunSummary, trace: &Trace) -> Result<Panel> {
-    let mut data = chain.data();
-    let n = trace.dof;
-    let rows = trace.times.len();
-    let mut series = Vec::new();
-    for k in (0..rows).step_by((rows / 24).max(1)) {
-        chain.forward_kinematics(&mut data, &trace.thetas[k * n..(k + 1) * n])?;
-        let mut pts = vec![[0.0, 0.0]];
-        for j in 0..chain.joints().len() {
-            if let Some(iso) = data.joint_isometry(j) {
-                pts.push([iso.translation.x, iso.translation.y]);
-            }
-        }
-        let tip = data.tip_position();
-        pts.push([tip.x, tip.y]);
-        series.push(Series {
-            points: pts,
-            color: "#9a9a9a",
-            dash: "",
-            width: 1.0,
-            label: if series.is_empty() {
-                "arm".into()
-            } else {
-                String::new()
-            },
-            dots: true,
-        });
-    }
-    let xy = |v: &[f64]| {
-        (0..rows)
-            .map(|k| [v[3 * k], v[3 * k + 1]])
-            .collect::<Vec<_>>()
-    };
-    series.extend(paths(xy(&trace.desired), xy(&trace.actual)));
-    let view = if task == Task::Planar {
-        ""
-    } else {
-        " (top view)"
-    };
-    Ok(Panel {
-        title: format!(
-            "{} at tau = {} ms: arm and tip path{view}",
-            run.algorithm,
-            run.tau * 1e3
-        ),
-        x_label: "x (m)".into(),
-        y_label: "y (m)".into(),
-        equal_aspect: true,
-        series,
-    })
-}
-
-fn paths(desired: Vec<[f64; 2]>, actual: Vec<[f64; 2]>) -> [Series; 2] {
-    [
-        Series {
-            points: desired,
-            color: "#d62728",
-            dash: "6 4",
-            width: 2.0,
-            label: "desired".into(),
-            dots: false,
-        },
-        Series {
-            points: actual,
-            color: "#1f77b4",
-            dash: "2 3",
-            width: 2.0,
-            label: "actual".into(),
-            dots: false,
-        },
-    ]
-}
-
-/// An oblique view of the platform (base, legs and platform at the start
-/// and at the end) and of the desired and actual 3-D paths.
-fn stewart_panel(geometry: &StewartGeometry, run: &RunSummary, trace: &Trace) -> Panel {
-    // Oblique projection: x right, y receding at 30°, z up (exaggerated ×4 so the path's height shows).
-    let proj = |p: [f64; 3]| {
-        [
-            p[0] + 0.5 * p[1] * 0.866,
-            4.0 * (p[2] - 1.0) + 0.5 * p[1] * 0.5,
-        ]
-    };
-    let rows = trace.times.len();
-    let pt = |v: &[f64], k: usize| [v[3 * k], v[3 * k + 1], v[3 * k + 2]];
-    let desired = (0..rows).map(|k| proj(pt(&trace.desired, k))).collect();
-    let actual = (0..rows).map(|k| proj(pt(&trace.actual, k))).collect();
-    let mut series: Vec<Series> = paths(desired, actual).into();
-    let ring = |pts: Vec<[f64; 2]>, color: &'static str, label: &str| Series {
-        points: pts,
-        color,
-        dash: "",
-        width: 1.0,
-        label: label.into(),
-        dots: true,
-    };
-    let base: Vec<[f64; 2]> = geometry
-        .base_anchors()
-        .iter()
-        .chain(std::iter::once(&geometry.base_anchors()[0]))
-        .map(|a| proj([a.x, a.y, 1.0 - 0.05]))
-        .collect();
-    series.push(ring(base, "#555555", "base (lowered for view)"));
-    for (k, label) in [(0, "platform at t = 0"), (rows - 1, "platform at the end")] {
-        let p = pt(&trace.actual, k);
-        let ring_pts: Vec<[f64; 2]> = geometry
-            .platform_anchors()
-            .iter()
-            .chain(std::iter::once(&geometry.platform_anchors()[0]))
-            .map(|b| proj([p[0] + b.x, p[1] + b.y, p[2]]))
-            .collect();
-        series.push(ring(
-            ring_pts,
-            if k == 0 { "#9a9a9a" } else { "#2ca02c" },
-            label,
-        ));
-    }
-    Panel {
-        title: format!(
-            "{} at tau = {} ms: platform path (oblique view, z x4)",
-            run.algorithm,
-            run.tau * 1e3
-        ),
-        x_label: "x + 0.43 y (m)".into(),
-        y_label: "4 (z - 1) + 0.25 y (m)".into(),
-        equal_aspect: true,
-        series,
-    }
-}
-
-/// The six leg lengths over time.
-fn legs_panel(run: &RunSummary, trace: &Trace) -> Panel {
-    let series = (0..6)
-        .map(|leg| Series {
-            points: trace
-                .times
-                .iter()
-                .enumerate()
-                .map(|(k, t)| [*t, trace.thetas[k * 6 + leg]])
-                .collect(),
-            color: COLORS[leg],
-            dash: "",
-            width: 1.2,
-            label: format!("leg {}", leg + 1),
-            dots: false,
-        })
-        .collect();
-    Panel {
-        title: format!("{}: leg lengths", run.algorithm),
-        x_label: "t (s)".into(),
-        y_label: "l (m)".into(),
-        equal_aspect: false,
-        series,
-    }
-}
-
-/// log10 of the position error over time, one curve per algorithm at `tau`.
-fn error_panel(runs: &[RunSummary], tau: f64) -> Panel {
-    let series = runs
-        .iter()
-        .filter(|r| r.tau == tau)
-        .enumerate()
-        .filter_map(|(i, r)| {
-            let tr = r.trace.as_ref()?;
-            // Thin long traces to about 4000 points, keeping each window's largest error.
-            let chunk = (tr.errors.len() / 4000).max(1);
-            let points = tr
-                .times
-                .chunks(chunk)
-                .zip(tr.errors.chunks(chunk))
-                .map(|(t, e)| [t[0], e.iter().fold(0.0f64, |m, v| m.max(*v))])
-                .filter(|q| q[1] > 0.0)
-                .map(|q| [q[0], q[1].log10()])
-                .collect();
-            Some(Series {
-                points,
-                color: COLORS[i % COLORS.len()],
-                dash: "",
-                width: 1.5,
-                label: format!("{} (MSSTE {:.2e} m)", r.algorithm, r.msste),
-                dots: false,
-            })
-        })
-        .collect();
-    Panel {
-        title: format!("tracking error at tau = {} ms", tau * 1e3),
-        x_label: "t (s)".into(),
-        y_label: "log10 position error (m)".into(),
-        equal_aspect: false,
-        series,
-    }
 }

@@ -73,6 +73,12 @@ pub struct Trace {
     pub desired: Vec<f64>,
     /// Position error `‖g(θ_k) − r_d(t_k)‖`.
     pub errors: Vec<f64>,
+    /// Orientation error `‖log(R R_dᵀ)‖` (0 unless the task is a pose).
+    pub orientation_errors: Vec<f64>,
+    /// Whether the update from `θ_k` was damped.
+    pub damped: Vec<bool>,
+    /// How many inputs the update from `θ_k` clamped.
+    pub clamped: Vec<usize>,
 }
 
 impl Trace {
@@ -85,6 +91,9 @@ impl Trace {
         self.desired
             .extend_from_slice(row.desired.position.as_slice());
         self.errors.push(row.position_error);
+        self.orientation_errors.push(row.orientation_error);
+        self.damped.push(row.damped);
+        self.clamped.push(row.clamped);
     }
 
     /// Writes the trace as CSV: `t,theta1..thetan,x,y,z,xd,yd,zd,error`.
