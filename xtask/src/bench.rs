@@ -218,7 +218,7 @@ mod tests {
             },
         ]);
         let svg = zd_plot::render_svg(&figure).unwrap();
-        assert!(svg.contains(">planar<") && svg.contains("polyline"));
+        assert!(svg.contains("planar") && svg.contains("<polyline"));
         std::fs::write(new.join("estimates.json"), "{}").unwrap();
         assert!(collect(&dir).is_err());
     }

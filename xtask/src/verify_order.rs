@@ -214,6 +214,10 @@ pub struct Options {
     /// A coarser, faster grid (used by the test suite).
     #[arg(long)]
     pub quick: bool,
+    /// Draw MSSTE against tau on log-log axes for each example and
+    /// algorithm, with the theory slopes (PNG or SVG by the extension).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Derivative precision of every catalogue formula (slope p).
@@ -472,6 +476,111 @@ fn servo_section(told: Told, quick: bool, progress: &Progress) -> Result<Section
     })
 }
 
+/// One colour per algorithm.
+fn color_of(name: &str) -> &'static str {
+    match name {
+        "NI" => "#d62728",
+        "ZD-I" => "#ff7f0e",
+        "ZD-II" => "#2ca02c",
+        "ZD-III" => "#1f77b4",
+        _ => "#9467bd",
+    }
+}
+
+/// The paper's Tables I and II as one picture: for each example (and the
+/// servo plant), MSSTE against τ on log-log axes per algorithm, with a
+/// dashed line of the theory's slope through each series' finest point.
+pub fn figure(report: &Report) -> zd_plot::Figure {
+    use zd_plot::{Figure, Panel, Scale, Series};
+    let mut panels: Vec<Panel> = Vec::new();
+    let tracking = report
+        .sections
+        .iter()
+        .filter(|s| s.key[0] == "examples" || s.key[0] == "real_plant");
+    for section in tracking {
+        let title = panel_title(&section.key);
+        let mut panel = match panels.iter_mut().position(|p| p.title == title) {
+            Some(i) => panels.remove(i),
+            None => {
+                let mut p = Panel::new(title, "tau (s)", "MSSTE (m)");
+                p.x_scale = Scale::Log;
+                p.y_scale = Scale::Log;
+                p
+            }
+        };
+        for s in &section.series {
+            let points: Vec<[f64; 2]> = s
+                .taus
+                .iter()
+                .zip(&s.errors)
+                .map(|(t, e)| [*t, *e])
+                .collect();
+            let color = color_of(&s.name);
+            let slope = s.slope.map_or("n/a".into(), |v| format!("{v:.2}"));
+            panel.series.push(Series {
+                dots: true,
+                width: 2.0,
+                ..Series::line(points.clone(), color, format!("{} (slope {slope})", s.name))
+            });
+            // The theory line through the finest point above rounding level.
+            if let Some(&[t0, e0]) = points.iter().rev().find(|q| q[1] >= ROUNDING_FLOOR) {
+                let line = s
+                    .taus
+                    .iter()
+                    .map(|&t| [t, e0 * (t / t0).powf(s.expected)])
+                    .collect();
+                panel.series.push(Series {
+                    dash: "4 4",
+                    width: 1.0,
+                    ..Series::line(line, color, "")
+                });
+            }
+        }
+        panels.push(panel);
+    }
+    if let Some(first) = panels.first_mut() {
+        first.series.push(Series {
+            dash: "4 4",
+            width: 1.0,
+            ..Series::line(Vec::new(), "#555555", "theory slope (dashed)")
+        });
+    }
+    Figure {
+        title: "cargo xtask verify-order: MSSTE against tau (the paper's Tables I and II), theory slopes dashed".into(),
+        panels,
+        columns: 2,
+    }
+}
+
+/// The panel of a section: its example, derivative mode and plant.
+fn panel_title(key: &[String]) -> String {
+    let example = |k: &str| match k {
+        "example1" => "Example 1 (planar arm, clover)",
+        "example2" => "Example 2 (Stewart platform, rose)",
+        _ => "Example 1 through a servo (kp = 0.1)",
+    };
+    match key {
+        [root, ex, mode] if root == "examples" => format!(
+            "{}, derivative {}",
+            example(ex),
+            if mode == "derivative_known" {
+                "known"
+            } else {
+                "unknown"
+            }
+        ),
+        [_, _, told] => format!(
+            "Example 1 through a servo (kp = 0.1), law {}",
+            match told.as_str() {
+                "untold" => "told nothing",
+                "gain_known" => "told the gain",
+                _ => "estimating the gain",
+            }
+        ),
+        _ => key.join(" "),
+    }
+}
+
 /// A progress line on stderr while the runs go.
 pub struct Progress {
     total: usize,
@@ -535,8 +644,15 @@ pub fn run(opts: &Options) -> Result<Report> {
 
 /// `cargo xtask verify-order [--json FILE] [--quick]`; `Ok(false)` when a check fails.
 pub fn main(opts: &Options) -> Result<bool> {
+    if let Some(p) = &opts.plot {
+        zd_plot::Format::from_path(p).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
+    }
     let report = run(opts)?;
     print!("{}", report.text());
+    if let Some(path) = &opts.plot {
+        zd_plot::write(&figure(&report), path).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
+        println!("\nwrote {}", path.display());
+    }
     if let Some(path) = &opts.json {
         std::fs::write(
             path,
@@ -566,6 +682,7 @@ mod tests {
         let report = run(&Options {
             json: None,
             quick: true,
+            plot: None,
         })
         .unwrap();
         assert!(report.passes(), "{}", report.text());

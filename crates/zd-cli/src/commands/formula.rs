@@ -506,9 +506,9 @@ fn family_plot(
     points: &[FamilyPoint],
     marks: &[(String, f64, f64, f64)],
 ) -> zd_plot::Figure {
-    use zd_plot::{Figure, Level, Panel, Series};
+    use zd_plot::{Figure, Level, Marks, Panel, Series};
     let free = args.instants - 1;
-    let mut h = vec![Series {
+    let h = vec![Series {
         points: points
             .iter()
             .filter(|p| p.zero_stable)
@@ -520,7 +520,7 @@ fn family_plot(
         label: "h_max (0-stable members)".into(),
         dots: false,
     }];
-    let mut r = vec![Series {
+    let r = vec![Series {
         points: points
             .iter()
             .map(|p| [p.parameter, p.max_parasitic_modulus.min(2.0)])
@@ -528,28 +528,23 @@ fn family_plot(
         color: "#2ca02c",
         dash: "",
         width: 2.0,
-        label: "largest parasitic |eta|".into(),
+        label: "parasitic |eta| (up to 2)".into(),
         dots: false,
     }];
 
     const COLORS: [&str; 4] = ["#d62728", "#ff7f0e", "#9467bd", "#8c564b"];
+    let (mut h_marks, mut r_marks) = (Vec::new(), Vec::new());
     for (i, (name, t, hm, rm)) in marks.iter().enumerate() {
-        let c = COLORS[i % COLORS.len()];
-        h.push(Series {
+        let color = COLORS[i % COLORS.len()];
+        h_marks.push(Marks {
             points: vec![[*t, *hm]],
-            color: c,
-            dash: "",
-            width: 1.0,
+            color,
             label: format!("{name} (h_max {hm:.4})"),
-            dots: true,
         });
-        r.push(Series {
+        r_marks.push(Marks {
             points: vec![[*t, *rm]],
-            color: c,
-            dash: "",
-            width: 1.0,
+            color,
             label: name.clone(),
-            dots: true,
         });
     }
     let free_label = format!("free coefficient a_{free}");
@@ -562,8 +557,10 @@ fn family_plot(
         "h_max",
     );
     left.series = h;
+    left.marks = h_marks;
     let mut right = Panel::new("largest parasitic root modulus", &free_label, "|eta|");
     right.series = r;
+    right.marks = r_marks;
     right.levels.push(Level {
         value: 1.0,
         color: "#888888",
