@@ -25,9 +25,11 @@ fn variant(name: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf {
 fn joints_by_run(csv: &str) -> Vec<(String, Vec<Vec<f64>>)> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let joints: Vec<usize> = (0..header.len())
-        .filter(|&i| header[i].starts_with("theta"))
-        .collect();
+    // The joints by their URDF names, between `t` and `x`.
+    let x = header.iter().position(|h| *h == "x").unwrap();
+    assert_eq!(header[3], "panda_joint1");
+    let joints: Vec<usize> = (3..x).collect();
+    assert_eq!(joints.len(), 7);
     let mut runs: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();

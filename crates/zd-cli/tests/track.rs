@@ -103,7 +103,36 @@ fn shipped_scenarios_run_and_write_csv_and_svg() {
             assert!(text.contains("tolerance 5.000e-3 m"), "{text}");
         }
         let csv = std::fs::read_to_string(&csv).unwrap();
-        assert!(csv.starts_with("algorithm,tau,t,theta1"), "{}", &csv[..40]);
+        let header = csv.lines().next().unwrap();
+        let expected = match name {
+            "panda-pose-circle.toml" => "algorithm,tau,t,panda_joint1,panda_joint2,panda_joint3,panda_joint4,panda_joint5,panda_joint6,panda_joint7,x,y,z,x_d,y_d,z_d,error,rx,ry,rz,rx_d,ry_d,rz_d,orientation_error,damped,clamped",
+            _ => "",
+        };
+        if expected.is_empty() {
+            assert!(
+                header.starts_with("algorithm,tau,t,")
+                    && header.ends_with(",x,y,z,x_d,y_d,z_d,error,damped,clamped"),
+                "{header}"
+            );
+            assert!(!header.contains("theta"), "{header}");
+        } else {
+            assert_eq!(header, expected);
+            // Every row has every column, and the Panda's hand points down:
+            // its rotation vector is about (pi, 0, 0), the desired's too.
+            let row: Vec<f64> = csv
+                .lines()
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .skip(1)
+                .map(|c| c.parse().unwrap())
+                .collect();
+            assert_eq!(row.len() + 1, header.split(',').count());
+            assert!(
+                (row[16] - std::f64::consts::PI).abs() < 1e-6 && (row[19] - row[16]).abs() < 1e-12,
+                "{row:?}"
+            );
+        }
         let svg = std::fs::read_to_string(&svg).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("desired") && svg.contains("actual"));
     }

@@ -141,7 +141,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let drawn = track_plot::chosen(&scenario, choice.as_ref())?;
     // Open the output files first: a missing or read-only folder fails now,
     // not after the runs.
-    let mut csv = args.csv.as_deref().map(CsvSink::create).transpose()?;
+    let mut csv = args
+        .csv
+        .as_deref()
+        .map(|p| CsvSink::create(p, &scenario))
+        .transpose()?;
     let plot_file = args
         .plot
         .as_deref()
@@ -389,22 +393,49 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) {
     }
 }
 
-/// The CSV trace of every run, streamed to its file row by row.
+/// The CSV trace of every run, streamed to its file row by row through
+/// the csv crate: `algorithm,tau,t`, the inputs by name (the URDF's joint
+/// names, or `leg1..leg6`), the actual and desired position and the error,
+/// for a pose task the actual and desired rotation vectors and the
+/// orientation error, then `damped` (0/1) and `clamped` (inputs clamped).
 struct CsvSink {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
-    header: bool,
-    error: Option<std::io::Error>,
+    out: csv::Writer<std::fs::File>,
+    pose: bool,
+    header: Vec<String>,
+    float: ryu::Buffer,
+    error: Option<csv::Error>,
 }
 
 impl CsvSink {
-    fn create(path: &Path) -> Result<Self> {
+    fn create(path: &Path, scenario: &Scenario) -> Result<Self> {
         let file = std::fs::File::create(path)
             .with_context(|| format!("--csv: cannot create {}", shown(path)))?;
+        let pose = scenario.task() == Task::Pose;
+        let mut header: Vec<String> = ["algorithm", "tau", "t"].map(String::from).to_vec();
+        header.extend(scenario.input_names());
+        header.extend(["x", "y", "z", "x_d", "y_d", "z_d", "error"].map(String::from));
+        if pose {
+            header.extend(
+                [
+                    "rx",
+                    "ry",
+                    "rz",
+                    "rx_d",
+                    "ry_d",
+                    "rz_d",
+                    "orientation_error",
+                ]
+                .map(String::from),
+            );
+        }
+        header.extend(["damped", "clamped"].map(String::from));
         Ok(Self {
             path: path.to_path_buf(),
-            out: std::io::BufWriter::new(file),
-            header: false,
+            out: csv::Writer::from_writer(file),
+            pose,
+            header,
+            float: ryu::Buffer::new(),
             error: None,
         })
     }
@@ -418,25 +449,65 @@ impl CsvSink {
         }
     }
 
-    fn write_row(&mut self, algorithm: &str, tau: f64, row: &TraceRow<'_>) -> std::io::Result<()> {
-        use std::io::Write;
-        if !self.header {
-            self.header = true;
-            write!(self.out, "algorithm,tau,")?;
-            zd_control::run::csv_header(&mut self.out, row.input.len())?;
+    fn write_row(&mut self, algorithm: &str, tau: f64, row: &TraceRow<'_>) -> csv::Result<()> {
+        if !self.header.is_empty() {
+            self.out.write_record(&self.header)?;
+            self.header.clear();
         }
-        write!(self.out, "{algorithm},{tau},")?;
-        row.write_csv(&mut self.out)
+        self.out.write_field(algorithm)?;
+        let values = [tau, row.time]
+            .into_iter()
+            .chain(row.input.iter().copied())
+            .chain(row.position.iter().copied())
+            .chain(row.desired.position.iter().copied())
+            .chain(std::iter::once(row.position_error));
+        for v in values {
+            self.out.write_field(self.float.format(v))?;
+        }
+        if self.pose {
+            for v in rotation_vector(&row.rotation) {
+                self.out.write_field(self.float.format(v))?;
+            }
+            match &row.desired.orientation {
+                Some(o) => {
+                    for v in rotation_vector(&o.rotation) {
+                        self.out.write_field(self.float.format(v))?;
+                    }
+                }
+                None => {
+                    for _ in 0..3 {
+                        self.out.write_field("")?;
+                    }
+                }
+            }
+            self.out
+                .write_field(self.float.format(row.orientation_error))?;
+        }
+        self.out.write_field(if row.damped { "1" } else { "0" })?;
+        let mut count = [0u8; 20];
+        let len = {
+            let mut cursor = std::io::Cursor::new(&mut count[..]);
+            std::io::Write::write_fmt(&mut cursor, format_args!("{}", row.clamped))?;
+            cursor.position() as usize
+        };
+        self.out.write_field(&count[..len])?;
+        self.out.write_record(None::<&[u8]>)
     }
 
     fn finish(mut self) -> Result<()> {
-        use std::io::Write;
-        let flushed = self.out.flush();
+        let flushed = self.out.flush().map_err(csv::Error::from);
         match self.error.take().map_or(flushed, Err) {
             Ok(()) => Ok(()),
             Err(e) => Err(anyhow::anyhow!("--csv: writing {}: {e}", shown(&self.path))),
         }
     }
+}
+
+/// The rotation vector (axis times angle, rad, angle in `[0, π]`) of a
+/// rotation matrix, exact also at π (the Panda's hand pointing down).
+fn rotation_vector(r: &nalgebra::Matrix3<f64>) -> [f64; 3] {
+    let v = zd_control::tracker::rotation_log(r);
+    [v.x, v.y, v.z]
 }
 
 /// Keeps about [`Decimator::ROWS`] rows of a run for a plot: every

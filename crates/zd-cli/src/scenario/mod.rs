@@ -190,6 +190,17 @@ impl Scenario {
         }
     }
 
+    /// The names of the robot's inputs, for trace columns: the URDF's
+    /// actuated joints, or `leg1` to `leg6`.
+    pub fn input_names(&self) -> Vec<String> {
+        match &self.robot {
+            Robot::Serial { chain, .. } => {
+                chain.joint_names().iter().map(|s| s.to_string()).collect()
+            }
+            Robot::Stewart { .. } => (1..=6).map(|i| format!("leg{i}")).collect(),
+        }
+    }
+
     /// The tolerance every run is judged against: the scenario's keys, or
     /// 1 % of the path's size and 0.01 rad.
     pub fn tolerance(&self) -> Tolerance {

@@ -45,6 +45,8 @@ pub struct TraceRow<'a> {
     pub input: &'a [f64],
     /// The effector's position at `x_k`.
     pub position: Vector3<f64>,
+    /// The effector's rotation at `x_k`.
+    pub rotation: nalgebra::Matrix3<f64>,
     /// The desired sample at `t_k`.
     pub desired: &'a PathSample,
     /// `‖p − p_d‖` at `x_k`.
@@ -367,23 +369,28 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
                 .map_err(|e| at_step(e, k, t))?;
             durations.push(start.elapsed().as_nanos() as u64);
             acc.update(k, &info);
-            let (p, o, position) = if exact {
-                (info.position_error, info.orientation_error, info.position)
+            let (p, o, pose) = if exact {
+                (
+                    info.position_error,
+                    info.orientation_error,
+                    (info.position, info.rotation),
+                )
             } else {
                 true_errors(tracker, plant.truth(), &desired).map_err(|e| at_step(e, k, t))?
             };
-            (p, o, position, info.damped, info.clamped)
+            (p, o, pose, info.damped, info.clamped)
         } else {
             // After the last update: one more forward kinematics.
-            let (p, o, position) = true_errors(tracker, plant.truth(), &desired)?;
-            (p, o, position, false, 0)
+            let (p, o, pose) = true_errors(tracker, plant.truth(), &desired)?;
+            (p, o, pose, false, 0)
         };
         acc.error(k, row.0, row.1, &desired.position);
         observe(&TraceRow {
             step: k,
             time: t,
             input: plant.truth(),
-            position: row.2,
+            position: row.2 .0,
+            rotation: row.2 .1,
             desired: &desired,
             position_error: row.0,
             orientation_error: row.1,
@@ -421,15 +428,15 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     Ok(summary)
 }
 
-/// The position and orientation errors, and the effector position, at the
-/// true input `x` (one forward kinematics).
+/// The position and orientation errors, and the effector's position and
+/// rotation, at the true input `x` (one forward kinematics).
 fn true_errors<T: Tracker + ?Sized>(
     tracker: &mut T,
     x: &[f64],
     desired: &PathSample,
-) -> Result<(f64, f64, Vector3<f64>)> {
+) -> Result<(f64, f64, (Vector3<f64>, nalgebra::Matrix3<f64>))> {
     let (m, p, o) = tracker.pose_and_error(x, desired)?;
-    Ok((p, o, m.position))
+    Ok((p, o, (m.position, m.rotation)))
 }
 
 /// The summary once the loop is done (verdict included).

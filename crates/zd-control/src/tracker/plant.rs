@@ -409,6 +409,7 @@ impl<P: Plant> ZdTracker<P> {
             .record(clamped, info.damped, info.sigma_min, limited);
         Ok(StepInfo {
             position: measured.position,
+            rotation: measured.rotation,
             position_error,
             orientation_error,
             damped: info.damped,

@@ -8,6 +8,8 @@ use nalgebra::Vector3;
 pub struct StepInfo {
     /// The effector's actual position at `x_k` (the FK the update computed).
     pub position: Vector3<f64>,
+    /// Its actual rotation at `x_k`.
+    pub rotation: nalgebra::Matrix3<f64>,
     /// `‖position part of e_k‖` at the measured `θ_k`.
     pub position_error: f64,
     /// `‖log(R_a R_dᵀ)‖` at `θ_k` (0 unless the task is a pose).
