@@ -714,6 +714,25 @@ mod tests {
             }
             assert!(ex["derivative_unknown"]["NI"].is_null());
         }
+        // Its picture, in both formats: one panel per example, mode and plant.
+        let fig = figure(&report);
+        assert_eq!(fig.panels.len(), 7);
+        let dir = std::env::temp_dir().join(format!("xtask-vo-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("verify-order.{ext}"));
+            zd_plot::write(&fig, &path).unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            if ext == "png" {
+                assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            } else {
+                let svg = String::from_utf8(bytes).unwrap();
+                assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+                assert!(svg.contains("Example 2 (Stewart platform, rose), derivative unknown"));
+                assert!(svg.contains("ZD-III (slope 3."));
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
         // Through the servo: told it (or estimating it) ZD-III keeps order
         // 4; told nothing, it lags at order 1.
         let servo = &j["real_plant"]["example1_servo"];
