@@ -97,7 +97,13 @@ pub fn main(opts: &Options) -> Result<bool> {
         cmd.args(["--warm-up-time", "0.5", "--measurement-time", "1"]);
     }
     if run {
-        let status = cmd.status().context("running cargo bench")?;
+        let status = crate::progress::run_child(
+            &mut cmd,
+            "bench:",
+            crate::progress::Stream::Stdout,
+            |line| line.starts_with("Benchmarking "),
+        )
+        .context("running cargo bench")?;
         if !status.success() {
             bail!("cargo bench failed ({status})");
         }

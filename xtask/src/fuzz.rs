@@ -61,6 +61,12 @@ pub fn main(opts: &Options) -> Result<bool> {
         cmd.arg(root.join(s));
     }
     cmd.args(["--", &format!("-max_total_time={time}"), "-timeout=5"]);
-    let status = cmd.status().context("running cargo fuzz")?;
+    let status = crate::progress::run_child(
+        &mut cmd,
+        &format!("fuzz {target} ({time} s):"),
+        crate::progress::Stream::Stderr,
+        |line| line.starts_with('#'),
+    )
+    .context("running cargo fuzz")?;
     Ok(status.success())
 }

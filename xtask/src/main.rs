@@ -3,6 +3,7 @@
 mod bench;
 mod fuzz;
 mod package;
+mod progress;
 mod soak;
 mod verify_order;
 

@@ -23,7 +23,7 @@ pub struct Soak {
 }
 
 /// Runs `steps` updates.
-pub fn run(steps: u64) -> Result<Soak> {
+pub fn run(steps: u64, progress: &indicatif::ProgressBar) -> Result<Soak> {
     if steps < 1000 {
         bail!("--steps must be at least 1000");
     }
@@ -72,7 +72,11 @@ pub fn run(steps: u64) -> Result<Soak> {
             lo = lo.min(v);
             hi = hi.max(v);
         }
+        if (k + 1) % 100_000 == 0 {
+            progress.inc(100_000);
+        }
     }
+    progress.finish_and_clear();
     Ok(Soak {
         steps,
         window_max,
@@ -94,7 +98,7 @@ pub struct Options {
 pub fn main(opts: &Options) -> Result<bool> {
     let steps = opts.steps;
     let start = std::time::Instant::now();
-    let s = run(steps)?;
+    let s = run(steps, &crate::progress::bar(steps, "soak: updates"))?;
     let secs = start.elapsed().as_secs_f64();
     println!(
         "soak: Example 1, ZD-III, tau = 1 ms, {} updates ({:.1} h of motion) in {secs:.1} s",
@@ -129,7 +133,7 @@ pub fn main(opts: &Options) -> Result<bool> {
 mod tests {
     #[test]
     fn short_soak_stays_at_steady_state() {
-        let s = super::run(200_000).unwrap();
+        let s = super::run(200_000, &indicatif::ProgressBar::hidden()).unwrap();
         assert_eq!(s.window_max.len(), 9);
         let first = s.window_max[0];
         assert!(first < 1e-10, "{first}");

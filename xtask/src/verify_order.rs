@@ -581,37 +581,23 @@ fn panel_title(key: &[String]) -> String {
     }
 }
 
-/// A progress line on stderr while the runs go.
-pub struct Progress {
-    total: usize,
-    done: std::cell::Cell<usize>,
-    enabled: bool,
-}
+/// The runs done so far, on a progress bar (stderr, terminals only).
+pub struct Progress(indicatif::ProgressBar);
 
 impl Progress {
     fn new(total: usize, enabled: bool) -> Self {
-        Self {
-            total,
-            done: std::cell::Cell::new(0),
-            enabled,
-        }
+        Self(if enabled {
+            crate::progress::bar(total as u64, "verify-order: runs")
+        } else {
+            indicatif::ProgressBar::hidden()
+        })
     }
 
     fn tick(&self, what: &str) {
-        self.done.set(self.done.get() + 1);
-        if self.enabled {
-            let done = self.done.get();
-            let width = 30;
-            let filled = done * width / self.total.max(1);
-            eprint!(
-                "\r[{}{}] {done}/{} {what:<32}",
-                "#".repeat(filled),
-                " ".repeat(width - filled),
-                self.total
-            );
-            if done == self.total {
-                eprintln!();
-            }
+        self.0.set_message(what.to_string());
+        self.0.inc(1);
+        if self.0.position() >= self.0.length().unwrap_or(0) {
+            self.0.finish_and_clear();
         }
     }
 }
@@ -620,8 +606,7 @@ impl Progress {
 pub fn run(opts: &Options) -> Result<Report> {
     let per_grid = if opts.quick { 3 } else { example1::TAUS.len() };
     let zd4_grid = if opts.quick { 3 } else { ZD4_TAUS.len() };
-    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let progress = Progress::new(26 * per_grid + 4 * zd4_grid, !opts.quick && tty);
+    let progress = Progress::new(26 * per_grid + 4 * zd4_grid, !opts.quick);
     Ok(Report {
         sections: vec![
             formula_section(opts.quick),

@@ -188,8 +188,16 @@ fn run_all(
         plant: scenario.plant,
     };
     let mut runs = Vec::new();
-    for mut prepared in scenario.take_runs() {
+    let prepared_runs = scenario.take_runs();
+    let total: u64 = prepared_runs
+        .iter()
+        .map(|p| (options.duration / p.tau).round() as u64 + 1)
+        .sum();
+    let bar = progress_bar(total);
+    for mut prepared in prepared_runs {
         let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
+        bar.set_message(format!("{name} at tau = {tau} s"));
+        let start = bar.position();
         let mut keep = (plot_tau == Some(tau)).then(|| Decimator::new(options.duration / tau));
         let mut outcome = run_closed_loop_observed(
             prepared.tracker.as_mut(),
@@ -203,19 +211,44 @@ fn run_all(
                 if let Some(d) = &mut keep {
                     d.push(row);
                 }
+                if row.step % PROGRESS_STRIDE == 0 {
+                    bar.set_position(start + row.step as u64);
+                }
             },
         )
         .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
         if let (Some(d), Ok(r)) = (keep, &mut outcome) {
             r.trace = Some(d.trace);
         }
+        bar.set_position(start + (options.duration / tau).round() as u64 + 1);
         runs.push(Run {
             algorithm: name,
             tau,
             outcome,
         });
     }
+    bar.finish_and_clear();
     runs
+}
+
+/// Steps between two updates of the progress bar.
+const PROGRESS_STRIDE: usize = 4096;
+
+/// A progress bar over `total` steps on stderr, for runs of more than
+/// about a second (half a million steps) on a terminal; hidden otherwise.
+fn progress_bar(total: u64) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    if !terminal || total < 500_000 {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "zd track [{bar:30}] {percent}% {msg} ({elapsed}, about {eta} left)",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
 }
 
 fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {

@@ -305,18 +305,15 @@ fn legs_panel(
     trace: &Trace,
 ) -> Panel {
     let mut p = Panel::new(format!("{} leg lengths", run.algorithm), "t (s)", "l (m)");
-    for leg in 0..6 {
+    for (leg, &color) in COLORS.iter().enumerate().take(6) {
         let points = trace
             .times
             .iter()
             .enumerate()
             .map(|(k, t)| [*t, trace.thetas[k * 6 + leg]])
             .collect();
-        p.series.push(Series::line(
-            points,
-            COLORS[leg],
-            format!("leg {}", leg + 1),
-        ));
+        p.series
+            .push(Series::line(points, color, format!("leg {}", leg + 1)));
     }
     let top = trace
         .thetas

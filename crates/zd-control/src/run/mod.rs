@@ -20,7 +20,7 @@ use nalgebra::Vector3;
 
 use crate::error::{ControlError, Result};
 use crate::path::{DesiredPath, PathSample};
-use crate::tracker::{GainReport, StepInfo, Tracker};
+use crate::tracker::{GainReport, Measured, StepInfo, Tracker};
 use peaks::CommandPeaks;
 use plant_model::PlantState;
 use verdict::Evidence;
@@ -373,7 +373,10 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
                 (
                     info.position_error,
                     info.orientation_error,
-                    (info.position, info.rotation),
+                    Measured {
+                        position: info.position,
+                        rotation: info.rotation,
+                    },
                 )
             } else {
                 true_errors(tracker, plant.truth(), &desired).map_err(|e| at_step(e, k, t))?
@@ -389,8 +392,8 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             step: k,
             time: t,
             input: plant.truth(),
-            position: row.2 .0,
-            rotation: row.2 .1,
+            position: row.2.position,
+            rotation: row.2.rotation,
             desired: &desired,
             position_error: row.0,
             orientation_error: row.1,
@@ -434,9 +437,9 @@ fn true_errors<T: Tracker + ?Sized>(
     tracker: &mut T,
     x: &[f64],
     desired: &PathSample,
-) -> Result<(f64, f64, (Vector3<f64>, nalgebra::Matrix3<f64>))> {
+) -> Result<(f64, f64, Measured)> {
     let (m, p, o) = tracker.pose_and_error(x, desired)?;
-    Ok((p, o, (m.position, m.rotation)))
+    Ok((p, o, m))
 }
 
 /// The summary once the loop is done (verdict included).
