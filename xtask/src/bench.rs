@@ -225,6 +225,9 @@ mod tests {
         ]);
         let svg = zd_plot::render_svg(&figure).unwrap();
         assert!(svg.contains("planar") && svg.contains("<polyline"));
+        let png = dir.join("scaling.png");
+        zd_plot::write(&figure, &png).unwrap();
+        assert_eq!(&std::fs::read(&png).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
         std::fs::write(new.join("estimates.json"), "{}").unwrap();
         assert!(collect(&dir).is_err());
     }
