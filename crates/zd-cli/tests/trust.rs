@@ -275,8 +275,15 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
             svg.to_str().unwrap(),
         ])
         .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
+    let mut stderr = child.stderr.take().unwrap();
+    let errors = std::thread::spawn(move || {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut stderr, &mut text).unwrap();
+        text
+    });
     // The high-water mark of resident memory, read until the process ends.
     let status_file = format!("/proc/{}/status", child.id());
     let mut peak_kb = 0u64;
@@ -294,6 +301,9 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
     };
     std::fs::remove_file(&p).unwrap();
     assert!(status.success());
+    // A million steps would show a progress bar on a terminal; into a pipe
+    // nothing is drawn.
+    assert_eq!(errors.join().unwrap(), "", "stderr of a run into a pipe");
     assert!(peak_kb > 0, "no memory reading");
     assert!(peak_kb < 150 * 1024, "peak resident memory {peak_kb} kB");
     // Every instant is in the CSV (header + 10^6 + 1 rows); the SVG is decimated.

@@ -3,6 +3,25 @@
 //! cylinder rose of Example 2), each
 //! with its analytic velocity, plus a fixed orientation for pose tasks.
 
+/// The path's metadata (name, whether its velocity is its own, size,
+/// period) of a wrapper, from the path it wraps in its `path` field.
+macro_rules! delegate_to_wrapped_path {
+    () => {
+        fn name(&self) -> &str {
+            self.path.name()
+        }
+        fn velocity_known(&self) -> bool {
+            self.path.velocity_known()
+        }
+        fn size(&self) -> Option<f64> {
+            self.path.size()
+        }
+        fn period(&self) -> Option<f64> {
+            self.path.period()
+        }
+    };
+}
+
 mod cylinder;
 mod line;
 mod periodic;
@@ -134,18 +153,7 @@ impl<P: DesiredPath> DesiredPath for FixedOrientation<P> {
             .sample(t)
             .with_orientation(self.rotation, Vector3::zeros())
     }
-    fn name(&self) -> &str {
-        self.path.name()
-    }
-    fn velocity_known(&self) -> bool {
-        self.path.velocity_known()
-    }
-    fn size(&self) -> Option<f64> {
-        self.path.size()
-    }
-    fn period(&self) -> Option<f64> {
-        self.path.period()
-    }
+    delegate_to_wrapped_path!();
 }
 
 impl<P: DesiredPath + ?Sized> DesiredPath for Box<P> {

@@ -62,18 +62,7 @@ impl<P: DesiredPath> DesiredPath for StartRamp<P> {
         }
         s
     }
-    fn name(&self) -> &str {
-        self.path.name()
-    }
-    fn velocity_known(&self) -> bool {
-        self.path.velocity_known()
-    }
-    fn size(&self) -> Option<f64> {
-        self.path.size()
-    }
-    fn period(&self) -> Option<f64> {
-        self.path.period()
-    }
+    delegate_to_wrapped_path!();
 }
 
 #[cfg(test)]
