@@ -1,4 +1,4 @@
-//! `zd track SCENARIO.toml [--json] [--csv FILE] [--plot FILE.svg]`.
+//! `zd track SCENARIO.toml [--json] [--csv FILE] [--plot FILE.png|FILE.svg] [--plot-run ALGORITHM@TAU]`.
 
 use std::path::{Path, PathBuf};
 
