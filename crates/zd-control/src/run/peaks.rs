@@ -25,20 +25,15 @@ impl CommandPeaks {
     /// Takes the next command.
     pub fn push(&mut self, command: &[f64]) {
         let [p1, p2, p3] = &self.past;
-        let (t1, t2, t3) = (
+        let per = [
             self.tau,
             self.tau * self.tau,
             self.tau * self.tau * self.tau,
-        );
+        ];
         for (i, &c) in command.iter().enumerate() {
-            let (d, d1, d2) = (c - p1[i], p1[i] - p2[i], p2[i] - p3[i]);
-            let v = [
-                d.abs() / t1,
-                (d - d1).abs() / t2,
-                (d - 2.0 * d1 + d2).abs() / t3,
-            ];
-            for (peak, x) in self.peaks.iter_mut().zip(v) {
-                peak[i] = peak[i].max(x);
+            let diffs = zd_core::command_differences(c, p1[i], p2[i], p3[i]);
+            for ((peak, d), t) in self.peaks.iter_mut().zip(diffs).zip(per) {
+                peak[i] = peak[i].max(d.abs() / t);
             }
         }
         self.past.rotate_right(1);

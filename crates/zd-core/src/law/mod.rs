@@ -14,7 +14,7 @@ mod plant;
 pub use gain::GainReport;
 pub use plant::{PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 
-pub use motion::{MotionLimits, MotionPolicy};
+pub use motion::{command_differences, MotionLimits, MotionPolicy};
 
 use estimate::GainEstimator;
 use motion::MotionLimiter;
@@ -184,8 +184,7 @@ impl Law {
     /// As [`MotionLimits::check`] for this law's inputs, and
     /// [`crate::InputError::InvalidParameter`] for a bad `tau`.
     pub fn with_motion_limits(mut self, limits: &MotionLimits, tau: f64) -> Result<Self> {
-        limits.check(self.pending.len())?;
-        self.motion = Some(MotionLimiter::new(limits, tau)?);
+        self.motion = Some(MotionLimiter::new(limits, self.pending.len(), tau)?);
         Ok(self)
     }
 

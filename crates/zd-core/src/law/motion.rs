@@ -88,6 +88,18 @@ impl MotionLimits {
     }
 }
 
+/// The backward differences `[Δc, Δ²c, Δ³c]` of a command `c` after the
+/// commands `p1 = c_{k−1}`, `p2`, `p3` (per step; divide by `τ`, `τ²`, `τ³`
+/// for the velocity, acceleration and jerk).
+///
+/// ```
+/// assert_eq!(zd_core::command_differences(3.0, 2.0, 2.0, 2.0), [1.0, 1.0, 1.0]);
+/// ```
+pub fn command_differences(c: f64, p1: f64, p2: f64, p3: f64) -> [f64; 3] {
+    let (d, d1, d2) = (c - p1, p1 - p2, p2 - p3);
+    [d, d - d1, d - 2.0 * d1 + d2]
+}
+
 /// The limiter's state: the limits per step and the last three commands.
 #[derive(Clone, Debug)]
 pub(super) struct MotionLimiter {
@@ -106,8 +118,8 @@ pub(super) struct MotionLimiter {
 }
 
 impl MotionLimiter {
-    pub(super) fn new(limits: &MotionLimits, tau: f64) -> Result<Self> {
-        let n = limits.velocity.len();
+    /// The limiter of `n` inputs, its limits checked for them.
+    pub(super) fn new(limits: &MotionLimits, n: usize, tau: f64) -> Result<Self> {
         limits.check(n)?;
         if !(tau.is_finite() && tau > 0.0) {
             return Err(CoreError::Input(InputError::InvalidParameter {
@@ -141,24 +153,26 @@ impl MotionLimiter {
                 p.copy_from_slice(start);
             }
         }
-        let infeasible = self.bounds_for_step();
-        let [p1, ..] = &self.past;
-        let changed = match self.policy {
-            MotionPolicy::Error => {
-                self.check_within(command)?;
-                false
-            }
-            MotionPolicy::Saturate => saturate(command, p1, &self.bounds),
-            MotionPolicy::Scale => match scale_factor(command, p1, &self.bounds) {
-                Some(s) if s < 1.0 && !infeasible => {
+        let changed = if self.policy == MotionPolicy::Error {
+            self.check_within(command)?;
+            false
+        } else {
+            let infeasible = self.bounds_for_step();
+            let p1 = &self.past[0];
+            let factor = (self.policy == MotionPolicy::Scale && !infeasible)
+                .then(|| scale_factor(command, p1, &self.bounds))
+                .flatten();
+            match factor {
+                Some(s) if s < 1.0 => {
                     for (c, p) in command.iter_mut().zip(p1) {
                         *c = p + s * (*c - p);
                     }
                     true
                 }
-                Some(_) if !infeasible => false,
-                _ => saturate(command, p1, &self.bounds),
-            },
+                Some(_) => false,
+                // Saturate, or no factor keeps every input within its bounds.
+                None => saturate(command, p1, &self.bounds),
+            }
         };
         self.pending.copy_from_slice(command);
         Ok(changed)
@@ -196,9 +210,7 @@ impl MotionLimiter {
         let [p1, p2, p3] = &self.past;
         let names = ["velocity", "acceleration", "jerk"];
         for i in 0..command.len() {
-            let d = command[i] - p1[i];
-            let (d1, d2) = (p1[i] - p2[i], p2[i] - p3[i]);
-            let diffs = [d, d - d1, d - 2.0 * d1 + d2];
+            let diffs = command_differences(command[i], p1[i], p2[i], p3[i]);
             for (k, diff) in diffs.iter().enumerate() {
                 let limit = self.per_step[k][i];
                 // A hair of rounding is not a violation.
@@ -271,7 +283,7 @@ mod tests {
             jerk: vec![1e4, 1e4],
             policy,
         };
-        MotionLimiter::new(&limits, 0.01).unwrap()
+        MotionLimiter::new(&limits, 2, 0.01).unwrap()
     }
 
     #[test]
@@ -317,9 +329,9 @@ mod tests {
     fn bad_limits_are_refused() {
         let mut l = MotionLimits::none(2, MotionPolicy::Scale);
         l.jerk[1] = 0.0;
-        assert!(MotionLimiter::new(&l, 0.001).is_err());
+        assert!(MotionLimiter::new(&l, 2, 0.001).is_err());
         let l = MotionLimits::none(2, MotionPolicy::Scale);
         assert!(l.check(3).is_err());
-        assert!(MotionLimiter::new(&l, 0.0).is_err());
+        assert!(MotionLimiter::new(&l, 2, 0.0).is_err());
     }
 }
