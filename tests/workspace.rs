@@ -33,6 +33,18 @@ fn readme_commands_are_what_ci_runs() {
     ] {
         assert!(ci.contains(check), ".ci/run runs {check}");
     }
+    // The third command, for Python users, is what CI installs and tests.
+    assert!(
+        readme.contains("python -m pip install ./crates/zd-py"),
+        "README names the Python install"
+    );
+    for check in [
+        "-m pip install",
+        "./crates/zd-py",
+        "-m pytest -q crates/zd-py/tests",
+    ] {
+        assert!(ci.contains(check), ".ci/run runs {check}");
+    }
     let alias = read(".cargo/config.toml");
     assert!(
         alias.contains("xtask = \"run --package xtask"),

@@ -4,13 +4,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use serde::Serialize;
 use zd_control::run::{Trace, TraceRow};
-use zd_control::{run_closed_loop_observed, RunOptions, RunSummary, Tolerance, Verdict};
+use zd_control::{RunSummary, Tolerance, Verdict};
 use zd_kinematics::Task;
 
 use super::track_plot;
-use zd_cli::scenario::Scenario;
+use zd_cli::report::track::{limits_shown, report_json, run_one, run_options, Run};
+use zd_cli::scenario::{shown, Scenario};
 
 /// Arguments of `zd track`.
 #[derive(Args)]
@@ -32,86 +32,6 @@ pub struct TrackArgs {
     /// first algorithm at the first tau.
     #[arg(long, value_name = "ALGORITHM@TAU", requires = "plot")]
     plot_run: Option<String>,
-}
-
-#[derive(Serialize)]
-struct RunJson {
-    algorithm: String,
-    tau: f64,
-    verdict: &'static str,
-    warnings: Vec<String>,
-    steps: Option<usize>,
-    msste: Option<f64>,
-    msste_orientation: Option<f64>,
-    max_error: Option<f64>,
-    actpu_ns: Option<f64>,
-    median_ns: Option<f64>,
-    p99_ns: Option<f64>,
-    clamps: Option<u64>,
-    damped_steps: Option<u64>,
-    min_sigma: Option<f64>,
-    h: Option<f64>,
-    spectral_radius: Option<f64>,
-    edge_of_range: Option<bool>,
-    zero_unstable: Option<bool>,
-    /// The servo gain the law made up for at the end (its estimate when
-    /// the model identifies it online).
-    servo_gain: Option<f64>,
-    /// Per input: the command stream's largest speed, acceleration, jerk.
-    peak_velocity: Option<Vec<f64>>,
-    peak_acceleration: Option<Vec<f64>>,
-    peak_jerk: Option<Vec<f64>>,
-    /// Updates whose command the motion limits changed.
-    limit_events: Option<u64>,
-}
-
-/// One run of the scenario: its summary, or the error it ended in.
-struct Run {
-    algorithm: String,
-    tau: f64,
-    outcome: std::result::Result<RunSummary, String>,
-}
-
-impl Run {
-    fn verdict(&self) -> Verdict {
-        self.outcome.as_ref().map_or(Verdict::Failed, |r| r.verdict)
-    }
-
-    fn warnings(&self) -> Vec<String> {
-        match &self.outcome {
-            Ok(r) => r.warnings.clone(),
-            Err(e) => vec![format!("the run ended in an error: {e}")],
-        }
-    }
-
-    fn json(&self) -> RunJson {
-        let r = self.outcome.as_ref().ok();
-        RunJson {
-            algorithm: self.algorithm.to_string(),
-            tau: self.tau,
-            verdict: self.verdict().name(),
-            warnings: self.warnings(),
-            steps: r.map(|r| r.steps),
-            msste: r.map(|r| r.msste),
-            msste_orientation: r.map(|r| r.msste_orientation),
-            max_error: r.map(|r| r.max_error),
-            actpu_ns: r.map(|r| r.timing.mean_ns),
-            median_ns: r.map(|r| r.timing.median_ns),
-            p99_ns: r.map(|r| r.timing.p99_ns),
-            clamps: r.map(|r| r.clamps),
-            damped_steps: r.map(|r| r.damped_steps),
-            min_sigma: r.map(|r| r.min_sigma).filter(|s| s.is_finite()),
-            h: r.map(|r| r.gain.h),
-            spectral_radius: r.map(|r| r.gain.spectral_radius),
-            edge_of_range: r.map(|r| r.gain.edge_of_range),
-            zero_unstable: r.map(|r| r.gain.zero_unstable),
-            servo_gain: r.and_then(|r| r.servo_gain),
-            peak_velocity: r.map(|r| r.peak_velocity.clone()),
-            peak_acceleration: r.map(|r| r.peak_acceleration.clone()),
-            peak_jerk: r.map(|r| r.peak_jerk.clone()),
-            limit_events: r.map(|r| r.limit_events),
-        }
-    }
 }
 
 /// The failure exit (1): at least one run did not track. Its table is
@@ -181,12 +101,7 @@ fn run_all(
     mut csv: Option<&mut CsvSink>,
     plot_tau: Option<f64>,
 ) -> Vec<Run> {
-    let options = RunOptions {
-        duration: scenario.duration,
-        record_trace: false,
-        tolerance: Some(scenario.tolerance()),
-        plant: scenario.plant,
-    };
+    let options = run_options(scenario);
     let mut runs = Vec::new();
     let prepared_runs = scenario.take_runs();
     let total: u64 = prepared_runs
@@ -194,38 +109,27 @@ fn run_all(
         .map(|p| (options.duration / p.tau).round() as u64 + 1)
         .sum();
     let bar = progress_bar(total);
-    for mut prepared in prepared_runs {
+    for prepared in prepared_runs {
         let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
         bar.set_message(format!("{name} at tau = {tau} s"));
         let start = bar.position();
         let mut keep = (plot_tau == Some(tau)).then(|| Decimator::new(options.duration / tau));
-        let mut outcome = run_closed_loop_observed(
-            prepared.tracker.as_mut(),
-            &*scenario.path,
-            &prepared.x0,
-            options,
-            &mut |row| {
-                if let Some(c) = csv.as_deref_mut() {
-                    c.row(&name, tau, row);
-                }
-                if let Some(d) = &mut keep {
-                    d.push(row);
-                }
-                if row.step % PROGRESS_STRIDE == 0 {
-                    bar.set_position(start + row.step as u64);
-                }
-            },
-        )
-        .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
-        if let (Some(d), Ok(r)) = (keep, &mut outcome) {
+        let mut run = run_one(scenario, prepared, options, &mut |row| {
+            if let Some(c) = csv.as_deref_mut() {
+                c.row(&name, tau, row);
+            }
+            if let Some(d) = &mut keep {
+                d.push(row);
+            }
+            if row.step % PROGRESS_STRIDE == 0 {
+                bar.set_position(start + row.step as u64);
+            }
+        });
+        if let (Some(d), Ok(r)) = (keep, &mut run.outcome) {
             r.trace = Some(d.trace);
         }
         bar.set_position(start + (options.duration / tau).round() as u64 + 1);
-        runs.push(Run {
-            algorithm: name,
-            tau,
-            outcome,
-        });
+        runs.push(run);
     }
     bar.finish_and_clear();
     runs
@@ -252,21 +156,9 @@ fn progress_bar(total: u64) -> indicatif::ProgressBar {
 }
 
 fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
-    let tolerance = scenario.tolerance();
-    let rows: Vec<RunJson> = runs.iter().map(Run::json).collect();
     println!(
         "{}",
-        serde_json::to_string_pretty(&serde_json::json!({
-            "scenario": shown(&scenario.file),
-            "tolerance": tolerance.position,
-            "tolerance_rad": tolerance.orientation,
-            "plant": scenario.plant.to_string(),
-            "model": scenario.model.to_string(),
-            "limits": limits_shown(scenario),
-            "start_ramp": scenario.start_ramp,
-            "warnings": scenario.warnings(),
-            "runs": rows,
-        }))?
+        serde_json::to_string_pretty(&report_json(scenario, runs))?
     );
     Ok(())
 }
@@ -372,32 +264,6 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
         for w in run.warnings() {
             println!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
         }
-    }
-}
-
-/// The motion limits and the start ramp in words.
-fn limits_shown(scenario: &Scenario) -> String {
-    let mut parts = Vec::new();
-    if let Some(m) = &scenario.motion {
-        let named = [
-            ("velocity", &m.velocity),
-            ("acceleration", &m.acceleration),
-            ("jerk", &m.jerk),
-        ];
-        let given: Vec<&str> = named
-            .iter()
-            .filter(|(_, v)| v.iter().any(|x| x.is_finite()))
-            .map(|(n, _)| *n)
-            .collect();
-        parts.push(format!("{} ({})", given.join(", "), m.policy));
-    }
-    if scenario.start_ramp > 0.0 {
-        parts.push(format!("start ramp {} s", scenario.start_ramp));
-    }
-    if parts.is_empty() {
-        "none".into()
-    } else {
-        parts.join("; ")
     }
 }
 
@@ -590,8 +456,4 @@ impl Decimator {
             self.clamped = 0;
         }
     }
-}
-
-fn shown(p: &Path) -> String {
-    p.display().to_string().escape_debug().to_string()
 }

@@ -88,7 +88,7 @@ impl Scenario {
             model: s
                 .model
                 .as_ref()
-                .map(|m| m.build())
+                .map(|m| m.build("model."))
                 .transpose()?
                 .unwrap_or_default(),
             motion,
@@ -218,12 +218,7 @@ fn motion_limits(s: &ScenarioFile, robot: &Robot) -> Result<Option<zd_core::Moti
         return Ok(None);
     };
     match robot {
-        Robot::Serial { chain, .. } => {
-            let velocity: Vec<Option<f64>> =
-                chain.joint_limits().iter().map(|l| l.velocity).collect();
-            let names = chain.joint_names();
-            spec.build(chain.dof(), Some((&velocity, &names)))
-        }
+        Robot::Serial { chain, .. } => spec.for_chain(chain),
         Robot::Stewart { .. } => spec.build(6, None),
     }
 }

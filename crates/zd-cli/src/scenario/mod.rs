@@ -8,7 +8,9 @@ mod build;
 mod path;
 mod schema;
 
-pub use schema::{DampingSpec, GeometrySpec, ModelSpec, PathSpec, PlantSpec, ScenarioFile};
+pub use schema::{
+    DampingSpec, GeometrySpec, LimitsSpec, ModelSpec, PathSpec, PlantSpec, ScenarioFile,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -253,7 +255,7 @@ impl Scenario {
 
 /// A path as typed, with control characters (a newline in a file name)
 /// escaped so that every message stays on one line.
-fn shown(path: &Path) -> String {
+pub fn shown(path: &Path) -> String {
     path.display().to_string().escape_debug().to_string()
 }
 

@@ -157,10 +157,15 @@ pub struct ModelSpec {
 }
 
 impl ModelSpec {
-    pub(super) fn build(&self) -> Result<PlantKnowledge> {
+    /// What the law knows, checked; `prefix` names the table in messages
+    /// (`"model."`: `model.servo_gain: …`).
+    ///
+    /// # Errors
+    /// A value that cannot be used.
+    pub fn build(&self, prefix: &str) -> Result<PlantKnowledge> {
         let mut m = PlantKnowledge::default();
         if let Some(h) = &self.history {
-            m = m.with_history(h.parse().map_err(|e| anyhow!("model.history: {e}"))?);
+            m = m.with_history(h.parse().map_err(|e| anyhow!("{prefix}history: {e}"))?);
         }
         match &self.servo_gain {
             None => {}
@@ -174,16 +179,18 @@ impl ModelSpec {
                 m = m.with_estimated_servo_gain(e);
             }
             Some(other) => {
-                bail!("model.servo_gain: expected a number in (0, 1] or \"estimate\", got {other}")
+                bail!(
+                    "{prefix}servo_gain: expected a number in (0, 1] or \"estimate\", got {other}"
+                )
             }
         }
         if self.estimate_window.is_some()
             && !matches!(m.servo_gain, Some(zd_core::ServoGain::Estimate(_)))
         {
-            bail!("model.estimate_window: only with servo_gain = \"estimate\"");
+            bail!("{prefix}estimate_window: only with servo_gain = \"estimate\"");
         }
         m = m.with_latency(self.latency.unwrap_or(0));
-        m.check().map_err(|e| anyhow!("model.{e}"))?;
+        m.check().map_err(|e| anyhow!("{prefix}{e}"))?;
         Ok(m)
     }
 }
@@ -192,7 +199,7 @@ impl ModelSpec {
 /// `velocity` (a list, or `"urdf"` for the URDF's), `acceleration` and
 /// `jerk` limits on the commands, the `policy` for a command beyond them,
 /// and a `start_ramp` in seconds over which the path starts from rest.
-#[derive(Deserialize, Debug, Clone)]
+#[derive(Deserialize, Debug, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Per input (rad/s or m/s), or `"urdf"`.
@@ -208,9 +215,23 @@ pub struct LimitsSpec {
 }
 
 impl LimitsSpec {
+    /// The motion limits of a serial chain's joints (`velocity = "urdf"`
+    /// takes the chain's own).
+    ///
+    /// # Errors
+    /// A limit that cannot be used, named by its field.
+    pub fn for_chain(&self, chain: &zd_kinematics::SerialChain) -> Result<Option<MotionLimits>> {
+        let velocity: Vec<Option<f64>> = chain.joint_limits().iter().map(|l| l.velocity).collect();
+        let names = chain.joint_names();
+        self.build(chain.dof(), Some((&velocity, &names)))
+    }
+
     /// The motion limits for `n` inputs; `urdf` gives the URDF's velocity
     /// limits (`None` for a robot without a URDF), with joint names.
-    pub(super) fn build(
+    ///
+    /// # Errors
+    /// A limit that cannot be used, named by its field.
+    pub fn build(
         &self,
         n: usize,
         urdf: Option<(&[Option<f64>], &[&str])>,

@@ -1,0 +1,192 @@
+//! `zd track` as data: one run of a scenario and the document that
+//! `zd track --json` prints (docs/tracking.md).
+
+use std::path::Path;
+
+use anyhow::Result;
+use serde::Serialize;
+use serde_json::{json, Value};
+use zd_control::run::TraceRow;
+use zd_control::{run_closed_loop_observed, RunOptions, RunSummary, Verdict};
+
+use crate::scenario::{shown, PreparedRun, Scenario};
+
+/// One run as `zd track --json` prints it (docs/tracking.md).
+#[derive(Serialize)]
+struct RunJson {
+    algorithm: String,
+    tau: f64,
+    verdict: &'static str,
+    warnings: Vec<String>,
+    steps: Option<usize>,
+    msste: Option<f64>,
+    msste_orientation: Option<f64>,
+    max_error: Option<f64>,
+    actpu_ns: Option<f64>,
+    median_ns: Option<f64>,
+    p99_ns: Option<f64>,
+    clamps: Option<u64>,
+    damped_steps: Option<u64>,
+    min_sigma: Option<f64>,
+    h: Option<f64>,
+    spectral_radius: Option<f64>,
+    edge_of_range: Option<bool>,
+    zero_unstable: Option<bool>,
+    /// The servo gain the law made up for at the end (its estimate when
+    /// the model identifies it online).
+    servo_gain: Option<f64>,
+    /// Per input: the command stream's largest speed, acceleration, jerk.
+    peak_velocity: Option<Vec<f64>>,
+    peak_acceleration: Option<Vec<f64>>,
+    peak_jerk: Option<Vec<f64>>,
+    /// Updates whose command the motion limits changed.
+    limit_events: Option<u64>,
+}
+
+/// One run of the scenario: its summary, or the error it ended in.
+pub struct Run {
+    /// The algorithm's name.
+    pub algorithm: String,
+    /// The sampling gap (s).
+    pub tau: f64,
+    /// The run's summary, or the error it ended in.
+    pub outcome: std::result::Result<RunSummary, String>,
+}
+
+impl Run {
+    /// The run's verdict (`failed` when it ended in an error).
+    pub fn verdict(&self) -> Verdict {
+        self.outcome.as_ref().map_or(Verdict::Failed, |r| r.verdict)
+    }
+
+    /// Its warnings, with the error it ended in.
+    pub fn warnings(&self) -> Vec<String> {
+        match &self.outcome {
+            Ok(r) => r.warnings.clone(),
+            Err(e) => vec![format!("the run ended in an error: {e}")],
+        }
+    }
+
+    /// The run as `zd track --json` prints it.
+    fn json(&self) -> RunJson {
+        let r = self.outcome.as_ref().ok();
+        RunJson {
+            algorithm: self.algorithm.to_string(),
+            tau: self.tau,
+            verdict: self.verdict().name(),
+            warnings: self.warnings(),
+            steps: r.map(|r| r.steps),
+            msste: r.map(|r| r.msste),
+            msste_orientation: r.map(|r| r.msste_orientation),
+            max_error: r.map(|r| r.max_error),
+            actpu_ns: r.map(|r| r.timing.mean_ns),
+            median_ns: r.map(|r| r.timing.median_ns),
+            p99_ns: r.map(|r| r.timing.p99_ns),
+            clamps: r.map(|r| r.clamps),
+            damped_steps: r.map(|r| r.damped_steps),
+            min_sigma: r.map(|r| r.min_sigma).filter(|s| s.is_finite()),
+            h: r.map(|r| r.gain.h),
+            spectral_radius: r.map(|r| r.gain.spectral_radius),
+            edge_of_range: r.map(|r| r.gain.edge_of_range),
+            zero_unstable: r.map(|r| r.gain.zero_unstable),
+            servo_gain: r.and_then(|r| r.servo_gain),
+            peak_velocity: r.map(|r| r.peak_velocity.clone()),
+            peak_acceleration: r.map(|r| r.peak_acceleration.clone()),
+            peak_jerk: r.map(|r| r.peak_jerk.clone()),
+            limit_events: r.map(|r| r.limit_events),
+        }
+    }
+}
+
+/// The options every run of `scenario` shares.
+pub fn run_options(scenario: &Scenario) -> RunOptions {
+    RunOptions {
+        duration: scenario.duration,
+        record_trace: false,
+        tolerance: Some(scenario.tolerance()),
+        plant: scenario.plant,
+    }
+}
+
+/// Runs one prepared run of `scenario`, handing every row to `observe`.
+/// An error is kept in the run (its verdict is then `failed`), prefixed
+/// with the scenario's file.
+pub fn run_one(
+    scenario: &Scenario,
+    mut prepared: PreparedRun,
+    options: RunOptions,
+    observe: &mut dyn FnMut(&TraceRow<'_>),
+) -> Run {
+    let outcome = run_closed_loop_observed(
+        prepared.tracker.as_mut(),
+        &*scenario.path,
+        &prepared.x0,
+        options,
+        observe,
+    )
+    .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
+    Run {
+        algorithm: prepared.algorithm.name().to_string(),
+        tau: prepared.tau,
+        outcome,
+    }
+}
+
+/// Reads the scenario at `path` and runs every algorithm at every τ: the
+/// runs of `zd track` without its outputs.
+///
+/// # Errors
+/// A scenario that cannot be read, as a one-line message naming the field.
+pub fn track(path: &Path) -> Result<(Scenario, Vec<Run>)> {
+    let mut scenario = Scenario::load(path)?;
+    let options = run_options(&scenario);
+    let runs = scenario
+        .take_runs()
+        .into_iter()
+        .map(|p| run_one(&scenario, p, options, &mut |_| {}))
+        .collect();
+    Ok((scenario, runs))
+}
+
+/// The document `zd track --json` prints for these runs of `scenario`.
+pub fn report_json(scenario: &Scenario, runs: &[Run]) -> Value {
+    let tolerance = scenario.tolerance();
+    let rows: Vec<RunJson> = runs.iter().map(Run::json).collect();
+    json!({
+        "scenario": shown(&scenario.file),
+        "tolerance": tolerance.position,
+        "tolerance_rad": tolerance.orientation,
+        "plant": scenario.plant.to_string(),
+        "model": scenario.model.to_string(),
+        "limits": limits_shown(scenario),
+        "start_ramp": scenario.start_ramp,
+        "warnings": scenario.warnings(),
+        "runs": rows,
+    })
+}
+
+/// The motion limits and the start ramp in words.
+pub fn limits_shown(scenario: &Scenario) -> String {
+    let mut parts = Vec::new();
+    if let Some(m) = &scenario.motion {
+        let named = [
+            ("velocity", &m.velocity),
+            ("acceleration", &m.acceleration),
+            ("jerk", &m.jerk),
+        ];
+        let given: Vec<&str> = named
+            .iter()
+            .filter(|(_, v)| v.iter().any(|x| x.is_finite()))
+            .map(|(n, _)| *n)
+            .collect();
+        parts.push(format!("{} ({})", given.join(", "), m.policy));
+    }
+    if scenario.start_ramp > 0.0 {
+        parts.push(format!("start ramp {} s", scenario.start_ramp));
+    }
+    if parts.is_empty() {
+        "none".into()
+    } else {
+        parts.join("; ")
+    }
+}

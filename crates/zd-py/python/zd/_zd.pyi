@@ -1,0 +1,161 @@
+"""Type stubs of the native module zd._zd (re-exported by zd)."""
+
+from os import PathLike
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Vec = Union[npt.NDArray[np.float64], Sequence[float]]
+_Mat = Union[npt.NDArray[np.float64], Sequence[Sequence[float]]]
+_Path = Union[str, "PathLike[str]"]
+_F64 = npt.NDArray[np.float64]
+
+class TrackingError(RuntimeError):
+    """A step or a run that did not track. From zd.track, ``report`` holds the run's dict."""
+
+    report: dict[str, Any]
+
+class Formula:
+    """A one-step-ahead discretization formula with exact rational coefficients."""
+
+    @staticmethod
+    def named(name: str) -> Formula:
+        """A catalogue formula by its name ('lzlm-2018') or its tracker's ('ZD-III')."""
+    @staticmethod
+    def parse(coefficients: str) -> Formula:
+        """A formula from its coefficients, '8/18, 1/18, -6/18, -5/18, 2/18'."""
+    def analyze(self, h: Optional[float] = None) -> dict[str, Any]:
+        """The dict of `zd formula analyze --json` (with h: spectral radius, noise gains)."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def coefficients(self) -> list[str]: ...
+    @property
+    def order(self) -> int: ...
+    @property
+    def instants(self) -> int: ...
+
+def formulas() -> list[dict[str, Any]]:
+    """The catalogue, as `zd formula list --json` prints it."""
+
+class SerialChain:
+    """A serial chain from base to tip, loaded from URDF."""
+
+    @staticmethod
+    def from_urdf(path: _Path, base: Optional[str] = None, tip: Optional[str] = None) -> SerialChain:
+        """Loads the chain; ValueError names what is wrong and where."""
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def limits(self) -> Tuple[_F64, _F64]:
+        """(lower, upper), each of shape (n,)."""
+    @property
+    def base_link(self) -> str: ...
+    @property
+    def tip_link(self) -> str: ...
+    def forward_kinematics(self, q: _Vec) -> Tuple[_F64, _F64]:
+        """(p, R): tip position (3,) and rotation (3, 3) in the base frame."""
+    def jacobian(self, q: _Vec) -> _F64:
+        """The (6, n) geometric Jacobian, linear rows first."""
+
+class SerialTracker:
+    """A look-ahead tracker of a serial chain: step(theta_k, desired at t_k) -> theta_{k+1}."""
+
+    def __init__(
+        self,
+        chain: SerialChain,
+        algorithm: Union[str, Formula, None] = None,
+        task: str = "pose",
+        tau: float = 1e-3,
+        h: float = 0.1,
+        derivative: str = "unknown",
+        joint_limits: str = "clamp",
+        history: str = "measured",
+        servo_gain: Union[None, float, str] = None,
+        latency: int = 0,
+        estimate_window: Optional[int] = None,
+        underactuated: bool = False,
+        limits: Optional[dict[str, Any]] = None,
+    ) -> None: ...
+    def step(
+        self,
+        theta: _Vec,
+        position: _Vec,
+        velocity: Optional[_Vec] = None,
+        rotation: Optional[_Mat] = None,
+        angular_velocity: Optional[_Vec] = None,
+    ) -> _F64:
+        """The joints to command for the next instant, shape (n,)."""
+    @property
+    def last_step(self) -> Optional[dict[str, Any]]:
+        """position_error, orientation_error, damped, clamped, limited, position."""
+    @property
+    def stats(self) -> dict[str, Any]: ...
+    @property
+    def lead_steps(self) -> int: ...
+    @property
+    def servo_gain(self) -> Optional[float]: ...
+    @property
+    def algorithm(self) -> str: ...
+    @property
+    def tau(self) -> float: ...
+    def reset(self) -> None: ...
+
+_Geometry = Union[None, dict[str, Any], _Path]
+
+class StewartPlatform:
+    """A Stewart (6-UPS) platform: closed-form IK, Newton FK."""
+
+    def __init__(self, geometry: _Geometry = None) -> None: ...
+    def ik(self, position: _Vec, rotation: _Mat) -> _F64:
+        """The six leg lengths (6,)."""
+    def fk(self, legs: _Vec, guess: Optional[Tuple[_Vec, _Mat]] = None) -> Tuple[_F64, _F64, int]:
+        """(p, R, iterations); TrackingError when Newton does not converge."""
+    @property
+    def leg_limits(self) -> Optional[Tuple[float, float]]: ...
+
+class StewartTracker:
+    """A look-ahead tracker of a Stewart platform's pose."""
+
+    def __init__(
+        self,
+        platform: Union[StewartPlatform, _Geometry] = None,
+        algorithm: Union[str, Formula, None] = None,
+        tau: float = 1e-3,
+        h: float = 0.1,
+        derivative: str = "unknown",
+        leg_limits: str = "clamp",
+        history: str = "measured",
+        servo_gain: Union[None, float, str] = None,
+        latency: int = 0,
+        estimate_window: Optional[int] = None,
+        initial_pose: Optional[Tuple[_Vec, _Mat]] = None,
+        limits: Optional[dict[str, Any]] = None,
+    ) -> None: ...
+    def step(
+        self,
+        legs: _Vec,
+        position: _Vec,
+        velocity: Optional[_Vec] = None,
+        rotation: Optional[_Mat] = None,
+        angular_velocity: Optional[_Vec] = None,
+    ) -> _F64: ...
+    def legs_at(self, position: _Vec, rotation: _Mat) -> _F64: ...
+    @property
+    def pose(self) -> Tuple[_F64, _F64]: ...
+    @property
+    def last_step(self) -> Optional[dict[str, Any]]: ...
+    @property
+    def stats(self) -> dict[str, Any]: ...
+    @property
+    def servo_gain(self) -> Optional[float]: ...
+    def reset(self) -> None: ...
+
+def track(scenario: _Path, check: bool = True) -> dict[str, Any]:
+    """The dict of `zd track --json`; TrackingError (with .report) when a run failed and check."""
+
+def verify_order(quick: bool = False) -> dict[str, Any]:
+    """The dict of `cargo xtask verify-order --json`."""

@@ -1,0 +1,137 @@
+//! `zd.SerialChain`: a kinematic chain loaded from URDF, its FK and Jacobian.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use zd_kinematics::{ChainData, ChainSpec};
+
+use crate::convert::{array1, array33, read_vector, value_error, PoseArrays};
+
+/// A serial chain from base to tip, loaded from a URDF file: the model
+/// shared by every tracker built on it, and a workspace of its own for
+/// the forward kinematics and the Jacobian.
+#[pyclass(name = "SerialChain", module = "zd")]
+pub struct SerialChain {
+    pub(crate) chain: Arc<zd_kinematics::SerialChain>,
+    data: ChainData,
+    q: Vec<f64>,
+}
+
+impl SerialChain {
+    /// Reads `q` (the chain's joints) and runs `f` on the chain and its data.
+    fn at<T>(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        f: impl FnOnce(&zd_kinematics::SerialChain, &mut ChainData, &[f64]) -> zd_kinematics::Result<T>,
+    ) -> PyResult<T> {
+        read_vector(q, "q", &mut self.q)?;
+        f(&self.chain, &mut self.data, &self.q).map_err(value_error)
+    }
+}
+
+#[pymethods]
+impl SerialChain {
+    /// Loads the chain from `base` (default: the URDF's root link) to `tip`
+    /// (default: the one leaf below the base; an error lists the candidates
+    /// when there are several). Meshes are not read. `ValueError` names what
+    /// is wrong and where (the file, the line, the joint).
+    #[staticmethod]
+    #[pyo3(signature = (path, base = None, tip = None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: PathBuf,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> PyResult<Self> {
+        let spec = ChainSpec::new(base, tip);
+        let chain = py
+            .detach(|| zd_kinematics::SerialChain::from_urdf_file(&path, &spec))
+            .map_err(value_error)?;
+        Ok(Self {
+            data: chain.data(),
+            q: vec![0.0; chain.dof()],
+            chain: Arc::new(chain),
+        })
+    }
+
+    /// The actuated joints' names, base to tip.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.chain
+            .joint_names()
+            .into_iter()
+            .map(str::to_string)
+            .collect()
+    }
+
+    /// Number of actuated joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// `(lower, upper)`: two (n,) arrays of the joints' limits (±inf for a
+    /// continuous joint).
+    #[getter]
+    fn limits<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let (lo, hi): (Vec<f64>, Vec<f64>) =
+            self.chain.joint_limits().iter().map(|l| l.bounds()).unzip();
+        (array1(py, &lo), array1(py, &hi))
+    }
+
+    /// The base and tip links.
+    #[getter]
+    fn base_link(&self) -> String {
+        self.chain.base_link().to_string()
+    }
+
+    /// The tip link.
+    #[getter]
+    fn tip_link(&self) -> String {
+        self.chain.tip_link().to_string()
+    }
+
+    /// `(p, R)`: the tip's position, shape (3,), and rotation, shape (3, 3),
+    /// in the base frame at joints `q`.
+    fn forward_kinematics<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<PoseArrays<'py>> {
+        self.at(q, |c, d, q| c.forward_kinematics(d, q))?;
+        let p = self.data.tip_position();
+        Ok((
+            array1(py, p.as_slice()),
+            array33(py, self.data.tip_rotation()),
+        ))
+    }
+
+    /// The (6, n) geometric Jacobian at `q`, in the base frame at the tip:
+    /// the three linear rows first, then the three angular ones.
+    fn jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.at(q, |c, d, q| c.compute_jacobian(d, q))?;
+        let n = self.chain.dof();
+        let j =
+            Array2::from_shape_vec((6, n), self.data.jacobian().to_vec()).map_err(value_error)?;
+        Ok(j.into_pyarray(py))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "zd.SerialChain({:?} -> {:?}, {} joints)",
+            self.chain.base_link(),
+            self.chain.tip_link(),
+            self.chain.dof()
+        )
+    }
+}

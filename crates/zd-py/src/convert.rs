@@ -1,0 +1,169 @@
+//! Arrays and errors across the boundary: numpy in (checked, named), numpy
+//! out, Rust errors as Python exceptions.
+
+use std::fmt::Display;
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::ndarray::Array2;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use zd_control::ControlError;
+use zd_kinematics::KinematicsError;
+
+use crate::TrackingError;
+
+/// `ValueError` with the Rust message.
+pub fn value_error(e: impl Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A step's error: bad input is a `ValueError`, everything else (a limit
+/// under the `error` policy, a forward kinematics that did not converge, a
+/// singular solve) a [`TrackingError`].
+pub fn step_error(e: ControlError) -> PyErr {
+    let input = match &e {
+        ControlError::Input(_)
+        | ControlError::InvalidConfig { .. }
+        | ControlError::NotARotation { .. }
+        | ControlError::Underactuated { .. }
+        | ControlError::Path { .. } => true,
+        ControlError::Kinematics(k) => matches!(k, KinematicsError::Input(_)),
+        _ => false,
+    };
+    if input {
+        value_error(e)
+    } else {
+        TrackingError::new_err(e.to_string())
+    }
+}
+
+/// The shape of a numpy array as Python prints it: `(3,)`, `(3, 3)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Refuses an ndarray that is not float64 or not of `shape`, naming `name`.
+fn check_array(arg: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<()> {
+    let Ok(a) = arg.cast::<PyUntypedArray>() else {
+        return Ok(());
+    };
+    let dtype = a.dtype();
+    if !dtype.is_equiv_to(&numpy::dtype::<f64>(arg.py())) {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected a float64 array of shape {}, got dtype {}",
+            shape_text(shape),
+            arg.getattr("dtype")?.str()?
+        )));
+    }
+    if a.shape() != shape {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected shape {}, got {}",
+            shape_text(shape),
+            shape_text(a.shape())
+        )));
+    }
+    Ok(())
+}
+
+/// Reads a vector of `out.len()` floats (a float64 array of any strides,
+/// or a sequence of numbers) into `out`; an error names `name`, the shape
+/// and the type. An array is read element by element, without allocating
+/// and without numpy's borrow registry.
+pub fn read_vector(arg: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
+    let n = out.len();
+    if let Ok(a) = arg.cast::<PyArray1<f64>>() {
+        if a.len() == n {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = a.get_owned([i]).unwrap_or(f64::NAN);
+            }
+            return Ok(());
+        }
+    }
+    check_array(arg, name, &[n])?;
+    let v: Vec<f64> = arg.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{name}: expected {n} floats (a float64 array of shape ({n},) or a sequence), got {}",
+            type_name(arg)
+        ))
+    })?;
+    if v.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected {n} values, got {}",
+            v.len()
+        )));
+    }
+    out.copy_from_slice(&v);
+    Ok(())
+}
+
+/// A 3-vector, as [`read_vector`].
+pub fn vector3(arg: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    let mut v = [0.0; 3];
+    read_vector(arg, name, &mut v)?;
+    Ok(Vector3::from(v))
+}
+
+/// A 3×3 matrix (a float64 array of shape (3, 3), any strides, or nested
+/// sequences), read as [`read_vector`] reads a vector.
+pub fn matrix3(arg: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    if let Ok(a) = arg.cast::<PyArray2<f64>>() {
+        if a.shape() == [3, 3] {
+            return Ok(Matrix3::from_fn(|i, j| {
+                a.get_owned([i, j]).unwrap_or(f64::NAN)
+            }));
+        }
+    }
+    check_array(arg, name, &[3, 3])?;
+    let rows: Vec<Vec<f64>> = arg.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{name}: expected a float64 array of shape (3, 3) or three rows of three numbers, got {}",
+            type_name(arg)
+        ))
+    })?;
+    if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected three rows of three numbers"
+        )));
+    }
+    Ok(Matrix3::from_fn(|i, j| rows[i][j]))
+}
+
+fn type_name(arg: &Bound<'_, PyAny>) -> String {
+    arg.get_type()
+        .name()
+        .map_or_else(|_| "an object".into(), |n| n.to_string())
+}
+
+/// A position (3,) and a rotation (3, 3), as numpy arrays.
+pub type PoseArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A float64 array of shape (n,).
+pub fn array1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+/// A float64 array of shape (3, 3).
+pub fn array33<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// A JSON document as Python objects (through the `json` module, so the
+/// dict is the one `--json` prints, to the last bit of every float).
+pub fn json_to_python<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(value_error)?;
+    py.import("json")?.call_method1("loads", (text,))
+}

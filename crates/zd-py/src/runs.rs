@@ -1,0 +1,51 @@
+//! Whole runs: `zd.track(scenario)` and `zd.verify_order()`, the documents
+//! `zd track --json` and `cargo xtask verify-order --json` print.
+
+use std::path::PathBuf;
+
+use pyo3::prelude::*;
+use zd_cli::report::track::report_json;
+use zd_control::Verdict;
+
+use crate::convert::{json_to_python, value_error};
+use crate::TrackingError;
+
+/// Runs every algorithm at every τ of the scenario file (docs/tracking.md)
+/// and returns the dict `zd track --json` prints. A scenario that cannot be
+/// read is a `ValueError`; when `check` (the default) and a run did not
+/// track, `zd.TrackingError` is raised with the dict as its `report`.
+#[pyfunction]
+#[pyo3(signature = (scenario, check = true))]
+pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'_, PyAny>> {
+    let (doc, failed) = py
+        .detach(|| {
+            zd_cli::report::track::track(&scenario).map(|(s, runs)| {
+                let failed: Vec<String> = runs
+                    .iter()
+                    .filter(|r| r.verdict() == Verdict::Failed)
+                    .map(|r| format!("{}@{}", r.algorithm, r.tau))
+                    .collect();
+                (report_json(&s, &runs), failed)
+            })
+        })
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let dict = json_to_python(py, &doc)?;
+    if check && !failed.is_empty() {
+        let err = TrackingError::new_err(format!("a run did not track: {}", failed.join(", ")));
+        err.value(py).setattr("report", &dict)?;
+        return Err(err);
+    }
+    Ok(dict)
+}
+
+/// Measures every convergence order (`cargo xtask verify-order`) and
+/// returns its JSON document as a dict; `quick` takes the test suite's
+/// coarser grid (seconds instead of a minute).
+#[pyfunction]
+#[pyo3(signature = (quick = false))]
+pub fn verify_order(py: Python<'_>, quick: bool) -> PyResult<Bound<'_, PyAny>> {
+    let doc = py
+        .detach(|| zd_cli::verify_order::run(quick, &|_| {}).map(|r| r.to_json()))
+        .map_err(|e| TrackingError::new_err(format!("{e:#}")))?;
+    json_to_python(py, &doc)
+}

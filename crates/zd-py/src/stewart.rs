@@ -1,0 +1,284 @@
+//! `zd.StewartPlatform` (closed-form IK, Newton FK) and `zd.StewartTracker`.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use zd_cli::scenario::GeometrySpec;
+use zd_control::{Derivative, LimitPolicy, StewartConfig};
+use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
+use zd_kinematics::KinematicsError;
+
+use crate::convert::{array1, array33, matrix3, read_vector, value_error, vector3, PoseArrays};
+use crate::tracker::{algorithm, model, parsed, with_limits, Loop};
+use crate::TrackingError;
+
+/// A geometry: None (the paper's, docs/tracking.md), a TOML file with the
+/// keys of a scenario's `[geometry]` table, or a dict with those keys:
+/// `base_anchors` and `platform_anchors` (six `[x, y, z]` each; one left out
+/// is the paper's) and `leg_limits` (`[min, max]`).
+fn geometry(arg: Option<&Bound<'_, PyAny>>) -> PyResult<StewartGeometry> {
+    let Some(arg) = arg else {
+        return Ok(StewartGeometry::default());
+    };
+    if let Ok(d) = arg.cast::<PyDict>() {
+        return geometry_spec(d)?.build("geometry.").map_err(value_error);
+    }
+    let path: PathBuf = arg.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "geometry: expected None, a dict or a TOML file's path",
+        )
+    })?;
+    GeometrySpec::load(&path).map_err(value_error)
+}
+
+/// A dict read as a `[geometry]` table: the same keys, unknown ones refused;
+/// the values are checked by the table's own reader.
+fn geometry_spec(d: &Bound<'_, PyDict>) -> PyResult<GeometrySpec> {
+    let mut spec = GeometrySpec::default();
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| value_error("geometry: keys must be strings"))?;
+        let anchors = || {
+            v.extract()
+                .map_err(|_| value_error(format!("geometry.{key}: expected six [x, y, z]")))
+        };
+        match key.as_str() {
+            "base_anchors" => spec.base_anchors = Some(anchors()?),
+            "platform_anchors" => spec.platform_anchors = Some(anchors()?),
+            "leg_limits" => {
+                spec.leg_limits = Some(
+                    v.extract()
+                        .map_err(|_| value_error("geometry.leg_limits: expected [min, max]"))?,
+                )
+            }
+            other => {
+                return Err(value_error(format!(
+                    "geometry: unknown key {other:?}, expected one of base_anchors, \
+                     platform_anchors, leg_limits"
+                )))
+            }
+        }
+    }
+    Ok(spec)
+}
+
+/// What `fk` returns: the position, the rotation and Newton's iterations.
+type FkArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, usize);
+
+/// A pose from `position` (3,) and `rotation` (3, 3).
+fn pose(position: &Bound<'_, PyAny>, rotation: &Bound<'_, PyAny>) -> PyResult<PlatformPose> {
+    Ok(PlatformPose {
+        position: vector3(position, "position")?,
+        rotation: matrix3(rotation, "rotation")?,
+    })
+}
+
+/// A Stewart (6-UPS) platform: leg lengths from a pose in closed form, a
+/// pose from leg lengths by Newton's method.
+#[pyclass(name = "StewartPlatform", module = "zd")]
+pub struct StewartPlatform {
+    pub(crate) geometry: StewartGeometry,
+    data: StewartData,
+    legs: [f64; 6],
+}
+
+#[pymethods]
+impl StewartPlatform {
+    /// The platform of `geometry`: None (the paper's), a dict with the keys
+    /// of a scenario's `[geometry]` table (`base_anchors`,
+    /// `platform_anchors`, `leg_limits`; each optional, an anchor set left
+    /// out is the paper's), or a geometry TOML file.
+    #[new]
+    #[pyo3(signature = (geometry = None))]
+    fn new(geometry: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(Self {
+            geometry: self::geometry(geometry)?,
+            data: StewartData::default(),
+            legs: [0.0; 6],
+        })
+    }
+
+    /// The six leg lengths (6,) of the pose `position` (3,), `rotation` (3, 3).
+    fn ik<'py>(
+        &mut self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let pose = pose(position, rotation)?;
+        self.geometry
+            .inverse_kinematics(&pose, &mut self.data)
+            .map_err(value_error)?;
+        Ok(array1(py, self.data.legs()))
+    }
+
+    /// `(p, R, iterations)`: the pose whose legs are `legs` (6,), by Newton's
+    /// method from `guess` (a `(p, R)` pair; default the home pose).
+    /// `zd.TrackingError` when it does not converge (legs no pose has).
+    #[pyo3(signature = (legs, guess = None))]
+    fn fk<'py>(
+        &mut self,
+        py: Python<'py>,
+        legs: &Bound<'py, PyAny>,
+        guess: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    ) -> PyResult<FkArrays<'py>> {
+        read_vector(legs, "legs", &mut self.legs)?;
+        let guess = match guess {
+            Some((p, r)) => PlatformPose {
+                position: vector3(&p, "guess[0]")?,
+                rotation: matrix3(&r, "guess[1]")?,
+            },
+            None => PlatformPose::home(),
+        };
+        let (pose, report) = self
+            .geometry
+            .forward_kinematics(&self.legs, &guess, &mut self.data)
+            .map_err(|e| match e {
+                KinematicsError::Input(_) => value_error(e),
+                _ => TrackingError::new_err(e.to_string()),
+            })?;
+        Ok((
+            array1(py, pose.position.as_slice()),
+            array33(py, &pose.rotation),
+            report.iterations,
+        ))
+    }
+
+    /// `(min, max)` leg length, or None without limits.
+    #[getter]
+    fn leg_limits(&self) -> Option<(f64, f64)> {
+        self.geometry.leg_limits().map(|l| (l.min, l.max))
+    }
+}
+
+/// A look-ahead tracker of a Stewart platform's pose: each `step` takes
+/// the measured legs `l_k` and the desired sample at `t_k` and returns
+/// `l_{k+1}`; the pose is measured by forward kinematics warm-started at
+/// the last one.
+#[pyclass(name = "StewartTracker", module = "zd")]
+pub struct StewartTracker(Loop<zd_control::StewartPlatform>);
+
+#[pymethods]
+impl StewartTracker {
+    /// Builds the tracker; the settings are the serial tracker's, with
+    /// `leg_limits` for `joint_limits` and the platform (or a geometry as
+    /// `StewartPlatform` takes it) first. The first forward kinematics
+    /// starts from `initial_pose` (a `(p, R)` pair; default home).
+    #[new]
+    #[pyo3(signature = (platform = None, algorithm = None, tau = 1e-3, h = 0.1,
+        derivative = "unknown", leg_limits = "clamp", history = "measured",
+        servo_gain = None, latency = 0, estimate_window = None, initial_pose = None,
+        limits = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        platform: Option<&Bound<'_, PyAny>>,
+        algorithm: Option<&Bound<'_, PyAny>>,
+        tau: f64,
+        h: f64,
+        derivative: &str,
+        leg_limits: &str,
+        history: &str,
+        servo_gain: Option<&Bound<'_, PyAny>>,
+        latency: usize,
+        estimate_window: Option<usize>,
+        initial_pose: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
+        limits: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let geometry = match platform {
+            Some(p) if p.is_instance_of::<StewartPlatform>() => {
+                p.cast::<StewartPlatform>()?.borrow().geometry
+            }
+            other => self::geometry(other)?,
+        };
+        let mut config = StewartConfig::default();
+        if let Some(a) = algorithm {
+            config.algorithm = self::algorithm(a)?;
+        }
+        let derivative: Derivative = parsed("derivative", derivative)?;
+        let config = config
+            .with_tau(tau)
+            .with_h(h)
+            .with_derivative(derivative)
+            .with_leg_limits(parsed::<LimitPolicy>("leg_limits", leg_limits)?)
+            .with_model(model(history, servo_gain, estimate_window, latency)?);
+        let initial = match initial_pose {
+            Some((p, r)) => pose(&p, &r)?,
+            None => PlatformPose::home(),
+        };
+        let inner =
+            zd_control::StewartTracker::new(geometry, config, initial).map_err(value_error)?;
+        let inner = with_limits(inner, limits, |s| s.build(6, None))?;
+        Ok(Self(Loop::new(inner, derivative)))
+    }
+
+    /// One update: from the measured legs (6,) and the desired sample, the
+    /// legs to command for the next instant, shape (6,).
+    #[pyo3(signature = (legs, position, velocity = None, rotation = None, angular_velocity = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        legs: &Bound<'py, PyAny>,
+        position: &Bound<'py, PyAny>,
+        velocity: Option<&Bound<'py, PyAny>>,
+        rotation: Option<&Bound<'py, PyAny>>,
+        angular_velocity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.0.step(
+            py,
+            "legs",
+            legs,
+            position,
+            velocity,
+            rotation,
+            angular_velocity,
+        )
+    }
+
+    /// The six leg lengths of a pose (closed-form IK).
+    fn legs_at<'py>(
+        &mut self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let legs = self
+            .0
+            .tracker_mut()
+            .legs_at(&pose(position, rotation)?)
+            .map_err(value_error)?;
+        Ok(array1(py, &legs))
+    }
+
+    /// `(p, R)`: the last measured pose.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> PoseArrays<'py> {
+        let p = self.0.tracker().pose();
+        (array1(py, p.position.as_slice()), array33(py, &p.rotation))
+    }
+
+    /// What the last step did (None before the first), as for `SerialTracker`.
+    #[getter]
+    fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.0.last_step(py)
+    }
+
+    /// Counters over the tracker's life.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.0.stats(py)
+    }
+
+    /// The servo gain the law makes up for now (None without a servo).
+    #[getter]
+    fn servo_gain(&self) -> Option<f64> {
+        self.0.servo_gain()
+    }
+
+    /// Forgets the history and the counters.
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+}

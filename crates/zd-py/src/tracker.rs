@@ -1,0 +1,409 @@
+//! `zd.SerialTracker`, and what both trackers share: the settings read from
+//! keyword arguments, the desired sample read from arrays, the step's report.
+
+use std::str::FromStr;
+
+use nalgebra::Vector3;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use zd_cli::scenario::{LimitsSpec, ModelSpec};
+use zd_control::path::{Orientation, PathSample};
+use zd_control::{
+    Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, SerialArm, StepInfo, Tracker,
+    TrackerConfig, ZdTracker,
+};
+use zd_kinematics::Task;
+
+use crate::chain::SerialChain;
+use crate::convert::{array1, matrix3, read_vector, step_error, value_error, vector3};
+use crate::formula::Formula;
+
+/// An algorithm: `"NI"`, a catalogue name (`"ZD-III"`, `"lzlm-2018"`), a
+/// formula's coefficients (`"26/51, -5/34, …"`) or a [`Formula`].
+pub fn algorithm(arg: &Bound<'_, PyAny>) -> PyResult<Algorithm> {
+    if let Ok(f) = arg.cast::<Formula>() {
+        return Ok(Algorithm::with_formula(f.get().inner));
+    }
+    let text: String = arg.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "algorithm: expected a name, coefficients or a zd.Formula",
+        )
+    })?;
+    if text.contains(',') {
+        return zd_core::Formula::parse(&text)
+            .map(Algorithm::with_formula)
+            .map_err(|e| value_error(format!("algorithm: {text:?}: {e}")));
+    }
+    text.parse()
+        .map_err(|e| value_error(format!("algorithm: {e}")))
+}
+
+/// A setting parsed from its name, an error naming the argument.
+pub fn parsed<T: FromStr>(name: &str, text: &str) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
+    text.parse()
+        .map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// What the law knows of its plant, from the keyword arguments `history`,
+/// `servo_gain` (None, a number in (0, 1], or `"estimate"`),
+/// `estimate_window` and `latency`, checked as a scenario's `[model]`.
+pub fn model(
+    history: &str,
+    servo_gain: Option<&Bound<'_, PyAny>>,
+    estimate_window: Option<usize>,
+    latency: usize,
+) -> PyResult<PlantKnowledge> {
+    let servo_gain = match servo_gain {
+        None => None,
+        Some(v) => Some(if let Ok(s) = v.extract::<String>() {
+            toml::Value::String(s)
+        } else {
+            toml::Value::Float(v.extract::<f64>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(
+                    "servo_gain: expected None, a number in (0, 1] or \"estimate\"",
+                )
+            })?)
+        }),
+    };
+    let spec = ModelSpec {
+        history: Some(history.to_string()),
+        servo_gain,
+        estimate_window,
+        latency: Some(latency),
+    };
+    // Keyword arguments, not a table: the messages name them bare.
+    spec.build("").map_err(|e| value_error(format!("{e:#}")))
+}
+
+/// `tracker` with the motion limits of the keyword argument `limits`:
+/// None, or a dict with `velocity` (per input, or `"urdf"` for a chain's
+/// own), `acceleration`, `jerk` (per input) and `policy` (`scale`,
+/// `saturate` or `error`), built by `build` and checked as a scenario's
+/// `[limits]` (docs/real-plants.md).
+pub fn with_limits<P: Plant>(
+    tracker: ZdTracker<P>,
+    limits: Option<&Bound<'_, PyDict>>,
+    build: impl FnOnce(&LimitsSpec) -> anyhow::Result<Option<zd_core::MotionLimits>>,
+) -> PyResult<ZdTracker<P>> {
+    let Some(d) = limits else { return Ok(tracker) };
+    let mut spec = LimitsSpec::default();
+    let floats = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<Vec<f64>> {
+        v.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "limits[{key:?}]: expected a list of numbers, one per input"
+            ))
+        })
+    };
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "velocity" => {
+                spec.velocity = Some(match v.extract::<String>() {
+                    Ok(s) => toml::Value::String(s),
+                    Err(_) => toml::Value::Array(
+                        floats(&key, &v)?
+                            .into_iter()
+                            .map(toml::Value::Float)
+                            .collect(),
+                    ),
+                })
+            }
+            "acceleration" => spec.acceleration = Some(floats(&key, &v)?),
+            "jerk" => spec.jerk = Some(floats(&key, &v)?),
+            "policy" => spec.policy = Some(v.extract()?),
+            other => {
+                return Err(value_error(format!(
+                    "limits: unknown key {other:?}; expected velocity, acceleration, jerk, policy \
+                     (a start ramp belongs to the desired path, which Python samples)"
+                )))
+            }
+        }
+    }
+    match build(&spec).map_err(|e| value_error(format!("{e:#}")))? {
+        Some(m) => tracker.with_motion_limits(&m).map_err(value_error),
+        None => Ok(tracker),
+    }
+}
+
+/// The desired sample of one step, read from the arrays given to `step`
+/// for a tracker whose samples follow `derivative`.
+struct Desired {
+    sample: PathSample,
+    derivative: Derivative,
+}
+
+impl Desired {
+    fn new(derivative: Derivative) -> Self {
+        Self {
+            sample: PathSample::translational(Vector3::zeros(), Vector3::zeros()),
+            derivative,
+        }
+    }
+
+    /// Reads the sample. Without `velocity` the law estimates the path's
+    /// derivative (it must, under `derivative="unknown"`; with "known" a
+    /// velocity is required). Without `rotation` a pose task holds the
+    /// orientation the tool had at its first step.
+    fn read(
+        &mut self,
+        position: &Bound<'_, PyAny>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        rotation: Option<&Bound<'_, PyAny>>,
+        angular_velocity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<&PathSample> {
+        let (s, derivative) = (&mut self.sample, self.derivative);
+        s.position = vector3(position, "position")?;
+        match velocity {
+            Some(v) => {
+                s.velocity = vector3(v, "velocity")?;
+                s.velocity_known = true;
+            }
+            None if derivative == Derivative::Known => {
+                return Err(value_error(
+                    "velocity: needed with derivative=\"known\" (or build the tracker with derivative=\"unknown\")",
+                ))
+            }
+            None => {
+                s.velocity = Vector3::zeros();
+                s.velocity_known = false;
+            }
+        }
+        s.orientation =
+            match (rotation, angular_velocity) {
+                (None, None) => None,
+                (None, Some(_)) => {
+                    return Err(value_error("angular_velocity: given without a rotation"))
+                }
+                (Some(r), w) => Some(Orientation {
+                    rotation: matrix3(r, "rotation")?,
+                    angular_velocity: match w {
+                        Some(w) => vector3(w, "angular_velocity")?,
+                        None if derivative == Derivative::Known => return Err(value_error(
+                            "angular_velocity: needed with a rotation under derivative=\"known\"",
+                        )),
+                        None => Vector3::zeros(),
+                    },
+                }),
+            };
+        Ok(s)
+    }
+}
+
+/// What both Python trackers hold: the tracker, the buffers a step reads
+/// into and writes from, and the last step's report.
+pub struct Loop<P> {
+    inner: ZdTracker<P>,
+    desired: Desired,
+    input: Vec<f64>,
+    next: Vec<f64>,
+    last: Option<StepInfo>,
+}
+
+impl<P: Plant> Loop<P> {
+    /// Around `inner`, whose desired samples follow `derivative`.
+    pub fn new(inner: ZdTracker<P>, derivative: Derivative) -> Self {
+        let n = Tracker::input_dim(&inner);
+        Self {
+            inner,
+            desired: Desired::new(derivative),
+            input: vec![0.0; n],
+            next: vec![0.0; n],
+            last: None,
+        }
+    }
+
+    /// The tracker.
+    pub fn tracker(&self) -> &ZdTracker<P> {
+        &self.inner
+    }
+
+    /// The tracker, to change.
+    pub fn tracker_mut(&mut self) -> &mut ZdTracker<P> {
+        &mut self.inner
+    }
+
+    /// One update from the measured input `x` (named `name` in errors) and
+    /// the desired sample; the command for the next instant.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        name: &str,
+        x: &Bound<'py, PyAny>,
+        position: &Bound<'py, PyAny>,
+        velocity: Option<&Bound<'py, PyAny>>,
+        rotation: Option<&Bound<'py, PyAny>>,
+        angular_velocity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        read_vector(x, name, &mut self.input)?;
+        let sample = self
+            .desired
+            .read(position, velocity, rotation, angular_velocity)?;
+        let info = self
+            .inner
+            .step(sample, &self.input, &mut self.next)
+            .map_err(step_error)?;
+        self.last = Some(info);
+        Ok(array1(py, &self.next))
+    }
+
+    /// The last step as a dict: `position_error`, `orientation_error`,
+    /// `damped`, `clamped`, `limited`, `position` (None before the first).
+    pub fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(i) = &self.last else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("position_error", i.position_error)?;
+        d.set_item("orientation_error", i.orientation_error)?;
+        d.set_item("damped", i.damped)?;
+        d.set_item("clamped", i.clamped)?;
+        d.set_item("limited", i.limited)?;
+        d.set_item("position", array1(py, i.position.as_slice()))?;
+        Ok(Some(d))
+    }
+
+    /// The tracker's counters as a dict.
+    pub fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = Tracker::stats(&self.inner);
+        let d = PyDict::new(py);
+        d.set_item("steps", s.steps)?;
+        d.set_item("clamps", s.clamps)?;
+        d.set_item("damped_steps", s.damped_steps)?;
+        d.set_item("min_sigma", s.min_sigma)?;
+        d.set_item("limit_events", s.limit_events)?;
+        Ok(d)
+    }
+
+    /// The servo gain the law makes up for now.
+    pub fn servo_gain(&self) -> Option<f64> {
+        Tracker::servo_gain(&self.inner)
+    }
+
+    /// Forgets the history, the counters and the last step.
+    pub fn reset(&mut self) {
+        self.inner.reset();
+        self.last = None;
+    }
+}
+
+/// A look-ahead tracker of a serial chain (docs/tracking.md): each `step`
+/// takes the measured joints `θ_k` and the desired sample at `t_k` and
+/// returns `θ_{k+1}`, the command for the next instant.
+#[pyclass(name = "SerialTracker", module = "zd")]
+pub struct SerialTracker(Loop<SerialArm>);
+
+#[pymethods]
+impl SerialTracker {
+    /// Builds the tracker; `ValueError` names a bad setting. `history`,
+    /// `servo_gain`, `estimate_window` and `latency` are the scenario's
+    /// `[model]`, `limits` (a dict) its `[limits]` (docs/real-plants.md).
+    #[new]
+    #[pyo3(signature = (chain, algorithm = None, task = "pose", tau = 1e-3, h = 0.1,
+        derivative = "unknown", joint_limits = "clamp", history = "measured",
+        servo_gain = None, latency = 0, estimate_window = None, underactuated = false,
+        limits = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        chain: PyRef<'_, SerialChain>,
+        algorithm: Option<&Bound<'_, PyAny>>,
+        task: &str,
+        tau: f64,
+        h: f64,
+        derivative: &str,
+        joint_limits: &str,
+        history: &str,
+        servo_gain: Option<&Bound<'_, PyAny>>,
+        latency: usize,
+        estimate_window: Option<usize>,
+        underactuated: bool,
+        limits: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let algorithm = match algorithm {
+            Some(a) => self::algorithm(a)?,
+            None => TrackerConfig::default().algorithm,
+        };
+        let derivative: Derivative = parsed("derivative", derivative)?;
+        let config = TrackerConfig::new(algorithm, parsed::<Task>("task", task)?, tau)
+            .with_h(h)
+            .with_derivative(derivative)
+            .with_joint_limits(parsed::<LimitPolicy>("joint_limits", joint_limits)?)
+            .with_underactuated(underactuated)
+            .with_model(model(history, servo_gain, estimate_window, latency)?);
+        let inner =
+            zd_control::SerialTracker::new(chain.chain.clone(), config).map_err(value_error)?;
+        let inner = with_limits(inner, limits, |s| s.for_chain(&chain.chain))?;
+        Ok(Self(Loop::new(inner, derivative)))
+    }
+
+    /// One update: from the measured joints `theta` (n,) and the desired
+    /// sample (position (3,), its velocity, rotation (3, 3), angular
+    /// velocity), the joints to command for the next instant, shape (n,).
+    /// With `latency` L in the model, pass the sample at `t_{k+L}`.
+    #[pyo3(signature = (theta, position, velocity = None, rotation = None, angular_velocity = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        position: &Bound<'py, PyAny>,
+        velocity: Option<&Bound<'py, PyAny>>,
+        rotation: Option<&Bound<'py, PyAny>>,
+        angular_velocity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.0.step(
+            py,
+            "theta",
+            theta,
+            position,
+            velocity,
+            rotation,
+            angular_velocity,
+        )
+    }
+
+    /// What the last step did (None before the first): `position_error`
+    /// and `orientation_error` at the measured θ, `damped`, `clamped`
+    /// (joints clamped), `limited`, and the tip `position` it measured.
+    #[getter]
+    fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.0.last_step(py)
+    }
+
+    /// Counters over the tracker's life.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.0.stats(py)
+    }
+
+    /// Steps ahead the desired sample must be (the model's latency).
+    #[getter]
+    fn lead_steps(&self) -> usize {
+        Tracker::lead_steps(self.0.tracker())
+    }
+
+    /// The servo gain the law makes up for now (its estimate when it
+    /// identifies it online); None without a servo in its model.
+    #[getter]
+    fn servo_gain(&self) -> Option<f64> {
+        self.0.servo_gain()
+    }
+
+    /// The algorithm's name.
+    #[getter]
+    fn algorithm(&self) -> String {
+        Tracker::algorithm(self.0.tracker()).name().to_string()
+    }
+
+    /// Sampling gap τ (s).
+    #[getter]
+    fn tau(&self) -> f64 {
+        Tracker::tau(self.0.tracker())
+    }
+
+    /// Forgets the history and the counters: the next step starts afresh.
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+}

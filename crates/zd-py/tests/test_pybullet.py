@@ -1,0 +1,61 @@
+"""The closed loop against pybullet's physics (examples/pybullet_panda.py),
+for a few seconds: with the servo in its model, ZD-III keeps its error at
+least 10x below NI's."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+pybullet_panda = pytest.importorskip("pybullet_panda", reason="pybullet is not installed")
+
+SECONDS = 2.0
+
+
+@pytest.fixture(scope="module")
+def results():
+    runs = {}
+    for model in ["ideal", "servo known", "servo estimated"]:
+        for algorithm in ["NI", "ZD-III"]:
+            runs[algorithm, model] = pybullet_panda.run(algorithm, model, SECONDS)
+    return runs
+
+
+@pytest.mark.parametrize("model", ["servo known", "servo estimated"])
+def test_zd3_with_the_plant_model_is_10x_below_ni(results, model):
+    zd3 = results["ZD-III", model]
+    assert zd3.tracked
+    assert zd3.msste * 10 <= results["NI", "ideal"].msste
+    assert zd3.msste * 10 <= results["NI", "servo known"].msste
+    if model == "servo estimated":
+        assert zd3.final_gain == pytest.approx(pybullet_panda.SERVO_GAIN, rel=0.02)
+
+
+def test_without_the_model_zd3_lags_behind_ni(results):
+    # The paper's law on a servo it does not know: the order is lost.
+    assert results["ZD-III", "ideal"].msste > results["NI", "ideal"].msste
+    assert not results["ZD-III", "ideal"].tracked
+
+
+def test_franka_limits_through_the_servo_model():
+    # Velocity and acceleration limits are met with the path ramped up from
+    # rest; a jerk limit is not: the servo-inverting command carries nine
+    # times the arm's own step-to-step variation (docs/python.md).
+    va = pybullet_panda.run("ZD-III", "servo known", SECONDS, limits="franka-va", start_ramp=0.5)
+    assert va.tracked
+    assert 0 < va.limited < 0.05 * SECONDS / pybullet_panda.TAU
+    vaj = pybullet_panda.run("ZD-III", "servo known", SECONDS, limits="franka", start_ramp=0.5)
+    assert not vaj.tracked
+    assert vaj.limited > 0.9 * SECONDS / pybullet_panda.TAU
+
+
+def test_a_start_ramp_starts_from_rest():
+    assert pybullet_panda.ramped(0.0, 0.5) == 0.0
+    assert pybullet_panda.ramped(0.5, 0.5) == pytest.approx(0.25)
+    assert pybullet_panda.ramped(2.0, 0.5) == 1.75
+    assert pybullet_panda.ramped(1.0, 0.0) == 1.0
+    # Its speed rises from 0 to 1 at the end of the ramp.
+    dt, ramped = 1e-6, pybullet_panda.ramped
+    assert ramped(dt, 0.5) / dt < 1e-9
+    assert (ramped(0.5, 0.5) - ramped(0.5 - dt, 0.5)) / dt == pytest.approx(1.0, rel=1e-4)
