@@ -143,18 +143,6 @@ def circle(center: np.ndarray, t: float) -> np.ndarray:
     return center + RADIUS * np.array([math.cos(w * t), math.sin(w * t), 0.0])
 
 
-def ramped(t: float, ramp: float) -> float:
-    """The path's time at time t under a start ramp of `ramp` seconds, as a
-    scenario's `start_ramp` (docs/real-plants.md): the path's speed rises as
-    10u^3 - 15u^4 + 6u^5 (u = t/ramp) from rest to its own, half a ramp behind."""
-    if ramp <= 0.0:
-        return t
-    if t >= ramp:
-        return t - ramp / 2.0
-    u = t / ramp
-    return ramp * (2.5 * u**4 - 3.0 * u**5 + u**6)
-
-
 def run(
     algorithm: str,
     model: str,
@@ -178,13 +166,18 @@ def run(
         steps = int(round(seconds / TAU))
         errors = np.empty(steps)
         limited = 0
+
+        def desired(t: float) -> np.ndarray:
+            # The circle, started from rest over `start_ramp` s as a scenario's is.
+            return circle(center, zd.start_ramp(t, start_ramp)[0])
+
         for k in range(steps):
             theta = panda.measure()
-            target = tracker.step(theta, circle(center, ramped(k * TAU, start_ramp)), rotation=rotation)
+            target = tracker.step(theta, desired(k * TAU), rotation=rotation)
             limited += tracker.last_step["limited"]
             panda.command(target)
             panda.step()
-            errors[k] = np.linalg.norm(panda.tip() - circle(center, ramped((k + 1) * TAU, start_ramp)))
+            errors[k] = np.linalg.norm(panda.tip() - desired((k + 1) * TAU))
         if not np.all(np.isfinite(errors)):
             raise zd.TrackingError(f"{algorithm} ({model}): the tip error is not finite")
         return Result(
@@ -210,8 +203,10 @@ def main() -> None:
         "--start-ramp", type=float, default=0.0, help="seconds over which the path starts from rest"
     )
     args = parser.parse_args()
-    if not (math.isfinite(args.start_ramp) and args.start_ramp >= 0.0):
-        parser.error(f"--start-ramp {args.start_ramp}: expected a finite number of seconds >= 0")
+    try:
+        zd.start_ramp(0.0, args.start_ramp)
+    except ValueError as e:
+        parser.error(f"--start-ramp: {e}")
     print(
         f"Panda (pybullet {URDF}), 5 cm circle, pose task, tau = 1 ms, {args.seconds} s, "
         f"limits {args.limits}, start ramp {args.start_ramp} s"

@@ -5,6 +5,7 @@
 mod chain;
 mod convert;
 mod formula;
+mod path;
 mod runs;
 mod stewart;
 mod tracker;
@@ -28,6 +29,7 @@ fn _zd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tracker::SerialTracker>()?;
     m.add_class::<stewart::StewartPlatform>()?;
     m.add_class::<stewart::StewartTracker>()?;
+    m.add_function(wrap_pyfunction!(path::start_ramp, m)?)?;
     m.add_function(wrap_pyfunction!(runs::track, m)?)?;
     m.add_function(wrap_pyfunction!(runs::verify_order, m)?)?;
     Ok(())

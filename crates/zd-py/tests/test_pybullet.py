@@ -48,14 +48,3 @@ def test_franka_limits_through_the_servo_model():
     vaj = pybullet_panda.run("ZD-III", "servo known", SECONDS, limits="franka", start_ramp=0.5)
     assert not vaj.tracked
     assert vaj.limited > 0.9 * SECONDS / pybullet_panda.TAU
-
-
-def test_a_start_ramp_starts_from_rest():
-    assert pybullet_panda.ramped(0.0, 0.5) == 0.0
-    assert pybullet_panda.ramped(0.5, 0.5) == pytest.approx(0.25)
-    assert pybullet_panda.ramped(2.0, 0.5) == 1.75
-    assert pybullet_panda.ramped(1.0, 0.0) == 1.0
-    # Its speed rises from 0 to 1 at the end of the ramp.
-    dt, ramped = 1e-6, pybullet_panda.ramped
-    assert ramped(dt, 0.5) / dt < 1e-9
-    assert (ramped(0.5, 0.5) - ramped(0.5 - dt, 0.5)) / dt == pytest.approx(1.0, rel=1e-4)

@@ -42,8 +42,9 @@ def circle(center, t):
     return center + RADIUS * np.array([math.cos(w * t), math.sin(w * t), 0.0])
 
 
-def python_loop(chain, algorithm, **model):
-    """The run `zd track` makes, written in Python: its MSSTE and largest error."""
+def python_loop(chain, algorithm, ramp=0.0, **model):
+    """The run `zd track` makes, written in Python: its MSSTE and largest error.
+    `ramp` (s) starts the circle from rest, as a scenario's `start_ramp`."""
     tracker = zd.SerialTracker(chain, algorithm=algorithm, task="pose", tau=TAU, h=0.1, **model)
     theta = np.array(THETA0)
     start, rotation = chain.forward_kinematics(theta)
@@ -51,7 +52,7 @@ def python_loop(chain, algorithm, **model):
     steps = round(DURATION / TAU)
     errors = []
     for k in range(steps + 1):
-        desired = circle(center, k * TAU)
+        desired = circle(center, zd.start_ramp(k * TAU, ramp)[0])
         errors.append(np.linalg.norm(chain.forward_kinematics(theta)[0] - desired))
         if k < steps:
             theta = tracker.step(theta, desired, rotation=rotation)
@@ -69,6 +70,38 @@ def test_a_python_step_loop_gives_zd_tracks_numbers(tmp_path, panda, algorithm):
     assert max_error == pytest.approx(run["max_error"], rel=1e-9)
     assert tracker.stats["steps"] == run["steps"]
     assert tracker.stats["clamps"] == run["clamps"]
+
+
+def test_a_start_ramp_is_the_scenarios(tmp_path, panda):
+    # zd.start_ramp warps the times Python samples its path at as a
+    # scenario's [limits] start_ramp warps the path zd track samples.
+    extra = '[limits]\nvelocity = "urdf"\nstart_ramp = 0.5\n'
+    (run,) = zd.track(scenario(tmp_path, ["ZD-III"], extra))["runs"]
+    assert run["verdict"] == "tracked"
+    msste, max_error, tracker = python_loop(panda, "ZD-III", ramp=0.5, limits={"velocity": "urdf"})
+    assert msste == pytest.approx(run["msste"], rel=1e-9)
+    assert max_error == pytest.approx(run["max_error"], rel=1e-9)
+    # Started from rest, the largest error is far below the unramped run's.
+    assert max_error < 0.1 * python_loop(panda, "ZD-III")[1]
+
+
+def test_the_start_ramps_time_warp():
+    assert zd.start_ramp(0.0, 0.5) == (0.0, 0.0)
+    assert zd.start_ramp(0.5, 0.5) == pytest.approx((0.25, 1.0), rel=1e-15)
+    assert zd.start_ramp(2.0, 0.5) == (1.75, 1.0)
+    assert zd.start_ramp(1.0, 0.0) == (1.0, 1.0)
+    # The rate is the warped time's derivative, rising from 0 to 1.
+    dt = 1e-6
+    for t in [0.05, 0.2, 0.31, 0.49]:
+        rate = (zd.start_ramp(t + dt, 0.5)[0] - zd.start_ramp(t - dt, 0.5)[0]) / (2 * dt)
+        assert rate == pytest.approx(zd.start_ramp(t, 0.5)[1], abs=1e-8)
+    rates = [zd.start_ramp(t, 0.5)[1] for t in np.linspace(0.0, 0.5, 51)]
+    assert rates[0] == 0.0 and rates[-1] == 1.0 and np.all(np.diff(rates) > 0)
+    for ramp, message in [(-1.0, "^start_ramp = -1 s: expected"), (math.nan, "^start_ramp = NaN s")]:
+        with pytest.raises(ValueError, match=message):
+            zd.start_ramp(0.0, ramp)
+    with pytest.raises(TypeError):
+        zd.start_ramp(0.0, "long")
 
 
 def test_the_order_shows_from_python(panda):

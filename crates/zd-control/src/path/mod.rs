@@ -33,7 +33,7 @@ mod waypoints;
 pub use cylinder::CylinderRose;
 pub use line::Line;
 pub use periodic::{Circle, CircleCurve, Clover, CloverCurve, Lissajous, Ring, RingCurve};
-pub use ramp::StartRamp;
+pub use ramp::{StartRamp, StartWarp};
 pub use waypoints::Waypoints;
 
 use nalgebra::{Matrix3, Vector3};

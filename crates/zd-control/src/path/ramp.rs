@@ -8,25 +8,27 @@
 use super::{DesiredPath, PathSample};
 use crate::error::{ControlError, Result};
 
-/// `path` started from rest over `ramp` seconds.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StartRamp<P> {
-    path: P,
+/// The time warp of a start from rest over a ramp of `T` seconds: `σ(t)`
+/// and its rate `σ̇(t) = r(t/T)`. [`StartRamp`] applies it to a path; a
+/// caller that samples its own path (the Python package) applies it to the
+/// times it samples at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StartWarp {
     ramp: f64,
 }
 
-impl<P: DesiredPath> StartRamp<P> {
-    /// `path`, its time warped to start from rest over `ramp` s (0: none).
+impl StartWarp {
+    /// A ramp of `ramp` s (0: none, `σ(t) = t`).
     ///
     /// # Errors
     /// [`ControlError::Path`] for a ramp that is negative or not finite.
-    pub fn new(path: P, ramp: f64) -> Result<Self> {
+    pub fn new(ramp: f64) -> Result<Self> {
         if !(ramp.is_finite() && ramp >= 0.0) {
             return Err(ControlError::Path {
                 reason: format!("start_ramp = {ramp} s: expected a finite time of at least 0"),
             });
         }
-        Ok(Self { path, ramp })
+        Ok(Self { ramp })
     }
 
     /// The ramp's length (s).
@@ -49,6 +51,36 @@ impl<P: DesiredPath> StartRamp<P> {
         // ∫ r = T (u⁴·10/4 − u⁵·15/5 + u⁶·6/6).
         let sigma = big_t * (2.5 * u4 - 3.0 * u5 + u5 * u);
         (sigma, rate)
+    }
+}
+
+/// `path` started from rest over `ramp` seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartRamp<P> {
+    path: P,
+    warp: StartWarp,
+}
+
+impl<P: DesiredPath> StartRamp<P> {
+    /// `path`, its time warped to start from rest over `ramp` s (0: none).
+    ///
+    /// # Errors
+    /// [`ControlError::Path`] for a ramp that is negative or not finite.
+    pub fn new(path: P, ramp: f64) -> Result<Self> {
+        Ok(Self {
+            path,
+            warp: StartWarp::new(ramp)?,
+        })
+    }
+
+    /// The ramp's length (s).
+    pub fn ramp(&self) -> f64 {
+        self.warp.ramp()
+    }
+
+    /// The warped time `σ(t)` and its rate `σ̇(t)` ([`StartWarp::warp`]).
+    pub fn warp(&self, t: f64) -> (f64, f64) {
+        self.warp.warp(t)
     }
 }
 
@@ -93,6 +125,9 @@ mod tests {
         assert_eq!((later.position, later.velocity), (c.position, c.velocity));
         assert!(StartRamp::new(c_circle(), -1.0).is_err());
         assert!(StartRamp::new(c_circle(), f64::NAN).is_err());
+        assert_eq!(StartWarp::new(0.5).unwrap().warp(0.2), r.warp(0.2));
+        // No ramp: the path's own time.
+        assert_eq!(StartWarp::new(0.0).unwrap().warp(0.3), (0.3, 1.0));
     }
 
     fn c_circle() -> Circle {

@@ -18,6 +18,7 @@ from ._zd import (
     StewartTracker,
     TrackingError,
     formulas,
+    start_ramp,
     track,
     verify_order,
 )
@@ -30,6 +31,7 @@ __all__ = [
     "StewartTracker",
     "TrackingError",
     "formulas",
+    "start_ramp",
     "track",
     "verify_order",
 ]

@@ -154,6 +154,9 @@ class StewartTracker:
     def servo_gain(self) -> Optional[float]: ...
     def reset(self) -> None: ...
 
+def start_ramp(t: float, ramp: float) -> tuple[float, float]:
+    """(sigma, rate): the path's own time at t under a start from rest over ramp s, and its rate."""
+
 def track(scenario: _Path, check: bool = True) -> dict[str, Any]:
     """The dict of `zd track --json`; TrackingError (with .report) when a run failed and check."""
 
