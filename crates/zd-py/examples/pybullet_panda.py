@@ -171,13 +171,16 @@ def run(
             # The circle, started from rest over `start_ramp` s as a scenario's is.
             return circle(center, zd.start_ramp(t, start_ramp)[0])
 
+        sample = desired(0.0)
         for k in range(steps):
             theta = panda.measure()
-            target = tracker.step(theta, desired(k * TAU), rotation=rotation)
+            target = tracker.step(theta, sample, rotation=rotation)
             limited += tracker.last_step["limited"]
             panda.command(target)
             panda.step()
-            errors[k] = np.linalg.norm(panda.tip() - desired((k + 1) * TAU))
+            # The next step's sample is the one this step's error is measured against.
+            sample = desired((k + 1) * TAU)
+            errors[k] = np.linalg.norm(panda.tip() - sample)
         if not np.all(np.isfinite(errors)):
             raise zd.TrackingError(f"{algorithm} ({model}): the tip error is not finite")
         return Result(

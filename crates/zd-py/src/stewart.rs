@@ -70,9 +70,18 @@ type FkArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, usiz
 
 /// A pose from `position` (3,) and `rotation` (3, 3).
 fn pose(position: &Bound<'_, PyAny>, rotation: &Bound<'_, PyAny>) -> PyResult<PlatformPose> {
+    named_pose(position, rotation, ["position", "rotation"])
+}
+
+/// A pose from two arrays that errors name `names`.
+fn named_pose(
+    position: &Bound<'_, PyAny>,
+    rotation: &Bound<'_, PyAny>,
+    names: [&str; 2],
+) -> PyResult<PlatformPose> {
     Ok(PlatformPose {
-        position: vector3(position, "position")?,
-        rotation: matrix3(rotation, "rotation")?,
+        position: vector3(position, names[0])?,
+        rotation: matrix3(rotation, names[1])?,
     })
 }
 
@@ -127,10 +136,7 @@ impl StewartPlatform {
     ) -> PyResult<FkArrays<'py>> {
         read_vector(legs, "legs", &mut self.legs)?;
         let guess = match guess {
-            Some((p, r)) => PlatformPose {
-                position: vector3(&p, "guess[0]")?,
-                rotation: matrix3(&r, "guess[1]")?,
-            },
+            Some((p, r)) => named_pose(&p, &r, ["guess[0]", "guess[1]"])?,
             None => PlatformPose::home(),
         };
         let (pose, report) = self
@@ -205,7 +211,7 @@ impl StewartTracker {
             .with_leg_limits(parsed::<LimitPolicy>("leg_limits", leg_limits)?)
             .with_model(model(history, servo_gain, estimate_window, latency)?);
         let initial = match initial_pose {
-            Some((p, r)) => pose(&p, &r)?,
+            Some((p, r)) => named_pose(&p, &r, ["initial_pose[0]", "initial_pose[1]"])?,
             None => PlatformPose::home(),
         };
         let inner =

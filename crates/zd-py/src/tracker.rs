@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use zd_cli::scenario::{LimitsSpec, ModelSpec};
+use zd_cli::scenario::{algorithm_of, LimitsSpec, ModelSpec};
 use zd_control::path::{Orientation, PathSample};
 use zd_control::{
     Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, SerialArm, StepInfo, Tracker,
@@ -30,13 +30,7 @@ pub fn algorithm(arg: &Bound<'_, PyAny>) -> PyResult<Algorithm> {
             "algorithm: expected a name, coefficients or a zd.Formula",
         )
     })?;
-    if text.contains(',') {
-        return zd_core::Formula::parse(&text)
-            .map(Algorithm::with_formula)
-            .map_err(|e| value_error(format!("algorithm: {text:?}: {e}")));
-    }
-    text.parse()
-        .map_err(|e| value_error(format!("algorithm: {e}")))
+    algorithm_of(&text).map_err(|e| value_error(format!("algorithm: {e}")))
 }
 
 /// A setting parsed from its name, an error naming the argument.

@@ -105,6 +105,10 @@ def test_the_tracker_reaches_a_pose_and_names_its_errors():
         zd.StewartTracker(leg_limits="soft")
     with pytest.raises(ValueError, match="servo_gain"):
         zd.StewartTracker(servo_gain=0.0)
+    with pytest.raises(ValueError, match=r"initial_pose\[1\]: expected shape \(3, 3\)"):
+        zd.StewartTracker(initial_pose=([0.0, 0.0, 1.0], np.eye(2)))
+    with pytest.raises(ValueError, match=r"guess\[0\]: expected shape \(3,\)"):
+        s.fk(legs, guess=(np.zeros(2), np.eye(3)))
 
 
 @pytest.mark.parametrize("algorithm", ["NI", "ZD-III"])

@@ -77,6 +77,9 @@ pub struct FormulaReport {
     noise_gain: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     noise_gain_commanded: Option<f64>,
+    /// The analysis the report was read from, for [`FormulaReport::at_gain`].
+    #[serde(skip)]
+    analysis: Analysis,
 }
 
 impl FormulaReport {
@@ -109,6 +112,7 @@ impl FormulaReport {
             spectral_radius: None,
             noise_gain: None,
             noise_gain_commanded: None,
+            analysis: a,
         })
     }
 
@@ -117,7 +121,7 @@ impl FormulaReport {
     /// # Errors
     /// When `h` is not a positive finite gain.
     pub fn at_gain(&mut self, formula: &Formula, h: f64) -> Result<()> {
-        let a = formula.analyze()?;
+        let a = &self.analysis;
         self.h = Some(h);
         self.spectral_radius = Some(formula.spectral_radius(h)?);
         self.noise_gain = Some(a.noise_gain(h, HistorySource::Measured)?);

@@ -185,17 +185,23 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
     names
         .iter()
         .enumerate()
-        .map(|(i, name)| {
-            // Coefficients (`zd formula design`'s output) name a user formula.
-            if name.contains(',') {
-                return zd_core::Formula::parse(name)
-                    .map(Algorithm::Zd)
-                    .map_err(|e| anyhow!("algorithms[{i}]: {name:?}: {e}"));
-            }
-            name.parse::<Algorithm>()
-                .map_err(|e| anyhow!("algorithms[{i}]: {e}"))
-        })
+        .map(|(i, name)| algorithm_of(name).map_err(|e| anyhow!("algorithms[{i}]: {e}")))
         .collect()
+}
+
+/// An algorithm as a scenario (or the Python package) names it: `NI`, a
+/// catalogue name, or a formula's coefficients (`zd formula design`'s
+/// output), which name a user formula.
+///
+/// # Errors
+/// An unknown name, or coefficients that are not a formula (quoted).
+pub fn algorithm_of(text: &str) -> Result<Algorithm> {
+    if text.contains(',') {
+        return zd_core::Formula::parse(text)
+            .map(Algorithm::Zd)
+            .map_err(|e| anyhow!("{text:?}: {e}"));
+    }
+    Ok(text.parse::<Algorithm>()?)
 }
 
 fn limit_policy(field: &str, v: Option<&str>) -> Result<LimitPolicy> {

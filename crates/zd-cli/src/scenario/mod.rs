@@ -8,6 +8,7 @@ mod build;
 mod path;
 mod schema;
 
+pub use build::algorithm_of;
 pub use schema::{
     DampingSpec, GeometrySpec, LimitsSpec, ModelSpec, PathSpec, PlantSpec, ScenarioFile,
 };
