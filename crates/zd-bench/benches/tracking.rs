@@ -6,7 +6,8 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use zd_control::path::{Circle, DesiredPath, FixedOrientation};
 use zd_control::{
-    example1, example2, Algorithm, Derivative, SerialTracker, StewartTracker, TrackerConfig,
+    example1, example2, Algorithm, Derivative, Redundancy, SerialTracker, StewartTracker,
+    TrackerConfig,
 };
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::{samples, Task};
@@ -88,13 +89,25 @@ fn serial(c: &mut Criterion) {
         });
     }
     let (panda, circle) = panda_circle();
-    for task in [Task::Position, Task::Pose] {
-        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 0.001);
+    // The minimum-norm law, DIK, and ZD-III with the posture objective in
+    // the null space (docs/redundancy.md).
+    let posture = Redundancy::default().with_posture(1.0);
+    for (task, name, redundancy) in [
+        (Task::Position, "ZD-III", Redundancy::NONE),
+        (Task::Pose, "ZD-III", Redundancy::NONE),
+        (Task::Pose, "DIK", Redundancy::NONE),
+        (Task::Pose, "ZD-III+posture", posture),
+    ] {
+        let algorithm = name
+            .trim_end_matches("+posture")
+            .parse::<Algorithm>()
+            .unwrap();
+        let cfg = TrackerConfig::new(algorithm, task, 0.001).with_redundancy(redundancy);
         let mut t = SerialTracker::new(panda.clone(), cfg).unwrap();
         let mut q = samples::PANDA_READY;
         let mut next = [0.0; 7];
         let mut k = 0u64;
-        grp.bench_function(format!("panda-7dof-{}/ZD-III", task.name()), |b| {
+        grp.bench_function(format!("panda-7dof-{}/{name}", task.name()), |b| {
             b.iter(|| {
                 let s = circle.sample(k as f64 * 1e-3);
                 t.step(&s, &q, &mut next).unwrap();

@@ -1,11 +1,12 @@
 //! Drives the hot paths for a profiler: `valgrind --tool=callgrind
-//! target/release/examples/profile_update [fk|planar|position|pose|stewart]`.
+//! target/release/examples/profile_update [fk|planar|position|pose|pose-posture|stewart]`.
 
 use std::hint::black_box;
 
 use zd_control::path::{Circle, DesiredPath, FixedOrientation};
 use zd_control::{
-    example1, example2, Algorithm, Derivative, SerialTracker, StewartTracker, TrackerConfig,
+    example1, example2, Algorithm, Derivative, Redundancy, SerialTracker, StewartTracker,
+    TrackerConfig,
 };
 use zd_kinematics::{samples, Task};
 
@@ -39,11 +40,11 @@ fn main() {
             }
             black_box(th);
         }
-        "position" | "pose" => {
-            let task = if what == "pose" {
-                Task::Pose
-            } else {
+        "position" | "pose" | "pose-posture" => {
+            let task = if what == "position" {
                 Task::Position
+            } else {
+                Task::Pose
             };
             let panda = samples::panda().unwrap();
             let mut d = panda.data();
@@ -54,7 +55,12 @@ fn main() {
                 path: Circle::through(d.tip_position(), 0.05, 4.0).unwrap(),
                 rotation: *d.tip_rotation(),
             };
-            let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 1e-3);
+            let redundancy = match what.as_str() {
+                "pose-posture" => Redundancy::default().with_posture(1.0),
+                _ => Redundancy::NONE,
+            };
+            let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 1e-3)
+                .with_redundancy(redundancy);
             let mut t = SerialTracker::new(panda, cfg).unwrap();
             let (mut q, mut next) = (samples::PANDA_READY, [0.0; 7]);
             for k in 0..n {

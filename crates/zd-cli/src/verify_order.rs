@@ -314,10 +314,11 @@ fn example_section(
     )
 }
 
-/// The laws of an example section: NI needs the derivative.
+/// The laws of an example section. NI and DIK read no derivative, so they
+/// run once, under "known".
 fn example_names(derivative: Derivative) -> &'static [&'static str] {
     match derivative {
-        Derivative::Known => &["NI", "ZD-I", "ZD-II", "ZD-III"],
+        Derivative::Known => &["NI", "DIK", "ZD-I", "ZD-II", "ZD-III"],
         Derivative::Estimated => &["ZD-I", "ZD-II", "ZD-III"],
     }
 }
@@ -485,6 +486,7 @@ fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section>
 fn color_of(name: &str) -> &'static str {
     match name {
         "NI" => "#d62728",
+        "DIK" => "#8c564b",
         "ZD-I" => "#ff7f0e",
         "ZD-II" => "#2ca02c",
         "ZD-III" => "#1f77b4",
@@ -653,7 +655,7 @@ mod tests {
             for (mode, names) in [
                 (
                     "derivative_known",
-                    &["NI", "ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..],
+                    &["NI", "DIK", "ZD-I", "ZD-II", "ZD-III", "ZD-IV"][..],
                 ),
                 (
                     "derivative_unknown",
@@ -669,6 +671,8 @@ mod tests {
                 }
             }
             assert!(ex["derivative_unknown"]["NI"].is_null());
+            let dik = ex["derivative_known"]["DIK"]["slope"].as_f64().unwrap();
+            assert!((dik - 2.0).abs() < TOLERANCE, "{example} DIK slope {dik}");
         }
         // Its picture, in both formats: one panel per example, mode and plant.
         let fig = figure(&report);

@@ -105,13 +105,13 @@ fn shipped_scenarios_run_and_write_csv_and_svg() {
         let csv = std::fs::read_to_string(&csv).unwrap();
         let header = csv.lines().next().unwrap();
         let expected = match name {
-            "panda-pose-circle.toml" => "algorithm,tau,t,panda_joint1,panda_joint2,panda_joint3,panda_joint4,panda_joint5,panda_joint6,panda_joint7,x,y,z,x_d,y_d,z_d,error,rx,ry,rz,rx_d,ry_d,rz_d,orientation_error,damped,clamped",
+            "panda-pose-circle.toml" => "algorithm,tau,t,panda_joint1,panda_joint2,panda_joint3,panda_joint4,panda_joint5,panda_joint6,panda_joint7,x,y,z,x_d,y_d,z_d,error,rx,ry,rz,rx_d,ry_d,rz_d,orientation_error,damped,clamped,command_panda_joint1,command_panda_joint2,command_panda_joint3,command_panda_joint4,command_panda_joint5,command_panda_joint6,command_panda_joint7",
             _ => "",
         };
         if expected.is_empty() {
             assert!(
                 header.starts_with("algorithm,tau,t,")
-                    && header.ends_with(",x,y,z,x_d,y_d,z_d,error,damped,clamped"),
+                    && header.contains(",x,y,z,x_d,y_d,z_d,error,damped,clamped,command_"),
                 "{header}"
             );
             assert!(!header.contains("theta"), "{header}");

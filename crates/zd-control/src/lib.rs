@@ -26,9 +26,9 @@ pub use run::{
 };
 pub use tracker::{
     Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy, MapInfo, Measured,
-    MotionLimits, MotionPolicy, Plant, PlantKnowledge, SerialArm, SerialTracker, ServoEstimate,
-    ServoGain, StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
-    TrackerStats, ZdTracker,
+    MotionLimits, MotionPolicy, Plant, PlantKnowledge, Redundancy, RedundancyOptions, SerialArm,
+    SerialTracker, ServoEstimate, ServoGain, StepInfo, StewartConfig, StewartPlatform,
+    StewartTracker, Tracker, TrackerConfig, TrackerStats, ZdTracker,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

@@ -19,7 +19,10 @@ fn configs_round_trip_and_fill_in_defaults() {
     let partial: TrackerConfig = serde_json::from_str(r#"{"tau": 0.002}"#).unwrap();
     assert_eq!(partial, TrackerConfig::default().with_tau(0.002));
     let e = serde_json::from_str::<TrackerConfig>(r#"{"algorithm": "ZD-9"}"#).unwrap_err();
-    assert!(e.to_string().contains("expected one of NI, ZD-I"), "{e}");
+    assert!(
+        e.to_string().contains("expected one of NI, DIK, ZD-I"),
+        "{e}"
+    );
     let options: RunOptions = serde_json::from_str(r#"{"duration": 3.0}"#).unwrap();
     assert_eq!(options, RunOptions::new(3.0));
 }

@@ -10,8 +10,8 @@ use pyo3::types::PyDict;
 use zd_cli::scenario::{algorithm_of, LimitsSpec, ModelSpec};
 use zd_control::path::{Orientation, PathSample};
 use zd_control::{
-    Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, SerialArm, StepInfo, Tracker,
-    TrackerConfig, ZdTracker,
+    Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, Redundancy, RedundancyOptions,
+    SerialArm, StepInfo, Tracker, TrackerConfig, ZdTracker,
 };
 use zd_kinematics::Task;
 
@@ -120,6 +120,51 @@ pub fn with_limits<P: Plant>(
     match build(&spec).map_err(|e| value_error(format!("{e:#}")))? {
         Some(m) => tracker.with_motion_limits(&m).map_err(value_error),
         None => Ok(tracker),
+    }
+}
+
+/// The keyword arguments of the secondary objectives (docs/redundancy.md).
+pub struct RedundancyArgs<'a, 'py> {
+    /// None, `"theta0"`, or the joint values to return to.
+    pub posture: Option<&'a Bound<'py, PyAny>>,
+    pub posture_gain: Option<f64>,
+    pub limit_avoidance: bool,
+    pub limit_margin: Option<f64>,
+    pub limit_gain: Option<f64>,
+    pub manipulability: bool,
+    pub manipulability_gain: Option<f64>,
+}
+
+impl RedundancyArgs<'_, '_> {
+    /// The objectives, and the posture's reference when one is given.
+    fn build(&self) -> PyResult<(Redundancy, Option<Vec<f64>>)> {
+        let reference = match self.posture {
+            None => None,
+            Some(p) => Some(match p.extract::<String>() {
+                Ok(w) if w.eq_ignore_ascii_case("theta0") => None,
+                Ok(w) => {
+                    return Err(value_error(format!(
+                        "posture: expected \"theta0\" or the joint values, got {w:?}"
+                    )))
+                }
+                Err(_) => Some(p.extract::<Vec<f64>>().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(
+                        "posture: expected None, \"theta0\" or a sequence of joint values",
+                    )
+                })?),
+            }),
+        };
+        let options = RedundancyOptions {
+            posture: reference.is_some(),
+            posture_gain: self.posture_gain,
+            limit_avoidance: self.limit_avoidance,
+            limit_margin: self.limit_margin,
+            limit_gain: self.limit_gain,
+            manipulability: self.manipulability,
+            manipulability_gain: self.manipulability_gain,
+        };
+        let r = Redundancy::from_options(&options).map_err(value_error)?;
+        Ok((r, reference.flatten()))
     }
 }
 
@@ -293,12 +338,18 @@ pub struct SerialTracker(Loop<SerialArm>);
 impl SerialTracker {
     /// Builds the tracker; `ValueError` names a bad setting. `history`,
     /// `servo_gain`, `estimate_window` and `latency` are the scenario's
-    /// `[model]`, `limits` (a dict) its `[limits]` (docs/real-plants.md).
+    /// `[model]`, `limits` (a dict) its `[limits]` (docs/real-plants.md);
+    /// `posture` (None, `"theta0"` or joint values) with `posture_gain`,
+    /// `limit_avoidance` with `limit_margin` and `limit_gain`, and
+    /// `manipulability` with `manipulability_gain` are its `[redundancy]`
+    /// (docs/redundancy.md).
     #[new]
     #[pyo3(signature = (chain, algorithm = None, task = "pose", tau = 1e-3, h = 0.1,
         derivative = "unknown", joint_limits = "clamp", history = "measured",
         servo_gain = None, latency = 0, estimate_window = None, underactuated = false,
-        limits = None))]
+        limits = None, *, posture = None, posture_gain = None, limit_avoidance = false,
+        limit_margin = None, limit_gain = None, manipulability = false,
+        manipulability_gain = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, SerialChain>,
@@ -314,7 +365,24 @@ impl SerialTracker {
         estimate_window: Option<usize>,
         underactuated: bool,
         limits: Option<&Bound<'_, PyDict>>,
+        posture: Option<&Bound<'_, PyAny>>,
+        posture_gain: Option<f64>,
+        limit_avoidance: bool,
+        limit_margin: Option<f64>,
+        limit_gain: Option<f64>,
+        manipulability: bool,
+        manipulability_gain: Option<f64>,
     ) -> PyResult<Self> {
+        let (redundancy, reference) = RedundancyArgs {
+            posture,
+            posture_gain,
+            limit_avoidance,
+            limit_margin,
+            limit_gain,
+            manipulability,
+            manipulability_gain,
+        }
+        .build()?;
         let algorithm = match algorithm {
             Some(a) => self::algorithm(a)?,
             None => TrackerConfig::default().algorithm,
@@ -325,9 +393,13 @@ impl SerialTracker {
             .with_derivative(derivative)
             .with_joint_limits(parsed::<LimitPolicy>("joint_limits", joint_limits)?)
             .with_underactuated(underactuated)
-            .with_model(model(history, servo_gain, estimate_window, latency)?);
-        let inner =
+            .with_model(model(history, servo_gain, estimate_window, latency)?)
+            .with_redundancy(redundancy);
+        let mut inner =
             zd_control::SerialTracker::new(chain.chain.clone(), config).map_err(value_error)?;
+        if let Some(r) = &reference {
+            inner = inner.with_posture_reference(r).map_err(value_error)?;
+        }
         let inner = with_limits(inner, limits, |s| s.for_chain(&chain.chain))?;
         Ok(Self(Loop::new(inner, derivative)))
     }
@@ -335,7 +407,8 @@ impl SerialTracker {
     /// One update: from the measured joints `theta` (n,) and the desired
     /// sample (position (3,), its velocity, rotation (3, 3), angular
     /// velocity), the joints to command for the next instant, shape (n,).
-    /// With `latency` L in the model, pass the sample at `t_{k+L}`.
+    /// Pass the sample at `t_{k+L}`, `L = lead_steps` (the model's latency,
+    /// one more for DIK).
     #[pyo3(signature = (theta, position, velocity = None, rotation = None, angular_velocity = None))]
     fn step<'py>(
         &mut self,
@@ -371,7 +444,8 @@ impl SerialTracker {
         self.0.stats(py)
     }
 
-    /// Steps ahead the desired sample must be (the model's latency).
+    /// Steps ahead the desired sample must be: the model's latency, plus
+    /// one for DIK (which steps toward the next sample).
     #[getter]
     fn lead_steps(&self) -> usize {
         Tracker::lead_steps(self.0.tracker())

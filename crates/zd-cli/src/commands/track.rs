@@ -184,9 +184,9 @@ fn write_plot(scenario: &Scenario, runs: &[Run], drawn: &(String, f64), path: &P
     zd_plot::write(&figure, path).map_err(|e| anyhow::anyhow!("--plot: {e}"))
 }
 
-fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
+/// The lines above the table: the scenario, tolerance, plant and limits.
+fn print_preamble(scenario: &Scenario, tolerance: Tolerance, ori: bool) {
     println!("{}", scenario.describe());
-    let ori = scenario.task() == Task::Pose;
     print!("tolerance {:.3e} m", tolerance.position);
     if ori {
         print!(", {:.3e} rad", tolerance.orientation);
@@ -194,9 +194,59 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
     println!(" (steady-state window, the second half of the run)");
     println!("plant: {}; model: {}", scenario.plant, scenario.model);
     println!("limits: {}", limits_shown(scenario));
+    if scenario.redundancy.is_active() {
+        println!("redundancy: {}", redundancy_shown(&scenario.redundancy));
+    }
     for w in scenario.warnings() {
         println!("warning: {w}");
     }
+}
+
+/// The secondary objectives in words.
+fn redundancy_shown(r: &zd_control::Redundancy) -> String {
+    let mut parts = Vec::new();
+    if r.posture > 0.0 {
+        parts.push(format!("posture at {} /s", r.posture));
+    }
+    if r.limit_avoidance > 0.0 {
+        parts.push(format!(
+            "limit avoidance at {} /s within {} of each range",
+            r.limit_avoidance, r.limit_margin
+        ));
+    }
+    if r.manipulability > 0.0 {
+        parts.push(format!("manipulability at {} rad/s", r.manipulability));
+    }
+    parts.join(", ")
+}
+
+/// Per run of a serial arm on a periodic path: the drift over the last
+/// period and the joint that came closest to a limit.
+fn print_inputs(scenario: &Scenario, runs: &[Run]) {
+    let names = scenario.input_names();
+    for run in runs {
+        let Ok(r) = &run.outcome else { continue };
+        let Some(drift) = r.cycle_drift else { continue };
+        let closest = r
+            .min_limit_distance
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.is_finite())
+            .min_by(|a, b| a.1.total_cmp(b.1));
+        print!(
+            "{} at tau = {} s: cycle drift {drift:.3e}",
+            run.algorithm, run.tau
+        );
+        match closest {
+            Some((i, d)) => println!(", closest to a limit {d:.3e} ({})", names[i]),
+            None => println!(),
+        }
+    }
+}
+
+fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
+    let ori = scenario.task() == Task::Pose;
+    print_preamble(scenario, tolerance, ori);
     print!(
         "{:<10} {:>9} {:>9} {:>12} {:>12}",
         "algorithm", "tau (ms)", "verdict", "MSSTE (m)", "max err (m)"
@@ -240,6 +290,7 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
             sigma
         );
     }
+    print_inputs(scenario, runs);
     if scenario.motion.is_some() {
         print_peaks(scenario, runs);
     }
@@ -296,11 +347,14 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) {
 /// the csv crate: `algorithm,tau,t`, the inputs by name (the URDF's joint
 /// names, or `leg1..leg6`), the actual and desired position and the error,
 /// for a pose task the actual and desired rotation vectors and the
-/// orientation error, then `damped` (0/1) and `clamped` (inputs clamped).
+/// orientation error, then `damped` (0/1), `clamped` (inputs clamped) and
+/// the command each input was sent (`command_<name>`, empty on the last row).
 struct CsvSink {
     path: PathBuf,
     out: csv::Writer<std::fs::File>,
     pose: bool,
+    /// How many inputs (and command columns).
+    inputs: usize,
     header: Vec<String>,
     float: ryu::Buffer,
     error: Option<csv::Error>,
@@ -329,7 +383,14 @@ impl CsvSink {
             );
         }
         header.extend(["damped", "clamped"].map(String::from));
+        header.extend(
+            scenario
+                .input_names()
+                .iter()
+                .map(|n| format!("command_{n}")),
+        );
         Ok(Self {
+            inputs: scenario.input_names().len(),
             path: path.to_path_buf(),
             out: csv::Writer::from_writer(file),
             pose,
@@ -390,6 +451,18 @@ impl CsvSink {
             cursor.position() as usize
         };
         self.out.write_field(&count[..len])?;
+        match row.command {
+            Some(c) => {
+                for &v in c {
+                    self.out.write_field(self.float.format(v))?;
+                }
+            }
+            None => {
+                for _ in 0..self.inputs {
+                    self.out.write_field("")?;
+                }
+            }
+        }
         self.out.write_record(None::<&[u8]>)
     }
 

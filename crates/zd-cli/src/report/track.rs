@@ -41,6 +41,10 @@ struct RunJson {
     peak_jerk: Option<Vec<f64>>,
     /// Updates whose command the motion limits changed.
     limit_events: Option<u64>,
+    /// Per input, the closest it came to a limit (null where it has none).
+    min_limit_distance: Option<Vec<Option<f64>>>,
+    /// The largest change of an input over the last period of a periodic path.
+    cycle_drift: Option<f64>,
 }
 
 /// One run of the scenario: its summary, or the error it ended in.
@@ -85,7 +89,8 @@ impl Run {
             clamps: r.map(|r| r.clamps),
             damped_steps: r.map(|r| r.damped_steps),
             min_sigma: r.map(|r| r.min_sigma).filter(|s| s.is_finite()),
-            h: r.map(|r| r.gain.h),
+            // NI and DIK have no gain h.
+            h: r.map(|r| r.gain.h).filter(|&h| h > 0.0),
             spectral_radius: r.map(|r| r.gain.spectral_radius),
             edge_of_range: r.map(|r| r.gain.edge_of_range),
             zero_unstable: r.map(|r| r.gain.zero_unstable),
@@ -94,6 +99,11 @@ impl Run {
             peak_acceleration: r.map(|r| r.peak_acceleration.clone()),
             peak_jerk: r.map(|r| r.peak_jerk.clone()),
             limit_events: r.map(|r| r.limit_events),
+            min_limit_distance: r.map(|r| {
+                let finite = |d: &f64| d.is_finite().then_some(*d);
+                r.min_limit_distance.iter().map(finite).collect()
+            }),
+            cycle_drift: r.and_then(|r| r.cycle_drift),
         }
     }
 }

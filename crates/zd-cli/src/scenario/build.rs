@@ -62,9 +62,13 @@ impl Scenario {
             path
         };
         check_aliasing(&*path, &taus)?;
-        if stewart && (s.underactuated.is_some() || s.damping.is_some()) {
-            bail!("underactuated, [damping]: only for serial arms");
+        if stewart && (s.underactuated.is_some() || s.damping.is_some() || s.redundancy.is_some()) {
+            bail!("underactuated, [damping], [redundancy]: only for serial arms");
         }
+        let (redundancy, posture) = match (&s.redundancy, &start.robot) {
+            (Some(r), Robot::Serial { chain, .. }) => r.build(chain.dof())?,
+            _ => (zd_control::Redundancy::default(), None),
+        };
         let mut scenario = Self {
             robot: start.robot,
             taus,
@@ -93,6 +97,8 @@ impl Scenario {
                 .unwrap_or_default(),
             motion,
             start_ramp,
+            redundancy,
+            posture,
             file: PathBuf::new(),
             prepared: Vec::new(),
         };

@@ -117,6 +117,10 @@ pub struct Scenario {
     pub motion: Option<zd_core::MotionLimits>,
     /// The start ramp the path was warped with (s; 0: none).
     pub start_ramp: f64,
+    /// Serial arms: the secondary objectives in the task's null space.
+    pub redundancy: zd_control::Redundancy,
+    /// The posture they return to, when given (default: `theta0`).
+    pub posture: Option<Vec<f64>>,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
     /// Every run's tracker, built once when the file was read.
@@ -171,9 +175,13 @@ impl Scenario {
                 c.underactuated = self.underactuated;
                 c.damping = self.damping;
                 c.model = self.model;
+                c.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
                 if let Some(m) = &self.motion {
                     t = t.with_motion_limits(m)?;
+                }
+                if let Some(p) = &self.posture {
+                    t = t.with_posture_reference(p)?;
                 }
                 Ok((Box::new(t), theta0.clone()))
             }

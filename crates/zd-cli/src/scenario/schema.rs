@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
-use zd_control::PlantModel;
+use zd_control::{PlantModel, Redundancy, RedundancyOptions};
 use zd_core::{Damping, MotionLimits, MotionPolicy, PlantKnowledge, ServoEstimate};
 use zd_kinematics::stewart::StewartGeometry;
 
@@ -64,6 +64,8 @@ pub struct ScenarioFile {
     /// Velocity, acceleration and jerk limits on the commands, and a
     /// smooth start.
     pub limits: Option<LimitsSpec>,
+    /// Secondary objectives of a redundant arm, in its task's null space.
+    pub redundancy: Option<RedundancySpec>,
     /// The desired path.
     pub path: PathSpec,
 }
@@ -95,6 +97,76 @@ impl DampingSpec {
             max_damping,
         })
     }
+}
+
+/// The `[redundancy]` table (docs/redundancy.md): secondary objectives in
+/// the task's null space. `posture = "theta0"` (or a list of joint values)
+/// returns to that configuration at `posture_gain` (1/s, default 1);
+/// `limit_avoidance = true` pushes joints out of `limit_margin` (a
+/// fraction of each range, default 0.1) at `limit_gain` (1/s, default 1);
+/// `manipulability = true` climbs `log √det(J Jᵀ)` at `manipulability_gain`
+/// (rad/s, default 0.1).
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RedundancySpec {
+    /// `"theta0"` or a list of joint values.
+    pub posture: Option<toml::Value>,
+    /// 1/s.
+    pub posture_gain: Option<f64>,
+    /// Whether to stay away from the joint limits.
+    pub limit_avoidance: Option<bool>,
+    /// A fraction of each joint's range.
+    pub limit_margin: Option<f64>,
+    /// 1/s.
+    pub limit_gain: Option<f64>,
+    /// Whether to stay away from singularities.
+    pub manipulability: Option<bool>,
+    /// rad/s.
+    pub manipulability_gain: Option<f64>,
+}
+
+impl RedundancySpec {
+    /// The objectives, and the posture reference when one is given as a list.
+    pub(super) fn build(&self, dof: usize) -> Result<(Redundancy, Option<Vec<f64>>)> {
+        let reference = match &self.posture {
+            None => None,
+            Some(toml::Value::String(w)) if w.eq_ignore_ascii_case("theta0") => Some(None),
+            Some(toml::Value::Array(items)) => Some(Some(posture_list(items, dof)?)),
+            Some(other) => bail!(
+                "redundancy.posture: expected \"theta0\" or a list of {dof} joint values, got {other}"
+            ),
+        };
+        let options = RedundancyOptions {
+            posture: reference.is_some(),
+            posture_gain: self.posture_gain,
+            limit_avoidance: self.limit_avoidance.unwrap_or(false),
+            limit_margin: self.limit_margin,
+            limit_gain: self.limit_gain,
+            manipulability: self.manipulability.unwrap_or(false),
+            manipulability_gain: self.manipulability_gain,
+        };
+        let r = Redundancy::from_options(&options).map_err(|e| anyhow!("redundancy.{e}"))?;
+        Ok((r, reference.flatten()))
+    }
+}
+
+/// A posture given as a list of `dof` finite joint values.
+fn posture_list(items: &[toml::Value], dof: usize) -> Result<Vec<f64>> {
+    if items.len() != dof {
+        bail!(
+            "redundancy.posture: {} values for a chain of {dof} joints",
+            items.len()
+        );
+    }
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match v {
+            toml::Value::Float(x) if x.is_finite() => Ok(*x),
+            toml::Value::Integer(k) => Ok(*k as f64),
+            other => bail!("redundancy.posture[{i}]: expected a finite number, got {other}"),
+        })
+        .collect()
 }
 
 /// The `[plant]` table (docs/real-plants.md): a first-order servo

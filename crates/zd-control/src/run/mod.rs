@@ -57,6 +57,9 @@ pub struct TraceRow<'a> {
     pub damped: bool,
     /// How many inputs the update from `x_k` clamped (0 on the last row).
     pub clamped: usize,
+    /// The command the update from `x_k` sent, `x_{k+1}` as commanded
+    /// (what a non-ideal plant then moves toward; `None` on the last row).
+    pub command: Option<&'a [f64]>,
 }
 
 /// The recorded trace of a run: one row per instant `t_0 … t_K`.
@@ -218,6 +221,17 @@ pub struct RunSummary {
     pub peak_jerk: Vec<f64>,
     /// Updates whose command the tracker's motion limits changed.
     pub limit_events: u64,
+    /// How close each input came to its limits over the run:
+    /// `min_k min(x_k − lower, upper − x_k)` (rad or m; negative when it
+    /// left them, `∞` where it has none, empty when the tracker gives no
+    /// limits).
+    pub min_limit_distance: Vec<f64>,
+    /// For a periodic path, the largest change of an input over the last
+    /// whole period, `max_i |x_i(t_K) − x_i(t_K − P)|` (rad or m; the
+    /// period rounded to whole steps): 0 for joints that come back each
+    /// cycle, the drift per cycle for joints that wander. `None` for a
+    /// path without a period or a run shorter than one.
+    pub cycle_drift: Option<f64>,
 }
 
 /// Options of [`run_closed_loop`].
@@ -357,6 +371,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let mut durations = Vec::with_capacity(steps);
     // The sampled extent is only needed for a default tolerance of a sizeless path.
     let mut acc = Accumulator::new(steps, options.tolerance.is_none() && path.size().is_none());
+    let mut inputs = InputWatch::new(tracker.input_limits(), path.period(), tau, steps, n);
     for k in 0..=steps {
         let t = k as f64 * tau;
         let desired = path.sample(t);
@@ -388,6 +403,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             (p, o, pose, false, 0)
         };
         acc.error(k, row.0, row.1, &desired.position);
+        inputs.observe(k, plant.truth());
         observe(&TraceRow {
             step: k,
             time: t,
@@ -399,6 +415,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             orientation_error: row.1,
             damped: row.3,
             clamped: row.4,
+            command: (k < steps).then_some(&next[..]),
         });
         if k < steps {
             plant.command(&next);
@@ -423,6 +440,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         plant.truth().to_vec(),
     );
     summary.plant = options.plant;
+    (summary.min_limit_distance, summary.cycle_drift) = inputs.finish(plant.truth());
     [
         summary.peak_velocity,
         summary.peak_acceleration,
@@ -487,6 +505,54 @@ fn summarize<T: Tracker + ?Sized>(
         peak_acceleration: Vec::new(),
         peak_jerk: Vec::new(),
         limit_events: stats.limit_events,
+        min_limit_distance: Vec::new(),
+        cycle_drift: None,
+    }
+}
+
+/// The inputs over a run: how close each came to its limits, and where
+/// they were one period before the end.
+struct InputWatch {
+    limits: Vec<(f64, f64)>,
+    distance: Vec<f64>,
+    /// The step one period before the last, when the run holds a period.
+    snapshot_at: Option<usize>,
+    snapshot: Vec<f64>,
+}
+
+impl InputWatch {
+    fn new(limits: Vec<(f64, f64)>, period: Option<f64>, tau: f64, steps: usize, n: usize) -> Self {
+        let snapshot_at = period
+            .map(|p| (p / tau).round())
+            .filter(|&p| p >= 1.0 && p <= steps as f64)
+            .map(|p| steps - p as usize);
+        Self {
+            distance: vec![f64::INFINITY; limits.len()],
+            limits,
+            snapshot_at,
+            snapshot: vec![0.0; n],
+        }
+    }
+
+    fn observe(&mut self, k: usize, x: &[f64]) {
+        for ((d, &(lo, hi)), &v) in self.distance.iter_mut().zip(&self.limits).zip(x) {
+            *d = d.min(v - lo).min(hi - v);
+        }
+        if self.snapshot_at == Some(k) {
+            self.snapshot.copy_from_slice(x);
+        }
+    }
+
+    /// The distances and the cycle drift, given the last input.
+    fn finish(self, last: &[f64]) -> (Vec<f64>, Option<f64>) {
+        let drift = self.snapshot_at.map(|_| {
+            self.snapshot
+                .iter()
+                .zip(last)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
+        (self.distance, drift)
     }
 }
 

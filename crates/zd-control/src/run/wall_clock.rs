@@ -20,7 +20,8 @@ pub struct WallClockSummary {
     pub jitter: Timing,
     /// Compute time per update.
     pub compute: Timing,
-    /// Largest position error seen.
+    /// Largest position error an update measured at its input (against the
+    /// sample it was handed: ahead of the input by the tracker's lead steps).
     pub max_error: f64,
 }
 
@@ -64,7 +65,8 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
         }
         let start = Instant::now();
         jitter.push((start - deadline).as_nanos() as u64);
-        let desired = path.sample(k as f64 * tau);
+        // The sample the tracker steps toward (ahead by its lead steps).
+        let desired = path.sample((k + tracker.lead_steps()) as f64 * tau);
         let info = tracker
             .step(&desired, &theta, &mut next)
             .map_err(|e| at_step(e, k, k as f64 * tau))?;

@@ -1,4 +1,5 @@
-//! The tracking algorithms: NI, or ZD over a formula.
+//! The tracking algorithms: NI, the next-sample baseline (DIK), or ZD over
+//! a formula.
 
 use std::fmt;
 use std::str::FromStr;
@@ -7,7 +8,8 @@ use zd_core::{Formula, UnknownName, CATALOGUE};
 
 /// A tracking algorithm.
 ///
-/// It reads from its name, ignoring case: `"NI"`, a catalogue tracker
+/// It reads from its name, ignoring case: `"NI"`, `"DIK"` (alias
+/// `"next-sample"`), a catalogue tracker
 /// (`"ZD-III"`) or a catalogue formula (`"lzlm-2018"`); its [`Display`](fmt::Display)
 /// is [`Algorithm::name`].
 ///
@@ -17,7 +19,7 @@ use zd_core::{Formula, UnknownName, CATALOGUE};
 /// assert_eq!(zd3.to_string(), "ZD-III");
 /// assert_eq!(zd3.expected_order(), 4);
 /// let e = "ZD-9".parse::<Algorithm>().unwrap_err().to_string();
-/// assert!(e.starts_with("unknown algorithm \"ZD-9\": expected one of NI, ZD-I, ZD-II, ZD-III"));
+/// assert!(e.starts_with("unknown algorithm \"ZD-9\": expected one of NI, DIK, ZD-I, ZD-II, ZD-III"));
 /// ```
 // A formula is a few hundred bytes of exact data; the enum is a `Copy`
 // configuration value built once, so boxing it would buy nothing.
@@ -26,6 +28,13 @@ use zd_core::{Formula, UnknownName, CATALOGUE};
 pub enum Algorithm {
     /// Newton iteration, the conventional method: `θ_{k+1} = θ_k − J⁺(g(θ_k) − r_d,k)`; error O(τ).
     Newton,
+    /// Differential inverse kinematics toward the next sample, the
+    /// resolved-rate loop most libraries run (mink, pink, Drake's
+    /// differential IK): `θ_{k+1} = θ_k + J⁺(θ_k)(r_d(t_{k+1}) − g(θ_k))`,
+    /// the whole error corrected each step; error O(τ²), the linearization
+    /// remainder (docs/tracking.md, "The next-sample baseline"). It reads
+    /// the desired sample one step ahead ([`crate::Tracker::lead_steps`]).
+    NextSample,
     /// Zeroing dynamics discretized by a formula of precision `p`; error O(τ^{p+1}).
     Zd(Formula),
 }
@@ -40,6 +49,7 @@ impl Algorithm {
     pub fn name(&self) -> &str {
         match self {
             Algorithm::Newton => "NI",
+            Algorithm::NextSample => "DIK",
             Algorithm::Zd(f) => CATALOGUE
                 .iter()
                 .find(|e| e.name == f.name() && e.matches(f.coefficients()))
@@ -47,16 +57,18 @@ impl Algorithm {
         }
     }
 
-    /// The error order theory predicts: 1 for NI, `p + 1` for ZD.
+    /// The error order theory predicts: 1 for NI, 2 for DIK, `p + 1` for ZD.
     pub fn expected_order(&self) -> usize {
         match self {
             Algorithm::Newton => 1,
+            Algorithm::NextSample => 2,
             Algorithm::Zd(f) => f.order() + 1,
         }
     }
 }
 
-/// `NI`, a catalogue tracker name or a catalogue formula name, ignoring case.
+/// `NI`, `DIK` (or `next-sample`), a catalogue tracker name or a catalogue
+/// formula name, ignoring case.
 impl FromStr for Algorithm {
     type Err = UnknownName;
     fn from_str(text: &str) -> Result<Self, UnknownName> {
@@ -64,12 +76,16 @@ impl FromStr for Algorithm {
         if name.eq_ignore_ascii_case("NI") {
             return Ok(Algorithm::Newton);
         }
+        if name.eq_ignore_ascii_case("DIK") || name.eq_ignore_ascii_case("next-sample") {
+            return Ok(Algorithm::NextSample);
+        }
         zd_core::catalogue(name)
             .map(Algorithm::Zd)
             .ok_or_else(|| UnknownName {
                 what: "algorithm",
                 given: name.into(),
-                valid: std::iter::once("NI")
+                valid: ["NI", "DIK"]
+                    .into_iter()
                     .chain(CATALOGUE.iter().map(|e| e.algorithm))
                     .chain(CATALOGUE.iter().map(|e| e.name))
                     .collect(),

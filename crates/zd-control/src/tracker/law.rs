@@ -84,7 +84,8 @@ impl Law {
         }
         let n = spec.limits.len();
         let core = match spec.algorithm {
-            Algorithm::Newton => zd_core::Law::newton(n)?,
+            // DIK is NI's step on the sample one step ahead.
+            Algorithm::Newton | Algorithm::NextSample => zd_core::Law::newton(n)?,
             Algorithm::Zd(f) => zd_core::Law::zd(f, n, spec.h, spec.stability)?,
         }
         .with_plant(spec.model)?;
@@ -113,6 +114,12 @@ impl Law {
     /// Steps of latency the law predicts across (0 without).
     pub fn lead(&self) -> usize {
         self.core.lead()
+    }
+
+    /// How many steps ahead of the state it steps from the law reads its
+    /// desired sample: 1 for DIK (the next sample), 0 otherwise.
+    pub fn sample_lead(&self) -> usize {
+        usize::from(self.algorithm == Algorithm::NextSample)
     }
 
     /// The state the next command will act on (see

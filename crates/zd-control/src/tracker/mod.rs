@@ -5,6 +5,7 @@ mod algorithm;
 mod law;
 mod orientation;
 mod plant;
+mod redundancy;
 mod serial;
 mod stats;
 mod stewart;
@@ -14,6 +15,7 @@ pub use stats::{StepInfo, TrackerStats};
 
 pub use orientation::rotation_log;
 pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
+pub use redundancy::{Redundancy, RedundancyOptions};
 pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
@@ -65,9 +67,16 @@ pub trait Tracker {
     /// Counters so far.
     fn stats(&self) -> TrackerStats;
     /// How many steps ahead the desired sample handed to [`Tracker::step`]
-    /// must be: the latency in the law's model of its plant (0 by default).
+    /// must be: the latency in the law's model of its plant, plus one for
+    /// DIK, which steps toward the next sample (0 by default).
     fn lead_steps(&self) -> usize {
         0
+    }
+    /// `(lower, upper)` per input, ±∞ where there is none (what a run's
+    /// [`crate::RunSummary::min_limit_distance`] is measured against;
+    /// none by default).
+    fn input_limits(&self) -> Vec<(f64, f64)> {
+        Vec::new()
     }
     /// The servo gain the law makes up for now: the known one, or its
     /// online estimate (`None` without a servo in its model).

@@ -84,6 +84,10 @@ pub trait Plant {
     fn accept(&mut self, measured: &Measured) {
         let _ = measured;
     }
+    /// The tracker forgot its history ([`ZdTracker::reset`]): a plant
+    /// that keeps something from the first step forgets it too. Nothing by
+    /// default.
+    fn reset(&mut self) {}
 }
 
 /// The law's settings, whatever the plant.
@@ -270,6 +274,7 @@ impl<P: Plant> ZdTracker<P> {
     /// Forgets the history (the next step starts with Euler and fresh estimates).
     pub fn reset(&mut self) {
         self.law.reset();
+        self.plant.reset();
         self.stats = TrackerStats::new();
     }
 
@@ -317,7 +322,8 @@ impl<P: Plant> ZdTracker<P> {
     /// With a latency of `L` steps in the law's model
     /// ([`LawConfig::model`]), give the desired sample at `t_{k+L}`
     /// ([`Tracker::lead_steps`]): the law steps from the state its command
-    /// will act on, predicted from `x_k` and the commands in flight.
+    /// will act on, predicted from `x_k` and the commands in flight. DIK
+    /// ([`Algorithm::NextSample`]) reads the sample one step further ahead.
     ///
     /// # Errors
     /// [`zd_core::InputError::DimensionMismatch`] / [`zd_core::InputError::NotFinite`] for
@@ -449,7 +455,10 @@ impl<P: Plant> Tracker for ZdTracker<P> {
         self.stats
     }
     fn lead_steps(&self) -> usize {
-        self.law.lead()
+        self.law.lead() + self.law.sample_lead()
+    }
+    fn input_limits(&self) -> Vec<(f64, f64)> {
+        self.plant.limits()
     }
     fn servo_gain(&self) -> Option<f64> {
         self.law.servo_gain()

@@ -6,8 +6,9 @@ use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, PlantKnowledge, Sta
 use zd_kinematics::{ChainData, SerialChain, Task};
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
+use super::redundancy::{manipulability_gradient, Redundancy};
 use super::{Algorithm, Derivative, LimitPolicy};
-use crate::error::{ControlError, Result};
+use crate::error::{check_vector, ControlError, Result};
 
 /// Settings of a [`SerialTracker`].
 ///
@@ -54,6 +55,10 @@ pub struct TrackerConfig {
     /// measurement (docs/real-plants.md; default: a plant that reaches each
     /// command).
     pub model: PlantKnowledge,
+    /// Secondary objectives in the task's null space (posture, limit
+    /// avoidance, manipulability; docs/redundancy.md). Default: none, the
+    /// minimum-norm law.
+    pub redundancy: Redundancy,
 }
 
 impl Default for TrackerConfig {
@@ -78,6 +83,7 @@ impl TrackerConfig {
             stability: StabilityPolicy::RequireZeroStable,
             underactuated: false,
             model: PlantKnowledge::default(),
+            redundancy: Redundancy::NONE,
         }
     }
 
@@ -122,6 +128,8 @@ zd_core::with_setters!(TrackerConfig {
     with_underactuated: underactuated: bool,
     /// Knowing this much of the plant.
     with_model: model: PlantKnowledge,
+    /// With these secondary objectives in the task's null space.
+    with_redundancy: redundancy: Redundancy,
 });
 
 /// A serial arm as a [`Plant`]: the input is the joint vector, the
@@ -136,6 +144,39 @@ pub struct SerialArm {
     /// `u` are scaled by before the solve.
     inv_length: f64,
     scratch: Vec<f64>,
+    /// The secondary objectives' workspace (empty when none is on).
+    null: NullSpace,
+}
+
+/// What the secondary objectives keep between and within steps.
+#[derive(Clone, Debug, Default)]
+struct NullSpace {
+    /// The input of the last measurement.
+    theta: Vec<f64>,
+    /// The posture reference, valid once `has_reference`.
+    reference: Vec<f64>,
+    has_reference: bool,
+    /// Whether the reference was given (kept across a reset).
+    given: bool,
+    limits: Vec<(f64, f64)>,
+    /// `τz`, the manipulability gradient, `J⁺Jτz`.
+    z: Vec<f64>,
+    grad: Vec<f64>,
+    back: Vec<f64>,
+}
+
+impl NullSpace {
+    fn new(n: usize, limits: Vec<(f64, f64)>) -> Self {
+        Self {
+            theta: vec![0.0; n],
+            reference: vec![0.0; n],
+            limits,
+            z: vec![0.0; n],
+            grad: vec![0.0; n],
+            back: vec![0.0; n],
+            ..Self::default()
+        }
+    }
 }
 
 impl SerialArm {
@@ -144,12 +185,19 @@ impl SerialArm {
     /// (or trackers) from one model.
     pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Self {
         let chain = chain.into();
+        let null = if config.redundancy.is_active() {
+            let limits = chain.actuated_joints().map(|j| j.limits.bounds()).collect();
+            NullSpace::new(chain.dof(), limits)
+        } else {
+            NullSpace::default()
+        };
         Self {
             data: chain.data(),
             inv_length: inverse_length_scale(chain.length_scale()),
             scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
             chain,
             config,
+            null,
         }
     }
 
@@ -177,6 +225,13 @@ impl Plant for SerialArm {
     }
     fn measure(&mut self, theta: &[f64]) -> Result<Measured> {
         self.chain.compute_jacobian(&mut self.data, theta)?;
+        if self.config.redundancy.is_active() {
+            self.null.theta.copy_from_slice(theta);
+            if !self.null.has_reference {
+                self.null.reference.copy_from_slice(theta);
+                self.null.has_reference = true;
+            }
+        }
         Ok(self.measured())
     }
     fn pose_at(&mut self, theta: &[f64]) -> Result<Measured> {
@@ -184,6 +239,12 @@ impl Plant for SerialArm {
         Ok(self.measured())
     }
     fn map(&mut self, u: &mut [f64], theta_dot: &mut [f64]) -> Result<MapInfo> {
+        let redundancy = self.config.redundancy;
+        if redundancy.manipulability != 0.0 {
+            // On the unscaled Jacobian: the gradient of the log is unit-free.
+            let m = self.config.task.dim();
+            manipulability_gradient(self.data.jacobian(), m, &mut self.null.grad);
+        }
         // τθ̇_k := J⁺ u_k, with the position rows of J and u divided by the
         // chain's length as a power of two (exact, so the same solution to
         // the bit when undamped; the singularity test on σ_min has no units).
@@ -204,10 +265,16 @@ impl Plant for SerialArm {
             self.config.damping,
             &mut self.scratch,
         )?;
+        if redundancy.is_active() {
+            self.add_null_space(theta_dot)?;
+        }
         Ok(MapInfo {
             damped: info.damped(),
             sigma_min: info.sigma_min,
         })
+    }
+    fn reset(&mut self) {
+        self.null.has_reference = self.null.given;
     }
     fn input_name(&self, index: usize) -> String {
         format!("joint {:?}", self.joint_name(index))
@@ -223,6 +290,53 @@ impl Plant for SerialArm {
 }
 
 impl SerialArm {
+    /// Adds `(I − J⁺J) τz` to `τθ̇`, where `z` is what the secondary
+    /// objectives ask for at the last measurement (the task Jacobian as
+    /// [`Plant::map`] left it: row scaling leaves its null space as it is).
+    fn add_null_space(&mut self, theta_dot: &mut [f64]) -> Result<()> {
+        let (task, n, tau) = (self.config.task, self.chain.dof(), self.config.tau);
+        let r = self.config.redundancy;
+        let ns = &mut self.null;
+        ns.z.iter_mut().for_each(|v| *v = 0.0);
+        r.add_rates(&ns.theta, &ns.limits, &ns.reference, &mut ns.z);
+        for (z, g) in ns.z.iter_mut().zip(&ns.grad) {
+            *z = tau * (*z + r.manipulability * g);
+        }
+        let m = task.dim();
+        let jac = self.data.task_jacobian(task);
+        let mut w = [0.0; 6];
+        for (row, wr) in w.iter_mut().take(m).enumerate() {
+            *wr = jac[row * n..(row + 1) * n]
+                .iter()
+                .zip(&ns.z)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        min_norm_solve(
+            jac,
+            m,
+            n,
+            &w[..m],
+            &mut ns.back,
+            self.config.damping,
+            &mut self.scratch,
+        )?;
+        for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
+            *t += z - b;
+        }
+        Ok(())
+    }
+
+    /// Returns to `reference` instead of the first input (the posture
+    /// objective).
+    fn set_posture_reference(&mut self, reference: &[f64]) -> Result<()> {
+        check_vector("posture", reference, self.chain.dof())?;
+        self.null.reference.copy_from_slice(reference);
+        self.null.has_reference = true;
+        self.null.given = true;
+        Ok(())
+    }
+
     /// The name of actuated joint `index`.
     fn joint_name(&self, index: usize) -> String {
         self.chain
@@ -288,6 +402,7 @@ impl ZdTracker<SerialArm> {
     /// The chain is shared, not copied: one `Arc<SerialChain>` serves many
     /// trackers (a `SerialChain` is moved into a new `Arc`).
     pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Result<Self> {
+        config.redundancy.check()?;
         Self::with_plant(SerialArm::new(chain, config), config.law())
     }
 
@@ -299,5 +414,23 @@ impl ZdTracker<SerialArm> {
     /// Its settings.
     pub fn config(&self) -> &TrackerConfig {
         &self.plant().config
+    }
+
+    /// The same tracker returning to `reference` under the posture
+    /// objective ([`Redundancy::posture`]), instead of to the first input
+    /// since the last reset.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] when no posture objective is on;
+    /// [`zd_core::InputError`] for a reference of the wrong length or not finite.
+    pub fn with_posture_reference(mut self, reference: &[f64]) -> Result<Self> {
+        if self.config().redundancy.posture == 0.0 {
+            return Err(ControlError::InvalidConfig {
+                field: "posture",
+                reason: "a posture reference needs a posture gain above 0".into(),
+            });
+        }
+        self.plant_mut().set_posture_reference(reference)?;
+        Ok(self)
     }
 }

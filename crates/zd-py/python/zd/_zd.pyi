@@ -79,6 +79,14 @@ class SerialTracker:
         estimate_window: Optional[int] = None,
         underactuated: bool = False,
         limits: Optional[dict[str, Any]] = None,
+        *,
+        posture: Union[None, str, _Vec] = None,
+        posture_gain: Optional[float] = None,
+        limit_avoidance: bool = False,
+        limit_margin: Optional[float] = None,
+        limit_gain: Optional[float] = None,
+        manipulability: bool = False,
+        manipulability_gain: Optional[float] = None,
     ) -> None: ...
     def step(
         self,
