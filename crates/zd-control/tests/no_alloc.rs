@@ -75,3 +75,38 @@ fn ten_thousand_steps_allocate_nothing() {
     assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(q.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn steps_with_every_secondary_objective_and_dik_allocate_nothing() {
+    let tau = 0.001;
+    let panda = samples::panda().unwrap();
+    let every = zd_control::Redundancy::default()
+        .with_posture(1.0)
+        .with_limit_avoidance(1.0, 0.1)
+        .with_manipulability(0.1);
+    let mut trackers: Vec<SerialTracker> = [("ZD-III", every), ("DIK", every)]
+        .iter()
+        .map(|(name, r)| {
+            let cfg = TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Position, tau)
+                .with_redundancy(*r);
+            SerialTracker::new(panda.clone(), cfg).unwrap()
+        })
+        .collect();
+    let start = trackers[0]
+        .tip_pose(&samples::PANDA_READY)
+        .unwrap()
+        .position;
+    let circle = Circle::through(start, 0.05, 4.0).unwrap();
+    let mut qs = [samples::PANDA_READY; 2];
+    let mut next = [0.0; 7];
+    let before = zd_testkit::allocations();
+    for k in 0..10_000 {
+        let s = circle.sample(k as f64 * tau);
+        for (tracker, q) in trackers.iter_mut().zip(qs.iter_mut()) {
+            tracker.step(&s, q, &mut next).unwrap();
+            *q = next;
+        }
+    }
+    assert_eq!(zd_testkit::allocations() - before, 0);
+    assert!(qs.iter().flatten().all(|v| v.is_finite()));
+}
