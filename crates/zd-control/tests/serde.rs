@@ -56,6 +56,9 @@ fn run_summaries_round_trip() {
     let value: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(value["verdict"], "tracked");
     assert_eq!(value["msste"].as_f64().unwrap(), r.msste);
+    // Unlimited joints are null in JSON, and come back unlimited.
+    assert!(r.min_limit_distance.iter().all(|d| d.is_infinite()));
+    assert!(value["min_limit_distance"][0].is_null());
 }
 
 #[test]

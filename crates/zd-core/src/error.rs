@@ -227,6 +227,12 @@ pub enum CoreError {
         /// Why.
         reason: &'static str,
     },
+    /// A quadratic program of [`crate::qp`] has no solution.
+    #[error("the quadratic program has no solution: {reason}")]
+    QpInfeasible {
+        /// Why.
+        reason: &'static str,
+    },
     /// A polynomial root search did not converge.
     #[error("root finding did not converge for a polynomial of degree {degree}")]
     RootsNotConverged {

@@ -21,6 +21,8 @@ pub mod law;
 mod linalg;
 mod macros;
 pub mod poly;
+#[cfg(feature = "alloc")]
+pub mod qp;
 mod rational;
 mod rng;
 #[cfg(feature = "alloc")]

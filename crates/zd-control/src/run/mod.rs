@@ -224,7 +224,8 @@ pub struct RunSummary {
     /// How close each input came to its limits over the run:
     /// `min_k min(x_k − lower, upper − x_k)` (rad or m; negative when it
     /// left them, `∞` where it has none, empty when the tracker gives no
-    /// limits).
+    /// limits). Serde writes `∞` as `null`, and reads it back.
+    #[cfg_attr(feature = "serde", serde(with = "unbounded_as_null"))]
     pub min_limit_distance: Vec<f64>,
     /// For a periodic path, the largest change of an input over the last
     /// whole period, `max_i |x_i(t_K) − x_i(t_K − P)|` (rad or m; the
@@ -507,6 +508,25 @@ fn summarize<T: Tracker + ?Sized>(
         limit_events: stats.limit_events,
         min_limit_distance: Vec::new(),
         cycle_drift: None,
+    }
+}
+
+/// Serde of distances where `∞` (no limit) is `null`, as JSON has no infinity.
+#[cfg(feature = "serde")]
+mod unbounded_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let shown: Vec<Option<f64>> = v.iter().map(|d| d.is_finite().then_some(*d)).collect();
+        shown.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let read = Vec::<Option<f64>>::deserialize(d)?;
+        Ok(read
+            .into_iter()
+            .map(|x| x.unwrap_or(f64::INFINITY))
+            .collect())
     }
 }
 
