@@ -6,8 +6,8 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use zd_control::path::{Circle, DesiredPath, FixedOrientation};
 use zd_control::{
-    example1, example2, Algorithm, Derivative, Redundancy, SerialTracker, StewartTracker,
-    TrackerConfig,
+    example1, example2, Algorithm, Derivative, MotionLimits, MotionPolicy, Redundancy,
+    SerialTracker, StewartTracker, TrackerConfig,
 };
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::{samples, Task};
@@ -116,7 +116,57 @@ fn serial(c: &mut Criterion) {
             })
         });
     }
+    bounded(&mut grp, &panda, &circle);
     grp.finish();
+}
+
+/// The Panda's ZD-III step with bounds as constraints (docs/redundancy.md):
+/// the pose task with the posture objective and no bound active (the QP
+/// skipped), and the position task held at a joint limit (the QP solved at
+/// every step), each from where it stands after a run.
+fn bounded(
+    grp: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    panda: &zd_kinematics::SerialChain,
+    circle: &FixedOrientation<Circle>,
+) {
+    let limits = MotionLimits::none(7, MotionPolicy::Qp);
+    let posture = Redundancy::default().with_posture(1.0);
+    for (task, redundancy, lead_in, label) in [
+        (Task::Pose, posture, 1.0, "no bound active"),
+        (
+            Task::Position,
+            Redundancy::NONE,
+            150.0,
+            "a joint held at its limit",
+        ),
+    ] {
+        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 0.001)
+            .with_redundancy(redundancy);
+        let mut t = SerialTracker::new(panda.clone(), cfg)
+            .unwrap()
+            .with_motion_limits(&limits)
+            .unwrap();
+        let mut q = samples::PANDA_READY;
+        let mut next = [0.0; 7];
+        let mut k = 0u64;
+        while (k as f64) * 1e-3 < lead_in {
+            t.step(&circle.sample(k as f64 * 1e-3), &q, &mut next)
+                .unwrap();
+            q = next;
+            k += 1;
+        }
+        grp.bench_function(
+            format!("panda-7dof-{}/ZD-III+qp ({label})", task.name()),
+            |b| {
+                b.iter(|| {
+                    let s = circle.sample(k as f64 * 1e-3);
+                    t.step(&s, &q, &mut next).unwrap();
+                    q = next;
+                    k += 1;
+                })
+            },
+        );
+    }
 }
 
 /// The tracker's step alone, the desired samples computed beforehand (one

@@ -123,3 +123,50 @@ fn bad_redundancy_tables_are_named() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn bounds_as_constraints_keep_the_drifting_arm_tracking_and_say_so() {
+    // Without an objective, with the joint limits as the QP's bounds: no
+    // clamp, every bound step counted, the task kept.
+    let s = shipped("qp.toml", |t| {
+        t.replace("duration = 600.0", "duration = 200.0")
+            .replace("task = \"pose\"", "task = \"position\"")
+            .replace("[\"NI\", \"DIK\", \"ZD-III\"]", "[\"ZD-III\"]")
+            .replace("posture = \"theta0\"       # or a list of 7 joint values\nposture_gain = 1.0       # 1/s\n", "")
+            .replace("[path]", "[limits]\npolicy = \"qp\"\nposition_margin = 0.01\n\n[path]")
+    });
+    let doc = json(&["track", &s, "--json"]);
+    let r = &doc["runs"][0];
+    assert_eq!(
+        (r["verdict"].as_str(), r["clamps"].as_u64()),
+        (Some("tracked"), Some(0)),
+        "{r}"
+    );
+    assert!(r["bound_steps"].as_u64().unwrap() > 1000, "{r}");
+    assert_eq!(r["broken_steps"], 0);
+    let d = r["min_limit_distance"].as_array().unwrap();
+    assert!(d.iter().all(|v| v.as_f64().unwrap() > 0.01 - 1e-9), "{r}");
+    // A margin without the qp policy, or too wide, is named.
+    for (edit, words) in [
+        (
+            "policy = \"qp\"\n",
+            "limits.position_margin: only with policy = \"qp\"",
+        ),
+        ("position_margin = 0.01", "limits.position_margin: must be"),
+    ] {
+        let bad = shipped("qp-bad.toml", |t| {
+            let with = t.replace(
+                "[path]",
+                "[limits]\npolicy = \"qp\"\nposition_margin = 0.01\n\n[path]",
+            );
+            match edit {
+                "position_margin = 0.01" => with.replace(edit, "position_margin = 5.0"),
+                _ => with.replace(edit, "velocity = \"urdf\"\n"),
+            }
+        });
+        let out = zd(&["track", &bad]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(words), "{err}");
+    }
+}

@@ -77,27 +77,42 @@ fn ten_thousand_steps_allocate_nothing() {
 }
 
 #[test]
-fn steps_with_every_secondary_objective_and_dik_allocate_nothing() {
+fn steps_with_every_secondary_objective_dik_and_the_bounded_qp_allocate_nothing() {
     let tau = 0.001;
     let panda = samples::panda().unwrap();
     let every = zd_control::Redundancy::default()
         .with_posture(1.0)
         .with_limit_avoidance(1.0, 0.1)
         .with_manipulability(0.1);
-    let mut trackers: Vec<SerialTracker> = [("ZD-III", every), ("DIK", every)]
-        .iter()
-        .map(|(name, r)| {
-            let cfg = TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Position, tau)
-                .with_redundancy(*r);
-            SerialTracker::new(panda.clone(), cfg).unwrap()
-        })
-        .collect();
+    // Bounds as constraints, from rest without a ramp: the Franka jerk
+    // bounds are active from the first steps, so the QP runs.
+    let mut franka = zd_control::MotionLimits::none(7, zd_control::MotionPolicy::Qp);
+    franka.acceleration = vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
+    franka.jerk = vec![7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0];
+    let none = zd_control::Redundancy::NONE;
+    let mut trackers: Vec<SerialTracker> = [
+        ("ZD-III", every, false),
+        ("DIK", every, false),
+        ("ZD-III", none, true),
+    ]
+    .iter()
+    .map(|(name, r, bounded)| {
+        let cfg = TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Position, tau)
+            .with_redundancy(*r);
+        let t = SerialTracker::new(panda.clone(), cfg).unwrap();
+        if *bounded {
+            t.with_motion_limits(&franka).unwrap()
+        } else {
+            t
+        }
+    })
+    .collect();
     let start = trackers[0]
         .tip_pose(&samples::PANDA_READY)
         .unwrap()
         .position;
     let circle = Circle::through(start, 0.05, 4.0).unwrap();
-    let mut qs = [samples::PANDA_READY; 2];
+    let mut qs = [samples::PANDA_READY; 3];
     let mut next = [0.0; 7];
     let before = zd_testkit::allocations();
     for k in 0..10_000 {
@@ -109,4 +124,9 @@ fn steps_with_every_secondary_objective_and_dik_allocate_nothing() {
     }
     assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(qs.iter().flatten().all(|v| v.is_finite()));
+    assert!(
+        trackers[2].stats().bound_steps > 10,
+        "{:?}",
+        trackers[2].stats()
+    );
 }

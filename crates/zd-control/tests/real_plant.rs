@@ -316,6 +316,7 @@ fn motion_limits_hold_the_command_stream_and_a_ramp_starts_it_from_rest() {
         acceleration: vec![15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
         jerk: vec![7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0],
         policy: MotionPolicy::Scale,
+        position_margin: 0.0,
     };
     let run = |limited: bool, ramp: f64| {
         let config = TrackerConfig::default().with_task(Task::Position);

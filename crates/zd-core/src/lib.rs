@@ -42,8 +42,8 @@ pub use formula::{
 pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
-    command_differences, Derivative, GainReport, Law, LimitPolicy, MotionLimits, MotionPolicy,
-    PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW,
+    command_differences, BoundKind, Derivative, GainReport, Law, LimitPolicy, MotionLimits,
+    MotionPolicy, PlantKnowledge, RateBound, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

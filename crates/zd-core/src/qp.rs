@@ -71,8 +71,14 @@ pub struct DenseQp {
     tmp: Vec<f64>,
 }
 
-/// Relative size under which a projection or a pivot counts as zero.
+/// Relative size under which a slack or a multiplier counts as zero.
 const EPS: f64 = 1e-12;
+
+/// Relative size (of a squared norm) under which a constraint's normal
+/// counts as spanned by the active ones: a projection shorter than 10⁻⁴ of
+/// the normal would take a step of 10⁸ times its slack, which only rounding
+/// makes finite.
+const DEPENDENT: f64 = 1e-8;
 
 impl DenseQp {
     /// A workspace for problems of `n` variables, `m` equalities and `p`
@@ -106,7 +112,7 @@ impl DenseQp {
     /// [`CoreError::QpInfeasible`] when no `v` meets every constraint.
     pub fn solve(&mut self, problem: &QpProblem<'_>, v: &mut [f64]) -> Result<QpInfo> {
         self.check(problem, v)?;
-        if self.try_warm(problem, v) {
+        if self.try_warm(problem, v) && self.verified(problem, v) {
             let active = self.active.len() - self.m_of(problem);
             return Ok(QpInfo {
                 iterations: 0,
@@ -116,6 +122,12 @@ impl DenseQp {
         }
         self.equalities(problem, v)?;
         let iterations = self.inequalities(problem, v)?;
+        if !self.verified(problem, v) {
+            self.last.clear();
+            return Err(CoreError::QpInfeasible {
+                reason: "the active constraints are numerically dependent",
+            });
+        }
         self.last.clear();
         let m = self.m_of(problem);
         self.last.extend(self.active.iter().filter(|&&c| c >= m));
@@ -123,6 +135,23 @@ impl DenseQp {
             iterations,
             active: self.last.len(),
             warm: false,
+        })
+    }
+
+    /// Whether `v` meets every constraint (to `10⁻⁹` of its right-hand
+    /// side): an active set that rounding made singular can give a `v`
+    /// that does not, and that is never returned as a solution.
+    fn verified(&self, problem: &QpProblem<'_>, v: &[f64]) -> bool {
+        let (m, p) = (problem.eq_rhs.len(), problem.ineq_rhs.len());
+        (0..m + p).all(|c| {
+            let (row, rhs) = Self::row(problem, c);
+            let r = dot(row, v) - rhs;
+            let tol = 1e-9 * (1e-3 + rhs.abs());
+            if c < m {
+                r.abs() <= tol
+            } else {
+                r >= -tol
+            }
         })
     }
 
@@ -227,7 +256,8 @@ impl DenseQp {
                 let (row, _) = Self::row(problem, p);
                 let ztn = self.direction(problem, row);
                 let scale = dot(row, row);
-                let full = (ztn > EPS * scale).then(|| -slack / ztn);
+                let room = self.active.len() < problem.v0.len();
+                let full = (room && ztn > DEPENDENT * scale).then(|| -slack / ztn);
                 let partial = self.blocking(m);
                 let t = match (full, partial) {
                     (None, None) => {
@@ -347,7 +377,7 @@ impl DenseQp {
                     x -= self.chol[a * s + c] * self.chol[b * s + c];
                 }
                 if a == b {
-                    if x <= EPS * scale.max(f64::MIN_POSITIVE) {
+                    if x <= DEPENDENT * scale.max(f64::MIN_POSITIVE) {
                         return false;
                     }
                     self.chol[a * s + a] = libm::sqrt(x);

@@ -100,6 +100,16 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
         self.past.len() + 2 >= self.formula.instants()
     }
 
+    /// What the next step's `x_{k+1}` moves by per unit of `τẋ_k`: the
+    /// formula's weight on it, or 1 while the step is Euler's.
+    pub fn rate_weight(&self) -> f64 {
+        if self.is_warm() {
+            self.weights[0]
+        } else {
+            1.0
+        }
+    }
+
     /// Forgets the history: the next step starts again with Euler.
     pub fn reset(&mut self) {
         self.past.clear();

@@ -54,12 +54,32 @@ MODELS = {
 #: velocity from the URDF, acceleration (rad/s^2) and jerk (rad/s^3) per joint.
 FRANKA_ACCELERATION = [15, 7.5, 10, 12.5, 15, 20, 20]
 FRANKA_JERK = [7500, 3750, 5000, 6250, 7500, 10000, 10000]
+#: Franka's published joint velocity limits (rad/s).
+FRANKA_VELOCITY = [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
 #: The `limits` argument of zd.SerialTracker for each choice of --limits.
 LIMITS = {
     "none": None,
     "franka-va": {"velocity": "urdf", "acceleration": FRANKA_ACCELERATION},
     "franka": {"velocity": "urdf", "acceleration": FRANKA_ACCELERATION, "jerk": FRANKA_JERK},
+    # The same limits as the constraints of each step's QP (docs/redundancy.md).
+    "franka-qp": {
+        "velocity": FRANKA_VELOCITY,
+        "acceleration": FRANKA_ACCELERATION,
+        "jerk": FRANKA_JERK,
+        "policy": "qp",
+    },
 }
+
+
+def peak_ratios(commands: np.ndarray) -> tuple[float, float, float]:
+    """The largest velocity, acceleration and jerk of a command stream (one
+    row per step, the start at rest before it) over Franka's limits."""
+    padded = np.vstack([np.repeat(commands[:1], 3, axis=0), commands])
+    ratios = []
+    for order, limit in [(1, FRANKA_VELOCITY), (2, FRANKA_ACCELERATION), (3, FRANKA_JERK)]:
+        d = np.diff(padded, n=order, axis=0)[3 - order :] / TAU**order
+        ratios.append(float((np.abs(d) / np.array(limit)).max()))
+    return ratios[0], ratios[1], ratios[2]
 
 
 @dataclass
@@ -76,6 +96,8 @@ class Result:
     """The servo gain the law made up for at the end."""
     limited: int = 0
     """Steps whose command the motion limits changed."""
+    peaks: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """The sent commands' largest velocity, acceleration, jerk over Franka's limits."""
 
     @property
     def tracked(self) -> bool:
@@ -165,6 +187,7 @@ def run(
         center = start - np.array([RADIUS, 0.0, 0.0])
         steps = int(round(seconds / TAU))
         errors = np.empty(steps)
+        commands = np.empty((steps, 7))
         limited = 0
 
         def desired(t: float) -> np.ndarray:
@@ -175,7 +198,8 @@ def run(
         for k in range(steps):
             theta = panda.measure()
             target = tracker.step(theta, sample, rotation=rotation)
-            limited += tracker.last_step["limited"]
+            commands[k] = target
+            limited += tracker.last_step["limited"] or tracker.last_step["bounded"]
             panda.command(target)
             panda.step()
             # The next step's sample is the one this step's error is measured against.
@@ -190,6 +214,7 @@ def run(
             float(errors.max()),
             tracker.servo_gain,
             limited,
+            peak_ratios(np.vstack([THETA0, commands])),
         )
     finally:
         panda.close()

@@ -109,9 +109,16 @@ pub fn with_limits<P: Plant>(
             "acceleration" => spec.acceleration = Some(floats(&key, &v)?),
             "jerk" => spec.jerk = Some(floats(&key, &v)?),
             "policy" => spec.policy = Some(v.extract()?),
+            "position_margin" => {
+                spec.position_margin = Some(v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(
+                        "limits[\"position_margin\"]: expected a number (rad or m)",
+                    )
+                })?)
+            }
             other => {
                 return Err(value_error(format!(
-                    "limits: unknown key {other:?}; expected velocity, acceleration, jerk, policy \
+                    "limits: unknown key {other:?}; expected velocity, acceleration, jerk, policy, position_margin \
                      (a start ramp belongs to the desired path, which Python samples)"
                 )))
             }
@@ -291,7 +298,9 @@ impl<P: Plant> Loop<P> {
     }
 
     /// The last step as a dict: `position_error`, `orientation_error`,
-    /// `damped`, `clamped`, `limited`, `position` (None before the first).
+    /// `damped`, `clamped`, `limited`, `bounded`, `broken` (None, or the
+    /// bound that kept the step from its task: `input`, `kind`, `upper`),
+    /// `position` (None before the first).
     pub fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(i) = &self.last else { return Ok(None) };
         let d = PyDict::new(py);
@@ -300,6 +309,18 @@ impl<P: Plant> Loop<P> {
         d.set_item("damped", i.damped)?;
         d.set_item("clamped", i.clamped)?;
         d.set_item("limited", i.limited)?;
+        d.set_item("bounded", i.bounded)?;
+        let broken = i
+            .broken
+            .map(|b| {
+                let w = PyDict::new(py);
+                w.set_item("input", b.input)?;
+                w.set_item("kind", b.kind.name())?;
+                w.set_item("upper", b.upper)?;
+                Ok::<_, PyErr>(w)
+            })
+            .transpose()?;
+        d.set_item("broken", broken)?;
         d.set_item("position", array1(py, i.position.as_slice()))?;
         Ok(Some(d))
     }
@@ -313,6 +334,8 @@ impl<P: Plant> Loop<P> {
         d.set_item("damped_steps", s.damped_steps)?;
         d.set_item("min_sigma", s.min_sigma)?;
         d.set_item("limit_events", s.limit_events)?;
+        d.set_item("bound_steps", s.bound_steps)?;
+        d.set_item("broken_steps", s.broken_steps)?;
         Ok(d)
     }
 

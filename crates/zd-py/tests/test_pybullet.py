@@ -48,3 +48,15 @@ def test_franka_limits_through_the_servo_model():
     vaj = pybullet_panda.run("ZD-III", "servo known", SECONDS, limits="franka", start_ramp=0.5)
     assert not vaj.tracked
     assert vaj.limited > 0.9 * SECONDS / pybullet_panda.TAU
+
+
+def test_franka_limits_as_qp_constraints():
+    # The same limits as the constraints of each step's QP: no command the
+    # stream sends exceeds a limit, and ZD-III stays far below NI.
+    ni = pybullet_panda.run("NI", "servo known", SECONDS, limits="franka-qp", start_ramp=0.5)
+    zd3 = pybullet_panda.run("ZD-III", "servo known", SECONDS, limits="franka-qp", start_ramp=0.5)
+    for r in (ni, zd3):
+        # Within the limits to 1e-6 (third differences of commands near 1 rad
+        # carry their rounding).
+        assert all(p <= 1.0 + 1e-6 for p in r.peaks), (r.algorithm, r.peaks)
+    assert zd3.msste * 10 <= ni.msste, (zd3.msste, ni.msste)

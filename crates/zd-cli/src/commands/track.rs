@@ -490,6 +490,7 @@ struct Decimator {
     worst_orientation: f64,
     damped: bool,
     clamped: usize,
+    bounded: bool,
     trace: Trace,
 }
 
@@ -504,29 +505,33 @@ impl Decimator {
             worst_orientation: 0.0,
             damped: false,
             clamped: 0,
+            bounded: false,
             trace: Trace::default(),
         }
     }
 
-    /// Keeps every `stride`-th row, with the largest errors and any damped
-    /// or clamped step of the rows it stands for.
+    /// Keeps every `stride`-th row, with the largest errors and any damped,
+    /// clamped or bounded step of the rows it stands for.
     fn push(&mut self, row: &TraceRow<'_>) {
         self.worst = self.worst.max(row.position_error);
         self.worst_orientation = self.worst_orientation.max(row.orientation_error);
         self.damped |= row.damped;
         self.clamped = self.clamped.max(row.clamped);
+        self.bounded |= row.bounded;
         if row.step.is_multiple_of(self.stride) {
             self.trace.push(&TraceRow {
                 position_error: self.worst,
                 orientation_error: self.worst_orientation,
                 damped: self.damped,
                 clamped: self.clamped,
+                bounded: self.bounded,
                 ..*row
             });
             self.worst = 0.0;
             self.worst_orientation = 0.0;
             self.damped = false;
             self.clamped = 0;
+            self.bounded = false;
         }
     }
 }

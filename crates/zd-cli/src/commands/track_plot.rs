@@ -1,7 +1,7 @@
 //! The figure of `zd track --plot` (docs/tracking.md): the drawn run's
 //! motion in a top and a side view, the position (and orientation) error
 //! of every algorithm at its τ, and its inputs against their limits with
-//! the clamped and damped steps marked.
+//! the clamped, damped and bound-active steps marked.
 
 use anyhow::{bail, Context, Result};
 use zd_control::run::Trace;
@@ -213,8 +213,16 @@ fn error_panel(runs: &[&RunSummary], tolerance: f64, orientation: bool) -> Panel
     p
 }
 
-/// Steps of a trace that were clamped or damped, drawn at height `y`.
+/// Steps of a trace that were clamped, damped or held by an active bound
+/// of the step's QP, drawn at height `y`.
 fn flagged(trace: &Trace, y: f64) -> Vec<Marks> {
+    let bounded = trace
+        .times
+        .iter()
+        .zip(&trace.bounded)
+        .filter(|(_, b)| **b)
+        .map(|(t, _)| [*t, y])
+        .collect();
     let clamped = trace
         .times
         .iter()
@@ -239,6 +247,11 @@ fn flagged(trace: &Trace, y: f64) -> Vec<Marks> {
             points: damped,
             color: "#ff7f0e",
             label: "damped step".into(),
+        },
+        Marks {
+            points: bounded,
+            color: "#9467bd",
+            label: "bound active (QP)".into(),
         },
     ]
     .into_iter()

@@ -45,6 +45,10 @@ struct RunJson {
     min_limit_distance: Option<Vec<Option<f64>>>,
     /// The largest change of an input over the last period of a periodic path.
     cycle_drift: Option<f64>,
+    /// Updates with a bound active in their QP (`[limits] policy = "qp"`).
+    bound_steps: Option<u64>,
+    /// Updates whose task the bounds held.
+    broken_steps: Option<u64>,
 }
 
 /// One run of the scenario: its summary, or the error it ended in.
@@ -104,6 +108,8 @@ impl Run {
                 r.min_limit_distance.iter().map(finite).collect()
             }),
             cycle_drift: r.and_then(|r| r.cycle_drift),
+            bound_steps: r.map(|r| r.bound_steps),
+            broken_steps: r.map(|r| r.broken_steps),
         }
     }
 }

@@ -113,6 +113,10 @@ impl Scenario {
             for &tau in &self.taus {
                 let (tracker, x0) = self.tracker(algorithm, tau).map_err(|e| match e {
                     ControlError::Underactuated { .. } => anyhow!("task: {e}"),
+                    ControlError::InvalidConfig {
+                        field: "position_margin",
+                        ..
+                    } => anyhow!("limits.{e}"),
                     ControlError::Core(_) => anyhow!("h: {name}: {e}"),
                     other => anyhow!("{name}: {other}"),
                 })?;

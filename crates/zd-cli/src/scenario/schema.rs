@@ -280,8 +280,12 @@ pub struct LimitsSpec {
     pub acceleration: Option<Vec<f64>>,
     /// Per input (rad/s³ or m/s³).
     pub jerk: Option<Vec<f64>>,
-    /// `scale` (default), `saturate` or `error`.
+    /// `scale` (default), `saturate`, `error`, or `qp` (bounds as
+    /// constraints of each step's QP, joint positions included).
     pub policy: Option<String>,
+    /// Under `qp`: how far inside its position limits each joint's target
+    /// stays (rad or m, default 0).
+    pub position_margin: Option<f64>,
     /// Seconds over which the path's speed rises from 0 (default 0: none).
     pub start_ramp: Option<f64>,
 }
@@ -314,13 +318,18 @@ impl LimitsSpec {
             .unwrap_or("scale")
             .parse()
             .map_err(|e| anyhow!("limits.policy: {e}"))?;
-        if self.velocity.is_none() && self.acceleration.is_none() && self.jerk.is_none() {
+        if self.position_margin.is_some() && policy != MotionPolicy::Qp {
+            bail!("limits.position_margin: only with policy = \"qp\"");
+        }
+        let motion = self.velocity.is_some() || self.acceleration.is_some() || self.jerk.is_some();
+        if !motion && policy != MotionPolicy::Qp {
             if self.policy.is_some() {
                 bail!("limits.policy: no velocity, acceleration or jerk limits to apply it to");
             }
             return Ok(None);
         }
         let mut m = MotionLimits::none(n, policy);
+        m.position_margin = self.position_margin.unwrap_or(0.0);
         match &self.velocity {
             None => {}
             Some(toml::Value::String(s)) if s == "urdf" => {

@@ -57,6 +57,9 @@ pub struct TraceRow<'a> {
     pub damped: bool,
     /// How many inputs the update from `x_k` clamped (0 on the last row).
     pub clamped: usize,
+    /// Whether a bound was active in the update's QP (bounds as
+    /// constraints; false on the last row).
+    pub bounded: bool,
     /// The command the update from `x_k` sent, `x_{k+1}` as commanded
     /// (what a non-ideal plant then moves toward; `None` on the last row).
     pub command: Option<&'a [f64]>,
@@ -84,6 +87,9 @@ pub struct Trace {
     pub damped: Vec<bool>,
     /// How many inputs the update from `θ_k` clamped.
     pub clamped: Vec<usize>,
+    /// Whether a bound was active in the update's QP.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub bounded: Vec<bool>,
 }
 
 impl Trace {
@@ -99,6 +105,7 @@ impl Trace {
         self.orientation_errors.push(row.orientation_error);
         self.damped.push(row.damped);
         self.clamped.push(row.clamped);
+        self.bounded.push(row.bounded);
     }
 
     /// Writes the trace as CSV: `t,theta1..thetan,x,y,z,xd,yd,zd,error`.
@@ -233,6 +240,11 @@ pub struct RunSummary {
     /// cycle, the drift per cycle for joints that wander. `None` for a
     /// path without a period or a run shorter than one.
     pub cycle_drift: Option<f64>,
+    /// Updates with a bound active in their QP (bounds as constraints).
+    pub bound_steps: u64,
+    /// Updates whose task the bounds kept them from meeting (the run is
+    /// then at best degraded, its warning naming the input and the bound).
+    pub broken_steps: u64,
 }
 
 /// Options of [`run_closed_loop`].
@@ -397,11 +409,11 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             } else {
                 true_errors(tracker, plant.truth(), &desired).map_err(|e| at_step(e, k, t))?
             };
-            (p, o, pose, info.damped, info.clamped)
+            (p, o, pose, info.damped, info.clamped, info.bounded)
         } else {
             // After the last update: one more forward kinematics.
             let (p, o, pose) = true_errors(tracker, plant.truth(), &desired)?;
-            (p, o, pose, false, 0)
+            (p, o, pose, false, 0, false)
         };
         acc.error(k, row.0, row.1, &desired.position);
         inputs.observe(k, plant.truth());
@@ -416,6 +428,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             orientation_error: row.1,
             damped: row.3,
             clamped: row.4,
+            bounded: row.5,
             command: (k < steps).then_some(&next[..]),
         });
         if k < steps {
@@ -480,6 +493,7 @@ fn summarize<T: Tracker + ?Sized>(
         min_sigma: stats.min_sigma,
         gain: &gain,
         least_squares: tracker.least_squares_note(),
+        bounds: tracker.bounds_note(),
     }
     .judge();
     RunSummary {
@@ -508,6 +522,8 @@ fn summarize<T: Tracker + ?Sized>(
         limit_events: stats.limit_events,
         min_limit_distance: Vec::new(),
         cycle_drift: None,
+        bound_steps: stats.bound_steps,
+        broken_steps: stats.broken_steps,
     }
 }
 

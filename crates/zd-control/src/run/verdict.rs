@@ -93,6 +93,8 @@ pub(crate) struct Evidence<'a> {
     pub min_sigma: f64,
     pub gain: &'a GainReport,
     pub least_squares: Option<String>,
+    /// Steps whose task the bounds held, in words.
+    pub bounds: Option<String>,
 }
 
 impl Evidence<'_> {
@@ -127,6 +129,7 @@ impl Evidence<'_> {
         }
         degraded.extend(self.gain.cautions());
         degraded.extend(self.least_squares.clone());
+        degraded.extend(self.bounds.clone());
         let verdict = if !failed.is_empty() {
             Verdict::Failed
         } else if !degraded.is_empty() {
@@ -152,6 +155,7 @@ mod tests {
             min_sigma: 0.3,
             gain,
             least_squares: None,
+            bounds: None,
         }
     }
 

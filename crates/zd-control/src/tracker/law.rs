@@ -135,6 +135,22 @@ impl Law {
         Ok(())
     }
 
+    /// The bounds on the next step's rate term (see
+    /// [`zd_core::Law::rate_box`]), the position limits shrunk by `margin`.
+    pub fn rate_box(
+        &mut self,
+        x_k: &[f64],
+        margin: f64,
+        out: &mut [zd_core::RateBound],
+    ) -> Result<()> {
+        Ok(self.core.rate_box(x_k, &self.limits, margin, out)?)
+    }
+
+    /// Leaves the inputs' limits to the step's QP: no clamp after it.
+    pub fn limits_as_constraints(&mut self) {
+        self.policy = LimitPolicy::Ignore;
+    }
+
     /// Whether the motion limits changed the last command.
     pub fn limited(&self) -> bool {
         self.core.limited()

@@ -2,6 +2,7 @@
 //! and Stewart platforms (docs/tracking.md), one stepping law for all.
 
 mod algorithm;
+mod bounds;
 mod law;
 mod orientation;
 mod plant;
@@ -11,6 +12,7 @@ mod stats;
 mod stewart;
 
 pub use algorithm::Algorithm;
+pub use bounds::BrokenBound;
 pub use stats::{StepInfo, TrackerStats};
 
 pub use orientation::rotation_log;
@@ -77,6 +79,11 @@ pub trait Tracker {
     /// none by default).
     fn input_limits(&self) -> Vec<(f64, f64)> {
         Vec::new()
+    }
+    /// Why the bounds held the task, in words, when they did on any step
+    /// (bounds as constraints; a run is then at best degraded).
+    fn bounds_note(&self) -> Option<String> {
+        None
     }
     /// The servo gain the law makes up for now: the known one, or its
     /// online estimate (`None` without a servo in its model).

@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 use zd_core::{CoreError, MotionLimits, PlantKnowledge, StabilityPolicy};
 use zd_kinematics::Task;
 
+use super::bounds::{BoundSolver, Bounded};
 use super::law::{Law, LawSpec, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{check_vector, ControlError, Result};
@@ -84,6 +85,13 @@ pub trait Plant {
     fn accept(&mut self, measured: &Measured) {
         let _ = measured;
     }
+    /// The task rows of the input map at the last measurement, row-major
+    /// `task × inputs`, in the units [`Plant::map`] left `u` in: what the
+    /// step's QP keeps (bounds as constraints). `None` (the default): the
+    /// task takes every input, so a bound that acts breaks it.
+    fn task_rows(&self) -> Option<&[f64]> {
+        None
+    }
     /// The tracker forgot its history ([`ZdTracker::reset`]): a plant
     /// that keeps something from the first step forgets it too. Nothing by
     /// default.
@@ -130,6 +138,24 @@ impl Default for LawConfig {
     fn default() -> Self {
         Self::new(Algorithm::Zd(zd3()), 1e-3, 0.1)
     }
+}
+
+/// Checks a position margin: finite, at least 0, and less than half of
+/// every finite range.
+fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
+    let narrowest = limits
+        .iter()
+        .map(|(lo, hi)| hi - lo)
+        .fold(f64::INFINITY, f64::min);
+    if !margin.is_finite() || margin < 0.0 || 2.0 * margin >= narrowest {
+        return Err(ControlError::InvalidConfig {
+            field: "position_margin",
+            reason: format!(
+                "must be finite, at least 0 and under half the narrowest range ({narrowest}), got {margin}"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The paper's ZD-III formula, the default algorithm.
@@ -199,6 +225,8 @@ pub struct ZdTracker<P> {
     /// The state a command will act on, with latency in the law's model.
     predicted: Vec<f64>,
     stats: TrackerStats,
+    /// The per-step QP, with bounds as constraints.
+    bounds: Option<BoundSolver>,
 }
 
 impl<P: Plant> ZdTracker<P> {
@@ -247,6 +275,7 @@ impl<P: Plant> ZdTracker<P> {
             xdot: vec![0.0; n],
             predicted: vec![0.0; n],
             stats: TrackerStats::new(),
+            bounds: None,
         })
     }
 
@@ -256,8 +285,20 @@ impl<P: Plant> ZdTracker<P> {
     ///
     /// # Errors
     /// [`ControlError::Core`] for limits of the wrong length or not positive.
+    ///
+    /// Under [`zd_core::MotionPolicy::Qp`] the limits, with the inputs'
+    /// position limits kept `limits.position_margin` inside, are the
+    /// constraints of one small QP per step that keeps the task first
+    /// (docs/redundancy.md); no clamp comes after it.
     pub fn with_motion_limits(mut self, limits: &MotionLimits) -> Result<Self> {
         self.law.set_motion_limits(limits, self.tau)?;
+        if limits.policy == zd_core::MotionPolicy::Qp {
+            let margin = limits.position_margin;
+            check_margin(margin, &self.plant.limits())?;
+            let (n, m) = (self.plant.input_dim(), self.plant.task().dim());
+            self.bounds = Some(BoundSolver::new(n, m, margin));
+            self.law.limits_as_constraints();
+        }
         Ok(self)
     }
 
@@ -275,6 +316,9 @@ impl<P: Plant> ZdTracker<P> {
     pub fn reset(&mut self) {
         self.law.reset();
         self.plant.reset();
+        if let Some(b) = self.bounds.as_mut() {
+            b.reset();
+        }
         self.stats = TrackerStats::new();
     }
 
@@ -386,6 +430,7 @@ impl<P: Plant> ZdTracker<P> {
         )?;
         let m = self.plant.task().dim();
         let info = self.plant.map(&mut self.u[..m], &mut self.xdot)?;
+        let bounded = self.bound_step(x_k)?;
         let clamped = self
             .law
             .finish(x_k, &self.xdot, desired, x_next)
@@ -413,6 +458,7 @@ impl<P: Plant> ZdTracker<P> {
         let limited = self.law.limited();
         self.stats
             .record(clamped, info.damped, info.sigma_min, limited);
+        self.stats.record_bounds(bounded.active, bounded.broken);
         Ok(StepInfo {
             position: measured.position,
             rotation: measured.rotation,
@@ -421,7 +467,19 @@ impl<P: Plant> ZdTracker<P> {
             damped: info.damped,
             clamped,
             limited,
+            bounded: bounded.active,
+            broken: bounded.broken,
         })
+    }
+
+    /// Keeps the step's rate term within the bounds by the step's QP (when
+    /// bounds are constraints).
+    fn bound_step(&mut self, x_k: &[f64]) -> Result<Bounded> {
+        let Some(b) = self.bounds.as_mut() else {
+            return Ok(Bounded::default());
+        };
+        self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+        b.apply(self.plant.task_rows(), &mut self.xdot)
     }
 
     pub(crate) fn plant_mut(&mut self) -> &mut P {
@@ -459,6 +517,18 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     }
     fn input_limits(&self) -> Vec<(f64, f64)> {
         self.plant.limits()
+    }
+    fn bounds_note(&self) -> Option<String> {
+        let s = self.stats;
+        let b = s.first_broken?;
+        Some(format!(
+            "{} of {} steps could not meet the task within the bounds (first held by the {} {} bound of {})",
+            s.broken_steps,
+            s.steps,
+            if b.upper { "upper" } else { "lower" },
+            b.kind.name(),
+            self.plant.input_name(b.input)
+        ))
     }
     fn servo_gain(&self) -> Option<f64> {
         self.law.servo_gain()

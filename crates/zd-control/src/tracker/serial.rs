@@ -276,6 +276,9 @@ impl Plant for SerialArm {
     fn reset(&mut self) {
         self.null.has_reference = self.null.given;
     }
+    fn task_rows(&self) -> Option<&[f64]> {
+        Some(self.data.task_jacobian(self.config.task))
+    }
     fn input_name(&self, index: usize) -> String {
         format!("joint {:?}", self.joint_name(index))
     }

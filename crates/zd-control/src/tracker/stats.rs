@@ -2,6 +2,8 @@
 
 use nalgebra::Vector3;
 
+use super::BrokenBound;
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -20,6 +22,10 @@ pub struct StepInfo {
     pub clamped: usize,
     /// Whether the motion limits changed the command.
     pub limited: bool,
+    /// Whether a bound was active in the step's QP (bounds as constraints).
+    pub bounded: bool,
+    /// The bound that kept the step from meeting its task, when one did.
+    pub broken: Option<BrokenBound>,
 }
 
 /// Counters over the tracker's life.
@@ -37,6 +43,12 @@ pub struct TrackerStats {
     pub min_sigma: f64,
     /// Steps whose command the motion limits changed.
     pub limit_events: u64,
+    /// Steps with a bound active in their QP (bounds as constraints).
+    pub bound_steps: u64,
+    /// Steps whose task could not be met within the bounds.
+    pub broken_steps: u64,
+    /// The first bound that kept a step from its task.
+    pub first_broken: Option<BrokenBound>,
 }
 
 impl TrackerStats {
@@ -48,6 +60,17 @@ impl TrackerStats {
             damped_steps: 0,
             min_sigma: f64::INFINITY,
             limit_events: 0,
+            bound_steps: 0,
+            broken_steps: 0,
+            first_broken: None,
+        }
+    }
+
+    pub(crate) fn record_bounds(&mut self, bounded: bool, broken: Option<BrokenBound>) {
+        self.bound_steps += u64::from(bounded);
+        if let Some(b) = broken {
+            self.broken_steps += 1;
+            self.first_broken.get_or_insert(b);
         }
     }
 

@@ -14,7 +14,7 @@ mod plant;
 pub use gain::GainReport;
 pub use plant::{PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 
-pub use motion::{command_differences, MotionLimits, MotionPolicy};
+pub use motion::{command_differences, BoundKind, MotionLimits, MotionPolicy, RateBound};
 
 use estimate::GainEstimator;
 use motion::MotionLimiter;
@@ -107,6 +107,9 @@ pub struct Law {
     motion: Option<MotionLimiter>,
     /// Whether the motion limits changed the last command.
     limited: bool,
+    /// Zero rates and the target they give (the offset of [`Law::rate_box`]).
+    zeros: Vec<f64>,
+    offset: Vec<f64>,
 }
 
 impl Law {
@@ -173,7 +176,83 @@ impl Law {
             estimator: None,
             motion: None,
             limited: false,
+            zeros: vec![0.0; n],
+            offset: vec![0.0; n],
         }
+    }
+
+    /// Whether its motion limits are the constraints of a per-step QP
+    /// ([`MotionPolicy::Qp`]).
+    pub fn bounds_as_constraints(&self) -> bool {
+        self.motion.as_ref().is_some_and(|m| m.is_qp())
+    }
+
+    /// Per input, the bounds on the rate term `τẋ_k` of the next
+    /// [`Law::advance`] from `x_k` that keep its target within `limits`
+    /// (`(lower, upper)`, shrunk by `margin` on each side) and its command
+    /// within the motion limits, into `out`, with which limit sets each
+    /// side. The target and the command are affine in `τẋ_k` (the formula
+    /// and the servo inversion are); where position and motion bounds do
+    /// not meet, the position bounds win. Changes nothing the next step
+    /// reads.
+    ///
+    /// # Errors
+    /// [`crate::InputError`] for wrong lengths or a non-finite `x_k`.
+    pub fn rate_box(
+        &mut self,
+        x_k: &[f64],
+        limits: &[(f64, f64)],
+        margin: f64,
+        out: &mut [RateBound],
+    ) -> Result<()> {
+        let n = self.pending.len();
+        for (what, len) in [("rate bounds", out.len()), ("limits", limits.len())] {
+            if len != n {
+                return Err(CoreError::Input(crate::InputError::DimensionMismatch {
+                    what,
+                    expected: n,
+                    found: len,
+                }));
+            }
+        }
+        crate::check_length("x_k", x_k, n)?;
+        let commanded =
+            !self.ideal && self.plant.history == crate::HistorySource::Commanded && self.has_target;
+        let base: &[f64] = if commanded { &self.target } else { x_k };
+        self.stepper.predict(base, &self.zeros, &mut self.offset)?;
+        let w = self.stepper.rate_weight();
+        let kp = if self.ideal {
+            1.0
+        } else {
+            self.servo_gain().filter(|&k| k < 1.0).unwrap_or(1.0)
+        };
+        // The τẋ interval whose targets span [a, b], with the kinds of its
+        // sides (swapped for a negative weight).
+        let offset = &self.offset;
+        let rates = |i: usize, a: f64, b: f64, k: (BoundKind, BoundKind)| {
+            let (ra, rb) = ((a - offset[i]) / w, (b - offset[i]) / w);
+            if w > 0.0 {
+                (ra, rb, k)
+            } else {
+                (rb, ra, (k.1, k.0))
+            }
+        };
+        let position = (BoundKind::Position, BoundKind::Position);
+        for (i, b) in out.iter_mut().enumerate() {
+            *b = RateBound::FREE;
+            let (lo, hi) = limits[i];
+            let (a, c, k) = rates(i, lo + margin, hi - margin, position);
+            b.meet(a, c, k);
+        }
+        if let Some(m) = self.motion.as_mut() {
+            for (i, ((clo, chi), kinds)) in m.command_bounds(x_k).enumerate() {
+                // The target the servo makes of command c: x + kp (c − x).
+                let target = |c: f64| x_k[i] + kp * (c - x_k[i]);
+                let (a, c, k) = rates(i, target(clo), target(chi), kinds);
+                out[i].meet(a, c, k);
+            }
+        }
+        Ok(())
     }
 
     /// The same law with velocity, acceleration and jerk limits on the

@@ -23,6 +23,12 @@ pub enum MotionPolicy {
     Saturate,
     /// Refuse the step with [`CoreError::MotionLimit`].
     Error,
+    /// Bounds as constraints of the step: the tracker solves one small
+    /// quadratic program per step that keeps the task first and these
+    /// limits, with the inputs' position limits, as hard bounds on the
+    /// command (docs/redundancy.md, "Bounds as constraints"). The limiter
+    /// itself then changes nothing.
+    Qp,
 }
 
 crate::named_choices!(
@@ -32,8 +38,88 @@ crate::named_choices!(
         ("scale", MotionPolicy::Scale),
         ("saturate", MotionPolicy::Saturate),
         ("error", MotionPolicy::Error),
+        ("qp", MotionPolicy::Qp),
     ]
 );
+
+/// Which limit sets one side of an input's bounds in a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum BoundKind {
+    /// None: the side is unbounded.
+    #[default]
+    None,
+    /// The input's position limit (with its margin).
+    Position,
+    /// The command's velocity limit.
+    Velocity,
+    /// The command's acceleration limit.
+    Acceleration,
+    /// The command's jerk limit.
+    Jerk,
+}
+
+impl BoundKind {
+    /// In words: `"position"`, `"velocity"`, ….
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundKind::None => "none",
+            BoundKind::Position => "position",
+            BoundKind::Velocity => "velocity",
+            BoundKind::Acceleration => "acceleration",
+            BoundKind::Jerk => "jerk",
+        }
+    }
+}
+
+/// One input's bounds on the rate term `τẋ_k` of a step, and which limit
+/// sets each side.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateBound {
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+    /// What sets the lower bound.
+    pub lo_kind: BoundKind,
+    /// What sets the upper bound.
+    pub hi_kind: BoundKind,
+}
+
+impl RateBound {
+    /// No bound.
+    pub const FREE: Self = Self {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+        lo_kind: BoundKind::None,
+        hi_kind: BoundKind::None,
+    };
+
+    /// The intersection with `[lo, hi]`, whose sides `kinds` set; where
+    /// they do not meet, `self` stays as it is (what was there first wins)
+    /// and the result says so.
+    pub fn meet(&mut self, lo: f64, hi: f64, kinds: (BoundKind, BoundKind)) -> bool {
+        let (nlo, nhi) = (self.lo.max(lo), self.hi.min(hi));
+        if nlo > nhi {
+            return false;
+        }
+        if lo > self.lo {
+            self.lo_kind = kinds.0;
+        }
+        if hi < self.hi {
+            self.hi_kind = kinds.1;
+        }
+        (self.lo, self.hi) = (nlo, nhi);
+        true
+    }
+
+    /// Whether `v` is within (to a relative hair of rounding).
+    pub fn contains(&self, v: f64) -> bool {
+        let tol = 1e-12 * (1.0 + v.abs());
+        v >= self.lo - tol && v <= self.hi + tol
+    }
+}
 
 /// Per-input limits on the command stream, in units per second (rad/s,
 /// rad/s², rad/s³ for a revolute joint; `f64::INFINITY` where there is
@@ -51,6 +137,10 @@ pub struct MotionLimits {
     pub jerk: Vec<f64>,
     /// What to do with a command beyond them.
     pub policy: MotionPolicy,
+    /// Under [`MotionPolicy::Qp`]: how far inside its position limits each
+    /// input's target stays (rad or m; 0 by default).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub position_margin: f64,
 }
 
 impl MotionLimits {
@@ -61,6 +151,7 @@ impl MotionLimits {
             acceleration: vec![f64::INFINITY; n],
             jerk: vec![f64::INFINITY; n],
             policy,
+            position_margin: 0.0,
         }
     }
 
@@ -115,6 +206,8 @@ pub(super) struct MotionLimiter {
     pending: Vec<f64>,
     /// `(lower, upper)` bounds of each input's step this step.
     bounds: Vec<(f64, f64)>,
+    /// Which limit sets each side of `bounds`.
+    kinds: Vec<(BoundKind, BoundKind)>,
 }
 
 impl MotionLimiter {
@@ -141,7 +234,33 @@ impl MotionLimiter {
             started: false,
             pending: vec![0.0; n],
             bounds: vec![(0.0, 0.0); n],
+            kinds: vec![(BoundKind::None, BoundKind::None); n],
         })
+    }
+
+    /// Whether its policy is [`MotionPolicy::Qp`].
+    pub(super) fn is_qp(&self) -> bool {
+        self.policy == MotionPolicy::Qp
+    }
+
+    /// Per input, the interval the command may take this step (from
+    /// `start`, `x_k`, at the first step) and which limit sets each side.
+    pub(super) fn command_bounds(
+        &mut self,
+        start: &[f64],
+    ) -> impl Iterator<Item = ((f64, f64), (BoundKind, BoundKind))> + '_ {
+        if !self.started {
+            for p in &mut self.past {
+                p.copy_from_slice(start);
+            }
+        }
+        self.bounds_for_step();
+        let p1 = &self.past[0];
+        self.bounds
+            .iter()
+            .zip(p1)
+            .map(|(&(lo, hi), &p)| (p + lo, p + hi))
+            .zip(self.kinds.iter().copied())
     }
 
     /// Keeps `command` (the step from `start` = `x_k` at the first step)
@@ -155,6 +274,9 @@ impl MotionLimiter {
         }
         let changed = if self.policy == MotionPolicy::Error {
             self.check_within(command)?;
+            false
+        } else if self.policy == MotionPolicy::Qp {
+            // The step's QP already kept the command within the limits.
             false
         } else {
             let infeasible = self.bounds_for_step();
@@ -189,9 +311,26 @@ impl MotionLimiter {
         for i in 0..p1.len() {
             let (d1, d2) = (p1[i] - p2[i], p2[i] - p3[i]);
             let mut b = (-v[i], v[i]);
-            for (centre, width) in [(d1, a[i]), (2.0 * d1 - d2, j[i])] {
+            let velocity = (v[i].is_finite()).then_some(BoundKind::Velocity);
+            let mut k = (velocity.unwrap_or_default(), velocity.unwrap_or_default());
+            if self.policy == MotionPolicy::Qp {
+                // Under the QP the bounds must hold together step after
+                // step: an acceleration the jerk cannot brake before the
+                // velocity limit would later force one of them to break.
+                b = braking(b, d1, v[i], j[i]);
+            }
+            for (centre, width, kind) in [
+                (d1, a[i], BoundKind::Acceleration),
+                (2.0 * d1 - d2, j[i], BoundKind::Jerk),
+            ] {
                 let (lo, hi) = (b.0.max(centre - width), b.1.min(centre + width));
                 if lo <= hi {
+                    if lo > b.0 {
+                        k.0 = kind;
+                    }
+                    if hi < b.1 {
+                        k.1 = kind;
+                    }
                     b = (lo, hi);
                 } else {
                     // The nearest end of the bounds kept so far.
@@ -201,6 +340,7 @@ impl MotionLimiter {
                 }
             }
             self.bounds[i] = b;
+            self.kinds[i] = k;
         }
         infeasible
     }
@@ -238,6 +378,25 @@ impl MotionLimiter {
     /// The next step starts from rest again.
     pub(super) fn reset(&mut self) {
         self.started = false;
+    }
+}
+
+/// The step bounds `b` (of `d = c_k − c_{k−1}`, after the step `d1`)
+/// narrowed so that braking the acceleration `α = d − d1` to 0 at the jerk
+/// `j` (all per step) keeps `|d|` within `v`: the velocity added while
+/// braking is at most `α²/(2j)`, so `d1 + α + α²/(2j) ≤ v`, which gives
+/// `α ≤ −j + √(j² + 2j(v − d1))` (and the mirror image below).
+fn braking(b: (f64, f64), d1: f64, v: f64, j: f64) -> (f64, f64) {
+    if !(v.is_finite() && j.is_finite()) {
+        return b;
+    }
+    let most = |room: f64| -j + libm::sqrt(j * j + 2.0 * j * room.max(0.0));
+    let (lo, hi) = (d1 - most(v + d1), d1 + most(v - d1));
+    let (nlo, nhi) = (b.0.max(lo), b.1.min(hi));
+    if nlo <= nhi {
+        (nlo, nhi)
+    } else {
+        b
     }
 }
 
@@ -282,6 +441,7 @@ mod tests {
             acceleration: vec![100.0, 100.0],
             jerk: vec![1e4, 1e4],
             policy,
+            position_margin: 0.0,
         };
         MotionLimiter::new(&limits, 2, 0.01).unwrap()
     }
@@ -323,6 +483,36 @@ mod tests {
             x = c;
         }
         assert!(c[0] > 0.02);
+    }
+
+    #[test]
+    fn under_the_qp_the_bounds_hold_together_even_flat_out() {
+        // Each step takes the largest command the bounds allow, up to
+        // the velocity limit and back down: with the braking bound, no
+        // step ever has to break one limit to keep another.
+        let limits = MotionLimits {
+            velocity: vec![1.0],
+            acceleration: vec![15.0],
+            jerk: vec![7500.0],
+            policy: MotionPolicy::Qp,
+            position_margin: 0.0,
+        };
+        let tau = 1e-3;
+        let mut m = MotionLimiter::new(&limits, 1, tau).unwrap();
+        let mut stream = vec![0.0; 3];
+        for k in 0..600 {
+            let ((lo, hi), _) = m.command_bounds(&[0.0]).next().unwrap();
+            let mut c = [if k < 300 { hi } else { lo }];
+            assert!(!m.limit(&[0.0], &mut c).unwrap());
+            m.commit();
+            stream.push(c[0]);
+        }
+        for w in stream.windows(4) {
+            let [v, a, j] = command_differences(w[3], w[2], w[1], w[0]);
+            assert!(v.abs() <= 1.0 * tau * (1.0 + 1e-9), "{w:?}");
+            assert!(a.abs() <= 15.0 * tau * tau * (1.0 + 1e-9), "{w:?}");
+            assert!(j.abs() <= 7500.0 * tau * tau * tau * (1.0 + 1e-6), "{w:?}");
+        }
     }
 
     #[test]
