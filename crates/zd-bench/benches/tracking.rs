@@ -120,28 +120,23 @@ fn serial(c: &mut Criterion) {
     grp.finish();
 }
 
-/// The Panda's ZD-III step with bounds as constraints (docs/redundancy.md):
-/// the pose task with the posture objective and no bound active (the QP
-/// skipped), and the position task held at a joint limit (the QP solved at
-/// every step), each from where it stands after a run.
+/// The Panda's ZD-III pose step with bounds as constraints
+/// (docs/redundancy.md), with the posture objective: no bound active (the
+/// QP skipped), and panda_joint7 held to 0.02 rad/s, below what the circle
+/// asks of it, so that one bound is active on nearly every step and the QP
+/// runs (the share is said on stderr).
 fn bounded(
     grp: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     panda: &zd_kinematics::SerialChain,
     circle: &FixedOrientation<Circle>,
 ) {
-    let limits = MotionLimits::none(7, MotionPolicy::Qp);
+    let free = MotionLimits::none(7, MotionPolicy::Qp);
+    let mut slow = free.clone();
+    slow.velocity[6] = 0.02;
     let posture = Redundancy::default().with_posture(1.0);
-    for (task, redundancy, lead_in, label) in [
-        (Task::Pose, posture, 1.0, "no bound active"),
-        (
-            Task::Position,
-            Redundancy::NONE,
-            150.0,
-            "a joint held at its limit",
-        ),
-    ] {
-        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, 0.001)
-            .with_redundancy(redundancy);
+    for (limits, label) in [(free, "no bound active"), (slow, "one bound active")] {
+        let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Pose, 0.001)
+            .with_redundancy(posture);
         let mut t = SerialTracker::new(panda.clone(), cfg)
             .unwrap()
             .with_motion_limits(&limits)
@@ -149,14 +144,15 @@ fn bounded(
         let mut q = samples::PANDA_READY;
         let mut next = [0.0; 7];
         let mut k = 0u64;
-        while (k as f64) * 1e-3 < lead_in {
+        for _ in 0..1000 {
             t.step(&circle.sample(k as f64 * 1e-3), &q, &mut next)
                 .unwrap();
             q = next;
             k += 1;
         }
+        let before = t.stats();
         grp.bench_function(
-            format!("panda-7dof-{}/ZD-III+qp ({label})", task.name()),
+            format!("panda-7dof-pose/ZD-III+posture+qp ({label})"),
             |b| {
                 b.iter(|| {
                     let s = circle.sample(k as f64 * 1e-3);
@@ -166,11 +162,18 @@ fn bounded(
                 })
             },
         );
+        let after = t.stats();
+        let share = (after.bound_steps - before.bound_steps) as f64
+            / (after.steps - before.steps).max(1) as f64;
+        eprintln!(
+            "  ({label}: a bound active on {:.1} % of the measured steps)",
+            100.0 * share
+        );
     }
 }
 
 /// The tracker's step alone, the desired samples computed beforehand (one
-/// period of the path, replayed in order): what the targets of issue 6
+/// period of the path, replayed in order): what the step-cost targets of docs/performance.md
 /// measure, the desired path being the caller's.
 fn presampled(c: &mut Criterion) {
     fn replay<const N: usize>(

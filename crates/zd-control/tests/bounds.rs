@@ -76,6 +76,11 @@ fn the_drifting_arm_keeps_its_task_within_its_position_limits() {
     // the other joints take over and the task holds.
     let clamped = run("ZD-III", &Setup::default(), None, 200.0);
     assert!(clamped.clamps > 1000 && clamped.verdict != Verdict::Tracked);
+    let said = clamped.warnings.join("; ");
+    assert!(
+        said.contains("the run's first held joint \"panda_joint2\""),
+        "{said}"
+    );
     let kept = run("ZD-III", &Setup::default(), Some(qp(false)), 200.0);
     assert_eq!(
         (kept.verdict, kept.clamps, kept.broken_steps),
@@ -189,4 +194,32 @@ fn a_margin_keeps_the_joints_inside_and_a_bad_one_is_named() {
         .with_motion_limits(&m)
         .unwrap_err();
     assert!(e.to_string().starts_with("position_margin: "), "{e}");
+}
+
+#[test]
+fn a_velocity_bound_on_one_joint_is_taken_over_by_the_others() {
+    // panda_joint7 held to 0.02 rad/s, below what the pose circle asks of
+    // it: the bound is active on nearly every step, the other joints keep
+    // the task, and the joint never moves faster.
+    let mut limits = qp(false);
+    limits.velocity[6] = 0.02;
+    let setup = Setup {
+        task: Task::Pose,
+        redundancy: Redundancy::default().with_posture(1.0),
+        ..Setup::default()
+    };
+    let r = run("ZD-III", &setup, Some(limits), 8.0);
+    assert!(r.bound_steps > 7000, "{} bound steps", r.bound_steps);
+    assert_eq!(
+        (r.broken_steps, r.verdict),
+        (0, Verdict::Tracked),
+        "{:?}",
+        r.warnings
+    );
+    assert!(
+        r.peak_velocity[6] <= 0.02 * (1.0 + 1e-9),
+        "{:?}",
+        r.peak_velocity
+    );
+    assert!(r.msste < 1e-8, "{}", r.msste);
 }

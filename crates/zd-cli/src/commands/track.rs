@@ -321,17 +321,22 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
 /// Per run: the limit events and the largest ratio of each peak to its limit.
 fn print_peaks(scenario: &Scenario, runs: &[Run]) {
     let Some(m) = &scenario.motion else { return };
+    // The largest peak over its limit; "-" where no input has the limit.
     let ratio = |peaks: &[f64], limits: &[f64]| {
-        peaks
+        if limits.iter().all(|l| l.is_infinite()) {
+            return "-".to_string();
+        }
+        let r = peaks
             .iter()
             .zip(limits)
             .map(|(p, l)| p / l)
-            .fold(0.0f64, f64::max)
+            .fold(0.0f64, f64::max);
+        format!("{r:.3}")
     };
     for run in runs {
         if let Ok(r) = &run.outcome {
             println!(
-                "{} at tau = {} s: {} limit events; peak/limit velocity {:.3}, acceleration {:.3}, jerk {:.3}",
+                "{} at tau = {} s: {} limit events; peak/limit velocity {}, acceleration {}, jerk {}",
                 run.algorithm,
                 run.tau,
                 r.limit_events,

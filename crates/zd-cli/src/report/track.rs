@@ -195,7 +195,21 @@ pub fn limits_shown(scenario: &Scenario) -> String {
             .filter(|(_, v)| v.iter().any(|x| x.is_finite()))
             .map(|(n, _)| *n)
             .collect();
-        parts.push(format!("{} ({})", given.join(", "), m.policy));
+        let mut given = given.join(", ");
+        if m.policy == zd_core::MotionPolicy::Qp {
+            let margin = match m.position_margin {
+                0.0 => String::new(),
+                d => format!(" ({d} inside)"),
+            };
+            given = [format!("joint positions{margin}"), given]
+                .into_iter()
+                .filter(|g| !g.is_empty())
+                .collect::<Vec<_>>()
+                .join(", ");
+        } else if given.is_empty() {
+            given = "none given".into();
+        }
+        parts.push(format!("{given} ({})", m.policy));
     }
     if scenario.start_ramp > 0.0 {
         parts.push(format!("start ramp {} s", scenario.start_ramp));

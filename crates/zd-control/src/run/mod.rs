@@ -494,6 +494,7 @@ fn summarize<T: Tracker + ?Sized>(
         gain: &gain,
         least_squares: tracker.least_squares_note(),
         bounds: tracker.bounds_note(),
+        first_clamped: tracker.first_clamped(),
     }
     .judge();
     RunSummary {

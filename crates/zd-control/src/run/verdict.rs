@@ -95,6 +95,8 @@ pub(crate) struct Evidence<'a> {
     pub least_squares: Option<String>,
     /// Steps whose task the bounds held, in words.
     pub bounds: Option<String>,
+    /// The input the run's first clamp held, in words.
+    pub first_clamped: Option<String>,
 }
 
 impl Evidence<'_> {
@@ -122,8 +124,12 @@ impl Evidence<'_> {
             ));
         }
         if w.clamps > 0 {
+            let first = self
+                .first_clamped
+                .as_ref()
+                .map_or(String::new(), |j| format!(" (the run's first held {j})"));
             degraded.push(format!(
-                "{} clamps at the limits in the steady-state window",
+                "{} clamps at the limits in the steady-state window{first}",
                 w.clamps
             ));
         }
@@ -156,6 +162,7 @@ mod tests {
             gain,
             least_squares: None,
             bounds: None,
+            first_clamped: None,
         }
     }
 

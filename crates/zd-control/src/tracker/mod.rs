@@ -80,6 +80,11 @@ pub trait Tracker {
     fn input_limits(&self) -> Vec<(f64, f64)> {
         Vec::new()
     }
+    /// The input the first clamp of its life held, in words (`joint
+    /// "panda_joint2"`); none by default.
+    fn first_clamped(&self) -> Option<String> {
+        None
+    }
     /// Why the bounds held the task, in words, when they did on any step
     /// (bounds as constraints; a run is then at best degraded).
     fn bounds_note(&self) -> Option<String> {

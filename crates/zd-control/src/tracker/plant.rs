@@ -225,8 +225,9 @@ pub struct ZdTracker<P> {
     /// The state a command will act on, with latency in the law's model.
     predicted: Vec<f64>,
     stats: TrackerStats,
-    /// The per-step QP, with bounds as constraints.
-    bounds: Option<BoundSolver>,
+    /// The per-step QP, with bounds as constraints (boxed: the tracker
+    /// stays small for the steps that have none).
+    bounds: Option<Box<BoundSolver>>,
 }
 
 impl<P: Plant> ZdTracker<P> {
@@ -296,7 +297,7 @@ impl<P: Plant> ZdTracker<P> {
             let margin = limits.position_margin;
             check_margin(margin, &self.plant.limits())?;
             let (n, m) = (self.plant.input_dim(), self.plant.task().dim());
-            self.bounds = Some(BoundSolver::new(n, m, margin));
+            self.bounds = Some(Box::new(BoundSolver::new(n, m, margin)));
             self.law.limits_as_constraints();
         }
         Ok(self)
@@ -430,7 +431,10 @@ impl<P: Plant> ZdTracker<P> {
         )?;
         let m = self.plant.task().dim();
         let info = self.plant.map(&mut self.u[..m], &mut self.xdot)?;
-        let bounded = self.bound_step(x_k)?;
+        let bounded = match self.bounds.is_some() {
+            true => self.bound_step(x_k)?,
+            false => Bounded::default(),
+        };
         let clamped = self
             .law
             .finish(x_k, &self.xdot, desired, x_next)
@@ -458,7 +462,12 @@ impl<P: Plant> ZdTracker<P> {
         let limited = self.law.limited();
         self.stats
             .record(clamped, info.damped, info.sigma_min, limited);
-        self.stats.record_bounds(bounded.active, bounded.broken);
+        if bounded.active {
+            self.stats.record_bounds(bounded.active, bounded.broken);
+        }
+        if clamped > 0 && self.stats.first_clamped.is_none() {
+            self.stats.first_clamped = self.law.first_at_limit(x_next);
+        }
         Ok(StepInfo {
             position: measured.position,
             rotation: measured.rotation,
@@ -517,6 +526,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     }
     fn input_limits(&self) -> Vec<(f64, f64)> {
         self.plant.limits()
+    }
+    fn first_clamped(&self) -> Option<String> {
+        self.stats.first_clamped.map(|i| self.plant.input_name(i))
     }
     fn bounds_note(&self) -> Option<String> {
         let s = self.stats;

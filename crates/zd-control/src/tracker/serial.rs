@@ -151,6 +151,10 @@ pub struct SerialArm {
 /// What the secondary objectives keep between and within steps.
 #[derive(Clone, Debug, Default)]
 struct NullSpace {
+    /// Whether any objective is on (else nothing here is used).
+    on: bool,
+    /// Whether the manipulability objective is.
+    manipulability: bool,
     /// The input of the last measurement.
     theta: Vec<f64>,
     /// The posture reference, valid once `has_reference`.
@@ -168,6 +172,7 @@ struct NullSpace {
 impl NullSpace {
     fn new(n: usize, limits: Vec<(f64, f64)>) -> Self {
         Self {
+            on: true,
             theta: vec![0.0; n],
             reference: vec![0.0; n],
             limits,
@@ -187,7 +192,10 @@ impl SerialArm {
         let chain = chain.into();
         let null = if config.redundancy.is_active() {
             let limits = chain.actuated_joints().map(|j| j.limits.bounds()).collect();
-            NullSpace::new(chain.dof(), limits)
+            NullSpace {
+                manipulability: config.redundancy.manipulability != 0.0,
+                ..NullSpace::new(chain.dof(), limits)
+            }
         } else {
             NullSpace::default()
         };
@@ -225,7 +233,7 @@ impl Plant for SerialArm {
     }
     fn measure(&mut self, theta: &[f64]) -> Result<Measured> {
         self.chain.compute_jacobian(&mut self.data, theta)?;
-        if self.config.redundancy.is_active() {
+        if self.null.on {
             self.null.theta.copy_from_slice(theta);
             if !self.null.has_reference {
                 self.null.reference.copy_from_slice(theta);
@@ -239,8 +247,7 @@ impl Plant for SerialArm {
         Ok(self.measured())
     }
     fn map(&mut self, u: &mut [f64], theta_dot: &mut [f64]) -> Result<MapInfo> {
-        let redundancy = self.config.redundancy;
-        if redundancy.manipulability != 0.0 {
+        if self.null.manipulability {
             // On the unscaled Jacobian: the gradient of the log is unit-free.
             let m = self.config.task.dim();
             manipulability_gradient(self.data.jacobian(), m, &mut self.null.grad);
@@ -265,7 +272,7 @@ impl Plant for SerialArm {
             self.config.damping,
             &mut self.scratch,
         )?;
-        if redundancy.is_active() {
+        if self.null.on {
             self.add_null_space(theta_dot)?;
         }
         Ok(MapInfo {

@@ -49,6 +49,8 @@ pub struct TrackerStats {
     pub broken_steps: u64,
     /// The first bound that kept a step from its task.
     pub first_broken: Option<BrokenBound>,
+    /// The input the first clamp held (the clamp after the law).
+    pub first_clamped: Option<usize>,
 }
 
 impl TrackerStats {
@@ -63,6 +65,7 @@ impl TrackerStats {
             bound_steps: 0,
             broken_steps: 0,
             first_broken: None,
+            first_clamped: None,
         }
     }
 
