@@ -155,7 +155,7 @@ fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
 }
 
 #[test]
-fn a_servo_gain_estimated_online_keeps_the_order() {
+fn a_servo_gain_estimated_online_keeps_the_order_and_a_reset_forgets_it() {
     let chain = Arc::new(samples::panda().unwrap());
     let servo = PlantModel::default().with_servo_gain(0.1);
     let taus = [0.01, 0.005, 0.0025, 0.001];
@@ -185,6 +185,19 @@ fn a_servo_gain_estimated_online_keeps_the_order() {
     );
     assert!((kp - 0.1).abs() < 0.01, "estimated {kp}");
     assert!(r.msste < 3e-4, "{}", r.msste);
+    // A reset forgets the estimate: "not identified" until one is accepted.
+    let config = TrackerConfig::default()
+        .with_task(Task::Position)
+        .with_model(estimating);
+    let mut t = SerialTracker::new(Arc::clone(&chain), config).unwrap();
+    let q0 = samples::PANDA_READY;
+    let start = t.tip_pose(&q0).unwrap().position;
+    let circle = Circle::through(start, 0.05, 4.0).unwrap();
+    let options = RunOptions::new(2.0).with_plant(servo);
+    let first = run_closed_loop(&mut t, &circle, &q0, options).unwrap();
+    assert!((first.servo_gain.unwrap() - 0.1).abs() < 1e-6);
+    t.reset();
+    assert_eq!(zd_control::Tracker::servo_gain(&t), None);
 }
 
 #[test]
@@ -199,7 +212,8 @@ fn an_estimate_outside_its_bound_is_not_taken() {
     };
     let model = PlantKnowledge::default().with_estimated_servo_gain(bound);
     let r = run_knowing(&chain, "ZD-III", 0.001, model, slow);
-    assert_eq!(r.servo_gain, Some(1.0));
+    // Never accepted, the estimate is "not identified", not its initial guess.
+    assert_eq!(r.servo_gain, None);
     assert_eq!(r.verdict, Verdict::Failed, "{}", r.msste);
     // Allowed down to 0.001 it finds the gain and tracks.
     let wide = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate {

@@ -185,3 +185,18 @@ fn sensor_pose_and_fk_pose_give_the_same_command() {
         assert!((x - y).abs() < 1e-12);
     }
 }
+
+#[test]
+fn a_matrix_that_is_not_a_rotation_is_refused_at_every_entry() {
+    use zd_control::{example2, Algorithm, ControlError, Derivative, StewartTracker};
+    let bad = zd_kinematics::stewart::PlatformPose {
+        position: example2::pose0().position,
+        rotation: 2.0 * nalgebra::Matrix3::identity(),
+    };
+    let config = example2::config("ZD-III".parse::<Algorithm>().unwrap(), Derivative::Known, 1e-3);
+    let e = StewartTracker::new(example2::geometry(), config, bad).unwrap_err();
+    assert!(matches!(e, ControlError::NotARotation { .. }), "{e}");
+    let mut t = StewartTracker::new(example2::geometry(), config, example2::pose0()).unwrap();
+    let e = t.legs_at(&bad).unwrap_err();
+    assert!(e.to_string().contains("pose rotation"), "{e}");
+}

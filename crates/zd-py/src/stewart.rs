@@ -73,15 +73,18 @@ fn pose(position: &Bound<'_, PyAny>, rotation: &Bound<'_, PyAny>) -> PyResult<Pl
     named_pose(position, rotation, ["position", "rotation"])
 }
 
-/// A pose from two arrays that errors name `names`.
+/// A pose from two arrays that errors name `names`; the rotation must be
+/// one (orthonormal, `det = +1`, within `zd_control`'s tolerance).
 fn named_pose(
     position: &Bound<'_, PyAny>,
     rotation: &Bound<'_, PyAny>,
-    names: [&str; 2],
+    names: [&'static str; 2],
 ) -> PyResult<PlatformPose> {
+    let rotation = matrix3(rotation, names[1])?;
+    zd_control::tracker::check_rotation(names[1], &rotation).map_err(value_error)?;
     Ok(PlatformPose {
         position: vector3(position, names[0])?,
-        rotation: matrix3(rotation, names[1])?,
+        rotation,
     })
 }
 

@@ -190,9 +190,9 @@ impl Desired {
         }
     }
 
-    /// Reads the sample. Without `velocity` the law estimates the path's
-    /// derivative (it must, under `derivative="unknown"`; with "known" a
-    /// velocity is required). Without `rotation` a pose task holds the
+    /// Reads the sample. Under `derivative="unknown"` the law estimates the
+    /// path's derivative, and a velocity given anyway is refused (it would
+    /// be ignored); under "known" a velocity is required. Without `rotation` a pose task holds the
     /// orientation the tool had at its first step.
     fn read(
         &mut self,
@@ -204,6 +204,11 @@ impl Desired {
         let (s, derivative) = (&mut self.sample, self.derivative);
         s.position = vector3(position, "position")?;
         match velocity {
+            Some(_) if derivative == Derivative::Estimated => {
+                return Err(value_error(
+                    "velocity: given, but the tracker estimates the path's derivative (derivative=\"unknown\"); build it with derivative=\"known\" to use the velocity",
+                ))
+            }
             Some(v) => {
                 s.velocity = vector3(v, "velocity")?;
                 s.velocity_known = true;
@@ -223,6 +228,11 @@ impl Desired {
                 (None, None) => None,
                 (None, Some(_)) => {
                     return Err(value_error("angular_velocity: given without a rotation"))
+                }
+                (Some(_), Some(_)) if derivative == Derivative::Estimated => {
+                    return Err(value_error(
+                        "angular_velocity: given, but the tracker estimates the path's derivative (derivative=\"unknown\"); build it with derivative=\"known\" to use it",
+                    ))
                 }
                 (Some(r), w) => Some(Orientation {
                     rotation: matrix3(r, "rotation")?,

@@ -182,13 +182,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         fits_tau: timing.p99_ns < args.tau * 1e9,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
+        outln!(
             "{} on a {}-input {} task: {} updates, median {:.0} ns, p99 {:.0} ns, max {:.0} ns (mean {:.0} ns)",
             report.algorithm, report.n, report.task, report.updates, report.median_ns, report.p99_ns, report.max_ns, report.mean_ns
         );
-        println!(
+        outln!(
             "at tau = {} s the p99 update uses {:.4} % of the period{}",
             args.tau,
             100.0 * report.p99_ns / (args.tau * 1e9),

@@ -121,9 +121,9 @@ pub fn run(cmd: FormulaCommand) -> Result<()> {
                 report.at_gain(&formula, h).context("--h")?;
             }
             if args.json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
+                outln!("{}", serde_json::to_string_pretty(&report)?);
             } else {
-                print!("{}", report.text());
+                out!("{}", report.text());
             }
             Ok(())
         }
@@ -133,14 +133,14 @@ pub fn run(cmd: FormulaCommand) -> Result<()> {
 fn list(json: bool) -> Result<()> {
     let entries = catalogue_entries();
     if json {
-        println!("{}", serde_json::to_string_pretty(&entries)?);
+        outln!("{}", serde_json::to_string_pretty(&entries)?);
     } else {
-        println!(
+        outln!(
             "{:<14} {:<8} {:>8} {:>6}  reference",
             "name", "tracker", "instants", "order"
         );
         for e in &entries {
-            println!(
+            outln!(
                 "{:<14} {:<8} {:>8} {:>6}  {}",
                 e.name,
                 e.algorithm,
@@ -232,17 +232,17 @@ fn design(args: DesignArgs) -> Result<()> {
         },
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.formula.text());
-        println!(
+        out!("{}", report.formula.text());
+        outln!(
             "objective      {} = {:.6} (search reached {:.6})",
             objective.name(),
             d.objective_value,
             d.search_value
         );
-        println!("free params    {}", report.parameters.join(", "));
-        println!("provenance     {command} ({} evaluations)", d.evaluations);
+        outln!("free params    {}", report.parameters.join(", "));
+        outln!("provenance     {command} ({} evaluations)", d.evaluations);
     }
     Ok(())
 }
@@ -306,28 +306,28 @@ fn family(args: FamilyArgs) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&points)?);
+        outln!("{}", serde_json::to_string_pretty(&points)?);
         return Ok(());
     }
     let stable: Vec<&FamilyPoint> = points.iter().filter(|p| p.zero_stable).collect();
     match (stable.first(), stable.last()) {
-        (Some(a), Some(b)) => println!(
+        (Some(a), Some(b)) => outln!(
             "0-stable for a_{free_index} in about [{:.4}, {:.4}] (scan step {:.4})",
             a.parameter,
             b.parameter,
             (args.to - args.from) / (args.points - 1) as f64
         ),
-        _ => println!("no 0-stable member in [{}, {}]", args.from, args.to),
+        _ => outln!("no 0-stable member in [{}, {}]", args.from, args.to),
     }
     if let Some(best) = stable.iter().max_by(|a, b| {
         a.h_max
             .partial_cmp(&b.h_max)
             .unwrap_or(std::cmp::Ordering::Equal)
     }) {
-        println!("widest stable gain range: h_max = {:.6} at a_{free_index} = {:.4} (parasitic modulus {:.4})", best.h_max, best.parameter, best.max_parasitic_modulus);
+        outln!("widest stable gain range: h_max = {:.6} at a_{free_index} = {:.4} (parasitic modulus {:.4})", best.h_max, best.parameter, best.max_parasitic_modulus);
     }
     for (name, t, h, r) in &marks {
-        println!("{name}: a_{free_index} = {t:.6}, h_max = {h:.6}, parasitic modulus {r:.4}");
+        outln!("{name}: a_{free_index} = {t:.6}, h_max = {h:.6}, parasitic modulus {r:.4}");
     }
     Ok(())
 }

@@ -130,14 +130,14 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
         joints,
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&d)?);
+        outln!("{}", serde_json::to_string_pretty(&d)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "robot {:?}: chain {} -> {}, {} actuated joints",
         d.robot, d.base, d.tip, d.dof
     );
-    println!(
+    outln!(
         "{:>3}  {:<24} {:<10} {:<26} {:<24} {:>8}",
         "#", "joint", "type", "axis", "limits", "velocity"
     );
@@ -152,7 +152,7 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
         if let Some(m) = &j.mimics {
             kind = format!("{kind} (mimics {m})");
         }
-        println!(
+        outln!(
             "{:>3}  {:<24} {:<10} [{:>7.4}, {:>7.4}, {:>7.4}] {:<24} {:>8}",
             i + 1,
             j.name,
@@ -182,23 +182,23 @@ fn evaluate(chain: &SerialChain, q: &[f64], json: bool) -> Result<()> {
             .collect(),
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&e)?);
+        outln!("{}", serde_json::to_string_pretty(&e)?);
         return Ok(());
     }
-    println!("tip {:?} at q = {:?}", chain.tip_link(), q);
-    println!("position  [{:>10.6}, {:>10.6}, {:>10.6}]", p.x, p.y, p.z);
+    outln!("tip {:?} at q = {:?}", chain.tip_link(), q);
+    outln!("position  [{:>10.6}, {:>10.6}, {:>10.6}]", p.x, p.y, p.z);
     for (i, row) in e.rotation.iter().enumerate() {
         let label = if i == 0 { "rotation" } else { "" };
-        println!(
+        outln!(
             "{label:<9} [{:>10.6}, {:>10.6}, {:>10.6}]",
             row[0], row[1], row[2]
         );
     }
-    println!("jacobian (6 x {n}, base frame at the tip, linear rows first)");
+    outln!("jacobian (6 x {n}, base frame at the tip, linear rows first)");
     for (i, row) in e.jacobian.iter().enumerate() {
         let label = ["vx", "vy", "vz", "wx", "wy", "wz"][i];
         let cells: Vec<String> = row.iter().map(|v| format!("{v:>9.5}")).collect();
-        println!("  {label}  {}", cells.join(" "));
+        outln!("  {label}  {}", cells.join(" "));
     }
     Ok(())
 }

@@ -107,27 +107,27 @@ pub fn run(cmd: StewartCommand) -> Result<()> {
         }
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let l: Vec<String> = out.legs.iter().map(|v| format!("{v:.6}")).collect();
-    println!("legs      [{}] m", l.join(", "));
-    println!(
+    outln!("legs      [{}] m", l.join(", "));
+    outln!(
         "position  [{:.6}, {:.6}, {:.6}] m",
         out.position[0], out.position[1], out.position[2]
     );
     for (i, row) in out.rotation.iter().enumerate() {
         let label = if i == 0 { "rotation" } else { "" };
-        println!(
+        outln!(
             "{label:<9} [{:>9.6}, {:>9.6}, {:>9.6}]",
             row[0], row[1], row[2]
         );
     }
-    println!(
+    outln!(
         "iterations {} (residual {:.2e} m)",
         out.iterations, out.residual
     );
-    println!(
+    outln!(
         "conditioning: smallest singular value of the IK Jacobian {:.6}",
         out.smallest_singular_value
     );

@@ -79,7 +79,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     if args.json {
         print_json(&scenario, &runs)?;
     } else {
-        print_table(&scenario, &runs, scenario.tolerance());
+        print_table(&scenario, &runs, scenario.tolerance())?;
     }
     if let Some(c) = csv {
         c.finish()?;
@@ -156,7 +156,7 @@ fn progress_bar(total: u64) -> indicatif::ProgressBar {
 }
 
 fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
-    println!(
+    outln!(
         "{}",
         serde_json::to_string_pretty(&report_json(scenario, runs))?
     );
@@ -185,21 +185,22 @@ fn write_plot(scenario: &Scenario, runs: &[Run], drawn: &(String, f64), path: &P
 }
 
 /// The lines above the table: the scenario, tolerance, plant and limits.
-fn print_preamble(scenario: &Scenario, tolerance: Tolerance, ori: bool) {
-    println!("{}", scenario.describe());
-    print!("tolerance {:.3e} m", tolerance.position);
+fn print_preamble(scenario: &Scenario, tolerance: Tolerance, ori: bool) -> Result<()> {
+    outln!("{}", scenario.describe());
+    out!("tolerance {:.3e} m", tolerance.position);
     if ori {
-        print!(", {:.3e} rad", tolerance.orientation);
+        out!(", {:.3e} rad", tolerance.orientation);
     }
-    println!(" (steady-state window, the second half of the run)");
-    println!("plant: {}; model: {}", scenario.plant, scenario.model);
-    println!("limits: {}", limits_shown(scenario));
+    outln!(" (steady-state window, the second half of the run)");
+    outln!("plant: {}; model: {}", scenario.plant, scenario.model);
+    outln!("limits: {}", limits_shown(scenario));
     if scenario.redundancy.is_active() {
-        println!("redundancy: {}", redundancy_shown(&scenario.redundancy));
+        outln!("redundancy: {}", redundancy_shown(&scenario.redundancy));
     }
     for w in scenario.warnings() {
-        println!("warning: {w}");
+        outln!("warning: {w}");
     }
+    Ok(())
 }
 
 /// The secondary objectives in words.
@@ -222,7 +223,7 @@ fn redundancy_shown(r: &zd_control::Redundancy) -> String {
 
 /// Per run of a serial arm on a periodic path: the drift over the last
 /// period and the joint that came closest to a limit.
-fn print_inputs(scenario: &Scenario, runs: &[Run]) {
+fn print_inputs(scenario: &Scenario, runs: &[Run]) -> Result<()> {
     let names = scenario.input_names();
     for run in runs {
         let Ok(r) = &run.outcome else { continue };
@@ -233,45 +234,46 @@ fn print_inputs(scenario: &Scenario, runs: &[Run]) {
             .enumerate()
             .filter(|(_, d)| d.is_finite())
             .min_by(|a, b| a.1.total_cmp(b.1));
-        print!(
+        out!(
             "{} at tau = {} s: cycle drift {drift:.3e}",
             run.algorithm, run.tau
         );
         match closest {
-            Some((i, d)) => println!(", closest to a limit {d:.3e} ({})", names[i]),
-            None => println!(),
+            Some((i, d)) => outln!(", closest to a limit {d:.3e} ({})", names[i]),
+            None => outln!(),
         }
     }
+    Ok(())
 }
 
-fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
+fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Result<()> {
     let ori = scenario.task() == Task::Pose;
-    print_preamble(scenario, tolerance, ori);
-    print!(
+    print_preamble(scenario, tolerance, ori)?;
+    out!(
         "{:<10} {:>9} {:>9} {:>12} {:>12}",
         "algorithm", "tau (ms)", "verdict", "MSSTE (m)", "max err (m)"
     );
     if ori {
-        print!(" {:>12}", "MSSTE (rad)");
+        out!(" {:>12}", "MSSTE (rad)");
     }
-    println!(
+    outln!(
         " {:>11} {:>10} {:>10} {:>7} {:>7} {:>10}",
         "ACTPU (us)", "median", "p99", "clamps", "damped", "min sigma"
     );
     for run in runs {
-        print!(
+        out!(
             "{:<10} {:>9} {:>9}",
             run.algorithm,
             run.tau * 1e3,
             run.verdict().name()
         );
         let Ok(r) = &run.outcome else {
-            println!(" (ended in an error)");
+            outln!(" (ended in an error)");
             continue;
         };
-        print!(" {:>12.3e} {:>12.3e}", r.msste, r.max_error);
+        out!(" {:>12.3e} {:>12.3e}", r.msste, r.max_error);
         if ori {
-            print!(" {:>12.3e}", r.msste_orientation);
+            out!(" {:>12.3e}", r.msste_orientation);
         }
         // The smallest scaled sigma_min of the task Jacobian (a Stewart
         // platform does not measure it: "-").
@@ -280,7 +282,7 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
         } else {
             "-".into()
         };
-        println!(
+        outln!(
             " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7} {:>10}",
             r.timing.mean_ns * 1e-3,
             r.timing.median_ns * 1e-3,
@@ -290,37 +292,36 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) {
             sigma
         );
     }
-    print_inputs(scenario, runs);
+    print_inputs(scenario, runs)?;
     if scenario.motion.is_some() {
-        print_peaks(scenario, runs);
+        print_peaks(scenario, runs)?;
     }
     if matches!(
         scenario.model.servo_gain,
         Some(zd_core::ServoGain::Estimate(_))
     ) {
         for run in runs {
-            if let Ok(RunSummary {
-                servo_gain: Some(kp),
-                ..
-            }) = &run.outcome
-            {
-                println!(
-                    "{} at tau = {} s: servo gain estimated {kp:.6}",
-                    run.algorithm, run.tau
-                );
+            if let Ok(RunSummary { servo_gain, .. }) = &run.outcome {
+                let gain = servo_gain.map_or("not identified".to_string(), |kp| {
+                    format!("estimated {kp:.6}")
+                });
+                outln!("{} at tau = {} s: servo gain {gain}", run.algorithm, run.tau);
             }
         }
     }
     for run in runs {
         for w in run.warnings() {
-            println!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
+            outln!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
         }
     }
+    Ok(())
 }
 
 /// Per run: the limit events and the largest ratio of each peak to its limit.
-fn print_peaks(scenario: &Scenario, runs: &[Run]) {
-    let Some(m) = &scenario.motion else { return };
+fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
+    let Some(m) = &scenario.motion else {
+        return Ok(());
+    };
     // The largest peak over its limit; "-" where no input has the limit.
     let ratio = |peaks: &[f64], limits: &[f64]| {
         if limits.iter().all(|l| l.is_infinite()) {
@@ -335,7 +336,7 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) {
     };
     for run in runs {
         if let Ok(r) = &run.outcome {
-            println!(
+            outln!(
                 "{} at tau = {} s: {} limit events; peak/limit velocity {}, acceleration {}, jerk {}",
                 run.algorithm,
                 run.tau,
@@ -346,6 +347,7 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) {
             );
         }
     }
+    Ok(())
 }
 
 /// The CSV trace of every run, streamed to its file row by row through
@@ -473,10 +475,19 @@ impl CsvSink {
 
     fn finish(mut self) -> Result<()> {
         let flushed = self.out.flush().map_err(csv::Error::from);
-        match self.error.take().map_or(flushed, Err) {
-            Ok(()) => Ok(()),
-            Err(e) => Err(anyhow::anyhow!("--csv: writing {}: {e}", shown(&self.path))),
-        }
+        let Err(e) = self.error.take().map_or(flushed, Err) else {
+            return Ok(());
+        };
+        let context = format!("--csv: writing {}", shown(&self.path));
+        // A write error stays an io::Error, so that a closed pipe ends quietly.
+        Err(if e.is_io_error() {
+            match e.into_kind() {
+                csv::ErrorKind::Io(io) => anyhow::Error::new(io).context(context),
+                _ => anyhow::anyhow!("{context}"),
+            }
+        } else {
+            anyhow::anyhow!("{context}: {e}")
+        })
     }
 }
 

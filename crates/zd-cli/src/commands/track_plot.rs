@@ -42,7 +42,13 @@ pub(crate) fn chosen(scenario: &Scenario, choice: Option<&(String, f64)>) -> Res
     let Some((name, tau)) = choice else {
         return Ok((names[0].clone(), scenario.taus[0]));
     };
-    let found = names.iter().find(|n| n.eq_ignore_ascii_case(name));
+    // A run's label, or another name of its algorithm (`lzlm-2018` for ZD-III).
+    let alias = zd_cli::scenario::algorithm_of(name)
+        .ok()
+        .map(|a| a.name().to_string());
+    let found = names.iter().find(|n| {
+        n.eq_ignore_ascii_case(name) || alias.as_deref().is_some_and(|a| n.eq_ignore_ascii_case(a))
+    });
     let close = scenario
         .taus
         .iter()

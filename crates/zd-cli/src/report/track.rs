@@ -15,6 +15,11 @@ use crate::scenario::{shown, PreparedRun, Scenario};
 #[derive(Serialize)]
 struct RunJson {
     algorithm: String,
+    /// A user formula's coefficients (`"8/18"`, …), which its label
+    /// (`user`, `user-1`, …) stands for; absent for NI, DIK and the
+    /// catalogue's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    coefficients: Option<Vec<String>>,
     tau: f64,
     verdict: &'static str,
     warnings: Vec<String>,
@@ -55,6 +60,8 @@ struct RunJson {
 pub struct Run {
     /// The algorithm's name.
     pub algorithm: String,
+    /// A user formula's coefficients, as exact fractions.
+    pub coefficients: Option<Vec<String>>,
     /// The sampling gap (s).
     pub tau: f64,
     /// The run's summary, or the error it ended in.
@@ -80,6 +87,7 @@ impl Run {
         let r = self.outcome.as_ref().ok();
         RunJson {
             algorithm: self.algorithm.to_string(),
+            coefficients: self.coefficients.clone(),
             tau: self.tau,
             verdict: self.verdict().name(),
             warnings: self.warnings(),
@@ -141,8 +149,15 @@ pub fn run_one(
         observe,
     )
     .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
+    let coefficients = match &prepared.algorithm {
+        zd_control::Algorithm::Zd(f) if f.name() == prepared.algorithm.name() => Some(
+            f.coefficients().iter().map(|c| c.to_string()).collect(),
+        ),
+        _ => None,
+    };
     Run {
         algorithm: prepared.algorithm.name().to_string(),
+        coefficients,
         tau: prepared.tau,
         outcome,
     }

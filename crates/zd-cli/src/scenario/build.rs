@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
 use nalgebra::{Matrix3, Vector3};
-use zd_control::run::{steps_shown, MAX_STEPS, MAX_TOTAL_STEPS};
+use zd_control::run::{steps_shown, MAX_STEPS, MAX_TOTAL_STEPS, MIN_STEPS};
 use zd_control::{Algorithm, ControlError, Derivative, LimitPolicy};
 use zd_core::Damping;
 use zd_kinematics::stewart::{PlatformPose, StewartData};
@@ -43,6 +43,14 @@ impl Scenario {
         let stewart = matches!(start.robot, Robot::Stewart { .. });
         let motion = motion_limits(&s, &start.robot)?;
         let start_ramp = s.limits.as_ref().and_then(|l| l.start_ramp).unwrap_or(0.0);
+        if start_ramp.is_finite() && start_ramp >= 0.5 * s.duration {
+            bail!(
+                "limits.start_ramp = {} s: the ramp must end before the steady-state window, the second half of the {} s run (start_ramp < {} s)",
+                shown_number(start_ramp),
+                shown_number(s.duration),
+                shown_number(0.5 * s.duration)
+            );
+        }
         let (path, velocity_known) = build_path(
             &s.path,
             dir,
@@ -169,9 +177,9 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
     let mut total = 0.0;
     for &t in taus {
         let steps = (duration / t).round();
-        if !(2.0..=MAX_STEPS).contains(&steps) {
+        if !(MIN_STEPS..=MAX_STEPS).contains(&steps) {
             bail!(
-                "duration / tau = {} updates for tau = {t:e} s: need between 2 and {MAX_STEPS:e}",
+                "duration / tau = {} updates for tau = {t:e} s: need between {MIN_STEPS} (a steady-state window of 10) and {MAX_STEPS:e}",
                 steps_shown(duration / t)
             );
         }
@@ -188,15 +196,57 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
     Ok(())
 }
 
+/// A number for a message: plain in `[1e-3, 1e6)`, in exponent notation
+/// outside (never hundreds of digits).
+fn shown_number(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The algorithms as written, every one different: two entries that are
+/// the same law (`"NI"` twice, `"lzlm-2018"` beside `"ZD-III"`) are
+/// refused, naming both, and user formulas are labelled `user-1`,
+/// `user-2`, … in order when there are several, so that every run's label
+/// is its own.
 fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
     if names.is_empty() {
         bail!("algorithms: the list is empty");
     }
-    names
+    let mut algorithms: Vec<Algorithm> = names
         .iter()
         .enumerate()
         .map(|(i, name)| algorithm_of(name).map_err(|e| anyhow!("algorithms[{i}]: {e}")))
-        .collect()
+        .collect::<Result<_>>()?;
+    for (i, a) in algorithms.iter().enumerate() {
+        if let Some(j) = algorithms[..i].iter().position(|b| b == a) {
+            bail!(
+                "algorithms[{i}] = {:?} is the same algorithm as algorithms[{j}] = {:?} ({a}): give each once",
+                names[i],
+                names[j]
+            );
+        }
+    }
+    let users = algorithms.iter().filter(|a| is_user(a)).count();
+    if users > 1 {
+        let mut k = 0;
+        for a in &mut algorithms {
+            if let Algorithm::Zd(f) = a {
+                if is_user(&Algorithm::Zd(*f)) {
+                    k += 1;
+                    *f = f.with_name(&format!("user-{k}"))?;
+                }
+            }
+        }
+    }
+    Ok(algorithms)
+}
+
+/// Whether `a` is a formula of the user's (not NI, DIK or the catalogue's).
+fn is_user(a: &Algorithm) -> bool {
+    matches!(a, Algorithm::Zd(f) if a.name() == f.name() && f.name() == "user")
 }
 
 /// An algorithm as a scenario (or the Python package) names it: `NI`, a

@@ -29,6 +29,10 @@ use verdict::Evidence;
 /// its runs at [`MAX_TOTAL_STEPS`].
 pub const MAX_STEPS: f64 = 1e8;
 
+/// The fewest updates a run may take: its verdict judges the second half,
+/// which then holds at least 10.
+pub const MIN_STEPS: f64 = 20.0;
+
 /// The most updates all runs of one scenario may take together.
 pub const MAX_TOTAL_STEPS: f64 = 2e8;
 
@@ -216,8 +220,8 @@ pub struct RunSummary {
     /// The simulated plant the run closed its loop through.
     pub plant: PlantModel,
     /// The servo gain the law made up for at the end of the run (its
-    /// online estimate, when it identified one); `None` without a servo
-    /// in its model.
+    /// accepted online estimate, when it estimates one); `None` without a
+    /// servo in its model, or when no estimate was ever accepted.
     pub servo_gain: Option<f64>,
     /// The largest speed of each input's commands, `max |c_k − c_{k−1}|/τ`,
     /// with the commands before the first equal to the start (at rest).
@@ -673,11 +677,11 @@ pub(crate) fn checked_steps(duration: f64, tau: f64) -> Result<usize> {
         });
     }
     let steps = (duration / tau).round();
-    if !(2.0..=MAX_STEPS).contains(&steps) {
+    if !(MIN_STEPS..=MAX_STEPS).contains(&steps) {
         return Err(ControlError::InvalidConfig {
             field: "duration",
             reason: format!(
-                "T/tau = {} updates for tau = {tau:e} s; need between 2 and {MAX_STEPS:e}",
+                "T/tau = {} updates for tau = {tau:e} s; need between {MIN_STEPS} (a steady-state window of 10) and {MAX_STEPS:e}",
                 steps_shown(duration / tau)
             ),
         });

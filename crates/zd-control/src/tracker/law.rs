@@ -164,10 +164,10 @@ impl Law {
         self.core.limited()
     }
 
-    /// The servo gain the law makes up for now (see
-    /// [`zd_core::Law::servo_gain`]).
+    /// The servo gain as identified (see
+    /// [`zd_core::Law::identified_servo_gain`]).
     pub fn servo_gain(&self) -> Option<f64> {
-        self.core.servo_gain()
+        self.core.identified_servo_gain()
     }
 
     /// Where the gain sits in the stability analysis.
@@ -375,12 +375,17 @@ fn estimate_tau_omega(
 }
 
 /// Largest deviation of `RᵀR` from `I`, and of `det R` from 1, that a
-/// desired rotation may have: a rotation normalised in `f64` is far inside,
-/// a typo or an all-zero matrix far outside.
-pub(crate) const ROTATION_TOLERANCE: f64 = 1e-6;
+/// rotation given to a tracker or a platform may have: a rotation
+/// normalised in `f64` is far inside, a typo or an all-zero matrix far
+/// outside.
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
 
-/// Checks that `r` is finite and a rotation (orthonormal, `det = +1`).
-pub(crate) fn check_rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
+/// Checks that `r` is finite and a rotation (orthonormal and `det = +1`,
+/// each within [`ROTATION_TOLERANCE`]), naming it `what` in the error.
+///
+/// # Errors
+/// [`ControlError::NotARotation`], or an input error for a non-finite entry.
+pub fn check_rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
     check_vector(what, r.as_slice(), 9)?;
     let off = (r.transpose() * r - Matrix3::identity()).abs().max();
     let det = r.determinant();

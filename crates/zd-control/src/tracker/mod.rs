@@ -12,6 +12,7 @@ mod stats;
 mod stewart;
 
 pub use algorithm::Algorithm;
+pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use bounds::BrokenBound;
 pub use stats::{StepInfo, TrackerStats};
 
@@ -91,7 +92,8 @@ pub trait Tracker {
         None
     }
     /// The servo gain the law makes up for now: the known one, or its
-    /// online estimate (`None` without a servo in its model).
+    /// accepted online estimate (`None` without a servo in its model, or
+    /// while no estimate has been accepted: "not identified").
     fn servo_gain(&self) -> Option<f64> {
         None
     }

@@ -218,12 +218,15 @@ impl ZdTracker<StewartPlatform> {
     ///
     /// # Errors
     /// As for serial trackers: a bad τ, a gain outside the formula's stable
-    /// range, a 0-unstable formula without the opt-in; a non-finite pose.
+    /// range, a 0-unstable formula without the opt-in; a non-finite pose;
+    /// [`ControlError::NotARotation`](crate::ControlError::NotARotation)
+    /// for a rotation that is not one.
     pub fn new(
         geometry: StewartGeometry,
         config: StewartConfig,
         initial_pose: PlatformPose,
     ) -> Result<Self> {
+        super::check_rotation("initial pose rotation", &initial_pose.rotation)?;
         let law = config.law();
         let plant = StewartPlatform {
             geometry,
@@ -255,8 +258,11 @@ impl ZdTracker<StewartPlatform> {
     /// Leg lengths of a pose (closed-form IK).
     ///
     /// # Errors
-    /// Kinematics errors for a bad pose.
+    /// Kinematics errors for a bad pose;
+    /// [`ControlError::NotARotation`](crate::ControlError::NotARotation) for
+    /// a rotation that is not one.
     pub fn legs_at(&mut self, pose: &PlatformPose) -> Result<[f64; 6]> {
+        super::check_rotation("pose rotation", &pose.rotation)?;
         let p = self.plant_mut();
         p.geometry.inverse_kinematics(pose, &mut p.data)?;
         Ok(*p.data.legs())

@@ -14,6 +14,9 @@ pub(super) struct GainEstimator {
     settings: ServoEstimate,
     /// The last accepted estimate (the initial guess before any).
     gain: f64,
+    /// Whether an estimate has been accepted since the start or the last
+    /// reset.
+    accepted: bool,
     /// Per step of the window: `(Σ_i Δx_i g_i, Σ_i g_i²)`.
     window: Vec<(f64, f64)>,
     head: usize,
@@ -30,6 +33,7 @@ impl GainEstimator {
         Self {
             settings,
             gain: settings.initial,
+            accepted: false,
             window: vec![(0.0, 0.0); settings.window],
             head: 0,
             filled: 0,
@@ -42,6 +46,12 @@ impl GainEstimator {
     /// The gain the law assumes now.
     pub(super) fn gain(&self) -> f64 {
         self.gain
+    }
+
+    /// The accepted estimate, `None` while none has been (the law then
+    /// assumes the initial guess, which is no identification).
+    pub(super) fn identified(&self) -> Option<f64> {
+        self.accepted.then_some(self.gain)
     }
 
     /// Takes the measurement `x` the acting command led to: adds the step
@@ -69,6 +79,7 @@ impl GainEstimator {
             let candidate = sxy / sxx;
             if candidate >= self.settings.min_gain && candidate <= 1.0 {
                 self.gain = candidate;
+                self.accepted = true;
             }
         }
     }
@@ -80,9 +91,12 @@ impl GainEstimator {
         self.armed = true;
     }
 
-    /// Forgets the pending step (a reset restarts the motion); the
-    /// estimate learnt so far stays, as the plant is the same.
+    /// Starts again: the initial guess, an empty window, nothing pending.
     pub(super) fn reset(&mut self) {
         self.armed = false;
+        self.gain = self.settings.initial;
+        self.accepted = false;
+        self.head = 0;
+        self.filled = 0;
     }
 }

@@ -299,6 +299,17 @@ impl Law {
         }
     }
 
+    /// The servo gain as identified: the known one, the accepted online
+    /// estimate, or `None` (no servo in the model, or an estimate never
+    /// accepted since the start or the last reset).
+    pub fn identified_servo_gain(&self) -> Option<f64> {
+        match (&self.plant.servo_gain, &self.estimator) {
+            (_, Some(e)) => e.identified(),
+            (Some(g), None) => Some(g.initial()),
+            (None, None) => None,
+        }
+    }
+
     /// Steps of latency the law predicts across: a caller hands it the
     /// desired sample this many steps ahead.
     pub fn lead(&self) -> usize {

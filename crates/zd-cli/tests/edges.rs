@@ -1,0 +1,75 @@
+//! Scenarios whose runs could not be told apart or judged: duplicate
+//! algorithms, several user formulas, a start ramp that covers the
+//! steady-state window, a run too short to judge.
+
+mod common;
+use common::{json, repo, zd};
+
+/// Example 1's planar arm at 10 ms with `algorithms` and `extra` lines.
+fn scenario(name: &str, algorithms: &str, extra: &str) -> String {
+    let dir = repo().join("target").join(format!("zd-edges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = repo().join("crates/zd-kinematics/robots/planar5.urdf");
+    let text = format!(
+        "urdf = {:?}\ntask = \"planar\"\ntheta0 = [0.5235987755982988, 0.5235987755982988, 0.5235987755982988, 0.5235987755982988, 0.5235987755982988]\ntau = 0.01\nduration = 20.0\nalgorithms = {algorithms}\nderivative = \"known\"\n{extra}\n[path]\nkind = \"clover\"\nradius = 0.5\nperiod = 10.0\n",
+        urdf.display().to_string()
+    );
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    file.display().to_string()
+}
+
+fn refused(file: &str) -> String {
+    let out = zd(&["track", file]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    err
+}
+
+#[test]
+fn the_same_algorithm_twice_is_refused_naming_both() {
+    for (list, words) in [
+        (r#"["NI", "NI"]"#, r#"algorithms[1] = "NI" is the same algorithm as algorithms[0] = "NI""#),
+        (r#"["ZD-III", "lzlm-2018"]"#, r#"algorithms[1] = "lzlm-2018" is the same algorithm as algorithms[0] = "ZD-III""#),
+        (r#"["8/18,1/18,-6/18,-5/18,2/18", "ZD-III"]"#, "(ZD-III)"),
+    ] {
+        let err = refused(&scenario("dup.toml", list, ""));
+        assert!(err.contains(words), "{list}: {err}");
+    }
+}
+
+#[test]
+fn user_formulas_get_labels_of_their_own_with_their_coefficients() {
+    let s = scenario(
+        "users.toml",
+        r#"["26/51, -5/34, -3/17, -19/102, -1/17, 1/17", "7/12, -3/8, 0, -1/12, -1/4, 1/8", "ZD-III"]"#,
+        "",
+    );
+    let doc = json(&["track", &s, "--json"]);
+    let runs = doc["runs"].as_array().unwrap();
+    let labels: Vec<&str> = runs.iter().map(|r| r["algorithm"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["user-1", "user-2", "ZD-III"]);
+    assert_eq!(runs[1]["coefficients"][0], "7/12");
+    assert!(runs[2].get("coefficients").is_none());
+    // --plot-run takes a label, or another name of the algorithm.
+    let svg = std::path::Path::new(&s).with_extension("svg");
+    for run in ["user-2@0.01", "lzlm-2018@0.01"] {
+        let out = zd(&["track", &s, "--plot", svg.to_str().unwrap(), "--plot-run", run]);
+        assert!(out.status.success(), "{run}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+#[test]
+fn runs_that_cannot_be_judged_are_refused_naming_the_minimum() {
+    for ramp in ["10.0", "1e300"] {
+        let err = refused(&scenario("ramp.toml", r#"["NI"]"#, &format!("[limits]\nstart_ramp = {ramp}")));
+        assert!(err.contains("limits.start_ramp = ") && err.contains("start_ramp < 10 s"), "{err}");
+        assert!(!err.contains("00000000000"), "{err}");
+    }
+    let short = scenario("short.toml", r#"["NI"]"#, "");
+    let text = std::fs::read_to_string(&short).unwrap().replace("duration = 20.0", "duration = 0.02");
+    std::fs::write(&short, text).unwrap();
+    let err = refused(&short);
+    assert!(err.contains("need between 20 (a steady-state window of 10)"), "{err}");
+}
