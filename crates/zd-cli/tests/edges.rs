@@ -7,7 +7,9 @@ use common::{json, repo, zd};
 
 /// Example 1's planar arm at 10 ms with `algorithms` and `extra` lines.
 fn scenario(name: &str, algorithms: &str, extra: &str) -> String {
-    let dir = repo().join("target").join(format!("zd-edges-{}", std::process::id()));
+    let dir = repo()
+        .join("target")
+        .join(format!("zd-edges-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let urdf = repo().join("crates/zd-kinematics/robots/planar5.urdf");
     let text = format!(
@@ -30,8 +32,14 @@ fn refused(file: &str) -> String {
 #[test]
 fn the_same_algorithm_twice_is_refused_naming_both() {
     for (list, words) in [
-        (r#"["NI", "NI"]"#, r#"algorithms[1] = "NI" is the same algorithm as algorithms[0] = "NI""#),
-        (r#"["ZD-III", "lzlm-2018"]"#, r#"algorithms[1] = "lzlm-2018" is the same algorithm as algorithms[0] = "ZD-III""#),
+        (
+            r#"["NI", "NI"]"#,
+            r#"algorithms[1] = "NI" is the same algorithm as algorithms[0] = "NI""#,
+        ),
+        (
+            r#"["ZD-III", "lzlm-2018"]"#,
+            r#"algorithms[1] = "lzlm-2018" is the same algorithm as algorithms[0] = "ZD-III""#,
+        ),
         (r#"["8/18,1/18,-6/18,-5/18,2/18", "ZD-III"]"#, "(ZD-III)"),
     ] {
         let err = refused(&scenario("dup.toml", list, ""));
@@ -48,28 +56,143 @@ fn user_formulas_get_labels_of_their_own_with_their_coefficients() {
     );
     let doc = json(&["track", &s, "--json"]);
     let runs = doc["runs"].as_array().unwrap();
-    let labels: Vec<&str> = runs.iter().map(|r| r["algorithm"].as_str().unwrap()).collect();
+    let labels: Vec<&str> = runs
+        .iter()
+        .map(|r| r["algorithm"].as_str().unwrap())
+        .collect();
     assert_eq!(labels, ["user-1", "user-2", "ZD-III"]);
     assert_eq!(runs[1]["coefficients"][0], "7/12");
     assert!(runs[2].get("coefficients").is_none());
     // --plot-run takes a label, or another name of the algorithm.
     let svg = std::path::Path::new(&s).with_extension("svg");
     for run in ["user-2@0.01", "lzlm-2018@0.01"] {
-        let out = zd(&["track", &s, "--plot", svg.to_str().unwrap(), "--plot-run", run]);
-        assert!(out.status.success(), "{run}: {}", String::from_utf8_lossy(&out.stderr));
+        let out = zd(&[
+            "track",
+            &s,
+            "--plot",
+            svg.to_str().unwrap(),
+            "--plot-run",
+            run,
+        ]);
+        assert!(
+            out.status.success(),
+            "{run}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 
 #[test]
 fn runs_that_cannot_be_judged_are_refused_naming_the_minimum() {
-    for ramp in ["10.0", "1e300"] {
-        let err = refused(&scenario("ramp.toml", r#"["NI"]"#, &format!("[limits]\nstart_ramp = {ramp}")));
-        assert!(err.contains("limits.start_ramp = ") && err.contains("start_ramp < 10 s"), "{err}");
+    for ramp in ["10.5", "1e300"] {
+        let err = refused(&scenario(
+            "ramp.toml",
+            r#"["NI"]"#,
+            &format!("[limits]\nstart_ramp = {ramp}"),
+        ));
+        assert!(
+            err.contains("limits.start_ramp = ") && err.contains("start_ramp <= 10 s"),
+            "{err}"
+        );
         assert!(!err.contains("00000000000"), "{err}");
     }
     let short = scenario("short.toml", r#"["NI"]"#, "");
-    let text = std::fs::read_to_string(&short).unwrap().replace("duration = 20.0", "duration = 0.02");
+    let text = std::fs::read_to_string(&short)
+        .unwrap()
+        .replace("duration = 20.0", "duration = 0.02");
     std::fs::write(&short, text).unwrap();
     let err = refused(&short);
-    assert!(err.contains("need between 20 (a steady-state window of 10)"), "{err}");
+    assert!(
+        err.contains("need between 20 (a steady-state window of 10)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_output_never_overwrites_an_input_or_another_output() {
+    let s = scenario("outputs.toml", r#"["ZD-III"]"#, "");
+    let before = std::fs::read_to_string(&s).unwrap();
+    let urdf = repo().join("crates/zd-kinematics/robots/planar5.urdf");
+    let dir = std::path::Path::new(&s).parent().unwrap().to_path_buf();
+    let same = dir.join("same.svg");
+    for (args, words) in [
+        (vec!["--csv", s.as_str()], "--csv: "),
+        (
+            vec!["--csv", urdf.to_str().unwrap()],
+            "is one of the files this run reads",
+        ),
+        (
+            vec![
+                "--csv",
+                same.to_str().unwrap(),
+                "--plot",
+                same.to_str().unwrap(),
+            ],
+            "is also the output of --csv",
+        ),
+    ] {
+        let mut all = vec!["track", s.as_str()];
+        all.extend(args);
+        let out = zd(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(words), "{err}");
+        assert!(
+            out.stdout.is_empty(),
+            "nothing ran: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&s).unwrap(), before);
+    // Through another spelling of the same file, too.
+    let dotted = format!(
+        "{}/./{}",
+        dir.display(),
+        std::path::Path::new(&s)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+    );
+    let out = zd(&["track", &s, "--csv", &dotted]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&s).unwrap(), before);
+}
+
+#[test]
+fn a_plot_of_runs_that_all_ended_in_an_error_is_no_file_and_exit_1() {
+    let dir = repo()
+        .join("target")
+        .join(format!("zd-edges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = repo().join("crates/zd-kinematics/robots/panda.urdf");
+    let file = dir.join("err.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "urdf = {:?}\nbase = \"panda_link0\"\ntip = \"panda_hand_tcp\"\ntask = \"pose\"\ntheta0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\ntau = 0.001\nduration = 1.0\nalgorithms = [\"NI\", \"ZD-III\"]\n[limits]\nvelocity = [0.001, 0.001, 0.001, 0.001, 0.001, 0.001, 0.001]\npolicy = \"error\"\n[path]\nkind = \"circle\"\nradius = 0.05\nperiod = 4.0\n",
+            urdf.display().to_string()
+        ),
+    )
+    .unwrap();
+    let png = dir.join("err.png");
+    let _ = std::fs::remove_file(&png);
+    let out = zd(&[
+        "track",
+        file.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no run finished; nothing to draw, no file written"),
+        "{err}"
+    );
+    assert!(!png.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("zd-part"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }

@@ -184,7 +184,7 @@ fn bad_limits_are_refused_by_their_key() {
         ),
         (
             ("velocity = \"urdf\"", "velocity = \"fast\""),
-            "limits.velocity: expected a list of numbers",
+            "limits.velocity: expected \"urdf\" or a list of 7 numbers, got \"fast\"",
         ),
     ] {
         let p = variant("bad.toml", |t| t.replace(edit.0, edit.1));

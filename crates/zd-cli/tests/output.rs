@@ -21,17 +21,28 @@ fn a_full_disk_is_one_line_and_exit_2_in_every_subcommand() {
     }
     for args in [
         &["formula", "list"][..],
-        &["kinematics", "--urdf", "crates/zd-kinematics/robots/panda.urdf", "--json"],
+        &[
+            "kinematics",
+            "--urdf",
+            "crates/zd-kinematics/robots/panda.urdf",
+            "--json",
+        ],
         &["stewart", "ik", "--pose", "0.05,0,1.05,0,0,0.1"],
         &["track", "scenarios/example1.toml"],
         &["track", "scenarios/example1.toml", "--json"],
     ] {
-        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
         let out = zd().args(args).stdout(full).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains("writing to stdout") && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            err.contains("writing to stdout") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
     }
 }
 
@@ -53,7 +64,14 @@ fn a_closed_pipe_ends_quietly() {
         // The reader goes away after 10 bytes, as `head -c 10` does.
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success() || out.status.code() == Some(1), "{args:?}: {:?} {err}", out.status);
-        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+        assert!(
+            out.status.success() || out.status.code() == Some(1),
+            "{args:?}: {:?} {err}",
+            out.status
+        );
+        assert!(
+            !err.contains("panicked") && !err.contains("Broken pipe"),
+            "{args:?}: {err}"
+        );
     }
 }

@@ -302,8 +302,13 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
     std::fs::remove_file(&p).unwrap();
     assert!(status.success());
     // A million steps would show a progress bar on a terminal; into a pipe
-    // nothing is drawn.
-    assert_eq!(errors.join().unwrap(), "", "stderr of a run into a pipe");
+    // nothing is drawn, and stderr only says which files were written.
+    let said = errors.join().unwrap();
+    assert!(
+        said.lines().all(|l| l.starts_with("wrote ")),
+        "stderr of a run into a pipe: {said}"
+    );
+    assert_eq!(said.lines().count(), 2, "{said}");
     assert!(peak_kb > 0, "no memory reading");
     assert!(peak_kb < 150 * 1024, "peak resident memory {peak_kb} kB");
     // Every instant is in the CSV (header + 10^6 + 1 rows); the SVG is decimated.
@@ -314,6 +319,79 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
     let svg_len = std::fs::metadata(&svg).unwrap().len();
     assert!(svg_len < 2_000_000, "SVG of {svg_len} bytes");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs `zd track` on `scenario` with stdout and stderr into pipes; its
+/// exit status, stderr, peak resident memory (kB) and wall time (s).
+fn watched(scenario: &str) -> (std::process::ExitStatus, String, u64, f64) {
+    let started = std::time::Instant::now();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args(["track", scenario])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = child.stderr.take().unwrap();
+    let errors = std::thread::spawn(move || {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut stderr, &mut text).unwrap();
+        text
+    });
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    let status = loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(line) = text.lines().find(|l| l.starts_with("VmHWM:")) {
+                let kb: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+                peak_kb = peak_kb.max(kb);
+            }
+        }
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    (
+        status,
+        errors.join().unwrap(),
+        peak_kb,
+        started.elapsed().as_secs_f64(),
+    )
+}
+
+#[test]
+fn memory_does_not_grow_with_the_run_and_a_long_run_into_a_pipe_says_how_far() {
+    // 10⁶ and 10⁷ updates: the per-update times are kept in a fixed
+    // histogram, so the peak is the same (the old per-update vector cost
+    // 80 MB more at 10⁷). A 10⁸-step run stays under 50 MB the same way.
+    let run = |steps: &str| {
+        let p = variant(&format!("mem{steps}.toml"), "aliased-circle.toml", |t| {
+            t.replace("period = 1e-6", "period = 10.0")
+                .replace("duration = 1.0", &format!("duration = {steps}"))
+        });
+        let out = watched(&p);
+        std::fs::remove_file(&p).unwrap();
+        out
+    };
+    let (s6, e6, m6, _) = run("1000.0");
+    let (s7, e7, m7, seconds) = run("10000.0");
+    assert!(s6.success() && s7.success(), "{e6} {e7}");
+    assert!(m6 > 0 && m7 > 0, "no memory reading");
+    assert!(
+        m7 < 50 * 1024,
+        "peak resident memory {m7} kB at 10^7 updates"
+    );
+    assert!(m7 < m6 + 8 * 1024, "{m6} kB at 10^6, {m7} kB at 10^7");
+    // Into a pipe: nothing for 10⁶ steps; a line every five seconds beyond.
+    assert_eq!(e6, "");
+    assert!(
+        e7.lines()
+            .all(|l| l.starts_with("zd track: ") && l.contains("% (")),
+        "{e7}"
+    );
+    if seconds > 6.0 {
+        assert!(!e7.is_empty(), "{seconds:.1} s without a progress line");
+    }
 }
 
 #[test]

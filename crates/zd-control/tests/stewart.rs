@@ -193,7 +193,11 @@ fn a_matrix_that_is_not_a_rotation_is_refused_at_every_entry() {
         position: example2::pose0().position,
         rotation: 2.0 * nalgebra::Matrix3::identity(),
     };
-    let config = example2::config("ZD-III".parse::<Algorithm>().unwrap(), Derivative::Known, 1e-3);
+    let config = example2::config(
+        "ZD-III".parse::<Algorithm>().unwrap(),
+        Derivative::Known,
+        1e-3,
+    );
     let e = StewartTracker::new(example2::geometry(), config, bad).unwrap_err();
     assert!(matches!(e, ControlError::NotARotation { .. }), "{e}");
     let mut t = StewartTracker::new(example2::geometry(), config, example2::pose0()).unwrap();

@@ -21,6 +21,60 @@ pub fn value_error(e: impl Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A keyword argument's number (`None`: `default`); a `TypeError` naming
+/// the argument for anything else.
+pub fn number(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
+    match obj {
+        None => Ok(default),
+        Some(o) if o.is_none() => Ok(default),
+        Some(o) => o.extract::<f64>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "{name}: expected a number, got {}",
+                type_name(o)
+            ))
+        }),
+    }
+}
+
+/// A keyword argument's whole number of at least 0 (`None`: `default`): a
+/// `ValueError` naming the argument for a negative one, a `TypeError` for
+/// anything but an integer.
+pub fn count(obj: Option<&Bound<'_, PyAny>>, name: &str, default: usize) -> PyResult<usize> {
+    let Some(o) = obj.filter(|o| !o.is_none()) else {
+        return Ok(default);
+    };
+    let v: i128 = o.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: expected a whole number, got {}",
+            type_name(o)
+        ))
+    })?;
+    usize::try_from(v).map_err(|_| {
+        value_error(format!(
+            "{name}: expected a whole number of at least 0, got {v}"
+        ))
+    })
+}
+
+/// A keyword argument's word (`None`: `default`): a `TypeError` naming the
+/// argument and the words it takes for anything but a string.
+pub fn word(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    default: &str,
+    words: &str,
+) -> PyResult<String> {
+    match obj {
+        None => Ok(default.to_string()),
+        Some(o) => o.extract::<String>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "{name}: expected one of {words}, got {}",
+                type_name(o)
+            ))
+        }),
+    }
+}
+
 /// A step's error: bad input is a `ValueError`, everything else (a limit
 /// under the `error` policy, a forward kinematics that did not converge, a
 /// singular solve) a [`TrackingError`].

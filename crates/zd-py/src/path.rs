@@ -21,5 +21,8 @@ pub fn start_ramp(t: f64, ramp: f64) -> PyResult<(f64, f64)> {
         ControlError::Path { reason } => value_error(reason),
         other => value_error(other),
     })?;
+    if !t.is_finite() {
+        return Err(value_error(format!("t: expected a finite time, got {t}")));
+    }
     Ok(warp.warp(t))
 }

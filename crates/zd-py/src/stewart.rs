@@ -6,12 +6,13 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use zd_cli::scenario::GeometrySpec;
-use zd_control::{Derivative, LimitPolicy, StewartConfig};
+use zd_control::{LimitPolicy, StewartConfig};
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::KinematicsError;
 
+use crate::convert::word;
 use crate::convert::{array1, array33, matrix3, read_vector, value_error, vector3, PoseArrays};
-use crate::tracker::{algorithm, model, parsed, with_limits, Loop};
+use crate::tracker::{algorithm, model, parsed, with_limits, Common, Loop, LIMIT_WORDS};
 use crate::TrackingError;
 
 /// A geometry: None (the paper's, docs/tracking.md), a TOML file with the
@@ -177,22 +178,22 @@ impl StewartTracker {
     /// `StewartPlatform` takes it) first. The first forward kinematics
     /// starts from `initial_pose` (a `(p, R)` pair; default home).
     #[new]
-    #[pyo3(signature = (platform = None, algorithm = None, tau = 1e-3, h = 0.1,
-        derivative = "unknown", leg_limits = "clamp", history = "measured",
-        servo_gain = None, latency = 0, estimate_window = None, initial_pose = None,
+    #[pyo3(signature = (platform = None, algorithm = None, tau = None, h = None,
+        derivative = None, leg_limits = None, history = None,
+        servo_gain = None, latency = None, estimate_window = None, initial_pose = None,
         limits = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         platform: Option<&Bound<'_, PyAny>>,
         algorithm: Option<&Bound<'_, PyAny>>,
-        tau: f64,
-        h: f64,
-        derivative: &str,
-        leg_limits: &str,
-        history: &str,
+        tau: Option<&Bound<'_, PyAny>>,
+        h: Option<&Bound<'_, PyAny>>,
+        derivative: Option<&Bound<'_, PyAny>>,
+        leg_limits: Option<&Bound<'_, PyAny>>,
+        history: Option<&Bound<'_, PyAny>>,
         servo_gain: Option<&Bound<'_, PyAny>>,
-        latency: usize,
-        estimate_window: Option<usize>,
+        latency: Option<&Bound<'_, PyAny>>,
+        estimate_window: Option<&Bound<'_, PyAny>>,
         initial_pose: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
         limits: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
@@ -206,13 +207,20 @@ impl StewartTracker {
         if let Some(a) = algorithm {
             config.algorithm = self::algorithm(a)?;
         }
-        let derivative: Derivative = parsed("derivative", derivative)?;
+        let common = Common::read(tau, h, derivative, history, latency, estimate_window)?;
+        let leg_limits = word(leg_limits, "leg_limits", "clamp", LIMIT_WORDS)?;
+        let derivative = common.derivative;
         let config = config
-            .with_tau(tau)
-            .with_h(h)
+            .with_tau(common.tau)
+            .with_h(common.h)
             .with_derivative(derivative)
-            .with_leg_limits(parsed::<LimitPolicy>("leg_limits", leg_limits)?)
-            .with_model(model(history, servo_gain, estimate_window, latency)?);
+            .with_leg_limits(parsed::<LimitPolicy>("leg_limits", &leg_limits)?)
+            .with_model(model(
+                &common.history,
+                servo_gain,
+                common.window,
+                common.latency,
+            )?);
         let initial = match initial_pose {
             Some((p, r)) => named_pose(&p, &r, ["initial_pose[0]", "initial_pose[1]"])?,
             None => PlatformPose::home(),

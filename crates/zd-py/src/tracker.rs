@@ -16,7 +16,9 @@ use zd_control::{
 use zd_kinematics::Task;
 
 use crate::chain::SerialChain;
-use crate::convert::{array1, matrix3, read_vector, step_error, value_error, vector3};
+use crate::convert::{
+    array1, count, matrix3, number, read_vector, step_error, value_error, vector3, word,
+};
 use crate::formula::Formula;
 
 /// An algorithm: `"NI"`, a catalogue name (`"ZD-III"`, `"lzlm-2018"`), a
@@ -127,6 +129,45 @@ pub fn with_limits<P: Plant>(
     match build(&spec).map_err(|e| value_error(format!("{e:#}")))? {
         Some(m) => tracker.with_motion_limits(&m).map_err(value_error),
         None => Ok(tracker),
+    }
+}
+
+/// The words a limit policy takes.
+pub const LIMIT_WORDS: &str = "ignore, clamp, error";
+
+/// The keyword arguments both trackers take, read with errors that name
+/// them.
+pub struct Common {
+    pub tau: f64,
+    pub h: f64,
+    pub derivative: Derivative,
+    pub history: String,
+    pub latency: usize,
+    pub window: Option<usize>,
+}
+
+impl Common {
+    pub fn read(
+        tau: Option<&Bound<'_, PyAny>>,
+        h: Option<&Bound<'_, PyAny>>,
+        derivative: Option<&Bound<'_, PyAny>>,
+        history: Option<&Bound<'_, PyAny>>,
+        latency: Option<&Bound<'_, PyAny>>,
+        window: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let derivative = word(derivative, "derivative", "unknown", "known, unknown")?;
+        let window = match window.filter(|w| !w.is_none()) {
+            None => None,
+            w => Some(count(w, "estimate_window", 0)?),
+        };
+        Ok(Self {
+            tau: number(tau, "tau", 1e-3)?,
+            h: number(h, "h", 0.1)?,
+            derivative: parsed("derivative", &derivative)?,
+            history: word(history, "history", "measured", "measured, commanded")?,
+            latency: count(latency, "latency", 0)?,
+            window,
+        })
     }
 }
 
@@ -377,9 +418,9 @@ impl SerialTracker {
     /// `manipulability` with `manipulability_gain` are its `[redundancy]`
     /// (docs/redundancy.md).
     #[new]
-    #[pyo3(signature = (chain, algorithm = None, task = "pose", tau = 1e-3, h = 0.1,
-        derivative = "unknown", joint_limits = "clamp", history = "measured",
-        servo_gain = None, latency = 0, estimate_window = None, underactuated = false,
+    #[pyo3(signature = (chain, algorithm = None, task = None, tau = None, h = None,
+        derivative = None, joint_limits = None, history = None,
+        servo_gain = None, latency = None, estimate_window = None, underactuated = false,
         limits = None, *, posture = None, posture_gain = None, limit_avoidance = false,
         limit_margin = None, limit_gain = None, manipulability = false,
         manipulability_gain = None))]
@@ -387,15 +428,15 @@ impl SerialTracker {
     fn new(
         chain: PyRef<'_, SerialChain>,
         algorithm: Option<&Bound<'_, PyAny>>,
-        task: &str,
-        tau: f64,
-        h: f64,
-        derivative: &str,
-        joint_limits: &str,
-        history: &str,
+        task: Option<&Bound<'_, PyAny>>,
+        tau: Option<&Bound<'_, PyAny>>,
+        h: Option<&Bound<'_, PyAny>>,
+        derivative: Option<&Bound<'_, PyAny>>,
+        joint_limits: Option<&Bound<'_, PyAny>>,
+        history: Option<&Bound<'_, PyAny>>,
         servo_gain: Option<&Bound<'_, PyAny>>,
-        latency: usize,
-        estimate_window: Option<usize>,
+        latency: Option<&Bound<'_, PyAny>>,
+        estimate_window: Option<&Bound<'_, PyAny>>,
         underactuated: bool,
         limits: Option<&Bound<'_, PyDict>>,
         posture: Option<&Bound<'_, PyAny>>,
@@ -420,14 +461,22 @@ impl SerialTracker {
             Some(a) => self::algorithm(a)?,
             None => TrackerConfig::default().algorithm,
         };
-        let derivative: Derivative = parsed("derivative", derivative)?;
-        let config = TrackerConfig::new(algorithm, parsed::<Task>("task", task)?, tau)
-            .with_h(h)
-            .with_derivative(derivative)
-            .with_joint_limits(parsed::<LimitPolicy>("joint_limits", joint_limits)?)
+        let common = Common::read(tau, h, derivative, history, latency, estimate_window)?;
+        let task = word(task, "task", "pose", "planar, position, pose")?;
+        let joint_limits = word(joint_limits, "joint_limits", "clamp", LIMIT_WORDS)?;
+        let config = TrackerConfig::new(algorithm, parsed::<Task>("task", &task)?, common.tau)
+            .with_h(common.h)
+            .with_derivative(common.derivative)
+            .with_joint_limits(parsed::<LimitPolicy>("joint_limits", &joint_limits)?)
             .with_underactuated(underactuated)
-            .with_model(model(history, servo_gain, estimate_window, latency)?)
+            .with_model(model(
+                &common.history,
+                servo_gain,
+                common.window,
+                common.latency,
+            )?)
             .with_redundancy(redundancy);
+        let derivative = common.derivative;
         let mut inner =
             zd_control::SerialTracker::new(chain.chain.clone(), config).map_err(value_error)?;
         if let Some(r) = &reference {

@@ -49,3 +49,48 @@ def test_a_velocity_the_tracker_would_ignore_is_refused():
         known.step(theta, p, velocity=[math.inf, 0.0, 0.0])
     assert known.step(theta, p, velocity=np.zeros(3)).shape == (7,)
     assert unknown.stats["steps"] == 0
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, words",
+    [
+        ({"latency": -1}, ValueError, "latency: expected a whole number of at least 0, got -1"),
+        ({"latency": 1.5}, TypeError, "latency: expected a whole number"),
+        ({"tau": "0.001"}, TypeError, "tau: expected a number, got str"),
+        ({"h": [0.1]}, TypeError, "h: expected a number, got list"),
+        ({"task": 3}, TypeError, "task: expected one of planar, position, pose, got int"),
+        ({"derivative": 3}, TypeError, "derivative: expected one of known, unknown"),
+        ({"joint_limits": 1}, TypeError, "joint_limits: expected one of ignore, clamp, error"),
+        ({"estimate_window": -5}, ValueError, "estimate_window: expected a whole number of at least 0"),
+    ],
+)
+def test_arguments_of_the_wrong_kind_are_named(kwargs, error, words):
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    with pytest.raises(error, match=words.replace("(", r"\(").replace(")", r"\)")):
+        zd.SerialTracker(chain, **kwargs)
+    stewart = {k: v for k, v in kwargs.items() if k not in ("task", "joint_limits")}
+    if stewart:
+        with pytest.raises(error, match=list(stewart)[0]):
+            zd.StewartTracker(**stewart)
+
+
+def test_none_is_the_default():
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    t = zd.SerialTracker(chain, task=None, tau=None, latency=None)
+    assert (t.tau, t.lead_steps) == (1e-3, 0)
+    assert t.step(np.array(THETA0), chain.forward_kinematics(np.array(THETA0))[0]).shape == (7,)
+
+
+def test_words_are_read_without_regard_to_case():
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    t = zd.SerialTracker(chain, task="Position", history="COMMANDED", servo_gain="Estimate",
+                         derivative="Unknown", limits={"velocity": "URDF"})
+    assert t.servo_gain is None  # not identified before a step
+    with pytest.raises(ValueError, match='limits.velocity: expected "urdf" or a list of 7 numbers'):
+        zd.SerialTracker(chain, limits={"velocity": "fast"})
+
+
+def test_a_start_ramp_at_a_time_that_is_not_one_is_refused():
+    with pytest.raises(ValueError, match="t: expected a finite time, got NaN"):
+        zd.start_ramp(math.nan, 0.5)
+    assert zd.start_ramp(0.25, 0.5)[0] > 0.0

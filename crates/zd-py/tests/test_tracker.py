@@ -120,7 +120,7 @@ def test_the_model_keywords_are_the_scenarios(tmp_path, panda):
     t = zd.SerialTracker(panda, history="commanded", servo_gain=0.2)
     assert t.servo_gain == 0.2
     t = zd.SerialTracker(panda, servo_gain="estimate", estimate_window=20)
-    assert t.servo_gain == 1.0
+    assert t.servo_gain is None  # not identified before any step
     assert zd.SerialTracker(panda, latency=2).lead_steps == 2
 
 

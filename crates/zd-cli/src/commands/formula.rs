@@ -137,7 +137,10 @@ fn list(json: bool) -> Result<()> {
     } else {
         outln!(
             "{:<14} {:<8} {:>8} {:>6}  reference",
-            "name", "tracker", "instants", "order"
+            "name",
+            "tracker",
+            "instants",
+            "order"
         );
         for e in &entries {
             outln!(

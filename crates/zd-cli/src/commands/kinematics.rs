@@ -135,11 +135,19 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
     }
     outln!(
         "robot {:?}: chain {} -> {}, {} actuated joints",
-        d.robot, d.base, d.tip, d.dof
+        d.robot,
+        d.base,
+        d.tip,
+        d.dof
     );
     outln!(
         "{:>3}  {:<24} {:<10} {:<26} {:<24} {:>8}",
-        "#", "joint", "type", "axis", "limits", "velocity"
+        "#",
+        "joint",
+        "type",
+        "axis",
+        "limits",
+        "velocity"
     );
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
     for (i, j) in d.joints.iter().enumerate() {
@@ -191,7 +199,9 @@ fn evaluate(chain: &SerialChain, q: &[f64], json: bool) -> Result<()> {
         let label = if i == 0 { "rotation" } else { "" };
         outln!(
             "{label:<9} [{:>10.6}, {:>10.6}, {:>10.6}]",
-            row[0], row[1], row[2]
+            row[0],
+            row[1],
+            row[2]
         );
     }
     outln!("jacobian (6 x {n}, base frame at the tip, linear rows first)");

@@ -27,6 +27,7 @@ pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
 pub mod bench;
 pub mod formula;
 pub mod kinematics;
+mod outputs;
 pub mod stewart;
 pub mod track;
 mod track_plot;

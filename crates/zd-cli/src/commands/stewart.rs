@@ -114,18 +114,23 @@ pub fn run(cmd: StewartCommand) -> Result<()> {
     outln!("legs      [{}] m", l.join(", "));
     outln!(
         "position  [{:.6}, {:.6}, {:.6}] m",
-        out.position[0], out.position[1], out.position[2]
+        out.position[0],
+        out.position[1],
+        out.position[2]
     );
     for (i, row) in out.rotation.iter().enumerate() {
         let label = if i == 0 { "rotation" } else { "" };
         outln!(
             "{label:<9} [{:>9.6}, {:>9.6}, {:>9.6}]",
-            row[0], row[1], row[2]
+            row[0],
+            row[1],
+            row[2]
         );
     }
     outln!(
         "iterations {} (residual {:.2e} m)",
-        out.iterations, out.residual
+        out.iterations,
+        out.residual
     );
     outln!(
         "conditioning: smallest singular value of the IK Jacobian {:.6}",

@@ -2,13 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use clap::Args;
 use zd_control::run::{Trace, TraceRow};
 use zd_control::{RunSummary, Tolerance, Verdict};
 use zd_kinematics::Task;
 
-use super::track_plot;
+use super::{outputs, track_plot};
 use zd_cli::report::track::{limits_shown, report_json, run_one, run_options, Run};
 use zd_cli::scenario::{shown, Scenario};
 
@@ -59,6 +59,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
         .transpose()?;
     let mut scenario = Scenario::load(&args.scenario)?;
     let drawn = track_plot::chosen(&scenario, choice.as_ref())?;
+    let outputs: Vec<(&str, &Path)> = [("--csv", &args.csv), ("--plot", &args.plot)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    outputs::check_distinct(&scenario.input_files(), &outputs)?;
     // Open the output files first: a missing or read-only folder fails now,
     // not after the runs.
     let mut csv = args
@@ -66,14 +71,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
         .as_deref()
         .map(|p| CsvSink::create(p, &scenario))
         .transpose()?;
-    let plot_file = args
+    let plot = args
         .plot
         .as_deref()
-        .map(|p| {
-            std::fs::File::create(p).with_context(|| format!("--plot: cannot create {}", shown(p)))
-        })
-        .transpose()?;
-    let plot_tau = plot_file.is_some().then_some(drawn.1);
+        .map(|p| outputs::Staged::create("--plot", p))
+        .transpose()?
+        .map(|(staged, _)| staged);
+    let plot_tau = plot.is_some().then_some(drawn.1);
     let runs = run_all(&mut scenario, csv.as_mut(), plot_tau);
     // The results first, so that a failed write never loses them.
     if args.json {
@@ -81,12 +85,15 @@ pub fn run(args: TrackArgs) -> Result<()> {
     } else {
         print_table(&scenario, &runs, scenario.tolerance())?;
     }
-    if let Some(c) = csv {
+    if let (Some(c), Some(path)) = (csv, &args.csv) {
         c.finish()?;
+        eprintln!("wrote {}", shown(path));
     }
-    if let (Some(file), Some(path)) = (plot_file, &args.plot) {
-        drop(file);
-        write_plot(&scenario, &runs, &drawn, path)?;
+    if let (Some(staged), Some(path)) = (plot, &args.plot) {
+        if write_plot(&scenario, &runs, &drawn, staged.path())? {
+            staged.commit()?;
+            eprintln!("wrote {}", shown(path));
+        }
     }
     if runs.iter().any(|r| r.verdict() == Verdict::Failed) {
         return Err(RunsFailed.into());
@@ -108,7 +115,7 @@ fn run_all(
         .iter()
         .map(|p| (options.duration / p.tau).round() as u64 + 1)
         .sum();
-    let bar = progress_bar(total);
+    let mut bar = Progress::new(total);
     for prepared in prepared_runs {
         let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
         bar.set_message(format!("{name} at tau = {tau} s"));
@@ -138,21 +145,100 @@ fn run_all(
 /// Steps between two updates of the progress bar.
 const PROGRESS_STRIDE: usize = 4096;
 
-/// A progress bar over `total` steps on stderr, for runs of more than
-/// about a second (half a million steps) on a terminal; hidden otherwise.
-fn progress_bar(total: u64) -> indicatif::ProgressBar {
-    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    if !terminal || total < 500_000 {
-        return ProgressBar::hidden();
+/// Progress on stderr over `total` steps: a bar on a terminal for runs of
+/// more than about a second (half a million steps); into a pipe or a log,
+/// for runs of more than a million steps, a line every five seconds;
+/// nothing otherwise.
+enum Progress {
+    Bar(indicatif::ProgressBar),
+    Lines(LineProgress),
+}
+
+/// The lines of [`Progress`] into a pipe.
+struct LineProgress {
+    total: u64,
+    position: u64,
+    message: String,
+    started: std::time::Instant,
+    last: std::time::Instant,
+}
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+        let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+        if !terminal {
+            let now = std::time::Instant::now();
+            return Progress::Lines(LineProgress {
+                total: if total > 1_000_000 { total } else { 0 },
+                position: 0,
+                message: String::new(),
+                started: now,
+                last: now,
+            });
+        }
+        if total < 500_000 {
+            return Progress::Bar(ProgressBar::hidden());
+        }
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "zd track [{bar:30}] {percent}% {msg} ({elapsed}, about {eta} left)",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        Progress::Bar(bar)
     }
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template(
-        "zd track [{bar:30}] {percent}% {msg} ({elapsed}, about {eta} left)",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
+
+    fn set_message(&mut self, message: String) {
+        match self {
+            Progress::Bar(b) => b.set_message(message),
+            Progress::Lines(l) => l.message = message,
+        }
     }
-    bar
+
+    fn position(&self) -> u64 {
+        match self {
+            Progress::Bar(b) => b.position(),
+            Progress::Lines(l) => l.position,
+        }
+    }
+
+    fn set_position(&mut self, position: u64) {
+        match self {
+            Progress::Bar(b) => b.set_position(position),
+            Progress::Lines(l) => l.set_position(position),
+        }
+    }
+
+    fn finish_and_clear(&self) {
+        if let Progress::Bar(b) = self {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl LineProgress {
+    /// A line when five seconds have passed since the last (runs of more
+    /// than a million steps only).
+    fn set_position(&mut self, position: u64) {
+        self.position = position;
+        if self.total == 0 || self.last.elapsed() < std::time::Duration::from_secs(5) {
+            return;
+        }
+        self.last = std::time::Instant::now();
+        let done = position as f64 / self.total as f64;
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let left = if done > 0.0 {
+            elapsed * (1.0 - done) / done
+        } else {
+            0.0
+        };
+        eprintln!(
+            "zd track: {:.0}% ({}), {elapsed:.0} s, about {left:.0} s left",
+            100.0 * done,
+            self.message
+        );
+    }
 }
 
 fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
@@ -163,25 +249,39 @@ fn print_json(scenario: &Scenario, runs: &[Run]) -> Result<()> {
     Ok(())
 }
 
-fn write_plot(scenario: &Scenario, runs: &[Run], drawn: &(String, f64), path: &Path) -> Result<()> {
+/// Draws the chosen run into `path` (or, when it ended in an error, the
+/// first that finished at its τ, or at all, saying so on stderr); false
+/// when no run finished, so that there is nothing to draw and no file.
+fn write_plot(
+    scenario: &Scenario,
+    runs: &[Run],
+    drawn: &(String, f64),
+    path: &Path,
+) -> Result<bool> {
     let finished: Vec<RunSummary> = runs
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok())
         .filter(|r| r.trace.is_some())
         .cloned()
         .collect();
-    let Some(run) = finished
+    let chosen = finished
         .iter()
         .find(|r| r.algorithm == drawn.0 && r.tau == drawn.1)
-    else {
-        bail!(
-            "--plot: the run {}@{} ended in an error; nothing to draw",
-            drawn.0,
-            drawn.1
-        );
+        .or_else(|| finished.iter().find(|r| r.tau == drawn.1))
+        .or_else(|| finished.first());
+    let Some(run) = chosen else {
+        eprintln!("--plot: no run finished; nothing to draw, no file written");
+        return Ok(false);
     };
+    if run.algorithm != drawn.0 || run.tau != drawn.1 {
+        eprintln!(
+            "--plot: the run {}@{} ended in an error; drawing {}@{} instead",
+            drawn.0, drawn.1, run.algorithm, run.tau
+        );
+    }
     let figure = track_plot::figure(scenario, &finished, run)?;
-    zd_plot::write(&figure, path).map_err(|e| anyhow::anyhow!("--plot: {e}"))
+    zd_plot::write(&figure, path).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
+    Ok(true)
 }
 
 /// The lines above the table: the scenario, tolerance, plant and limits.
@@ -236,7 +336,8 @@ fn print_inputs(scenario: &Scenario, runs: &[Run]) -> Result<()> {
             .min_by(|a, b| a.1.total_cmp(b.1));
         out!(
             "{} at tau = {} s: cycle drift {drift:.3e}",
-            run.algorithm, run.tau
+            run.algorithm,
+            run.tau
         );
         match closest {
             Some((i, d)) => outln!(", closest to a limit {d:.3e} ({})", names[i]),
@@ -251,14 +352,23 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Resul
     print_preamble(scenario, tolerance, ori)?;
     out!(
         "{:<10} {:>9} {:>9} {:>12} {:>12}",
-        "algorithm", "tau (ms)", "verdict", "MSSTE (m)", "max err (m)"
+        "algorithm",
+        "tau (ms)",
+        "verdict",
+        "MSSTE (m)",
+        "max err (m)"
     );
     if ori {
         out!(" {:>12}", "MSSTE (rad)");
     }
     outln!(
         " {:>11} {:>10} {:>10} {:>7} {:>7} {:>10}",
-        "ACTPU (us)", "median", "p99", "clamps", "damped", "min sigma"
+        "ACTPU (us)",
+        "median",
+        "p99",
+        "clamps",
+        "damped",
+        "min sigma"
     );
     for run in runs {
         out!(
@@ -305,7 +415,11 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Resul
                 let gain = servo_gain.map_or("not identified".to_string(), |kp| {
                     format!("estimated {kp:.6}")
                 });
-                outln!("{} at tau = {} s: servo gain {gain}", run.algorithm, run.tau);
+                outln!(
+                    "{} at tau = {} s: servo gain {gain}",
+                    run.algorithm,
+                    run.tau
+                );
             }
         }
     }
@@ -358,6 +472,7 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
 /// the command each input was sent (`command_<name>`, empty on the last row).
 struct CsvSink {
     path: PathBuf,
+    staged: outputs::Staged,
     out: csv::Writer<std::fs::File>,
     pose: bool,
     /// How many inputs (and command columns).
@@ -369,8 +484,7 @@ struct CsvSink {
 
 impl CsvSink {
     fn create(path: &Path, scenario: &Scenario) -> Result<Self> {
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("--csv: cannot create {}", shown(path)))?;
+        let (staged, file) = outputs::Staged::create("--csv", path)?;
         let pose = scenario.task() == Task::Pose;
         let mut header: Vec<String> = ["algorithm", "tau", "t"].map(String::from).to_vec();
         header.extend(scenario.input_names());
@@ -398,6 +512,7 @@ impl CsvSink {
         );
         Ok(Self {
             inputs: scenario.input_names().len(),
+            staged,
             path: path.to_path_buf(),
             out: csv::Writer::from_writer(file),
             pose,
@@ -476,7 +591,8 @@ impl CsvSink {
     fn finish(mut self) -> Result<()> {
         let flushed = self.out.flush().map_err(csv::Error::from);
         let Err(e) = self.error.take().map_or(flushed, Err) else {
-            return Ok(());
+            drop(self.out);
+            return self.staged.commit();
         };
         let context = format!("--csv: writing {}", shown(&self.path));
         // A write error stays an io::Error, so that a closed pipe ends quietly.

@@ -150,9 +150,9 @@ pub fn run_one(
     )
     .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
     let coefficients = match &prepared.algorithm {
-        zd_control::Algorithm::Zd(f) if f.name() == prepared.algorithm.name() => Some(
-            f.coefficients().iter().map(|c| c.to_string()).collect(),
-        ),
+        zd_control::Algorithm::Zd(f) if f.name() == prepared.algorithm.name() => {
+            Some(f.coefficients().iter().map(|c| c.to_string()).collect())
+        }
         _ => None,
     };
     Run {

@@ -43,9 +43,9 @@ impl Scenario {
         let stewart = matches!(start.robot, Robot::Stewart { .. });
         let motion = motion_limits(&s, &start.robot)?;
         let start_ramp = s.limits.as_ref().and_then(|l| l.start_ramp).unwrap_or(0.0);
-        if start_ramp.is_finite() && start_ramp >= 0.5 * s.duration {
+        if start_ramp.is_finite() && start_ramp > 0.5 * s.duration {
             bail!(
-                "limits.start_ramp = {} s: the ramp must end before the steady-state window, the second half of the {} s run (start_ramp < {} s)",
+                "limits.start_ramp = {} s: the ramp must end by the steady-state window, the second half of the {} s run (start_ramp <= {} s)",
                 shown_number(start_ramp),
                 shown_number(s.duration),
                 shown_number(0.5 * s.duration)
@@ -108,6 +108,12 @@ impl Scenario {
             redundancy,
             posture,
             file: PathBuf::new(),
+            read: s
+                .urdf
+                .iter()
+                .chain(s.path.file.iter())
+                .map(|f| dir.join(f))
+                .collect(),
             prepared: Vec::new(),
         };
         scenario.prepared = scenario.prepare(&s.algorithms)?;

@@ -123,6 +123,8 @@ pub struct Scenario {
     pub posture: Option<Vec<f64>>,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
+    /// The other files it read (URDF, waypoints).
+    pub(crate) read: Vec<PathBuf>,
     /// Every run's tracker, built once when the file was read.
     prepared: Vec<PreparedRun>,
 }
@@ -251,6 +253,14 @@ impl Scenario {
                 self.h
             ),
         }
+    }
+
+    /// Every file the scenario was read from: itself, its URDF, its
+    /// waypoints (what no output may overwrite).
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        std::iter::once(self.file.clone())
+            .chain(self.read.iter().cloned())
+            .collect()
     }
 
     /// The task the trackers control.

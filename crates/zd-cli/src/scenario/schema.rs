@@ -243,7 +243,7 @@ impl ModelSpec {
             None => {}
             Some(toml::Value::Float(kp)) => m = m.with_servo_gain(*kp),
             Some(toml::Value::Integer(kp)) => m = m.with_servo_gain(*kp as f64),
-            Some(toml::Value::String(s)) if s == "estimate" => {
+            Some(toml::Value::String(s)) if s.eq_ignore_ascii_case("estimate") => {
                 let mut e = ServoEstimate::default();
                 if let Some(w) = self.estimate_window {
                     e.window = w;
@@ -332,7 +332,7 @@ impl LimitsSpec {
         m.position_margin = self.position_margin.unwrap_or(0.0);
         match &self.velocity {
             None => {}
-            Some(toml::Value::String(s)) if s == "urdf" => {
+            Some(toml::Value::String(s)) if s.eq_ignore_ascii_case("urdf") => {
                 let (limits, names) = urdf.ok_or_else(|| {
                     anyhow!("limits.velocity = \"urdf\": only for a robot loaded from a URDF")
                 })?;
@@ -345,7 +345,12 @@ impl LimitsSpec {
                     })?;
                 }
             }
-            Some(v) => m.velocity = per_input("limits.velocity", v.clone().try_into().ok(), n)?,
+            Some(v @ toml::Value::Array(_)) => {
+                m.velocity = per_input("limits.velocity", v.clone().try_into().ok(), n)?
+            }
+            Some(other) => {
+                bail!("limits.velocity: expected \"urdf\" or a list of {n} numbers, got {other}")
+            }
         }
         if let Some(a) = &self.acceleration {
             m.acceleration = per_input("limits.acceleration", Some(a.clone()), n)?;

@@ -9,7 +9,7 @@ mod verdict;
 mod wall_clock;
 
 pub use plant_model::{PlantModel, Servo, MAX_LATENCY};
-pub use timing::Timing;
+pub use timing::{Timing, TimingSketch};
 pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
 
@@ -385,7 +385,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     let mut measured = theta0.to_vec();
     let mut next = vec![0.0; n];
     let mut peaks = CommandPeaks::new(theta0, tau);
-    let mut durations = Vec::with_capacity(steps);
+    let mut durations = timing::TimingSketch::new();
     // The sampled extent is only needed for a default tolerance of a sizeless path.
     let mut acc = Accumulator::new(steps, options.tolerance.is_none() && path.size().is_none());
     let mut inputs = InputWatch::new(tracker.input_limits(), path.period(), tau, steps, n);
@@ -484,7 +484,7 @@ fn summarize<T: Tracker + ?Sized>(
     acc: Accumulator,
     tolerance: Tolerance,
     steps: usize,
-    mut durations: Vec<u64>,
+    durations: timing::TimingSketch,
     final_theta: Vec<f64>,
 ) -> RunSummary {
     let stats = tracker.stats();
@@ -508,7 +508,7 @@ fn summarize<T: Tracker + ?Sized>(
         msste: acc.msste,
         msste_orientation: acc.msste_orientation,
         max_error: acc.max_error,
-        timing: Timing::from_nanos(&mut durations),
+        timing: durations.timing(),
         clamps: stats.clamps,
         damped_steps: stats.damped_steps,
         min_sigma: stats.min_sigma,

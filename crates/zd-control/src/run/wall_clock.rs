@@ -44,8 +44,8 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
     let period = Duration::from_secs_f64(tau);
     let mut theta = theta0.to_vec();
     let mut next = vec![0.0; n];
-    let mut compute = Vec::with_capacity(steps);
-    let mut jitter = Vec::with_capacity(steps);
+    let mut compute = super::TimingSketch::new();
+    let mut jitter = super::TimingSketch::new();
     let mut misses = 0;
     let mut max_error = 0.0f64;
     let t0 = Instant::now();
@@ -82,8 +82,8 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
     Ok(WallClockSummary {
         steps,
         deadline_misses: misses,
-        jitter: Timing::from_nanos(&mut jitter),
-        compute: Timing::from_nanos(&mut compute),
+        jitter: jitter.timing(),
+        compute: compute.timing(),
         max_error,
     })
 }

@@ -12,8 +12,8 @@ mod stats;
 mod stewart;
 
 pub use algorithm::Algorithm;
-pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use bounds::BrokenBound;
+pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use stats::{StepInfo, TrackerStats};
 
 pub use orientation::rotation_log;

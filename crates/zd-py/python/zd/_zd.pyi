@@ -62,7 +62,9 @@ class SerialChain:
         """The (6, n) geometric Jacobian, linear rows first."""
 
 class SerialTracker:
-    """A look-ahead tracker of a serial chain: step(theta_k, desired at t_k) -> theta_{k+1}."""
+    """A look-ahead tracker of a serial chain: step(theta_k, desired at t_k) -> theta_{k+1}.
+
+    A setting given as None takes its default."""
 
     def __init__(
         self,
