@@ -48,7 +48,10 @@ pub fn main(opts: &Options) -> Result<bool> {
         zd_plot::Format::from_path(p).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
     }
     let progress = Progress::new(runs(opts.quick), !opts.quick);
-    let report = run(opts.quick, &|what| progress.tick(what))?;
+    let report = run(opts.quick, &|what| {
+        progress.tick(what);
+        false
+    })?;
     print!("{}", report.text());
     if let Some(path) = &opts.plot {
         zd_plot::write(&figure(&report), path).map_err(|e| anyhow::anyhow!("--plot: {e}"))?;

@@ -370,7 +370,9 @@ fn series_section(
             .with_context(|| format!("{label}, {name}, tau = {tau}"))?;
             msste.push(r.msste);
             actpu.push(r.timing.mean_ns);
-            progress(&format!("{label} {name} tau={}ms", trim_float(tau * 1e3)));
+            if progress(&format!("{label} {name} tau={}ms", trim_float(tau * 1e3))) {
+                anyhow::bail!("interrupted");
+            }
         }
         let expected = algorithm.expected_order() as f64;
         let mut s = Series::new(name, expected, &taus, msste, 0.01);
@@ -454,7 +456,9 @@ fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section>
             let r = example1::run_on(algorithm, Derivative::Known, tau, model, plant)
                 .with_context(|| format!("example1 through a servo, {name}, tau = {tau}"))?;
             msste.push(r.msste);
-            progress(&format!("servo {name} tau={}ms", trim_float(tau * 1e3)));
+            if progress(&format!("servo {name} tau={}ms", trim_float(tau * 1e3))) {
+                anyhow::bail!("interrupted");
+            }
         }
         // Told nothing, the lag is a sizeable part of the clover above
         // 1 ms (0.3 m for ZD-I at 10 ms), beyond the linear lag law.
@@ -606,8 +610,9 @@ pub fn runs(quick: bool) -> usize {
     example_runs + servo_runs
 }
 
-/// Called after each tracking run with what it ran.
-pub type Tick<'a> = &'a dyn Fn(&str);
+/// Called after each tracking run with what it ran; `true` stops the
+/// checks there (a user's interrupt), and [`run`] returns an error.
+pub type Tick<'a> = &'a dyn Fn(&str) -> bool;
 
 /// Runs every check, on the coarser grid of the test suite when `quick`.
 ///
@@ -641,7 +646,11 @@ mod tests {
     #[test]
     fn quick_verify_order_passes() {
         let ticks = std::cell::Cell::new(0);
-        let report = run(true, &|_| ticks.set(ticks.get() + 1)).unwrap();
+        let report = run(true, &|_| {
+            ticks.set(ticks.get() + 1);
+            false
+        })
+        .unwrap();
         assert!(report.passes(), "{}", report.text());
         assert_eq!(ticks.get(), runs(true), "runs() counts what run() reports");
         let j = report.to_json();

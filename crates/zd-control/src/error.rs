@@ -97,6 +97,14 @@ pub enum ControlError {
         /// Time.
         time: f64,
     },
+    /// A run its observer stopped (a user's interrupt, say).
+    #[error("run stopped at step {step} (t = {time:.6} s)")]
+    Interrupted {
+        /// Step index.
+        step: usize,
+        /// Time.
+        time: f64,
+    },
     /// An update inside a run failed: the error, with the step it happened at.
     // Not `source`: the message already holds the inner error, and a source
     // would print it twice in a chain of causes.

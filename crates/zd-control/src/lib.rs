@@ -21,8 +21,8 @@ pub use zd_kinematics::{ChainSpec, SerialChain, Task};
 /// that the versions always match.
 pub use nalgebra;
 pub use run::{
-    run_closed_loop, run_closed_loop_observed, run_wall_clock, RunOptions, RunSummary, Tolerance,
-    Verdict,
+    run_closed_loop, run_closed_loop_controlled, run_closed_loop_observed, run_wall_clock,
+    RunOptions, RunSummary, Tolerance, Verdict,
 };
 pub use tracker::{
     Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy, MapInfo, Measured,

@@ -17,18 +17,30 @@ use crate::TrackingError;
 #[pyfunction]
 #[pyo3(signature = (scenario, check = true))]
 pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'_, PyAny>> {
-    let (doc, failed) = py
-        .detach(|| {
-            zd_cli::report::track::track(&scenario).map(|(s, runs)| {
-                let failed: Vec<String> = runs
-                    .iter()
-                    .filter(|r| r.verdict() == Verdict::Failed)
-                    .map(|r| format!("{}@{}", r.algorithm, r.tau))
-                    .collect();
-                (report_json(&s, &runs), failed)
-            })
+    // Signals (Ctrl-C) are checked every few thousand steps, with the GIL
+    // taken back for the check; the first error raised stops the run.
+    let mut interrupt: Option<PyErr> = None;
+    let mut stop = || match Python::attach(|py| py.check_signals()) {
+        Ok(()) => false,
+        Err(e) => {
+            interrupt = Some(e);
+            true
+        }
+    };
+    let result = py.detach(|| {
+        zd_cli::report::track::track_until(&scenario, &mut stop).map(|(s, runs)| {
+            let failed: Vec<String> = runs
+                .iter()
+                .filter(|r| r.verdict() == Verdict::Failed)
+                .map(|r| format!("{}@{}", r.algorithm, r.tau))
+                .collect();
+            (report_json(&s, &runs), failed)
         })
-        .map_err(|e| value_error(format!("{e:#}")))?;
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    let (doc, failed) = result.map_err(|e| value_error(format!("{e:#}")))?;
     let dict = json_to_python(py, &doc)?;
     if check && !failed.is_empty() {
         let err = TrackingError::new_err(format!("a run did not track: {}", failed.join(", ")));
@@ -44,8 +56,21 @@ pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'
 #[pyfunction]
 #[pyo3(signature = (quick = false))]
 pub fn verify_order(py: Python<'_>, quick: bool) -> PyResult<Bound<'_, PyAny>> {
-    let doc = py
-        .detach(|| zd_cli::verify_order::run(quick, &|_| {}).map(|r| r.to_json()))
-        .map_err(|e| TrackingError::new_err(format!("{e:#}")))?;
+    // Signals (Ctrl-C) are checked after every run of the checks.
+    let interrupt = std::sync::Mutex::new(None);
+    let stop = |_: &str| match Python::attach(|py| py.check_signals()) {
+        Ok(()) => false,
+        Err(e) => {
+            if let Ok(mut slot) = interrupt.lock() {
+                *slot = Some(e);
+            }
+            true
+        }
+    };
+    let result = py.detach(|| zd_cli::verify_order::run(quick, &stop).map(|r| r.to_json()));
+    if let Some(e) = interrupt.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let doc = result.map_err(|e| TrackingError::new_err(format!("{e:#}")))?;
     json_to_python(py, &doc)
 }

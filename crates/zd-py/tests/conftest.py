@@ -12,6 +12,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[3]
 PANDA = REPO / "crates" / "zd-kinematics" / "robots" / "panda.urdf"
+ROBOTS = REPO / "crates" / "zd-kinematics" / "robots"
 PLANAR = REPO / "crates" / "zd-kinematics" / "robots" / "planar5.urdf"
 SCENARIOS = REPO / "scenarios"
 

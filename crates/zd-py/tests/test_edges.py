@@ -94,3 +94,43 @@ def test_a_start_ramp_at_a_time_that_is_not_one_is_refused():
     with pytest.raises(ValueError, match="t: expected a finite time, got NaN"):
         zd.start_ramp(math.nan, 0.5)
     assert zd.start_ramp(0.25, 0.5)[0] > 0.0
+
+
+def test_ctrl_c_stops_a_long_run_promptly(tmp_path):
+    # 10^7 steps of the planar arm: a Ctrl-C after a second ends it with
+    # KeyboardInterrupt within a second, not at the end of the run.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import ROBOTS
+
+    scenario = tmp_path / "long.toml"
+    scenario.write_text(
+        f"""urdf = "{ROBOTS}/planar5.urdf"
+task = "planar"
+theta0 = [0.5, 0.5, 0.5, 0.5, 0.5]
+tau = 0.001
+duration = 10000.0
+algorithms = ["NI"]
+[path]
+kind = "circle"
+radius = 0.1
+period = 10.0
+"""
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", f"import zd; zd.track({str(scenario)!r})"],
+        stderr=subprocess.PIPE,
+    )
+    time.sleep(1.5)
+    if child.poll() is not None:
+        pytest.fail("the run ended before it could be interrupted")
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60)
+    took = time.monotonic() - sent
+    assert child.returncode != 0
+    assert b"KeyboardInterrupt" in err, err
+    assert took < 2.0, f"stopped {took:.2f} s after the interrupt"

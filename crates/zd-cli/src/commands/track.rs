@@ -131,6 +131,7 @@ fn run_all(
             if row.step % PROGRESS_STRIDE == 0 {
                 bar.set_position(start + row.step as u64);
             }
+            std::ops::ControlFlow::Continue(())
         });
         if let (Some(d), Ok(r)) = (keep, &mut run.outcome) {
             r.trace = Some(d.trace);

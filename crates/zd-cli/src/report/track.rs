@@ -6,8 +6,10 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 use serde_json::{json, Value};
+use std::ops::ControlFlow;
 use zd_control::run::TraceRow;
-use zd_control::{run_closed_loop_observed, RunOptions, RunSummary, Verdict};
+
+use zd_control::{run_closed_loop_controlled, RunOptions, RunSummary, Verdict};
 
 use crate::scenario::{shown, PreparedRun, Scenario};
 
@@ -139,9 +141,9 @@ pub fn run_one(
     scenario: &Scenario,
     mut prepared: PreparedRun,
     options: RunOptions,
-    observe: &mut dyn FnMut(&TraceRow<'_>),
+    observe: &mut dyn FnMut(&TraceRow<'_>) -> ControlFlow<()>,
 ) -> Run {
-    let outcome = run_closed_loop_observed(
+    let outcome = run_closed_loop_controlled(
         prepared.tracker.as_mut(),
         &*scenario.path,
         &prepared.x0,
@@ -169,13 +171,32 @@ pub fn run_one(
 /// # Errors
 /// A scenario that cannot be read, as a one-line message naming the field.
 pub fn track(path: &Path) -> Result<(Scenario, Vec<Run>)> {
+    track_until(path, &mut || false)
+}
+
+/// [`track`], asking `stop` every few thousand steps whether to stop (a
+/// user's interrupt): then it ends at once with an error.
+///
+/// # Errors
+/// As [`track`], and "interrupted" when `stop` said so.
+pub fn track_until(path: &Path, stop: &mut dyn FnMut() -> bool) -> Result<(Scenario, Vec<Run>)> {
     let mut scenario = Scenario::load(path)?;
     let options = run_options(&scenario);
-    let runs = scenario
-        .take_runs()
-        .into_iter()
-        .map(|p| run_one(&scenario, p, options, &mut |_| {}))
-        .collect();
+    let mut runs = Vec::new();
+    for p in scenario.take_runs() {
+        let mut stopped = false;
+        let run = run_one(&scenario, p, options, &mut |row| {
+            if row.step % 4096 == 0 && stop() {
+                stopped = true;
+                return ControlFlow::Break(());
+            }
+            ControlFlow::Continue(())
+        });
+        if stopped {
+            anyhow::bail!("interrupted");
+        }
+        runs.push(run);
+    }
     Ok((scenario, runs))
 }
 

@@ -14,6 +14,7 @@ pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
 
 use std::fmt;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use nalgebra::Vector3;
@@ -370,6 +371,25 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
     options: RunOptions,
     observe: &mut dyn FnMut(&TraceRow<'_>),
 ) -> Result<RunSummary> {
+    run_closed_loop_controlled(tracker, path, theta0, options, &mut |row| {
+        observe(row);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`run_closed_loop_observed`] with an observer that may stop the run: a
+/// [`ControlFlow::Break`] ends it with [`ControlError::Interrupted`] (to
+/// stop promptly on a user's interrupt).
+///
+/// # Errors
+/// As [`run_closed_loop`], and [`ControlError::Interrupted`].
+pub fn run_closed_loop_controlled<T: Tracker + ?Sized>(
+    tracker: &mut T,
+    path: &dyn DesiredPath,
+    theta0: &[f64],
+    options: RunOptions,
+    observe: &mut dyn FnMut(&TraceRow<'_>) -> ControlFlow<()>,
+) -> Result<RunSummary> {
     let tau = tracker.tau();
     let steps = checked_steps(options.duration, tau)?;
     if let Some(t) = options.tolerance {
@@ -421,7 +441,7 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
         };
         acc.error(k, row.0, row.1, &desired.position);
         inputs.observe(k, plant.truth());
-        observe(&TraceRow {
+        let flow = observe(&TraceRow {
             step: k,
             time: t,
             input: plant.truth(),
@@ -435,6 +455,9 @@ pub fn run_closed_loop_observed<T: Tracker + ?Sized>(
             bounded: row.5,
             command: (k < steps).then_some(&next[..]),
         });
+        if flow.is_break() {
+            return Err(ControlError::Interrupted { step: k, time: t });
+        }
         if k < steps {
             plant.command(&next);
             peaks.push(&next);
