@@ -196,3 +196,74 @@ fn a_plot_of_runs_that_all_ended_in_an_error_is_no_file_and_exit_1() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+#[test]
+fn values_that_cannot_work_are_refused_when_read() {
+    for (extra, words) in [
+        (
+            "[plant]\nquantization = 5e-324",
+            "plant.quantization: 5e-324 rad or m per count is below 1e-15",
+        ),
+        (
+            "[plant]\nservo_time_constant = 1e300",
+            "plant.servo_time_constant = 1e300 s: at tau = 0.01 s the servo closes under 1e-9",
+        ),
+        (
+            "[plant]\nservo_gain = 1e-300",
+            "plant.servo_gain: 1e-300 per step is below 1e-9",
+        ),
+        (
+            "[plant]\nlatency = 2000",
+            "plant.latency = 2000 steps: not shorter than the run at tau = 0.01 s (2000 steps)",
+        ),
+    ] {
+        let err = refused(&scenario("plant.toml", r#"["ZD-III"]"#, extra));
+        assert!(err.contains(words), "{extra}: {err}");
+    }
+}
+
+#[test]
+fn messages_name_the_users_words() {
+    let out = zd(&["formula", "analyze", "--name", "ZD-III", "--h", "nan"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--h: the gain h must be finite and positive, got NaN"),
+        "{err}"
+    );
+    let thirty = vec!["1/30"; 30].join(",");
+    let out = zd(&["formula", "analyze", "--coeffs", &thirty]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("at most 12 instants (coefficients), got 30"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_path_of_huge_coordinates_gets_a_tolerance_of_its_size() {
+    let dir = repo()
+        .join("target")
+        .join(format!("zd-edges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("huge.csv"),
+        "t,x,y\n0,0,0\n10,1e200,1e200\n20,0,0\n",
+    )
+    .unwrap();
+    let s = scenario("huge.toml", r#"["NI"]"#, "");
+    let text = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace(
+            "kind = \"clover\"\nradius = 0.5\nperiod = 10.0",
+            "kind = \"waypoints\"\nfile = \"huge.csv\"",
+        )
+        .replace("derivative = \"known\"", "derivative = \"unknown\"");
+    std::fs::write(&s, text).unwrap();
+    let out = zd(&["track", &s]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("tolerance 1.414e198 m"),
+        "{text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -42,6 +42,17 @@ const FRAGMENTS: &[&str] = &[
     "urdf = \"missing.urdf\"",
     "ü",
     "\u{0}",
+    // Inputs a hostile sweep found handled badly once (docs/reliability.md).
+    "algorithms = [\"NI\", \"NI\"]",
+    "algorithms = [\"ZD-III\", \"lzlm-2018\", \"3/2,-2,1/2\", \"2,-3,1\"]",
+    "[limits]\nstart_ramp = 1e300",
+    "[limits]\npolicy = \"qp\"\nposition_margin = 0.01",
+    "[limits]\nvelocity = \"URDF\"",
+    "[plant]\nquantization = 5e-324",
+    "[model]\nservo_gain = \"Estimate\"",
+    "[redundancy]\nposture = \"theta0\"\nlimit_avoidance = true\nmanipulability = true",
+    "[redundancy]\nposture = [0.0]\nposture_gain = -1",
+    "duration = 0.002",
 ];
 
 fn shipped() -> Vec<(PathBuf, String)> {

@@ -95,7 +95,7 @@ pub enum CoreError {
         instants: usize,
     },
     /// More instants than [`crate::MAX_INSTANTS`].
-    #[error("a formula has at most {max} instants, got {instants}")]
+    #[error("a formula has at most {max} instants (coefficients), got {instants}")]
     TooManyInstants {
         /// Number of coefficients given.
         instants: usize,

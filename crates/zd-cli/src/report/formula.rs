@@ -121,6 +121,9 @@ impl FormulaReport {
     /// # Errors
     /// When `h` is not a positive finite gain.
     pub fn at_gain(&mut self, formula: &Formula, h: f64) -> Result<()> {
+        if !(h.is_finite() && h > 0.0) {
+            anyhow::bail!("the gain h must be finite and positive, got {h}");
+        }
         let a = &self.analysis;
         self.h = Some(h);
         self.spectral_radius = Some(formula.spectral_radius(h)?);

@@ -116,6 +116,7 @@ impl Scenario {
                 .collect(),
             prepared: Vec::new(),
         };
+        check_plant(&scenario.plant, &scenario.taus, s.duration)?;
         scenario.prepared = scenario.prepare(&s.algorithms)?;
         Ok(scenario)
     }
@@ -210,6 +211,31 @@ fn shown_number(x: f64) -> String {
     } else {
         format!("{x:e}")
     }
+}
+
+/// The simulated plant against every run: a servo that moves, a latency
+/// shorter than the run.
+fn check_plant(plant: &zd_control::PlantModel, taus: &[f64], duration: f64) -> Result<()> {
+    for &tau in taus {
+        if let zd_control::Servo::TimeConstant(t) = plant.servo {
+            if !(plant.servo.gain(tau) >= zd_control::run::MIN_SERVO_GAIN) {
+                bail!(
+                    "plant.servo_time_constant = {} s: at tau = {} s the servo closes under 1e-9 of the gap per step, and the arm would never move",
+                    shown_number(t),
+                    shown_number(tau)
+                );
+            }
+        }
+        let steps = (duration / tau).round();
+        if plant.latency as f64 >= steps {
+            bail!(
+                "plant.latency = {} steps: not shorter than the run at tau = {} s ({steps} steps), so no command would act",
+                plant.latency,
+                shown_number(tau)
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The algorithms as written, every one different: two entries that are

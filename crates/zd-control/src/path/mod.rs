@@ -174,6 +174,17 @@ impl<P: DesiredPath + ?Sized> DesiredPath for Box<P> {
     }
 }
 
+/// The diagonal of the box from `lo` to `hi`, computed without overflow
+/// (`∞` only when a side itself is beyond `f64`).
+pub(crate) fn diagonal(lo: &Vector3<f64>, hi: &Vector3<f64>) -> f64 {
+    let d = hi - lo;
+    let m = d.amax();
+    if m == 0.0 || !m.is_finite() {
+        return m;
+    }
+    m * (d / m).norm()
+}
+
 pub(crate) fn check_finite_param(field: &'static str, v: f64) -> crate::Result<()> {
     if v.is_finite() {
         Ok(())

@@ -249,7 +249,7 @@ impl DesiredPath for Waypoints {
             ),
             |(lo, hi), p| (lo.inf(p), hi.sup(p)),
         );
-        Some((hi - lo).norm())
+        Some(super::diagonal(&lo, &hi))
     }
 }
 

@@ -8,7 +8,7 @@ mod timing;
 mod verdict;
 mod wall_clock;
 
-pub use plant_model::{PlantModel, Servo, MAX_LATENCY};
+pub use plant_model::{PlantModel, Servo, MAX_LATENCY, MIN_QUANTIZATION, MIN_SERVO_GAIN};
 pub use timing::{Timing, TimingSketch};
 pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
@@ -398,6 +398,15 @@ pub fn run_closed_loop_controlled<T: Tracker + ?Sized>(
     let n = tracker.input_dim();
     crate::error::check_vector("theta0", theta0, n)?;
     let mut plant = PlantState::new(options.plant, theta0, tau)?;
+    if options.plant.latency >= steps {
+        return Err(ControlError::InvalidConfig {
+            field: "latency",
+            reason: format!(
+                "the plant's latency of {} steps is not shorter than the run ({steps} steps): no command would act",
+                options.plant.latency
+            ),
+        });
+    }
     // The step's own errors are the true ones only for an exact measurement
     // and a law that steps from it (no latency to predict across).
     let lead = tracker.lead_steps();
@@ -676,7 +685,7 @@ impl Accumulator {
 
     /// The bounding-box diagonal of the desired positions seen.
     fn extent(&self) -> f64 {
-        (self.hi - self.lo).norm()
+        crate::path::diagonal(&self.lo, &self.hi)
     }
 }
 

@@ -110,6 +110,14 @@ impl PlantModel {
             Servo::Gain(kp) if !(kp > 0.0 && kp <= 1.0) => {
                 return bad("servo_gain", format!("{kp} is not in (0, 1]"));
             }
+            Servo::Gain(kp) if kp < MIN_SERVO_GAIN => {
+                return bad(
+                    "servo_gain",
+                    format!(
+                        "{kp:e} per step is below {MIN_SERVO_GAIN:e}: the arm would never move"
+                    ),
+                );
+            }
             Servo::TimeConstant(t) if !(t.is_finite() && t > 0.0) => {
                 return bad(
                     "servo_time_constant",
@@ -129,8 +137,18 @@ impl PlantModel {
             ("quantization", self.quantization),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return bad(field, format!("{v} must be finite and non-negative"));
+                return bad(
+                    field,
+                    format!("{} must be finite and non-negative", shown(v)),
+                );
             }
+        }
+        let q = self.quantization;
+        if q != 0.0 && q < MIN_QUANTIZATION {
+            return bad(
+                "quantization",
+                format!("{q:e} rad or m per count is below {MIN_QUANTIZATION:e}: no encoder counts so fine (0: none)"),
+            );
         }
         Ok(())
     }
@@ -190,14 +208,45 @@ pub(crate) struct PlantState {
     rng: SplitMix,
 }
 
+/// A number for a message: plain in `[1e-3, 1e6)`, in exponent notation
+/// outside (never hundreds of digits).
+fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The smallest fraction of the gap a simulated servo may close per step:
+/// below it the arm does not move within any run.
+pub const MIN_SERVO_GAIN: f64 = 1e-9;
+
+/// The finest measurement count a simulated plant takes (rad or m): finer
+/// ones overflow the count of any joint value.
+pub const MIN_QUANTIZATION: f64 = 1e-15;
+
 impl PlantState {
     /// The plant at rest at `theta0`, holding it until the first command
     /// arrives.
     pub fn new(model: PlantModel, theta0: &[f64], tau: f64) -> Result<Self> {
         model.check()?;
+        let gain = model.servo.gain(tau);
+        if !(gain >= MIN_SERVO_GAIN) {
+            return Err(ControlError::InvalidConfig {
+                field: "servo_time_constant",
+                reason: format!(
+                    "{:e} s closes under {MIN_SERVO_GAIN:e} of the gap per step at tau = {tau:e} s: the plant would never move",
+                    match model.servo {
+                        Servo::TimeConstant(t) => t,
+                        _ => f64::NAN,
+                    }
+                ),
+            });
+        }
         Ok(Self {
             model,
-            gain: model.servo.gain(tau),
+            gain,
             truth: theta0.to_vec(),
             in_flight: vec![theta0.to_vec(); model.latency],
             head: 0,

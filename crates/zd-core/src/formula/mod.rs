@@ -162,8 +162,13 @@ impl Formula {
             .enumerate()
         {
             if index >= MAX_INSTANTS {
+                // Count them all, so that the message says what was given.
+                let given = text
+                    .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+                    .filter(|s| !s.is_empty())
+                    .count();
                 return Err(CoreError::TooManyInstants {
-                    instants: index + 1,
+                    instants: given,
                     max: MAX_INSTANTS,
                 });
             }
