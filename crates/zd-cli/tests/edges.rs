@@ -267,3 +267,20 @@ fn a_path_of_huge_coordinates_gets_a_tolerance_of_its_size() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn the_formula_list_keeps_its_columns() {
+    let out = zd(&["formula", "list"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    // The order column ("order", "τ^3") ends at the same character on every
+    // line, however long a tracker's name ("ZD-III-W5").
+    let end = |line: &str, word: &str, len: usize| {
+        let byte = line.find(word).unwrap();
+        line[..byte].chars().count() + len
+    };
+    let mut lines = text.lines();
+    let header = end(lines.next().unwrap(), "order", 5);
+    for l in lines {
+        assert_eq!(end(l, "τ^", 3), header, "{text}");
+    }
+}

@@ -77,6 +77,11 @@ impl Formula {
         self.inner.instants()
     }
 
+    /// Equal when the coefficients (and the name) are.
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "zd.Formula({:?}, [{}])",

@@ -23,6 +23,7 @@ pyo3::create_exception!(
 #[pymodule]
 fn _zd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TrackingError", m.py().get_type::<TrackingError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<formula::Formula>()?;
     m.add_function(wrap_pyfunction!(formula::formulas, m)?)?;
     m.add_class::<chain::SerialChain>()?;

@@ -162,6 +162,13 @@ impl StewartPlatform {
     fn leg_limits(&self) -> Option<(f64, f64)> {
         self.geometry.leg_limits().map(|l| (l.min, l.max))
     }
+
+    fn __repr__(&self) -> String {
+        match self.leg_limits() {
+            Some((lo, hi)) => format!("zd.StewartPlatform(leg_limits=({lo}, {hi}))"),
+            None => "zd.StewartPlatform(leg_limits=None)".to_string(),
+        }
+    }
 }
 
 /// A look-ahead tracker of a Stewart platform's pose: each `step` takes
@@ -267,6 +274,35 @@ impl StewartTracker {
             .legs_at(&pose(position, rotation)?)
             .map_err(value_error)?;
         Ok(array1(py, &legs))
+    }
+
+    /// Steps ahead the desired sample must be (the model's latency).
+    #[getter]
+    fn lead_steps(&self) -> usize {
+        zd_control::Tracker::lead_steps(self.0.tracker())
+    }
+
+    /// The algorithm's name.
+    #[getter]
+    fn algorithm(&self) -> String {
+        zd_control::Tracker::algorithm(self.0.tracker())
+            .name()
+            .to_string()
+    }
+
+    /// Sampling gap τ (s).
+    #[getter]
+    fn tau(&self) -> f64 {
+        zd_control::Tracker::tau(self.0.tracker())
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.0.tracker();
+        format!(
+            "zd.StewartTracker(algorithm={:?}, tau={})",
+            zd_control::Tracker::algorithm(t).name(),
+            zd_control::Tracker::tau(t)
+        )
     }
 
     /// `(p, R)`: the last measured pose.

@@ -552,6 +552,17 @@ impl SerialTracker {
         Tracker::tau(self.0.tracker())
     }
 
+    fn __repr__(&self) -> String {
+        let t = self.0.tracker();
+        format!(
+            "zd.SerialTracker(algorithm={:?}, task={:?}, tau={}, dof={})",
+            Tracker::algorithm(t).name(),
+            t.config().task.name(),
+            Tracker::tau(t),
+            Tracker::input_dim(t)
+        )
+    }
+
     /// Forgets the history and the counters: the next step starts afresh.
     fn reset(&mut self) {
         self.0.reset();

@@ -134,3 +134,17 @@ period = 10.0
     assert child.returncode != 0
     assert b"KeyboardInterrupt" in err, err
     assert took < 2.0, f"stopped {took:.2f} s after the interrupt"
+
+
+def test_objects_say_what_they_are_and_formulas_compare():
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    assert repr(zd.SerialTracker(chain, algorithm="ZD-I", task="position")) == (
+        'zd.SerialTracker(algorithm="ZD-I", task="position", tau=0.001, dof=7)'
+    )
+    assert repr(zd.StewartTracker(tau=0.002)).startswith('zd.StewartTracker(algorithm="ZD-III", tau=0.002')
+    assert repr(zd.StewartPlatform()).startswith("zd.StewartPlatform(leg_limits=")
+    assert zd.Formula.named("ZD-III") == zd.Formula.parse("8/18,1/18,-6/18,-5/18,2/18")
+    assert zd.Formula.named("ZD-III") != zd.Formula.named("ZD-II")
+    assert isinstance(zd.__version__, str) and zd.__version__.count(".") == 2
+    t = zd.StewartTracker(latency=2, history="commanded", servo_gain=0.5)
+    assert (t.lead_steps, t.algorithm, t.tau) == (2, "ZD-III", 1e-3)

@@ -135,8 +135,14 @@ fn list(json: bool) -> Result<()> {
     if json {
         outln!("{}", serde_json::to_string_pretty(&entries)?);
     } else {
+        // Columns as wide as their longest entry.
+        let name = entries.iter().map(|e| e.name.len()).fold(4, usize::max);
+        let tracker = entries
+            .iter()
+            .map(|e| e.algorithm.len())
+            .fold(7, usize::max);
         outln!(
-            "{:<14} {:<8} {:>8} {:>6}  reference",
+            "{:<name$} {:<tracker$} {:>8} {:>6}  reference",
             "name",
             "tracker",
             "instants",
@@ -144,7 +150,7 @@ fn list(json: bool) -> Result<()> {
         );
         for e in &entries {
             outln!(
-                "{:<14} {:<8} {:>8} {:>6}  {}",
+                "{:<name$} {:<tracker$} {:>8} {:>6}  {}",
                 e.name,
                 e.algorithm,
                 e.instants,

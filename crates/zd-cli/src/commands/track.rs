@@ -115,7 +115,7 @@ fn run_all(
         .iter()
         .map(|p| (options.duration / p.tau).round() as u64 + 1)
         .sum();
-    let mut bar = Progress::new(total);
+    let mut bar = Progress::new(total, total - prepared_runs.len() as u64);
     for prepared in prepared_runs {
         let (name, tau) = (prepared.algorithm.name().to_string(), prepared.tau);
         bar.set_message(format!("{name} at tau = {tau} s"));
@@ -165,13 +165,14 @@ struct LineProgress {
 }
 
 impl Progress {
-    fn new(total: u64) -> Self {
+    /// Over `total` instants, which are `updates` updates.
+    fn new(total: u64, updates: u64) -> Self {
         use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
         let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
         if !terminal {
             let now = std::time::Instant::now();
             return Progress::Lines(LineProgress {
-                total: if total > 1_000_000 { total } else { 0 },
+                total: if updates > 1_000_000 { total } else { 0 },
                 position: 0,
                 message: String::new(),
                 started: now,

@@ -17,6 +17,7 @@ from ._zd import (
     StewartPlatform,
     StewartTracker,
     TrackingError,
+    __version__,
     formulas,
     start_ramp,
     track,

@@ -11,6 +11,9 @@ _Mat = Union[npt.NDArray[np.float64], Sequence[Sequence[float]]]
 _Path = Union[str, "PathLike[str]"]
 _F64 = npt.NDArray[np.float64]
 
+__version__: str
+"""The version of the zd crates this module was built from."""
+
 class TrackingError(RuntimeError):
     """A step or a run that did not track. From zd.track, ``report`` holds the run's dict."""
 
@@ -154,6 +157,12 @@ class StewartTracker:
         angular_velocity: Optional[_Vec] = None,
     ) -> _F64: ...
     def legs_at(self, position: _Vec, rotation: _Mat) -> _F64: ...
+    @property
+    def lead_steps(self) -> int: ...
+    @property
+    def algorithm(self) -> str: ...
+    @property
+    def tau(self) -> float: ...
     @property
     def pose(self) -> Tuple[_F64, _F64]: ...
     @property
