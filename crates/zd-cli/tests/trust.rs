@@ -395,6 +395,29 @@ fn memory_does_not_grow_with_the_run_and_a_long_run_into_a_pipe_says_how_far() {
 }
 
 #[test]
+fn a_million_step_plot_of_four_algorithms_is_a_small_svg() {
+    let p = variant("four.toml", "aliased-circle.toml", |t| {
+        t.replace("period = 1e-6", "period = 10.0")
+            .replace("duration = 1.0", "duration = 1000.0")
+            .replace(
+                "algorithms = [\"NI\"]",
+                "algorithms = [\"NI\", \"DIK\", \"ZD-I\", \"ZD-III\"]",
+            )
+    });
+    let svg = std::env::temp_dir().join(format!("zd-four-{}.svg", std::process::id()));
+    let out = zd(&["track", &p, "--plot", svg.to_str().unwrap()]);
+    std::fs::remove_file(&p).unwrap();
+    assert!(
+        out.status.code().is_some_and(|c| c <= 1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let len = std::fs::metadata(&svg).unwrap().len();
+    std::fs::remove_file(&svg).unwrap();
+    assert!(len < 2_000_000, "SVG of {len} bytes");
+}
+
+#[test]
 fn kinematics_warns_of_q_outside_the_limits_and_bench_refuses_underactuated_tasks() {
     let panda = repo().join("crates/zd-kinematics/robots/panda.urdf");
     let panda = panda.to_str().unwrap();

@@ -161,6 +161,23 @@ impl Mapped {
         if p.equal_aspect {
             (x, y) = equal_scales(x, y, plot_px);
         }
+        // Every point inside the panel: a value beyond the axes (a clipped
+        // outlier, an error of 0 on a log axis) is drawn at its edge.
+        for q in series
+            .iter_mut()
+            .chain(&mut marks)
+            .flatten()
+            .chain(&mut clipped)
+        {
+            *q = (q.0.clamp(x.lo, x.hi), q.1.clamp(y.lo, y.hi));
+        }
+        for pts in series.iter_mut().chain(&mut marks) {
+            *pts = per_column(std::mem::take(pts), x, plot_px.0);
+            // A segment of length 0 (two points clamped to the same edge)
+            // gives a thick line no direction, which the bitmap backend
+            // draws as a stripe across the figure.
+            pts.dedup();
+        }
         Self {
             series,
             marks,
@@ -170,6 +187,46 @@ impl Mapped {
             y,
         }
     }
+}
+
+/// A series whose abscissae only grow (a time series), reduced to the
+/// first, smallest, largest and last point of each pixel column, in order:
+/// what a picture `width` pixels wide can show, whatever the run's length.
+/// Any other series (a path in the plane) is kept whole.
+fn per_column(points: Vec<(f64, f64)>, x: Axis, width: f64) -> Vec<(f64, f64)> {
+    let columns = width.max(1.0);
+    if points.len() <= 4 * columns as usize || points.windows(2).any(|w| w[1].0 < w[0].0) {
+        return points;
+    }
+    let column = |q: &(f64, f64)| ((q.0 - x.lo) / (x.hi - x.lo) * columns).floor() as i64;
+    let mut out = Vec::with_capacity(4 * columns as usize + 4);
+    let mut start = 0;
+    while start < points.len() {
+        let c = column(&points[start]);
+        let end = points[start..]
+            .iter()
+            .position(|q| column(q) != c)
+            .map_or(points.len(), |i| start + i);
+        let group = &points[start..end];
+        let lo = group
+            .iter()
+            .copied()
+            .fold(group[0], |a, q| if q.1 < a.1 { q } else { a });
+        let hi = group
+            .iter()
+            .copied()
+            .fold(group[0], |a, q| if q.1 > a.1 { q } else { a });
+        let (first, last) = (group[0], group[group.len() - 1]);
+        let mut keep = [first, lo, hi, last];
+        keep[1..3].sort_by(|a, b| a.0.total_cmp(&b.0));
+        for q in keep {
+            if out.last() != Some(&q) {
+                out.push(q);
+            }
+        }
+        start = end;
+    }
+    out
 }
 
 /// Both axes at the larger of their scales, centred (metres per pixel).
@@ -229,7 +286,16 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?;
     }
     for (s, pts) in p.series.iter().zip(&m.series) {
-        let style = color(s.color).stroke_width(s.width.round().max(1.0) as u32);
+        // A long time series spikes up and down within a pixel; a thick
+        // line's mitred joins there reach across the figure in a bitmap,
+        // so it is drawn one pixel wide.
+        let spiky = pts.len() > 64 && pts.windows(2).all(|w| w[1].0 >= w[0].0);
+        let width = if spiky {
+            1
+        } else {
+            s.width.round().max(1.0) as u32
+        };
+        let style = color(s.color).stroke_width(width);
         if s.dash.is_empty() {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), style))

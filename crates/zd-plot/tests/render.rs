@@ -87,3 +87,65 @@ fn a_figure_renders_to_png_and_svg() {
     );
     let _ = render_svg(&figure()).unwrap();
 }
+
+/// A long error series spiking across six decades within single pixels,
+/// with zeros a log axis cannot show: in a PNG every pixel of its colour
+/// stays inside the panel (a thick line's mitred joins once striped the
+/// whole figure), and in an SVG it takes two points a pixel column at most.
+#[test]
+fn a_long_spiky_series_stays_inside_its_panel() {
+    let mut p = Panel::new("error", "t (s)", "error (m)");
+    p.y_scale = Scale::Log;
+    let e: Vec<[f64; 2]> = (0..200_000)
+        .map(|k| {
+            let v = match k % 7 {
+                0 => 0.0,
+                1 | 4 => 1e-3,
+                _ => 1e-12 * (1.0 + (k % 5) as f64),
+            };
+            [k as f64 * 1e-3, v]
+        })
+        .collect();
+    p.series.push(Series::line(e, "#2ca02c", "spiky"));
+    let fig = Figure {
+        title: "spikes".into(),
+        panels: vec![p],
+        columns: 1,
+    };
+    let dir = std::env::temp_dir().join(format!("zd-plot-spikes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("spikes.png");
+    write(&fig, &path).unwrap();
+    let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let (w, h) = (info.width as usize, info.height as usize);
+    let channels = info.line_size / w;
+    let green = |x: usize, y: usize| {
+        let i = y * info.line_size + x * channels;
+        buf[i] == 0x2c && buf[i + 1] == 0xa0 && buf[i + 2] == 0x2c
+    };
+    // The title band and the caption above the panel, the x-axis labels
+    // below it: no pixel of the series there.
+    let outside = (0..w)
+        .flat_map(|x| (0..60).chain(h - 40..h).map(move |y| (x, y)))
+        .filter(|&(x, y)| green(x, y))
+        .count();
+    assert_eq!(
+        outside, 0,
+        "{outside} pixels of the series outside its panel"
+    );
+    let inside = (0..w)
+        .flat_map(|x| (60..h - 40).map(move |y| (x, y)))
+        .filter(|&(x, y)| green(x, y))
+        .count();
+    assert!(inside > 1000, "the series is drawn ({inside} pixels)");
+    let svg = render_svg(&fig).unwrap();
+    assert!(
+        svg.len() < 300_000,
+        "SVG of {} bytes for 200 000 points",
+        svg.len()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -617,8 +617,11 @@ fn rotation_vector(r: &nalgebra::Matrix3<f64>) -> [f64; 3] {
 }
 
 /// Keeps about [`Decimator::ROWS`] rows of a run for a plot: every
-/// `stride`-th row, with the largest error of the rows it stands for.
+/// `stride`-th row, with the largest error of the rows it stands for, and
+/// every row of the last [`Decimator::TAIL`].
 struct Decimator {
+    /// The run's last instant.
+    steps: usize,
     stride: usize,
     worst: f64,
     worst_orientation: f64,
@@ -631,9 +634,12 @@ struct Decimator {
 impl Decimator {
     /// Rows a plot keeps per run (more than a screen's pixels across).
     const ROWS: f64 = 4000.0;
+    /// The last rows kept whole (a period of the Panda circle at 1 kHz).
+    const TAIL: usize = 4000;
 
     fn new(steps: f64) -> Self {
         Self {
+            steps: steps.round() as usize,
             stride: ((steps / Self::ROWS).ceil() as usize).max(1),
             worst: 0.0,
             worst_orientation: 0.0,
@@ -652,7 +658,9 @@ impl Decimator {
         self.damped |= row.damped;
         self.clamped = self.clamped.max(row.clamped);
         self.bounded |= row.bounded;
-        if row.step.is_multiple_of(self.stride) {
+        // Every row of the last TAIL: the path views keep their shape.
+        let tail = row.step + Self::TAIL > self.steps;
+        if tail || row.step.is_multiple_of(self.stride) {
             self.trace.push(&TraceRow {
                 position_error: self.worst,
                 orientation_error: self.worst_orientation,

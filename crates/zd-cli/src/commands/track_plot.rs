@@ -126,23 +126,34 @@ fn plane(v: &[f64], i: usize, j: usize) -> Vec<[f64; 2]> {
     v.chunks_exact(3).map(|p| [p[i], p[j]]).collect()
 }
 
+/// The rows a path view draws: the trace's last [`PATH_ROWS`], where a
+/// long run's trace is dense (its earlier rows are sparse, laps drawn over
+/// each other as polygons, and every dash is an element of an SVG); a
+/// shorter run's every row.
+const PATH_ROWS: usize = 4000;
+
 fn desired_actual(trace: &Trace, i: usize, j: usize) -> [Series; 2] {
+    let recent = |v: &[f64]| {
+        let points = plane(v, i, j);
+        points[points.len().saturating_sub(PATH_ROWS)..].to_vec()
+    };
     [
         // The desired path wide and light, the actual one narrow and
         // dashed on top: where they agree both still show.
         Series {
             width: 4.0,
-            ..Series::line(plane(&trace.desired, i, j), "#f4a3a3", "desired")
+            ..Series::line(recent(&trace.desired), "#f4a3a3", "desired")
         },
         Series {
             dash: "6 4",
             width: 2.0,
-            ..Series::line(plane(&trace.actual, i, j), "#1f4e9c", "actual")
+            ..Series::line(recent(&trace.actual), "#1f4e9c", "actual")
         },
     ]
 }
 
-/// The tip's desired and actual paths from above and from the side.
+/// The tip's desired and actual paths from above and from the side (of a
+/// long run, its last stretch).
 fn path_views(run: &RunSummary, trace: &Trace) -> [Panel; 2] {
     let view = |title: &str, j: usize, y: &str| {
         let mut p = Panel::new(format!("{} tip path, {title}", run.algorithm), "x (m)", y);
