@@ -284,3 +284,45 @@ fn the_formula_list_keeps_its_columns() {
         assert_eq!(end(l, "τ^", 3), header, "{text}");
     }
 }
+
+#[test]
+fn limits_a_command_broke_anyway_get_a_warning_and_numbers_stay_short() {
+    let text = std::fs::read_to_string(repo().join("scenarios/panda-limits.toml")).unwrap();
+    let text = text
+        .replace(
+            "velocity = \"urdf\"",
+            "velocity = [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]",
+        )
+        .replace(
+            "acceleration = [15, 7.5, 10, 12.5, 15, 20, 20]",
+            "acceleration = [1, 1, 1, 1, 1, 1, 1]",
+        )
+        .replace(
+            "jerk = [7500, 3750, 5000, 6250, 7500, 10000, 10000]",
+            "jerk = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]",
+        )
+        .replace("\"../crates/", &format!("\"{}/crates/", repo().display()));
+    let dir = repo()
+        .join("target")
+        .join(format!("zd-edges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("conflict.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = zd(&["track", file.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.lines().any(|l| l.starts_with("warning: ")
+            && l.contains("jerk reached")
+            && l.contains("x its limit on panda_joint")),
+        "{stdout}"
+    );
+    // A gain NI does not read, shown as a reader can take it.
+    let s = scenario("h.toml", r#"["NI"]"#, "");
+    let t = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace("algorithms = [\"NI\"]", "algorithms = [\"NI\"]\nh = 1e300");
+    std::fs::write(&s, t).unwrap();
+    let out = zd(&["track", &s]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("h = 1e300)"), "{stdout}");
+}

@@ -450,6 +450,7 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
             .fold(0.0f64, f64::max);
         format!("{r:.3}")
     };
+    let names = scenario.input_names();
     for run in runs {
         if let Ok(r) = &run.outcome {
             outln!(
@@ -461,7 +462,41 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
                 ratio(&r.peak_acceleration, &m.acceleration),
                 ratio(&r.peak_jerk, &m.jerk),
             );
+            for (what, peaks, limits) in [
+                ("velocity", &r.peak_velocity, &m.velocity),
+                ("acceleration", &r.peak_acceleration, &m.acceleration),
+                ("jerk", &r.peak_jerk, &m.jerk),
+            ] {
+                broken_limit(run, what, peaks, limits, &names)?;
+            }
         }
+    }
+    Ok(())
+}
+
+/// A warning when a command broke a limit anyway (limits that conflict:
+/// a scaled step cannot meet a jerk bound that a velocity bound forces).
+fn broken_limit(
+    run: &Run,
+    what: &str,
+    peaks: &[f64],
+    limits: &[f64],
+    names: &[String],
+) -> Result<()> {
+    let worst = peaks
+        .iter()
+        .zip(limits)
+        .enumerate()
+        .map(|(i, (p, l))| (i, p / l))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    // More than rounding (0.1 %) over the limit.
+    if let Some((i, r)) = worst.filter(|(_, r)| *r > 1.001) {
+        outln!(
+            "warning: {} at tau = {} s: the commands' {what} reached {r:.3}x its limit on {} (limits that conflict, or a policy that does not hold them together: try \"qp\")",
+            run.algorithm,
+            run.tau,
+            names.get(i).map_or("an input", |n| n.as_str())
+        );
     }
     Ok(())
 }

@@ -15,7 +15,7 @@ use zd_kinematics::{ChainSpec, SerialChain, Task};
 
 use super::path::{build_path, check_aliasing};
 use super::schema::ScenarioFile;
-use super::{PreparedRun, Robot, Scenario};
+use super::{shown_number, PreparedRun, Robot, Scenario};
 
 /// The robot with the pose its paths start from.
 struct Start {
@@ -201,16 +201,6 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
         );
     }
     Ok(())
-}
-
-/// A number for a message: plain in `[1e-3, 1e6)`, in exponent notation
-/// outside (never hundreds of digits).
-fn shown_number(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// The simulated plant against every run: a servo that moves, a latency

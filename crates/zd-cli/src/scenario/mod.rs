@@ -244,13 +244,13 @@ impl Scenario {
                 task.name(),
                 self.path.name(),
                 self.derivative,
-                self.h
+                shown_number(self.h)
             ),
             Robot::Stewart { .. } => format!(
                 "Stewart platform (6 legs, pose task, path {}, derivative {}, h = {})",
                 self.path.name(),
                 self.derivative,
-                self.h
+                shown_number(self.h)
             ),
         }
     }
@@ -269,6 +269,16 @@ impl Scenario {
             Robot::Serial { task, .. } => *task,
             Robot::Stewart { .. } => Task::Pose,
         }
+    }
+}
+
+/// A number for a message or a table: plain in `[1e-3, 1e6)`, in
+/// exponent notation outside (never hundreds of digits).
+pub fn shown_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
