@@ -265,45 +265,18 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
             .replace("duration = 1.0", "duration = 1000.0")
     });
     let (csv, svg) = (dir.join("long.csv"), dir.join("long.svg"));
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args([
-            "track",
-            &p,
-            "--csv",
-            csv.to_str().unwrap(),
-            "--plot",
-            svg.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = child.stderr.take().unwrap();
-    let errors = std::thread::spawn(move || {
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut stderr, &mut text).unwrap();
-        text
-    });
-    // The high-water mark of resident memory, read until the process ends.
-    let status_file = format!("/proc/{}/status", child.id());
-    let mut peak_kb = 0u64;
-    let status = loop {
-        if let Ok(text) = std::fs::read_to_string(&status_file) {
-            if let Some(line) = text.lines().find(|l| l.starts_with("VmHWM:")) {
-                let kb: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
-                peak_kb = peak_kb.max(kb);
-            }
-        }
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    };
+    let (status, said, peak_kb, _) = watched(&[
+        "track",
+        &p,
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
     std::fs::remove_file(&p).unwrap();
     assert!(status.success());
     // A million steps would show a progress bar on a terminal; into a pipe
     // nothing is drawn, and stderr only says which files were written.
-    let said = errors.join().unwrap();
     assert!(
         said.lines().all(|l| l.starts_with("wrote ")),
         "stderr of a run into a pipe: {said}"
@@ -321,12 +294,12 @@ fn a_million_step_run_streams_its_csv_in_bounded_memory() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Runs `zd track` on `scenario` with stdout and stderr into pipes; its
+/// Runs `zd` with `args`, stdout to nowhere and stderr into a pipe; its
 /// exit status, stderr, peak resident memory (kB) and wall time (s).
-fn watched(scenario: &str) -> (std::process::ExitStatus, String, u64, f64) {
+fn watched(args: &[&str]) -> (std::process::ExitStatus, String, u64, f64) {
     let started = std::time::Instant::now();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_zd"))
-        .args(["track", scenario])
+        .args(args)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -369,7 +342,7 @@ fn memory_does_not_grow_with_the_run_and_a_long_run_into_a_pipe_says_how_far() {
             t.replace("period = 1e-6", "period = 10.0")
                 .replace("duration = 1.0", &format!("duration = {steps}"))
         });
-        let out = watched(&p);
+        let out = watched(&["track", &p]);
         std::fs::remove_file(&p).unwrap();
         out
     };

@@ -39,7 +39,7 @@ fn every_numeric_input_is_checked_and_named() {
         )
         .unwrap();
         let opts = RunOptions {
-            duration: 0.1,
+            duration: 0.5,
             record_trace: false,
             tolerance: None,
             ..RunOptions::default()

@@ -174,7 +174,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
         &path,
         &theta0,
         RunOptions {
-            duration: 0.1,
+            duration: 0.2,
             ..opts
         },
     )

@@ -208,7 +208,8 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
 fn check_plant(plant: &zd_control::PlantModel, taus: &[f64], duration: f64) -> Result<()> {
     for &tau in taus {
         if let zd_control::Servo::TimeConstant(t) = plant.servo {
-            if !(plant.servo.gain(tau) >= zd_control::run::MIN_SERVO_GAIN) {
+            let gain = plant.servo.gain(tau);
+            if gain.is_nan() || gain < zd_control::run::MIN_SERVO_GAIN {
                 bail!(
                     "plant.servo_time_constant = {} s: at tau = {} s the servo closes under 1e-9 of the gap per step, and the arm would never move",
                     shown_number(t),

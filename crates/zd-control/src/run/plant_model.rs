@@ -232,7 +232,7 @@ impl PlantState {
     pub fn new(model: PlantModel, theta0: &[f64], tau: f64) -> Result<Self> {
         model.check()?;
         let gain = model.servo.gain(tau);
-        if !(gain >= MIN_SERVO_GAIN) {
+        if gain.is_nan() || gain < MIN_SERVO_GAIN {
             return Err(ControlError::InvalidConfig {
                 field: "servo_time_constant",
                 reason: format!(
