@@ -90,9 +90,12 @@ fn the_panda_with_franka_limits_and_a_start_ramp_respects_them_in_its_csv() {
     let (code, v, ratios) = track(&variant("ramp.toml", |t| t));
     assert_eq!(code, 0, "{v}");
     assert_eq!(
-        v["limits"],
+        v["limits"]["description"],
         "velocity, acceleration, jerk (scale); start ramp 0.5 s"
     );
+    assert_eq!(v["limits"]["policy"], "scale");
+    assert_eq!(v["limits"]["start_ramp"], 0.5);
+    assert_eq!(v["limits"]["jerk"][1], 3750.0);
     assert_eq!(ratios.len(), 3);
     for ((name, r), run) in ratios.iter().zip(v["runs"].as_array().unwrap()) {
         eprintln!("{name} with the ramp: peak/limit {r:?}");

@@ -482,7 +482,7 @@ fn a_servo_plant_is_simulated_and_its_lag_fails_the_runs() {
         .to_string();
     let (code, v) = run_json(&path);
     assert_eq!(code, 1, "every run lags past its tolerance");
-    assert_eq!(v["plant"], "servo gain 0.1");
+    assert_eq!(v["plant"]["description"], "servo gain 0.1");
     let msste = |i: usize| v["runs"][i]["msste"].as_f64().unwrap();
     // The lag of a first-order servo (docs/real-plants.md): NI τv/kp, ZD-III
     // (8/18)(1 − kp)τv/(kp·h), with v = 0.0785 m/s, kp = h = 0.1.
@@ -536,7 +536,10 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
     let (code, v) = run_json(&p.display().to_string());
     std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 0);
-    assert_eq!(v["model"], "measured history, servo gain 0.1");
+    assert_eq!(
+        v["model"]["description"],
+        "measured history, servo gain 0.1"
+    );
     let msste = |i: usize| v["runs"][i]["msste"].as_f64().unwrap();
     // NI and ZD-I keep their ideal-plant lags; ZD-III its 1e-12 m.
     assert!(
@@ -594,8 +597,15 @@ fn a_law_that_estimates_the_servo_tracks_through_it() {
     std::fs::remove_file(&p).unwrap();
     assert_eq!(code, 0, "{v}");
     assert_eq!(
-        v["model"],
+        v["model"]["description"],
         "measured history, servo gain estimated over 50 steps"
+    );
+    assert_eq!(
+        (
+            v["model"]["servo_gain"].as_str(),
+            v["model"]["estimate_window"].as_u64()
+        ),
+        (Some("estimate"), Some(50))
     );
     for run in v["runs"].as_array().unwrap() {
         let kp = run["servo_gain"].as_f64().unwrap();
@@ -623,8 +633,19 @@ fn a_law_that_knows_the_latency_tracks_through_it() {
     std::fs::write(&p, &late).unwrap();
     let (code, v) = run_json(&p.display().to_string());
     std::fs::remove_file(&p).unwrap();
-    assert_eq!(v["plant"], "ideal servo, latency 2 steps");
-    assert_eq!(v["model"], "measured history, latency 2 steps");
+    assert_eq!(v["plant"]["description"], "ideal servo, latency 2 steps");
+    assert_eq!(
+        (
+            v["plant"]["latency"].as_u64(),
+            v["plant"]["servo_gain"].is_null()
+        ),
+        (Some(2), true)
+    );
+    assert_eq!(
+        v["model"]["description"],
+        "measured history, latency 2 steps"
+    );
+    assert_eq!(v["model"]["history"], "measured");
     assert_eq!(code, 0, "{v}");
     assert!(v["runs"][2]["msste"].as_f64().unwrap() < 1e-11, "{v}");
 }

@@ -135,3 +135,26 @@ fn every_numeric_input_is_checked_and_named() {
         assert_eq!(out, expected);
     }
 }
+
+#[test]
+fn desired_samples_too_large_for_f64_are_named_as_such() {
+    use zd_control::path::PathSample;
+    let zd3 = "ZD-III".parse::<zd_control::Algorithm>().unwrap();
+    let mut t = SerialTracker::new(
+        example1::chain(),
+        example1::config(zd3, Derivative::Known, 0.01),
+    )
+    .unwrap();
+    let mut next = [0.0; 5];
+    let huge = nalgebra::Vector3::new(1e308, 1e308, 0.0);
+    let s = PathSample::translational(huge, -huge);
+    let e = t
+        .step(&s, &example1::theta0(), &mut next)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the desired samples are too large for f64"),
+        "{e}"
+    );
+    assert!(!e.contains("tau_xdot"), "{e}");
+}

@@ -18,9 +18,24 @@ pub struct SerialChain {
     pub(crate) chain: Arc<zd_kinematics::SerialChain>,
     data: ChainData,
     q: Vec<f64>,
+    /// The URDF text and the base and tip asked for: what a pickle keeps.
+    source: Arc<(String, Option<String>, Option<String>)>,
 }
 
 impl SerialChain {
+    /// Around a loaded chain, with where it came from.
+    fn made(
+        chain: zd_kinematics::SerialChain,
+        source: (String, Option<String>, Option<String>),
+    ) -> Self {
+        Self {
+            data: chain.data(),
+            q: vec![0.0; chain.dof()],
+            chain: Arc::new(chain),
+            source: Arc::new(source),
+        }
+    }
+
     /// Reads `q` (the chain's joints) and runs `f` on the chain and its data.
     fn at<T>(
         &mut self,
@@ -50,11 +65,45 @@ impl SerialChain {
         let chain = py
             .detach(|| zd_kinematics::SerialChain::from_urdf_file(&path, &spec))
             .map_err(value_error)?;
-        Ok(Self {
-            data: chain.data(),
-            q: vec![0.0; chain.dof()],
-            chain: Arc::new(chain),
-        })
+        // The file as read, for a pickle (a later change to it is not this chain).
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        Ok(Self::made(
+            chain,
+            (text, base.map(str::to_string), tip.map(str::to_string)),
+        ))
+    }
+
+    /// The chain of URDF `text` from `base` to `tip` (what a pickle holds).
+    #[staticmethod]
+    #[pyo3(signature = (text, base = None, tip = None))]
+    fn _from_urdf_text(text: String, base: Option<String>, tip: Option<String>) -> PyResult<Self> {
+        let spec = ChainSpec::new(base.as_deref(), tip.as_deref());
+        let chain = zd_kinematics::SerialChain::from_urdf_str(&text, &spec).map_err(value_error)?;
+        Ok(Self::made(chain, (text, base, tip)))
+    }
+
+    /// A pickle: the URDF text and the base and tip, loaded again.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, Option<String>, Option<String>))> {
+        let load = slf.get_type().getattr("_from_urdf_text")?;
+        let s = &slf.borrow().source;
+        Ok((load, (s.0.clone(), s.1.clone(), s.2.clone())))
+    }
+
+    /// The same chain (shared, as trackers share it), with a workspace of its own.
+    fn __copy__(&self) -> Self {
+        Self {
+            chain: Arc::clone(&self.chain),
+            data: self.chain.data(),
+            q: self.q.clone(),
+            source: Arc::clone(&self.source),
+        }
+    }
+
+    /// As [`SerialChain::__copy__`]: the chain is immutable.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
     }
 
     /// The actuated joints' names, base to tip.

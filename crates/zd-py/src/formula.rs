@@ -77,6 +77,23 @@ impl Formula {
         self.inner.instants()
     }
 
+    /// A pickle: the coefficients, parsed again (a catalogue formula's name
+    /// comes back with them).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let parse = slf.get_type().getattr("parse")?;
+        Ok((parse, (slf.borrow().coefficients().join(", "),)))
+    }
+
+    /// The same formula (it is immutable).
+    fn __copy__(&self) -> Self {
+        Self { inner: self.inner }
+    }
+
+    /// As `__copy__`.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        Self { inner: self.inner }
+    }
+
     /// Equal when the coefficients (and the name) are.
     fn __eq__(&self, other: &Self) -> bool {
         self.inner == other.inner

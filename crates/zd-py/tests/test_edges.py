@@ -148,3 +148,17 @@ def test_objects_say_what_they_are_and_formulas_compare():
     assert isinstance(zd.__version__, str) and zd.__version__.count(".") == 2
     t = zd.StewartTracker(latency=2, history="commanded", servo_gain=0.5)
     assert (t.lead_steps, t.algorithm, t.tau) == (2, "ZD-III", 1e-3)
+
+
+def test_chains_and_formulas_copy_and_pickle():
+    import copy
+    import pickle
+
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    q = np.array(THETA0)
+    for other in (copy.copy(chain), copy.deepcopy(chain), pickle.loads(pickle.dumps(chain))):
+        np.testing.assert_array_equal(other.forward_kinematics(q)[0], chain.forward_kinematics(q)[0])
+        assert other.joint_names == chain.joint_names
+    for f in (zd.Formula.named("ZD-III"), zd.Formula.parse("26/51, -5/34, -3/17, -19/102, -1/17, 1/17")):
+        for g in (copy.copy(f), copy.deepcopy(f), pickle.loads(pickle.dumps(f))):
+            assert g == f and g.name == f.name

@@ -116,7 +116,8 @@ def test_the_model_keywords_are_the_scenarios(tmp_path, panda):
     report = zd.track(scenario(tmp_path, ["ZD-III"], model))
     # Python has no servo to simulate here; the settings must be accepted
     # and reported as the scenario's are.
-    assert report["model"].startswith("commanded history")
+    assert report["model"]["history"] == "commanded"
+    assert report["model"]["description"].startswith("commanded history")
     t = zd.SerialTracker(panda, history="commanded", servo_gain=0.2)
     assert t.servo_gain == 0.2
     t = zd.SerialTracker(panda, servo_gain="estimate", estimate_window=20)

@@ -200,6 +200,70 @@ pub fn track_until(path: &Path, stop: &mut dyn FnMut() -> bool) -> Result<(Scena
     Ok((scenario, runs))
 }
 
+/// The `[plant]` a scenario's runs closed their loop through, with the keys
+/// of its table (null where not given) and the sentence `zd track` prints.
+fn plant_json(scenario: &Scenario) -> Value {
+    let p = &scenario.plant;
+    let (gain, time_constant) = match p.servo {
+        zd_control::Servo::Ideal => (None, None),
+        zd_control::Servo::Gain(k) => (Some(k), None),
+        zd_control::Servo::TimeConstant(t) => (None, Some(t)),
+    };
+    json!({
+        "servo_gain": gain,
+        "servo_time_constant": time_constant,
+        "latency": p.latency,
+        "noise_sigma": p.noise_sigma,
+        "seed": p.seed,
+        "quantization": p.quantization,
+        "description": p.to_string(),
+    })
+}
+
+/// What the law knew of its plant, with the keys of `[model]`.
+fn model_json(scenario: &Scenario) -> Value {
+    let m = &scenario.model;
+    let (gain, window) = match m.servo_gain {
+        None => (Value::Null, None),
+        Some(zd_core::ServoGain::Known(k)) => (json!(k), None),
+        Some(zd_core::ServoGain::Estimate(e)) => (json!("estimate"), Some(e.window)),
+    };
+    json!({
+        "history": match m.history {
+            zd_core::HistorySource::Measured => "measured",
+            zd_core::HistorySource::Commanded => "commanded",
+        },
+        "servo_gain": gain,
+        "estimate_window": window,
+        "latency": m.latency,
+        "description": m.to_string(),
+    })
+}
+
+/// The `[limits]` of the runs: per input (null where none), the policy,
+/// the margin and the start ramp.
+fn limits_json(scenario: &Scenario) -> Value {
+    let per_input = |v: &[f64]| -> Value {
+        if v.iter().all(|x| x.is_infinite()) {
+            return Value::Null;
+        }
+        v.iter()
+            .map(|x| x.is_finite().then_some(*x))
+            .collect::<Vec<_>>()
+            .into()
+    };
+    let m = scenario.motion.as_ref();
+    json!({
+        "velocity": m.map_or(Value::Null, |m| per_input(&m.velocity)),
+        "acceleration": m.map_or(Value::Null, |m| per_input(&m.acceleration)),
+        "jerk": m.map_or(Value::Null, |m| per_input(&m.jerk)),
+        "policy": m.map(|m| m.policy.to_string()),
+        "position_margin": m.map(|m| m.position_margin),
+        "start_ramp": scenario.start_ramp,
+        "description": limits_shown(scenario),
+    })
+}
+
 /// The document `zd track --json` prints for these runs of `scenario`.
 pub fn report_json(scenario: &Scenario, runs: &[Run]) -> Value {
     let tolerance = scenario.tolerance();
@@ -208,9 +272,9 @@ pub fn report_json(scenario: &Scenario, runs: &[Run]) -> Value {
         "scenario": shown(&scenario.file),
         "tolerance": tolerance.position,
         "tolerance_rad": tolerance.orientation,
-        "plant": scenario.plant.to_string(),
-        "model": scenario.model.to_string(),
-        "limits": limits_shown(scenario),
+        "plant": plant_json(scenario),
+        "model": model_json(scenario),
+        "limits": limits_json(scenario),
         "start_ramp": scenario.start_ramp,
         "warnings": scenario.warnings(),
         "runs": rows,

@@ -225,6 +225,13 @@ impl Law {
         }
         self.core
             .rate(&e[..m], &self.feed_forward[..m], &mut u[..m]);
+        // Finite samples so far away that their error or rate overflows (a
+        // diverging arm with sane samples stays a divergence).
+        let overflow =
+            !(norms.0.is_finite() && norms.1.is_finite()) || u[..m].iter().any(|v| !v.is_finite());
+        if overflow && is_astronomical(desired) {
+            return Err(too_large(desired));
+        }
         Ok(norms)
     }
 
@@ -326,6 +333,22 @@ impl Law {
             }
         }
         Ok(())
+    }
+}
+
+/// Whether a desired sample is beyond any robot (10¹⁵⁰ m and more): where
+/// an overflow is the sample's fault, not the arm's.
+pub(crate) fn is_astronomical(desired: &PathSample) -> bool {
+    desired.position.amax() >= 1e150 || desired.velocity.amax() >= 1e150
+}
+
+/// The error for desired samples whose error or rate does not fit in `f64`.
+pub(crate) fn too_large(desired: &PathSample) -> ControlError {
+    ControlError::Path {
+        reason: format!(
+            "the desired samples are too large for f64: the task error or rate they ask for is not finite (desired position up to {:e} m)",
+            desired.position.amax()
+        ),
     }
 }
 

@@ -431,6 +431,9 @@ impl<P: Plant> ZdTracker<P> {
         )?;
         let m = self.plant.task().dim();
         let info = self.plant.map(&mut self.u[..m], &mut self.xdot)?;
+        if super::law::is_astronomical(desired) && self.xdot.iter().any(|v| !v.is_finite()) {
+            return Err(super::law::too_large(desired));
+        }
         let bounded = match self.bounds.is_some() {
             true => self.bound_step(x_k)?,
             false => Bounded::default(),
