@@ -146,6 +146,16 @@ fn bounds_as_constraints_keep_the_drifting_arm_tracking_and_say_so() {
     assert_eq!(r["broken_steps"], 0);
     let d = r["min_limit_distance"].as_array().unwrap();
     assert!(d.iter().all(|v| v.as_f64().unwrap() > 0.01 - 1e-9), "{r}");
+    // In the table: limits never set are "-", and the line never empty.
+    let text = String::from_utf8(zd(&["track", &s]).stdout).unwrap();
+    assert!(
+        text.contains("limits: joint positions (0.01 inside) (qp)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("peak/limit velocity -, acceleration -, jerk -"),
+        "{text}"
+    );
     // A margin without the qp policy, or too wide, is named.
     for (edit, words) in [
         (

@@ -13,21 +13,21 @@ use crate::convert::{array1, array33, read_vector, value_error, PoseArrays};
 /// A serial chain from base to tip, loaded from a URDF file: the model
 /// shared by every tracker built on it, and a workspace of its own for
 /// the forward kinematics and the Jacobian.
+/// Where a chain came from: the URDF text, the base and the tip asked for.
+type Source = (String, Option<String>, Option<String>);
+
 #[pyclass(name = "SerialChain", module = "zd")]
 pub struct SerialChain {
     pub(crate) chain: Arc<zd_kinematics::SerialChain>,
     data: ChainData,
     q: Vec<f64>,
     /// The URDF text and the base and tip asked for: what a pickle keeps.
-    source: Arc<(String, Option<String>, Option<String>)>,
+    source: Arc<Source>,
 }
 
 impl SerialChain {
     /// Around a loaded chain, with where it came from.
-    fn made(
-        chain: zd_kinematics::SerialChain,
-        source: (String, Option<String>, Option<String>),
-    ) -> Self {
+    fn made(chain: zd_kinematics::SerialChain, source: Source) -> Self {
         Self {
             data: chain.data(),
             q: vec![0.0; chain.dof()],
@@ -83,9 +83,7 @@ impl SerialChain {
     }
 
     /// A pickle: the URDF text and the base and tip, loaded again.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String, Option<String>, Option<String>))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Source)> {
         let load = slf.get_type().getattr("_from_urdf_text")?;
         let s = &slf.borrow().source;
         Ok((load, (s.0.clone(), s.1.clone(), s.2.clone())))

@@ -12,7 +12,9 @@ use zd_kinematics::KinematicsError;
 
 use crate::convert::word;
 use crate::convert::{array1, array33, matrix3, read_vector, value_error, vector3, PoseArrays};
-use crate::tracker::{algorithm, model, parsed, with_limits, Common, Loop, LIMIT_WORDS};
+use crate::tracker::{
+    algorithm, given, model, parsed, with_limits, Common, Loop, Reduced, LIMIT_WORDS,
+};
 use crate::TrackingError;
 
 /// A geometry: None (the paper's, docs/tracking.md), a TOML file with the
@@ -96,6 +98,8 @@ pub struct StewartPlatform {
     pub(crate) geometry: StewartGeometry,
     data: StewartData,
     legs: [f64; 6],
+    /// The `geometry` argument as given (what a pickle keeps).
+    given: Option<Py<PyAny>>,
 }
 
 #[pymethods]
@@ -111,7 +115,19 @@ impl StewartPlatform {
             geometry: self::geometry(geometry)?,
             data: StewartData::default(),
             legs: [0.0; 6],
+            given: geometry.map(|g| g.clone().unbind()),
         })
+    }
+
+    /// A pickle: the platform of the same `geometry` argument.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Py<PyAny>,))> {
+        let py = slf.py();
+        let given = slf
+            .borrow()
+            .given
+            .as_ref()
+            .map_or_else(|| py.None(), |g| g.clone_ref(py));
+        Ok((slf.get_type().into_any(), (given,)))
     }
 
     /// The six leg lengths (6,) of the pose `position` (3,), `rotation` (3, 3).
@@ -191,6 +207,7 @@ impl StewartTracker {
         limits = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         platform: Option<&Bound<'_, PyAny>>,
         algorithm: Option<&Bound<'_, PyAny>>,
         tau: Option<&Bound<'_, PyAny>>,
@@ -204,6 +221,27 @@ impl StewartTracker {
         initial_pose: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
         limits: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let pose = initial_pose
+            .as_ref()
+            .map(|(p, r)| pyo3::types::PyTuple::new(py, [p, r]).map(|t| t.into_any()))
+            .transpose()?;
+        let settings = given(
+            py,
+            &[
+                ("algorithm", algorithm),
+                ("tau", tau),
+                ("h", h),
+                ("derivative", derivative),
+                ("leg_limits", leg_limits),
+                ("history", history),
+                ("servo_gain", servo_gain),
+                ("latency", latency),
+                ("estimate_window", estimate_window),
+                ("initial_pose", pose.as_ref()),
+                ("limits", limits.map(|d| d.as_any())),
+            ],
+        )?;
+        let robot = platform.map(|p| p.clone().unbind());
         let geometry = match platform {
             Some(p) if p.is_instance_of::<StewartPlatform>() => {
                 p.cast::<StewartPlatform>()?.borrow().geometry
@@ -235,7 +273,9 @@ impl StewartTracker {
         let inner =
             zd_control::StewartTracker::new(geometry, config, initial).map_err(value_error)?;
         let inner = with_limits(inner, limits, |s| s.build(6, None))?;
-        Ok(Self(Loop::new(inner, derivative)))
+        let mut l = Loop::new(inner, derivative);
+        l.made_from = Some((robot.unwrap_or_else(|| py.None()), settings));
+        Ok(Self(l))
     }
 
     /// One update: from the measured legs (6,) and the desired sample, the
@@ -294,6 +334,29 @@ impl StewartTracker {
     #[getter]
     fn tau(&self) -> f64 {
         zd_control::Tracker::tau(self.0.tracker())
+    }
+
+    /// The keyword arguments it was built with (the platform aside).
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.0.settings(py)
+    }
+
+    /// A pickle: a fresh tracker of the same platform and settings.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
+        slf.borrow().0.reduce(slf.as_any())
+    }
+
+    /// The tracker of `platform` with `settings` (what a pickle calls).
+    #[staticmethod]
+    fn _from_settings<'py>(
+        platform: &Bound<'py, PyAny>,
+        settings: &Bound<'py, PyDict>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        platform
+            .py()
+            .get_type::<StewartTracker>()
+            .call((platform,), Some(settings))
     }
 
     fn __repr__(&self) -> String {

@@ -298,6 +298,24 @@ pub struct Loop<P> {
     input: Vec<f64>,
     next: Vec<f64>,
     last: Option<StepInfo>,
+    /// The robot and the keyword arguments it was built with (what a
+    /// pickle keeps).
+    pub made_from: Option<(Py<PyAny>, Py<PyDict>)>,
+}
+
+/// What a tracker's `__reduce__` returns: the maker, with the robot and
+/// the settings.
+pub type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Bound<'py, PyDict>));
+
+/// The keyword arguments given (those not None), as a dict.
+pub fn given(py: Python<'_>, args: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<Py<PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in args {
+        if let Some(v) = v.filter(|v| !v.is_none()) {
+            d.set_item(k, v)?;
+        }
+    }
+    Ok(d.unbind())
 }
 
 impl<P: Plant> Loop<P> {
@@ -310,7 +328,27 @@ impl<P: Plant> Loop<P> {
             input: vec![0.0; n],
             next: vec![0.0; n],
             last: None,
+            made_from: None,
         }
+    }
+
+    /// The settings as keyword arguments (a copy).
+    pub fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match &self.made_from {
+            Some((_, d)) => d.bind(py).copy(),
+            None => Ok(PyDict::new(py)),
+        }
+    }
+
+    /// A pickle: the class called again with the robot and the settings.
+    pub fn reduce<'py>(&self, slf: &Bound<'py, PyAny>) -> PyResult<Reduced<'py>> {
+        let py = slf.py();
+        let (robot, _) = self
+            .made_from
+            .as_ref()
+            .ok_or_else(|| value_error("this tracker cannot be pickled"))?;
+        let make = slf.get_type().getattr("_from_settings")?;
+        Ok((make, (robot.clone_ref(py), self.settings(py)?)))
     }
 
     /// The tracker.
@@ -447,6 +485,9 @@ impl SerialTracker {
         manipulability: bool,
         manipulability_gain: Option<f64>,
     ) -> PyResult<Self> {
+        let (algorithm_arg, task_arg, tau_arg, h_arg) = (algorithm, task, tau, h);
+        let (derivative_arg, joint_limits_arg, history_arg) = (derivative, joint_limits, history);
+        let (latency_arg, window_arg) = (latency, estimate_window);
         let (redundancy, reference) = RedundancyArgs {
             posture,
             posture_gain,
@@ -483,7 +524,51 @@ impl SerialTracker {
             inner = inner.with_posture_reference(r).map_err(value_error)?;
         }
         let inner = with_limits(inner, limits, |s| s.for_chain(&chain.chain))?;
-        Ok(Self(Loop::new(inner, derivative)))
+        let mut l = Loop::new(inner, derivative);
+        let py = chain.py();
+        let flags = [
+            ("underactuated", underactuated),
+            ("limit_avoidance", limit_avoidance),
+            ("manipulability", manipulability),
+        ]
+        .map(|(k, v)| {
+            (
+                k,
+                v.then(|| pyo3::types::PyBool::new(py, true).to_owned().into_any()),
+            )
+        });
+        let numbers = [
+            ("posture_gain", posture_gain),
+            ("limit_margin", limit_margin),
+            ("limit_gain", limit_gain),
+            ("manipulability_gain", manipulability_gain),
+        ]
+        .map(|(k, v)| (k, v.map(|x| pyo3::types::PyFloat::new(py, x).into_any())));
+        let settings = given(
+            py,
+            &[
+                ("algorithm", algorithm_arg),
+                ("task", task_arg),
+                ("tau", tau_arg),
+                ("h", h_arg),
+                ("derivative", derivative_arg),
+                ("joint_limits", joint_limits_arg),
+                ("history", history_arg),
+                ("servo_gain", servo_gain),
+                ("latency", latency_arg),
+                ("estimate_window", window_arg),
+                ("limits", limits.map(|d| d.as_any())),
+                ("posture", posture),
+            ],
+        )?;
+        for (k, v) in flags.iter().chain(numbers.iter()) {
+            if let Some(v) = v {
+                settings.bind(py).set_item(k, v)?;
+            }
+        }
+        let robot = chain.into_pyobject(py)?.into_any().unbind();
+        l.made_from = Some((robot, settings));
+        Ok(Self(l))
     }
 
     /// One update: from the measured joints `theta` (n,) and the desired
@@ -550,6 +635,31 @@ impl SerialTracker {
     #[getter]
     fn tau(&self) -> f64 {
         Tracker::tau(self.0.tracker())
+    }
+
+    /// The keyword arguments it was built with: `zd.SerialTracker(chain,
+    /// **t.settings)` builds the same tracker, afresh.
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.0.settings(py)
+    }
+
+    /// A pickle: a fresh tracker of the same chain and settings (the
+    /// history of steps is not kept).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
+        slf.borrow().0.reduce(slf.as_any())
+    }
+
+    /// The tracker of `chain` with `settings` (what a pickle calls).
+    #[staticmethod]
+    fn _from_settings<'py>(
+        chain: &Bound<'py, PyAny>,
+        settings: &Bound<'py, PyDict>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        chain
+            .py()
+            .get_type::<SerialTracker>()
+            .call((chain,), Some(settings))
     }
 
     fn __repr__(&self) -> String {

@@ -162,3 +162,21 @@ def test_chains_and_formulas_copy_and_pickle():
     for f in (zd.Formula.named("ZD-III"), zd.Formula.parse("26/51, -5/34, -3/17, -19/102, -1/17, 1/17")):
         for g in (copy.copy(f), copy.deepcopy(f), pickle.loads(pickle.dumps(f))):
             assert g == f and g.name == f.name
+
+
+def test_trackers_pickle_as_fresh_trackers_of_the_same_settings():
+    import pickle
+
+    chain = zd.SerialChain.from_urdf(PANDA, tip="panda_hand_tcp")
+    t = zd.SerialTracker(chain, algorithm="ZD-I", task="position", tau=2e-3, posture="theta0",
+                         limits={"velocity": "urdf", "policy": "qp"})
+    assert t.settings["algorithm"] == "ZD-I" and t.settings["posture"] == "theta0"
+    again = pickle.loads(pickle.dumps(t))
+    assert repr(again) == repr(t) and again.settings == t.settings
+    theta = np.array(THETA0)
+    p, _ = chain.forward_kinematics(theta)
+    np.testing.assert_array_equal(again.step(theta, p), t.step(theta, p))
+    s = zd.StewartTracker(zd.StewartPlatform(), tau=2e-3, latency=1, history="commanded", servo_gain=0.5)
+    back = pickle.loads(pickle.dumps(s))
+    assert (back.tau, back.lead_steps, back.settings) == (2e-3, 1, s.settings)
+    assert pickle.loads(pickle.dumps(zd.StewartTracker())).tau == 1e-3

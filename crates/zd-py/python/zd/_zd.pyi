@@ -108,6 +108,9 @@ class SerialTracker:
     @property
     def stats(self) -> dict[str, Any]: ...
     @property
+    def settings(self) -> dict[str, Any]:
+        """The keyword arguments it was built with: SerialTracker(chain, **t.settings) builds it afresh."""
+    @property
     def lead_steps(self) -> int: ...
     @property
     def servo_gain(self) -> Optional[float]: ...
@@ -157,6 +160,9 @@ class StewartTracker:
         angular_velocity: Optional[_Vec] = None,
     ) -> _F64: ...
     def legs_at(self, position: _Vec, rotation: _Mat) -> _F64: ...
+    @property
+    def settings(self) -> dict[str, Any]:
+        """The keyword arguments it was built with (the platform aside)."""
     @property
     def lead_steps(self) -> int: ...
     @property
