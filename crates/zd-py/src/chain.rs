@@ -10,12 +10,12 @@ use zd_kinematics::{ChainData, ChainSpec};
 
 use crate::convert::{array1, array33, read_vector, value_error, PoseArrays};
 
-/// A serial chain from base to tip, loaded from a URDF file: the model
-/// shared by every tracker built on it, and a workspace of its own for
-/// the forward kinematics and the Jacobian.
 /// Where a chain came from: the URDF text, the base and the tip asked for.
 type Source = (String, Option<String>, Option<String>);
 
+/// A serial chain from base to tip, loaded from a URDF file: the model
+/// shared by every tracker built on it, and a workspace of its own for
+/// the forward kinematics and the Jacobian.
 #[pyclass(name = "SerialChain", module = "zd")]
 pub struct SerialChain {
     pub(crate) chain: Arc<zd_kinematics::SerialChain>,
