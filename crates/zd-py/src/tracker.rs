@@ -171,48 +171,23 @@ impl Common {
     }
 }
 
-/// The keyword arguments of the secondary objectives (docs/redundancy.md).
-pub struct RedundancyArgs<'a, 'py> {
-    /// None, `"theta0"`, or the joint values to return to.
-    pub posture: Option<&'a Bound<'py, PyAny>>,
-    pub posture_gain: Option<f64>,
-    pub limit_avoidance: bool,
-    pub limit_margin: Option<f64>,
-    pub limit_gain: Option<f64>,
-    pub manipulability: bool,
-    pub manipulability_gain: Option<f64>,
-}
-
-impl RedundancyArgs<'_, '_> {
-    /// The objectives, and the posture's reference when one is given.
-    fn build(&self) -> PyResult<(Redundancy, Option<Vec<f64>>)> {
-        let reference = match self.posture {
-            None => None,
-            Some(p) => Some(match p.extract::<String>() {
-                Ok(w) if w.eq_ignore_ascii_case("theta0") => None,
-                Ok(w) => {
-                    return Err(value_error(format!(
-                        "posture: expected \"theta0\" or the joint values, got {w:?}"
-                    )))
-                }
-                Err(_) => Some(p.extract::<Vec<f64>>().map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err(
-                        "posture: expected None, \"theta0\" or a sequence of joint values",
-                    )
-                })?),
-            }),
-        };
-        let options = RedundancyOptions {
-            posture: reference.is_some(),
-            posture_gain: self.posture_gain,
-            limit_avoidance: self.limit_avoidance,
-            limit_margin: self.limit_margin,
-            limit_gain: self.limit_gain,
-            manipulability: self.manipulability,
-            manipulability_gain: self.manipulability_gain,
-        };
-        let r = Redundancy::from_options(&options).map_err(value_error)?;
-        Ok((r, reference.flatten()))
+/// The posture objective's `posture` argument: None (no posture
+/// objective), `Some(None)` for `"theta0"` (return to the first measured
+/// joints), or `Some(Some(q))` for the joint values `q` (docs/redundancy.md).
+fn posture_reference(posture: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<Vec<f64>>>> {
+    let Some(p) = posture else {
+        return Ok(None);
+    };
+    match p.extract::<String>() {
+        Ok(w) if w.eq_ignore_ascii_case("theta0") => Ok(Some(None)),
+        Ok(w) => Err(value_error(format!(
+            "posture: expected \"theta0\" or the joint values, got {w:?}"
+        ))),
+        Err(_) => Ok(Some(Some(p.extract::<Vec<f64>>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "posture: expected None, \"theta0\" or a sequence of joint values",
+            )
+        })?))),
     }
 }
 
@@ -485,19 +460,55 @@ impl SerialTracker {
         manipulability: bool,
         manipulability_gain: Option<f64>,
     ) -> PyResult<Self> {
-        let (algorithm_arg, task_arg, tau_arg, h_arg) = (algorithm, task, tau, h);
-        let (derivative_arg, joint_limits_arg, history_arg) = (derivative, joint_limits, history);
-        let (latency_arg, window_arg) = (latency, estimate_window);
-        let (redundancy, reference) = RedundancyArgs {
-            posture,
+        let py = chain.py();
+        let settings = given(
+            py,
+            &[
+                ("algorithm", algorithm),
+                ("task", task),
+                ("tau", tau),
+                ("h", h),
+                ("derivative", derivative),
+                ("joint_limits", joint_limits),
+                ("history", history),
+                ("servo_gain", servo_gain),
+                ("latency", latency),
+                ("estimate_window", estimate_window),
+                ("limits", limits.map(|d| d.as_any())),
+                ("posture", posture),
+            ],
+        )?;
+        for (k, on) in [
+            ("underactuated", underactuated),
+            ("limit_avoidance", limit_avoidance),
+            ("manipulability", manipulability),
+        ] {
+            if on {
+                settings.bind(py).set_item(k, true)?;
+            }
+        }
+        for (k, v) in [
+            ("posture_gain", posture_gain),
+            ("limit_margin", limit_margin),
+            ("limit_gain", limit_gain),
+            ("manipulability_gain", manipulability_gain),
+        ] {
+            if let Some(x) = v {
+                settings.bind(py).set_item(k, x)?;
+            }
+        }
+        let posture = posture_reference(posture)?;
+        let redundancy = Redundancy::from_options(&RedundancyOptions {
+            posture: posture.is_some(),
             posture_gain,
             limit_avoidance,
             limit_margin,
             limit_gain,
             manipulability,
             manipulability_gain,
-        }
-        .build()?;
+        })
+        .map_err(value_error)?;
+        let reference = posture.flatten();
         let algorithm = match algorithm {
             Some(a) => self::algorithm(a)?,
             None => TrackerConfig::default().algorithm,
@@ -525,47 +536,6 @@ impl SerialTracker {
         }
         let inner = with_limits(inner, limits, |s| s.for_chain(&chain.chain))?;
         let mut l = Loop::new(inner, derivative);
-        let py = chain.py();
-        let flags = [
-            ("underactuated", underactuated),
-            ("limit_avoidance", limit_avoidance),
-            ("manipulability", manipulability),
-        ]
-        .map(|(k, v)| {
-            (
-                k,
-                v.then(|| pyo3::types::PyBool::new(py, true).to_owned().into_any()),
-            )
-        });
-        let numbers = [
-            ("posture_gain", posture_gain),
-            ("limit_margin", limit_margin),
-            ("limit_gain", limit_gain),
-            ("manipulability_gain", manipulability_gain),
-        ]
-        .map(|(k, v)| (k, v.map(|x| pyo3::types::PyFloat::new(py, x).into_any())));
-        let settings = given(
-            py,
-            &[
-                ("algorithm", algorithm_arg),
-                ("task", task_arg),
-                ("tau", tau_arg),
-                ("h", h_arg),
-                ("derivative", derivative_arg),
-                ("joint_limits", joint_limits_arg),
-                ("history", history_arg),
-                ("servo_gain", servo_gain),
-                ("latency", latency_arg),
-                ("estimate_window", window_arg),
-                ("limits", limits.map(|d| d.as_any())),
-                ("posture", posture),
-            ],
-        )?;
-        for (k, v) in flags.iter().chain(numbers.iter()) {
-            if let Some(v) = v {
-                settings.bind(py).set_item(k, v)?;
-            }
-        }
         let robot = chain.into_pyobject(py)?.into_any().unbind();
         l.made_from = Some((robot, settings));
         Ok(Self(l))

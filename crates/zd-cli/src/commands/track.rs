@@ -443,11 +443,7 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
         if limits.iter().all(|l| l.is_infinite()) {
             return "-".to_string();
         }
-        let r = peaks
-            .iter()
-            .zip(limits)
-            .map(|(p, l)| p / l)
-            .fold(0.0f64, f64::max);
+        let r = worst_ratio(peaks, limits).map_or(0.0, |(_, r)| r.max(0.0));
         format!("{r:.3}")
     };
     let names = scenario.input_names();
@@ -483,14 +479,8 @@ fn broken_limit(
     limits: &[f64],
     names: &[String],
 ) -> Result<()> {
-    let worst = peaks
-        .iter()
-        .zip(limits)
-        .enumerate()
-        .map(|(i, (p, l))| (i, p / l))
-        .max_by(|a, b| a.1.total_cmp(&b.1));
     // More than rounding (0.1 %) over the limit.
-    if let Some((i, r)) = worst.filter(|(_, r)| *r > 1.001) {
+    if let Some((i, r)) = worst_ratio(peaks, limits).filter(|(_, r)| *r > 1.001) {
         outln!(
             "warning: {} at tau = {} s: the commands' {what} reached {r:.3}x its limit on {} (limits that conflict, or a policy that does not hold them together: try \"qp\")",
             run.algorithm,
@@ -499,6 +489,16 @@ fn broken_limit(
         );
     }
     Ok(())
+}
+
+/// The input whose peak is the largest multiple of its limit, and that multiple.
+fn worst_ratio(peaks: &[f64], limits: &[f64]) -> Option<(usize, f64)> {
+    peaks
+        .iter()
+        .zip(limits)
+        .enumerate()
+        .map(|(i, (p, l))| (i, p / l))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The CSV trace of every run, streamed to its file row by row through

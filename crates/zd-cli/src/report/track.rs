@@ -151,12 +151,10 @@ pub fn run_one(
         observe,
     )
     .map_err(|e| format!("{}: {e}", shown(&scenario.file)));
-    let coefficients = match &prepared.algorithm {
-        zd_control::Algorithm::Zd(f) if f.name() == prepared.algorithm.name() => {
-            Some(f.coefficients().iter().map(|c| c.to_string()).collect())
-        }
-        _ => None,
-    };
+    let coefficients = prepared
+        .algorithm
+        .user_formula()
+        .map(|f| f.coefficients().iter().map(|c| c.to_string()).collect());
     Run {
         algorithm: prepared.algorithm.name().to_string(),
         coefficients,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
 use nalgebra::{Matrix3, Vector3};
-use zd_control::run::{steps_shown, MAX_STEPS, MAX_TOTAL_STEPS, MIN_STEPS};
+use zd_control::run::{number_shown, steps_shown, MAX_STEPS, MAX_TOTAL_STEPS, MIN_STEPS};
 use zd_control::{Algorithm, ControlError, Derivative, LimitPolicy};
 use zd_core::Damping;
 use zd_kinematics::stewart::{PlatformPose, StewartData};
@@ -15,7 +15,7 @@ use zd_kinematics::{ChainSpec, SerialChain, Task};
 
 use super::path::{build_path, check_aliasing};
 use super::schema::ScenarioFile;
-use super::{shown_number, PreparedRun, Robot, Scenario};
+use super::{PreparedRun, Robot, Scenario};
 
 /// The robot with the pose its paths start from.
 struct Start {
@@ -46,9 +46,9 @@ impl Scenario {
         if start_ramp.is_finite() && start_ramp > 0.5 * s.duration {
             bail!(
                 "limits.start_ramp = {} s: the ramp must end by the steady-state window, the second half of the {} s run (start_ramp <= {} s)",
-                shown_number(start_ramp),
-                shown_number(s.duration),
-                shown_number(0.5 * s.duration)
+                number_shown(start_ramp),
+                number_shown(s.duration),
+                number_shown(0.5 * s.duration)
             );
         }
         let (path, velocity_known) = build_path(
@@ -212,8 +212,8 @@ fn check_plant(plant: &zd_control::PlantModel, taus: &[f64], duration: f64) -> R
             if gain.is_nan() || gain < zd_control::run::MIN_SERVO_GAIN {
                 bail!(
                     "plant.servo_time_constant = {} s: at tau = {} s the servo closes under 1e-9 of the gap per step, and the arm would never move",
-                    shown_number(t),
-                    shown_number(tau)
+                    number_shown(t),
+                    number_shown(tau)
                 );
             }
         }
@@ -222,7 +222,7 @@ fn check_plant(plant: &zd_control::PlantModel, taus: &[f64], duration: f64) -> R
             bail!(
                 "plant.latency = {} steps: not shorter than the run at tau = {} s ({steps} steps), so no command would act",
                 plant.latency,
-                shown_number(tau)
+                number_shown(tau)
             );
         }
     }
@@ -252,24 +252,19 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
             );
         }
     }
-    let users = algorithms.iter().filter(|a| is_user(a)).count();
+    let users = algorithms
+        .iter()
+        .filter(|a| a.user_formula().is_some())
+        .count();
     if users > 1 {
-        let mut k = 0;
-        for a in &mut algorithms {
+        let user = |a: &&mut Algorithm| a.user_formula().is_some();
+        for (k, a) in algorithms.iter_mut().filter(user).enumerate() {
             if let Algorithm::Zd(f) = a {
-                if is_user(&Algorithm::Zd(*f)) {
-                    k += 1;
-                    *f = f.with_name(&format!("user-{k}"))?;
-                }
+                *f = f.with_name(&format!("user-{}", k + 1))?;
             }
         }
     }
     Ok(algorithms)
-}
-
-/// Whether `a` is a formula of the user's (not NI, DIK or the catalogue's).
-fn is_user(a: &Algorithm) -> bool {
-    matches!(a, Algorithm::Zd(f) if a.name() == f.name() && f.name() == "user")
 }
 
 /// An algorithm as a scenario (or the Python package) names it: `NI`, a

@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context};
 use zd_control::path::DesiredPath;
+use zd_control::run::number_shown;
 use zd_control::{
     Algorithm, Derivative, LimitPolicy, SerialTracker, StewartConfig, StewartTracker, Tolerance,
     Tracker, TrackerConfig,
@@ -244,13 +245,13 @@ impl Scenario {
                 task.name(),
                 self.path.name(),
                 self.derivative,
-                shown_number(self.h)
+                number_shown(self.h)
             ),
             Robot::Stewart { .. } => format!(
                 "Stewart platform (6 legs, pose task, path {}, derivative {}, h = {})",
                 self.path.name(),
                 self.derivative,
-                shown_number(self.h)
+                number_shown(self.h)
             ),
         }
     }
@@ -269,16 +270,6 @@ impl Scenario {
             Robot::Serial { task, .. } => *task,
             Robot::Stewart { .. } => Task::Pose,
         }
-    }
-}
-
-/// A number for a message or a table: plain in `[1e-3, 1e6)`, in
-/// exponent notation outside (never hundreds of digits).
-pub fn shown_number(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
     }
 }
 

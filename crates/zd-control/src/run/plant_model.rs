@@ -139,7 +139,7 @@ impl PlantModel {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(
                     field,
-                    format!("{} must be finite and non-negative", shown(v)),
+                    format!("{} must be finite and non-negative", super::number_shown(v)),
                 );
             }
         }
@@ -206,16 +206,6 @@ pub(crate) struct PlantState {
     /// The command that arrives this step.
     arriving: Vec<f64>,
     rng: SplitMix,
-}
-
-/// A number for a message: plain in `[1e-3, 1e6)`, in exponent notation
-/// outside (never hundreds of digits).
-fn shown(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// The smallest fraction of the gap a simulated servo may close per step:

@@ -57,6 +57,16 @@ impl Algorithm {
         }
     }
 
+    /// The formula of ZD over a formula that is not the catalogue's (a
+    /// user's, reported under the formula's own name); `None` for NI, DIK
+    /// and the catalogue's trackers.
+    pub fn user_formula(&self) -> Option<&Formula> {
+        match self {
+            Algorithm::Zd(f) if self.name() == f.name() => Some(f),
+            _ => None,
+        }
+    }
+
     /// The error order theory predicts: 1 for NI, 2 for DIK, `p + 1` for ZD.
     pub fn expected_order(&self) -> usize {
         match self {
@@ -121,9 +131,9 @@ mod serde_impl {
 
     impl Serialize for Algorithm {
         fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-            match self {
-                Algorithm::Zd(f) if self.name() == f.name() => Repr::Formula(*f),
-                _ => Repr::Name(self.name().into()),
+            match self.user_formula() {
+                Some(f) => Repr::Formula(*f),
+                None => Repr::Name(self.name().into()),
             }
             .serialize(serializer)
         }

@@ -146,12 +146,10 @@ impl Law {
         Ok(self.core.rate_box(x_k, &self.limits, margin, out)?)
     }
 
-    /// The first input of `next` at one of its limits (what a clamp left
-    /// there), if any.
-    pub fn first_at_limit(&self, next: &[f64]) -> Option<usize> {
-        next.iter()
-            .zip(&self.limits)
-            .position(|(v, &(lo, hi))| *v == lo || *v == hi)
+    /// The first input the last step clamped (see
+    /// [`zd_core::Law::clamped_input`]).
+    pub fn clamped_input(&self) -> Option<usize> {
+        self.core.clamped_input()
     }
 
     /// Leaves the inputs' limits to the step's QP: no clamp after it.

@@ -434,9 +434,10 @@ impl<P: Plant> ZdTracker<P> {
         if super::law::is_astronomical(desired) && self.xdot.iter().any(|v| !v.is_finite()) {
             return Err(super::law::too_large(desired));
         }
-        let bounded = match self.bounds.is_some() {
-            true => self.bound_step(x_k)?,
-            false => Bounded::default(),
+        let bounded = if self.bounds.is_some() {
+            self.bound_step(x_k)?
+        } else {
+            Bounded::default()
         };
         let clamped = self
             .law
@@ -469,7 +470,7 @@ impl<P: Plant> ZdTracker<P> {
             self.stats.record_bounds(bounded.active, bounded.broken);
         }
         if clamped > 0 && self.stats.first_clamped.is_none() {
-            self.stats.first_clamped = self.law.first_at_limit(x_next);
+            self.stats.first_clamped = self.law.clamped_input();
         }
         Ok(StepInfo {
             position: measured.position,

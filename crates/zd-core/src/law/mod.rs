@@ -107,6 +107,8 @@ pub struct Law {
     motion: Option<MotionLimiter>,
     /// Whether the motion limits changed the last command.
     limited: bool,
+    /// The first input the last advance clamped.
+    clamped_input: Option<usize>,
     /// Zero rates and the target they give (the offset of [`Law::rate_box`]).
     zeros: Vec<f64>,
     offset: Vec<f64>,
@@ -176,6 +178,7 @@ impl Law {
             estimator: None,
             motion: None,
             limited: false,
+            clamped_input: None,
             zeros: vec![0.0; n],
             offset: vec![0.0; n],
         }
@@ -265,6 +268,12 @@ impl Law {
     pub fn with_motion_limits(mut self, limits: &MotionLimits, tau: f64) -> Result<Self> {
         self.motion = Some(MotionLimiter::new(limits, self.pending.len(), tau)?);
         Ok(self)
+    }
+
+    /// The first input the last [`Law::advance`] clamped into its limits
+    /// (the target's input, also when the command sent differs from it).
+    pub fn clamped_input(&self) -> Option<usize> {
+        self.clamped_input
     }
 
     /// Whether the motion limits changed the command of the last
@@ -420,13 +429,15 @@ impl Law {
     ) -> Result<usize> {
         if self.ideal {
             self.stepper.predict(x_k, tau_xdot, next)?;
-            let clamped = apply_limits(policy, limits, next)?;
+            let clamped;
+            (clamped, self.clamped_input) = apply_limits(policy, limits, next)?;
             self.limited = self.limit_motion(x_k, next)?;
             return Ok(clamped);
         }
         let base = self.base(x_k);
         self.stepper.predict(base, tau_xdot, next)?;
-        let clamped = apply_limits(policy, limits, next)?;
+        let clamped;
+        (clamped, self.clamped_input) = apply_limits(policy, limits, next)?;
         crate::check_length("x_k", x_k, self.pending.len())?;
         self.pending.copy_from_slice(next);
         let kp = self.servo_gain().filter(|&kp| kp < 1.0);
@@ -533,12 +544,17 @@ impl Law {
     }
 }
 
-/// Applies a limit policy to a command; returns how many entries were clamped.
-fn apply_limits(policy: LimitPolicy, limits: &[(f64, f64)], command: &mut [f64]) -> Result<usize> {
+/// Applies a limit policy to a command; returns how many entries were
+/// clamped, and the first of them.
+fn apply_limits(
+    policy: LimitPolicy,
+    limits: &[(f64, f64)],
+    command: &mut [f64],
+) -> Result<(usize, Option<usize>)> {
     if policy == LimitPolicy::Ignore {
-        return Ok(0);
+        return Ok((0, None));
     }
-    let mut clamped = 0;
+    let (mut clamped, mut first) = (0, None);
     for (index, (v, &(lo, hi))) in command.iter_mut().zip(limits).enumerate() {
         if *v >= lo && *v <= hi {
             continue;
@@ -553,8 +569,9 @@ fn apply_limits(policy: LimitPolicy, limits: &[(f64, f64)], command: &mut [f64])
         }
         *v = v.clamp(lo, hi);
         clamped += 1;
+        first.get_or_insert(index);
     }
-    Ok(clamped)
+    Ok((clamped, first))
 }
 
 #[cfg(test)]
