@@ -1,6 +1,8 @@
 //! `cargo xtask <command>`: project automation (see `cargo xtask help`).
 
 mod bench;
+mod crate_graph;
+mod figure;
 mod fuzz;
 mod package;
 mod progress;
@@ -34,6 +36,9 @@ enum Command {
     /// sanitizer, so the stable toolchain serves) seeded with the shipped
     /// files. CI runs the seeded property-test versions of the same targets.
     Fuzz(fuzz::Options),
+    /// Draw the crates and their dependencies from `cargo metadata` into
+    /// docs/img/crates.svg (`--check`: fail if the picture is stale).
+    CrateGraph(crate_graph::Options),
     /// Package the library crates in dependency order and build and run
     /// each unpacked package's tests against the others (no upload).
     Package(package::Options),
@@ -58,6 +63,7 @@ fn main() -> ExitCode {
         Command::Soak(o) => soak::main(&o),
         Command::Fuzz(o) => fuzz::main(&o),
         Command::Package(o) => package::main(&o),
+        Command::CrateGraph(o) => crate_graph::main(&o),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -2,9 +2,15 @@
 //! τ = 1 ms — the error must stay at its MSSTE level, nothing may drift to
 //! NaN, and the redundant arm's joints must stay bounded.
 
+use std::ops::ControlFlow;
+
 use anyhow::{bail, Context, Result};
-use zd_control::path::DesiredPath;
-use zd_control::{example1, Algorithm, Derivative, SerialTracker};
+use zd_control::path::{DesiredPath, PathSample};
+use zd_control::run::TraceRow;
+use zd_control::{
+    example1, run_closed_loop_controlled, Algorithm, ControlError, Derivative, RunOptions,
+    SerialTracker,
+};
 
 /// What a soak run measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +28,79 @@ pub struct Soak {
     pub theta_range: (f64, f64),
 }
 
-/// Runs `steps` updates.
+/// Example 1's clover sampled at its phase: the instant `t = kτ` is read
+/// back as its step `k`, and the sample taken at `(k mod K_P)·τ`, `K_P` the
+/// steps per 10 s period, so that time stays exact over hours of motion
+/// (`kτ` itself would be off by `~kτ·1e-16`).
+struct PhaseLocked {
+    path: zd_control::path::Clover,
+    tau: f64,
+    period_steps: u64,
+}
+
+impl DesiredPath for PhaseLocked {
+    fn sample(&self, t: f64) -> PathSample {
+        let k = (t / self.tau).round() as u64;
+        self.path.sample((k % self.period_steps) as f64 * self.tau)
+    }
+    fn name(&self) -> &str {
+        self.path.name()
+    }
+    fn size(&self) -> Option<f64> {
+        self.path.size()
+    }
+    fn period(&self) -> Option<f64> {
+        self.path.period()
+    }
+}
+
+/// What the observer gathers instant by instant.
+struct Watch {
+    steps: u64,
+    window: u64,
+    period_steps: u64,
+    window_max: Vec<f64>,
+    current: f64,
+    reference: Option<Vec<f64>>,
+    drift: f64,
+    range: (f64, f64),
+}
+
+impl Watch {
+    /// Instant `k` (`x_k`, its error); `Break` when a value is not finite.
+    fn observe(&mut self, row: &TraceRow<'_>) -> ControlFlow<()> {
+        let k = row.step as u64;
+        if !row.position_error.is_finite() || row.input.iter().any(|v| !v.is_finite()) {
+            return ControlFlow::Break(());
+        }
+        // The error at each update's measured input, windows after the first.
+        if k < self.steps && k >= self.window {
+            self.current = self.current.max(row.position_error);
+            if (k + 1).is_multiple_of(self.window) {
+                self.window_max.push(self.current);
+                self.current = 0.0;
+            }
+        }
+        if k > 0 && k.is_multiple_of(self.period_steps) && k >= self.window {
+            match &self.reference {
+                None => self.reference = Some(row.input.to_vec()),
+                Some(r) => {
+                    for (a, b) in row.input.iter().zip(r) {
+                        self.drift = self.drift.max((a - b).abs());
+                    }
+                }
+            }
+        }
+        if k > 0 {
+            for &v in row.input {
+                self.range = (self.range.0.min(v), self.range.1.max(v));
+            }
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Runs `steps` updates through the closed-loop runner (ideal plant).
 pub fn run(steps: u64, progress: &indicatif::ProgressBar) -> Result<Soak> {
     if steps < 1000 {
         bail!("--steps must be at least 1000");
@@ -33,56 +111,48 @@ pub fn run(steps: u64, progress: &indicatif::ProgressBar) -> Result<Soak> {
         Derivative::Known,
         tau,
     );
-    let mut t = SerialTracker::new(example1::chain(), cfg)?;
-    let path = example1::path();
-    let (mut theta, mut next) = (example1::theta0(), [0.0; 5]);
+    let mut tracker = SerialTracker::new(example1::chain(), cfg)?;
+    let period_steps = (example1::PERIOD / tau).round() as u64;
+    let path = PhaseLocked {
+        path: example1::path(),
+        tau,
+        period_steps,
+    };
     let window = (steps / 10).max(1);
-    let mut window_max = Vec::new();
-    let mut current = 0.0f64;
-    let mut reference: Option<[f64; 5]> = None;
-    let (mut drift, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..steps {
-        // The clover is periodic (10 s): sample its phase to keep t exact over hours.
-        let t_k = (k % 10_000) as f64 * tau;
-        let info = t
-            .step(&path.sample(t_k), &theta, &mut next)
-            .with_context(|| format!("step {k}"))?;
-        if !info.position_error.is_finite() || next.iter().any(|v| !v.is_finite()) {
-            bail!("not finite at step {k}");
-        }
-        theta = next;
-        if k >= window {
-            current = current.max(info.position_error);
-        }
-        if (k + 1) % window == 0 && k >= window {
-            window_max.push(current);
-            current = 0.0;
-        }
-        if (k + 1) % 10_000 == 0 && k + 1 >= window {
-            match &reference {
-                None => reference = Some(theta),
-                Some(r) => {
-                    for (a, b) in theta.iter().zip(r) {
-                        drift = drift.max((a - b).abs());
-                    }
-                }
+    let mut watch = Watch {
+        steps,
+        window,
+        period_steps,
+        window_max: Vec::new(),
+        current: 0.0,
+        reference: None,
+        drift: 0.0,
+        range: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+    let options = RunOptions::new(steps as f64 * tau);
+    let result = run_closed_loop_controlled(
+        &mut tracker,
+        &path,
+        &example1::theta0(),
+        options,
+        &mut |row| {
+            if (row.step as u64 + 1).is_multiple_of(100_000) {
+                progress.inc(100_000);
             }
-        }
-        for &v in &theta {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-        if (k + 1) % 100_000 == 0 {
-            progress.inc(100_000);
-        }
-    }
+            watch.observe(row)
+        },
+    );
     progress.finish_and_clear();
+    match result {
+        Err(ControlError::Interrupted { step, .. }) => bail!("not finite at step {step}"),
+        other => other.context("the soak run")?,
+    };
     Ok(Soak {
         steps,
-        window_max,
+        window_max: watch.window_max,
         window,
-        drift,
-        theta_range: (lo, hi),
+        drift: watch.drift,
+        theta_range: watch.range,
     })
 }
 

@@ -1,10 +1,12 @@
 //! `cargo xtask verify-order [--json FILE] [--quick] [--plot FILE]`: the
-//! checks of `zd_cli::verify_order`, printed, written and judged.
+//! checks of `zd_scenario::verify_order`, printed, written and judged.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use zd_cli::verify_order::{figure, run, runs};
+use zd_scenario::verify_order::{run, runs};
+
+use crate::figure::figure;
 
 /// Options of one run.
 #[derive(Clone, Debug, Default, clap::Args)]

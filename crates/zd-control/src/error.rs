@@ -135,11 +135,6 @@ impl ControlError {
 /// Shorthand for `Result<T, ControlError>`.
 pub type Result<T> = std::result::Result<T, ControlError>;
 
-#[inline]
-pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    Ok(zd_core::check_input(what, values, expected)?)
-}
-
 /// Input errors keep their one name at this layer, wherever they were found.
 impl From<CoreError> for ControlError {
     fn from(e: CoreError) -> Self {

@@ -33,7 +33,10 @@ pub fn theta0() -> [f64; 5] {
     [FRAC_PI_6; 5]
 }
 
-/// `g(θ(0)) = (0, 2 + √3)`.
+/// `g(θ(0)) = (0, 2 + √3)`, summed link by link. The chain's own forward
+/// kinematics gives the same point to 2e-15 m (tested), not to the bit:
+/// this sum fixes the clover's centre that verify-order's published
+/// numbers were measured on.
 pub fn start_position() -> Vector3<f64> {
     let mut phi = 0.0;
     let mut p = Vector3::zeros();
@@ -98,4 +101,19 @@ pub fn run_on(
             plant,
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_start_is_the_chains_tip_at_theta0() {
+        let chain = super::chain();
+        let mut data = chain.data();
+        chain
+            .forward_kinematics(&mut data, &super::theta0())
+            .unwrap();
+        let p = super::start_position();
+        assert!((data.tip_position() - p).norm() < 2e-15, "{p}");
+        assert!((p - nalgebra::Vector3::new(0.0, 2.0 + 3f64.sqrt(), 0.0)).norm() < 2e-15);
+    }
 }

@@ -29,7 +29,7 @@ fn a_first_order_servo_lags_as_measured_in_physics() {
     let chain = Arc::new(samples::panda().unwrap());
     let (tau, v, kp, h) = (1e-3, 2.0 * std::f64::consts::PI * 0.05 / 4.0, 0.1, 0.1);
     let servo = PlantModel::default().with_servo_gain(kp);
-    // The lag model fitted to pybullet (real-plant issue): NI τv/kp, ZD-I
+    // The lag model fitted to pybullet (docs/real-plants.md): NI τv/kp, ZD-I
     // (1 − kp)τv/(kp h), ZD-III (8/18)(1 − kp)τv/(kp h).
     for (name, model) in [
         ("NI", tau * v / kp),

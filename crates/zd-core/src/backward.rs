@@ -125,7 +125,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> BackwardEstimator<S> {
     /// [`crate::InputError::DimensionMismatch`] or [`crate::InputError::NotFinite`].
     pub fn estimate_next(&self, newest: &[f64], out: &mut [f64]) -> Result<()> {
         let dim = self.history.dim();
-        crate::error::check_vector("backward sample", newest, dim)?;
+        crate::check_input("backward sample", newest, dim)?;
         crate::error::check_len("backward estimate", out, dim)?;
         let order = self.history.len().min(self.order);
         if order == 0 {

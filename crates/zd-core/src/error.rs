@@ -244,11 +244,6 @@ pub enum CoreError {
 /// Shorthand for `Result<T, CoreError>`.
 pub type Result<T> = core::result::Result<T, CoreError>;
 
-/// [`check_input`] as a [`CoreError`].
-pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    Ok(check_input(what, values, expected)?)
-}
-
 /// Checks that every entry of `values` is finite.
 pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
     Ok(check_input(what, values, values.len())?)

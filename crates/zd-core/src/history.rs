@@ -1,7 +1,7 @@
 //! A fixed-capacity ring buffer of equally long vectors: the past samples a
 //! formula or a backward difference needs.
 
-use crate::error::{check_len, check_vector};
+use crate::error::check_len;
 use crate::{CoreError, Result};
 
 /// The most recent `capacity` vectors of length `dim`, newest first, in
@@ -77,7 +77,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
     /// [`crate::InputError::DimensionMismatch`] or [`crate::InputError::NotFinite`]; then
     /// nothing is stored.
     pub fn push(&mut self, x: &[f64]) -> Result<()> {
-        check_vector("history sample", x, self.dim)?;
+        crate::check_input("history sample", x, self.dim)?;
         if self.capacity == 0 {
             return Ok(());
         }

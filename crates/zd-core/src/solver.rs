@@ -6,7 +6,7 @@ use alloc::vec::Vec;
 use nalgebra::Dyn;
 
 use crate::backward::BackwardEstimator;
-use crate::error::{check_finite, check_vector};
+use crate::error::check_finite;
 use crate::formula::Formula;
 use crate::law::{Derivative, Law, LimitPolicy};
 use crate::linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
@@ -271,7 +271,7 @@ impl ZdSolver {
         t_k: f64,
         x_next: &mut [f64],
     ) -> Result<()> {
-        check_vector("x_k", x_k, self.n)?;
+        crate::check_input("x_k", x_k, self.n)?;
         if !t_k.is_finite() {
             return Err(CoreError::Input(crate::InputError::NotFinite {
                 what: "t_k",

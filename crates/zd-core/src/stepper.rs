@@ -1,6 +1,6 @@
 //! The one generic stepper: any formula, any vector length, no allocation per step.
 
-use crate::error::{check_len, check_vector};
+use crate::error::check_len;
 use crate::formula::{Formula, MAX_INSTANTS};
 use crate::history::History;
 use crate::Result;
@@ -136,8 +136,8 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Stepper<S> {
     /// As [`step`](Self::step).
     pub fn predict(&self, x_k: &[f64], tau_xdot: &[f64], x_next: &mut [f64]) -> Result<StepRule> {
         let dim = self.past.dim();
-        check_vector("x_k", x_k, dim)?;
-        check_vector("tau_xdot", tau_xdot, dim)?;
+        crate::check_input("x_k", x_k, dim)?;
+        crate::check_input("tau_xdot", tau_xdot, dim)?;
         check_len("x_next", x_next, dim)?;
         let rule = if self.is_warm() {
             // One pass over the entries with the number of past values fixed

@@ -180,9 +180,3 @@ impl KinematicsError {
 
 /// Shorthand for `Result<T, KinematicsError>`.
 pub type Result<T> = std::result::Result<T, KinematicsError>;
-
-/// Checks length and finiteness of an input vector.
-#[inline]
-pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    Ok(zd_core::check_input(what, values, expected)?)
-}

@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -239,6 +240,11 @@ fn equal_scales(x: Axis, y: Axis, (w, h): (f64, f64)) -> (Axis, Axis) {
     )
 }
 
+/// A panel's chart on plotters' Cartesian axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One panel: its chart with the mesh, then its levels, series, marks and
+/// clipped points, and its legend beside it.
 fn draw_panel<DB: DrawingBackend>(
     cell: &DrawingArea<DB, Shift>,
     p: &Panel,
@@ -257,23 +263,7 @@ fn draw_panel<DB: DrawingBackend>(
         .y_label_area_size(Y_AREA)
         .build_cartesian_2d(m.x.lo..m.x.hi, m.y.lo..m.y.hi)
         .map_err(err)?;
-    let (xa, ya) = (m.x, m.y);
-    let x_desc = axis_desc(&p.x_label, p.x_scale);
-    let y_desc = axis_desc(&p.y_label, p.y_scale);
-    chart
-        .configure_mesh()
-        .x_labels(xa.label_count())
-        .y_labels(ya.label_count())
-        .x_label_formatter(&|v| xa.label(*v))
-        .y_label_formatter(&|v| ya.label(*v))
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .bold_line_style(RGBColor(205, 205, 205))
-        .light_line_style(RGBColor(238, 238, 238))
-        .draw()
-        .map_err(err)?;
+    draw_mesh(&mut chart, p, &m)?;
     for (level, &y) in p.levels.iter().zip(&m.levels) {
         let style = color(level.color).stroke_width(1);
         chart
@@ -286,33 +276,7 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?;
     }
     for (s, pts) in p.series.iter().zip(&m.series) {
-        // A long time series spikes up and down within a pixel; a thick
-        // line's mitred joins there reach across the figure in a bitmap,
-        // so it is drawn one pixel wide.
-        let spiky = pts.len() > 64 && pts.windows(2).all(|w| w[1].0 >= w[0].0);
-        let width = if spiky {
-            1
-        } else {
-            s.width.round().max(1.0) as u32
-        };
-        let style = color(s.color).stroke_width(width);
-        if s.dash.is_empty() {
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), style))
-                .map_err(err)?;
-        } else {
-            chart
-                .draw_series(DashedLineSeries::new(pts.iter().copied(), 7, 5, style))
-                .map_err(err)?;
-        }
-        if s.dots {
-            chart
-                .draw_series(
-                    pts.iter()
-                        .map(|&q| Circle::new(q, 2, color(s.color).filled())),
-                )
-                .map_err(err)?;
-        }
+        draw_one_series(&mut chart, s, pts)?;
     }
     for (mk, pts) in p.marks.iter().zip(&m.marks) {
         let c = color(mk.color);
@@ -330,6 +294,65 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?;
     }
     draw_legend(&legend, p, m.clipped.len())
+}
+
+/// The grid, the tick labels and the axis titles.
+fn draw_mesh<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    m: &Mapped,
+) -> Result<(), PlotError> {
+    let (xa, ya) = (m.x, m.y);
+    chart
+        .configure_mesh()
+        .x_labels(xa.label_count())
+        .y_labels(ya.label_count())
+        .x_label_formatter(&|v| xa.label(*v))
+        .y_label_formatter(&|v| ya.label(*v))
+        .x_desc(axis_desc(&p.x_label, p.x_scale))
+        .y_desc(axis_desc(&p.y_label, p.y_scale))
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)
+}
+
+/// One series as a line (solid or dashed), with its dots if it has them.
+fn draw_one_series<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    s: &crate::Series,
+    pts: &[(f64, f64)],
+) -> Result<(), PlotError> {
+    // A long time series spikes up and down within a pixel; a thick
+    // line's mitred joins there reach across the figure in a bitmap,
+    // so it is drawn one pixel wide.
+    let spiky = pts.len() > 64 && pts.windows(2).all(|w| w[1].0 >= w[0].0);
+    let width = if spiky {
+        1
+    } else {
+        s.width.round().max(1.0) as u32
+    };
+    let style = color(s.color).stroke_width(width);
+    if s.dash.is_empty() {
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), style))
+            .map_err(err)?;
+    } else {
+        chart
+            .draw_series(DashedLineSeries::new(pts.iter().copied(), 7, 5, style))
+            .map_err(err)?;
+    }
+    if s.dots {
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|&q| Circle::new(q, 2, color(s.color).filled())),
+            )
+            .map_err(err)?;
+    }
+    Ok(())
 }
 
 /// The axis title, saying when it is logarithmic.

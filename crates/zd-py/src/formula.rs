@@ -1,7 +1,7 @@
 //! `zd.Formula` and `zd.formulas()`: `zd formula analyze` / `list` as dicts.
 
 use pyo3::prelude::*;
-use zd_cli::report::formula::{catalogue_entries, lookup, FormulaReport};
+use zd_scenario::report::formula::{catalogue_entries, lookup, FormulaReport};
 
 use crate::convert::{json_to_python, value_error};
 

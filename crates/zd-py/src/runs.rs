@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
-use zd_cli::report::track::report_json;
 use zd_control::Verdict;
+use zd_scenario::report::track::report_json;
 
 use crate::convert::{json_to_python, value_error};
 use crate::TrackingError;
@@ -28,7 +28,7 @@ pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'
         }
     };
     let result = py.detach(|| {
-        zd_cli::report::track::track_until(&scenario, &mut stop).map(|(s, runs)| {
+        zd_scenario::report::track::track_until(&scenario, &mut stop).map(|(s, runs)| {
             let failed: Vec<String> = runs
                 .iter()
                 .filter(|r| r.verdict() == Verdict::Failed)
@@ -67,7 +67,7 @@ pub fn verify_order(py: Python<'_>, quick: bool) -> PyResult<Bound<'_, PyAny>> {
             true
         }
     };
-    let result = py.detach(|| zd_cli::verify_order::run(quick, &stop).map(|r| r.to_json()));
+    let result = py.detach(|| zd_scenario::verify_order::run(quick, &stop).map(|r| r.to_json()));
     if let Some(e) = interrupt.into_inner().ok().flatten() {
         return Err(e);
     }

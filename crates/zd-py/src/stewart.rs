@@ -5,16 +5,14 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use zd_cli::scenario::GeometrySpec;
 use zd_control::{LimitPolicy, StewartConfig};
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::KinematicsError;
+use zd_scenario::scenario::GeometrySpec;
 
 use crate::convert::word;
 use crate::convert::{array1, array33, matrix3, read_vector, value_error, vector3, PoseArrays};
-use crate::tracker::{
-    algorithm, given, model, parsed, with_limits, Common, Loop, Reduced, LIMIT_WORDS,
-};
+use crate::tracker::{algorithm, given, parsed, with_limits, Common, Loop, Reduced, LIMIT_WORDS};
 use crate::TrackingError;
 
 /// A geometry: None (the paper's, docs/tracking.md), a TOML file with the
@@ -252,7 +250,15 @@ impl StewartTracker {
         if let Some(a) = algorithm {
             config.algorithm = self::algorithm(a)?;
         }
-        let common = Common::read(tau, h, derivative, history, latency, estimate_window)?;
+        let common = Common::read(
+            tau,
+            h,
+            derivative,
+            history,
+            servo_gain,
+            latency,
+            estimate_window,
+        )?;
         let leg_limits = word(leg_limits, "leg_limits", "clamp", LIMIT_WORDS)?;
         let derivative = common.derivative;
         let config = config
@@ -260,12 +266,7 @@ impl StewartTracker {
             .with_h(common.h)
             .with_derivative(derivative)
             .with_leg_limits(parsed::<LimitPolicy>("leg_limits", &leg_limits)?)
-            .with_model(model(
-                &common.history,
-                servo_gain,
-                common.window,
-                common.latency,
-            )?);
+            .with_model(common.model);
         let initial = match initial_pose {
             Some((p, r)) => named_pose(&p, &r, ["initial_pose[0]", "initial_pose[1]"])?,
             None => PlatformPose::home(),

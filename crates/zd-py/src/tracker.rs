@@ -2,18 +2,19 @@
 //! keyword arguments, the desired sample read from arrays, the step's report.
 
 use std::str::FromStr;
+use std::sync::Arc;
 
 use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use zd_cli::scenario::{algorithm_of, LimitsSpec, ModelSpec};
 use zd_control::path::{Orientation, PathSample};
 use zd_control::{
     Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, Redundancy, RedundancyOptions,
     SerialArm, StepInfo, Tracker, TrackerConfig, ZdTracker,
 };
 use zd_kinematics::Task;
+use zd_scenario::scenario::{algorithm_of, LimitsSpec, ModelSpec};
 
 use crate::chain::SerialChain;
 use crate::convert::{
@@ -47,7 +48,7 @@ where
 /// What the law knows of its plant, from the keyword arguments `history`,
 /// `servo_gain` (None, a number in (0, 1], or `"estimate"`),
 /// `estimate_window` and `latency`, checked as a scenario's `[model]`.
-pub fn model(
+fn model(
     history: &str,
     servo_gain: Option<&Bound<'_, PyAny>>,
     estimate_window: Option<usize>,
@@ -141,9 +142,8 @@ pub struct Common {
     pub tau: f64,
     pub h: f64,
     pub derivative: Derivative,
-    pub history: String,
-    pub latency: usize,
-    pub window: Option<usize>,
+    /// What the law knows of its plant (see [`model`]).
+    pub model: PlantKnowledge,
 }
 
 impl Common {
@@ -152,6 +152,7 @@ impl Common {
         h: Option<&Bound<'_, PyAny>>,
         derivative: Option<&Bound<'_, PyAny>>,
         history: Option<&Bound<'_, PyAny>>,
+        servo_gain: Option<&Bound<'_, PyAny>>,
         latency: Option<&Bound<'_, PyAny>>,
         window: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -164,9 +165,12 @@ impl Common {
             tau: number(tau, "tau", 1e-3)?,
             h: number(h, "h", 0.1)?,
             derivative: parsed("derivative", &derivative)?,
-            history: word(history, "history", "measured", "measured, commanded")?,
-            latency: count(latency, "latency", 0)?,
-            window,
+            model: model(
+                &word(history, "history", "measured", "measured, commanded")?,
+                servo_gain,
+                window,
+                count(latency, "latency", 0)?,
+            )?,
         })
     }
 }
@@ -188,6 +192,61 @@ fn posture_reference(posture: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Opti
                 "posture: expected None, \"theta0\" or a sequence of joint values",
             )
         })?))),
+    }
+}
+
+/// The keyword arguments of the null-space objectives, a scenario's
+/// `[redundancy]` (docs/redundancy.md).
+struct Objectives<'a, 'py> {
+    posture: Option<&'a Bound<'py, PyAny>>,
+    posture_gain: Option<f64>,
+    limit_avoidance: bool,
+    limit_margin: Option<f64>,
+    limit_gain: Option<f64>,
+    manipulability: bool,
+    manipulability_gain: Option<f64>,
+}
+
+impl Objectives<'_, '_> {
+    /// The ones given, into the tracker's recorded keyword arguments (the
+    /// posture is recorded with the others).
+    fn record(&self, settings: &Bound<'_, PyDict>) -> PyResult<()> {
+        for (k, on) in [
+            ("limit_avoidance", self.limit_avoidance),
+            ("manipulability", self.manipulability),
+        ] {
+            if on {
+                settings.set_item(k, true)?;
+            }
+        }
+        for (k, v) in [
+            ("posture_gain", self.posture_gain),
+            ("limit_margin", self.limit_margin),
+            ("limit_gain", self.limit_gain),
+            ("manipulability_gain", self.manipulability_gain),
+        ] {
+            if let Some(x) = v {
+                settings.set_item(k, x)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The law's objectives, and the posture's reference when it is given
+    /// as joint values (None: θ0).
+    fn build(&self) -> PyResult<(Redundancy, Option<Vec<f64>>)> {
+        let posture = posture_reference(self.posture)?;
+        let redundancy = Redundancy::from_options(&RedundancyOptions {
+            posture: posture.is_some(),
+            posture_gain: self.posture_gain,
+            limit_avoidance: self.limit_avoidance,
+            limit_margin: self.limit_margin,
+            limit_gain: self.limit_gain,
+            manipulability: self.manipulability,
+            manipulability_gain: self.manipulability_gain,
+        })
+        .map_err(value_error)?;
+        Ok((redundancy, posture.flatten()))
     }
 }
 
@@ -421,6 +480,22 @@ impl<P: Plant> Loop<P> {
 #[pyclass(name = "SerialTracker", module = "zd")]
 pub struct SerialTracker(Loop<SerialArm>);
 
+/// The serial tracker of `config` on `chain`, with the posture objective's
+/// reference (None: θ0) and the motion limits of the keyword argument
+/// `limits`.
+fn serial_tracker(
+    chain: &Arc<zd_kinematics::SerialChain>,
+    config: TrackerConfig,
+    reference: Option<&[f64]>,
+    limits: Option<&Bound<'_, PyDict>>,
+) -> PyResult<zd_control::SerialTracker> {
+    let mut inner = zd_control::SerialTracker::new(chain.clone(), config).map_err(value_error)?;
+    if let Some(r) = reference {
+        inner = inner.with_posture_reference(r).map_err(value_error)?;
+    }
+    with_limits(inner, limits, |s| s.for_chain(chain))
+}
+
 #[pymethods]
 impl SerialTracker {
     /// Builds the tracker; `ValueError` names a bad setting. `history`,
@@ -478,42 +553,31 @@ impl SerialTracker {
                 ("posture", posture),
             ],
         )?;
-        for (k, on) in [
-            ("underactuated", underactuated),
-            ("limit_avoidance", limit_avoidance),
-            ("manipulability", manipulability),
-        ] {
-            if on {
-                settings.bind(py).set_item(k, true)?;
-            }
+        if underactuated {
+            settings.bind(py).set_item("underactuated", true)?;
         }
-        for (k, v) in [
-            ("posture_gain", posture_gain),
-            ("limit_margin", limit_margin),
-            ("limit_gain", limit_gain),
-            ("manipulability_gain", manipulability_gain),
-        ] {
-            if let Some(x) = v {
-                settings.bind(py).set_item(k, x)?;
-            }
-        }
-        let posture = posture_reference(posture)?;
-        let redundancy = Redundancy::from_options(&RedundancyOptions {
-            posture: posture.is_some(),
+        let objectives = Objectives {
+            posture,
             posture_gain,
             limit_avoidance,
             limit_margin,
             limit_gain,
             manipulability,
             manipulability_gain,
-        })
-        .map_err(value_error)?;
-        let reference = posture.flatten();
-        let algorithm = match algorithm {
-            Some(a) => self::algorithm(a)?,
-            None => TrackerConfig::default().algorithm,
         };
-        let common = Common::read(tau, h, derivative, history, latency, estimate_window)?;
+        objectives.record(settings.bind(py))?;
+        let (redundancy, reference) = objectives.build()?;
+        let algorithm = algorithm.map(self::algorithm).transpose()?;
+        let algorithm = algorithm.unwrap_or(TrackerConfig::default().algorithm);
+        let common = Common::read(
+            tau,
+            h,
+            derivative,
+            history,
+            servo_gain,
+            latency,
+            estimate_window,
+        )?;
         let task = word(task, "task", "pose", "planar, position, pose")?;
         let joint_limits = word(joint_limits, "joint_limits", "clamp", LIMIT_WORDS)?;
         let config = TrackerConfig::new(algorithm, parsed::<Task>("task", &task)?, common.tau)
@@ -521,21 +585,10 @@ impl SerialTracker {
             .with_derivative(common.derivative)
             .with_joint_limits(parsed::<LimitPolicy>("joint_limits", &joint_limits)?)
             .with_underactuated(underactuated)
-            .with_model(model(
-                &common.history,
-                servo_gain,
-                common.window,
-                common.latency,
-            )?)
+            .with_model(common.model)
             .with_redundancy(redundancy);
-        let derivative = common.derivative;
-        let mut inner =
-            zd_control::SerialTracker::new(chain.chain.clone(), config).map_err(value_error)?;
-        if let Some(r) = &reference {
-            inner = inner.with_posture_reference(r).map_err(value_error)?;
-        }
-        let inner = with_limits(inner, limits, |s| s.for_chain(&chain.chain))?;
-        let mut l = Loop::new(inner, derivative);
+        let inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
+        let mut l = Loop::new(inner, common.derivative);
         let robot = chain.into_pyobject(py)?.into_any().unbind();
         l.made_from = Some((robot, settings));
         Ok(Self(l))

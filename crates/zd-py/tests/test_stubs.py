@@ -50,3 +50,11 @@ def test_every_public_item_has_a_docstring():
             for member in dir(item):
                 if not member.startswith("_"):
                     assert getattr(item, member).__doc__, f"{name}.{member}"
+
+
+def test_the_extension_module_is_small():
+    # Built with the workspace's `wheel` profile (no debug info, stripped)
+    # from the libraries only: no command-line parser, progress bar or
+    # plotting linked in (docs/architecture.md).
+    size = Path(_zd.__file__).stat().st_size
+    assert 100_000 < size <= 6_000_000, size

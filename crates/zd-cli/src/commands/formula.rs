@@ -3,8 +3,8 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use serde::Serialize;
-use zd_cli::report::formula::{catalogue_entries, lookup, FormulaReport};
 use zd_core::Formula;
+use zd_scenario::report::formula::{catalogue_entries, lookup, FormulaReport};
 
 /// `zd formula …`
 #[derive(Subcommand)]

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 
-use zd_cli::scenario::shown;
+use zd_scenario::scenario::shown;
 
 /// An output being written.
 pub struct Staged {

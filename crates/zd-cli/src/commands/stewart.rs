@@ -9,7 +9,7 @@ use serde::Serialize;
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 
 use super::kinematics::parse_list;
-use zd_cli::scenario::GeometrySpec;
+use zd_scenario::scenario::GeometrySpec;
 
 /// `zd stewart …`
 #[derive(Subcommand)]

@@ -9,8 +9,8 @@ use zd_control::{RunSummary, Tolerance, Verdict};
 use zd_kinematics::Task;
 
 use super::{outputs, track_plot};
-use zd_cli::report::track::{limits_shown, report_json, run_one, run_options, Run};
-use zd_cli::scenario::{shown, Scenario};
+use zd_scenario::report::track::{limits_shown, report_json, run_one, run_options, Run};
+use zd_scenario::scenario::{shown, Scenario};
 
 /// Arguments of `zd track`.
 #[derive(Args)]
@@ -352,6 +352,30 @@ fn print_inputs(scenario: &Scenario, runs: &[Run]) -> Result<()> {
 fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Result<()> {
     let ori = scenario.task() == Task::Pose;
     print_preamble(scenario, tolerance, ori)?;
+    print_header(ori)?;
+    for run in runs {
+        print_row(run, ori)?;
+    }
+    print_inputs(scenario, runs)?;
+    if scenario.motion.is_some() {
+        print_peaks(scenario, runs)?;
+    }
+    if matches!(
+        scenario.model.servo_gain,
+        Some(zd_core::ServoGain::Estimate(_))
+    ) {
+        print_estimates(runs)?;
+    }
+    for run in runs {
+        for w in run.warnings() {
+            outln!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
+        }
+    }
+    Ok(())
+}
+
+/// The table's column titles (the orientation's MSSTE for a pose task).
+fn print_header(ori: bool) -> Result<()> {
     out!(
         "{:<10} {:>9} {:>9} {:>12} {:>12}",
         "algorithm",
@@ -372,62 +396,57 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Resul
         "damped",
         "min sigma"
     );
+    Ok(())
+}
+
+/// One run's row of the table.
+fn print_row(run: &Run, ori: bool) -> Result<()> {
+    out!(
+        "{:<10} {:>9} {:>9}",
+        run.algorithm,
+        run.tau * 1e3,
+        run.verdict().name()
+    );
+    let Ok(r) = &run.outcome else {
+        outln!(" (ended in an error)");
+        return Ok(());
+    };
+    out!(" {:>12.3e} {:>12.3e}", r.msste, r.max_error);
+    if ori {
+        out!(" {:>12.3e}", r.msste_orientation);
+    }
+    // The smallest scaled sigma_min of the task Jacobian (a Stewart
+    // platform does not measure it: "-").
+    let sigma = if r.min_sigma.is_finite() {
+        format!("{:.3e}", r.min_sigma)
+    } else {
+        "-".into()
+    };
+    outln!(
+        " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7} {:>10}",
+        r.timing.mean_ns * 1e-3,
+        r.timing.median_ns * 1e-3,
+        r.timing.p99_ns * 1e-3,
+        r.clamps,
+        r.damped_steps,
+        sigma
+    );
+    Ok(())
+}
+
+/// Per run, the servo gain the law estimated ("not identified" when no
+/// estimate was accepted).
+fn print_estimates(runs: &[Run]) -> Result<()> {
     for run in runs {
-        out!(
-            "{:<10} {:>9} {:>9}",
-            run.algorithm,
-            run.tau * 1e3,
-            run.verdict().name()
-        );
-        let Ok(r) = &run.outcome else {
-            outln!(" (ended in an error)");
-            continue;
-        };
-        out!(" {:>12.3e} {:>12.3e}", r.msste, r.max_error);
-        if ori {
-            out!(" {:>12.3e}", r.msste_orientation);
-        }
-        // The smallest scaled sigma_min of the task Jacobian (a Stewart
-        // platform does not measure it: "-").
-        let sigma = if r.min_sigma.is_finite() {
-            format!("{:.3e}", r.min_sigma)
-        } else {
-            "-".into()
-        };
-        outln!(
-            " {:>11.3} {:>10.3} {:>10.3} {:>7} {:>7} {:>10}",
-            r.timing.mean_ns * 1e-3,
-            r.timing.median_ns * 1e-3,
-            r.timing.p99_ns * 1e-3,
-            r.clamps,
-            r.damped_steps,
-            sigma
-        );
-    }
-    print_inputs(scenario, runs)?;
-    if scenario.motion.is_some() {
-        print_peaks(scenario, runs)?;
-    }
-    if matches!(
-        scenario.model.servo_gain,
-        Some(zd_core::ServoGain::Estimate(_))
-    ) {
-        for run in runs {
-            if let Ok(RunSummary { servo_gain, .. }) = &run.outcome {
-                let gain = servo_gain.map_or("not identified".to_string(), |kp| {
-                    format!("estimated {kp:.6}")
-                });
-                outln!(
-                    "{} at tau = {} s: servo gain {gain}",
-                    run.algorithm,
-                    run.tau
-                );
-            }
-        }
-    }
-    for run in runs {
-        for w in run.warnings() {
-            outln!("warning: {} at tau = {} s: {w}", run.algorithm, run.tau);
+        if let Ok(RunSummary { servo_gain, .. }) = &run.outcome {
+            let gain = servo_gain.map_or("not identified".to_string(), |kp| {
+                format!("estimated {kp:.6}")
+            });
+            outln!(
+                "{} at tau = {} s: servo gain {gain}",
+                run.algorithm,
+                run.tau
+            );
         }
     }
     Ok(())

@@ -9,7 +9,7 @@ use zd_control::RunSummary;
 use zd_kinematics::{SerialChain, Task};
 use zd_plot::{Figure, Level, Marks, Panel, Scale, Series};
 
-use zd_cli::scenario::{Robot, Scenario};
+use zd_scenario::scenario::{Robot, Scenario};
 
 /// One colour per algorithm, in run order.
 pub(crate) const COLORS: [&str; 8] = [
@@ -43,7 +43,7 @@ pub(crate) fn chosen(scenario: &Scenario, choice: Option<&(String, f64)>) -> Res
         return Ok((names[0].clone(), scenario.taus[0]));
     };
     // A run's label, or another name of its algorithm (`lzlm-2018` for ZD-III).
-    let alias = zd_cli::scenario::algorithm_of(name)
+    let alias = zd_scenario::scenario::algorithm_of(name)
         .ok()
         .map(|a| a.name().to_string());
     let found = names.iter().find(|n| {

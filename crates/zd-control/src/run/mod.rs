@@ -112,69 +112,6 @@ impl Trace {
         self.clamped.push(row.clamped);
         self.bounded.push(row.bounded);
     }
-
-    /// Writes the trace as CSV: `t,theta1..thetan,x,y,z,xd,yd,zd,error`.
-    pub fn to_csv(&self) -> String {
-        let mut s = Vec::new();
-        // Writing into memory cannot fail.
-        let _ = csv_header(&mut s, self.dof);
-        for (k, &t) in self.times.iter().enumerate() {
-            let _ = csv_row(
-                &mut s,
-                t,
-                &self.thetas[k * self.dof..(k + 1) * self.dof],
-                &self.actual[3 * k..3 * k + 3],
-                &self.desired[3 * k..3 * k + 3],
-                self.errors[k],
-            );
-        }
-        String::from_utf8(s).unwrap_or_default()
-    }
-}
-
-impl TraceRow<'_> {
-    /// This instant as a CSV row of [`csv_header`]'s columns.
-    ///
-    /// # Errors
-    /// The writer's.
-    pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
-        csv_row(
-            w,
-            self.time,
-            self.input,
-            self.position.as_slice(),
-            self.desired.position.as_slice(),
-            self.position_error,
-        )
-    }
-}
-
-/// The trace's CSV header for `dof` inputs:
-/// `t,theta1..thetan,x,y,z,x_d,y_d,z_d,error`.
-///
-/// # Errors
-/// The writer's.
-pub fn csv_header(w: &mut impl std::io::Write, dof: usize) -> std::io::Result<()> {
-    write!(w, "t")?;
-    for j in 0..dof {
-        write!(w, ",theta{}", j + 1)?;
-    }
-    writeln!(w, ",x,y,z,x_d,y_d,z_d,error")
-}
-
-fn csv_row(
-    w: &mut impl std::io::Write,
-    t: f64,
-    input: &[f64],
-    actual: &[f64],
-    desired: &[f64],
-    error: f64,
-) -> std::io::Result<()> {
-    write!(w, "{t}")?;
-    for v in input.iter().chain(actual).chain(desired) {
-        write!(w, ",{v}")?;
-    }
-    writeln!(w, ",{error}")
 }
 
 /// What a run measured, and whether it tracked.
@@ -390,113 +327,205 @@ pub fn run_closed_loop_controlled<T: Tracker + ?Sized>(
     options: RunOptions,
     observe: &mut dyn FnMut(&TraceRow<'_>) -> ControlFlow<()>,
 ) -> Result<RunSummary> {
-    let tau = tracker.tau();
-    let steps = checked_steps(options.duration, tau)?;
-    if let Some(t) = options.tolerance {
-        check_tolerance(t)?;
+    let mut run = ClosedLoop::start(tracker, path, theta0, &options)?;
+    for k in 0..=run.steps {
+        let t = k as f64 * run.tau;
+        if run.instant(tracker, path, k, observe)?.is_break() {
+            return Err(ControlError::Interrupted { step: k, time: t });
+        }
     }
-    let n = tracker.input_dim();
-    crate::error::check_vector("theta0", theta0, n)?;
-    let mut plant = PlantState::new(options.plant, theta0, tau)?;
-    if options.plant.latency >= steps {
-        return Err(ControlError::InvalidConfig {
-            field: "latency",
-            reason: format!(
-                "the plant's latency of {} steps is not shorter than the run ({steps} steps): no command would act",
-                options.plant.latency
-            ),
-        });
+    run.finish(tracker, path, options)
+}
+
+/// The state of one closed-loop run between its instants.
+struct ClosedLoop {
+    tau: f64,
+    steps: usize,
+    plant: PlantState,
+    /// How many samples ahead the law steps toward (its `lead_steps`).
+    lead: usize,
+    /// Whether the step's own errors are the true ones: an exact
+    /// measurement and a law that steps from it (no latency to predict
+    /// across).
+    exact: bool,
+    measured: Vec<f64>,
+    next: Vec<f64>,
+    peaks: CommandPeaks,
+    durations: timing::TimingSketch,
+    acc: Accumulator,
+    inputs: InputWatch,
+}
+
+/// What an instant shows beside its desired sample: the errors and the
+/// effector at the true input, and what the update did.
+struct InstantRow {
+    position_error: f64,
+    orientation_error: f64,
+    pose: Measured,
+    damped: bool,
+    clamped: usize,
+    bounded: bool,
+}
+
+impl ClosedLoop {
+    /// The run's options checked against the tracker, and its state at `t_0`.
+    fn start<T: Tracker + ?Sized>(
+        tracker: &T,
+        path: &dyn DesiredPath,
+        theta0: &[f64],
+        options: &RunOptions,
+    ) -> Result<Self> {
+        let tau = tracker.tau();
+        let steps = checked_steps(options.duration, tau)?;
+        if let Some(t) = options.tolerance {
+            check_tolerance(t)?;
+        }
+        let n = tracker.input_dim();
+        zd_core::check_input("theta0", theta0, n)?;
+        let plant = PlantState::new(options.plant, theta0, tau)?;
+        if options.plant.latency >= steps {
+            return Err(ControlError::InvalidConfig {
+                field: "latency",
+                reason: format!(
+                    "the plant's latency of {} steps is not shorter than the run ({steps} steps): no command would act",
+                    options.plant.latency
+                ),
+            });
+        }
+        let lead = tracker.lead_steps();
+        // The sampled extent is only needed for a default tolerance of a sizeless path.
+        let sized = options.tolerance.is_none() && path.size().is_none();
+        Ok(Self {
+            tau,
+            steps,
+            plant,
+            lead,
+            exact: options.plant.measures_exactly() && lead == 0,
+            measured: theta0.to_vec(),
+            next: vec![0.0; n],
+            peaks: CommandPeaks::new(theta0, tau),
+            durations: timing::TimingSketch::new(),
+            acc: Accumulator::new(steps, sized),
+            inputs: InputWatch::new(tracker.input_limits(), path.period(), tau, steps, n),
+        })
     }
-    // The step's own errors are the true ones only for an exact measurement
-    // and a law that steps from it (no latency to predict across).
-    let lead = tracker.lead_steps();
-    let exact = options.plant.measures_exactly() && lead == 0;
-    let mut measured = theta0.to_vec();
-    let mut next = vec![0.0; n];
-    let mut peaks = CommandPeaks::new(theta0, tau);
-    let mut durations = timing::TimingSketch::new();
-    // The sampled extent is only needed for a default tolerance of a sizeless path.
-    let mut acc = Accumulator::new(steps, options.tolerance.is_none() && path.size().is_none());
-    let mut inputs = InputWatch::new(tracker.input_limits(), path.period(), tau, steps, n);
-    for k in 0..=steps {
-        let t = k as f64 * tau;
+
+    /// Instant `k`: measure, update (before the last instant), judge the
+    /// errors at the true input, show the observer, send the command.
+    fn instant<T: Tracker + ?Sized>(
+        &mut self,
+        tracker: &mut T,
+        path: &dyn DesiredPath,
+        k: usize,
+        observe: &mut dyn FnMut(&TraceRow<'_>) -> ControlFlow<()>,
+    ) -> Result<ControlFlow<()>> {
+        let t = k as f64 * self.tau;
         let desired = path.sample(t);
-        plant.measure(&mut measured);
-        let ahead = (lead > 0).then(|| path.sample((k + lead) as f64 * tau));
-        let row = if k < steps {
-            let start = Instant::now();
-            let info = tracker
-                .step(ahead.as_ref().unwrap_or(&desired), &measured, &mut next)
-                .map_err(|e| at_step(e, k, t))?;
-            durations.push(start.elapsed().as_nanos() as u64);
-            acc.update(k, &info);
-            let (p, o, pose) = if exact {
-                (
-                    info.position_error,
-                    info.orientation_error,
-                    Measured {
-                        position: info.position,
-                        rotation: info.rotation,
-                    },
-                )
-            } else {
-                true_errors(tracker, plant.truth(), &desired).map_err(|e| at_step(e, k, t))?
-            };
-            (p, o, pose, info.damped, info.clamped, info.bounded)
+        self.plant.measure(&mut self.measured);
+        let row = if k < self.steps {
+            let ahead = (self.lead > 0).then(|| path.sample((k + self.lead) as f64 * self.tau));
+            self.update(tracker, ahead.as_ref().unwrap_or(&desired), &desired, k)
+                .map_err(|e| at_step(e, k, t))?
         } else {
             // After the last update: one more forward kinematics.
-            let (p, o, pose) = true_errors(tracker, plant.truth(), &desired)?;
-            (p, o, pose, false, 0, false)
+            let (p, o, pose) = true_errors(tracker, self.plant.truth(), &desired)?;
+            InstantRow {
+                position_error: p,
+                orientation_error: o,
+                pose,
+                damped: false,
+                clamped: 0,
+                bounded: false,
+            }
         };
-        acc.error(k, row.0, row.1, &desired.position);
-        inputs.observe(k, plant.truth());
+        self.acc.error(
+            k,
+            row.position_error,
+            row.orientation_error,
+            &desired.position,
+        );
+        self.inputs.observe(k, self.plant.truth());
         let flow = observe(&TraceRow {
             step: k,
             time: t,
-            input: plant.truth(),
-            position: row.2.position,
-            rotation: row.2.rotation,
+            input: self.plant.truth(),
+            position: row.pose.position,
+            rotation: row.pose.rotation,
             desired: &desired,
-            position_error: row.0,
-            orientation_error: row.1,
-            damped: row.3,
-            clamped: row.4,
-            bounded: row.5,
-            command: (k < steps).then_some(&next[..]),
+            position_error: row.position_error,
+            orientation_error: row.orientation_error,
+            damped: row.damped,
+            clamped: row.clamped,
+            bounded: row.bounded,
+            command: (k < self.steps).then_some(&self.next[..]),
         });
-        if flow.is_break() {
-            return Err(ControlError::Interrupted { step: k, time: t });
+        if flow.is_continue() && k < self.steps {
+            self.plant.command(&self.next);
+            self.peaks.push(&self.next);
         }
-        if k < steps {
-            plant.command(&next);
-            peaks.push(&next);
+        Ok(flow)
+    }
+
+    /// The tracker's update from the measured input toward `target`, timed;
+    /// the errors against `desired` at the true input.
+    fn update<T: Tracker + ?Sized>(
+        &mut self,
+        tracker: &mut T,
+        target: &PathSample,
+        desired: &PathSample,
+        k: usize,
+    ) -> Result<InstantRow> {
+        let start = Instant::now();
+        let info = tracker.step(target, &self.measured, &mut self.next)?;
+        self.durations.push(start.elapsed().as_nanos() as u64);
+        self.acc.update(k, &info);
+        let (position_error, orientation_error, pose) = if self.exact {
+            let pose = Measured {
+                position: info.position,
+                rotation: info.rotation,
+            };
+            (info.position_error, info.orientation_error, pose)
+        } else {
+            true_errors(tracker, self.plant.truth(), desired)?
+        };
+        Ok(InstantRow {
+            position_error,
+            orientation_error,
+            pose,
+            damped: info.damped,
+            clamped: info.clamped,
+            bounded: info.bounded,
+        })
+    }
+
+    /// The summary once every instant is done (verdict included).
+    fn finish<T: Tracker + ?Sized>(
+        self,
+        tracker: &T,
+        path: &dyn DesiredPath,
+        options: RunOptions,
+    ) -> Result<RunSummary> {
+        let (acc, steps) = (self.acc, self.steps);
+        if !acc.msste.is_finite() || !acc.max_error.is_finite() {
+            return Err(ControlError::Diverged {
+                step: steps,
+                time: steps as f64 * self.tau,
+            });
         }
+        let tolerance = options
+            .tolerance
+            .unwrap_or_else(|| Tolerance::for_size(path.size().unwrap_or_else(|| acc.extent())));
+        let truth = self.plant.truth().to_vec();
+        let mut summary = summarize(tracker, acc, tolerance, steps, self.durations, truth);
+        summary.plant = options.plant;
+        (summary.min_limit_distance, summary.cycle_drift) = self.inputs.finish(self.plant.truth());
+        [
+            summary.peak_velocity,
+            summary.peak_acceleration,
+            summary.peak_jerk,
+        ] = self.peaks.peaks;
+        Ok(summary)
     }
-    if !acc.msste.is_finite() || !acc.max_error.is_finite() {
-        return Err(ControlError::Diverged {
-            step: steps,
-            time: steps as f64 * tau,
-        });
-    }
-    let tolerance = options
-        .tolerance
-        .unwrap_or_else(|| Tolerance::for_size(path.size().unwrap_or_else(|| acc.extent())));
-    let mut summary = summarize(
-        tracker,
-        acc,
-        tolerance,
-        steps,
-        durations,
-        plant.truth().to_vec(),
-    );
-    summary.plant = options.plant;
-    (summary.min_limit_distance, summary.cycle_drift) = inputs.finish(plant.truth());
-    [
-        summary.peak_velocity,
-        summary.peak_acceleration,
-        summary.peak_jerk,
-    ] = peaks.peaks;
-    Ok(summary)
 }
 
 /// The position and orientation errors, and the effector's position and

@@ -40,7 +40,7 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
     let tau = tracker.tau();
     let steps = checked_steps(duration, tau)?;
     let n = tracker.input_dim();
-    crate::error::check_vector("theta0", theta0, n)?;
+    zd_core::check_input("theta0", theta0, n)?;
     let period = Duration::from_secs_f64(tau);
     let mut theta = theta0.to_vec();
     let mut next = vec![0.0; n];

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 use zd_core::{backward_weights, BackwardEstimator, History, MotionLimits, StabilityPolicy};
 
 use super::{rotation_log, Algorithm, Derivative, GainReport, LimitPolicy};
-use crate::error::{check_vector, ControlError, Result};
+use crate::error::{ControlError, Result};
 use crate::path::PathSample;
 
 /// Shape of the task: how many position coordinates, and whether the
@@ -256,14 +256,14 @@ impl Law {
     fn check_sample(&self, s: &PathSample, mode: Derivative) -> Result<()> {
         let pd = self.shape.position_dim;
         let known = mode == Derivative::Known && !self.core.is_newton();
-        check_vector("desired position", &s.position.as_slice()[..pd], pd)?;
+        zd_core::check_input("desired position", &s.position.as_slice()[..pd], pd)?;
         if known {
-            check_vector("desired velocity", &s.velocity.as_slice()[..pd], pd)?;
+            zd_core::check_input("desired velocity", &s.velocity.as_slice()[..pd], pd)?;
         }
         if let (true, Some(o)) = (self.shape.orientation, &s.orientation) {
             check_rotation("desired rotation", &o.rotation)?;
             if known {
-                check_vector("desired angular velocity", o.angular_velocity.as_slice(), 3)?;
+                zd_core::check_input("desired angular velocity", o.angular_velocity.as_slice(), 3)?;
             }
         }
         Ok(())
@@ -407,7 +407,7 @@ pub const ROTATION_TOLERANCE: f64 = 1e-6;
 /// # Errors
 /// [`ControlError::NotARotation`], or an input error for a non-finite entry.
 pub fn check_rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
-    check_vector(what, r.as_slice(), 9)?;
+    zd_core::check_input(what, r.as_slice(), 9)?;
     let off = (r.transpose() * r - Matrix3::identity()).abs().max();
     let det = r.determinant();
     if off > ROTATION_TOLERANCE || (det - 1.0).abs() > ROTATION_TOLERANCE {

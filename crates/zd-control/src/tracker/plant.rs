@@ -12,7 +12,7 @@ use zd_kinematics::Task;
 use super::bounds::{BoundSolver, Bounded};
 use super::law::{Law, LawSpec, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
-use crate::error::{check_vector, ControlError, Result};
+use crate::error::{ControlError, Result};
 use crate::path::PathSample;
 
 /// The effector's pose a plant measured.
@@ -409,7 +409,7 @@ impl<P: Plant> ZdTracker<P> {
     pub(crate) fn check_io(&self, x_k: &[f64], x_next: &[f64]) -> Result<()> {
         let n = self.plant.input_dim();
         let (input, output) = self.plant.io_names();
-        check_vector(input, x_k, n)?;
+        zd_core::check_input(input, x_k, n)?;
         Ok(zd_core::check_length(output, x_next, n)?)
     }
 

@@ -8,7 +8,7 @@ use zd_kinematics::{ChainData, SerialChain, Task};
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::redundancy::{manipulability_gradient, Redundancy};
 use super::{Algorithm, Derivative, LimitPolicy};
-use crate::error::{check_vector, ControlError, Result};
+use crate::error::{ControlError, Result};
 
 /// Settings of a [`SerialTracker`].
 ///
@@ -340,7 +340,7 @@ impl SerialArm {
     /// Returns to `reference` instead of the first input (the posture
     /// objective).
     fn set_posture_reference(&mut self, reference: &[f64]) -> Result<()> {
-        check_vector("posture", reference, self.chain.dof())?;
+        zd_core::check_input("posture", reference, self.chain.dof())?;
         self.null.reference.copy_from_slice(reference);
         self.null.has_reference = true;
         self.null.given = true;

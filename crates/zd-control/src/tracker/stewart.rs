@@ -7,7 +7,7 @@ use zd_kinematics::Task;
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::{Algorithm, Derivative, LimitPolicy, StepInfo};
-use crate::error::{check_vector, ControlError, Result};
+use crate::error::{ControlError, Result};
 use crate::path::PathSample;
 
 /// Settings of a [`StewartTracker`].
@@ -235,8 +235,8 @@ impl ZdTracker<StewartPlatform> {
             pose: initial_pose,
         };
         let tracker = Self::with_plant(plant, law)?;
-        check_vector("initial pose position", initial_pose.position.as_slice(), 3)?;
-        check_vector("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
+        zd_core::check_input("initial pose position", initial_pose.position.as_slice(), 3)?;
+        zd_core::check_input("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
         Ok(tracker)
     }
 

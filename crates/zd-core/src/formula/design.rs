@@ -1,4 +1,4 @@
-//! Designing new one-step-ahead formulas (issue: beyond the paper).
+//! Designing new one-step-ahead formulas, beyond the paper's catalogue.
 //!
 //! All `N`-instant formulas of derivative precision at least `p` satisfy the
 //! `p + 1` linear moment conditions `M_0 = 0`, `M_1 = 1`, `M_2 = … = M_p = 0`.

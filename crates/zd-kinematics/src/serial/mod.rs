@@ -15,12 +15,14 @@
 mod data;
 #[cfg(test)]
 mod fast_path_tests;
+mod joint;
 mod model;
 mod planar;
 mod urdf;
 
 pub use data::ChainData;
-pub use model::{ChainJoint, ChainLink, JointKind, JointLimits, SerialChain};
+pub use joint::{ChainJoint, JointKind, JointLimits};
+pub use model::{ChainLink, SerialChain};
 pub use urdf::ChainSpec;
 
 /// The task a tracker controls, and the rows of the geometric Jacobian it uses.

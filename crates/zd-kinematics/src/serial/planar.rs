@@ -9,7 +9,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::model::{ChainJoint, JointKind};
+use super::joint::{ChainJoint, JointKind};
 use super::ChainData;
 use crate::frame::Frame;
 

@@ -4,7 +4,7 @@ use nalgebra::{Rotation3, Vector3, Vector6};
 
 use super::ik::check_pose;
 use super::{PlatformPose, StewartData, StewartGeometry};
-use crate::error::{check_vector, KinematicsError, Result};
+use crate::error::{KinematicsError, Result};
 
 /// Tolerance and iteration cap of the forward kinematics.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +71,7 @@ impl StewartGeometry {
         data: &mut StewartData,
         options: FkOptions,
     ) -> Result<(PlatformPose, FkReport)> {
-        check_vector("legs", legs, 6)?;
+        zd_core::check_input("legs", legs, 6)?;
         if let Some(i) = legs.iter().position(|&l| l <= 0.0) {
             return Err(KinematicsError::Input(
                 zd_core::InputError::InvalidParameter {

@@ -151,7 +151,7 @@ impl PlatformPose {
     /// # Errors
     /// [`zd_core::InputError::NotFinite`] for a non-finite value.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Result<Self> {
-        crate::error::check_vector("pose", &[xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]], 6)?;
+        zd_core::check_input("pose", &[xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]], 6)?;
         Ok(Self {
             position: Vector3::from(xyz),
             rotation: *Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix(),

@@ -50,6 +50,10 @@ impl StewartGeometry {
 
 pub(crate) fn check_pose(pose: &PlatformPose) -> Result<()> {
     let p = &pose.position;
-    crate::error::check_vector("pose position", p.as_slice(), 3)?;
-    crate::error::check_vector("pose rotation", pose.rotation.as_slice(), 9)
+    zd_core::check_input("pose position", p.as_slice(), 3)?;
+    Ok(zd_core::check_input(
+        "pose rotation",
+        pose.rotation.as_slice(),
+        9,
+    )?)
 }

@@ -12,7 +12,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use super::model::{ChainJoint, ChainLink, JointKind, JointLimits, SerialChain};
+use super::joint::{ChainJoint, JointKind, JointLimits};
+use super::model::{ChainLink, SerialChain};
 use crate::error::{KinematicsError, Result};
 use crate::frame::Frame;
 

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
-use zd_cli::scenario::Scenario;
+use zd_scenario::scenario::Scenario;
 use zd_testkit::mutate::{apply, edits};
 use zd_testkit::seeded_runner as runner;
 

@@ -486,112 +486,6 @@ fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section>
     })
 }
 
-/// One colour per algorithm.
-fn color_of(name: &str) -> &'static str {
-    match name {
-        "NI" => "#d62728",
-        "DIK" => "#8c564b",
-        "ZD-I" => "#ff7f0e",
-        "ZD-II" => "#2ca02c",
-        "ZD-III" => "#1f77b4",
-        _ => "#9467bd",
-    }
-}
-
-/// The paper's Tables I and II as one picture: for each example (and the
-/// servo plant), MSSTE against τ on log-log axes per algorithm, with a
-/// dashed line of the theory's slope through each series' finest point.
-pub fn figure(report: &Report) -> zd_plot::Figure {
-    use zd_plot::{Figure, Panel, Scale, Series};
-    let mut panels: Vec<Panel> = Vec::new();
-    let tracking = report
-        .sections
-        .iter()
-        .filter(|s| s.key[0] == "examples" || s.key[0] == "real_plant");
-    for section in tracking {
-        let title = panel_title(&section.key);
-        let mut panel = match panels.iter_mut().position(|p| p.title == title) {
-            Some(i) => panels.remove(i),
-            None => {
-                let mut p = Panel::new(title, "tau (s)", "MSSTE (m)");
-                p.x_scale = Scale::Log;
-                p.y_scale = Scale::Log;
-                p
-            }
-        };
-        for s in &section.series {
-            let points: Vec<[f64; 2]> = s
-                .taus
-                .iter()
-                .zip(&s.errors)
-                .map(|(t, e)| [*t, *e])
-                .collect();
-            let color = color_of(&s.name);
-            let slope = s.slope.map_or("n/a".into(), |v| format!("{v:.2}"));
-            panel.series.push(Series {
-                dots: true,
-                width: 2.0,
-                ..Series::line(points.clone(), color, format!("{} (slope {slope})", s.name))
-            });
-            // The theory line through the finest point above rounding level.
-            if let Some(&[t0, e0]) = points.iter().rev().find(|q| q[1] >= ROUNDING_FLOOR) {
-                let line = s
-                    .taus
-                    .iter()
-                    .map(|&t| [t, e0 * (t / t0).powf(s.expected)])
-                    .collect();
-                panel.series.push(Series {
-                    dash: "4 4",
-                    width: 1.0,
-                    ..Series::line(line, color, "")
-                });
-            }
-        }
-        panels.push(panel);
-    }
-    if let Some(first) = panels.first_mut() {
-        first.series.push(Series {
-            dash: "4 4",
-            width: 1.0,
-            ..Series::line(Vec::new(), "#555555", "theory slope (dashed)")
-        });
-    }
-    Figure {
-        title: "cargo xtask verify-order: MSSTE against tau (the paper's Tables I and II), theory slopes dashed".into(),
-        panels,
-        columns: 2,
-    }
-}
-
-/// The panel of a section: its example, derivative mode and plant.
-fn panel_title(key: &[String]) -> String {
-    let example = |k: &str| match k {
-        "example1" => "Example 1 (planar arm, clover)",
-        "example2" => "Example 2 (Stewart platform, rose)",
-        _ => "Example 1 through a servo (kp = 0.1)",
-    };
-    match key {
-        [root, ex, mode] if root == "examples" => format!(
-            "{}, derivative {}",
-            example(ex),
-            if mode == "derivative_known" {
-                "known"
-            } else {
-                "unknown"
-            }
-        ),
-        [_, _, told] => format!(
-            "Example 1 through a servo (kp = 0.1), law {}",
-            match told.as_str() {
-                "untold" => "told nothing",
-                "gain_known" => "told the gain",
-                _ => "estimating the gain",
-            }
-        ),
-        _ => key.join(" "),
-    }
-}
-
 /// How many tracking runs [`run`] reports to its `progress` callback: the
 /// sections' laws times their τ grids.
 pub fn runs(quick: bool) -> usize {
@@ -683,25 +577,6 @@ mod tests {
             let dik = ex["derivative_known"]["DIK"]["slope"].as_f64().unwrap();
             assert!((dik - 2.0).abs() < TOLERANCE, "{example} DIK slope {dik}");
         }
-        // Its picture, in both formats: one panel per example, mode and plant.
-        let fig = figure(&report);
-        assert_eq!(fig.panels.len(), 7);
-        let dir = std::env::temp_dir().join(format!("xtask-vo-plot-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("verify-order.{ext}"));
-            zd_plot::write(&fig, &path).unwrap();
-            let bytes = std::fs::read(&path).unwrap();
-            if ext == "png" {
-                assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-            } else {
-                let svg = String::from_utf8(bytes).unwrap();
-                assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-                assert!(svg.contains("Example 2 (Stewart platform, rose), derivative unknown"));
-                assert!(svg.contains("ZD-III (slope 3."));
-            }
-        }
-        std::fs::remove_dir_all(&dir).unwrap();
         // Through the servo: told it (or estimating it) ZD-III keeps order
         // 4; told nothing, it lags at order 1.
         let servo = &j["real_plant"]["example1_servo"];

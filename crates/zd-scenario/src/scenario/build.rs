@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
 use nalgebra::{Matrix3, Vector3};
+use zd_control::path::{DesiredPath, StartRamp};
 use zd_control::run::{number_shown, steps_shown, MAX_STEPS, MAX_TOTAL_STEPS, MIN_STEPS};
 use zd_control::{Algorithm, ControlError, Derivative, LimitPolicy};
 use zd_core::Damping;
@@ -26,6 +27,42 @@ struct Start {
     task: Task,
 }
 
+/// The scenario's desired path from where the robot starts, behind its
+/// start ramp (`[limits] start_ramp`, s; 0 for none), and whether the
+/// path gives its velocity.
+fn ramped_path(
+    s: &ScenarioFile,
+    dir: &Path,
+    start: &Start,
+    stewart: bool,
+) -> Result<(Box<dyn DesiredPath>, f64, bool)> {
+    let start_ramp = s.limits.as_ref().and_then(|l| l.start_ramp).unwrap_or(0.0);
+    if start_ramp.is_finite() && start_ramp > 0.5 * s.duration {
+        bail!(
+            "limits.start_ramp = {} s: the ramp must end by the steady-state window, the second half of the {} s run (start_ramp <= {} s)",
+            number_shown(start_ramp),
+            number_shown(s.duration),
+            number_shown(0.5 * s.duration)
+        );
+    }
+    let (path, velocity_known) = build_path(
+        &s.path,
+        dir,
+        (start.task, s.duration),
+        start.position,
+        start.rotation,
+        stewart,
+    )?;
+    if start_ramp == 0.0 {
+        return Ok((path, start_ramp, velocity_known));
+    }
+    let ramped = StartRamp::new(path, start_ramp).map_err(|e| match e {
+        ControlError::Path { reason } => anyhow!("limits.{reason}"),
+        other => anyhow!("limits: {other}"),
+    })?;
+    Ok((Box::new(ramped), start_ramp, velocity_known))
+}
+
 impl Scenario {
     pub(super) fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
         let taus = taus_of(&s.tau)?;
@@ -42,33 +79,7 @@ impl Scenario {
         };
         let stewart = matches!(start.robot, Robot::Stewart { .. });
         let motion = motion_limits(&s, &start.robot)?;
-        let start_ramp = s.limits.as_ref().and_then(|l| l.start_ramp).unwrap_or(0.0);
-        if start_ramp.is_finite() && start_ramp > 0.5 * s.duration {
-            bail!(
-                "limits.start_ramp = {} s: the ramp must end by the steady-state window, the second half of the {} s run (start_ramp <= {} s)",
-                number_shown(start_ramp),
-                number_shown(s.duration),
-                number_shown(0.5 * s.duration)
-            );
-        }
-        let (path, velocity_known) = build_path(
-            &s.path,
-            dir,
-            (start.task, s.duration),
-            start.position,
-            start.rotation,
-            stewart,
-        )?;
-        let path: Box<dyn zd_control::path::DesiredPath> = if start_ramp != 0.0 {
-            Box::new(
-                zd_control::path::StartRamp::new(path, start_ramp).map_err(|e| match e {
-                    ControlError::Path { reason } => anyhow!("limits.{reason}"),
-                    other => anyhow!("limits: {other}"),
-                })?,
-            )
-        } else {
-            path
-        };
+        let (path, start_ramp, velocity_known) = ramped_path(&s, dir, &start, stewart)?;
         check_aliasing(&*path, &taus)?;
         if stewart && (s.underactuated.is_some() || s.damping.is_some() || s.redundancy.is_some()) {
             bail!("underactuated, [damping], [redundancy]: only for serial arms");
