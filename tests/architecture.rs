@@ -5,7 +5,8 @@
 //!   the command (`zd-cli`), the Python package or the automation;
 //! - words from the code's world: no comment or doc dates itself by the
 //!   history of the work or cites a file outside the repository;
-//! - `docs/architecture.md` names only files that exist.
+//! - `docs/architecture.md` names only files that exist;
+//! - no two types of the libraries share a name.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -321,4 +322,73 @@ fn the_architecture_doc_names_only_files_that_exist() {
         missing.is_empty(),
         "docs/architecture.md names files that do not exist (paths from the repository root or from crates/): {missing:?}"
     );
+}
+
+/// The libraries: what a user's code names. The Python package mirrors
+/// Python's names on purpose, and the applications' types are their own.
+const LIBRARIES: &[&str] = &[
+    "zd-core",
+    "zd-kinematics",
+    "zd-control",
+    "zd-scenario",
+    "zd-plot",
+    "zd-testkit",
+    "zd-bench",
+];
+
+/// The type a line declares, if it declares one visible beyond its module
+/// (`pub`, `pub(crate)`, `pub(super)`): struct, enum, trait or alias.
+fn declared_type(line: &str) -> Option<&str> {
+    let rest = line.trim_start().strip_prefix("pub")?;
+    let rest = match rest.strip_prefix('(') {
+        Some(r) => r.split_once(')')?.1,
+        None => rest,
+    };
+    let rest = rest.trim_start();
+    let rest = ["struct ", "enum ", "trait ", "type "]
+        .iter()
+        .find_map(|k| rest.strip_prefix(k))?;
+    let end = rest
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
+    Some(&rest[..end])
+}
+
+#[test]
+fn no_two_types_of_the_libraries_share_a_name() {
+    let mut seen: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for lib in LIBRARIES {
+        for file in files(&root().join("crates").join(lib).join("src"), &[".rs"]) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            for (i, line) in text.lines().enumerate() {
+                // Each crate's `Result<T>` shorthand is the convention of its error.
+                match declared_type(line) {
+                    Some(name) if name != "Result" => seen
+                        .entry(name.to_string())
+                        .or_default()
+                        .push(format!("{}:{}", shown(&file), i + 1)),
+                    _ => {}
+                }
+            }
+        }
+    }
+    assert!(seen.len() > 100, "{} types", seen.len());
+    let shared: Vec<_> = seen.iter().filter(|(_, at)| at.len() > 1).collect();
+    assert!(shared.is_empty(), "types sharing a name: {shared:#?}");
+}
+
+#[test]
+fn the_type_scanner_reads_declarations() {
+    assert_eq!(declared_type("pub struct Law {"), Some("Law"));
+    assert_eq!(
+        declared_type("    pub(crate) enum Verdict {"),
+        Some("Verdict")
+    );
+    assert_eq!(
+        declared_type("pub type Result<T> = core::result::Result<T, E>;"),
+        Some("Result")
+    );
+    assert_eq!(declared_type("pub trait Plant: Send {"), Some("Plant"));
+    assert_eq!(declared_type("struct Private;"), None);
+    assert_eq!(declared_type("pub fn law() {}"), None);
 }

@@ -113,14 +113,14 @@ fn panel_title(key: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use zd_scenario::verify_order::{Section, Series};
+    use zd_scenario::verify_order::{Section, SlopeSeries};
 
     fn section(key: [&str; 3], slope: f64) -> Section {
         Section {
             title: key.join(" "),
             key: key.iter().map(|k| k.to_string()).collect(),
             error_key: "msste",
-            series: vec![Series {
+            series: vec![SlopeSeries {
                 name: "ZD-III".into(),
                 expected: 3.0,
                 taus: vec![0.01, 0.005],

@@ -1,6 +1,6 @@
 //! The one error type of zd-control.
 
-use zd_core::{CoreError, InputError};
+use zd_core::{CoreError, InputError, InputName, LimitViolation};
 use zd_kinematics::KinematicsError;
 
 /// Everything that can go wrong building a tracker, stepping it or running it.
@@ -17,36 +17,16 @@ pub enum ControlError {
     /// From the kinematics.
     #[error(transparent)]
     Kinematics(KinematicsError),
-    /// A commanded joint value outside its limits under `LimitPolicy::Error`.
-    #[error("joint {joint:?} would move to {value:.6}, outside its limits [{min}, {max}]")]
-    JointLimit {
-        /// Joint name.
-        joint: String,
-        /// The commanded value.
-        value: f64,
-        /// Lower limit.
-        min: f64,
-        /// Upper limit.
-        max: f64,
-    },
-    /// A commanded leg length outside the platform's limits under `LimitPolicy::Error`.
-    #[error("leg {leg} would move to {value:.6} m, outside its limits [{min}, {max}]")]
-    LegLimit {
-        /// Leg number, 1 to 6.
-        leg: usize,
-        /// The commanded length.
-        value: f64,
-        /// Shortest leg.
-        min: f64,
-        /// Longest leg.
-        max: f64,
-    },
+    /// A commanded input (a joint, a leg) outside its limits under
+    /// `LimitPolicy::Error`, or a given joint value outside them.
+    #[error(transparent)]
+    Limit(LimitViolation),
     /// A command beyond a velocity, acceleration or jerk limit under
     /// `MotionPolicy::Error`.
     #[error("{input} would move with {quantity} {value:.6}, beyond its limit {limit:.6}")]
     MotionLimit {
         /// The input, named (`joint "panda_joint1"`, `leg 3`).
-        input: String,
+        input: InputName,
         /// `velocity`, `acceleration` or `jerk`.
         quantity: &'static str,
         /// The commanded value (per second, second², second³).
@@ -140,6 +120,7 @@ impl From<CoreError> for ControlError {
     fn from(e: CoreError) -> Self {
         match e {
             CoreError::Input(i) => ControlError::Input(i),
+            CoreError::Limit(v) => ControlError::Limit(v),
             other => ControlError::Core(other),
         }
     }
@@ -149,6 +130,7 @@ impl From<KinematicsError> for ControlError {
     fn from(e: KinematicsError) -> Self {
         match e {
             KinematicsError::Input(i) => ControlError::Input(i),
+            KinematicsError::Limit(v) => ControlError::Limit(v),
             other => ControlError::Kinematics(other),
         }
     }

@@ -7,8 +7,8 @@ use nalgebra::Vector3;
 use zd_kinematics::{SerialChain, Task};
 
 use crate::path::Clover;
-use crate::run::{run_closed_loop, PlantModel, RunOptions, RunSummary};
-use crate::tracker::{Algorithm, Derivative, PlantKnowledge, SerialTracker, TrackerConfig};
+use crate::run::{run_closed_loop, RunOptions, RunSummary, SimulatedActuator};
+use crate::tracker::{ActuatorModel, Algorithm, Derivative, SerialTracker, TrackerConfig};
 use crate::Result;
 
 /// The τ grid (s): 100, 50, 10, 5, 1, 0.5 ms.
@@ -71,8 +71,8 @@ pub fn run(algorithm: Algorithm, derivative: Derivative, tau: f64) -> Result<Run
         algorithm,
         derivative,
         tau,
-        PlantKnowledge::default(),
-        PlantModel::default(),
+        ActuatorModel::default(),
+        SimulatedActuator::default(),
     )
 }
 
@@ -85,8 +85,8 @@ pub fn run_on(
     algorithm: Algorithm,
     derivative: Derivative,
     tau: f64,
-    model: PlantKnowledge,
-    plant: PlantModel,
+    model: ActuatorModel,
+    plant: SimulatedActuator,
 ) -> Result<RunSummary> {
     let config = config(algorithm, derivative, tau).with_model(model);
     let mut tracker = SerialTracker::new(chain(), config)?;

@@ -13,7 +13,11 @@ pub use path::{
     Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Orientation,
     PathSample, Waypoints,
 };
-pub use run::{PlantModel, Servo, Timing, Trace, TraceRow, WindowCounts};
+pub use run::{Servo, SimulatedActuator, Timing, Trace, TraceRow, WindowCounts};
+
+/// The former name of [`SimulatedActuator`].
+#[deprecated(note = "renamed SimulatedActuator: the simulated plant a run closes its loop through")]
+pub type PlantModel = SimulatedActuator;
 pub use zd_core::{Formula, GainInterval};
 pub use zd_kinematics::{ChainSpec, SerialChain, Task};
 
@@ -25,10 +29,10 @@ pub use run::{
     RunOptions, RunSummary, Tolerance, Verdict,
 };
 pub use tracker::{
-    Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy, MapInfo, Measured,
-    MotionLimits, MotionPolicy, Plant, PlantKnowledge, Redundancy, RedundancyOptions, SerialArm,
-    SerialTracker, ServoEstimate, ServoGain, StepInfo, StewartConfig, StewartPlatform,
-    StewartTracker, Tracker, TrackerConfig, TrackerStats, ZdTracker,
+    ActuatorModel, Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy,
+    MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError, Plant, Redundancy,
+    RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain, StepInfo, StewartConfig,
+    StewartPlatform, StewartTracker, Tracker, TrackerConfig, TrackerStats, ZdTracker,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

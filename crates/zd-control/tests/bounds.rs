@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use zd_control::path::{Circle, DesiredPath, StartRamp};
 use zd_control::{
-    run_closed_loop, Derivative, MotionLimits, MotionPolicy, PlantKnowledge, PlantModel,
-    Redundancy, RunOptions, RunSummary, SerialTracker, TrackerConfig, Verdict,
+    run_closed_loop, ActuatorModel, Derivative, MotionLimits, MotionPolicy, Redundancy, RunOptions,
+    RunSummary, SerialTracker, SimulatedActuator, TrackerConfig, Verdict,
 };
 use zd_kinematics::{samples, SerialChain, Task};
 
@@ -32,8 +32,8 @@ struct Setup {
     radius: f64,
     ramp: f64,
     redundancy: Redundancy,
-    model: PlantKnowledge,
-    plant: PlantModel,
+    model: ActuatorModel,
+    plant: SimulatedActuator,
 }
 
 impl Default for Setup {
@@ -43,8 +43,8 @@ impl Default for Setup {
             radius: 0.05,
             ramp: 0.0,
             redundancy: Redundancy::NONE,
-            model: PlantKnowledge::default(),
-            plant: PlantModel::default(),
+            model: ActuatorModel::default(),
+            plant: SimulatedActuator::default(),
         }
     }
 }
@@ -116,10 +116,10 @@ fn the_command_stream_meets_every_limit_through_a_servo() {
     let setup = Setup {
         task: Task::Pose,
         ramp: 0.5,
-        model: PlantKnowledge::default()
+        model: ActuatorModel::default()
             .with_history(zd_control::HistorySource::Commanded)
             .with_servo_gain(0.1),
-        plant: PlantModel::default().with_servo_gain(0.1),
+        plant: SimulatedActuator::default().with_servo_gain(0.1),
         ..Setup::default()
     };
     for name in ["NI", "ZD-III"] {

@@ -5,22 +5,22 @@
 use std::sync::Arc;
 
 use zd_control::{
-    run_closed_loop, Algorithm, Circle, HistorySource, PlantKnowledge, PlantModel, RunOptions,
-    RunSummary, SerialChain, SerialTracker, ServoEstimate, Task, TrackerConfig, Verdict,
+    run_closed_loop, ActuatorModel, Algorithm, Circle, HistorySource, RunOptions, RunSummary,
+    SerialChain, SerialTracker, ServoEstimate, SimulatedActuator, Task, TrackerConfig, Verdict,
 };
 use zd_core::convergence::loglog_slope;
 use zd_kinematics::samples;
 
 /// A 5 cm circle at 0.0785 m/s (period 4 s) on the Panda's position task
 /// at 1 kHz, 8 s, through `plant`, with the paper's law.
-fn run(chain: &Arc<SerialChain>, algorithm: &str, plant: PlantModel) -> RunSummary {
-    run_knowing(chain, algorithm, 1e-3, PlantKnowledge::default(), plant)
+fn run(chain: &Arc<SerialChain>, algorithm: &str, plant: SimulatedActuator) -> RunSummary {
+    run_knowing(chain, algorithm, 1e-3, ActuatorModel::default(), plant)
 }
 
 #[test]
 fn the_ideal_plant_is_the_runner_of_old() {
     let chain = Arc::new(samples::panda().unwrap());
-    let a = run(&chain, "ZD-III", PlantModel::default());
+    let a = run(&chain, "ZD-III", SimulatedActuator::default());
     assert!(a.plant.is_ideal() && a.msste < 1e-11, "{}", a.msste);
 }
 
@@ -28,7 +28,7 @@ fn the_ideal_plant_is_the_runner_of_old() {
 fn a_first_order_servo_lags_as_measured_in_physics() {
     let chain = Arc::new(samples::panda().unwrap());
     let (tau, v, kp, h) = (1e-3, 2.0 * std::f64::consts::PI * 0.05 / 4.0, 0.1, 0.1);
-    let servo = PlantModel::default().with_servo_gain(kp);
+    let servo = SimulatedActuator::default().with_servo_gain(kp);
     // The lag model fitted to pybullet (docs/real-plants.md): NI τv/kp, ZD-I
     // (1 − kp)τv/(kp h), ZD-III (8/18)(1 − kp)τv/(kp h).
     for (name, model) in [
@@ -49,9 +49,13 @@ fn a_first_order_servo_lags_as_measured_in_physics() {
 #[test]
 fn latency_noise_and_counts_are_seeded_and_cost_accuracy() {
     let chain = Arc::new(samples::panda().unwrap());
-    let ideal = run(&chain, "ZD-III", PlantModel::default()).msste;
-    let late = run(&chain, "ZD-III", PlantModel::default().with_latency(1));
-    let noisy = PlantModel::default()
+    let ideal = run(&chain, "ZD-III", SimulatedActuator::default()).msste;
+    let late = run(
+        &chain,
+        "ZD-III",
+        SimulatedActuator::default().with_latency(1),
+    );
+    let noisy = SimulatedActuator::default()
         .with_noise(1e-5, 3)
         .with_quantization(1e-6);
     let (a, b) = (run(&chain, "ZD-III", noisy), run(&chain, "ZD-III", noisy));
@@ -71,8 +75,8 @@ fn run_knowing(
     chain: &Arc<SerialChain>,
     algorithm: &str,
     tau: f64,
-    model: PlantKnowledge,
-    plant: PlantModel,
+    model: ActuatorModel,
+    plant: SimulatedActuator,
 ) -> RunSummary {
     let config = TrackerConfig::default()
         .with_algorithm(algorithm.parse::<Algorithm>().unwrap())
@@ -89,9 +93,9 @@ fn run_knowing(
 #[test]
 fn a_law_that_knows_its_servo_keeps_its_order() {
     let chain = Arc::new(samples::panda().unwrap());
-    let servo = PlantModel::default().with_servo_gain(0.1);
+    let servo = SimulatedActuator::default().with_servo_gain(0.1);
     let taus = [0.01, 0.005, 0.0025, 0.001];
-    let knowing = PlantKnowledge::default().with_servo_gain(0.1);
+    let knowing = ActuatorModel::default().with_servo_gain(0.1);
     let errors: Vec<f64> = taus
         .iter()
         .map(|&tau| run_knowing(&chain, "ZD-III", tau, knowing, servo).msste)
@@ -102,7 +106,7 @@ fn a_law_that_knows_its_servo_keeps_its_order() {
     assert!(errors[3] < 1e-11, "{errors:?}");
     // Commanded history alone adds integral action: order 2 (measured in
     // physics: 1.3e-5 m at 1 ms).
-    let commanded = PlantKnowledge::default().with_history(HistorySource::Commanded);
+    let commanded = ActuatorModel::default().with_history(HistorySource::Commanded);
     let c: Vec<f64> = [0.002, 0.001]
         .iter()
         .map(|&tau| run_knowing(&chain, "ZD-III", tau, commanded, servo).msste)
@@ -116,8 +120,8 @@ fn a_law_that_knows_its_servo_keeps_its_order() {
         &chain,
         "ZD-III",
         0.001,
-        PlantKnowledge::default(),
-        PlantModel::default(),
+        ActuatorModel::default(),
+        SimulatedActuator::default(),
     );
     assert!(ideal.msste < 1e-11);
 }
@@ -125,11 +129,11 @@ fn a_law_that_knows_its_servo_keeps_its_order() {
 #[test]
 fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
     let chain = Arc::new(samples::panda().unwrap());
-    let servo = PlantModel::default().with_servo_gain(0.1);
+    let servo = SimulatedActuator::default().with_servo_gain(0.1);
     let mut results = Vec::new();
     for kp in [0.12, 0.08] {
         for history in [HistorySource::Measured, HistorySource::Commanded] {
-            let model = PlantKnowledge::default()
+            let model = ActuatorModel::default()
                 .with_servo_gain(kp)
                 .with_history(history);
             let r = run_knowing(&chain, "ZD-III", 0.001, model, servo);
@@ -157,9 +161,9 @@ fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
 #[test]
 fn a_servo_gain_estimated_online_keeps_the_order_and_a_reset_forgets_it() {
     let chain = Arc::new(samples::panda().unwrap());
-    let servo = PlantModel::default().with_servo_gain(0.1);
+    let servo = SimulatedActuator::default().with_servo_gain(0.1);
     let taus = [0.01, 0.005, 0.0025, 0.001];
-    let estimating = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default());
+    let estimating = ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default());
     let runs: Vec<RunSummary> = taus
         .iter()
         .map(|&tau| run_knowing(&chain, "ZD-III", tau, estimating, servo))
@@ -205,18 +209,18 @@ fn an_estimate_outside_its_bound_is_not_taken() {
     // A servo slower than the bound accepts: the estimate never leaves its
     // initial 1, the law lags like the paper's, and the run says it failed.
     let chain = Arc::new(samples::panda().unwrap());
-    let slow = PlantModel::default().with_servo_gain(0.005);
+    let slow = SimulatedActuator::default().with_servo_gain(0.005);
     let bound = ServoEstimate {
         min_gain: 0.01,
         ..ServoEstimate::default()
     };
-    let model = PlantKnowledge::default().with_estimated_servo_gain(bound);
+    let model = ActuatorModel::default().with_estimated_servo_gain(bound);
     let r = run_knowing(&chain, "ZD-III", 0.001, model, slow);
     // Never accepted, the estimate is "not identified", not its initial guess.
     assert_eq!(r.servo_gain, None);
     assert_eq!(r.verdict, Verdict::Failed, "{}", r.msste);
     // Allowed down to 0.001 it finds the gain and tracks.
-    let wide = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate {
+    let wide = ActuatorModel::default().with_estimated_servo_gain(ServoEstimate {
         min_gain: 0.001,
         ..bound
     });
@@ -242,7 +246,7 @@ fn an_estimate_outside_its_bound_is_not_taken() {
         ),
     ] {
         let config = TrackerConfig::default()
-            .with_model(PlantKnowledge::default().with_estimated_servo_gain(bad));
+            .with_model(ActuatorModel::default().with_estimated_servo_gain(bad));
         let e = SerialTracker::new(Arc::clone(&chain), config)
             .unwrap_err()
             .to_string();
@@ -253,8 +257,7 @@ fn an_estimate_outside_its_bound_is_not_taken() {
 #[test]
 fn a_bad_model_is_refused() {
     let chain = Arc::new(samples::panda().unwrap());
-    let config =
-        TrackerConfig::default().with_model(PlantKnowledge::default().with_servo_gain(0.0));
+    let config = TrackerConfig::default().with_model(ActuatorModel::default().with_servo_gain(0.0));
     let e = SerialTracker::new(chain, config).unwrap_err().to_string();
     assert!(e.contains("servo_gain"), "{e}");
 }
@@ -263,11 +266,11 @@ fn a_bad_model_is_refused() {
 fn measurement_noise_is_amplified_by_the_formula_and_less_from_its_own_targets() {
     let chain = Arc::new(samples::panda().unwrap());
     let sigma = 1e-5;
-    let noisy = PlantModel::default().with_noise(sigma, 11);
+    let noisy = SimulatedActuator::default().with_noise(sigma, 11);
     let mut out = Vec::new();
     for name in ["NI", "ZD-III"] {
         for history in [HistorySource::Measured, HistorySource::Commanded] {
-            let model = PlantKnowledge::default().with_history(history);
+            let model = ActuatorModel::default().with_history(history);
             let r = run_knowing(&chain, name, 0.001, model, noisy);
             eprintln!(
                 "{name}, {history} history, noise {sigma:e} rad: MSSTE {:.3e} m",
@@ -291,17 +294,19 @@ fn a_law_that_knows_the_latency_predicts_across_it() {
     let taus = [0.01, 0.005, 0.0025, 0.001];
     for (plant, model) in [
         (
-            PlantModel::default().with_latency(2),
-            PlantKnowledge::default().with_latency(2),
+            SimulatedActuator::default().with_latency(2),
+            ActuatorModel::default().with_latency(2),
         ),
         (
-            PlantModel::default().with_latency(1).with_servo_gain(0.1),
-            PlantKnowledge::default()
+            SimulatedActuator::default()
+                .with_latency(1)
+                .with_servo_gain(0.1),
+            ActuatorModel::default()
                 .with_latency(1)
                 .with_servo_gain(0.1),
         ),
     ] {
-        let blind = run_knowing(&chain, "ZD-III", 0.001, PlantKnowledge::default(), plant);
+        let blind = run_knowing(&chain, "ZD-III", 0.001, ActuatorModel::default(), plant);
         let errors: Vec<f64> = taus
             .iter()
             .map(|&tau| run_knowing(&chain, "ZD-III", tau, model, plant).msste)
@@ -382,20 +387,20 @@ fn motion_limits_hold_the_command_stream_and_a_ramp_starts_it_from_rest() {
 fn a_servo_time_constant_is_a_gain_per_step_that_the_estimate_finds() {
     let chain = Arc::new(samples::panda().unwrap());
     let time_constant = 0.02;
-    let lagging = PlantModel::default().with_servo_time_constant(time_constant);
-    let estimating = PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default());
+    let lagging = SimulatedActuator::default().with_servo_time_constant(time_constant);
+    let estimating = ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default());
     let taus = [0.01, 0.005, 0.0025, 0.001];
     let mut errors = Vec::new();
     for &tau in &taus {
         let kp = -(-tau / time_constant).exp_m1();
         // The time constant is the gain 1 − exp(−τ/T) per step, to the bit.
-        let a = run_knowing(&chain, "NI", tau, PlantKnowledge::default(), lagging);
+        let a = run_knowing(&chain, "NI", tau, ActuatorModel::default(), lagging);
         let b = run_knowing(
             &chain,
             "NI",
             tau,
-            PlantKnowledge::default(),
-            PlantModel::default().with_servo_gain(kp),
+            ActuatorModel::default(),
+            SimulatedActuator::default().with_servo_gain(kp),
         );
         assert_eq!(a.final_theta, b.final_theta);
         let r = run_knowing(&chain, "ZD-III", tau, estimating, lagging);

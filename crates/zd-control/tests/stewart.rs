@@ -7,6 +7,7 @@ use zd_control::{
     StewartConfig, StewartTracker,
 };
 use zd_core::convergence::loglog_slope;
+use zd_core::{InputName, LimitViolation};
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 
 fn algo(name: &str) -> Algorithm {
@@ -104,13 +105,16 @@ fn leg_limit_policies() {
         ControlError::AtStep { step, time, error } => {
             assert!(step > 0 && (time - step as f64 * 0.01).abs() < 1e-12);
             match *error {
-                ControlError::LegLimit {
-                    leg,
-                    min,
-                    max,
+                ControlError::Limit(LimitViolation {
+                    input: InputName::Leg(leg),
+                    lower,
+                    upper,
                     value,
-                } => {
-                    assert!((1..=6).contains(&leg) && min == 0.9 && max == 1.12 && value > 1.12);
+                    commanded: true,
+                }) => {
+                    assert!(
+                        (1..=6).contains(&leg) && lower == 0.9 && upper == 1.12 && value > 1.12
+                    );
                 }
                 other => panic!("{other}"),
             }

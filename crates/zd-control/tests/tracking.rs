@@ -7,6 +7,7 @@ use zd_control::{
     SerialTracker, TrackerConfig,
 };
 use zd_core::{convergence::loglog_slope, CoreError, Formula};
+use zd_core::{InputName, LimitViolation};
 use zd_kinematics::{samples, ChainSpec, SerialChain, Task};
 
 fn algo(name: &str) -> Algorithm {
@@ -246,9 +247,13 @@ fn joint_limit_policies() {
     };
     assert!(step > 0);
     match *error {
-        ControlError::JointLimit {
-            joint, min, max, ..
-        } => assert_eq!((joint.as_str(), min, max), ("j2", -0.5, 0.5)),
+        ControlError::Limit(LimitViolation {
+            input: InputName::Joint(joint),
+            lower,
+            upper,
+            commanded: true,
+            ..
+        }) => assert_eq!((joint.as_str(), lower, upper), ("j2", -0.5, 0.5)),
         other => panic!("{other}"),
     }
 }

@@ -185,17 +185,8 @@ pub enum CoreError {
         margin: f64,
     },
     /// A commanded input outside its limits under `LimitPolicy::Error`.
-    #[error("input {index} would move to {value:.6}, outside its limits [{min}, {max}]")]
-    LimitViolation {
-        /// Which input (from 0).
-        index: usize,
-        /// The commanded value.
-        value: f64,
-        /// Lower limit.
-        min: f64,
-        /// Upper limit.
-        max: f64,
-    },
+    #[error(transparent)]
+    Limit(LimitViolation),
     /// A command beyond a motion limit under `MotionPolicy::Error`.
     #[error("input {index} would move with {quantity} {value:.6}, beyond its limit {limit:.6}")]
     MotionLimit {
@@ -252,6 +243,76 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
 /// Checks the length of an output slice.
 pub(crate) fn check_len(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
     Ok(check_length(what, values, expected)?)
+}
+
+/// Which input a value belongs to, as the layer that names it knows it:
+/// the law by its index, a serial arm by its joint's name, a platform by its
+/// leg.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InputName {
+    /// Input `i`, from 0.
+    Index(usize),
+    /// Leg `l` of a platform, 1 to 6.
+    Leg(usize),
+    /// A joint, by its URDF name.
+    #[cfg(feature = "alloc")]
+    Joint(alloc::string::String),
+}
+
+impl core::fmt::Display for InputName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            InputName::Index(i) => write!(f, "input {i}"),
+            InputName::Leg(l) => write!(f, "leg {l}"),
+            #[cfg(feature = "alloc")]
+            InputName::Joint(name) => write!(f, "joint {name:?}"),
+        }
+    }
+}
+
+/// A value outside its position limits: the one limit-violation error of
+/// the workspace, carrying the input's name, its value and its bounds. A
+/// command the law would send is `commanded`; a given state (a start
+/// configuration, a measured joint) is not.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitViolation {
+    /// The input.
+    pub input: InputName,
+    /// Its value (rad or m).
+    pub value: f64,
+    /// Lower limit (−∞ when absent).
+    pub lower: f64,
+    /// Upper limit (+∞ when absent).
+    pub upper: f64,
+    /// Whether the value is a command (`would move to`) or a state (`is at`).
+    pub commanded: bool,
+}
+
+impl core::fmt::Display for LimitViolation {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let (input, value, lower, upper) = (&self.input, self.value, self.lower, self.upper);
+        if self.commanded {
+            write!(
+                f,
+                "{input} would move to {value:.6}, outside its limits [{lower}, {upper}]"
+            )
+        } else {
+            write!(
+                f,
+                "{input} is at {value}, outside its limits [{lower}, {upper}]"
+            )
+        }
+    }
+}
+
+impl core::error::Error for LimitViolation {}
+
+impl LimitViolation {
+    /// The same violation with its input renamed (the law knows an index;
+    /// the tracker knows the joint or the leg).
+    pub fn named(self, input: InputName) -> Self {
+        Self { input, ..self }
+    }
 }
 
 /// A non-finite entry of a computed next state is a divergence.

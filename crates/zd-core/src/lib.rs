@@ -34,7 +34,9 @@ pub use backward::{
 };
 #[cfg(feature = "alloc")]
 pub use choice::{parse_choice, UnknownName};
-pub use error::{check_input, check_length, CoreError, InputError, Result};
+pub use error::{
+    check_input, check_length, CoreError, InputError, InputName, LimitViolation, Result,
+};
 pub use formula::{
     catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, HistorySource,
     CATALOGUE, MAX_INSTANTS, MAX_NAME_LEN,
@@ -42,8 +44,8 @@ pub use formula::{
 pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
-    command_differences, BoundKind, Derivative, GainReport, Law, LimitPolicy, MotionLimits,
-    MotionPolicy, PlantKnowledge, RateBound, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW,
+    command_differences, ActuatorModel, BoundKind, Derivative, GainReport, Law, LimitPolicy,
+    MotionLimits, MotionPolicy, RateBound, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

@@ -3,13 +3,13 @@
 //! ideal plant and white measurement noise.
 
 use zd_core::{
-    catalogue, HistorySource, Law, LimitPolicy, PlantKnowledge, SplitMix, StabilityPolicy,
+    catalogue, ActuatorModel, HistorySource, Law, LimitPolicy, SplitMix, StabilityPolicy,
 };
 
 /// RMS of the true state over RMS of the noise, from `steps` steps of the
 /// law after a warm-up.
 fn monte_carlo(name: &str, h: f64, history: HistorySource, steps: usize) -> f64 {
-    let model = PlantKnowledge::default().with_history(history);
+    let model = ActuatorModel::default().with_history(history);
     let law = if name == "NI" {
         Law::newton(1).unwrap()
     } else {

@@ -40,17 +40,8 @@ pub enum KinematicsError {
         error: Box<KinematicsError>,
     },
     /// A joint value outside the joint's position limits.
-    #[error("joint {joint:?} is at {value}, outside its limits [{lower}, {upper}]")]
-    OutsideLimits {
-        /// The joint.
-        joint: String,
-        /// Its value.
-        value: f64,
-        /// Lower limit (−∞ when absent).
-        lower: f64,
-        /// Upper limit (+∞ when absent).
-        upper: f64,
-    },
+    #[error(transparent)]
+    Limit(zd_core::LimitViolation),
     /// Two links share a name.
     #[error("duplicate link name {name:?}")]
     DuplicateLink {

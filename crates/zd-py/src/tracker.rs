@@ -10,11 +10,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use zd_control::path::{Orientation, PathSample};
 use zd_control::{
-    Algorithm, Derivative, LimitPolicy, Plant, PlantKnowledge, Redundancy, RedundancyOptions,
+    ActuatorModel, Algorithm, Derivative, LimitPolicy, Plant, Redundancy, RedundancyOptions,
     SerialArm, StepInfo, Tracker, TrackerConfig, ZdTracker,
 };
 use zd_kinematics::Task;
-use zd_scenario::scenario::{algorithm_of, LimitsSpec, ModelSpec};
+use zd_scenario::scenario::{LimitsSpec, ListOrWord, ModelSpec, NumberOrWord};
 
 use crate::chain::SerialChain;
 use crate::convert::{
@@ -33,7 +33,8 @@ pub fn algorithm(arg: &Bound<'_, PyAny>) -> PyResult<Algorithm> {
             "algorithm: expected a name, coefficients or a zd.Formula",
         )
     })?;
-    algorithm_of(&text).map_err(|e| value_error(format!("algorithm: {e}")))
+    text.parse::<Algorithm>()
+        .map_err(|e| value_error(format!("algorithm: {e}")))
 }
 
 /// A setting parsed from its name, an error naming the argument.
@@ -53,13 +54,13 @@ fn model(
     servo_gain: Option<&Bound<'_, PyAny>>,
     estimate_window: Option<usize>,
     latency: usize,
-) -> PyResult<PlantKnowledge> {
+) -> PyResult<ActuatorModel> {
     let servo_gain = match servo_gain {
         None => None,
         Some(v) => Some(if let Ok(s) = v.extract::<String>() {
-            toml::Value::String(s)
+            NumberOrWord::Word(s)
         } else {
-            toml::Value::Float(v.extract::<f64>().map_err(|_| {
+            NumberOrWord::Number(v.extract::<f64>().map_err(|_| {
                 pyo3::exceptions::PyTypeError::new_err(
                     "servo_gain: expected None, a number in (0, 1] or \"estimate\"",
                 )
@@ -100,13 +101,8 @@ pub fn with_limits<P: Plant>(
         match key.as_str() {
             "velocity" => {
                 spec.velocity = Some(match v.extract::<String>() {
-                    Ok(s) => toml::Value::String(s),
-                    Err(_) => toml::Value::Array(
-                        floats(&key, &v)?
-                            .into_iter()
-                            .map(toml::Value::Float)
-                            .collect(),
-                    ),
+                    Ok(s) => ListOrWord::Word(s),
+                    Err(_) => ListOrWord::List(floats(&key, &v)?),
                 })
             }
             "acceleration" => spec.acceleration = Some(floats(&key, &v)?),
@@ -143,7 +139,7 @@ pub struct Common {
     pub h: f64,
     pub derivative: Derivative,
     /// What the law knows of its plant (see [`model`]).
-    pub model: PlantKnowledge,
+    pub model: ActuatorModel,
 }
 
 impl Common {

@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use anyhow::{Context, Result};
 use serde_json::{json, Map, Value};
 use zd_control::{
-    example1, example2, Algorithm, Derivative, PlantKnowledge, PlantModel, ServoEstimate,
+    example1, example2, ActuatorModel, Algorithm, Derivative, ServoEstimate, SimulatedActuator,
 };
 use zd_core::convergence::{cubic_steady_state_error, derivative_error, loglog_slope};
 use zd_core::{SolverConfig, CATALOGUE};
@@ -25,7 +25,7 @@ pub const ROUNDING_FLOOR: f64 = 1e-13;
 
 /// One measured series: errors over τ and the order theory predicts.
 #[derive(Clone, Debug)]
-pub struct Series {
+pub struct SlopeSeries {
     /// Algorithm or formula name.
     pub name: String,
     /// Predicted slope.
@@ -42,7 +42,7 @@ pub struct Series {
     pub actpu_ns: Option<Vec<f64>>,
 }
 
-impl Series {
+impl SlopeSeries {
     fn new(name: &str, expected: f64, taus: &[f64], errors: Vec<f64>, fit_max_tau: f64) -> Self {
         let (t, e): (Vec<f64>, Vec<f64>) = taus
             .iter()
@@ -95,7 +95,7 @@ pub struct Section {
     /// Name of the error column in JSON (`"errors"`, `"msste"`).
     pub error_key: &'static str,
     /// The series.
-    pub series: Vec<Series>,
+    pub series: Vec<SlopeSeries>,
 }
 
 /// Everything verify-order measured.
@@ -110,7 +110,7 @@ impl Report {
     pub fn passes(&self) -> bool {
         self.sections
             .iter()
-            .all(|s| s.series.iter().all(Series::passes))
+            .all(|s| s.series.iter().all(SlopeSeries::passes))
     }
 
     /// The tables for a person.
@@ -135,7 +135,7 @@ impl Report {
                     }),
                 );
             }
-            let slope = |s: &Series| {
+            let slope = |s: &SlopeSeries| {
                 s.slope
                     .map_or(format!("{:>13}", "n/a"), |v| format!("{v:>13.3}"))
             };
@@ -145,7 +145,8 @@ impl Report {
                 "theory",
                 series.iter().map(|s| format!("{:>13}", s.expected)),
             );
-            let verdict = |s: &Series| format!("{:>13}", if s.passes() { "pass" } else { "FAIL" });
+            let verdict =
+                |s: &SlopeSeries| format!("{:>13}", if s.passes() { "pass" } else { "FAIL" });
             row(&mut out, "verdict", series.iter().map(verdict));
             let _ = writeln!(
                 out,
@@ -229,7 +230,7 @@ fn formula_section(quick: bool) -> Section {
                         .max(derivative_error(&f, x2, d2, 0.4, tau))
                 })
                 .collect();
-            Series::new(e.name, f.order() as f64, taus, errors, 0.04)
+            SlopeSeries::new(e.name, f.order() as f64, taus, errors, 0.04)
         })
         .collect();
     Section {
@@ -259,7 +260,7 @@ fn solver_section(mode: Derivative, quick: bool) -> Result<Section> {
                     .with_context(|| format!("{} at tau = {tau}", e.algorithm))?,
             );
         }
-        series.push(Series::new(
+        series.push(SlopeSeries::new(
             e.algorithm,
             f.order() as f64 + 1.0,
             taus,
@@ -375,7 +376,7 @@ fn series_section(
             }
         }
         let expected = algorithm.expected_order() as f64;
-        let mut s = Series::new(name, expected, &taus, msste, 0.01);
+        let mut s = SlopeSeries::new(name, expected, &taus, msste, 0.01);
         s.actpu_ns = Some(actpu);
         series.push(s);
     }
@@ -440,12 +441,12 @@ fn servo_grid(told: Told, quick: bool) -> Vec<f64> {
 /// every law lags by `O(τ)`. The ideal-plant tables above are untouched.
 fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section> {
     let taus = servo_grid(told, quick);
-    let plant = PlantModel::default().with_servo_gain(SERVO_GAIN);
+    let plant = SimulatedActuator::default().with_servo_gain(SERVO_GAIN);
     let model = match told {
-        Told::Nothing => PlantKnowledge::default(),
-        Told::Gain => PlantKnowledge::default().with_servo_gain(SERVO_GAIN),
+        Told::Nothing => ActuatorModel::default(),
+        Told::Gain => ActuatorModel::default().with_servo_gain(SERVO_GAIN),
         Told::Estimate => {
-            PlantKnowledge::default().with_estimated_servo_gain(ServoEstimate::default())
+            ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default())
         }
     };
     let mut series = Vec::new();
@@ -466,7 +467,7 @@ fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section>
             Told::Nothing => (1.0, 0.001),
             _ => (algorithm.expected_order() as f64, 0.01),
         };
-        series.push(Series::new(name, expected, &taus, msste, fit_max_tau));
+        series.push(SlopeSeries::new(name, expected, &taus, msste, fit_max_tau));
     }
     let (what, key) = match told {
         Told::Nothing => (
@@ -592,10 +593,10 @@ mod tests {
 
     #[test]
     fn a_wrong_slope_fails() {
-        let s = Series::new("x", 4.0, &[0.1, 0.05], vec![1e-2, 5e-3], 0.1);
+        let s = SlopeSeries::new("x", 4.0, &[0.1, 0.05], vec![1e-2, 5e-3], 0.1);
         assert!((s.slope.unwrap() - 1.0).abs() < 1e-12);
         assert!(!s.passes());
-        let nan = Series::new(
+        let nan = SlopeSeries::new(
             "y",
             1.0,
             &[0.1, 0.05, 0.01],
@@ -603,7 +604,7 @@ mod tests {
             0.1,
         );
         assert!(!nan.passes());
-        let floor = Series::new("z", 1.0, &[0.1, 0.05, 0.01], vec![1e-14, 1e-15, 1e-16], 0.1);
+        let floor = SlopeSeries::new("z", 1.0, &[0.1, 0.05, 0.01], vec![1e-14, 1e-15, 1e-16], 0.1);
         assert!(floor.slope.is_none() && !floor.passes());
     }
 }

@@ -43,7 +43,8 @@ pub(crate) fn chosen(scenario: &Scenario, choice: Option<&(String, f64)>) -> Res
         return Ok((names[0].clone(), scenario.taus[0]));
     };
     // A run's label, or another name of its algorithm (`lzlm-2018` for ZD-III).
-    let alias = zd_scenario::scenario::algorithm_of(name)
+    let alias = name
+        .parse::<zd_control::Algorithm>()
         .ok()
         .map(|a| a.name().to_string());
     let found = names.iter().find(|n| {

@@ -2,13 +2,13 @@
 //! `θ_{k+1}`), with MSSTE, the maximum error and ACTPU; and a wall-clock mode
 //! that steps at period τ and counts deadline misses.
 
+mod actuator;
 mod peaks;
-mod plant_model;
 mod timing;
 mod verdict;
 mod wall_clock;
 
-pub use plant_model::{PlantModel, Servo, MAX_LATENCY, MIN_QUANTIZATION, MIN_SERVO_GAIN};
+pub use actuator::{Servo, SimulatedActuator, MAX_LATENCY, MIN_QUANTIZATION, MIN_SERVO_GAIN};
 pub use timing::{Timing, TimingSketch};
 pub use verdict::{Tolerance, Verdict, WindowCounts};
 pub use wall_clock::{run_wall_clock, WallClockSummary};
@@ -22,8 +22,8 @@ use nalgebra::Vector3;
 use crate::error::{ControlError, Result};
 use crate::path::{DesiredPath, PathSample};
 use crate::tracker::{GainReport, Measured, StepInfo, Tracker};
+use actuator::ActuatorState;
 use peaks::CommandPeaks;
-use plant_model::PlantState;
 use verdict::Evidence;
 
 /// The most updates one run may take (`T/τ`); a scenario caps the sum over
@@ -156,7 +156,7 @@ pub struct RunSummary {
     /// The trace, when asked for.
     pub trace: Option<Trace>,
     /// The simulated plant the run closed its loop through.
-    pub plant: PlantModel,
+    pub plant: SimulatedActuator,
     /// The servo gain the law made up for at the end of the run (its
     /// accepted online estimate, when it estimates one); `None` without a
     /// servo in its model, or when no estimate was ever accepted.
@@ -204,7 +204,7 @@ pub struct RunOptions {
     pub tolerance: Option<Tolerance>,
     /// The simulated plant the loop closes through (default: ideal, which
     /// reaches each command and is measured exactly).
-    pub plant: PlantModel,
+    pub plant: SimulatedActuator,
 }
 
 impl Default for RunOptions {
@@ -214,7 +214,7 @@ impl Default for RunOptions {
             duration: 10.0,
             record_trace: false,
             tolerance: None,
-            plant: PlantModel::default(),
+            plant: SimulatedActuator::default(),
         }
     }
 }
@@ -242,7 +242,7 @@ zd_core::with_setters!(RunOptions {
     /// Recording (or not) the full trace.
     with_trace: record_trace: bool,
     /// Closing the loop through this simulated plant.
-    with_plant: plant: PlantModel,
+    with_plant: plant: SimulatedActuator,
 });
 
 /// One line: algorithm, τ, updates, MSSTE (and orientation MSSTE when
@@ -341,7 +341,7 @@ pub fn run_closed_loop_controlled<T: Tracker + ?Sized>(
 struct ClosedLoop {
     tau: f64,
     steps: usize,
-    plant: PlantState,
+    plant: ActuatorState,
     /// How many samples ahead the law steps toward (its `lead_steps`).
     lead: usize,
     /// Whether the step's own errors are the true ones: an exact
@@ -382,7 +382,7 @@ impl ClosedLoop {
         }
         let n = tracker.input_dim();
         zd_core::check_input("theta0", theta0, n)?;
-        let plant = PlantState::new(options.plant, theta0, tau)?;
+        let plant = ActuatorState::new(options.plant, theta0, tau)?;
         if options.plant.latency >= steps {
             return Err(ControlError::InvalidConfig {
                 field: "latency",
@@ -580,7 +580,7 @@ fn summarize<T: Tracker + ?Sized>(
         warnings,
         final_theta,
         trace: None,
-        plant: PlantModel::default(),
+        plant: SimulatedActuator::default(),
         servo_gain: tracker.servo_gain(),
         peak_velocity: Vec::new(),
         peak_acceleration: Vec::new(),

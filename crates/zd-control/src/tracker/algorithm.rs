@@ -4,14 +4,16 @@
 use std::fmt;
 use std::str::FromStr;
 
-use zd_core::{Formula, UnknownName, CATALOGUE};
+use zd_core::{CoreError, Formula, UnknownName, CATALOGUE};
 
 /// A tracking algorithm.
 ///
 /// It reads from its name, ignoring case: `"NI"`, `"DIK"` (alias
 /// `"next-sample"`), a catalogue tracker
-/// (`"ZD-III"`) or a catalogue formula (`"lzlm-2018"`); its [`Display`](fmt::Display)
-/// is [`Algorithm::name`].
+/// (`"ZD-III"`) or a catalogue formula (`"lzlm-2018"`); or from a
+/// formula's coefficients, comma-separated (`"8/18, 1/18, -6/18, -5/18,
+/// 2/18"`, see [`Formula::parse`]). Its [`Display`](fmt::Display) is
+/// [`Algorithm::name`].
 ///
 /// ```
 /// use zd_control::Algorithm;
@@ -20,6 +22,9 @@ use zd_core::{Formula, UnknownName, CATALOGUE};
 /// assert_eq!(zd3.expected_order(), 4);
 /// let e = "ZD-9".parse::<Algorithm>().unwrap_err().to_string();
 /// assert!(e.starts_with("unknown algorithm \"ZD-9\": expected one of NI, DIK, ZD-I, ZD-II, ZD-III"));
+/// let lzlm: Algorithm = "8/18, 1/18, -6/18, -5/18, 2/18".parse().unwrap();
+/// assert_eq!(lzlm.name(), "ZD-III");
+/// assert!("1/2, x".parse::<Algorithm>().is_err());
 /// ```
 // A formula is a few hundred bytes of exact data; the enum is a `Copy`
 // configuration value built once, so boxing it would buy nothing.
@@ -79,9 +84,43 @@ impl Algorithm {
 
 /// `NI`, `DIK` (or `next-sample`), a catalogue tracker name or a catalogue
 /// formula name, ignoring case.
+/// Why a text is not an algorithm: an unknown name, or coefficients that
+/// are not a formula.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParseAlgorithmError {
+    /// No algorithm of that name (the error lists the names).
+    Unknown(UnknownName),
+    /// Coefficients that [`Formula::parse`] refused.
+    Formula {
+        /// The text as given.
+        text: String,
+        /// Why.
+        error: CoreError,
+    },
+}
+
+impl fmt::Display for ParseAlgorithmError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParseAlgorithmError::Unknown(e) => e.fmt(f),
+            ParseAlgorithmError::Formula { text, error } => write!(f, "{text:?}: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for ParseAlgorithmError {}
+
 impl FromStr for Algorithm {
-    type Err = UnknownName;
-    fn from_str(text: &str) -> Result<Self, UnknownName> {
+    type Err = ParseAlgorithmError;
+    fn from_str(text: &str) -> Result<Self, ParseAlgorithmError> {
+        if text.contains(',') {
+            return Formula::parse(text).map(Algorithm::Zd).map_err(|error| {
+                ParseAlgorithmError::Formula {
+                    text: text.to_string(),
+                    error,
+                }
+            });
+        }
         let name = text.trim();
         if name.eq_ignore_ascii_case("NI") {
             return Ok(Algorithm::Newton);
@@ -89,9 +128,8 @@ impl FromStr for Algorithm {
         if name.eq_ignore_ascii_case("DIK") || name.eq_ignore_ascii_case("next-sample") {
             return Ok(Algorithm::NextSample);
         }
-        zd_core::catalogue(name)
-            .map(Algorithm::Zd)
-            .ok_or_else(|| UnknownName {
+        zd_core::catalogue(name).map(Algorithm::Zd).ok_or_else(|| {
+            ParseAlgorithmError::Unknown(UnknownName {
                 what: "algorithm",
                 given: name.into(),
                 valid: ["NI", "DIK"]
@@ -100,6 +138,7 @@ impl FromStr for Algorithm {
                     .chain(CATALOGUE.iter().map(|e| e.name))
                     .collect(),
             })
+        })
     }
 }
 

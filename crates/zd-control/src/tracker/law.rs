@@ -34,7 +34,7 @@ impl TaskShape {
 /// with the orientation on the log chart), and the limits with their
 /// policy, for inputs of length `n`.
 #[derive(Clone, Debug)]
-pub(crate) struct Law {
+pub(crate) struct TaskLaw {
     algorithm: Algorithm,
     shape: TaskShape,
     tau: f64,
@@ -57,7 +57,7 @@ pub(crate) struct Law {
     policy: LimitPolicy,
 }
 
-/// What builds a [`Law`]: the algorithm and its gain, the task, the inputs' limits.
+/// What builds a [`TaskLaw`]: the algorithm and its gain, the task, the inputs' limits.
 pub(crate) struct LawSpec {
     pub algorithm: Algorithm,
     pub shape: TaskShape,
@@ -69,10 +69,10 @@ pub(crate) struct LawSpec {
     pub limits: Vec<(f64, f64)>,
     pub policy: LimitPolicy,
     /// What the law knows of the plant.
-    pub model: zd_core::PlantKnowledge,
+    pub model: zd_core::ActuatorModel,
 }
 
-impl Law {
+impl TaskLaw {
     /// Checks τ and (for ZD) the gain against the formula's stable range.
     pub fn new(spec: LawSpec) -> Result<Self> {
         let tau = spec.tau;
@@ -223,11 +223,12 @@ impl Law {
         }
         self.core
             .rate(&e[..m], &self.feed_forward[..m], &mut u[..m]);
-        // Finite samples so far away that their error or rate overflows (a
-        // diverging arm with sane samples stays a divergence).
-        let overflow =
-            !(norms.0.is_finite() && norms.1.is_finite()) || u[..m].iter().any(|v| !v.is_finite());
-        if overflow && is_astronomical(desired) {
+        // Finite samples so far away that their error overflows (a diverging
+        // arm with sane samples stays a divergence). The error's norms
+        // overflow from 1e154 on, long before the rate `u` can: a rate that
+        // overflows anyway fails later, in the map or in the formula's check
+        // of its input, and the tracker names the samples there.
+        if !(norms.0 + norms.1).is_finite() && is_astronomical(desired) {
             return Err(too_large(desired));
         }
         Ok(norms)
@@ -237,7 +238,7 @@ impl Law {
     /// term `τẋ_k`: writes `x_{k+1}` into `next` under the limit policy,
     /// and only then stores the step. Returns how many inputs were clamped;
     /// on any error nothing is stored, and a limit violation is
-    /// [`zd_core::CoreError::LimitViolation`] (the tracker names the input).
+    /// [`zd_core::CoreError::Limit`] (the tracker names the input).
     pub fn finish(
         &mut self,
         x_k: &[f64],
@@ -406,6 +407,7 @@ pub const ROTATION_TOLERANCE: f64 = 1e-6;
 ///
 /// # Errors
 /// [`ControlError::NotARotation`], or an input error for a non-finite entry.
+#[inline]
 pub fn check_rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
     zd_core::check_input(what, r.as_slice(), 9)?;
     let off = (r.transpose() * r - Matrix3::identity()).abs().max();

@@ -11,7 +11,7 @@ mod serial;
 mod stats;
 mod stewart;
 
-pub use algorithm::Algorithm;
+pub use algorithm::{Algorithm, ParseAlgorithmError};
 pub use bounds::BrokenBound;
 pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use stats::{StepInfo, TrackerStats};
@@ -23,7 +23,7 @@ pub use serial::{SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
 pub use zd_core::{
-    Derivative, GainReport, HistorySource, LimitPolicy, MotionLimits, MotionPolicy, PlantKnowledge,
+    ActuatorModel, Derivative, GainReport, HistorySource, LimitPolicy, MotionLimits, MotionPolicy,
     ServoEstimate, ServoGain,
 };
 

@@ -6,11 +6,11 @@
 //! and reuses the law.
 
 use nalgebra::{Matrix3, Vector3};
-use zd_core::{CoreError, MotionLimits, PlantKnowledge, StabilityPolicy};
+use zd_core::{ActuatorModel, CoreError, InputName, MotionLimits, StabilityPolicy};
 use zd_kinematics::Task;
 
 use super::bounds::{BoundSolver, Bounded};
-use super::law::{Law, LawSpec, TaskShape};
+use super::law::{LawSpec, TaskLaw, TaskShape};
 use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
 use crate::error::{ControlError, Result};
 use crate::path::PathSample;
@@ -65,20 +65,10 @@ pub trait Plant {
     /// # Errors
     /// A singular map without damping, and the like.
     fn map(&mut self, u: &mut [f64], tau_xdot: &mut [f64]) -> Result<MapInfo>;
-    /// The error for input `index` outside its limits (by default the
-    /// core's [`CoreError::LimitViolation`]).
-    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
-        CoreError::LimitViolation {
-            index,
-            value,
-            min,
-            max,
-        }
-        .into()
-    }
-    /// Input `index` in words, for errors (`input 3` by default).
-    fn input_name(&self, index: usize) -> String {
-        format!("input {index}")
+    /// Input `index` by name, for errors and warnings (`input 3` by
+    /// default; a joint's name, a leg's number).
+    fn input(&self, index: usize) -> InputName {
+        InputName::Index(index)
     }
     /// The step from `measured` succeeded (a plant that warm-starts its
     /// measurement keeps it). Nothing by default.
@@ -129,7 +119,7 @@ pub struct LawConfig {
     /// What the law knows of the plant between its command and the next
     /// measurement (docs/real-plants.md; default: a plant that reaches each
     /// command).
-    pub model: PlantKnowledge,
+    pub model: ActuatorModel,
 }
 
 impl Default for LawConfig {
@@ -175,7 +165,7 @@ impl LawConfig {
             stability: StabilityPolicy::RequireZeroStable,
             limits: LimitPolicy::Clamp,
             underactuated: false,
-            model: PlantKnowledge::default(),
+            model: ActuatorModel::default(),
         }
     }
 
@@ -208,7 +198,7 @@ zd_core::with_setters!(LawConfig {
     /// Accepting (or not) a task with more rows than inputs.
     with_underactuated: underactuated: bool,
     /// Knowing this much of the plant.
-    with_model: model: PlantKnowledge,
+    with_model: model: ActuatorModel,
 });
 
 /// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
@@ -217,7 +207,7 @@ zd_core::with_setters!(LawConfig {
 #[derive(Clone, Debug)]
 pub struct ZdTracker<P> {
     plant: P,
-    law: Law,
+    law: TaskLaw,
     tau: f64,
     e: [f64; 6],
     u: [f64; 6],
@@ -253,7 +243,7 @@ impl<P: Plant> ZdTracker<P> {
                 joints: n,
             });
         }
-        let law = Law::new(LawSpec {
+        let law = TaskLaw::new(LawSpec {
             algorithm: config.algorithm,
             shape: TaskShape {
                 position_dim: task.position_dim(),
@@ -429,33 +419,42 @@ impl<P: Plant> ZdTracker<P> {
             &mut self.e,
             &mut self.u,
         )?;
+        // A rate that overflows from finite but astronomical samples fails
+        // in the map or in the formula's check of its input; the error then
+        // names the samples (tested only on this error path).
+        let astronomical = |e: ControlError| {
+            if super::law::is_astronomical(desired) {
+                super::law::too_large(desired)
+            } else {
+                e
+            }
+        };
         let m = self.plant.task().dim();
-        let info = self.plant.map(&mut self.u[..m], &mut self.xdot)?;
-        if super::law::is_astronomical(desired) && self.xdot.iter().any(|v| !v.is_finite()) {
-            return Err(super::law::too_large(desired));
-        }
+        let info = self
+            .plant
+            .map(&mut self.u[..m], &mut self.xdot)
+            .map_err(astronomical)?;
         let bounded = if self.bounds.is_some() {
-            self.bound_step(x_k)?
+            self.bound_step(x_k).map_err(astronomical)?
         } else {
             Bounded::default()
         };
         let clamped = self
             .law
             .finish(x_k, &self.xdot, desired, x_next)
+            .map_err(astronomical)
             .map_err(|e| match e {
-                ControlError::Core(CoreError::LimitViolation {
-                    index,
-                    value,
-                    min,
-                    max,
-                }) => self.plant.limit_error(index, value, min, max),
+                ControlError::Limit(v) => match v.input {
+                    InputName::Index(i) => ControlError::Limit(v.named(self.plant.input(i))),
+                    _ => ControlError::Limit(v),
+                },
                 ControlError::Core(CoreError::MotionLimit {
                     index,
                     quantity,
                     value,
                     limit,
                 }) => ControlError::MotionLimit {
-                    input: self.plant.input_name(index),
+                    input: self.plant.input(index),
                     quantity,
                     value,
                     limit,
@@ -532,7 +531,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
         self.plant.limits()
     }
     fn first_clamped(&self) -> Option<String> {
-        self.stats.first_clamped.map(|i| self.plant.input_name(i))
+        self.stats
+            .first_clamped
+            .map(|i| self.plant.input(i).to_string())
     }
     fn bounds_note(&self) -> Option<String> {
         let s = self.stats;
@@ -543,7 +544,7 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             s.steps,
             if b.upper { "upper" } else { "lower" },
             b.kind.name(),
-            self.plant.input_name(b.input)
+            self.plant.input(b.input)
         ))
     }
     fn servo_gain(&self) -> Option<f64> {

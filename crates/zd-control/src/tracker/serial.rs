@@ -2,7 +2,9 @@
 
 use std::sync::Arc;
 
-use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, PlantKnowledge, StabilityPolicy};
+use zd_core::{
+    min_norm_scratch_len, min_norm_solve, ActuatorModel, Damping, InputName, StabilityPolicy,
+};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
@@ -54,7 +56,7 @@ pub struct TrackerConfig {
     /// What the law knows of the plant between its command and the next
     /// measurement (docs/real-plants.md; default: a plant that reaches each
     /// command).
-    pub model: PlantKnowledge,
+    pub model: ActuatorModel,
     /// Secondary objectives in the task's null space (posture, limit
     /// avoidance, manipulability; docs/redundancy.md). Default: none, the
     /// minimum-norm law.
@@ -82,7 +84,7 @@ impl TrackerConfig {
             damping: Damping::DEFAULT,
             stability: StabilityPolicy::RequireZeroStable,
             underactuated: false,
-            model: PlantKnowledge::default(),
+            model: ActuatorModel::default(),
             redundancy: Redundancy::NONE,
         }
     }
@@ -127,7 +129,7 @@ zd_core::with_setters!(TrackerConfig {
     /// Accepting (or not) a task with more rows than joints.
     with_underactuated: underactuated: bool,
     /// Knowing this much of the plant.
-    with_model: model: PlantKnowledge,
+    with_model: model: ActuatorModel,
     /// With these secondary objectives in the task's null space.
     with_redundancy: redundancy: Redundancy,
 });
@@ -286,16 +288,8 @@ impl Plant for SerialArm {
     fn task_rows(&self) -> Option<&[f64]> {
         Some(self.data.task_jacobian(self.config.task))
     }
-    fn input_name(&self, index: usize) -> String {
-        format!("joint {:?}", self.joint_name(index))
-    }
-    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
-        ControlError::JointLimit {
-            joint: self.joint_name(index),
-            value,
-            min,
-            max,
-        }
+    fn input(&self, index: usize) -> InputName {
+        InputName::Joint(self.joint_name(index))
     }
 }
 

@@ -1,13 +1,13 @@
 //! The Stewart-platform tracker (docs/tracking.md): the input is the six leg lengths,
 //! the actual pose is `FK(l)`, and `τ·l̇_k := J_IK(x_a,k)(τ·ẋ_d,k − h·e_k)`.
 
-use zd_core::{PlantKnowledge, StabilityPolicy};
+use zd_core::{ActuatorModel, InputName, StabilityPolicy};
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::Task;
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::{Algorithm, Derivative, LimitPolicy, StepInfo};
-use crate::error::{ControlError, Result};
+use crate::error::Result;
 use crate::path::PathSample;
 
 /// Settings of a [`StewartTracker`].
@@ -31,7 +31,7 @@ pub struct StewartConfig {
     /// Tolerance and cap of the forward kinematics that measures the pose.
     pub fk: FkOptions,
     /// What the law knows of the plant (docs/real-plants.md).
-    pub model: PlantKnowledge,
+    pub model: ActuatorModel,
 }
 
 impl Default for StewartConfig {
@@ -53,7 +53,7 @@ impl StewartConfig {
             leg_limits: LimitPolicy::Clamp,
             stability: StabilityPolicy::RequireZeroStable,
             fk: FkOptions::default(),
-            model: PlantKnowledge::default(),
+            model: ActuatorModel::default(),
         }
     }
 
@@ -88,7 +88,7 @@ zd_core::with_setters!(StewartConfig {
     /// With these forward-kinematics options.
     with_fk: fk: FkOptions,
     /// Knowing this much of the plant.
-    with_model: model: PlantKnowledge,
+    with_model: model: ActuatorModel,
 });
 
 /// A Stewart platform as a [`Plant`]: the input is the six leg lengths,
@@ -163,16 +163,8 @@ impl Plant for StewartPlatform {
             sigma_min: f64::INFINITY,
         })
     }
-    fn input_name(&self, index: usize) -> String {
-        format!("leg {}", index + 1)
-    }
-    fn limit_error(&self, index: usize, value: f64, min: f64, max: f64) -> ControlError {
-        ControlError::LegLimit {
-            leg: index + 1,
-            value,
-            min,
-            max,
-        }
+    fn input(&self, index: usize) -> InputName {
+        InputName::Leg(index + 1)
     }
     fn accept(&mut self, m: &Measured) {
         self.pose = PlatformPose {

@@ -232,7 +232,7 @@ pub(crate) struct CharPoly {
 
 /// What the numeric analysis of a polynomial found.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Verdict {
+pub(crate) struct RootVerdict {
     pub roots: [Complex64; MAX_INSTANTS],
     pub n_roots: usize,
     pub zero_stable: bool,
@@ -252,7 +252,7 @@ impl CharPoly {
     }
 
     /// Roots and the root condition, given the deflated `Q` with `P = (η − 1)Q`.
-    pub fn verdict(&self, q: &[f64]) -> Result<Verdict> {
+    pub fn verdict(&self, q: &[f64]) -> Result<RootVerdict> {
         let mut roots = [Complex64::new(0.0, 0.0); MAX_INSTANTS];
         roots[0] = Complex64::new(1.0, 0.0);
         let found = poly::roots(q, &mut roots[1..])?;
@@ -260,7 +260,7 @@ impl CharPoly {
         let max_parasitic_modulus = roots[1..n_roots]
             .iter()
             .fold(0.0f64, |m, z| m.max(z.norm()));
-        Ok(Verdict {
+        Ok(RootVerdict {
             zero_stable: root_condition(&roots[..n_roots]),
             roots,
             n_roots,

@@ -6,7 +6,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use super::plant::ServoEstimate;
+use super::actuator::ServoEstimate;
 
 /// The estimator's state: allocated once, for inputs of length `n`.
 #[derive(Clone, Debug)]

@@ -6,13 +6,17 @@
 //! NI (Newton iteration) is this law with Euler's formula, `h = 1` and no
 //! feed-forward: `x_{k+1} = x_k − J⁺ e_k`.
 
+mod actuator;
 mod estimate;
 mod gain;
 mod motion;
-mod plant;
 
+pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
+
+/// The former name of [`ActuatorModel`].
+#[deprecated(note = "renamed ActuatorModel: what the law knows of its actuator")]
+pub type PlantKnowledge = ActuatorModel;
 pub use gain::GainReport;
-pub use plant::{PlantKnowledge, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 
 pub use motion::{command_differences, BoundKind, MotionLimits, MotionPolicy, RateBound};
 
@@ -50,7 +54,7 @@ pub enum LimitPolicy {
     /// Clamp it into the limits and count the clamp (the default).
     #[default]
     Clamp,
-    /// Refuse the step with [`CoreError::LimitViolation`].
+    /// Refuse the step with [`CoreError::Limit`].
     Error,
 }
 
@@ -81,7 +85,7 @@ pub struct Law {
     h: f64,
     newton: bool,
     gain: GainReport,
-    plant: PlantKnowledge,
+    plant: ActuatorModel,
     /// `plant.is_ideal()`, kept: the paper's law takes no detour.
     ideal: bool,
     /// The target `x*_k` of the last committed step (commanded history),
@@ -164,7 +168,7 @@ impl Law {
             h,
             newton,
             gain,
-            plant: PlantKnowledge::default(),
+            plant: ActuatorModel::default(),
             ideal: true,
             target: vec![0.0; n],
             has_target: false,
@@ -285,8 +289,8 @@ impl Law {
     /// The same law for a plant it knows this much of (docs/real-plants.md).
     ///
     /// # Errors
-    /// As [`PlantKnowledge::check`].
-    pub fn with_plant(mut self, plant: PlantKnowledge) -> Result<Self> {
+    /// As [`ActuatorModel::check`].
+    pub fn with_plant(mut self, plant: ActuatorModel) -> Result<Self> {
         plant.check()?;
         self.plant = plant;
         self.ideal = plant.is_ideal();
@@ -356,7 +360,7 @@ impl Law {
     }
 
     /// What it knows of its plant.
-    pub fn plant(&self) -> &PlantKnowledge {
+    pub fn plant(&self) -> &ActuatorModel {
         &self.plant
     }
 
@@ -410,7 +414,7 @@ impl Law {
     /// Returns how many inputs were clamped. Changes nothing the next step
     /// reads: call [`Law::commit`] once the whole step has succeeded.
     ///
-    /// With [`PlantKnowledge`], the formula steps from the last target
+    /// With [`ActuatorModel`], the formula steps from the last target
     /// instead of `x_k` (commanded history), and `next` is the command that
     /// moves a first-order servo of the known gain from `x_k` to the target
     /// (the limits apply to the target).
@@ -418,7 +422,7 @@ impl Law {
     /// # Errors
     /// [`crate::InputError::DimensionMismatch`] / [`crate::InputError::NotFinite`] for bad
     /// inputs, [`CoreError::Diverged`] for a non-finite result,
-    /// [`CoreError::LimitViolation`] under [`LimitPolicy::Error`].
+    /// [`CoreError::Limit`] under [`LimitPolicy::Error`].
     pub fn advance(
         &mut self,
         x_k: &[f64],
@@ -560,12 +564,13 @@ fn apply_limits(
             continue;
         }
         if policy == LimitPolicy::Error {
-            return Err(CoreError::LimitViolation {
-                index,
+            return Err(CoreError::Limit(crate::LimitViolation {
+                input: crate::InputName::Index(index),
                 value: *v,
-                min: lo,
-                max: hi,
-            });
+                lower: lo,
+                upper: hi,
+                commanded: true,
+            }));
         }
         *v = v.clamp(lo, hi);
         clamped += 1;
@@ -625,12 +630,13 @@ mod tests {
             .unwrap_err();
         assert_eq!(
             e,
-            CoreError::LimitViolation {
-                index: 0,
+            CoreError::Limit(crate::LimitViolation {
+                input: crate::InputName::Index(0),
                 value: 1.4,
-                min: -1.0,
-                max: 1.0
-            }
+                lower: -1.0,
+                upper: 1.0,
+                commanded: true,
+            })
         );
     }
 

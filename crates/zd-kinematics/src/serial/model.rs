@@ -221,17 +221,18 @@ impl SerialChain {
     /// Checks that `q` lies within every actuated joint's position limits.
     ///
     /// # Errors
-    /// [`KinematicsError::OutsideLimits`] naming the first joint outside,
+    /// [`KinematicsError::Limit`] naming the first joint outside,
     /// its value and its limits.
     pub fn check_limits(&self, q: &[f64]) -> Result<()> {
         for (j, &v) in self.actuated_joints().zip(q) {
             if !j.limits.contains(v) {
-                return Err(KinematicsError::OutsideLimits {
-                    joint: j.name.clone(),
+                return Err(KinematicsError::Limit(zd_core::LimitViolation {
+                    input: zd_core::InputName::Joint(j.name.clone()),
                     value: v,
                     lower: j.limits.lower.unwrap_or(f64::NEG_INFINITY),
                     upper: j.limits.upper.unwrap_or(f64::INFINITY),
-                });
+                    commanded: false,
+                }));
             }
         }
         Ok(())

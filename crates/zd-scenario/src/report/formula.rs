@@ -21,7 +21,7 @@ pub fn lookup(name: &str) -> Result<Formula> {
 
 /// One catalogue formula as `zd formula list --json` prints it.
 #[derive(Serialize, Clone, Debug)]
-pub struct CatalogueEntry {
+pub struct CatalogueRow {
     /// Its name (`lzlm-2018`).
     pub name: &'static str,
     /// The tracker it makes (`ZD-III`).
@@ -35,12 +35,12 @@ pub struct CatalogueEntry {
 }
 
 /// The catalogue, one entry per formula.
-pub fn catalogue_entries() -> Vec<CatalogueEntry> {
+pub fn catalogue_entries() -> Vec<CatalogueRow> {
     CATALOGUE
         .iter()
         .map(|e| {
             let f = e.formula();
-            CatalogueEntry {
+            CatalogueRow {
                 name: e.name,
                 algorithm: e.algorithm,
                 instants: f.instants(),

@@ -216,7 +216,7 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
 
 /// The simulated plant against every run: a servo that moves, a latency
 /// shorter than the run.
-fn check_plant(plant: &zd_control::PlantModel, taus: &[f64], duration: f64) -> Result<()> {
+fn check_plant(plant: &zd_control::SimulatedActuator, taus: &[f64], duration: f64) -> Result<()> {
     for &tau in taus {
         if let zd_control::Servo::TimeConstant(t) = plant.servo {
             let gain = plant.servo.gain(tau);
@@ -252,7 +252,10 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
     let mut algorithms: Vec<Algorithm> = names
         .iter()
         .enumerate()
-        .map(|(i, name)| algorithm_of(name).map_err(|e| anyhow!("algorithms[{i}]: {e}")))
+        .map(|(i, name)| {
+            name.parse::<Algorithm>()
+                .map_err(|e| anyhow!("algorithms[{i}]: {e}"))
+        })
         .collect::<Result<_>>()?;
     for (i, a) in algorithms.iter().enumerate() {
         if let Some(j) = algorithms[..i].iter().position(|b| b == a) {
@@ -276,21 +279,6 @@ fn algorithms_of(names: &[String]) -> Result<Vec<Algorithm>> {
         }
     }
     Ok(algorithms)
-}
-
-/// An algorithm as a scenario (or the Python package) names it: `NI`, a
-/// catalogue name, or a formula's coefficients (`zd formula design`'s
-/// output), which name a user formula.
-///
-/// # Errors
-/// An unknown name, or coefficients that are not a formula (quoted).
-pub fn algorithm_of(text: &str) -> Result<Algorithm> {
-    if text.contains(',') {
-        return zd_core::Formula::parse(text)
-            .map(Algorithm::Zd)
-            .map_err(|e| anyhow!("{text:?}: {e}"));
-    }
-    Ok(text.parse::<Algorithm>()?)
 }
 
 fn limit_policy(field: &str, v: Option<&str>) -> Result<LimitPolicy> {

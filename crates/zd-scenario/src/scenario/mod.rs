@@ -8,9 +8,9 @@ mod build;
 mod path;
 mod schema;
 
-pub use build::algorithm_of;
 pub use schema::{
-    DampingSpec, GeometrySpec, LimitsSpec, ModelSpec, PathSpec, PlantSpec, ScenarioFile,
+    DampingSpec, GeometrySpec, LimitsSpec, ListOrWord, ModelSpec, NumberOrWord, PathSpec,
+    PlantSpec, ScenarioFile,
 };
 
 use std::path::{Path, PathBuf};
@@ -111,9 +111,9 @@ pub struct Scenario {
     /// Damped least squares near singularities.
     pub damping: Damping,
     /// The simulated plant every run closes its loop through.
-    pub plant: zd_control::PlantModel,
+    pub plant: zd_control::SimulatedActuator,
     /// What every run's law knows of the plant.
-    pub model: zd_core::PlantKnowledge,
+    pub model: zd_core::ActuatorModel,
     /// Velocity, acceleration and jerk limits on every run's commands.
     pub motion: Option<zd_core::MotionLimits>,
     /// The start ramp the path was warped with (s; 0: none).

@@ -6,8 +6,8 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
-use zd_control::{PlantModel, Redundancy, RedundancyOptions};
-use zd_core::{Damping, MotionLimits, MotionPolicy, PlantKnowledge, ServoEstimate};
+use zd_control::{Redundancy, RedundancyOptions, SimulatedActuator};
+use zd_core::{ActuatorModel, Damping, MotionLimits, MotionPolicy, ServoEstimate};
 use zd_kinematics::stewart::StewartGeometry;
 
 use super::{shown, toml_error};
@@ -192,8 +192,8 @@ pub struct PlantSpec {
 }
 
 impl PlantSpec {
-    pub(super) fn build(&self) -> Result<PlantModel> {
-        let mut p = PlantModel::default();
+    pub(super) fn build(&self) -> Result<SimulatedActuator> {
+        let mut p = SimulatedActuator::default();
         match (self.servo_gain, self.servo_time_constant) {
             (Some(_), Some(_)) => {
                 bail!("plant: servo_gain and servo_time_constant: give one of them")
@@ -211,6 +211,32 @@ impl PlantSpec {
     }
 }
 
+/// A value that is a number or a word: `servo_gain = 0.1` or `"estimate"`.
+/// The Python package builds it straight from its argument.
+#[derive(Deserialize, Debug, Clone, PartialEq)]
+#[serde(untagged)]
+pub enum NumberOrWord {
+    /// A number.
+    Number(f64),
+    /// A word.
+    Word(String),
+    /// Anything else: the table's check refuses it, saying what it got.
+    Other(toml::Value),
+}
+
+/// A value that is a list of numbers or a word: `velocity = [2.1, …]` or
+/// `"urdf"`. The Python package builds it straight from its argument.
+#[derive(Deserialize, Debug, Clone, PartialEq)]
+#[serde(untagged)]
+pub enum ListOrWord {
+    /// Numbers, one per input.
+    List(Vec<f64>),
+    /// A word.
+    Word(String),
+    /// Anything else: the table's check refuses it, saying what it got.
+    Other(toml::Value),
+}
+
 /// The `[model]` table (docs/real-plants.md): what the law knows of its
 /// plant, `history = "measured" | "commanded"`, a first-order servo's
 /// `servo_gain` (a number, or `"estimate"` with an optional
@@ -221,7 +247,7 @@ pub struct ModelSpec {
     /// Where the formula's values come from.
     pub history: Option<String>,
     /// The servo's fraction of the gap closed per step, or `"estimate"`.
-    pub servo_gain: Option<toml::Value>,
+    pub servo_gain: Option<NumberOrWord>,
     /// Steps the online estimate's least squares runs over (default 50).
     pub estimate_window: Option<usize>,
     /// Steps of latency to predict across.
@@ -234,16 +260,15 @@ impl ModelSpec {
     ///
     /// # Errors
     /// A value that cannot be used.
-    pub fn build(&self, prefix: &str) -> Result<PlantKnowledge> {
-        let mut m = PlantKnowledge::default();
+    pub fn build(&self, prefix: &str) -> Result<ActuatorModel> {
+        let mut m = ActuatorModel::default();
         if let Some(h) = &self.history {
             m = m.with_history(h.parse().map_err(|e| anyhow!("{prefix}history: {e}"))?);
         }
         match &self.servo_gain {
             None => {}
-            Some(toml::Value::Float(kp)) => m = m.with_servo_gain(*kp),
-            Some(toml::Value::Integer(kp)) => m = m.with_servo_gain(*kp as f64),
-            Some(toml::Value::String(s)) if s.eq_ignore_ascii_case("estimate") => {
+            Some(NumberOrWord::Number(kp)) => m = m.with_servo_gain(*kp),
+            Some(NumberOrWord::Word(s)) if s.eq_ignore_ascii_case("estimate") => {
                 let mut e = ServoEstimate::default();
                 if let Some(w) = self.estimate_window {
                     e.window = w;
@@ -251,9 +276,12 @@ impl ModelSpec {
                 m = m.with_estimated_servo_gain(e);
             }
             Some(other) => {
-                bail!(
-                    "{prefix}servo_gain: expected a number in (0, 1] or \"estimate\", got {other}"
-                )
+                let got = match other {
+                    NumberOrWord::Word(w) => format!("{w:?}"),
+                    NumberOrWord::Other(v) => v.to_string(),
+                    NumberOrWord::Number(kp) => kp.to_string(),
+                };
+                bail!("{prefix}servo_gain: expected a number in (0, 1] or \"estimate\", got {got}")
             }
         }
         if self.estimate_window.is_some()
@@ -275,7 +303,7 @@ impl ModelSpec {
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Per input (rad/s or m/s), or `"urdf"`.
-    pub velocity: Option<toml::Value>,
+    pub velocity: Option<ListOrWord>,
     /// Per input (rad/s² or m/s²).
     pub acceleration: Option<Vec<f64>>,
     /// Per input (rad/s³ or m/s³).
@@ -332,7 +360,7 @@ impl LimitsSpec {
         m.position_margin = self.position_margin.unwrap_or(0.0);
         match &self.velocity {
             None => {}
-            Some(toml::Value::String(s)) if s.eq_ignore_ascii_case("urdf") => {
+            Some(ListOrWord::Word(s)) if s.eq_ignore_ascii_case("urdf") => {
                 let (limits, names) = urdf.ok_or_else(|| {
                     anyhow!("limits.velocity = \"urdf\": only for a robot loaded from a URDF")
                 })?;
@@ -345,11 +373,19 @@ impl LimitsSpec {
                     })?;
                 }
             }
-            Some(v @ toml::Value::Array(_)) => {
-                m.velocity = per_input("limits.velocity", v.clone().try_into().ok(), n)?
+            Some(ListOrWord::List(v)) => {
+                m.velocity = per_input("limits.velocity", Some(v.clone()), n)?
+            }
+            Some(ListOrWord::Other(toml::Value::Array(_))) => {
+                m.velocity = per_input("limits.velocity", None, n)?
             }
             Some(other) => {
-                bail!("limits.velocity: expected \"urdf\" or a list of {n} numbers, got {other}")
+                let got = match other {
+                    ListOrWord::Word(w) => format!("{w:?}"),
+                    ListOrWord::Other(v) => v.to_string(),
+                    ListOrWord::List(_) => unreachable!("lists are taken above"),
+                };
+                bail!("limits.velocity: expected \"urdf\" or a list of {n} numbers, got {got}")
             }
         }
         if let Some(a) = &self.acceleration {
@@ -486,4 +522,26 @@ pub struct PathSpec {
     pub height: Option<f64>,
     /// Pose tasks: held orientation as roll, pitch, yaw (rad); default: the tip's start orientation.
     pub rpy: Option<Vec<f64>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_and_words_read_as_written() {
+        let m: ModelSpec = toml::from_str("servo_gain = 1").unwrap();
+        assert_eq!(m.servo_gain, Some(NumberOrWord::Number(1.0)));
+        let m: ModelSpec = toml::from_str("servo_gain = \"estimate\"").unwrap();
+        assert_eq!(m.servo_gain, Some(NumberOrWord::Word("estimate".into())));
+        let m: ModelSpec = toml::from_str("servo_gain = true").unwrap();
+        let e = m.build("model.").unwrap_err().to_string();
+        assert!(e.ends_with("got true"), "{e}");
+        let l: LimitsSpec = toml::from_str("velocity = [1, 2.5]").unwrap();
+        assert_eq!(l.velocity, Some(ListOrWord::List(vec![1.0, 2.5])));
+        let l: LimitsSpec = toml::from_str("velocity = [\"a\"]").unwrap();
+        assert!(l.build(1, None).is_err());
+        let l: LimitsSpec = toml::from_str("velocity = \"urdf\"").unwrap();
+        assert_eq!(l.velocity, Some(ListOrWord::Word("urdf".into())));
+    }
 }

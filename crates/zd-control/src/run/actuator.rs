@@ -43,15 +43,15 @@ pub use zd_core::MAX_LATENCY;
 /// examples assumes.
 ///
 /// ```
-/// use zd_control::PlantModel;
-/// let p = PlantModel::default().with_servo_gain(0.1).with_latency(2).with_noise(1e-5, 7);
+/// use zd_control::SimulatedActuator;
+/// let p = SimulatedActuator::default().with_servo_gain(0.1).with_latency(2).with_noise(1e-5, 7);
 /// assert!(!p.is_ideal() && p.latency == 2);
-/// assert!(PlantModel::default().is_ideal());
+/// assert!(SimulatedActuator::default().is_ideal());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
-pub struct PlantModel {
+pub struct SimulatedActuator {
     /// The servo.
     pub servo: Servo,
     /// Steps between a command and the servo acting on it (0: the next
@@ -67,7 +67,7 @@ pub struct PlantModel {
     pub quantization: f64,
 }
 
-impl PlantModel {
+impl SimulatedActuator {
     /// The same plant with a first-order servo closing the fraction `kp` of the gap per step.
     #[must_use]
     pub fn with_servo_gain(mut self, kp: f64) -> Self {
@@ -154,7 +154,7 @@ impl PlantModel {
     }
 }
 
-zd_core::with_setters!(PlantModel {
+zd_core::with_setters!(SimulatedActuator {
     /// The same plant with this servo.
     with_servo: servo: Servo,
     /// The same plant acting on each command this many steps late.
@@ -165,7 +165,7 @@ zd_core::with_setters!(PlantModel {
 
 /// `ideal`, or its parts: `servo gain 0.1, latency 2 steps, noise 1e-5
 /// (seed 3), counts of 1e-6`.
-impl std::fmt::Display for PlantModel {
+impl std::fmt::Display for SimulatedActuator {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.is_ideal() {
             return f.write_str("ideal");
@@ -196,8 +196,8 @@ impl std::fmt::Display for PlantModel {
 /// A plant model running: the true inputs, the commands in flight, the
 /// noise stream. Allocated once per run.
 #[derive(Clone, Debug)]
-pub(crate) struct PlantState {
-    model: PlantModel,
+pub(crate) struct ActuatorState {
+    model: SimulatedActuator,
     gain: f64,
     truth: Vec<f64>,
     /// The last `latency` commands, oldest first at `head`.
@@ -216,10 +216,10 @@ pub const MIN_SERVO_GAIN: f64 = 1e-9;
 /// ones overflow the count of any joint value.
 pub const MIN_QUANTIZATION: f64 = 1e-15;
 
-impl PlantState {
+impl ActuatorState {
     /// The plant at rest at `theta0`, holding it until the first command
     /// arrives.
-    pub fn new(model: PlantModel, theta0: &[f64], tau: f64) -> Result<Self> {
+    pub fn new(model: SimulatedActuator, theta0: &[f64], tau: f64) -> Result<Self> {
         model.check()?;
         let gain = model.servo.gain(tau);
         if gain.is_nan() || gain < MIN_SERVO_GAIN {
@@ -299,8 +299,10 @@ mod tests {
 
     #[test]
     fn a_servo_closes_its_fraction_and_latency_delays_by_whole_steps() {
-        let model = PlantModel::default().with_servo_gain(0.25).with_latency(2);
-        let mut p = PlantState::new(model, &[0.0], 0.001).unwrap();
+        let model = SimulatedActuator::default()
+            .with_servo_gain(0.25)
+            .with_latency(2);
+        let mut p = ActuatorState::new(model, &[0.0], 0.001).unwrap();
         // Commands 1, 1, 1, …: the first arrives at the third step.
         let mut seen = Vec::new();
         for _ in 0..4 {
@@ -310,18 +312,19 @@ mod tests {
         assert_eq!(seen, [0.0, 0.0, 0.25, 0.4375]);
         let t = Servo::TimeConstant(0.01).gain(0.001);
         assert!((t - (1.0 - (-0.1f64).exp())).abs() < 1e-15);
-        let mut ideal = PlantState::new(PlantModel::default(), &[0.0, 0.0], 0.001).unwrap();
+        let mut ideal =
+            ActuatorState::new(SimulatedActuator::default(), &[0.0, 0.0], 0.001).unwrap();
         ideal.command(&[0.3, -0.7]);
         assert_eq!(ideal.truth(), [0.3, -0.7]);
     }
 
     #[test]
     fn measurements_carry_seeded_noise_and_counts() {
-        let model = PlantModel::default()
+        let model = SimulatedActuator::default()
             .with_noise(1e-3, 5)
             .with_quantization(1e-4);
-        let mut a = PlantState::new(model, &[0.5; 3], 0.001).unwrap();
-        let mut b = PlantState::new(model, &[0.5; 3], 0.001).unwrap();
+        let mut a = ActuatorState::new(model, &[0.5; 3], 0.001).unwrap();
+        let mut b = ActuatorState::new(model, &[0.5; 3], 0.001).unwrap();
         let (mut ma, mut mb) = ([0.0; 3], [0.0; 3]);
         a.measure(&mut ma);
         b.measure(&mut mb);
@@ -334,8 +337,8 @@ mod tests {
 
     #[test]
     fn a_plant_prints_its_parts() {
-        assert_eq!(PlantModel::default().to_string(), "ideal");
-        let p = PlantModel::default()
+        assert_eq!(SimulatedActuator::default().to_string(), "ideal");
+        let p = SimulatedActuator::default()
             .with_servo_gain(0.1)
             .with_latency(2)
             .with_noise(1e-5, 3);
@@ -347,14 +350,18 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let e = |m: PlantModel| m.check().unwrap_err().to_string();
+        let e = |m: SimulatedActuator| m.check().unwrap_err().to_string();
         assert_eq!(
-            e(PlantModel::default().with_servo_gain(1.5)),
+            e(SimulatedActuator::default().with_servo_gain(1.5)),
             "servo_gain: 1.5 is not in (0, 1]"
         );
-        assert!(e(PlantModel::default().with_servo_time_constant(-1.0))
-            .starts_with("servo_time_constant"));
-        assert!(e(PlantModel::default().with_noise(f64::NAN, 0)).starts_with("noise_sigma"));
-        assert!(e(PlantModel::default().with_latency(MAX_LATENCY + 1)).starts_with("latency"));
+        assert!(
+            e(SimulatedActuator::default().with_servo_time_constant(-1.0))
+                .starts_with("servo_time_constant")
+        );
+        assert!(e(SimulatedActuator::default().with_noise(f64::NAN, 0)).starts_with("noise_sigma"));
+        assert!(
+            e(SimulatedActuator::default().with_latency(MAX_LATENCY + 1)).starts_with("latency")
+        );
     }
 }

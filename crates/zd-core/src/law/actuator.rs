@@ -20,7 +20,7 @@ crate::named_choices!(
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
-pub struct PlantKnowledge {
+pub struct ActuatorModel {
     /// Where the formula's values come from.
     pub history: HistorySource,
     /// A first-order servo that closes a fraction `k_p ∈ (0, 1]` of the gap
@@ -135,7 +135,7 @@ impl ServoGain {
 
 /// `measured history` or `commanded history`, with `, servo gain 0.1`
 /// when it makes up for a servo.
-impl core::fmt::Display for PlantKnowledge {
+impl core::fmt::Display for ActuatorModel {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "{} history", self.history)?;
         match self.servo_gain {
@@ -153,7 +153,7 @@ impl core::fmt::Display for PlantKnowledge {
     }
 }
 
-impl PlantKnowledge {
+impl ActuatorModel {
     /// With this history source.
     #[must_use]
     pub fn with_history(mut self, history: HistorySource) -> Self {
