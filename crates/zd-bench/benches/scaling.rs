@@ -84,7 +84,7 @@ fn batch(c: &mut Criterion) {
                     Derivative::Known,
                     1e-3,
                 );
-                cfg.h = 0.01 + 0.0005 * i as f64;
+                cfg.law.h = 0.01 + 0.0005 * i as f64;
                 (
                     SerialTracker::new(example1::chain(), cfg).unwrap(),
                     example1::theta0(),

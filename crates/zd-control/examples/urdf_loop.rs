@@ -58,12 +58,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let (mut theta, mut next) = (theta0.clone(), vec![0.0; chain.dof()]);
     let (mut msste, mut slowest) = (0.0f64, 0.0f64);
     for k in 0..steps {
-        let desired = circle.sample(k as f64 * config.tau);
+        let desired = circle.sample(k as f64 * config.law.tau);
         let begin = Instant::now();
         tracker.step(&desired, &theta, &mut next)?;
         slowest = slowest.max(begin.elapsed().as_secs_f64());
         theta.copy_from_slice(&next); // the robot reaches the command
-        let (error, _) = tracker.task_error(&theta, &circle.sample((k + 1) as f64 * config.tau))?;
+        let (error, _) =
+            tracker.task_error(&theta, &circle.sample((k + 1) as f64 * config.law.tau))?;
         if k + 1 >= steps / 2 {
             msste = msste.max(error);
         }

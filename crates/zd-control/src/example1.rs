@@ -57,8 +57,8 @@ pub fn path() -> Clover {
 /// Derivative unknown uses backward differences of order p (1, 2, 3 for ZD-I, -II, -III).
 pub fn config(algorithm: Algorithm, derivative: Derivative, tau: f64) -> TrackerConfig {
     let mut c = TrackerConfig::new(algorithm, Task::Planar, tau);
-    c.h = H;
-    c.derivative = Some(derivative);
+    c.law.h = H;
+    c.law.derivative = Some(derivative);
     c
 }
 

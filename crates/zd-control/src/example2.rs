@@ -36,8 +36,8 @@ pub fn path() -> CylinderRose {
 /// The tracker configuration for `algorithm` at `tau`.
 pub fn config(algorithm: Algorithm, derivative: Derivative, tau: f64) -> StewartConfig {
     let mut c = StewartConfig::new(algorithm, tau);
-    c.h = H;
-    c.derivative = Some(derivative);
+    c.law.h = H;
+    c.law.derivative = Some(derivative);
     c
 }
 

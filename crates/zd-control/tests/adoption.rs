@@ -113,7 +113,7 @@ fn waypoint_run(config: TrackerConfig) -> Vec<f64> {
 #[test]
 fn the_default_derivative_follows_the_path() {
     let c = config(Task::Position);
-    assert_eq!(c.derivative, None);
+    assert_eq!(c.law.derivative, None);
     let default = waypoint_run(c);
     let estimated = waypoint_run(c.with_derivative(Derivative::Estimated));
     let known = waypoint_run(c.with_derivative(Derivative::Known));

@@ -30,7 +30,7 @@ fn every_numeric_input_is_checked_and_named() {
         let mut c = example1::config(zd3, Derivative::Known, bad);
         names(SerialTracker::new(example1::chain(), c), "tau");
         c = example1::config(zd3, Derivative::Known, 0.01);
-        c.h = bad;
+        c.law.h = bad;
         names(SerialTracker::new(example1::chain(), c), "h");
         // θ0 and θ_k.
         let mut t = SerialTracker::new(

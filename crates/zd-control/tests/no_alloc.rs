@@ -27,7 +27,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let clover = example1::path();
     let panda = samples::panda().unwrap();
     let mut pose_cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Pose, tau);
-    pose_cfg.derivative = Some(Derivative::Estimated);
+    pose_cfg.law.derivative = Some(Derivative::Estimated);
     let mut pose = SerialTracker::new(panda.clone(), pose_cfg).unwrap();
     let start = pose.tip_pose(&samples::PANDA_READY).unwrap().position;
     let mut d = panda.data();

@@ -20,7 +20,7 @@ fn two_link_ik(x: f64, y: f64) -> [f64; 2] {
 fn run(name: &str, path: &dyn DesiredPath, theta0: &[f64], duration: f64) -> RunSummary {
     let arm = SerialChain::planar(&[1.0, 1.0]).unwrap();
     let mut cfg = TrackerConfig::new(name.parse::<Algorithm>().unwrap(), Task::Planar, 0.01);
-    cfg.derivative = Some(Derivative::Known);
+    cfg.law.derivative = Some(Derivative::Known);
     let mut t = SerialTracker::new(arm, cfg).unwrap();
     run_closed_loop(
         &mut t,
@@ -151,7 +151,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     assert!(!calm.edge_of_range && !calm.zero_unstable && calm.cautions().is_empty());
     let zd_core::GainInterval { lo, hi } = calm.stable_range.unwrap();
     assert!(lo == 0.0 && (hi - (17f64.sqrt() - 3.0) / 4.0).abs() < 1e-9);
-    cfg.h = 0.27;
+    cfg.law.h = 0.27;
     let edge = summary(cfg).gain;
     assert!(edge.edge_of_range && edge.spectral_radius > calm.spectral_radius);
     assert!(edge.spectral_radius < 1.0);
@@ -167,7 +167,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     let unstable = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
     let mut cfg = TrackerConfig::new(Algorithm::with_formula(unstable), Task::Planar, 0.01);
     assert!(SerialTracker::new(arm.clone(), cfg).is_err());
-    cfg.stability = StabilityPolicy::AllowUnstable;
+    cfg.law.stability = StabilityPolicy::AllowUnstable;
     let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
     let r = run_closed_loop(
         &mut t,

@@ -37,7 +37,7 @@ impl DesiredPath for TurningRose {
 
 fn run_turning(name: &str, derivative: Derivative, tau: f64) -> zd_control::RunSummary {
     let mut c = example2::config(algo(name), derivative, tau);
-    c.derivative = Some(derivative);
+    c.law.derivative = Some(derivative);
     let mut t = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
     let legs = t.legs_at(&example2::pose0()).unwrap();
     let opts = RunOptions {
@@ -88,7 +88,7 @@ fn leg_limit_policies() {
     };
     let run = |policy| {
         let mut c = example2::config(algo("ZD-II"), Derivative::Known, 0.01);
-        c.leg_limits = policy;
+        c.law.limits = policy;
         let mut t = StewartTracker::new(geometry, c, example2::pose0()).unwrap();
         let legs = t.legs_at(&example2::pose0()).unwrap();
         run_closed_loop(&mut t, &example2::path(), &legs, opts)
@@ -166,7 +166,7 @@ fn bad_inputs_leave_the_tracker_unchanged() {
     )
     .is_err());
     let mut unstable = example2::config(algo("ZD-III"), Derivative::Known, 0.01);
-    unstable.h = 0.5;
+    unstable.law.h = 0.5;
     let e = StewartTracker::new(example2::geometry(), unstable, example2::pose0()).unwrap_err();
     assert!(e.to_string().contains("stable range"), "{e}");
     let mut nan_pose = PlatformPose::home();

@@ -110,7 +110,7 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
                 .iter()
                 .map(|&tau| {
                     let mut c = TrackerConfig::new(algo(name), task, tau);
-                    c.derivative = Some(derivative);
+                    c.law.derivative = Some(derivative);
                     let r = run(panda.clone(), c, &path, &q0, 8.0);
                     assert_eq!(r.clamps, 0);
                     if task == Task::Pose {
@@ -136,16 +136,16 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
 #[test]
 fn unstable_gain_is_refused_with_its_range() {
     let mut c = example1::config(algo("ZD-III"), Derivative::Known, 0.001);
-    c.h = 0.3;
+    c.law.h = 0.3;
     let e = SerialTracker::new(example1::chain(), c).unwrap_err();
     assert!(matches!(
         e,
         ControlError::Core(CoreError::UnstableGain { .. })
     ));
     assert!(e.to_string().contains("(0, 0.280776)"), "{e}");
-    c.h = 0.25;
+    c.law.h = 0.25;
     assert!(SerialTracker::new(example1::chain(), c).is_ok());
-    c.tau = 0.0;
+    c.law.tau = 0.0;
     assert!(matches!(
         SerialTracker::new(example1::chain(), c),
         Err(ControlError::InvalidConfig { field: "tau", .. })
@@ -219,15 +219,15 @@ fn joint_limit_policies() {
     let path = Line::new(start, Vector3::new(0.6, 0.3, 0.0), 2.0).unwrap();
     let theta0 = [0.0, 0.2];
     let mut cfg = TrackerConfig::new(algo("ZD-I"), Task::Planar, 0.01);
-    cfg.joint_limits = LimitPolicy::Clamp;
+    cfg.law.limits = LimitPolicy::Clamp;
     let clamped = run(limited_arm(), cfg, &path, &theta0, 3.0);
     assert!(clamped.clamps > 0);
     assert!(clamped.final_theta[1] <= 0.5 + 1e-15 && clamped.final_theta[1] >= -0.5 - 1e-15);
-    cfg.joint_limits = LimitPolicy::Ignore;
+    cfg.law.limits = LimitPolicy::Ignore;
     let ignored = run(limited_arm(), cfg, &path, &theta0, 3.0);
     assert_eq!(ignored.clamps, 0);
     assert!(ignored.final_theta[1].abs() > 0.5);
-    cfg.joint_limits = LimitPolicy::Error;
+    cfg.law.limits = LimitPolicy::Error;
     let mut t = SerialTracker::new(limited_arm(), cfg).unwrap();
     let e = run_closed_loop(
         &mut t,
@@ -348,7 +348,7 @@ fn a_task_with_more_rows_than_joints_is_refused_unless_opted_in() {
     )
     .is_ok());
     let mut c = TrackerConfig::new(algo("ZD-III"), Task::Position, 0.01);
-    c.underactuated = true;
+    c.law.underactuated = true;
     let t = SerialTracker::new(arm, c).unwrap();
     let note = zd_control::Tracker::least_squares_note(&t).unwrap();
     assert!(note.contains("3 rows but the chain has 2 joints"), "{note}");

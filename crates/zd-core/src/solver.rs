@@ -58,9 +58,10 @@ pub struct SolverConfig {
 }
 
 impl Default for SolverConfig {
-    /// `τ = 1 ms`, `h = 0.1`; the rest as [`SolverConfig::new`].
+    /// `τ = 1 ms`, `h = 0.1` ([`crate::DEFAULT_TAU`], [`crate::DEFAULT_H`]);
+    /// the rest as [`SolverConfig::new`].
     fn default() -> Self {
-        Self::new(1e-3, 0.1)
+        Self::new(crate::DEFAULT_TAU, crate::DEFAULT_H)
     }
 }
 

@@ -248,7 +248,7 @@ impl StewartTracker {
         };
         let mut config = StewartConfig::default();
         if let Some(a) = algorithm {
-            config.algorithm = self::algorithm(a)?;
+            config.law.algorithm = self::algorithm(a)?;
         }
         let common = Common::read(
             tau,

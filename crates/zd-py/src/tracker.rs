@@ -158,8 +158,8 @@ impl Common {
             w => Some(count(w, "estimate_window", 0)?),
         };
         Ok(Self {
-            tau: number(tau, "tau", 1e-3)?,
-            h: number(h, "h", 0.1)?,
+            tau: number(tau, "tau", zd_core::DEFAULT_TAU)?,
+            h: number(h, "h", zd_core::DEFAULT_H)?,
             derivative: parsed("derivative", &derivative)?,
             model: model(
                 &word(history, "history", "measured", "measured, commanded")?,
@@ -564,7 +564,7 @@ impl SerialTracker {
         objectives.record(settings.bind(py))?;
         let (redundancy, reference) = objectives.build()?;
         let algorithm = algorithm.map(self::algorithm).transpose()?;
-        let algorithm = algorithm.unwrap_or(TrackerConfig::default().algorithm);
+        let algorithm = algorithm.unwrap_or(TrackerConfig::default().law.algorithm);
         let common = Common::read(
             tau,
             h,

@@ -73,7 +73,7 @@ struct Report {
 /// The default Stewart platform on a 2 cm circle from home.
 fn stewart(args: &BenchArgs, algorithm: Algorithm, options: RunOptions) -> Result<RunSummary> {
     let mut c = StewartConfig::new(algorithm, args.tau);
-    c.h = args.h;
+    c.law.h = args.h;
     let home = PlatformPose::home();
     let mut t = StewartTracker::new(StewartGeometry::default(), c, home)?;
     let legs = t.legs_at(&home)?;
@@ -120,8 +120,8 @@ fn serial(
         rotation: *data.tip_rotation(),
     };
     let mut c = TrackerConfig::new(algorithm, task, args.tau);
-    c.h = args.h;
-    c.underactuated = args.underactuated;
+    c.law.h = args.h;
+    c.law.underactuated = args.underactuated;
     let mut t = SerialTracker::new(chain, c).map_err(|e| match e {
         zd_control::ControlError::Underactuated { .. } => {
             anyhow::anyhow!("--task: {e} (--underactuated accepts it)")

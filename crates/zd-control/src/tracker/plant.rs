@@ -126,7 +126,11 @@ impl Default for LawConfig {
     /// ZD-III at 1 kHz (τ = 1 ms), `h = 0.1`, the derivative following the
     /// path, 0-stable formulas only, limits clamped, no underactuated task.
     fn default() -> Self {
-        Self::new(Algorithm::Zd(zd3()), 1e-3, 0.1)
+        Self::new(
+            Algorithm::Zd(zd3()),
+            zd_core::DEFAULT_TAU,
+            zd_core::DEFAULT_H,
+        )
     }
 }
 
@@ -200,6 +204,59 @@ zd_core::with_setters!(LawConfig {
     /// Knowing this much of the plant.
     with_model: model: ActuatorModel,
 });
+
+/// The law's builder methods on a settings type with a `law: LawConfig`
+/// field, each forwarded to [`LawConfig`]'s (the one builder of a law's
+/// options).
+macro_rules! law_setters {
+    ($ty:ty) => {
+        impl $ty {
+            /// With this algorithm.
+            #[must_use]
+            pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
+                self.law = self.law.with_algorithm(algorithm);
+                self
+            }
+            /// With this sampling gap τ (s).
+            #[must_use]
+            pub fn with_tau(mut self, tau: f64) -> Self {
+                self.law = self.law.with_tau(tau);
+                self
+            }
+            /// With this gain `h`.
+            #[must_use]
+            pub fn with_h(mut self, h: f64) -> Self {
+                self.law = self.law.with_h(h);
+                self
+            }
+            /// With the derivative known or estimated, whatever the path says.
+            #[must_use]
+            pub fn with_derivative(mut self, derivative: $crate::Derivative) -> Self {
+                self.law = self.law.with_derivative(derivative);
+                self
+            }
+            /// With this stability policy.
+            #[must_use]
+            pub fn with_stability(mut self, stability: zd_core::StabilityPolicy) -> Self {
+                self.law = self.law.with_stability(stability);
+                self
+            }
+            /// Accepting (or not) a task with more rows than inputs.
+            #[must_use]
+            pub fn with_underactuated(mut self, underactuated: bool) -> Self {
+                self.law = self.law.with_underactuated(underactuated);
+                self
+            }
+            /// Knowing this much of the actuator.
+            #[must_use]
+            pub fn with_model(mut self, model: zd_core::ActuatorModel) -> Self {
+                self.law = self.law.with_model(model);
+                self
+            }
+        }
+    };
+}
+pub(crate) use law_setters;
 
 /// A look-ahead tracker over a plant: during `[t_k, t_{k+1})` it computes
 /// `x_{k+1}` from the desired sample at `t_k`, the measured `x_k` and its

@@ -2,17 +2,18 @@
 
 use std::sync::Arc;
 
-use zd_core::{
-    min_norm_scratch_len, min_norm_solve, ActuatorModel, Damping, InputName, StabilityPolicy,
-};
+use zd_core::{min_norm_scratch_len, min_norm_solve, Damping, InputName};
 use zd_kinematics::{ChainData, SerialChain, Task};
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
 use super::redundancy::{manipulability_gradient, Redundancy};
-use super::{Algorithm, Derivative, LimitPolicy};
+use super::{Algorithm, LimitPolicy};
 use crate::error::{ControlError, Result};
 
-/// Settings of a [`SerialTracker`].
+/// Settings of a [`SerialTracker`]: the law's options ([`LawConfig`], the
+/// one builder of them, its limit policy for the joints) and the arm's own,
+/// its task, damping and null-space objectives. The law's builder methods
+/// are here too, forwarded.
 ///
 /// ```
 /// use zd_control::{Algorithm, TrackerConfig};
@@ -21,42 +22,23 @@ use crate::error::{ControlError, Result};
 ///     .with_algorithm("ZD-II".parse::<Algorithm>().unwrap())
 ///     .with_task(Task::Position)
 ///     .with_tau(0.005);
-/// assert_eq!((c.algorithm.name(), c.task, c.tau, c.derivative), ("ZD-II", Task::Position, 0.005, None));
+/// assert_eq!((c.law.algorithm.name(), c.task, c.law.tau, c.law.derivative), ("ZD-II", Task::Position, 0.005, None));
+/// assert_eq!(c.law.h, zd_core::DEFAULT_H);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct TrackerConfig {
-    /// The algorithm.
-    pub algorithm: Algorithm,
+    /// The law's options; its `limits` policy applies to the joints.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub law: LawConfig,
     /// The task space.
     pub task: Task,
-    /// Sampling gap τ (s).
-    pub tau: f64,
-    /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
-    pub h: f64,
-    /// Desired-path derivative known or estimated; `None` (the default)
-    /// follows the path: known when its samples say their velocity is the
-    /// path's own, estimated otherwise.
-    pub derivative: Option<Derivative>,
-    /// Joint-limit policy.
-    pub joint_limits: LimitPolicy,
     /// Damped least squares near singularities, judged on the task
     /// Jacobian with its position rows divided by the chain's
     /// [`SerialChain::length_scale`] rounded to a power of two (unit-free,
     /// so the same threshold serves a finger and a crane).
     pub damping: Damping,
-    /// Whether a 0-unstable user formula is accepted.
-    pub stability: StabilityPolicy,
-    /// Accept a task with more rows than the chain has joints (a pose task
-    /// on a 5-joint arm): it is then tracked in the least-squares sense,
-    /// and every run summary says so. Off by default: such a task is
-    /// refused with [`ControlError::Underactuated`].
-    pub underactuated: bool,
-    /// What the law knows of the plant between its command and the next
-    /// measurement (docs/real-plants.md; default: a plant that reaches each
-    /// command).
-    pub model: ActuatorModel,
     /// Secondary objectives in the task's null space (posture, limit
     /// avoidance, manipulability; docs/redundancy.md). Default: none, the
     /// minimum-norm law.
@@ -66,72 +48,46 @@ pub struct TrackerConfig {
 impl Default for TrackerConfig {
     /// ZD-III on the pose task at 1 kHz; the rest as [`TrackerConfig::new`].
     fn default() -> Self {
-        Self::new(Algorithm::Zd(zd3()), Task::Pose, 1e-3)
+        Self::new(Algorithm::Zd(zd3()), Task::Pose, zd_core::DEFAULT_TAU)
     }
 }
 
 impl TrackerConfig {
-    /// `h = 0.1`, the derivative following the path, limits clamped,
-    /// default damping, 0-stable formulas only, no underactuated task.
+    /// The law of [`LawConfig::new`] at `tau` with the default gain, on
+    /// `task`, default damping, no null-space objective.
     pub fn new(algorithm: Algorithm, task: Task, tau: f64) -> Self {
         Self {
-            algorithm,
+            law: LawConfig::new(algorithm, tau, zd_core::DEFAULT_H),
             task,
-            tau,
-            h: 0.1,
-            derivative: None,
-            joint_limits: LimitPolicy::Clamp,
             damping: Damping::DEFAULT,
-            stability: StabilityPolicy::RequireZeroStable,
-            underactuated: false,
-            model: ActuatorModel::default(),
             redundancy: Redundancy::NONE,
         }
     }
 
-    /// With the derivative known or estimated, whatever the path says.
-    #[must_use]
-    pub fn with_derivative(mut self, derivative: Derivative) -> Self {
-        self.derivative = Some(derivative);
-        self
-    }
-
     /// The law's part of these settings.
     pub fn law(&self) -> LawConfig {
-        LawConfig {
-            algorithm: self.algorithm,
-            tau: self.tau,
-            h: self.h,
-            derivative: self.derivative,
-            stability: self.stability,
-            limits: self.joint_limits,
-            underactuated: self.underactuated,
-            model: self.model,
-        }
+        self.law
+    }
+
+    /// With this joint-limit policy (the law's `limits`).
+    #[must_use]
+    pub fn with_joint_limits(mut self, policy: LimitPolicy) -> Self {
+        self.law.limits = policy;
+        self
     }
 }
 
+super::plant::law_setters!(TrackerConfig);
+
 zd_core::with_setters!(TrackerConfig {
-    /// With this algorithm.
-    with_algorithm: algorithm: Algorithm,
     /// With this task.
     with_task: task: Task,
-    /// With this sampling gap τ (s).
-    with_tau: tau: f64,
-    /// With this gain `h`.
-    with_h: h: f64,
-    /// With this joint-limit policy.
-    with_joint_limits: joint_limits: LimitPolicy,
     /// With this damping near singularities.
     with_damping: damping: Damping,
-    /// With this stability policy.
-    with_stability: stability: StabilityPolicy,
-    /// Accepting (or not) a task with more rows than joints.
-    with_underactuated: underactuated: bool,
-    /// Knowing this much of the plant.
-    with_model: model: ActuatorModel,
     /// With these secondary objectives in the task's null space.
     with_redundancy: redundancy: Redundancy,
+    /// With these law options.
+    with_law: law: LawConfig,
 });
 
 /// A serial arm as a [`Plant`]: the input is the joint vector, the
@@ -298,7 +254,7 @@ impl SerialArm {
     /// objectives ask for at the last measurement (the task Jacobian as
     /// [`Plant::map`] left it: row scaling leaves its null space as it is).
     fn add_null_space(&mut self, theta_dot: &mut [f64]) -> Result<()> {
-        let (task, n, tau) = (self.config.task, self.chain.dof(), self.config.tau);
+        let (task, n, tau) = (self.config.task, self.chain.dof(), self.config.law.tau);
         let r = self.config.redundancy;
         let ns = &mut self.null;
         ns.z.iter_mut().for_each(|v| *v = 0.0);

@@ -1,94 +1,67 @@
 //! The Stewart-platform tracker (docs/tracking.md): the input is the six leg lengths,
 //! the actual pose is `FK(l)`, and `τ·l̇_k := J_IK(x_a,k)(τ·ẋ_d,k − h·e_k)`.
 
-use zd_core::{ActuatorModel, InputName, StabilityPolicy};
+use zd_core::InputName;
 use zd_kinematics::stewart::{FkOptions, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::Task;
 
 use super::plant::{zd3, LawConfig, MapInfo, Measured, Plant, ZdTracker};
-use super::{Algorithm, Derivative, LimitPolicy, StepInfo};
+use super::{Algorithm, LimitPolicy, StepInfo};
 use crate::error::Result;
 use crate::path::PathSample;
 
-/// Settings of a [`StewartTracker`].
+/// Settings of a [`StewartTracker`]: the law's options ([`LawConfig`], its
+/// limit policy for the legs, applied when the geometry has limits) and the
+/// platform's own, its forward kinematics. The law's builder methods are
+/// here too, forwarded.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct StewartConfig {
-    /// The algorithm.
-    pub algorithm: Algorithm,
-    /// Sampling gap τ (s).
-    pub tau: f64,
-    /// Gain `h = λτ` (ZD only), checked against the formula's stable range.
-    pub h: f64,
-    /// Desired-path derivative known or estimated; `None` (the default)
-    /// follows the path.
-    pub derivative: Option<Derivative>,
-    /// Leg-length limit policy (applies when the geometry has limits).
-    pub leg_limits: LimitPolicy,
-    /// Whether a 0-unstable user formula is accepted.
-    pub stability: StabilityPolicy,
+    /// The law's options; its `limits` policy applies to the legs.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub law: LawConfig,
     /// Tolerance and cap of the forward kinematics that measures the pose.
     pub fk: FkOptions,
-    /// What the law knows of the plant (docs/real-plants.md).
-    pub model: ActuatorModel,
 }
 
 impl Default for StewartConfig {
     /// ZD-III at 1 kHz; the rest as [`StewartConfig::new`].
     fn default() -> Self {
-        Self::new(Algorithm::Zd(zd3()), 1e-3)
+        Self::new(Algorithm::Zd(zd3()), zd_core::DEFAULT_TAU)
     }
 }
 
 impl StewartConfig {
-    /// `h = 0.1`, the derivative following the path, limits clamped,
+    /// The law of [`LawConfig::new`] at `tau` with the default gain,
     /// default FK options.
     pub fn new(algorithm: Algorithm, tau: f64) -> Self {
         Self {
-            algorithm,
-            tau,
-            h: 0.1,
-            derivative: None,
-            leg_limits: LimitPolicy::Clamp,
-            stability: StabilityPolicy::RequireZeroStable,
+            law: LawConfig::new(algorithm, tau, zd_core::DEFAULT_H),
             fk: FkOptions::default(),
-            model: ActuatorModel::default(),
         }
-    }
-
-    /// With the derivative known or estimated, whatever the path says.
-    #[must_use]
-    pub fn with_derivative(mut self, derivative: Derivative) -> Self {
-        self.derivative = Some(derivative);
-        self
     }
 
     /// The law's part of these settings.
     pub fn law(&self) -> LawConfig {
-        LawConfig::new(self.algorithm, self.tau, self.h)
-            .with_stability(self.stability)
-            .with_limits(self.leg_limits)
-            .with_derivative_option(self.derivative)
-            .with_model(self.model)
+        self.law
+    }
+
+    /// With this leg-limit policy (the law's `limits`).
+    #[must_use]
+    pub fn with_leg_limits(mut self, policy: LimitPolicy) -> Self {
+        self.law.limits = policy;
+        self
     }
 }
 
+super::plant::law_setters!(StewartConfig);
+
 zd_core::with_setters!(StewartConfig {
-    /// With this algorithm.
-    with_algorithm: algorithm: Algorithm,
-    /// With this sampling gap τ (s).
-    with_tau: tau: f64,
-    /// With this gain `h`.
-    with_h: h: f64,
-    /// With this leg-limit policy.
-    with_leg_limits: leg_limits: LimitPolicy,
-    /// With this stability policy.
-    with_stability: stability: StabilityPolicy,
     /// With these forward-kinematics options.
     with_fk: fk: FkOptions,
-    /// Knowing this much of the plant.
-    with_model: model: ActuatorModel,
+    /// With these law options.
+    with_law: law: LawConfig,
 });
 
 /// A Stewart platform as a [`Plant`]: the input is the six leg lengths,

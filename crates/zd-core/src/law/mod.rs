@@ -13,6 +13,13 @@ mod motion;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 
+/// The default gain `h = λτ` of a ZD law (the paper's): the one place it is
+/// written; trackers, the solver, scenarios and Python take it from here.
+pub const DEFAULT_H: f64 = 0.1;
+
+/// The default sampling gap τ (s): 1 kHz.
+pub const DEFAULT_TAU: f64 = 1e-3;
+
 /// The former name of [`ActuatorModel`].
 #[deprecated(note = "renamed ActuatorModel: what the law knows of its actuator")]
 pub type PlantKnowledge = ActuatorModel;

@@ -67,7 +67,7 @@ impl Scenario {
     pub(super) fn from_file(s: ScenarioFile, dir: &Path) -> Result<Self> {
         let taus = taus_of(&s.tau)?;
         check_run_length(&taus, s.duration, s.algorithms.len())?;
-        let h = s.h.unwrap_or(0.1);
+        let h = s.h.unwrap_or(zd_core::DEFAULT_H);
         if !h.is_finite() || h <= 0.0 {
             bail!("h = {h}: must be finite and positive");
         }

@@ -172,12 +172,12 @@ impl Scenario {
                 ..
             } => {
                 let mut c = TrackerConfig::new(algorithm, *task, tau);
-                c.h = self.h;
-                c.derivative = Some(self.derivative);
-                c.joint_limits = self.limits;
-                c.underactuated = self.underactuated;
+                c.law.h = self.h;
+                c.law.derivative = Some(self.derivative);
+                c.law.limits = self.limits;
+                c.law.underactuated = self.underactuated;
                 c.damping = self.damping;
-                c.model = self.model;
+                c.law.model = self.model;
                 c.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
                 if let Some(m) = &self.motion {
@@ -190,10 +190,10 @@ impl Scenario {
             }
             Robot::Stewart { geometry, pose0 } => {
                 let mut c = StewartConfig::new(algorithm, tau);
-                c.h = self.h;
-                c.derivative = Some(self.derivative);
-                c.leg_limits = self.limits;
-                c.model = self.model;
+                c.law.h = self.h;
+                c.law.derivative = Some(self.derivative);
+                c.law.limits = self.limits;
+                c.law.model = self.model;
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
                 if let Some(m) = &self.motion {
                     t = t.with_motion_limits(m)?;
