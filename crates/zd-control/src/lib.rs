@@ -32,7 +32,8 @@ pub use tracker::{
     ActuatorModel, Algorithm, Derivative, GainReport, HistorySource, LawConfig, LimitPolicy,
     MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError, Plant, Redundancy,
     RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain, StepInfo, StewartConfig,
-    StewartPlatform, StewartTracker, Tracker, TrackerConfig, TrackerStats, ZdTracker,
+    StewartPlatform, StewartTracker, Tracker, TrackerConfig, TrackerReport, TrackerStats,
+    ZdTracker,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

@@ -201,7 +201,7 @@ fn a_servo_gain_estimated_online_keeps_the_order_and_a_reset_forgets_it() {
     let first = run_closed_loop(&mut t, &circle, &q0, options).unwrap();
     assert!((first.servo_gain.unwrap() - 0.1).abs() < 1e-6);
     t.reset();
-    assert_eq!(zd_control::Tracker::servo_gain(&t), None);
+    assert_eq!(t.servo_gain(), None);
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use zd_control::path::{Circle, DesiredPath};
 use zd_control::{
     example1, run_closed_loop, Algorithm, Derivative, Redundancy, RunOptions, RunSummary,
-    SerialTracker, Tracker, TrackerConfig, Verdict,
+    SerialTracker, TrackerConfig, Verdict,
 };
 use zd_kinematics::{SerialChain, Task};
 

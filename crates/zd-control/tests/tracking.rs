@@ -350,7 +350,7 @@ fn a_task_with_more_rows_than_joints_is_refused_unless_opted_in() {
     let mut c = TrackerConfig::new(algo("ZD-III"), Task::Position, 0.01);
     c.law.underactuated = true;
     let t = SerialTracker::new(arm, c).unwrap();
-    let note = zd_control::Tracker::least_squares_note(&t).unwrap();
+    let note = t.least_squares_note().unwrap();
     assert!(note.contains("3 rows but the chain has 2 joints"), "{note}");
 }
 

@@ -6,8 +6,8 @@ use std::time::Duration;
 
 use zd_control::path::PathSample;
 use zd_control::{
-    example1, run_wall_clock, Algorithm, Derivative, GainReport, Measured, SerialTracker, StepInfo,
-    Tracker, TrackerStats,
+    example1, run_wall_clock, Algorithm, Derivative, Measured, SerialTracker, StepInfo, Tracker,
+    TrackerReport,
 };
 
 /// A tracker that overruns its period on every `every`-th update (it sleeps
@@ -40,17 +40,15 @@ impl Tracker for Overrunning {
         }
         self.inner.step(desired, x_k, x_next)
     }
-    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> zd_control::Result<(f64, f64)> {
-        self.inner.task_error(x, desired)
+    fn pose_and_error(
+        &mut self,
+        x: &[f64],
+        desired: &PathSample,
+    ) -> zd_control::Result<(Measured, f64, f64)> {
+        self.inner.pose_and_error(x, desired)
     }
-    fn tip_pose(&mut self, x: &[f64]) -> zd_control::Result<Measured> {
-        self.inner.tip_pose(x)
-    }
-    fn stats(&self) -> TrackerStats {
-        self.inner.stats()
-    }
-    fn gain_report(&self) -> GainReport {
-        self.inner.gain_report()
+    fn report(&self) -> TrackerReport {
+        TrackerReport::new(self.inner.stats(), self.inner.gain_report())
     }
 }
 

@@ -446,7 +446,7 @@ impl<P: Plant> Loop<P> {
 
     /// The tracker's counters as a dict.
     pub fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = Tracker::stats(&self.inner);
+        let s = self.inner.stats();
         let d = PyDict::new(py);
         d.set_item("steps", s.steps)?;
         d.set_item("clamps", s.clamps)?;
@@ -460,7 +460,7 @@ impl<P: Plant> Loop<P> {
 
     /// The servo gain the law makes up for now.
     pub fn servo_gain(&self) -> Option<f64> {
-        Tracker::servo_gain(&self.inner)
+        self.inner.servo_gain()
     }
 
     /// Forgets the history, the counters and the last step.

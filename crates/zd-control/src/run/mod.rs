@@ -548,8 +548,8 @@ fn summarize<T: Tracker + ?Sized>(
     durations: timing::TimingSketch,
     final_theta: Vec<f64>,
 ) -> RunSummary {
-    let stats = tracker.stats();
-    let gain = tracker.gain_report();
+    let report = tracker.report();
+    let (stats, gain) = (report.stats, report.gain);
     let (verdict, warnings) = Evidence {
         msste: acc.msste,
         msste_orientation: acc.msste_orientation,
@@ -557,9 +557,9 @@ fn summarize<T: Tracker + ?Sized>(
         window: acc.window,
         min_sigma: stats.min_sigma,
         gain: &gain,
-        least_squares: tracker.least_squares_note(),
-        bounds: tracker.bounds_note(),
-        first_clamped: tracker.first_clamped(),
+        least_squares: report.least_squares,
+        bounds: report.bounds,
+        first_clamped: report.first_clamped,
     }
     .judge();
     RunSummary {
@@ -581,7 +581,7 @@ fn summarize<T: Tracker + ?Sized>(
         final_theta,
         trace: None,
         plant: SimulatedActuator::default(),
-        servo_gain: tracker.servo_gain(),
+        servo_gain: report.servo_gain,
         peak_velocity: Vec::new(),
         peak_acceleration: Vec::new(),
         peak_jerk: Vec::new(),

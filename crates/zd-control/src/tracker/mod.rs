@@ -30,9 +30,10 @@ pub use zd_core::{
 use crate::error::Result;
 use crate::path::PathSample;
 
-/// What every tracker offers a runner: one real-time update and the error
-/// and tip pose at a given input. [`ZdTracker`] has the same methods under
-/// the same names, so a tracker is used alike with or without the trait.
+/// What a runner needs of a tracker: one real-time update, the error and
+/// tip pose at a true input, and at the end of the run its report. The
+/// trackers' other methods ([`ZdTracker::task_error`],
+/// [`ZdTracker::tip_pose`], [`ZdTracker::stats`], …) are their own.
 pub trait Tracker {
     /// Length of the input vector (joints or legs).
     fn input_dim(&self) -> usize;
@@ -46,29 +47,12 @@ pub trait Tracker {
     /// # Errors
     /// The tracker's own; the state is unchanged on error.
     fn step(&mut self, desired: &PathSample, x_k: &[f64], x_next: &mut [f64]) -> Result<StepInfo>;
-    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)` at input `x`.
+    /// The effector's pose at input `x` with the task error there,
+    /// `(‖p − p_d‖, ‖log(R R_dᵀ)‖)`: what a runner judges a true input by.
     ///
     /// # Errors
     /// Kinematics errors.
-    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)>;
-    /// The effector's pose (position and rotation) at input `x`.
-    ///
-    /// # Errors
-    /// Kinematics errors.
-    fn tip_pose(&mut self, x: &[f64]) -> Result<Measured>;
-    /// The effector's pose at input `x` with the task error there (what a
-    /// runner judges a true input by): [`Tracker::tip_pose`] and
-    /// [`Tracker::task_error`] at once, which a tracker may do with one
-    /// forward kinematics.
-    ///
-    /// # Errors
-    /// Kinematics errors.
-    fn pose_and_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(Measured, f64, f64)> {
-        let (p, o) = self.task_error(x, desired)?;
-        Ok((self.tip_pose(x)?, p, o))
-    }
-    /// Counters so far.
-    fn stats(&self) -> TrackerStats;
+    fn pose_and_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(Measured, f64, f64)>;
     /// How many steps ahead the desired sample handed to [`Tracker::step`]
     /// must be: the latency in the law's model of its plant, plus one for
     /// DIK, which steps toward the next sample (0 by default).
@@ -81,27 +65,43 @@ pub trait Tracker {
     fn input_limits(&self) -> Vec<(f64, f64)> {
         Vec::new()
     }
-    /// The input the first clamp of its life held, in words (`joint
-    /// "panda_joint2"`); none by default.
-    fn first_clamped(&self) -> Option<String> {
-        None
-    }
-    /// Why the bounds held the task, in words, when they did on any step
-    /// (bounds as constraints; a run is then at best degraded).
-    fn bounds_note(&self) -> Option<String> {
-        None
-    }
+    /// What the tracker reports of its run so far: counters, gain, servo
+    /// gain, and the notes a verdict weighs.
+    fn report(&self) -> TrackerReport;
+}
+
+/// What a tracker reports of its run, for the run's summary and verdict.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackerReport {
+    /// Counters so far.
+    pub stats: TrackerStats,
+    /// Where the gain sits in the formula's stability analysis.
+    pub gain: GainReport,
     /// The servo gain the law makes up for now: the known one, or its
     /// accepted online estimate (`None` without a servo in its model, or
     /// while no estimate has been accepted: "not identified").
-    fn servo_gain(&self) -> Option<f64> {
-        None
-    }
-    /// Where the gain sits in the formula's stability analysis.
-    fn gain_report(&self) -> GainReport;
+    pub servo_gain: Option<f64>,
+    /// The input the first clamp of its life held, in words (`joint
+    /// "panda_joint2"`).
+    pub first_clamped: Option<String>,
+    /// Why the bounds held the task, in words, when they did on any step
+    /// (bounds as constraints; a run is then at best degraded).
+    pub bounds: Option<String>,
     /// A note when the tracker follows its task only in the least-squares
-    /// sense (fewer inputs than task rows, accepted by opt-in); `None` otherwise.
-    fn least_squares_note(&self) -> Option<String> {
-        None
+    /// sense (fewer inputs than task rows, accepted by opt-in).
+    pub least_squares: Option<String>,
+}
+
+impl TrackerReport {
+    /// Counters and gain alone, no notes (a tracker with nothing more to say).
+    pub fn new(stats: TrackerStats, gain: GainReport) -> Self {
+        Self {
+            stats,
+            gain,
+            servo_gain: None,
+            first_clamped: None,
+            bounds: None,
+            least_squares: None,
+        }
     }
 }

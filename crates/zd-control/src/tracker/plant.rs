@@ -11,7 +11,9 @@ use zd_kinematics::Task;
 
 use super::bounds::{BoundSolver, Bounded};
 use super::law::{LawSpec, TaskLaw, TaskShape};
-use super::{Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerStats};
+use super::{
+    Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerReport, TrackerStats,
+};
 use crate::error::{ControlError, Result};
 use crate::path::PathSample;
 
@@ -569,30 +571,59 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     fn step(&mut self, desired: &PathSample, x_k: &[f64], x_next: &mut [f64]) -> Result<StepInfo> {
         ZdTracker::step(self, desired, x_k, x_next)
     }
-    fn task_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(f64, f64)> {
-        ZdTracker::task_error(self, x, desired)
-    }
-    fn tip_pose(&mut self, x: &[f64]) -> Result<Measured> {
-        ZdTracker::tip_pose(self, x)
-    }
     fn pose_and_error(&mut self, x: &[f64], desired: &PathSample) -> Result<(Measured, f64, f64)> {
         ZdTracker::pose_and_error(self, x, desired)
     }
-    fn stats(&self) -> TrackerStats {
-        self.stats
-    }
     fn lead_steps(&self) -> usize {
-        self.law.lead() + self.law.sample_lead()
+        ZdTracker::lead_steps(self)
     }
     fn input_limits(&self) -> Vec<(f64, f64)> {
         self.plant.limits()
     }
-    fn first_clamped(&self) -> Option<String> {
+    fn report(&self) -> TrackerReport {
+        TrackerReport {
+            stats: self.stats,
+            gain: self.gain_report(),
+            servo_gain: self.servo_gain(),
+            first_clamped: self.first_clamped(),
+            bounds: self.bounds_note(),
+            least_squares: self.least_squares_note(),
+        }
+    }
+}
+
+impl<P: Plant> ZdTracker<P> {
+    /// How many steps ahead the desired sample handed to
+    /// [`ZdTracker::step`] must be: the latency in the law's model of its
+    /// plant, plus one for DIK.
+    pub fn lead_steps(&self) -> usize {
+        self.law.lead() + self.law.sample_lead()
+    }
+
+    /// The algorithm.
+    pub fn algorithm(&self) -> &Algorithm {
+        self.law.algorithm()
+    }
+
+    /// The sampling gap τ.
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// Length of the input vector (joints or legs).
+    pub fn input_dim(&self) -> usize {
+        self.plant.input_dim()
+    }
+
+    /// The input the first clamp of its life held, in words.
+    pub fn first_clamped(&self) -> Option<String> {
         self.stats
             .first_clamped
             .map(|i| self.plant.input(i).to_string())
     }
-    fn bounds_note(&self) -> Option<String> {
+
+    /// Why the bounds held the task, in words, when they did on any step.
+    pub fn bounds_note(&self) -> Option<String> {
         let s = self.stats;
         let b = s.first_broken?;
         Some(format!(
@@ -604,13 +635,21 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             self.plant.input(b.input)
         ))
     }
-    fn servo_gain(&self) -> Option<f64> {
+
+    /// The servo gain the law makes up for now (see
+    /// [`TrackerReport::servo_gain`]).
+    pub fn servo_gain(&self) -> Option<f64> {
         self.law.servo_gain()
     }
-    fn gain_report(&self) -> GainReport {
+
+    /// Where the gain sits in the formula's stability analysis.
+    pub fn gain_report(&self) -> GainReport {
         self.law.gain_report()
     }
-    fn least_squares_note(&self) -> Option<String> {
+
+    /// A note when the tracker follows its task only in the least-squares
+    /// sense (fewer inputs than task rows, accepted by opt-in).
+    pub fn least_squares_note(&self) -> Option<String> {
         let (task, n) = (self.plant.task(), self.plant.input_dim());
         (n < task.dim()).then(|| {
             format!(

@@ -351,13 +351,13 @@ impl ZdTracker<SerialArm> {
     /// # Errors
     /// [`ControlError::InvalidConfig`] for a bad τ or a chain without joints;
     /// [`ControlError::Underactuated`] for a task with more rows than the
-    /// chain has joints, unless [`TrackerConfig::underactuated`] is set;
+    /// chain has joints, unless [`LawConfig::underactuated`] is set;
     /// [`zd_core::CoreError::UnstableGain`] (wrapped) when `h` is outside the
     /// formula's stable range; [`zd_core::CoreError::ZeroUnstable`] for a
     /// 0-unstable formula without the opt-in. With the opt-in
-    /// ([`StabilityPolicy::AllowUnstable`]) a 0-unstable formula has no
+    /// ([`zd_core::StabilityPolicy::AllowUnstable`]) a 0-unstable formula has no
     /// stable range, so any finite positive `h` is taken, and
-    /// [`super::Tracker::gain_report`] (in every run summary) says so.
+    /// [`ZdTracker::gain_report`] (in every run summary) says so.
     ///
     /// The chain is shared, not copied: one `Arc<SerialChain>` serves many
     /// trackers (a `SerialChain` is moved into a new `Arc`).
