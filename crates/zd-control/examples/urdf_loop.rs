@@ -48,7 +48,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let config = TrackerConfig::default()
         .with_task(Task::Pose)
         .with_tau(1e-3);
-    let mut tracker = SerialTracker::new(Arc::clone(&chain), config)?;
+    let mut tracker = SerialTracker::new(Arc::clone(&chain), config.clone())?;
 
     // The circle starts at the tool; a path without orientation holds the
     // tool's orientation at the first step.

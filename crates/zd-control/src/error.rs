@@ -77,6 +77,21 @@ pub enum ControlError {
         /// Time.
         time: f64,
     },
+    /// The loop is running away: over two windows in a row the task error
+    /// and the command's gap from the measurement both grew tenfold (a
+    /// model that does not match the actuator, an untold latency). Unlike
+    /// the other errors of a step it comes after the step was taken: the
+    /// tracker's state has moved on, and the loop should stop.
+    #[error("the loop diverges: {} (is the actuator model or its latency wrong?)", diverging_text(*error, *gap, *held))]
+    Diverging {
+        /// The last window's largest task error (m or rad).
+        error: f64,
+        /// The gap `‖x_{k+1} − x_k‖_∞` at its end.
+        gap: f64,
+        /// Whether the commands were held at their gap bound for a whole
+        /// window (rather than both growing tenfold twice).
+        held: bool,
+    },
     /// A run its observer stopped (a user's interrupt, say).
     #[error("run stopped at step {step} (t = {time:.6} s)")]
     Interrupted {
@@ -105,10 +120,25 @@ impl ControlError {
     /// diverged ([`ControlError::Diverged`]).
     pub fn is_divergence(&self) -> bool {
         match self {
-            ControlError::Diverged { .. } | ControlError::Core(CoreError::Diverged { .. }) => true,
+            ControlError::Diverged { .. }
+            | ControlError::Diverging { .. }
+            | ControlError::Core(CoreError::Diverged { .. }) => true,
             ControlError::AtStep { error, .. } => error.is_divergence(),
             _ => false,
         }
+    }
+}
+
+/// What [`ControlError::Diverging`] saw, in words.
+fn diverging_text(error: f64, gap: f64, held: bool) -> String {
+    if held {
+        format!(
+            "every command of the last 0.025 s was held at its gap bound from the measurement (the last asked for a gap of {gap:.3e}; task error up to {error:.3e})"
+        )
+    } else {
+        format!(
+            "the task error ({error:.3e}) and the command's gap from the measurement ({gap:.3e}) grew tenfold in each of the last two windows of 0.025 s"
+        )
     }
 }
 

@@ -114,9 +114,9 @@ fn waypoint_run(config: TrackerConfig) -> Vec<f64> {
 fn the_default_derivative_follows_the_path() {
     let c = config(Task::Position);
     assert_eq!(c.law.derivative, None);
-    let default = waypoint_run(c);
-    let estimated = waypoint_run(c.with_derivative(Derivative::Estimated));
-    let known = waypoint_run(c.with_derivative(Derivative::Known));
+    let default = waypoint_run(c.clone());
+    let estimated = waypoint_run(c.clone().with_derivative(Derivative::Estimated));
+    let known = waypoint_run(c.clone().with_derivative(Derivative::Known));
     assert_eq!(default, estimated, "a sampled path: estimated by default");
     assert_ne!(default, known);
     // An analytic path: known by default.
@@ -129,7 +129,7 @@ fn the_default_derivative_follows_the_path() {
             .unwrap()
             .final_theta
     };
-    assert_eq!(run(c), run(c.with_derivative(Derivative::Known)));
+    assert_eq!(run(c.clone()), run(c.with_derivative(Derivative::Known)));
 }
 
 #[test]

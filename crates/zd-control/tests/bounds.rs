@@ -53,7 +53,7 @@ fn run(name: &str, setup: &Setup, limits: Option<MotionLimits>, duration: f64) -
     let config = TrackerConfig::new(name.parse().unwrap(), setup.task, 1e-3)
         .with_derivative(Derivative::Estimated)
         .with_redundancy(setup.redundancy)
-        .with_model(setup.model);
+        .with_model(setup.model.clone());
     let mut tracker = SerialTracker::new(panda(), config).unwrap();
     if let Some(l) = &limits {
         tracker = tracker.with_motion_limits(l).unwrap();

@@ -112,10 +112,11 @@ fn every_numeric_input_is_checked_and_named() {
         pose.position.x = bad;
         let sc = example2::config(zd3, Derivative::Known, 0.01);
         names(
-            StewartTracker::new(example2::geometry(), sc, pose),
+            StewartTracker::new(example2::geometry(), sc.clone(), pose),
             "initial pose position",
         );
-        let mut st = StewartTracker::new(example2::geometry(), sc, example2::pose0()).unwrap();
+        let mut st =
+            StewartTracker::new(example2::geometry(), sc.clone(), example2::pose0()).unwrap();
         let legs = st.legs_at(&example2::pose0()).unwrap();
         let mut bad_legs = legs;
         bad_legs[2] = bad;

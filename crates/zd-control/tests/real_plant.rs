@@ -5,8 +5,9 @@
 use std::sync::Arc;
 
 use zd_control::{
-    run_closed_loop, ActuatorModel, Algorithm, Circle, HistorySource, RunOptions, RunSummary,
-    SerialChain, SerialTracker, ServoEstimate, SimulatedActuator, Task, TrackerConfig, Verdict,
+    run_closed_loop, ActuatorModel, Algorithm, Circle, ControlError, HistorySource, RunOptions,
+    RunSummary, SerialChain, SerialTracker, ServoEstimate, SimulatedActuator, Task, TrackerConfig,
+    Verdict,
 };
 use zd_core::convergence::loglog_slope;
 use zd_kinematics::samples;
@@ -50,21 +51,39 @@ fn a_first_order_servo_lags_as_measured_in_physics() {
 fn latency_noise_and_counts_are_seeded_and_cost_accuracy() {
     let chain = Arc::new(samples::panda().unwrap());
     let ideal = run(&chain, "ZD-III", SimulatedActuator::default()).msste;
-    let late = run(
+    // One step of latency the law is not told of: the loop runs away (the
+    // error reaches 0.27 m by 0.075 s), and the tracker's watch ends it
+    // within 0.1 s, saying so.
+    let late = try_run_knowing(
         &chain,
         "ZD-III",
+        1e-3,
+        ActuatorModel::default(),
+        SimulatedActuator::default().with_latency(1),
+    )
+    .unwrap_err();
+    match &late {
+        ControlError::AtStep { time, error, .. } => {
+            assert!(*time < 0.1, "{late}");
+            assert!(matches!(**error, ControlError::Diverging { .. }), "{late}");
+        }
+        other => panic!("{other}"),
+    }
+    assert!(late.is_divergence() && late.to_string().contains("the loop diverges"));
+    // Told of it, the law predicts across it and tracks.
+    let told = run_knowing(
+        &chain,
+        "ZD-III",
+        1e-3,
+        ActuatorModel::default().with_latency(1),
         SimulatedActuator::default().with_latency(1),
     );
+    assert!(told.msste < 1e-9, "{}", told.msste);
     let noisy = SimulatedActuator::default()
         .with_noise(1e-5, 3)
         .with_quantization(1e-6);
     let (a, b) = (run(&chain, "ZD-III", noisy), run(&chain, "ZD-III", noisy));
     assert_eq!(a.final_theta, b.final_theta, "the same seed, the same run");
-    assert!(
-        late.msste > 1e3 * ideal && late.msste.is_finite(),
-        "{}",
-        late.msste
-    );
     assert!(a.msste > 1e3 * ideal && a.msste < 1e-3, "{}", a.msste);
     let other = run(&chain, "ZD-III", noisy.with_noise(1e-5, 4));
     assert_ne!(other.final_theta, a.final_theta);
@@ -78,6 +97,17 @@ fn run_knowing(
     model: ActuatorModel,
     plant: SimulatedActuator,
 ) -> RunSummary {
+    try_run_knowing(chain, algorithm, tau, model, plant).unwrap()
+}
+
+/// [`run_knowing`], its error kept.
+fn try_run_knowing(
+    chain: &Arc<SerialChain>,
+    algorithm: &str,
+    tau: f64,
+    model: ActuatorModel,
+    plant: SimulatedActuator,
+) -> zd_control::Result<RunSummary> {
     let config = TrackerConfig::default()
         .with_algorithm(algorithm.parse::<Algorithm>().unwrap())
         .with_task(Task::Position)
@@ -87,7 +117,7 @@ fn run_knowing(
     let q0 = samples::PANDA_READY;
     let start = t.tip_pose(&q0).unwrap().position;
     let circle = Circle::through(start, 0.05, 4.0).unwrap();
-    run_closed_loop(&mut t, &circle, &q0, RunOptions::new(8.0).with_plant(plant)).unwrap()
+    run_closed_loop(&mut t, &circle, &q0, RunOptions::new(8.0).with_plant(plant))
 }
 
 #[test]
@@ -98,7 +128,7 @@ fn a_law_that_knows_its_servo_keeps_its_order() {
     let knowing = ActuatorModel::default().with_servo_gain(0.1);
     let errors: Vec<f64> = taus
         .iter()
-        .map(|&tau| run_knowing(&chain, "ZD-III", tau, knowing, servo).msste)
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, knowing.clone(), servo).msste)
         .collect();
     let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
     eprintln!("ZD-III knowing its servo: {errors:?}, slope {slope:.2}");
@@ -109,7 +139,7 @@ fn a_law_that_knows_its_servo_keeps_its_order() {
     let commanded = ActuatorModel::default().with_history(HistorySource::Commanded);
     let c: Vec<f64> = [0.002, 0.001]
         .iter()
-        .map(|&tau| run_knowing(&chain, "ZD-III", tau, commanded, servo).msste)
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, commanded.clone(), servo).msste)
         .collect();
     eprintln!("ZD-III with commanded history: {c:?}");
     assert!(c[1] < 3e-5 && c[1] > 3e-6, "{c:?}");
@@ -136,26 +166,33 @@ fn a_servo_gain_known_wrong_by_a_fifth_leaves_a_lag_or_fails_loudly() {
             let model = ActuatorModel::default()
                 .with_servo_gain(kp)
                 .with_history(history);
-            let r = run_knowing(&chain, "ZD-III", 0.001, model, servo);
-            eprintln!(
-                "servo gain known as {kp} (truth 0.1), {history} history: MSSTE {:.3e} m, {}",
-                r.msste, r.verdict
-            );
+            let r = try_run_knowing(&chain, "ZD-III", 0.001, model, servo);
+            match &r {
+                Ok(r) => eprintln!(
+                    "servo gain known as {kp} (truth 0.1), {history} history: MSSTE {:.3e} m, {}",
+                    r.msste, r.verdict
+                ),
+                Err(e) => eprintln!("servo gain known as {kp} (truth 0.1), {history} history: {e}"),
+            }
             results.push(r);
         }
     }
     // Known 20 % high: the command falls short, a lag is left, far below
     // the 3.1e-3 m of the law that does not know its servo.
-    assert!(
-        results[0].msste < 1e-4 && results[1].msste < 1e-6,
-        "{}",
-        results[1].msste
-    );
+    let msste = |r: &zd_control::Result<RunSummary>| r.as_ref().unwrap().msste;
+    assert!(msste(&results[0]) < 1e-4 && msste(&results[1]) < 1e-6);
     // Known 20 % low: every command overshoots by a quarter. Stepping from
-    // the measurement, the loop is lost and the run says so; stepping from
-    // its own targets, the law absorbs it.
-    assert_eq!(results[2].verdict, Verdict::Failed, "{}", results[2].msste);
-    assert!(results[3].msste < 1e-6, "{}", results[3].msste);
+    // the measurement, the loop is lost and the health watch ends the run
+    // within a third of a second; stepping from its own targets, the law
+    // absorbs it.
+    match &results[2] {
+        Err(ControlError::AtStep { time, error, .. }) => {
+            assert!(matches!(**error, ControlError::Diverging { .. }), "{error}");
+            assert!(*time < 0.35, "{time}");
+        }
+        other => panic!("the run should have diverged: {other:?}"),
+    }
+    assert!(msste(&results[3]) < 1e-6, "{}", msste(&results[3]));
 }
 
 #[test]
@@ -166,7 +203,7 @@ fn a_servo_gain_estimated_online_keeps_the_order_and_a_reset_forgets_it() {
     let estimating = ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default());
     let runs: Vec<RunSummary> = taus
         .iter()
-        .map(|&tau| run_knowing(&chain, "ZD-III", tau, estimating, servo))
+        .map(|&tau| run_knowing(&chain, "ZD-III", tau, estimating.clone(), servo))
         .collect();
     let errors: Vec<f64> = runs.iter().map(|r| r.msste).collect();
     let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
@@ -180,7 +217,7 @@ fn a_servo_gain_estimated_online_keeps_the_order_and_a_reset_forgets_it() {
     // Across a latency, from noisy measurements: the estimate stays close
     // and the error is the noise's, not the lag's.
     let late = servo.with_latency(2).with_noise(1e-5, 5);
-    let model = estimating.with_latency(2);
+    let model = estimating.clone().with_latency(2);
     let r = run_knowing(&chain, "ZD-III", 0.001, model, late);
     let kp = r.servo_gain.unwrap();
     eprintln!(
@@ -309,7 +346,7 @@ fn a_law_that_knows_the_latency_predicts_across_it() {
         let blind = run_knowing(&chain, "ZD-III", 0.001, ActuatorModel::default(), plant);
         let errors: Vec<f64> = taus
             .iter()
-            .map(|&tau| run_knowing(&chain, "ZD-III", tau, model, plant).msste)
+            .map(|&tau| run_knowing(&chain, "ZD-III", tau, model.clone(), plant).msste)
             .collect();
         let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
         eprintln!(
@@ -403,7 +440,7 @@ fn a_servo_time_constant_is_a_gain_per_step_that_the_estimate_finds() {
             SimulatedActuator::default().with_servo_gain(kp),
         );
         assert_eq!(a.final_theta, b.final_theta);
-        let r = run_knowing(&chain, "ZD-III", tau, estimating, lagging);
+        let r = run_knowing(&chain, "ZD-III", tau, estimating.clone(), lagging);
         let found = r.servo_gain.unwrap();
         assert!((found - kp).abs() < 1e-9 * kp, "tau {tau}: {found} vs {kp}");
         errors.push(r.msste);

@@ -86,7 +86,7 @@ fn a_given_posture_is_approached_in_the_null_space_and_a_reset_keeps_it() {
     reference[2] -= 0.2;
     let config = TrackerConfig::new("ZD-III".parse().unwrap(), Task::Position, 1e-3)
         .with_redundancy(Redundancy::default().with_posture(2.0));
-    let mut tracker = SerialTracker::new(panda(), config)
+    let mut tracker = SerialTracker::new(panda(), config.clone())
         .unwrap()
         .with_posture_reference(&reference)
         .unwrap();

@@ -147,7 +147,7 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     let zd3 = "ZD-III".parse::<Algorithm>().unwrap();
     // ZD-III is stable for h ∈ (0, (√17 − 3)/4 ≈ 0.2808).
     let mut cfg = TrackerConfig::new(zd3, Task::Planar, 0.01);
-    let calm = summary(cfg).gain;
+    let calm = summary(cfg.clone()).gain;
     assert!(!calm.edge_of_range && !calm.zero_unstable && calm.cautions().is_empty());
     let zd_core::GainInterval { lo, hi } = calm.stable_range.unwrap();
     assert!(lo == 0.0 && (hi - (17f64.sqrt() - 3.0) / 4.0).abs() < 1e-9);
@@ -166,10 +166,15 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
     // builds only with the opt-in, and the summary says so.
     let unstable = Formula::parse("1/3, 1/2, -1, 1/6").unwrap();
     let mut cfg = TrackerConfig::new(Algorithm::with_formula(unstable), Task::Planar, 0.01);
-    assert!(SerialTracker::new(arm.clone(), cfg).is_err());
+    assert!(SerialTracker::new(arm.clone(), cfg.clone()).is_err());
     cfg.law.stability = StabilityPolicy::AllowUnstable;
     let mut t = SerialTracker::new(arm.clone(), cfg).unwrap();
-    let r = run_closed_loop(
+    let gain = t.gain_report();
+    assert!(gain.zero_unstable && gain.spectral_radius > 1.0);
+    assert!(gain.cautions()[0].contains("0-unstable"));
+    // Its parasitic root grows the error and the commands by 1.5 per step:
+    // the tracker's watch ends the run within 0.15 s, saying why.
+    let e = run_closed_loop(
         &mut t,
         &path,
         &theta0,
@@ -178,9 +183,11 @@ fn the_run_summary_flags_an_edge_gain_and_a_zero_unstable_formula() {
             ..opts
         },
     )
-    .unwrap();
-    assert!(r.gain.zero_unstable && r.gain.spectral_radius > 1.0);
-    assert!(r.gain.cautions()[0].contains("0-unstable"));
+    .unwrap_err();
+    assert!(
+        e.is_divergence() && e.to_string().contains("the loop diverges"),
+        "{e}"
+    );
     // NI has no gain to flag.
     let ni = summary(TrackerConfig::new(Algorithm::Newton, Task::Planar, 0.01)).gain;
     assert!(ni.cautions().is_empty() && ni.stable_range.is_none());

@@ -126,7 +126,7 @@ fn leg_limit_policies() {
 #[test]
 fn bad_inputs_leave_the_tracker_unchanged() {
     let c = example2::config(algo("ZD-III"), Derivative::Estimated, 0.01);
-    let mut a = StewartTracker::new(example2::geometry(), c, example2::pose0()).unwrap();
+    let mut a = StewartTracker::new(example2::geometry(), c.clone(), example2::pose0()).unwrap();
     let mut b = a.clone();
     let path = example2::path();
     let mut la = a.legs_at(&example2::pose0()).unwrap();
@@ -202,7 +202,7 @@ fn a_matrix_that_is_not_a_rotation_is_refused_at_every_entry() {
         Derivative::Known,
         1e-3,
     );
-    let e = StewartTracker::new(example2::geometry(), config, bad).unwrap_err();
+    let e = StewartTracker::new(example2::geometry(), config.clone(), bad).unwrap_err();
     assert!(matches!(e, ControlError::NotARotation { .. }), "{e}");
     let mut t = StewartTracker::new(example2::geometry(), config, example2::pose0()).unwrap();
     let e = t.legs_at(&bad).unwrap_err();

@@ -137,14 +137,14 @@ fn panda_pose_and_position_tasks_keep_their_orders() {
 fn unstable_gain_is_refused_with_its_range() {
     let mut c = example1::config(algo("ZD-III"), Derivative::Known, 0.001);
     c.law.h = 0.3;
-    let e = SerialTracker::new(example1::chain(), c).unwrap_err();
+    let e = SerialTracker::new(example1::chain(), c.clone()).unwrap_err();
     assert!(matches!(
         e,
         ControlError::Core(CoreError::UnstableGain { .. })
     ));
     assert!(e.to_string().contains("(0, 0.280776)"), "{e}");
     c.law.h = 0.25;
-    assert!(SerialTracker::new(example1::chain(), c).is_ok());
+    assert!(SerialTracker::new(example1::chain(), c.clone()).is_ok());
     c.law.tau = 0.0;
     assert!(matches!(
         SerialTracker::new(example1::chain(), c),
@@ -175,7 +175,7 @@ fn user_formulas_track_with_their_order() {
 #[test]
 fn a_bad_sample_leaves_the_state_unchanged() {
     let cfg = example1::config(algo("ZD-III"), Derivative::Estimated, 0.01);
-    let mut a = SerialTracker::new(example1::chain(), cfg).unwrap();
+    let mut a = SerialTracker::new(example1::chain(), cfg.clone()).unwrap();
     let mut b = SerialTracker::new(example1::chain(), cfg).unwrap();
     let path = example1::path();
     let (mut ta, mut tb) = (example1::theta0(), example1::theta0());
@@ -220,11 +220,11 @@ fn joint_limit_policies() {
     let theta0 = [0.0, 0.2];
     let mut cfg = TrackerConfig::new(algo("ZD-I"), Task::Planar, 0.01);
     cfg.law.limits = LimitPolicy::Clamp;
-    let clamped = run(limited_arm(), cfg, &path, &theta0, 3.0);
+    let clamped = run(limited_arm(), cfg.clone(), &path, &theta0, 3.0);
     assert!(clamped.clamps > 0);
     assert!(clamped.final_theta[1] <= 0.5 + 1e-15 && clamped.final_theta[1] >= -0.5 - 1e-15);
     cfg.law.limits = LimitPolicy::Ignore;
-    let ignored = run(limited_arm(), cfg, &path, &theta0, 3.0);
+    let ignored = run(limited_arm(), cfg.clone(), &path, &theta0, 3.0);
     assert_eq!(ignored.clamps, 0);
     assert!(ignored.final_theta[1].abs() > 0.5);
     cfg.law.limits = LimitPolicy::Error;

@@ -44,9 +44,10 @@ pub use formula::{
 pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
-    command_differences, ActuatorModel, BoundKind, Derivative, GainReport, Law, LimitPolicy,
-    MotionLimits, MotionPolicy, RateBound, ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU,
-    MAX_LATENCY, MAX_WINDOW,
+    command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
+    IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, PdActuator, RateBound,
+    SampledPd, SecondOrderModel, ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY,
+    MAX_WINDOW,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

@@ -245,14 +245,19 @@ def main() -> None:
     )
     for model in MODELS:
         for algorithm in ["NI", "ZD-I", "ZD-III"]:
-            r = run(
-                algorithm,
-                model,
-                args.seconds,
-                gravity=not args.no_gravity,
-                limits=args.limits,
-                start_ramp=args.start_ramp,
-            )
+            try:
+                r = run(
+                    algorithm,
+                    model,
+                    args.seconds,
+                    gravity=not args.no_gravity,
+                    limits=args.limits,
+                    start_ramp=args.start_ramp,
+                )
+            except zd.TrackingError as e:
+                # The tracker's watch ended a loop that ran away.
+                print(f"{algorithm:<10} {model:<20} FAILED: {e}")
+                continue
             gain = "" if r.final_gain is None else f"{r.final_gain:.4f}"
             verdict = "tracked" if r.tracked else "FAILED"
             print(

@@ -258,6 +258,7 @@ impl StewartTracker {
             servo_gain,
             latency,
             estimate_window,
+            None,
         )?;
         let leg_limits = word(leg_limits, "leg_limits", "clamp", LIMIT_WORDS)?;
         let derivative = common.derivative;

@@ -54,6 +54,7 @@ fn model(
     servo_gain: Option<&Bound<'_, PyAny>>,
     estimate_window: Option<usize>,
     latency: usize,
+    servo: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<ActuatorModel> {
     let servo_gain = match servo_gain {
         None => None,
@@ -67,14 +68,154 @@ fn model(
             })?)
         }),
     };
-    let spec = ModelSpec {
+    let mut spec = ModelSpec {
         history: Some(history.to_string()),
         servo_gain,
         estimate_window,
         latency: Some(latency),
+        servo_kp: None,
+        servo_kv: None,
+        servo_inertia: None,
+        servo_load: None,
+        second_order: None,
+        identify_window: None,
+        identify_forgetting: None,
+        identify_floor: None,
+        identify_initial_gain: None,
+        identify_time_constant: None,
     };
+    let substeps = euler_substeps(servo)?;
+    let per_joint = second_order_servo(&mut spec, servo)?;
     // Keyword arguments, not a table: the messages name them bare.
-    spec.build("").map_err(|e| value_error(format!("{e:#}")))
+    let mut m = spec.build("").map_err(|e| value_error(format!("{e:#}")))?;
+    if let Some(servos) = per_joint {
+        m.second_order = Some(zd_core::SecondOrderModel::Known(servos));
+    }
+    if let Some(zd_core::SecondOrderModel::Known(servos)) = m.second_order.as_mut() {
+        servos.iter_mut().for_each(|p| p.euler_substeps = substeps);
+    }
+    m.check().map_err(|e| value_error(format!("servo: {e}")))?;
+    Ok(m)
+}
+
+/// The `euler_substeps` of a `servo` dict (0 when not given: the servo is
+/// a continuous plant, sampled exactly).
+fn euler_substeps(servo: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
+    let Some(d) = servo.and_then(|v| v.cast::<PyDict>().ok()) else {
+        return Ok(0);
+    };
+    match d.get_item("euler_substeps")? {
+        None => Ok(0),
+        Some(v) => v.extract().map_err(|_| {
+            value_error("servo[\"euler_substeps\"]: expected a count of substeps (0: exact)")
+        }),
+    }
+}
+
+/// The keyword argument `servo` into `spec`: None; `"identify"` (a
+/// second-order servo identified online); a dict of the actuator's `kp`,
+/// `kv`, `inertia` and `load`; or a dict with `"identify": True` and the
+/// identification's `window`, `forgetting`, `floor`, `initial_gain`
+/// (docs/real-plants.md, "Second-order actuators").
+fn second_order_servo(
+    spec: &mut ModelSpec,
+    servo: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<Vec<zd_core::PdActuator>>> {
+    let Some(v) = servo.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(w) = v.extract::<String>() {
+        spec.second_order = Some(w);
+        return Ok(None);
+    }
+    let d = v.cast::<PyDict>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "servo: expected None, \"identify\" or a dict (kp, kv, inertia, load, or identify with its settings)",
+        )
+    })?;
+    let number = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<f64> {
+        v.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!("servo[{key:?}]: expected a number"))
+        })
+    };
+    // A parameter given as a list: one value per joint.
+    let mut lists: [Option<Vec<f64>>; 4] = Default::default();
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        let slot = SERVO_KEYS.iter().position(|n| *n == key);
+        if let (Some(i), Ok(values)) = (slot, v.extract::<Vec<f64>>()) {
+            lists[i] = Some(values);
+            continue;
+        }
+        match key.as_str() {
+            "kp" => spec.servo_kp = Some(number(&key, &v)?),
+            "kv" => spec.servo_kv = Some(number(&key, &v)?),
+            "inertia" => spec.servo_inertia = Some(number(&key, &v)?),
+            "load" => spec.servo_load = Some(number(&key, &v)?),
+            "identify" if v.is_truthy()? => spec.second_order = Some("identify".into()),
+            "identify" => {}
+            "window" => spec.identify_window = Some(count(Some(&v), "servo[\"window\"]", 0)?),
+            "forgetting" => spec.identify_forgetting = Some(number(&key, &v)?),
+            "floor" => spec.identify_floor = Some(number(&key, &v)?),
+            "initial_gain" => spec.identify_initial_gain = Some(number(&key, &v)?),
+            "time_constant" => spec.identify_time_constant = Some(number(&key, &v)?),
+            "euler_substeps" => {}
+            other => {
+                return Err(value_error(format!(
+                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant"
+                )))
+            }
+        }
+    }
+    if lists.iter().all(Option::is_none) {
+        return Ok(None);
+    }
+    let scalars = [
+        spec.servo_kp,
+        spec.servo_kv,
+        spec.servo_inertia,
+        spec.servo_load,
+    ];
+    (
+        spec.servo_kp,
+        spec.servo_kv,
+        spec.servo_inertia,
+        spec.servo_load,
+    ) = (None, None, None, None);
+    per_joint_servos(&lists, scalars).map(Some)
+}
+
+/// The keys of a second-order servo's parameters, in `PdActuator`'s order.
+const SERVO_KEYS: [&str; 4] = ["kp", "kv", "inertia", "load"];
+
+/// One servo per joint from parameters given as lists (one value per
+/// joint) or numbers (the same for all; `kv` and `load` default to 0).
+fn per_joint_servos(
+    lists: &[Option<Vec<f64>>; 4],
+    scalars: [Option<f64>; 4],
+) -> PyResult<Vec<zd_core::PdActuator>> {
+    let n = lists.iter().flatten().map(Vec::len).max().unwrap_or(0);
+    let value = |i: usize, j: usize| -> PyResult<f64> {
+        match (&lists[i], scalars[i]) {
+            (Some(l), _) if l.len() == n => Ok(l[j]),
+            (Some(l), _) => Err(value_error(format!(
+                "servo[{:?}]: {} values where another parameter has {n}",
+                SERVO_KEYS[i],
+                l.len()
+            ))),
+            (None, Some(v)) => Ok(v),
+            (None, None) if i == 1 || i == 3 => Ok(0.0),
+            (None, None) => Err(value_error(
+                "servo: a second-order servo needs kp and inertia (kv and load default to 0)",
+            )),
+        }
+    };
+    (0..n)
+        .map(|j| {
+            let p = zd_core::PdActuator::new(value(0, j)?, value(1, j)?, value(2, j)?);
+            Ok(p.with_load(value(3, j)?))
+        })
+        .collect()
 }
 
 /// `tracker` with the motion limits of the keyword argument `limits`:
@@ -143,6 +284,7 @@ pub struct Common {
 }
 
 impl Common {
+    #[allow(clippy::too_many_arguments)]
     pub fn read(
         tau: Option<&Bound<'_, PyAny>>,
         h: Option<&Bound<'_, PyAny>>,
@@ -151,6 +293,7 @@ impl Common {
         servo_gain: Option<&Bound<'_, PyAny>>,
         latency: Option<&Bound<'_, PyAny>>,
         window: Option<&Bound<'_, PyAny>>,
+        servo: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let derivative = word(derivative, "derivative", "unknown", "known, unknown")?;
         let window = match window.filter(|w| !w.is_none()) {
@@ -166,6 +309,7 @@ impl Common {
                 servo_gain,
                 window,
                 count(latency, "latency", 0)?,
+                servo,
             )?,
         })
     }
@@ -419,7 +563,9 @@ impl<P: Plant> Loop<P> {
     /// The last step as a dict: `position_error`, `orientation_error`,
     /// `damped`, `clamped`, `limited`, `bounded`, `broken` (None, or the
     /// bound that kept the step from its task: `input`, `kind`, `upper`),
-    /// `position` (None before the first).
+    /// `position`, `healthy` and `warnings` (the tracker's watch over its
+    /// own health; a loop that runs away raises `TrackingError`) (None
+    /// before the first).
     pub fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(i) = &self.last else { return Ok(None) };
         let d = PyDict::new(py);
@@ -441,6 +587,8 @@ impl<P: Plant> Loop<P> {
             .transpose()?;
         d.set_item("broken", broken)?;
         d.set_item("position", array1(py, i.position.as_slice()))?;
+        d.set_item("healthy", i.health.healthy())?;
+        d.set_item("warnings", i.health.warnings())?;
         Ok(Some(d))
     }
 
@@ -461,6 +609,40 @@ impl<P: Plant> Loop<P> {
     /// The servo gain the law makes up for now.
     pub fn servo_gain(&self) -> Option<f64> {
         self.inner.servo_gain()
+    }
+
+    /// Per input, the second-order servo identified online (a dict of its
+    /// difference equation `a1`, `a2`, `b0`, `b1`, `e`, its `steady_gain`,
+    /// `command_pole` and the law's `trust`; None where not identified);
+    /// None unless the model identifies one.
+    pub fn identified_servo<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Vec<Option<Bound<'py, PyDict>>>>> {
+        let fits = self.inner.report().identified;
+        if fits.is_empty() {
+            return Ok(None);
+        }
+        let dict = |f: &zd_core::IdentifiedServo| -> PyResult<Bound<'py, PyDict>> {
+            let d = PyDict::new(py);
+            for (k, v) in [
+                ("a1", f.arx.a1),
+                ("a2", f.arx.a2),
+                ("b0", f.arx.b0),
+                ("b1", f.arx.b1),
+                ("e", f.arx.e),
+                ("steady_gain", f.arx.steady_gain()),
+                ("command_pole", f.arx.command_pole()),
+                ("trust", f.trust),
+            ] {
+                d.set_item(k, v)?;
+            }
+            Ok(d)
+        };
+        fits.iter()
+            .map(|f| f.as_ref().map(dict).transpose())
+            .collect::<PyResult<_>>()
+            .map(Some)
     }
 
     /// Forgets the history, the counters and the last step.
@@ -492,6 +674,26 @@ fn serial_tracker(
     with_limits(inner, limits, |s| s.for_chain(chain))
 }
 
+/// A serial tracker's configuration from its keyword arguments.
+fn serial_config(
+    algorithm: Algorithm,
+    task: Option<&Bound<'_, PyAny>>,
+    joint_limits: Option<&Bound<'_, PyAny>>,
+    underactuated: bool,
+    common: Common,
+) -> PyResult<TrackerConfig> {
+    let task = word(task, "task", "pose", "planar, position, pose")?;
+    let joint_limits = word(joint_limits, "joint_limits", "clamp", LIMIT_WORDS)?;
+    Ok(
+        TrackerConfig::new(algorithm, parsed::<Task>("task", &task)?, common.tau)
+            .with_h(common.h)
+            .with_derivative(common.derivative)
+            .with_joint_limits(parsed::<LimitPolicy>("joint_limits", &joint_limits)?)
+            .with_underactuated(underactuated)
+            .with_model(common.model),
+    )
+}
+
 #[pymethods]
 impl SerialTracker {
     /// Builds the tracker; `ValueError` names a bad setting. `history`,
@@ -500,14 +702,16 @@ impl SerialTracker {
     /// `posture` (None, `"theta0"` or joint values) with `posture_gain`,
     /// `limit_avoidance` with `limit_margin` and `limit_gain`, and
     /// `manipulability` with `manipulability_gain` are its `[redundancy]`
-    /// (docs/redundancy.md).
+    /// (docs/redundancy.md). `servo` is a second-order servo the law makes
+    /// up for: a dict of the actuator's `kp`, `kv`, `inertia`, `load`, or
+    /// `"identify"` (docs/real-plants.md, "Second-order actuators").
     #[new]
     #[pyo3(signature = (chain, algorithm = None, task = None, tau = None, h = None,
         derivative = None, joint_limits = None, history = None,
         servo_gain = None, latency = None, estimate_window = None, underactuated = false,
         limits = None, *, posture = None, posture_gain = None, limit_avoidance = false,
         limit_margin = None, limit_gain = None, manipulability = false,
-        manipulability_gain = None))]
+        manipulability_gain = None, servo = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, SerialChain>,
@@ -530,6 +734,7 @@ impl SerialTracker {
         limit_gain: Option<f64>,
         manipulability: bool,
         manipulability_gain: Option<f64>,
+        servo: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let py = chain.py();
         let settings = given(
@@ -547,6 +752,7 @@ impl SerialTracker {
                 ("estimate_window", estimate_window),
                 ("limits", limits.map(|d| d.as_any())),
                 ("posture", posture),
+                ("servo", servo),
             ],
         )?;
         if underactuated {
@@ -573,18 +779,13 @@ impl SerialTracker {
             servo_gain,
             latency,
             estimate_window,
+            servo,
         )?;
-        let task = word(task, "task", "pose", "planar, position, pose")?;
-        let joint_limits = word(joint_limits, "joint_limits", "clamp", LIMIT_WORDS)?;
-        let config = TrackerConfig::new(algorithm, parsed::<Task>("task", &task)?, common.tau)
-            .with_h(common.h)
-            .with_derivative(common.derivative)
-            .with_joint_limits(parsed::<LimitPolicy>("joint_limits", &joint_limits)?)
-            .with_underactuated(underactuated)
-            .with_model(common.model)
+        let derivative = common.derivative;
+        let config = serial_config(algorithm, task, joint_limits, underactuated, common)?
             .with_redundancy(redundancy);
         let inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
-        let mut l = Loop::new(inner, common.derivative);
+        let mut l = Loop::new(inner, derivative);
         let robot = chain.into_pyobject(py)?.into_any().unbind();
         l.made_from = Some((robot, settings));
         Ok(Self(l))
@@ -642,6 +843,17 @@ impl SerialTracker {
     #[getter]
     fn servo_gain(&self) -> Option<f64> {
         self.0.servo_gain()
+    }
+
+    /// Per joint, the second-order servo identified online (`servo =
+    /// "identify"`): a dict of its difference equation, steady gain,
+    /// command pole and trust, None where not identified; None without.
+    #[getter]
+    fn identified_servo<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Vec<Option<Bound<'py, PyDict>>>>> {
+        self.0.identified_servo(py)
     }
 
     /// The algorithm's name.

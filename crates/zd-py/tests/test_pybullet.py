@@ -18,8 +18,20 @@ def results():
     runs = {}
     for model in ["ideal", "servo known", "servo estimated"]:
         for algorithm in ["NI", "ZD-III"]:
-            runs[algorithm, model] = pybullet_panda.run(algorithm, model, SECONDS)
+            try:
+                runs[algorithm, model] = pybullet_panda.run(algorithm, model, SECONDS)
+            except pybullet_panda.zd.TrackingError as e:
+                runs[algorithm, model] = e
     return runs
+
+
+def test_a_loop_that_runs_away_raises(results):
+    # NI's commanded history with the gain estimated from its initial guess
+    # of 1 runs away in pybullet (docs/python.md): the tracker's watch ends
+    # it with a TrackingError instead of sending commands metres away.
+    e = results["NI", "servo estimated"]
+    assert isinstance(e, pybullet_panda.zd.TrackingError), e
+    assert "the loop diverges" in str(e)
 
 
 @pytest.mark.parametrize("model", ["servo known", "servo estimated"])

@@ -264,3 +264,38 @@ def test_motion_limits_are_the_scenarios(panda):
 def test_bad_motion_limits_name_the_field(panda, limits, error, message):
     with pytest.raises(error, match=message):
         zd.SerialTracker(panda, limits=limits)
+
+
+def servo_loop(chain, told, steps=400, latency=0):
+    """A Python loop through a first-order servo closing 0.1 of the gap per
+    step (with `latency` steps of delay), its law told `told` of it; the
+    healthy flags seen and the step at which it raised, if it did."""
+    t = zd.SerialTracker(chain, task="position", **told)
+    theta = np.array(THETA0)
+    start, _ = chain.forward_kinematics(theta)
+    center = start - np.array([RADIUS, 0.0, 0.0])
+    queue = [theta.copy()] * latency
+    flags = []
+    for k in range(steps):
+        try:
+            command = t.step(theta, circle(center, k * TAU))
+        except zd.TrackingError as e:
+            return flags, k, str(e)
+        flags.append(t.last_step["healthy"])
+        queue.append(command)
+        theta = theta + 0.1 * (queue.pop(0) - theta)
+    return flags, None, None
+
+
+def test_a_loop_that_runs_away_raises_and_one_that_tracks_stays_healthy(panda):
+    flags, raised, _ = servo_loop(panda, {"servo_gain": 0.1, "history": "commanded"})
+    assert raised is None and all(flags), "the model matches: healthy throughout"
+    # Told a servo twice as slow as it is, the inverted commands overshoot
+    # and run away; the step loop gets a TrackingError within 0.1 s.
+    flags, raised, message = servo_loop(panda, {"servo_gain": 0.05, "history": "commanded"})
+    assert raised is not None and raised * TAU < 0.1, raised
+    assert "the loop diverges" in message and "gap bound" in message
+    assert not all(flags), "the steps before it said it was not healthy"
+    t = zd.SerialTracker(panda, task="position")
+    t.step(np.array(THETA0), panda.forward_kinematics(np.array(THETA0))[0])
+    assert t.last_step["healthy"] is True and t.last_step["warnings"] == []

@@ -416,7 +416,108 @@ enum Told {
     Gain,
     /// To identify the gain online.
     Estimate,
+    /// Nothing, through the second-order servo [`second_order_servo`].
+    SecondNothing,
+    /// The second-order servo's parameters.
+    SecondKnown,
+    /// To identify the second-order servo online.
+    SecondIdentified,
 }
+
+/// The second-order servo of the real-plant checks: a PD loop of stiffness
+/// 4500 and damping 450 on an inertia of 0.5 per joint (close to the
+/// Panda's shoulder joints in MuJoCo Menagerie), with a load of −2 (an
+/// uncompensated sag).
+pub fn second_order_servo() -> zd_core::PdActuator {
+    zd_core::PdActuator::new(4500.0, 450.0, 0.5).with_load(-2.0)
+}
+
+impl Told {
+    /// The plant and what the law is told of it.
+    fn plant_and_model(self) -> (SimulatedActuator, ActuatorModel) {
+        let first = SimulatedActuator::default().with_servo_gain(SERVO_GAIN);
+        let pd = second_order_servo();
+        let second = SimulatedActuator::default().with_servo(zd_control::Servo::Pd(pd));
+        let commanded = ActuatorModel::default().with_history(zd_core::HistorySource::Commanded);
+        match self {
+            Told::Nothing => (first, ActuatorModel::default()),
+            Told::Gain => (first, ActuatorModel::default().with_servo_gain(SERVO_GAIN)),
+            Told::Estimate => (
+                first,
+                ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default()),
+            ),
+            Told::SecondNothing => (second, ActuatorModel::default()),
+            Told::SecondKnown => (
+                second,
+                commanded.with_second_order(zd_core::SecondOrderModel::Known(vec![pd])),
+            ),
+            Told::SecondIdentified => (
+                second,
+                commanded.with_second_order(zd_core::SecondOrderModel::Identified(
+                    zd_core::ArxEstimate::default(),
+                )),
+            ),
+        }
+    }
+
+    /// The section's title and its JSON keys.
+    fn title_and_key(self) -> (String, [&'static str; 2]) {
+        let first = format!("a first-order servo closing {SERVO_GAIN} of the gap per step");
+        let pd = second_order_servo();
+        let second = format!(
+            "a second-order servo (kp {}, kv {}, inertia {}, load {})",
+            pd.kp, pd.kv, pd.inertia, pd.load
+        );
+        let untold = "the paper's law (told nothing): every law lags, O(tau)";
+        let (servo, what, key) = match self {
+            Told::Nothing => (first, untold, ["example1_servo", "untold"]),
+            Told::Gain => (
+                first,
+                "the law told the servo gain",
+                ["example1_servo", "gain_known"],
+            ),
+            Told::Estimate => (
+                first,
+                "the law estimating the servo gain online",
+                ["example1_servo", "gain_estimated"],
+            ),
+            Told::SecondNothing => (
+                second,
+                "the paper's law (told nothing): every law lags by the servo's time, O(1)",
+                ["example1_second_order", "untold"],
+            ),
+            Told::SecondKnown => (
+                second,
+                "the law told the actuator's parameters, commanded history",
+                ["example1_second_order", "model_known"],
+            ),
+            Told::SecondIdentified => (
+                second,
+                "the law identifying the actuator online, commanded history, tau >= 1 ms",
+                ["example1_second_order", "model_identified"],
+            ),
+        };
+        (
+            format!("Example 1 through {servo}, derivative known, {what}: MSSTE (m)"),
+            key,
+        )
+    }
+
+    /// Whether the law is told nothing (it then lags at order 1).
+    fn untold(self) -> bool {
+        matches!(self, Told::Nothing | Told::SecondNothing)
+    }
+}
+
+/// Every servo section, in the report's order.
+const TOLD: [Told; 6] = [
+    Told::Nothing,
+    Told::Gain,
+    Told::Estimate,
+    Told::SecondNothing,
+    Told::SecondKnown,
+    Told::SecondIdentified,
+];
 
 /// The servo gain of the real-plant checks' plant: the fraction of the gap
 /// closed per step (pybullet's position control at its default gains).
@@ -429,8 +530,14 @@ const SERVO_NAMES: [&str; 4] = ["NI", "ZD-I", "ZD-II", "ZD-III"];
 /// ([`servo_section`]), which the quick grid does not reach: it takes the
 /// two finest instead.
 fn servo_grid(told: Told, quick: bool) -> Vec<f64> {
-    if quick && told == Told::Nothing {
+    if quick && told.untold() {
         vec![0.001, 0.0005]
+    } else if told == Told::SecondIdentified {
+        // Below 1 ms the fit of smooth closed-loop data is ill-conditioned
+        // (docs/real-plants.md, "Not yet"): the table stops at 1 ms.
+        let mut taus = grid(quick, &example1::TAUS);
+        taus.retain(|&t| t >= 0.001);
+        taus
     } else {
         grid(quick, &example1::TAUS)
     }
@@ -441,20 +548,13 @@ fn servo_grid(told: Told, quick: bool) -> Vec<f64> {
 /// every law lags by `O(τ)`. The ideal-plant tables above are untouched.
 fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section> {
     let taus = servo_grid(told, quick);
-    let plant = SimulatedActuator::default().with_servo_gain(SERVO_GAIN);
-    let model = match told {
-        Told::Nothing => ActuatorModel::default(),
-        Told::Gain => ActuatorModel::default().with_servo_gain(SERVO_GAIN),
-        Told::Estimate => {
-            ActuatorModel::default().with_estimated_servo_gain(ServoEstimate::default())
-        }
-    };
+    let (plant, model) = told.plant_and_model();
     let mut series = Vec::new();
     for name in SERVO_NAMES {
         let algorithm = name.parse::<Algorithm>().context("catalogue algorithm")?;
         let mut msste = Vec::new();
         for &tau in &taus {
-            let r = example1::run_on(algorithm, Derivative::Known, tau, model, plant)
+            let r = example1::run_on(algorithm, Derivative::Known, tau, model.clone(), plant)
                 .with_context(|| format!("example1 through a servo, {name}, tau = {tau}"))?;
             msste.push(r.msste);
             if progress(&format!("servo {name} tau={}ms", trim_float(tau * 1e3))) {
@@ -463,25 +563,21 @@ fn servo_section(told: Told, quick: bool, progress: Tick<'_>) -> Result<Section>
         }
         // Told nothing, the lag is a sizeable part of the clover above
         // 1 ms (0.3 m for ZD-I at 10 ms), beyond the linear lag law.
-        let (expected, fit_max_tau) = match told {
-            Told::Nothing => (1.0, 0.001),
-            _ => (algorithm.expected_order() as f64, 0.01),
+        // Told nothing of a second-order servo, every law lags by the
+        // servo's own time, kv/kp = 0.1 s, whatever τ: order 0.
+        let (expected, fit_max_tau) = if told == Told::SecondNothing {
+            (0.0, 0.001)
+        } else if told.untold() {
+            (1.0, 0.001)
+        } else {
+            (algorithm.expected_order() as f64, 0.01)
         };
         series.push(SlopeSeries::new(name, expected, &taus, msste, fit_max_tau));
     }
-    let (what, key) = match told {
-        Told::Nothing => (
-            "the paper's law (told nothing): every law lags, O(tau)",
-            "untold",
-        ),
-        Told::Gain => ("the law told the servo gain", "gain_known"),
-        Told::Estimate => ("the law estimating the servo gain online", "gain_estimated"),
-    };
+    let (title, [table, key]) = told.title_and_key();
     Ok(Section {
-        title: format!(
-            "Example 1 through a first-order servo closing {SERVO_GAIN} of the gap per step, derivative known, {what}: MSSTE (m)"
-        ),
-        key: vec!["real_plant".into(), "example1_servo".into(), key.into()],
+        title,
+        key: vec!["real_plant".into(), table.into(), key.into()],
         error_key: "msste",
         series,
     })
@@ -498,7 +594,7 @@ pub fn runs(quick: bool) -> usize {
             examples * (main + grid(quick, &ZD4_TAUS).len())
         })
         .sum();
-    let servo_runs: usize = [Told::Nothing, Told::Gain, Told::Estimate]
+    let servo_runs: usize = TOLD
         .into_iter()
         .map(|told| SERVO_NAMES.len() * servo_grid(told, quick).len())
         .sum();
@@ -527,10 +623,14 @@ pub fn run(quick: bool, progress: Tick<'_>) -> Result<Report> {
             zd4_section(Example::One, Derivative::Estimated, quick, progress)?,
             zd4_section(Example::Two, Derivative::Known, quick, progress)?,
             zd4_section(Example::Two, Derivative::Estimated, quick, progress)?,
-            servo_section(Told::Nothing, quick, progress)?,
-            servo_section(Told::Gain, quick, progress)?,
-            servo_section(Told::Estimate, quick, progress)?,
-        ],
+        ]
+        .into_iter()
+        .chain(
+            TOLD.iter()
+                .map(|&told| servo_section(told, quick, progress))
+                .collect::<Result<Vec<_>>>()?,
+        )
+        .collect(),
     })
 }
 
@@ -587,6 +687,17 @@ mod tests {
             ("untold", 1.0),
         ] {
             let s = servo[key]["ZD-III"]["slope"].as_f64().unwrap();
+            assert!((s - expected).abs() < TOLERANCE, "{key}: {s}");
+        }
+        // Through the second-order servo the same, from its parameters or
+        // identified online.
+        let second = &j["real_plant"]["example1_second_order"];
+        for (key, expected) in [
+            ("model_known", 4.0),
+            ("model_identified", 4.0),
+            ("untold", 0.0),
+        ] {
+            let s = second[key]["ZD-III"]["slope"].as_f64().unwrap();
             assert!((s - expected).abs() < TOLERANCE, "{key}: {s}");
         }
     }

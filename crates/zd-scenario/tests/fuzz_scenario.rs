@@ -147,3 +147,63 @@ fn a_file_name_with_a_newline_stays_on_one_line() {
         assert!(!msg.contains('\n') && msg.contains("\\n"), "{msg}");
     }
 }
+
+#[test]
+fn a_second_order_servo_and_its_model_are_read_with_their_errors_named() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/panda-second-order.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let s = Scenario::parse(&text, &path).unwrap();
+    assert!(matches!(s.plant.servo, zd_control::Servo::Pd(p) if p.kp == 4500.0 && p.load == -2.0));
+    match &s.model.second_order {
+        Some(zd_core::SecondOrderModel::Identified(e)) => {
+            assert_eq!(e.initial_time_constant, 0.1);
+        }
+        other => panic!("{other:?}"),
+    }
+    let known = text.replace("second_order = \"identify\"\nidentify_time_constant = 0.1   # s, kv/kp: the initial guess\n# servo_kp", "servo_kp");
+    let known = known
+        .replace("# servo_kv = ", "servo_kv = ")
+        .replace("# servo_inertia = ", "servo_inertia = ")
+        .replace("# servo_load = ", "servo_load = ");
+    let s = Scenario::parse(&known, &path).unwrap();
+    assert!(
+        matches!(&s.model.second_order, Some(zd_core::SecondOrderModel::Known(p)) if p.len() == 1)
+    );
+    for (bad, says) in [
+        (
+            "[plant]\nservo_kp = 10.0",
+            "plant.servo_kp and servo_inertia",
+        ),
+        (
+            "[plant]\nservo_kp = 10.0\nservo_inertia = -1.0",
+            "servo inertia",
+        ),
+        (
+            "[plant]\nservo_gain = 0.1\nservo_kp = 1.0\nservo_inertia = 1.0",
+            "a first-order servo and servo_kp",
+        ),
+        (
+            "[model]\nsecond_order = \"guess\"",
+            "model.second_order: expected \"identify\"",
+        ),
+        (
+            "[model]\nidentify_window = 10",
+            "identify_*: only with second_order",
+        ),
+        (
+            "[model]\nsecond_order = \"identify\"\nidentify_forgetting = 1.5",
+            "forgetting",
+        ),
+        (
+            "[model]\nsecond_order = \"identify\"\nservo_gain = 0.1",
+            "not both",
+        ),
+    ] {
+        let base = "urdf = \"../crates/zd-kinematics/robots/panda.urdf\"\ntask = \"position\"\ntau = 0.001\nduration = 0.1\nalgorithms = [\"ZD-III\"]\n[path]\nkind = \"circle\"\nradius = 0.05\nperiod = 4.0\n";
+        match Scenario::parse(&format!("{base}{bad}\n"), &path) {
+            Err(e) => assert!(format!("{e:#}").contains(says), "{bad}: {e:#}"),
+            Ok(_) => panic!("{bad}: accepted"),
+        }
+    }
+}

@@ -360,10 +360,14 @@ fn print_table(scenario: &Scenario, runs: &[Run], tolerance: Tolerance) -> Resul
     if scenario.motion.is_some() {
         print_peaks(scenario, runs)?;
     }
-    if matches!(
+    let estimates = matches!(
         scenario.model.servo_gain,
         Some(zd_core::ServoGain::Estimate(_))
-    ) {
+    ) || matches!(
+        scenario.model.second_order,
+        Some(zd_core::SecondOrderModel::Identified(_))
+    );
+    if estimates {
         print_estimates(runs)?;
     }
     for run in runs {
@@ -435,9 +439,27 @@ fn print_row(run: &Run, ori: bool) -> Result<()> {
 }
 
 /// Per run, the servo gain the law estimated ("not identified" when no
-/// estimate was accepted).
+/// estimate was accepted), or the second-order servo it identified.
 fn print_estimates(runs: &[Run]) -> Result<()> {
     for run in runs {
+        if let Ok(RunSummary { identified, .. }) = &run.outcome {
+            if !identified.is_empty() {
+                let fits: Vec<String> = identified
+                    .iter()
+                    .map(|f| match f {
+                        Some(f) => format!("{:.4e}", f.arx.steady_gain()),
+                        None => "not identified".into(),
+                    })
+                    .collect();
+                outln!(
+                    "{} at tau = {} s: second-order servo identified, steady gain per joint {}",
+                    run.algorithm,
+                    run.tau,
+                    fits.join(", ")
+                );
+                continue;
+            }
+        }
         if let Ok(RunSummary { servo_gain, .. }) = &run.outcome {
             let gain = servo_gain.map_or("not identified".to_string(), |kp| {
                 format!("estimated {kp:.6}")

@@ -23,15 +23,21 @@ pub enum Servo {
     /// A first-order servo with this time constant `T` (s): the fraction
     /// closed per step of `τ` is `1 − exp(−τ/T)`.
     TimeConstant(f64),
+    /// A second-order servo: a PD loop on a rigid body per input
+    /// (`m ẍ = k_p (c − x) − k_v ẋ + d`), position and velocity integrated
+    /// exactly over each step with the command held.
+    Pd(zd_core::PdActuator),
 }
 
 impl Servo {
-    /// The fraction of the gap closed in one step of `tau` (1 when ideal).
+    /// The fraction of the gap closed in one step of `tau` (1 when ideal;
+    /// in steady motion for a second-order servo).
     pub fn gain(self, tau: f64) -> f64 {
         match self {
             Servo::Ideal => 1.0,
             Servo::Gain(kp) => kp,
             Servo::TimeConstant(t) => -(-tau / t).exp_m1(),
+            Servo::Pd(p) => p.arx(tau).steady_gain(),
         }
     }
 }
@@ -124,6 +130,11 @@ impl SimulatedActuator {
                     format!("{t} s must be finite and positive"),
                 );
             }
+            Servo::Pd(p) => {
+                if let Err(e) = p.check() {
+                    return bad("servo", e.to_string());
+                }
+            }
             _ => {}
         }
         if self.latency > MAX_LATENCY {
@@ -175,6 +186,17 @@ impl std::fmt::Display for SimulatedActuator {
             Servo::Ideal => parts.push("ideal servo".to_string()),
             Servo::Gain(kp) => parts.push(format!("servo gain {kp}")),
             Servo::TimeConstant(t) => parts.push(format!("servo time constant {t} s")),
+            Servo::Pd(p) => {
+                let load = if p.load == 0.0 {
+                    String::new()
+                } else {
+                    format!(", load {}", p.load)
+                };
+                parts.push(format!(
+                    "second-order servo kp {} kv {} inertia {}{load}",
+                    p.kp, p.kv, p.inertia
+                ));
+            }
         }
         if self.latency > 0 {
             parts.push(format!(
@@ -200,6 +222,8 @@ pub(crate) struct ActuatorState {
     model: SimulatedActuator,
     gain: f64,
     truth: Vec<f64>,
+    /// A second-order servo's exact step and the inputs' velocities.
+    second: Option<(zd_core::SampledPd, Vec<f64>)>,
     /// The last `latency` commands, oldest first at `head`.
     in_flight: Vec<Vec<f64>>,
     head: usize,
@@ -234,10 +258,15 @@ impl ActuatorState {
                 ),
             });
         }
+        let second = match model.servo {
+            Servo::Pd(p) => Some((p.sampled(tau), vec![0.0; theta0.len()])),
+            _ => None,
+        };
         Ok(Self {
             model,
             gain,
             truth: theta0.to_vec(),
+            second,
             in_flight: vec![theta0.to_vec(); model.latency],
             head: 0,
             arriving: theta0.to_vec(),
@@ -271,14 +300,28 @@ impl ActuatorState {
     /// the one sent `latency` steps ago (the start, before the first).
     pub fn command(&mut self, command: &[f64]) {
         if self.in_flight.is_empty() {
-            servo(&mut self.truth, command, self.gain);
+            self.act(command);
             return;
         }
         let slot = &mut self.in_flight[self.head];
         self.arriving.copy_from_slice(slot);
         slot.copy_from_slice(command);
         self.head = (self.head + 1) % self.in_flight.len();
-        servo(&mut self.truth, &self.arriving, self.gain);
+        let arriving = std::mem::take(&mut self.arriving);
+        self.act(&arriving);
+        self.arriving = arriving;
+    }
+
+    /// One step of the servo under `command`.
+    fn act(&mut self, command: &[f64]) {
+        match self.second.as_mut() {
+            Some((step, velocity)) => {
+                for ((x, v), c) in self.truth.iter_mut().zip(velocity.iter_mut()).zip(command) {
+                    (*x, *v) = step.step(*x, *v, *c);
+                }
+            }
+            None => servo(&mut self.truth, command, self.gain),
+        }
     }
 }
 

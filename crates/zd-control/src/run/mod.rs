@@ -161,6 +161,9 @@ pub struct RunSummary {
     /// accepted online estimate, when it estimates one); `None` without a
     /// servo in its model, or when no estimate was ever accepted.
     pub servo_gain: Option<f64>,
+    /// Per input, the second-order servo the law identified online by the
+    /// end of the run (`None`: not identified); empty unless it identifies.
+    pub identified: Vec<Option<zd_core::IdentifiedServo>>,
     /// The largest speed of each input's commands, `max |c_k − c_{k−1}|/τ`,
     /// with the commands before the first equal to the start (at rest).
     pub peak_velocity: Vec<f64>,
@@ -582,6 +585,7 @@ fn summarize<T: Tracker + ?Sized>(
         trace: None,
         plant: SimulatedActuator::default(),
         servo_gain: report.servo_gain,
+        identified: report.identified.clone(),
         peak_velocity: Vec::new(),
         peak_acceleration: Vec::new(),
         peak_jerk: Vec::new(),
@@ -776,7 +780,8 @@ pub fn steps_shown(steps: f64) -> String {
 /// [`ControlError::Diverged`]; anything else is reported with the step it
 /// happened at.
 pub(crate) fn at_step(e: ControlError, step: usize, time: f64) -> ControlError {
-    if e.is_divergence() {
+    // A loop that runs away keeps its own words, with the step.
+    if e.is_divergence() && !matches!(e, ControlError::Diverging { .. }) {
         ControlError::Diverged { step, time }
     } else {
         ControlError::AtStep {

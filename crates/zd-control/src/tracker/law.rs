@@ -88,7 +88,7 @@ impl TaskLaw {
             Algorithm::Newton | Algorithm::NextSample => zd_core::Law::newton(n)?,
             Algorithm::Zd(f) => zd_core::Law::zd(f, n, spec.h, spec.stability)?,
         }
-        .with_plant(spec.model)?;
+        .with_plant_at(spec.model, tau)?;
         let order = core.estimate_order();
         Ok(Self {
             algorithm: spec.algorithm,
@@ -166,6 +166,17 @@ impl TaskLaw {
     /// [`zd_core::Law::identified_servo_gain`]).
     pub fn servo_gain(&self) -> Option<f64> {
         self.core.identified_servo_gain()
+    }
+
+    /// Per input, the second-order fit identified online (empty unless
+    /// the model identifies one; see [`zd_core::Law::identified_servo`]).
+    pub fn identified_servos(&self, n: usize) -> Vec<Option<zd_core::IdentifiedServo>> {
+        match self.core.plant().second_order {
+            Some(zd_core::SecondOrderModel::Identified(_)) => {
+                (0..n).map(|i| self.core.identified_servo(i)).collect()
+            }
+            _ => Vec::new(),
+        }
     }
 
     /// Where the gain sits in the stability analysis.

@@ -3,6 +3,7 @@
 
 mod algorithm;
 mod bounds;
+mod health;
 mod law;
 mod orientation;
 mod plant;
@@ -13,6 +14,9 @@ mod stewart;
 
 pub use algorithm::{Algorithm, ParseAlgorithmError};
 pub use bounds::BrokenBound;
+pub use health::{
+    HealthFlags, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW,
+};
 pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use stats::{StepInfo, TrackerStats};
 
@@ -90,6 +94,10 @@ pub struct TrackerReport {
     /// A note when the tracker follows its task only in the least-squares
     /// sense (fewer inputs than task rows, accepted by opt-in).
     pub least_squares: Option<String>,
+    /// Per input, a second-order servo's fit identified online (`None`
+    /// where none was accepted: "not identified"); empty unless the law's
+    /// model identifies one.
+    pub identified: Vec<Option<zd_core::IdentifiedServo>>,
 }
 
 impl TrackerReport {
@@ -102,6 +110,7 @@ impl TrackerReport {
             first_clamped: None,
             bounds: None,
             least_squares: None,
+            identified: Vec::new(),
         }
     }
 }

@@ -10,6 +10,7 @@ use zd_core::{ActuatorModel, CoreError, InputName, MotionLimits, StabilityPolicy
 use zd_kinematics::Task;
 
 use super::bounds::{BoundSolver, Bounded};
+use super::health::HealthWatch;
 use super::law::{LawSpec, TaskLaw, TaskShape};
 use super::{
     Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerReport, TrackerStats,
@@ -46,6 +47,11 @@ pub trait Plant {
     fn task(&self) -> Task;
     /// `(lower, upper)` per input, ±∞ where there is none.
     fn limits(&self) -> Vec<(f64, f64)>;
+    /// The velocity limit per input (rad/s or m/s), +∞ where there is none
+    /// (none by default).
+    fn velocity_limits(&self) -> Vec<f64> {
+        vec![f64::INFINITY; self.input_dim()]
+    }
     /// Names of the input `x_k` and of the output `x_{k+1}` in messages.
     fn io_names(&self) -> (&'static str, &'static str) {
         ("x_k", "x_next")
@@ -98,7 +104,7 @@ pub trait Plant {
 /// assert_eq!((c.algorithm.name(), c.tau, c.h), ("ZD-III", 0.002, 0.1));
 /// assert_eq!(c.limits, LimitPolicy::Clamp);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct LawConfig {
@@ -152,6 +158,27 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// The bound on a servo-inverting law's command gap per input
+/// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`); infinite without a servo in
+/// the law's model or without a velocity limit.
+fn gap_limit<P: Plant>(plant: &P, config: &LawConfig) -> Vec<f64> {
+    let kp = match (config.model.servo_gain, &config.model.second_order) {
+        (Some(zd_core::ServoGain::Known(kp)), _) => kp,
+        (Some(zd_core::ServoGain::Estimate(e)), _) => e.min_gain,
+        (None, Some(zd_core::SecondOrderModel::Known(ps))) => ps
+            .iter()
+            .map(|p| p.arx(config.tau).steady_gain())
+            .fold(f64::INFINITY, f64::min),
+        (None, Some(zd_core::SecondOrderModel::Identified(e))) => e.floor,
+        (None, None) => return vec![f64::INFINITY; plant.input_dim()],
+    };
+    plant
+        .velocity_limits()
+        .iter()
+        .map(|v| super::health::GAP_FACTOR * v * config.tau / kp)
+        .collect()
 }
 
 /// The paper's ZD-III formula, the default algorithm.
@@ -274,6 +301,7 @@ pub struct ZdTracker<P> {
     /// The state a command will act on, with latency in the law's model.
     predicted: Vec<f64>,
     stats: TrackerStats,
+    health: HealthWatch,
     /// The per-step QP, with bounds as constraints (boxed: the tracker
     /// stays small for the steps that have none).
     bounds: Option<Box<BoundSolver>>,
@@ -314,8 +342,9 @@ impl<P: Plant> ZdTracker<P> {
             stability: config.stability,
             limits: plant.limits(),
             policy: config.limits,
-            model: config.model,
+            model: config.model.clone(),
         })?;
+        let health = HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &config));
         Ok(Self {
             plant,
             law,
@@ -325,6 +354,7 @@ impl<P: Plant> ZdTracker<P> {
             xdot: vec![0.0; n],
             predicted: vec![0.0; n],
             stats: TrackerStats::new(),
+            health,
             bounds: None,
         })
     }
@@ -370,6 +400,7 @@ impl<P: Plant> ZdTracker<P> {
             b.reset();
         }
         self.stats = TrackerStats::new();
+        self.health.reset();
     }
 
     /// The effector's pose at input `x` (uses the tracker's workspace; no
@@ -433,12 +464,13 @@ impl<P: Plant> ZdTracker<P> {
         self.check_io(x_k, x_next)?;
         if self.law.lead() == 0 {
             let measured = self.plant.measure(x_k)?;
-            return self.update_from(desired, x_k, &measured, x_next);
+            self.update_from(desired, x_k, &measured, x_next)
+        } else {
+            let mut predicted = std::mem::take(&mut self.predicted);
+            let result = self.step_predicted(desired, x_k, &mut predicted, x_next);
+            self.predicted = predicted;
+            result
         }
-        let mut predicted = std::mem::take(&mut self.predicted);
-        let result = self.step_predicted(desired, x_k, &mut predicted, x_next);
-        self.predicted = predicted;
-        result
     }
 
     /// [`ZdTracker::step`] from the state predicted across the latency.
@@ -502,24 +534,7 @@ impl<P: Plant> ZdTracker<P> {
             .law
             .finish(x_k, &self.xdot, desired, x_next)
             .map_err(astronomical)
-            .map_err(|e| match e {
-                ControlError::Limit(v) => match v.input {
-                    InputName::Index(i) => ControlError::Limit(v.named(self.plant.input(i))),
-                    _ => ControlError::Limit(v),
-                },
-                ControlError::Core(CoreError::MotionLimit {
-                    index,
-                    quantity,
-                    value,
-                    limit,
-                }) => ControlError::MotionLimit {
-                    input: self.plant.input(index),
-                    quantity,
-                    value,
-                    limit,
-                },
-                other => other,
-            })?;
+            .map_err(|e| self.named_inputs(e))?;
         self.plant.accept(measured);
         let limited = self.law.limited();
         self.stats
@@ -530,6 +545,8 @@ impl<P: Plant> ZdTracker<P> {
         if clamped > 0 && self.stats.first_clamped.is_none() {
             self.stats.first_clamped = self.law.clamped_input();
         }
+        self.health
+            .observe(position_error + orientation_error, x_k, x_next)?;
         Ok(StepInfo {
             position: measured.position,
             rotation: measured.rotation,
@@ -540,7 +557,31 @@ impl<P: Plant> ZdTracker<P> {
             limited,
             bounded: bounded.active,
             broken: bounded.broken,
+            health: self.health.flags(),
         })
+    }
+
+    /// A limit error with its input named by the plant (the law knows
+    /// inputs by index only).
+    fn named_inputs(&self, e: ControlError) -> ControlError {
+        match e {
+            ControlError::Limit(v) => match v.input {
+                InputName::Index(i) => ControlError::Limit(v.named(self.plant.input(i))),
+                _ => ControlError::Limit(v),
+            },
+            ControlError::Core(CoreError::MotionLimit {
+                index,
+                quantity,
+                value,
+                limit,
+            }) => ControlError::MotionLimit {
+                input: self.plant.input(index),
+                quantity,
+                value,
+                limit,
+            },
+            other => other,
+        }
     }
 
     /// Keeps the step's rate term within the bounds by the step's QP (when
@@ -588,6 +629,7 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             first_clamped: self.first_clamped(),
             bounds: self.bounds_note(),
             least_squares: self.least_squares_note(),
+            identified: self.law.identified_servos(self.plant.input_dim()),
         }
     }
 }

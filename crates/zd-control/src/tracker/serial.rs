@@ -25,7 +25,7 @@ use crate::error::{ControlError, Result};
 /// assert_eq!((c.law.algorithm.name(), c.task, c.law.tau, c.law.derivative), ("ZD-II", Task::Position, 0.005, None));
 /// assert_eq!(c.law.h, zd_core::DEFAULT_H);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct TrackerConfig {
@@ -66,7 +66,7 @@ impl TrackerConfig {
 
     /// The law's part of these settings.
     pub fn law(&self) -> LawConfig {
-        self.law
+        self.law.clone()
     }
 
     /// With this joint-limit policy (the law's `limits`).
@@ -188,6 +188,12 @@ impl Plant for SerialArm {
     }
     fn io_names(&self) -> (&'static str, &'static str) {
         ("theta_k", "theta_next")
+    }
+    fn velocity_limits(&self) -> Vec<f64> {
+        self.chain
+            .actuated_joints()
+            .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY))
+            .collect()
     }
     fn measure(&mut self, theta: &[f64]) -> Result<Measured> {
         self.chain.compute_jacobian(&mut self.data, theta)?;
@@ -363,7 +369,7 @@ impl ZdTracker<SerialArm> {
     /// trackers (a `SerialChain` is moved into a new `Arc`).
     pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Result<Self> {
         config.redundancy.check()?;
-        Self::with_plant(SerialArm::new(chain, config), config.law())
+        Self::with_plant(SerialArm::new(chain, config.clone()), config.law())
     }
 
     /// The chain it tracks with.

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::BrokenBound;
+use super::{BrokenBound, HealthFlags};
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,6 +26,9 @@ pub struct StepInfo {
     pub bounded: bool,
     /// The bound that kept the step from meeting its task, when one did.
     pub broken: Option<BrokenBound>,
+    /// What the tracker's watch over its own health saw at its last window
+    /// (docs/real-plants.md, "No silent divergence").
+    pub health: HealthFlags,
 }
 
 /// Counters over the tracker's life.

@@ -14,7 +14,7 @@ use crate::path::PathSample;
 /// limit policy for the legs, applied when the geometry has limits) and the
 /// platform's own, its forward kinematics. The law's builder methods are
 /// here too, forwarded.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct StewartConfig {
@@ -44,7 +44,7 @@ impl StewartConfig {
 
     /// The law's part of these settings.
     pub fn law(&self) -> LawConfig {
-        self.law
+        self.law.clone()
     }
 
     /// With this leg-limit policy (the law's `limits`).

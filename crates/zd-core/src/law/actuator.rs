@@ -17,7 +17,7 @@ crate::named_choices!(
 
 /// The law's model of its plant. The default, measured history and no
 /// servo, is the paper's law for a plant that reaches each command.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct ActuatorModel {
@@ -33,6 +33,11 @@ pub struct ActuatorModel {
     /// by the servo through the commands still in flight) and steps from
     /// there, toward the desired sample `latency` steps ahead.
     pub latency: usize,
+    /// A second-order servo (a PD loop on a rigid body) to make up for,
+    /// known or identified online (docs/real-plants.md, "Second-order
+    /// actuators"): the law then commands what takes the servo to its
+    /// target in one step. Exclusive with `servo_gain`.
+    pub second_order: Option<super::SecondOrderModel>,
 }
 
 /// Most steps of latency a plant (or a law's model of one) may have.
@@ -145,6 +150,23 @@ impl core::fmt::Display for ActuatorModel {
             }
             None => {}
         }
+        match &self.second_order {
+            Some(super::SecondOrderModel::Known(ps)) if ps.len() == 1 => {
+                let p = ps[0];
+                let (kp, kv, m) = (p.kp, p.kv, p.inertia);
+                write!(f, ", second-order servo kp {kp} kv {kv} inertia {m}")?;
+                if p.load != 0.0 {
+                    write!(f, " load {}", p.load)?;
+                }
+            }
+            Some(super::SecondOrderModel::Known(ps)) => {
+                write!(f, ", second-order servos known per input ({})", ps.len())?;
+            }
+            Some(super::SecondOrderModel::Identified(_)) => {
+                write!(f, ", second-order servo identified online")?;
+            }
+            None => {}
+        }
         if self.latency > 0 {
             let s = if self.latency == 1 { "" } else { "s" };
             write!(f, ", latency {} step{s}", self.latency)?;
@@ -175,6 +197,13 @@ impl ActuatorModel {
         self
     }
 
+    /// With a second-order servo to make up for.
+    #[must_use]
+    pub fn with_second_order(mut self, model: super::SecondOrderModel) -> Self {
+        self.second_order = Some(model);
+        self
+    }
+
     /// With this many steps of latency to predict across.
     #[must_use]
     pub fn with_latency(mut self, latency: usize) -> Self {
@@ -199,6 +228,16 @@ impl ActuatorModel {
                 value: self.latency as f64,
                 reason: "more steps than MAX_LATENCY (10000)",
             }));
+        }
+        if let Some(m) = &self.second_order {
+            if self.servo_gain.is_some() {
+                return Err(CoreError::Input(InputError::InvalidParameter {
+                    what: "servo_gain",
+                    value: self.servo_gain.map_or(f64::NAN, |g| g.initial()),
+                    reason: "give a first-order servo_gain or a second-order servo, not both",
+                }));
+            }
+            m.check()?;
         }
         self.servo_gain.as_ref().map_or(Ok(()), ServoGain::check)
     }

@@ -10,8 +10,12 @@ mod actuator;
 mod estimate;
 mod gain;
 mod motion;
+mod second_order;
+mod servo;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
+pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
+pub use servo::{Arx, PdActuator, SampledPd};
 
 /// The default gain `h = λτ` of a ZD law (the paper's): the one place it is
 /// written; trackers, the solver, scenarios and Python take it from here.
@@ -29,6 +33,7 @@ pub use motion::{command_differences, BoundKind, MotionLimits, MotionPolicy, Rat
 
 use estimate::GainEstimator;
 use motion::MotionLimiter;
+use second_order::SecondOrderState;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -114,6 +119,8 @@ pub struct Law {
     measured_pending: bool,
     /// The online identification of the servo gain, when asked for.
     estimator: Option<GainEstimator>,
+    /// A second-order servo's model running, when the law has one.
+    second: Option<SecondOrderState>,
     /// Velocity, acceleration and jerk limits on the commands.
     motion: Option<MotionLimiter>,
     /// Whether the motion limits changed the last command.
@@ -187,6 +194,7 @@ impl Law {
             pending_measured: vec![0.0; n],
             measured_pending: false,
             estimator: None,
+            second: None,
             motion: None,
             limited: false,
             clamped_input: None,
@@ -261,7 +269,10 @@ impl Law {
         if let Some(m) = self.motion.as_mut() {
             for (i, ((clo, chi), kinds)) in m.command_bounds(x_k).enumerate() {
                 // The target the servo makes of command c: x + kp (c − x).
-                let target = |c: f64| x_k[i] + kp * (c - x_k[i]);
+                let target = |c: f64| match self.second.as_ref() {
+                    Some(s) => s.target_of(i, c, x_k[i]),
+                    None => x_k[i] + kp * (c - x_k[i]),
+                };
                 let (a, c, k) = rates(i, target(clo), target(chi), kinds);
                 out[i].meet(a, c, k);
             }
@@ -297,15 +308,39 @@ impl Law {
     ///
     /// # Errors
     /// As [`ActuatorModel::check`].
-    pub fn with_plant(mut self, plant: ActuatorModel) -> Result<Self> {
+    pub fn with_plant(self, plant: ActuatorModel) -> Result<Self> {
+        self.with_plant_at(plant, f64::NAN)
+    }
+
+    /// [`Law::with_plant`] at sampling gap `tau`, which a second-order
+    /// servo's parameters need ([`ActuatorModel::second_order`]).
+    ///
+    /// # Errors
+    /// As [`ActuatorModel::check`], and
+    /// [`crate::InputError::InvalidParameter`] for a known second-order
+    /// servo without a finite positive `tau`.
+    pub fn with_plant_at(mut self, plant: ActuatorModel, tau: f64) -> Result<Self> {
         plant.check()?;
-        self.plant = plant;
+        self.second = match &plant.second_order {
+            Some(m) => {
+                if matches!(m, SecondOrderModel::Known(_)) && !(tau.is_finite() && tau > 0.0) {
+                    return Err(CoreError::Input(crate::InputError::InvalidParameter {
+                        what: "tau",
+                        value: tau,
+                        reason: "a second-order servo's model is sampled at a finite positive tau",
+                    }));
+                }
+                Some(SecondOrderState::new(m, tau, self.pending.len())?)
+            }
+            None => None,
+        };
         self.ideal = plant.is_ideal();
         self.in_flight = vec![vec![0.0; self.pending.len()]; plant.latency];
         self.estimator = match plant.servo_gain {
             Some(ServoGain::Estimate(e)) => Some(GainEstimator::new(e, self.pending.len())),
             _ => None,
         };
+        self.plant = plant;
         Ok(self)
     }
 
@@ -330,6 +365,28 @@ impl Law {
         }
     }
 
+    /// A second-order model's fit of input `i`, once accepted (`None` for
+    /// a known model, before any fit, or without a second-order model).
+    pub fn identified_servo(&self, i: usize) -> Option<IdentifiedServo> {
+        self.second.as_ref()?.identified(i)
+    }
+
+    /// A second-order model's difference equation of input `i` as the law
+    /// inverts it now.
+    pub fn servo_arx(&self, i: usize) -> Option<Arx> {
+        Some(self.second.as_ref()?.arx(i))
+    }
+
+    /// The smallest fraction of the gap the servo of the law's model closes
+    /// per step in steady motion (a first-order gain, or a second-order
+    /// servo's [`Arx::steady_gain`]; an estimate's floor while it estimates).
+    pub fn steady_servo_gain(&self) -> Option<f64> {
+        match self.second.as_ref() {
+            Some(s) => Some(s.steady_gain()),
+            None => self.servo_gain(),
+        }
+    }
+
     /// Steps of latency the law predicts across: a caller hands it the
     /// desired sample this many steps ahead.
     pub fn lead(&self) -> usize {
@@ -351,8 +408,13 @@ impl Law {
         self.pending_measured.copy_from_slice(x_k);
         self.measured_pending = true;
         out.copy_from_slice(x_k);
-        let kp = self.servo_gain().unwrap_or(1.0);
         let l = self.in_flight.len();
+        if let Some(s) = self.second.as_mut() {
+            let (flight, head, set) = (&self.in_flight, self.head, self.in_flight_set);
+            s.predict(out, l, |j| if set { &flight[(head + j) % l] } else { x_k });
+            return Ok(());
+        }
+        let kp = self.servo_gain().unwrap_or(1.0);
         for j in 0..l {
             let c: &[f64] = if self.in_flight_set {
                 &self.in_flight[(self.head + j) % l]
@@ -452,14 +514,23 @@ impl Law {
         crate::check_length("x_k", x_k, self.pending.len())?;
         self.pending.copy_from_slice(next);
         let kp = self.servo_gain().filter(|&kp| kp < 1.0);
-        if let Some(kp) = kp {
+        if let Some(s) = self.second.as_ref() {
+            for (i, (c, x)) in next.iter_mut().zip(x_k).enumerate() {
+                *c = s.invert(i, *c, *x);
+            }
+            crate::error::check_next(next)?;
+        } else if let Some(kp) = kp {
             for (c, x) in next.iter_mut().zip(x_k) {
                 *c = x + (*c - x) / kp;
             }
             crate::error::check_next(next)?;
         }
         self.limited = self.limit_motion(x_k, next)?;
-        if self.limited {
+        if let (true, Some(s)) = (self.limited, self.second.as_ref()) {
+            for (i, ((t, c), x)) in self.pending.iter_mut().zip(&*next).zip(x_k).enumerate() {
+                *t = s.target_of(i, *c, *x);
+            }
+        } else if self.limited {
             // The target is where the servo takes the limited command.
             let kp = kp.unwrap_or(1.0);
             for ((t, c), x) in self.pending.iter_mut().zip(&*next).zip(x_k) {
@@ -531,10 +602,18 @@ impl Law {
                 // The oldest command in flight is the one that acts from x_k.
                 e.arm(measured, &self.in_flight[self.head]);
             }
+            if let Some(s) = self.second.as_mut() {
+                s.commit(measured, &self.in_flight[self.head]);
+            }
             self.in_flight[self.head].copy_from_slice(&self.pending_command);
             self.head = (self.head + 1) % l;
-        } else if let Some(e) = self.estimator.as_mut() {
-            e.arm(measured, &self.pending_command);
+        } else {
+            if let Some(e) = self.estimator.as_mut() {
+                e.arm(measured, &self.pending_command);
+            }
+            if let Some(s) = self.second.as_mut() {
+                s.commit(measured, &self.pending_command);
+            }
         }
         Ok(())
     }
@@ -551,6 +630,9 @@ impl Law {
         }
         if let Some(e) = self.estimator.as_mut() {
             e.reset();
+        }
+        if let Some(s) = self.second.as_mut() {
+            s.reset();
         }
     }
 }

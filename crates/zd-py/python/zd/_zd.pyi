@@ -92,6 +92,7 @@ class SerialTracker:
         limit_gain: Optional[float] = None,
         manipulability: bool = False,
         manipulability_gain: Optional[float] = None,
+        servo: Union[None, str, dict[str, Any]] = None,
     ) -> None: ...
     def step(
         self,
@@ -104,7 +105,7 @@ class SerialTracker:
         """The joints to command for the next instant, shape (n,)."""
     @property
     def last_step(self) -> Optional[dict[str, Any]]:
-        """position_error, orientation_error, damped, clamped, limited, position."""
+        """position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings."""
     @property
     def stats(self) -> dict[str, Any]: ...
     @property
@@ -114,6 +115,9 @@ class SerialTracker:
     def lead_steps(self) -> int: ...
     @property
     def servo_gain(self) -> Optional[float]: ...
+    @property
+    def identified_servo(self) -> Optional[list[Optional[dict[str, float]]]]:
+        """Per joint, the second-order servo identified online (servo="identify"): a1, a2, b0, b1, e, steady_gain, command_pole, trust; None where not identified."""
     @property
     def algorithm(self) -> str: ...
     @property

@@ -42,7 +42,10 @@ struct RunJson {
     /// The servo gain the law made up for at the end (its estimate when
     /// the model identifies it online).
     servo_gain: Option<f64>,
-    /// Per input: the command stream's largest speed, acceleration, jerk.
+    /// Per input, the second-order servo identified online (null where
+    /// not identified); null unless the model identifies one.
+    identified_servo: Option<Vec<Value>>,
+    /// Per input: the command stream' largest speed, acceleration, jerk.
     peak_velocity: Option<Vec<f64>>,
     peak_acceleration: Option<Vec<f64>>,
     peak_jerk: Option<Vec<f64>>,
@@ -109,6 +112,9 @@ impl Run {
             edge_of_range: r.map(|r| r.gain.edge_of_range),
             zero_unstable: r.map(|r| r.gain.zero_unstable),
             servo_gain: r.and_then(|r| r.servo_gain),
+            identified_servo: r
+                .filter(|r| !r.identified.is_empty())
+                .map(|r| r.identified.iter().map(identified_json).collect()),
             peak_velocity: r.map(|r| r.peak_velocity.clone()),
             peak_acceleration: r.map(|r| r.peak_acceleration.clone()),
             peak_jerk: r.map(|r| r.peak_jerk.clone()),
@@ -198,6 +204,20 @@ pub fn track_until(path: &Path, stop: &mut dyn FnMut() -> bool) -> Result<(Scena
     Ok((scenario, runs))
 }
 
+/// One input's identified second-order servo: its difference equation,
+/// steady gain, command pole and the law's trust in it; null when none.
+fn identified_json(fit: &Option<zd_core::IdentifiedServo>) -> Value {
+    match fit {
+        None => Value::Null,
+        Some(f) => json!({
+            "a1": f.arx.a1, "a2": f.arx.a2, "b0": f.arx.b0, "b1": f.arx.b1, "e": f.arx.e,
+            "steady_gain": f.arx.steady_gain(),
+            "command_pole": f.arx.command_pole(),
+            "trust": f.trust,
+        }),
+    }
+}
+
 /// The `[plant]` a scenario's runs closed their loop through, with the keys
 /// of its table (null where not given) and the sentence `zd track` prints.
 fn plant_json(scenario: &Scenario) -> Value {
@@ -206,8 +226,17 @@ fn plant_json(scenario: &Scenario) -> Value {
         zd_control::Servo::Ideal => (None, None),
         zd_control::Servo::Gain(k) => (Some(k), None),
         zd_control::Servo::TimeConstant(t) => (None, Some(t)),
+        zd_control::Servo::Pd(_) => (None, None),
+    };
+    let pd = match p.servo {
+        zd_control::Servo::Pd(pd) => Some(pd),
+        _ => None,
     };
     json!({
+        "servo_kp": pd.map(|p| p.kp),
+        "servo_kv": pd.map(|p| p.kv),
+        "servo_inertia": pd.map(|p| p.inertia),
+        "servo_load": pd.map(|p| p.load),
         "servo_gain": gain,
         "servo_time_constant": time_constant,
         "latency": p.latency,
@@ -233,6 +262,18 @@ fn model_json(scenario: &Scenario) -> Value {
         },
         "servo_gain": gain,
         "estimate_window": window,
+        "second_order": match &m.second_order {
+            None => Value::Null,
+            Some(zd_core::SecondOrderModel::Known(ps)) => ps
+                .iter()
+                .map(|p| json!({"kp": p.kp, "kv": p.kv, "inertia": p.inertia, "load": p.load}))
+                .collect::<Vec<_>>()
+                .into(),
+            Some(zd_core::SecondOrderModel::Identified(e)) => json!({
+                "identify": true, "window": e.window, "forgetting": e.forgetting,
+                "floor": e.floor, "initial_gain": e.initial_gain,
+            }),
+        },
         "latency": m.latency,
         "description": m.to_string(),
     })

@@ -177,7 +177,7 @@ impl Scenario {
                 c.law.limits = self.limits;
                 c.law.underactuated = self.underactuated;
                 c.damping = self.damping;
-                c.law.model = self.model;
+                c.law.model = self.model.clone();
                 c.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
                 if let Some(m) = &self.motion {
@@ -193,7 +193,7 @@ impl Scenario {
                 c.law.h = self.h;
                 c.law.derivative = Some(self.derivative);
                 c.law.limits = self.limits;
-                c.law.model = self.model;
+                c.law.model = self.model.clone();
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
                 if let Some(m) = &self.motion {
                     t = t.with_motion_limits(m)?;

@@ -189,6 +189,34 @@ pub struct PlantSpec {
     pub seed: Option<u64>,
     /// Measurement counts (rad or m per count).
     pub quantization: Option<f64>,
+    /// A second-order servo's stiffness (with `servo_inertia`).
+    pub servo_kp: Option<f64>,
+    /// A second-order servo's damping (default 0).
+    pub servo_kv: Option<f64>,
+    /// A second-order servo's inertia per joint.
+    pub servo_inertia: Option<f64>,
+    /// A second-order servo's constant load (default 0).
+    pub servo_load: Option<f64>,
+}
+
+/// A second-order servo from the four `servo_*` keys of `[plant]` or
+/// `[model]`: `None` when none is given; `kp` and `inertia` go together.
+fn pd_servo(
+    kp: Option<f64>,
+    kv: Option<f64>,
+    inertia: Option<f64>,
+    load: Option<f64>,
+    prefix: &str,
+) -> Result<Option<zd_core::PdActuator>> {
+    match (kp, inertia) {
+        (None, None) if kv.is_none() && load.is_none() => Ok(None),
+        (Some(kp), Some(m)) => {
+            let p = zd_core::PdActuator::new(kp, kv.unwrap_or(0.0), m).with_load(load.unwrap_or(0.0));
+            p.check().map_err(|e| anyhow!("{prefix}{e}"))?;
+            Ok(Some(p))
+        }
+        _ => bail!("{prefix}servo_kp and servo_inertia: a second-order servo needs both (servo_kv and servo_load default to 0)"),
+    }
 }
 
 impl PlantSpec {
@@ -201,6 +229,19 @@ impl PlantSpec {
             (Some(kp), None) => p = p.with_servo_gain(kp),
             (None, Some(t)) => p = p.with_servo_time_constant(t),
             (None, None) => {}
+        }
+        let pd = pd_servo(
+            self.servo_kp,
+            self.servo_kv,
+            self.servo_inertia,
+            self.servo_load,
+            "plant.",
+        )?;
+        if let Some(pd) = pd {
+            if p.servo != zd_control::Servo::Ideal {
+                bail!("plant: a first-order servo and servo_kp: give one of them");
+            }
+            p = p.with_servo(zd_control::Servo::Pd(pd));
         }
         p = p
             .with_latency(self.latency.unwrap_or(0))
@@ -252,6 +293,28 @@ pub struct ModelSpec {
     pub estimate_window: Option<usize>,
     /// Steps of latency to predict across.
     pub latency: Option<usize>,
+    /// A known second-order servo's stiffness (with `servo_inertia`).
+    pub servo_kp: Option<f64>,
+    /// A known second-order servo's damping (default 0).
+    pub servo_kv: Option<f64>,
+    /// A known second-order servo's inertia.
+    pub servo_inertia: Option<f64>,
+    /// A known second-order servo's constant load (default 0).
+    pub servo_load: Option<f64>,
+    /// `"identify"`: a second-order servo identified online.
+    pub second_order: Option<String>,
+    /// The identification's settings (docs/real-plants.md): steps before
+    /// a fit is trusted, forgetting per step, smallest steady gain, and
+    /// the first-order gain assumed until then.
+    pub identify_window: Option<usize>,
+    /// Forgetting factor per step, in (0, 1].
+    pub identify_forgetting: Option<f64>,
+    /// Smallest steady gain of a fit accepted.
+    pub identify_floor: Option<f64>,
+    /// The gain assumed until a fit is accepted.
+    pub identify_initial_gain: Option<f64>,
+    /// Or a time constant (s) to guess it from at each sampling gap.
+    pub identify_time_constant: Option<f64>,
 }
 
 impl ModelSpec {
@@ -289,9 +352,58 @@ impl ModelSpec {
         {
             bail!("{prefix}estimate_window: only with servo_gain = \"estimate\"");
         }
+        if let Some(second) = self.second_order(prefix)? {
+            m = m.with_second_order(second);
+        }
         m = m.with_latency(self.latency.unwrap_or(0));
         m.check().map_err(|e| anyhow!("{prefix}{e}"))?;
         Ok(m)
+    }
+
+    /// The second-order servo the law is told of: its parameters
+    /// (`servo_kp`, …) or `second_order = "identify"` with its settings.
+    fn second_order(&self, prefix: &str) -> Result<Option<zd_core::SecondOrderModel>> {
+        let known = pd_servo(
+            self.servo_kp,
+            self.servo_kv,
+            self.servo_inertia,
+            self.servo_load,
+            prefix,
+        )?;
+        let settings = [
+            self.identify_forgetting,
+            self.identify_floor,
+            self.identify_initial_gain,
+            self.identify_time_constant,
+        ];
+        let tuned = self.identify_window.is_some() || settings.iter().any(Option::is_some);
+        match (&self.second_order, known) {
+            (Some(_), Some(_)) => {
+                bail!(
+                    "{prefix}second_order and servo_kp: identify the servo or give its parameters"
+                )
+            }
+            (Some(w), None) if w.eq_ignore_ascii_case("identify") => {
+                let d = zd_core::ArxEstimate::default();
+                Ok(Some(zd_core::SecondOrderModel::Identified(
+                    zd_core::ArxEstimate {
+                        window: self.identify_window.unwrap_or(d.window),
+                        forgetting: self.identify_forgetting.unwrap_or(d.forgetting),
+                        floor: self.identify_floor.unwrap_or(d.floor),
+                        initial_gain: self.identify_initial_gain.unwrap_or(d.initial_gain),
+                        initial_time_constant: self
+                            .identify_time_constant
+                            .unwrap_or(d.initial_time_constant),
+                        ..d
+                    },
+                )))
+            }
+            (Some(w), None) => bail!("{prefix}second_order: expected \"identify\", got {w:?}"),
+            (None, _) if tuned => {
+                bail!("{prefix}identify_*: only with second_order = \"identify\"")
+            }
+            (None, known) => Ok(known.map(|p| zd_core::SecondOrderModel::Known(vec![p]))),
+        }
     }
 }
 

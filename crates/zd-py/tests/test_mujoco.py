@@ -1,0 +1,103 @@
+"""Second-order actuators in a second physics engine (examples/mujoco_panda.py):
+MuJoCo's position actuators are PD loops on the Panda's rigid bodies. The
+paper's law lags there by the servo's time; identified online, the servo is
+made up for; a loop that runs away raises instead of going on silently."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+sys.path.insert(0, str(EXAMPLES))
+mujoco_panda = pytest.importorskip("mujoco_panda", reason="mujoco or pybullet is not installed")
+zd = mujoco_panda.zd
+
+SECONDS = 4.0
+
+
+@pytest.fixture(scope="module")
+def stiff():
+    return {
+        (law, tau): mujoco_panda.run("stiff", law, tau, SECONDS)
+        for law in mujoco_panda.LAWS
+        for tau in mujoco_panda.TAUS
+    }
+
+
+def test_the_paper_law_lags_by_the_servos_time_whatever_tau(stiff):
+    # kv/kp = 0.1 s of lag: NI 7.8e-3 m and ZD-III 2.8e-2 m at every tau.
+    for law, expected in [("NI", 7.8e-3), ("ZD-III", 2.8e-2)]:
+        errors = [stiff[law, tau]["msste"] for tau in mujoco_panda.TAUS]
+        assert all(abs(e / expected - 1) < 0.05 for e in errors), (law, errors)
+        assert abs(mujoco_panda.slope(mujoco_panda.TAUS, errors)) < 0.1
+
+
+def test_identified_online_the_servo_is_made_up_for(stiff):
+    ni = stiff["NI", 1e-3]["msste"]
+    errors = [stiff["ZD-III+identified", tau]["msste"] for tau in mujoco_panda.TAUS]
+    assert all(e is not None for e in errors), errors
+    # 5 ms 7.6e-7, 2 ms 4.2e-8, 1 ms 8.4e-9 m (8 s): about 900x below NI,
+    # slope 2.8 (docs/real-plants.md: the coupling of the joints, which a
+    # per-joint model does not see, takes the rest).
+    assert errors[2] * 500 < ni, (errors, ni)
+    assert mujoco_panda.slope(mujoco_panda.TAUS, errors) > 2.0, errors
+
+
+def test_no_run_diverges_silently():
+    # The soft plant and one step of latency: every run either ends with a
+    # finite error or raised TrackingError (diverged, with its message).
+    rows = [
+        mujoco_panda.run("soft", "ZD-III+model", 2e-3, 1.0),
+        mujoco_panda.run("stiff", "ZD-III+identified", 2e-3, 1.0, latency=1),
+        mujoco_panda.run("stiff", "ZD-III", 2e-3, 1.0, latency=1),
+    ]
+    for r in rows:
+        if r["diverged"]:
+            assert "the loop diverges" in r["error"], r
+        else:
+            assert r["msste"] is not None and math.isfinite(r["msste"]), r
+    assert rows[1]["diverged"], rows
+
+
+def test_the_example_prints_one_json_document():
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLES / "mujoco_panda.py"), "--json", "--seconds", "0.5",
+         "--plants", "stiff", "--laws", "NI"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    rows = json.loads(out)
+    assert [r["tau"] for r in rows] == mujoco_panda.TAUS
+    for r in rows:
+        assert set(r) >= {"plant", "law", "tau", "msste", "diverged"}
+        assert r["plant"] == "stiff" and r["law"] == "NI" and not r["diverged"]
+    bad = subprocess.run(
+        [sys.executable, str(EXAMPLES / "mujoco_panda.py"), "--plants", "wobbly"],
+        capture_output=True, text=True,
+    )
+    assert bad.returncode == 2 and "unknown plant 'wobbly'" in bad.stderr
+
+
+def test_a_servo_is_given_per_joint_or_identified_and_reported(tmp_path):
+    chain = zd.SerialChain.from_urdf(mujoco_panda.URDF, base="panda_link0", tip=mujoco_panda.TIP)
+    t = zd.SerialTracker(chain, task="position", servo={"identify": True, "time_constant": 0.1})
+    assert t.identified_servo == [None] * 7, "not identified before any step"
+    assert zd.SerialTracker(chain, task="position").identified_servo is None
+    per_joint = {"kp": [4500.0] * 7, "kv": 450.0, "inertia": [1.0] * 7}
+    zd.SerialTracker(chain, task="position", servo=per_joint)
+    with pytest.raises(ValueError, match="servo"):
+        zd.SerialTracker(chain, task="position", servo={"kp": [1.0] * 6, "inertia": [1.0] * 7})
+    with pytest.raises(ValueError, match='unknown key "stiffness"'):
+        zd.SerialTracker(chain, task="position", servo={"stiffness": 1.0})
+    with pytest.raises(ValueError, match="needs both|kp and inertia"):
+        zd.SerialTracker(chain, task="position", servo={"kp": 1.0})
+    with pytest.raises(TypeError, match="servo"):
+        zd.SerialTracker(chain, task="position", servo=3)
+    with pytest.raises(ValueError, match="servo_gain or a second-order servo"):
+        zd.SerialTracker(chain, task="position", servo="identify", servo_gain=0.1)
+    # The settings rebuild it.
+    again = zd.SerialTracker(chain, **t.settings)
+    assert again.identified_servo == [None] * 7
