@@ -5,8 +5,14 @@
 //!
 //! NI (Newton iteration) is this law with Euler's formula, `h = 1` and no
 //! feed-forward: `x_{k+1} = x_k − J⁺ e_k`.
+//!
+//! The law is the formula step (its stepper, gain, limits and motion
+//! limits) with the actuator compensation composed beside it (module
+//! `compensation`: history source, servo inversion, latency prediction,
+//! the estimates), which the paper's law never enters.
 
 mod actuator;
+mod compensation;
 mod estimate;
 mod gain;
 mod motion;
@@ -31,9 +37,8 @@ pub use gain::GainReport;
 
 pub use motion::{command_differences, BoundKind, MotionLimits, MotionPolicy, RateBound};
 
-use estimate::GainEstimator;
+use compensation::Compensation;
 use motion::MotionLimiter;
-use second_order::SecondOrderState;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -97,30 +102,8 @@ pub struct Law {
     h: f64,
     newton: bool,
     gain: GainReport,
-    plant: ActuatorModel,
-    /// `plant.is_ideal()`, kept: the paper's law takes no detour.
-    ideal: bool,
-    /// The target `x*_k` of the last committed step (commanded history),
-    /// valid once `has_target`.
-    target: Vec<f64>,
-    has_target: bool,
-    /// The target of the step being taken, stored by [`Law::commit`].
-    pending: Vec<f64>,
-    /// The last `latency` commands, oldest at `head` (valid once
-    /// `in_flight_set`; before, the plant holds its start).
-    in_flight: Vec<Vec<f64>>,
-    head: usize,
-    in_flight_set: bool,
-    /// The command of the step being taken.
-    pending_command: Vec<f64>,
-    /// The measurement handed to [`Law::predict_state`] this step (the law
-    /// steps from the prediction), valid while `measured_pending`.
-    pending_measured: Vec<f64>,
-    measured_pending: bool,
-    /// The online identification of the servo gain, when asked for.
-    estimator: Option<GainEstimator>,
-    /// A second-order servo's model running, when the law has one.
-    second: Option<SecondOrderState>,
+    /// The actuator compensation composed beside the formula step.
+    comp: Compensation,
     /// Velocity, acceleration and jerk limits on the commands.
     motion: Option<MotionLimiter>,
     /// Whether the motion limits changed the last command.
@@ -182,19 +165,7 @@ impl Law {
             h,
             newton,
             gain,
-            plant: ActuatorModel::default(),
-            ideal: true,
-            target: vec![0.0; n],
-            has_target: false,
-            pending: vec![0.0; n],
-            in_flight: Vec::new(),
-            head: 0,
-            in_flight_set: false,
-            pending_command: vec![0.0; n],
-            pending_measured: vec![0.0; n],
-            measured_pending: false,
-            estimator: None,
-            second: None,
+            comp: Compensation::new(n),
             motion: None,
             limited: false,
             clamped_input: None,
@@ -227,7 +198,7 @@ impl Law {
         margin: f64,
         out: &mut [RateBound],
     ) -> Result<()> {
-        let n = self.pending.len();
+        let n = self.comp.len();
         for (what, len) in [("rate bounds", out.len()), ("limits", limits.len())] {
             if len != n {
                 return Err(CoreError::Input(crate::InputError::DimensionMismatch {
@@ -238,16 +209,9 @@ impl Law {
             }
         }
         crate::check_length("x_k", x_k, n)?;
-        let commanded =
-            !self.ideal && self.plant.history == crate::HistorySource::Commanded && self.has_target;
-        let base: &[f64] = if commanded { &self.target } else { x_k };
-        self.stepper.predict(base, &self.zeros, &mut self.offset)?;
+        self.stepper
+            .predict(self.comp.base(x_k), &self.zeros, &mut self.offset)?;
         let w = self.stepper.rate_weight();
-        let kp = if self.ideal {
-            1.0
-        } else {
-            self.servo_gain().filter(|&k| k < 1.0).unwrap_or(1.0)
-        };
         // The τẋ interval whose targets span [a, b], with the kinds of its
         // sides (swapped for a negative weight).
         let offset = &self.offset;
@@ -268,11 +232,8 @@ impl Law {
         }
         if let Some(m) = self.motion.as_mut() {
             for (i, ((clo, chi), kinds)) in m.command_bounds(x_k).enumerate() {
-                // The target the servo makes of command c: x + kp (c − x).
-                let target = |c: f64| match self.second.as_ref() {
-                    Some(s) => s.target_of(i, c, x_k[i]),
-                    None => x_k[i] + kp * (c - x_k[i]),
-                };
+                // The target the servo makes of command c.
+                let target = |c: f64| self.comp.target_of(i, c, x_k[i]);
                 let (a, c, k) = rates(i, target(clo), target(chi), kinds);
                 out[i].meet(a, c, k);
             }
@@ -288,7 +249,7 @@ impl Law {
     /// As [`MotionLimits::check`] for this law's inputs, and
     /// [`crate::InputError::InvalidParameter`] for a bad `tau`.
     pub fn with_motion_limits(mut self, limits: &MotionLimits, tau: f64) -> Result<Self> {
-        self.motion = Some(MotionLimiter::new(limits, self.pending.len(), tau)?);
+        self.motion = Some(MotionLimiter::new(limits, self.comp.len(), tau)?);
         Ok(self)
     }
 
@@ -320,77 +281,46 @@ impl Law {
     /// [`crate::InputError::InvalidParameter`] for a known second-order
     /// servo without a finite positive `tau`.
     pub fn with_plant_at(mut self, plant: ActuatorModel, tau: f64) -> Result<Self> {
-        plant.check()?;
-        self.second = match &plant.second_order {
-            Some(m) => {
-                if matches!(m, SecondOrderModel::Known(_)) && !(tau.is_finite() && tau > 0.0) {
-                    return Err(CoreError::Input(crate::InputError::InvalidParameter {
-                        what: "tau",
-                        value: tau,
-                        reason: "a second-order servo's model is sampled at a finite positive tau",
-                    }));
-                }
-                Some(SecondOrderState::new(m, tau, self.pending.len())?)
-            }
-            None => None,
-        };
-        self.ideal = plant.is_ideal();
-        self.in_flight = vec![vec![0.0; self.pending.len()]; plant.latency];
-        self.estimator = match plant.servo_gain {
-            Some(ServoGain::Estimate(e)) => Some(GainEstimator::new(e, self.pending.len())),
-            _ => None,
-        };
-        self.plant = plant;
+        self.comp.set_model(plant, tau)?;
         Ok(self)
     }
 
     /// The servo gain the law makes up for now: the known one, or the
     /// online estimate; `None` without a servo in its model.
     pub fn servo_gain(&self) -> Option<f64> {
-        match (&self.plant.servo_gain, &self.estimator) {
-            (_, Some(e)) => Some(e.gain()),
-            (Some(g), None) => Some(g.initial()),
-            (None, None) => None,
-        }
+        self.comp.servo_gain()
     }
 
     /// The servo gain as identified: the known one, the accepted online
     /// estimate, or `None` (no servo in the model, or an estimate never
     /// accepted since the start or the last reset).
     pub fn identified_servo_gain(&self) -> Option<f64> {
-        match (&self.plant.servo_gain, &self.estimator) {
-            (_, Some(e)) => e.identified(),
-            (Some(g), None) => Some(g.initial()),
-            (None, None) => None,
-        }
+        self.comp.identified_servo_gain()
     }
 
     /// A second-order model's fit of input `i`, once accepted (`None` for
     /// a known model, before any fit, or without a second-order model).
     pub fn identified_servo(&self, i: usize) -> Option<IdentifiedServo> {
-        self.second.as_ref()?.identified(i)
+        self.comp.identified_servo(i)
     }
 
     /// A second-order model's difference equation of input `i` as the law
     /// inverts it now.
     pub fn servo_arx(&self, i: usize) -> Option<Arx> {
-        Some(self.second.as_ref()?.arx(i))
+        self.comp.servo_arx(i)
     }
 
     /// The smallest fraction of the gap the servo of the law's model closes
     /// per step in steady motion (a first-order gain, or a second-order
     /// servo's [`Arx::steady_gain`]; an estimate's floor while it estimates).
     pub fn steady_servo_gain(&self) -> Option<f64> {
-        match self.second.as_ref() {
-            Some(s) => Some(s.steady_gain()),
-            None => self.servo_gain(),
-        }
+        self.comp.steady_servo_gain()
     }
 
     /// Steps of latency the law predicts across: a caller hands it the
     /// desired sample this many steps ahead.
     pub fn lead(&self) -> usize {
-        self.plant.latency
+        self.comp.lead()
     }
 
     /// The state the next command will act on, into `out`: the measured
@@ -403,34 +333,12 @@ impl Law {
     /// # Errors
     /// [`crate::InputError::DimensionMismatch`] for wrong lengths.
     pub fn predict_state(&mut self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
-        crate::check_length("x_k", x_k, self.pending.len())?;
-        crate::check_length("predicted state", out, self.pending.len())?;
-        self.pending_measured.copy_from_slice(x_k);
-        self.measured_pending = true;
-        out.copy_from_slice(x_k);
-        let l = self.in_flight.len();
-        if let Some(s) = self.second.as_mut() {
-            let (flight, head, set) = (&self.in_flight, self.head, self.in_flight_set);
-            s.predict(out, l, |j| if set { &flight[(head + j) % l] } else { x_k });
-            return Ok(());
-        }
-        let kp = self.servo_gain().unwrap_or(1.0);
-        for j in 0..l {
-            let c: &[f64] = if self.in_flight_set {
-                &self.in_flight[(self.head + j) % l]
-            } else {
-                x_k
-            };
-            for (o, ci) in out.iter_mut().zip(c) {
-                *o = if kp == 1.0 { *ci } else { *o + kp * (ci - *o) };
-            }
-        }
-        Ok(())
+        self.comp.predict_state(x_k, out)
     }
 
     /// What it knows of its plant.
     pub fn plant(&self) -> &ActuatorModel {
-        &self.plant
+        self.comp.model()
     }
 
     /// Whether this is NI (no feed-forward, `h = 1`).
@@ -500,44 +408,23 @@ impl Law {
         policy: LimitPolicy,
         next: &mut [f64],
     ) -> Result<usize> {
-        if self.ideal {
+        if self.comp.is_ideal() {
             self.stepper.predict(x_k, tau_xdot, next)?;
             let clamped;
             (clamped, self.clamped_input) = apply_limits(policy, limits, next)?;
             self.limited = self.limit_motion(x_k, next)?;
             return Ok(clamped);
         }
-        let base = self.base(x_k);
-        self.stepper.predict(base, tau_xdot, next)?;
+        self.stepper.predict(self.comp.base(x_k), tau_xdot, next)?;
         let clamped;
         (clamped, self.clamped_input) = apply_limits(policy, limits, next)?;
-        crate::check_length("x_k", x_k, self.pending.len())?;
-        self.pending.copy_from_slice(next);
-        let kp = self.servo_gain().filter(|&kp| kp < 1.0);
-        if let Some(s) = self.second.as_ref() {
-            for (i, (c, x)) in next.iter_mut().zip(x_k).enumerate() {
-                *c = s.invert(i, *c, *x);
-            }
-            crate::error::check_next(next)?;
-        } else if let Some(kp) = kp {
-            for (c, x) in next.iter_mut().zip(x_k) {
-                *c = x + (*c - x) / kp;
-            }
-            crate::error::check_next(next)?;
-        }
+        self.comp.command(x_k, next)?;
         self.limited = self.limit_motion(x_k, next)?;
-        if let (true, Some(s)) = (self.limited, self.second.as_ref()) {
-            for (i, ((t, c), x)) in self.pending.iter_mut().zip(&*next).zip(x_k).enumerate() {
-                *t = s.target_of(i, *c, *x);
-            }
-        } else if self.limited {
+        if self.limited {
             // The target is where the servo takes the limited command.
-            let kp = kp.unwrap_or(1.0);
-            for ((t, c), x) in self.pending.iter_mut().zip(&*next).zip(x_k) {
-                *t = x + kp * (c - x);
-            }
+            self.comp.retarget(x_k, next);
         }
-        self.pending_command.copy_from_slice(next);
+        self.comp.sent(next);
         Ok(clamped)
     }
 
@@ -550,16 +437,6 @@ impl Law {
         }
     }
 
-    /// The value the formula steps from: `x_k`, or the last target under
-    /// commanded history.
-    fn base<'a>(&'a self, x_k: &'a [f64]) -> &'a [f64] {
-        if self.plant.history == crate::HistorySource::Commanded && self.has_target {
-            &self.target
-        } else {
-            x_k
-        }
-    }
-
     /// Stores the newest past value (`x_k`, or the last target under
     /// commanded history) after [`Law::advance`], and the step's target.
     ///
@@ -569,70 +446,20 @@ impl Law {
         if let Some(m) = self.motion.as_mut() {
             m.commit();
         }
-        if self.ideal {
+        if self.comp.is_ideal() {
             return self.stepper.commit(x_k);
         }
-        if self.plant.history == crate::HistorySource::Commanded && self.has_target {
-            self.stepper.commit(&self.target)?;
-        } else {
-            self.stepper.commit(x_k)?;
-        }
-        self.target.copy_from_slice(&self.pending);
-        self.has_target = true;
-        // The estimate learns from the measurement, not from a prediction.
-        let measured = if self.measured_pending {
-            &self.pending_measured
-        } else {
-            x_k
-        };
-        self.measured_pending = false;
-        if let Some(e) = self.estimator.as_mut() {
-            e.observe(measured);
-        }
-        let l = self.in_flight.len();
-        if l > 0 {
-            if !self.in_flight_set {
-                // Until now the plant held its start, the first state stepped from.
-                self.in_flight
-                    .iter_mut()
-                    .for_each(|c| c.copy_from_slice(x_k));
-                self.in_flight_set = true;
-            }
-            if let Some(e) = self.estimator.as_mut() {
-                // The oldest command in flight is the one that acts from x_k.
-                e.arm(measured, &self.in_flight[self.head]);
-            }
-            if let Some(s) = self.second.as_mut() {
-                s.commit(measured, &self.in_flight[self.head]);
-            }
-            self.in_flight[self.head].copy_from_slice(&self.pending_command);
-            self.head = (self.head + 1) % l;
-        } else {
-            if let Some(e) = self.estimator.as_mut() {
-                e.arm(measured, &self.pending_command);
-            }
-            if let Some(s) = self.second.as_mut() {
-                s.commit(measured, &self.pending_command);
-            }
-        }
+        self.stepper.commit(self.comp.base(x_k))?;
+        self.comp.commit(x_k);
         Ok(())
     }
 
     /// Forgets the history: the next step starts again with Euler.
     pub fn reset(&mut self) {
         self.stepper.reset();
-        self.has_target = false;
-        self.in_flight_set = false;
-        self.measured_pending = false;
-        self.head = 0;
+        self.comp.reset();
         if let Some(m) = self.motion.as_mut() {
             m.reset();
-        }
-        if let Some(e) = self.estimator.as_mut() {
-            e.reset();
-        }
-        if let Some(s) = self.second.as_mut() {
-            s.reset();
         }
     }
 }

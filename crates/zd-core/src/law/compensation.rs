@@ -1,0 +1,309 @@
+//! The actuator compensation composed beside the formula step
+//! (docs/real-plants.md, "A law that knows its plant"): where the formula's
+//! past values come from (measured, or the law's own targets), the command
+//! that makes a servo reach the target (a first-order gain, known or
+//! estimated, or a second-order servo), and the prediction of the state a
+//! command will act on across a latency. [`super::Law`] steps the formula
+//! and hands this part the target; the paper's law (no model) takes no
+//! detour through it.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use super::actuator::{ActuatorModel, ServoGain};
+use super::estimate::GainEstimator;
+use super::second_order::{IdentifiedServo, SecondOrderModel, SecondOrderState};
+use super::servo::Arx;
+use crate::{CoreError, HistorySource, Result};
+
+/// What the law knows of its actuator, running: allocated once for `n`
+/// inputs.
+#[derive(Clone, Debug)]
+pub(super) struct Compensation {
+    model: ActuatorModel,
+    /// `model.is_ideal()`, kept: the paper's law takes no detour.
+    ideal: bool,
+    /// The target `x*_k` of the last committed step (commanded history),
+    /// valid once `has_target`.
+    target: Vec<f64>,
+    has_target: bool,
+    /// The target of the step being taken, stored by [`Compensation::commit`].
+    pending: Vec<f64>,
+    /// The last `latency` commands, oldest at `head` (valid once
+    /// `in_flight_set`; before, the plant holds its start).
+    in_flight: Vec<Vec<f64>>,
+    head: usize,
+    in_flight_set: bool,
+    /// The command of the step being taken.
+    pending_command: Vec<f64>,
+    /// The measurement handed to [`Compensation::predict_state`] this step
+    /// (the law steps from the prediction), valid while `measured_pending`.
+    pending_measured: Vec<f64>,
+    measured_pending: bool,
+    /// The online identification of the servo gain, when asked for.
+    estimator: Option<GainEstimator>,
+    /// A second-order servo's model running, when the law has one.
+    second: Option<SecondOrderState>,
+}
+
+impl Compensation {
+    /// No model (the paper's law) for `n` inputs.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            model: ActuatorModel::default(),
+            ideal: true,
+            target: vec![0.0; n],
+            has_target: false,
+            pending: vec![0.0; n],
+            in_flight: Vec::new(),
+            head: 0,
+            in_flight_set: false,
+            pending_command: vec![0.0; n],
+            pending_measured: vec![0.0; n],
+            measured_pending: false,
+            estimator: None,
+            second: None,
+        }
+    }
+
+    /// The inputs' count.
+    pub(super) fn len(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// This model at sampling gap `tau` (which a known second-order servo
+    /// needs).
+    pub(super) fn set_model(&mut self, model: ActuatorModel, tau: f64) -> Result<()> {
+        model.check()?;
+        let n = self.len();
+        self.second = match &model.second_order {
+            Some(m) => {
+                if matches!(m, SecondOrderModel::Known(_)) && !(tau.is_finite() && tau > 0.0) {
+                    return Err(CoreError::Input(crate::InputError::InvalidParameter {
+                        what: "tau",
+                        value: tau,
+                        reason: "a second-order servo's model is sampled at a finite positive tau",
+                    }));
+                }
+                Some(SecondOrderState::new(m, tau, n)?)
+            }
+            None => None,
+        };
+        self.ideal = model.is_ideal();
+        self.in_flight = vec![vec![0.0; n]; model.latency];
+        self.estimator = match model.servo_gain {
+            Some(ServoGain::Estimate(e)) => Some(GainEstimator::new(e, n)),
+            _ => None,
+        };
+        self.model = model;
+        Ok(())
+    }
+
+    /// Whether there is no model: the paper's law.
+    pub(super) fn is_ideal(&self) -> bool {
+        self.ideal
+    }
+
+    /// The model.
+    pub(super) fn model(&self) -> &ActuatorModel {
+        &self.model
+    }
+
+    /// The first-order gain inverted now (see [`super::Law::servo_gain`]).
+    pub(super) fn servo_gain(&self) -> Option<f64> {
+        match (&self.model.servo_gain, &self.estimator) {
+            (_, Some(e)) => Some(e.gain()),
+            (Some(g), None) => Some(g.initial()),
+            (None, None) => None,
+        }
+    }
+
+    /// The first-order gain as identified (see
+    /// [`super::Law::identified_servo_gain`]).
+    pub(super) fn identified_servo_gain(&self) -> Option<f64> {
+        match (&self.model.servo_gain, &self.estimator) {
+            (_, Some(e)) => e.identified(),
+            (Some(g), None) => Some(g.initial()),
+            (None, None) => None,
+        }
+    }
+
+    /// A second-order fit of input `i`, once accepted.
+    pub(super) fn identified_servo(&self, i: usize) -> Option<IdentifiedServo> {
+        self.second.as_ref()?.identified(i)
+    }
+
+    /// A second-order servo's difference equation of input `i` now.
+    pub(super) fn servo_arx(&self, i: usize) -> Option<Arx> {
+        Some(self.second.as_ref()?.arx(i))
+    }
+
+    /// The smallest steady gain inverted (see [`super::Law::steady_servo_gain`]).
+    pub(super) fn steady_servo_gain(&self) -> Option<f64> {
+        match self.second.as_ref() {
+            Some(s) => Some(s.steady_gain()),
+            None => self.servo_gain(),
+        }
+    }
+
+    /// Steps of latency predicted across.
+    pub(super) fn lead(&self) -> usize {
+        self.model.latency
+    }
+
+    /// The state the next command will act on (see
+    /// [`super::Law::predict_state`]).
+    pub(super) fn predict_state(&mut self, x_k: &[f64], out: &mut [f64]) -> Result<()> {
+        crate::check_length("x_k", x_k, self.len())?;
+        crate::check_length("predicted state", out, self.len())?;
+        self.pending_measured.copy_from_slice(x_k);
+        self.measured_pending = true;
+        out.copy_from_slice(x_k);
+        let l = self.in_flight.len();
+        if let Some(s) = self.second.as_mut() {
+            let (flight, head, set) = (&self.in_flight, self.head, self.in_flight_set);
+            s.predict(out, l, |j| if set { &flight[(head + j) % l] } else { x_k });
+            return Ok(());
+        }
+        let kp = self.servo_gain().unwrap_or(1.0);
+        for j in 0..l {
+            let c: &[f64] = if self.in_flight_set {
+                &self.in_flight[(self.head + j) % l]
+            } else {
+                x_k
+            };
+            for (o, ci) in out.iter_mut().zip(c) {
+                *o = if kp == 1.0 { *ci } else { *o + kp * (ci - *o) };
+            }
+        }
+        Ok(())
+    }
+
+    /// The value the formula steps from: `x_k`, or the last target under
+    /// commanded history.
+    pub(super) fn base<'a>(&'a self, x_k: &'a [f64]) -> &'a [f64] {
+        if !self.ideal && self.model.history == HistorySource::Commanded && self.has_target {
+            &self.target
+        } else {
+            x_k
+        }
+    }
+
+    /// The first-order gain the command divides by (none at 1).
+    fn inverted_gain(&self) -> Option<f64> {
+        self.servo_gain().filter(|&kp| kp < 1.0)
+    }
+
+    /// Where the servo takes input `i` from `x` under command `c` (the
+    /// target of a command; `x + (c − x)` without a model).
+    pub(super) fn target_of(&self, i: usize, c: f64, x: f64) -> f64 {
+        match self.second.as_ref() {
+            Some(s) => s.target_of(i, c, x),
+            None => {
+                let kp = self.inverted_gain().unwrap_or(1.0);
+                x + kp * (c - x)
+            }
+        }
+    }
+
+    /// Keeps the target in `next` as the step's and turns it into the
+    /// command that takes the servo there from `x_k`.
+    ///
+    /// # Errors
+    /// [`CoreError::Diverged`] for a non-finite command.
+    pub(super) fn command(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
+        crate::check_length("x_k", x_k, self.len())?;
+        self.pending.copy_from_slice(next);
+        if let Some(s) = self.second.as_ref() {
+            for (i, (c, x)) in next.iter_mut().zip(x_k).enumerate() {
+                *c = s.invert(i, *c, *x);
+            }
+            crate::error::check_next(next)?;
+        } else if let Some(kp) = self.inverted_gain() {
+            for (c, x) in next.iter_mut().zip(x_k) {
+                *c = x + (*c - x) / kp;
+            }
+            crate::error::check_next(next)?;
+        }
+        Ok(())
+    }
+
+    /// After limits changed the command `next`: the step's target is where
+    /// the servo takes it from `x_k`.
+    pub(super) fn retarget(&mut self, x_k: &[f64], next: &[f64]) {
+        if let Some(s) = self.second.as_ref() {
+            for (i, ((t, c), x)) in self.pending.iter_mut().zip(next).zip(x_k).enumerate() {
+                *t = s.target_of(i, *c, *x);
+            }
+        } else {
+            let kp = self.inverted_gain().unwrap_or(1.0);
+            for ((t, c), x) in self.pending.iter_mut().zip(next).zip(x_k) {
+                *t = x + kp * (c - x);
+            }
+        }
+    }
+
+    /// Remembers the command sent this step.
+    pub(super) fn sent(&mut self, next: &[f64]) {
+        self.pending_command.copy_from_slice(next);
+    }
+
+    /// Takes the step once the formula has committed its past value: the
+    /// step's target, what the estimates learn from the measurement, and
+    /// the commands in flight.
+    pub(super) fn commit(&mut self, x_k: &[f64]) {
+        self.target.copy_from_slice(&self.pending);
+        self.has_target = true;
+        // The estimate learns from the measurement, not from a prediction.
+        let measured = if self.measured_pending {
+            &self.pending_measured
+        } else {
+            x_k
+        };
+        self.measured_pending = false;
+        if let Some(e) = self.estimator.as_mut() {
+            e.observe(measured);
+        }
+        let l = self.in_flight.len();
+        if l == 0 {
+            if let Some(e) = self.estimator.as_mut() {
+                e.arm(measured, &self.pending_command);
+            }
+            if let Some(s) = self.second.as_mut() {
+                s.commit(measured, &self.pending_command);
+            }
+            return;
+        }
+        if !self.in_flight_set {
+            // Until now the plant held its start, the first state stepped from.
+            self.in_flight
+                .iter_mut()
+                .for_each(|c| c.copy_from_slice(x_k));
+            self.in_flight_set = true;
+        }
+        // The oldest command in flight is the one that acts from x_k.
+        if let Some(e) = self.estimator.as_mut() {
+            e.arm(measured, &self.in_flight[self.head]);
+        }
+        if let Some(s) = self.second.as_mut() {
+            s.commit(measured, &self.in_flight[self.head]);
+        }
+        self.in_flight[self.head].copy_from_slice(&self.pending_command);
+        self.head = (self.head + 1) % l;
+    }
+
+    /// Forgets the history: the targets, the commands in flight, what the
+    /// estimates learnt.
+    pub(super) fn reset(&mut self) {
+        self.has_target = false;
+        self.in_flight_set = false;
+        self.measured_pending = false;
+        self.head = 0;
+        if let Some(e) = self.estimator.as_mut() {
+            e.reset();
+        }
+        if let Some(s) = self.second.as_mut() {
+            s.reset();
+        }
+    }
+}
