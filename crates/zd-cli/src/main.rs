@@ -28,6 +28,9 @@ enum Command {
     /// Stewart platform kinematics: ik (pose to legs), fk (legs to pose).
     #[command(subcommand)]
     Stewart(commands::stewart::StewartCommand),
+    /// A second-order position servo's sampled model and the stability of
+    /// the command that inverts it, per tau.
+    Servo(commands::servo::ServoArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Track(args) => commands::track::run(args),
         Command::Stewart(cmd) => commands::stewart::run(cmd),
         Command::Bench(args) => commands::bench::run(args),
+        Command::Servo(args) => commands::servo::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

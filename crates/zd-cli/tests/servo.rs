@@ -1,0 +1,85 @@
+//! `zd servo`: a second-order servo's sampled model and its inverse's pole.
+
+mod common;
+use common::{json, zd};
+
+#[test]
+fn the_inverse_of_a_stiff_servo_is_stable_and_of_a_soft_one_fragile() {
+    let rows = json(&[
+        "servo",
+        "--kp",
+        "4500",
+        "--kv",
+        "450",
+        "--inertia",
+        "0.5",
+        "--json",
+    ]);
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 4, "the default taus");
+    let at = |i: usize, k: &str| rows[i][k].as_f64().unwrap();
+    // 1 ms: a steady gain of tau kp/kv = 0.01, the command pole -0.742.
+    assert!((at(2, "tau") - 1e-3).abs() < 1e-15);
+    assert!(
+        (at(2, "steady_gain") - 0.00995).abs() < 1e-4,
+        "{}",
+        at(2, "steady_gain")
+    );
+    assert!((at(2, "command_pole") + 0.742).abs() < 1e-3);
+    assert_eq!(rows[2]["verdict"], "stable");
+    // The static gain is 1: 1 + a1 + a2 = b0 + b1.
+    let dc = 1.0 + at(2, "a1") + at(2, "a2") - at(2, "b0") - at(2, "b1");
+    assert!(dc.abs() < 1e-14, "{dc}");
+    let soft = json(&[
+        "servo",
+        "--kp",
+        "450",
+        "--kv",
+        "45",
+        "--inertia",
+        "1.4",
+        "--tau",
+        "0.001",
+        "--json",
+    ]);
+    assert!(soft[0]["verdict"].as_str().unwrap().starts_with("fragile"));
+    // A simulator's one semi-implicit Euler step has no delayed term.
+    let euler = json(&[
+        "servo",
+        "--kp",
+        "4500",
+        "--kv",
+        "450",
+        "--inertia",
+        "0.5",
+        "--tau",
+        "0.001",
+        "--euler-substeps",
+        "1",
+        "--json",
+    ]);
+    assert!(euler[0]["b1"].as_f64().unwrap().abs() < 1e-15);
+}
+
+#[test]
+fn bad_parameters_are_named_in_one_line() {
+    for (args, says) in [
+        (&["--kp", "-1", "--inertia", "1"][..], "servo kp"),
+        (&["--kp", "1", "--inertia", "0"][..], "servo inertia"),
+        (
+            &["--kp", "1", "--inertia", "1", "--tau", "0"][..],
+            "--tau: 0 must be finite and positive",
+        ),
+        (&["--kp", "1", "--inertia", "1", "--tau", "x"][..], "--tau"),
+    ] {
+        let mut all = vec!["servo"];
+        all.extend_from_slice(args);
+        let out = zd(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(says) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+}
