@@ -128,29 +128,35 @@ fn a_model_wrong_by_half_or_twice_or_a_latency_untold_never_runs_away_silently()
     }
 }
 
-/// Not yet: identified across a latency, the law inverts its first-order
-/// initial guess until the fit is accepted, and that loop runs away
-/// (docs/real-plants.md, "Not yet"). It never does so silently: the health
-/// watch ends it within the fit's window.
+/// Identified across a latency told: from the default initial guess (the
+/// plant reaches each command: no inversion until a fit is accepted) the
+/// law tracks as well as knowing the servo. From a guess of the servo's
+/// time constant it inverts that first-order guess across the latency
+/// until the fit is accepted, and that loop runs away: not yet
+/// (docs/real-plants.md), and never silently, the watch ends it within
+/// the fit's window.
 #[test]
-fn identified_across_a_latency_the_initial_guess_runs_away_loudly() {
-    let pd = stiff();
+fn identified_across_a_latency_told_it_tracks_from_the_default_guess() {
     let plant = SimulatedActuator::default()
-        .with_servo(Servo::Pd(pd))
+        .with_servo(Servo::Pd(stiff()))
         .with_latency(1);
-    let identified = ActuatorModel::default()
-        .with_history(HistorySource::Commanded)
-        .with_second_order(SecondOrderModel::Identified(ArxEstimate {
-            initial_time_constant: 0.1,
-            ..ArxEstimate::default()
-        }))
-        .with_latency(1);
-    match run(1e-3, identified, plant) {
+    let identified = |initial_time_constant: f64| {
+        ActuatorModel::default()
+            .with_history(HistorySource::Commanded)
+            .with_second_order(SecondOrderModel::Identified(ArxEstimate {
+                initial_time_constant,
+                ..ArxEstimate::default()
+            }))
+            .with_latency(1)
+    };
+    let r = run(1e-3, identified(0.0), plant).unwrap();
+    eprintln!("identified, latency 1 told: {:e}", r.msste);
+    assert!(r.msste < 1e-11, "{}", r.msste);
+    match run(1e-3, identified(0.1), plant) {
         Err(zd_control::ControlError::AtStep { time, error, .. }) => {
-            eprintln!("identified, latency 1 told: {error} at {time} s");
+            eprintln!("from the time constant's guess: {error} at {time} s");
             assert!(error.is_divergence() && time < 0.15, "{error} at {time}");
         }
-        Ok(r) => assert!(r.msste < 1e-6, "a run that ends tracks: {}", r.msste),
-        Err(e) => panic!("{e}"),
+        other => panic!("expected the watch to end it: {other:?}"),
     }
 }
