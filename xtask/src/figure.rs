@@ -98,6 +98,14 @@ fn panel_title(key: &[String]) -> String {
                 "unknown"
             }
         ),
+        [_, table, told] if table == "example1_second_order" => format!(
+            "Example 1 through a second-order servo (PD), law {}",
+            match told.as_str() {
+                "untold" => "told nothing",
+                "model_known" => "told the actuator",
+                _ => "identifying it online",
+            }
+        ),
         [_, _, told] => format!(
             "Example 1 through a servo (kp = 0.1), law {}",
             match told.as_str() {
@@ -142,10 +150,12 @@ mod tests {
                 section(["examples", "example1", "derivative_known"], 3.0),
                 section(["examples", "example2", "derivative_unknown"], 3.01),
                 section(["real_plant", "example1_servo", "untold"], 1.0),
+                section(["real_plant", "example1_second_order", "untold"], 0.0),
             ],
         };
         let fig = figure(&report);
-        assert_eq!(fig.panels.len(), 3);
+        // The two plants' untold sections are two panels, not one.
+        assert_eq!(fig.panels.len(), 4);
         // Each panel: the series and its theory line; the first also the legend's dashed entry.
         assert_eq!(fig.panels[0].series.len(), 3);
         assert_eq!(fig.panels[1].series.len(), 2);
@@ -162,6 +172,9 @@ mod tests {
                 assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
                 assert!(svg.contains("Example 2 (Stewart platform, rose), derivative unknown"));
                 assert!(svg.contains("Example 1 through a servo (kp = 0.1), law told nothing"));
+                assert!(
+                    svg.contains("Example 1 through a second-order servo (PD), law told nothing")
+                );
                 assert!(svg.contains("ZD-III (slope 3.01)"));
             }
         }
