@@ -19,7 +19,10 @@ compensated). Laws: ``NI``; ``ZD-III`` (the paper's law, told nothing);
 ``ZD-III+model`` (commanded history, the actuators' kp, kv and the mass
 matrix's diagonal at the start given as a second-order servo per joint);
 ``ZD-III+identified`` (commanded history, the second-order servo identified
-online per joint). docs/real-plants.md has the numbers.
+online per joint); ``ZD-III+engine`` (zd's paper law gives the next joint
+target, and this script turns it into the actuators' command with MuJoCo's
+own mass matrix and bias forces: the coupled inverse zd does not have yet).
+docs/real-plants.md has the numbers.
 
 Run:  python crates/zd-py/examples/mujoco_panda.py [--json] [--seconds 8]
           [--plants stiff,soft] [--latency 1] [--noise 1e-6] [--substep 5e-4]
@@ -53,7 +56,7 @@ PLANTS = {
     "stiff-sag": {"scale": 1.0, "gravity_compensated": False},
     "soft": {"scale": 0.1, "gravity_compensated": True},
 }
-LAWS = ["NI", "ZD-III", "ZD-III+model", "ZD-III+identified"]
+LAWS = ["NI", "ZD-III", "ZD-III+model", "ZD-III+identified", "ZD-III+engine"]
 #: The identification's settings: the initial guess from the servos' time
 #: constant kv/kp = 0.1 s, a memory of 2000 steps (with zd's default of
 #: 1000 the stiff plant's loop runs away at 1 and 2 ms: docs/real-plants.md).
@@ -111,7 +114,7 @@ def tracker_arguments(law: str, servo: dict, latency: int) -> dict:
     """The keyword arguments of zd.SerialTracker for a law."""
     if law == "NI":
         return {"algorithm": "NI"}
-    if law == "ZD-III":
+    if law in ("ZD-III", "ZD-III+engine"):
         return {"algorithm": "ZD-III"}
     told = {"algorithm": "ZD-III", "history": "commanded", "latency": latency}
     if law == "ZD-III+model":
@@ -119,6 +122,36 @@ def tracker_arguments(law: str, servo: dict, latency: int) -> dict:
     if law == "ZD-III+identified":
         return {**told, "servo": IDENTIFY}
     raise ValueError(f"unknown law {law!r}")
+
+
+def engine_command(
+    model, data, plant: str, target: np.ndarray, dt: float, substeps: int
+) -> np.ndarray:
+    """The actuators' command that takes the joints to `target` after
+    `substeps` steps of MuJoCo's implicitfast Euler of `dt`, each
+    (M + dt Kv)(v' - v) = dt (Kp (c - q) - Kv v + b), q' = q + dt v', with
+    M and b (passive minus bias forces) MuJoCo's own at the start."""
+    mujoco.mj_forward(model, data)
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    scale = PLANTS[plant]["scale"]
+    kp = np.array([k * scale for k, _, _ in STIFF])
+    kv = np.array([v * scale for _, v, _ in STIFF])
+    q0, v0 = data.qpos[:7].copy(), data.qvel[:7].copy()
+    bias = data.qfrc_passive[:7] - data.qfrc_bias[:7]
+    lhs = np.linalg.inv(mass + dt * np.diag(kv))
+
+    def end(command: np.ndarray) -> np.ndarray:
+        q, v = q0.copy(), v0.copy()
+        for _ in range(substeps):
+            v = v + lhs @ (dt * (kp * (command - q) - kv * v + bias))
+            q = q + dt * v
+        return q
+
+    # The end is affine in the command: its value at q0 and its columns.
+    base = end(q0)
+    columns = np.column_stack([end(q0 + e) - base for e in np.eye(7)])
+    return q0 + np.linalg.solve(columns, target - base)
 
 
 def run(
@@ -169,6 +202,8 @@ def run(
             measured = theta + noise * rng.standard_normal(7) if noise > 0 else theta
             p, v = desired((k + lead) * tau)
             command = tracker.step(measured, p, velocity=v)
+            if law == "ZD-III+engine":
+                command = engine_command(model, data, plant, command, tau / substeps, substeps)
             if latency:
                 in_flight.append(command)
                 command = in_flight.pop(0)

@@ -47,6 +47,19 @@ def test_identified_online_the_servo_is_made_up_for(stiff):
     assert mujoco_panda.slope(mujoco_panda.TAUS, errors) > 2.0, errors
 
 
+@pytest.mark.parametrize("plant", ["stiff", "soft"])
+def test_with_the_engines_coupled_inverse_zd3_keeps_its_order(plant):
+    # zd's target, turned into the command with MuJoCo's own mass matrix and
+    # bias forces (the coupled inverse zd's per-joint models lack): 5.7e-9,
+    # 2.2e-10, 1.1e-12 m on the stiff plant, the soft one alike.
+    rows = [mujoco_panda.run(plant, "ZD-III+engine", tau, SECONDS) for tau in mujoco_panda.TAUS]
+    errors = [r["msste"] for r in rows]
+    ni = mujoco_panda.run(plant, "NI", 1e-3, SECONDS)["msste"]
+    assert all(e is not None for e in errors), rows
+    assert mujoco_panda.slope(mujoco_panda.TAUS, errors) >= 3.5, errors
+    assert errors[2] * 1e6 < ni, (errors, ni)
+
+
 def test_no_run_diverges_silently():
     # The soft plant and one step of latency: every run either ends with a
     # finite error or raised TrackingError (diverged, with its message).
