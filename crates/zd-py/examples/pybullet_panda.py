@@ -194,17 +194,17 @@ def run(
             # The circle, started from rest over `start_ramp` s as a scenario's is.
             return circle(center, zd.start_ramp(t, start_ramp)[0])
 
-        sample = desired(0.0)
+        # DIK (and a model with latency) reads the sample lead_steps ahead.
+        lead = tracker.lead_steps
         for k in range(steps):
             theta = panda.measure()
-            target = tracker.step(theta, sample, rotation=rotation)
+            target = tracker.step(theta, desired((k + lead) * TAU), rotation=rotation)
             commands[k] = target
             limited += tracker.last_step["limited"] or tracker.last_step["bounded"]
             panda.command(target)
             panda.step()
-            # The next step's sample is the one this step's error is measured against.
-            sample = desired((k + 1) * TAU)
-            errors[k] = np.linalg.norm(panda.tip() - sample)
+            # The error is measured against the next instant's sample.
+            errors[k] = np.linalg.norm(panda.tip() - desired((k + 1) * TAU))
         if not np.all(np.isfinite(errors)):
             raise zd.TrackingError(f"{algorithm} ({model}): the tip error is not finite")
         return Result(
