@@ -84,49 +84,48 @@ fn model(
         identify_initial_gain: None,
         identify_time_constant: None,
     };
-    let substeps = euler_substeps(servo)?;
-    let per_joint = second_order_servo(&mut spec, servo)?;
+    let servo = second_order_servo(&mut spec, servo)?;
     // Keyword arguments, not a table: the messages name them bare.
     let mut m = spec.build("").map_err(|e| value_error(format!("{e:#}")))?;
-    if let Some(servos) = per_joint {
+    if let Some(servos) = servo.per_joint {
         m.second_order = Some(zd_core::SecondOrderModel::Known(servos));
     }
     if let Some(zd_core::SecondOrderModel::Known(servos)) = m.second_order.as_mut() {
-        servos.iter_mut().for_each(|p| p.euler_substeps = substeps);
+        servos
+            .iter_mut()
+            .for_each(|p| p.euler_substeps = servo.euler_substeps);
     }
     m.check().map_err(|e| value_error(format!("servo: {e}")))?;
     Ok(m)
 }
 
-/// The `euler_substeps` of a `servo` dict (0 when not given: the servo is
-/// a continuous plant, sampled exactly).
-fn euler_substeps(servo: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
-    let Some(d) = servo.and_then(|v| v.cast::<PyDict>().ok()) else {
-        return Ok(0);
-    };
-    match d.get_item("euler_substeps")? {
-        None => Ok(0),
-        Some(v) => v.extract().map_err(|_| {
-            value_error("servo[\"euler_substeps\"]: expected a count of substeps (0: exact)")
-        }),
-    }
+/// What the `servo` argument says beyond the scenario schema's keys.
+#[derive(Default)]
+struct ServoArgument {
+    /// One servo per joint, when a parameter was given as a list.
+    per_joint: Option<Vec<zd_core::PdActuator>>,
+    /// Substeps of a simulator's Euler integration (0: a continuous plant,
+    /// sampled exactly).
+    euler_substeps: u32,
 }
 
 /// The keyword argument `servo` into `spec`: None; `"identify"` (a
 /// second-order servo identified online); a dict of the actuator's `kp`,
 /// `kv`, `inertia` and `load`; or a dict with `"identify": True` and the
 /// identification's `window`, `forgetting`, `floor`, `initial_gain`
-/// (docs/real-plants.md, "Second-order actuators").
+/// (docs/real-plants.md, "Second-order actuators"). `kp`, `kv`, `inertia`
+/// and `load` may be lists, one value per joint: the servos per joint are
+/// then returned, with `euler_substeps`.
 fn second_order_servo(
     spec: &mut ModelSpec,
     servo: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Option<Vec<zd_core::PdActuator>>> {
+) -> PyResult<ServoArgument> {
     let Some(v) = servo.filter(|v| !v.is_none()) else {
-        return Ok(None);
+        return Ok(ServoArgument::default());
     };
     if let Ok(w) = v.extract::<String>() {
         spec.second_order = Some(w);
-        return Ok(None);
+        return Ok(ServoArgument::default());
     }
     let d = v.cast::<PyDict>().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(
@@ -140,6 +139,7 @@ fn second_order_servo(
     };
     // A parameter given as a list: one value per joint.
     let mut lists: [Option<Vec<f64>>; 4] = Default::default();
+    let mut euler_substeps = 0;
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
         let slot = SERVO_KEYS.iter().position(|n| *n == key);
@@ -159,7 +159,13 @@ fn second_order_servo(
             "floor" => spec.identify_floor = Some(number(&key, &v)?),
             "initial_gain" => spec.identify_initial_gain = Some(number(&key, &v)?),
             "time_constant" => spec.identify_time_constant = Some(number(&key, &v)?),
-            "euler_substeps" => {}
+            "euler_substeps" => {
+                euler_substeps = v.extract().map_err(|_| {
+                    value_error(
+                        "servo[\"euler_substeps\"]: expected a count of substeps (0: exact)",
+                    )
+                })?
+            }
             other => {
                 return Err(value_error(format!(
                     "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant"
@@ -168,7 +174,10 @@ fn second_order_servo(
         }
     }
     if lists.iter().all(Option::is_none) {
-        return Ok(None);
+        return Ok(ServoArgument {
+            per_joint: None,
+            euler_substeps,
+        });
     }
     let scalars = [
         spec.servo_kp,
@@ -182,7 +191,10 @@ fn second_order_servo(
         spec.servo_inertia,
         spec.servo_load,
     ) = (None, None, None, None);
-    per_joint_servos(&lists, scalars).map(Some)
+    Ok(ServoArgument {
+        per_joint: Some(per_joint_servos(&lists, scalars)?),
+        euler_substeps,
+    })
 }
 
 /// The keys of a second-order servo's parameters, in `PdActuator`'s order.
@@ -619,7 +631,7 @@ impl<P: Plant> Loop<P> {
         &self,
         py: Python<'py>,
     ) -> PyResult<Option<Vec<Option<Bound<'py, PyDict>>>>> {
-        let fits = self.inner.report().identified;
+        let fits = self.inner.identified_servos();
         if fits.is_empty() {
             return Ok(None);
         }

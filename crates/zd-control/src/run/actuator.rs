@@ -227,8 +227,6 @@ pub(crate) struct ActuatorState {
     /// The last `latency` commands, oldest first at `head`.
     in_flight: Vec<Vec<f64>>,
     head: usize,
-    /// The command that arrives this step.
-    arriving: Vec<f64>,
     rng: SplitMix,
 }
 
@@ -269,7 +267,6 @@ impl ActuatorState {
             second,
             in_flight: vec![theta0.to_vec(); model.latency],
             head: 0,
-            arriving: theta0.to_vec(),
             rng: SplitMix(model.seed),
         })
     }
@@ -300,28 +297,32 @@ impl ActuatorState {
     /// the one sent `latency` steps ago (the start, before the first).
     pub fn command(&mut self, command: &[f64]) {
         if self.in_flight.is_empty() {
-            self.act(command);
+            act(&mut self.truth, &mut self.second, self.gain, command);
             return;
         }
+        // The oldest command in flight arrives; the new one takes its slot.
         let slot = &mut self.in_flight[self.head];
-        self.arriving.copy_from_slice(slot);
+        act(&mut self.truth, &mut self.second, self.gain, slot);
         slot.copy_from_slice(command);
         self.head = (self.head + 1) % self.in_flight.len();
-        let arriving = std::mem::take(&mut self.arriving);
-        self.act(&arriving);
-        self.arriving = arriving;
     }
+}
 
-    /// One step of the servo under `command`.
-    fn act(&mut self, command: &[f64]) {
-        match self.second.as_mut() {
-            Some((step, velocity)) => {
-                for ((x, v), c) in self.truth.iter_mut().zip(velocity.iter_mut()).zip(command) {
-                    (*x, *v) = step.step(*x, *v, *c);
-                }
+/// One step of the servo under `command`: a second-order servo's exact
+/// step (its velocities kept beside), else the first-order `servo`.
+fn act(
+    truth: &mut [f64],
+    second: &mut Option<(zd_core::SampledPd, Vec<f64>)>,
+    gain: f64,
+    command: &[f64],
+) {
+    match second.as_mut() {
+        Some((step, velocity)) => {
+            for ((x, v), c) in truth.iter_mut().zip(velocity.iter_mut()).zip(command) {
+                (*x, *v) = step.step(*x, *v, *c);
             }
-            None => servo(&mut self.truth, command, self.gain),
         }
+        None => servo(truth, command, gain),
     }
 }
 

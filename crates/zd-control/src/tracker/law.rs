@@ -168,6 +168,12 @@ impl TaskLaw {
         self.core.identified_servo_gain()
     }
 
+    /// The smallest gain the command may divide by (see
+    /// [`zd_core::Law::smallest_inverted_gain`]).
+    pub fn smallest_inverted_gain(&self) -> Option<f64> {
+        self.core.smallest_inverted_gain()
+    }
+
     /// Per input, the second-order fit identified online (empty unless
     /// the model identifies one; see [`zd_core::Law::identified_servo`]).
     pub fn identified_servos(&self, n: usize) -> Vec<Option<zd_core::IdentifiedServo>> {

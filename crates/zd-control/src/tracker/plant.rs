@@ -161,23 +161,17 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
 }
 
 /// The bound on a servo-inverting law's command gap per input
-/// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`); infinite without a servo in
-/// the law's model or without a velocity limit.
-fn gap_limit<P: Plant>(plant: &P, config: &LawConfig) -> Vec<f64> {
-    let kp = match (config.model.servo_gain, &config.model.second_order) {
-        (Some(zd_core::ServoGain::Known(kp)), _) => kp,
-        (Some(zd_core::ServoGain::Estimate(e)), _) => e.min_gain,
-        (None, Some(zd_core::SecondOrderModel::Known(ps))) => ps
-            .iter()
-            .map(|p| p.arx(config.tau).steady_gain())
-            .fold(f64::INFINITY, f64::min),
-        (None, Some(zd_core::SecondOrderModel::Identified(e))) => e.floor,
-        (None, None) => return vec![f64::INFINITY; plant.input_dim()],
+/// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`, `k_p` the smallest gain the
+/// law may invert: [`zd_core::Law::smallest_inverted_gain`]); infinite
+/// without a servo in the law's model or without a velocity limit.
+fn gap_limit<P: Plant>(plant: &P, law: &TaskLaw, tau: f64) -> Vec<f64> {
+    let Some(kp) = law.smallest_inverted_gain() else {
+        return vec![f64::INFINITY; plant.input_dim()];
     };
     plant
         .velocity_limits()
         .iter()
-        .map(|v| super::health::GAP_FACTOR * v * config.tau / kp)
+        .map(|v| super::health::GAP_FACTOR * v * tau / kp)
         .collect()
 }
 
@@ -344,7 +338,8 @@ impl<P: Plant> ZdTracker<P> {
             policy: config.limits,
             model: config.model.clone(),
         })?;
-        let health = HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &config));
+        let health =
+            HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &law, config.tau));
         Ok(Self {
             plant,
             law,
@@ -629,7 +624,7 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             first_clamped: self.first_clamped(),
             bounds: self.bounds_note(),
             least_squares: self.least_squares_note(),
-            identified: self.law.identified_servos(self.plant.input_dim()),
+            identified: self.identified_servos(),
         }
     }
 }
@@ -676,6 +671,12 @@ impl<P: Plant> ZdTracker<P> {
             b.kind.name(),
             self.plant.input(b.input)
         ))
+    }
+
+    /// Per input, the second-order servo identified online (see
+    /// [`TrackerReport::identified`]).
+    pub fn identified_servos(&self) -> Vec<Option<zd_core::IdentifiedServo>> {
+        self.law.identified_servos(self.plant.input_dim())
     }
 
     /// The servo gain the law makes up for now (see

@@ -2,7 +2,7 @@
 //! measurement (docs/real-plants.md): where the formula's past values come
 //! from, and the servo whose lag the command makes up for.
 
-use crate::{CoreError, InputError, Result};
+use crate::Result;
 
 pub use crate::formula::HistorySource;
 
@@ -101,13 +101,7 @@ impl ServoGain {
     }
 
     fn check(&self) -> Result<()> {
-        let bad = |what, value, reason| {
-            Err(CoreError::Input(InputError::InvalidParameter {
-                what,
-                value,
-                reason,
-            }))
-        };
+        let bad = super::invalid;
         let gap = "a first-order servo closes a fraction in (0, 1] of the gap per step";
         match *self {
             ServoGain::Known(kp) if !(kp > 0.0 && kp <= 1.0) => bad("servo_gain", kp, gap),
@@ -219,23 +213,23 @@ impl ActuatorModel {
     /// Checks the servo gain and the latency.
     ///
     /// # Errors
-    /// [`InputError::InvalidParameter`] for a gain outside `(0, 1]`, an
+    /// [`crate::InputError::InvalidParameter`] for a gain outside `(0, 1]`, an
     /// estimate's settings out of range, or a latency above [`MAX_LATENCY`].
     pub fn check(&self) -> Result<()> {
         if self.latency > MAX_LATENCY {
-            return Err(CoreError::Input(InputError::InvalidParameter {
-                what: "latency",
-                value: self.latency as f64,
-                reason: "more steps than MAX_LATENCY (10000)",
-            }));
+            return super::invalid(
+                "latency",
+                self.latency as f64,
+                "more steps than MAX_LATENCY (10000)",
+            );
         }
         if let Some(m) = &self.second_order {
             if self.servo_gain.is_some() {
-                return Err(CoreError::Input(InputError::InvalidParameter {
-                    what: "servo_gain",
-                    value: self.servo_gain.map_or(f64::NAN, |g| g.initial()),
-                    reason: "give a first-order servo_gain or a second-order servo, not both",
-                }));
+                return super::invalid(
+                    "servo_gain",
+                    self.servo_gain.map_or(f64::NAN, |g| g.initial()),
+                    "give a first-order servo_gain or a second-order servo, not both",
+                );
             }
             m.check()?;
         }

@@ -14,7 +14,7 @@ use super::actuator::{ActuatorModel, ServoGain};
 use super::estimate::GainEstimator;
 use super::second_order::{IdentifiedServo, SecondOrderModel, SecondOrderState};
 use super::servo::Arx;
-use crate::{CoreError, HistorySource, Result};
+use crate::{HistorySource, Result};
 
 /// What the law knows of its actuator, running: allocated once for `n`
 /// inputs.
@@ -79,11 +79,11 @@ impl Compensation {
         self.second = match &model.second_order {
             Some(m) => {
                 if matches!(m, SecondOrderModel::Known(_)) && !(tau.is_finite() && tau > 0.0) {
-                    return Err(CoreError::Input(crate::InputError::InvalidParameter {
-                        what: "tau",
-                        value: tau,
-                        reason: "a second-order servo's model is sampled at a finite positive tau",
-                    }));
+                    return super::invalid(
+                        "tau",
+                        tau,
+                        "a second-order servo's model is sampled at a finite positive tau",
+                    );
                 }
                 Some(SecondOrderState::new(m, tau, n)?)
             }
@@ -138,11 +138,14 @@ impl Compensation {
         Some(self.second.as_ref()?.arx(i))
     }
 
-    /// The smallest steady gain inverted (see [`super::Law::steady_servo_gain`]).
-    pub(super) fn steady_servo_gain(&self) -> Option<f64> {
-        match self.second.as_ref() {
-            Some(s) => Some(s.steady_gain()),
-            None => self.servo_gain(),
+    /// The smallest gain the command may divide by (see
+    /// [`super::Law::smallest_inverted_gain`]).
+    pub(super) fn smallest_inverted_gain(&self) -> Option<f64> {
+        match (self.second.as_ref(), self.model.servo_gain) {
+            (Some(s), _) => Some(s.smallest_gain()),
+            (None, Some(ServoGain::Known(kp))) => Some(kp),
+            (None, Some(ServoGain::Estimate(e))) => Some(e.min_gain),
+            (None, None) => None,
         }
     }
 
@@ -210,7 +213,7 @@ impl Compensation {
     /// command that takes the servo there from `x_k`.
     ///
     /// # Errors
-    /// [`CoreError::Diverged`] for a non-finite command.
+    /// [`crate::CoreError::Diverged`] for a non-finite command.
     pub(super) fn command(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
         crate::check_length("x_k", x_k, self.len())?;
         self.pending.copy_from_slice(next);
@@ -231,15 +234,8 @@ impl Compensation {
     /// After limits changed the command `next`: the step's target is where
     /// the servo takes it from `x_k`.
     pub(super) fn retarget(&mut self, x_k: &[f64], next: &[f64]) {
-        if let Some(s) = self.second.as_ref() {
-            for (i, ((t, c), x)) in self.pending.iter_mut().zip(next).zip(x_k).enumerate() {
-                *t = s.target_of(i, *c, *x);
-            }
-        } else {
-            let kp = self.inverted_gain().unwrap_or(1.0);
-            for ((t, c), x) in self.pending.iter_mut().zip(next).zip(x_k) {
-                *t = x + kp * (c - x);
-            }
+        for i in 0..self.pending.len() {
+            self.pending[i] = self.target_of(i, next[i], x_k[i]);
         }
     }
 

@@ -23,6 +23,15 @@ pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WIN
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
 pub use servo::{Arx, PdActuator, SampledPd};
 
+/// [`crate::InputError::InvalidParameter`] as the law's checks return it.
+pub(crate) fn invalid<T>(what: &'static str, value: f64, reason: &'static str) -> Result<T> {
+    Err(CoreError::Input(crate::InputError::InvalidParameter {
+        what,
+        value,
+        reason,
+    }))
+}
+
 /// The default gain `h = λτ` of a ZD law (the paper's): the one place it is
 /// written; trackers, the solver, scenarios and Python take it from here.
 pub const DEFAULT_H: f64 = 0.1;
@@ -310,11 +319,14 @@ impl Law {
         self.comp.servo_arx(i)
     }
 
-    /// The smallest fraction of the gap the servo of the law's model closes
-    /// per step in steady motion (a first-order gain, or a second-order
-    /// servo's [`Arx::steady_gain`]; an estimate's floor while it estimates).
-    pub fn steady_servo_gain(&self) -> Option<f64> {
-        self.comp.steady_servo_gain()
+    /// The smallest fraction of the gap per step the command may divide
+    /// by: a first-order servo's known gain or its estimate's floor, a
+    /// known second-order servo's smallest steady gain
+    /// ([`Arx::steady_gain`]) or its identification's floor; `None`
+    /// without a servo in the model. A bound on the command's gap from the
+    /// measurement is that many steps of motion.
+    pub fn smallest_inverted_gain(&self) -> Option<f64> {
+        self.comp.smallest_inverted_gain()
     }
 
     /// Steps of latency the law predicts across: a caller hands it the

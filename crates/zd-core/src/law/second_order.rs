@@ -80,22 +80,16 @@ impl SecondOrderModel {
     pub fn check(&self) -> Result<()> {
         let e = match self {
             SecondOrderModel::Known(ps) if ps.is_empty() => {
-                return Err(CoreError::Input(InputError::InvalidParameter {
-                    what: "servo parameters",
-                    value: 0.0,
-                    reason: "give one actuator for every input, or one per input",
-                }))
+                return super::invalid(
+                    "servo parameters",
+                    0.0,
+                    "give one actuator for every input, or one per input",
+                )
             }
             SecondOrderModel::Known(ps) => return ps.iter().try_for_each(PdActuator::check),
             SecondOrderModel::Identified(e) => e,
         };
-        let bad = |what, value, reason| {
-            Err(CoreError::Input(InputError::InvalidParameter {
-                what,
-                value,
-                reason,
-            }))
-        };
+        let bad = super::invalid;
         let unit = |v: f64| v > 0.0 && v <= 1.0;
         if !unit(e.initial_gain) {
             return bad(
@@ -258,12 +252,16 @@ impl SecondOrderState {
         })
     }
 
-    /// The smallest steady gain over the inputs the law inverts now.
-    pub(super) fn steady_gain(&self) -> f64 {
-        let g = self.fits.iter().map(|f| f.used.steady_gain());
+    /// The smallest steady gain the law may invert: the known servos'
+    /// smallest, or the identification's floor.
+    pub(super) fn smallest_gain(&self) -> f64 {
         match self.estimate {
-            Some(e) => g.fold(f64::INFINITY, f64::min).max(e.floor),
-            None => g.fold(f64::INFINITY, f64::min),
+            Some(e) => e.floor,
+            None => self
+                .known
+                .iter()
+                .map(Arx::steady_gain)
+                .fold(f64::INFINITY, f64::min),
         }
     }
 
@@ -273,10 +271,8 @@ impl SecondOrderState {
     fn previous(&self, i: usize, x: f64) -> (f64, f64) {
         if self.predicted {
             (self.base_prev[i], self.c_prev[i])
-        } else if self.seen == 0 {
-            (x, x)
         } else {
-            (self.x1[i], self.c1[i])
+            self.previous_measured(i, x)
         }
     }
 
@@ -314,6 +310,8 @@ impl SecondOrderState {
         self.predicted = true;
     }
 
+    /// `(x_{k−1}, c_{k−1})` of input `i` as measured (at rest on `x`
+    /// before any measurement).
     fn previous_measured(&self, i: usize, x: f64) -> (f64, f64) {
         if self.seen == 0 {
             (x, x)
@@ -423,11 +421,12 @@ impl Fit {
             for j in 0..4 {
                 a[i][j] = self.s[i][j] / (d[i] * d[j]);
             }
-            // A ridge of 1e-9 of each scaled diagonal toward the prior.
+            // A ridge of RIDGE of each scaled diagonal toward the prior.
             a[i][i] += RIDGE;
             b[i] = self.r[i] / d[i] + RIDGE * prior[i] * d[i];
         }
-        let z = solve4(a, b)?;
+        // The fit, and the column of the scaled inverse that b₀'s error needs.
+        let [z, column] = solve4(a, [b, [0.0, 1.0, 0.0, 0.0]])?;
         let theta: [f64; 4] = core::array::from_fn(|i| z[i] / d[i]);
         // The residual sum of squares, Σy² − 2θ·r + θᵀSθ, and b₀'s
         // standard error, σ √((S⁻¹)₁₁).
@@ -439,7 +438,7 @@ impl Fit {
             }
         }
         let rss = rss.max(0.0);
-        let inverse = solve4(a, [0.0, 1.0, 0.0, 0.0])?[1] / (d[1] * d[1]);
+        let inverse = column[1] / (d[1] * d[1]);
         let spread = libm::sqrt(rss / self.weight.max(1.0) * inverse.max(0.0)) / theta[1].abs();
         let quality = FitQuality {
             residual: rss / self.syy.max(f64::MIN_POSITIVE),
@@ -491,31 +490,33 @@ fn from_increments(t: [f64; 4]) -> Arx {
     }
 }
 
-/// `a z = b` by Gaussian elimination with partial pivoting; `None` when
-/// singular.
-fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+/// `a z = b` for each of the right-hand sides `bs`, by one Gaussian
+/// elimination with partial pivoting; `None` when singular or not finite.
+fn solve4<const K: usize>(mut a: [[f64; 4]; 4], mut bs: [[f64; 4]; K]) -> Option<[[f64; 4]; K]> {
     for col in 0..4 {
         let p = (col..4).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
         if a[p][col].abs() < 1e-300 || !a[p][col].is_finite() {
             return None;
         }
         a.swap(col, p);
-        b.swap(col, p);
+        bs.iter_mut().for_each(|b| b.swap(col, p));
         let pivot = a[col];
         for row in col + 1..4 {
             let f = a[row][col] / pivot[col];
             for (v, p) in a[row][col..].iter_mut().zip(&pivot[col..]) {
                 *v -= f * p;
             }
-            b[row] -= f * b[col];
+            bs.iter_mut().for_each(|b| b[row] -= f * b[col]);
         }
     }
-    let mut z = [0.0; 4];
-    for i in (0..4).rev() {
-        let s: f64 = (i + 1..4).map(|k| a[i][k] * z[k]).sum();
-        z[i] = (b[i] - s) / a[i][i];
+    let mut zs = [[0.0; 4]; K];
+    for (z, b) in zs.iter_mut().zip(&bs) {
+        for i in (0..4).rev() {
+            let s: f64 = (i + 1..4).map(|k| a[i][k] * z[k]).sum();
+            z[i] = (b[i] - s) / a[i][i];
+        }
     }
-    z.iter().all(|v| v.is_finite()).then_some(z)
+    zs.iter().flatten().all(|v| v.is_finite()).then_some(zs)
 }
 
 #[cfg(test)]

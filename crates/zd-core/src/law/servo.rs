@@ -10,7 +10,7 @@
 //! parameters ([`PdActuator::sampled`]) or are identified online
 //! ([`ArxEstimate`], module `identify`).
 
-use crate::{CoreError, InputError, Result};
+use crate::Result;
 
 /// A PD position actuator on a rigid body, the same for every input:
 /// `inertia·ẍ = kp (c − x) − kv ẋ + load`.
@@ -63,15 +63,9 @@ impl PdActuator {
     /// Checks the parameters.
     ///
     /// # Errors
-    /// [`InputError::InvalidParameter`] naming the bad one.
+    /// [`crate::InputError::InvalidParameter`] naming the bad one.
     pub fn check(&self) -> Result<()> {
-        let bad = |what, value, reason| {
-            Err(CoreError::Input(InputError::InvalidParameter {
-                what,
-                value,
-                reason,
-            }))
-        };
+        let bad = super::invalid;
         if !(self.kp > 0.0 && self.kp.is_finite()) {
             return bad(
                 "servo kp",
