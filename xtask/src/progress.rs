@@ -1,41 +1,8 @@
-//! Progress bars on stderr (indicatif) for the long tasks: drawn only when
-//! stderr is a terminal, so logs and pipes get nothing.
+//! Progress on stderr for the long tasks: the workspace's one bar and
+//! spinner (`zd_scenario::progress`), and a child process's progress lines
+//! through the spinner.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-
-fn target() -> ProgressDrawTarget {
-    if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    }
-}
-
-/// A bar of `len` units named `what`; hidden unless stderr is a terminal.
-pub fn bar(len: u64, what: &str) -> ProgressBar {
-    let bar = ProgressBar::with_draw_target(Some(len), target());
-    let style = ProgressStyle::with_template(
-        "{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed}, about {eta} left)",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar())
-    .progress_chars("=> ");
-    bar.set_style(style);
-    bar.set_prefix(what.to_string());
-    bar
-}
-
-/// A spinner with the elapsed time and the latest `msg`, for a task of
-/// unknown length; hidden unless stderr is a terminal.
-pub fn spinner(what: &str) -> ProgressBar {
-    let bar = ProgressBar::with_draw_target(None, target());
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} {spinner} {elapsed} {wide_msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-    );
-    bar.set_prefix(what.to_string());
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    bar
-}
+pub use zd_scenario::progress::{bar, spinner};
 
 /// Which output of a child process carries its progress lines.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

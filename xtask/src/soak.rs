@@ -101,7 +101,7 @@ impl Watch {
 }
 
 /// Runs `steps` updates through the closed-loop runner (ideal plant).
-pub fn run(steps: u64, progress: &indicatif::ProgressBar) -> Result<Soak> {
+pub fn run(steps: u64, progress: &zd_scenario::progress::ProgressBar) -> Result<Soak> {
     if steps < 1000 {
         bail!("--steps must be at least 1000");
     }
@@ -203,7 +203,7 @@ pub fn main(opts: &Options) -> Result<bool> {
 mod tests {
     #[test]
     fn short_soak_stays_at_steady_state() {
-        let s = super::run(200_000, &indicatif::ProgressBar::hidden()).unwrap();
+        let s = super::run(200_000, &zd_scenario::progress::ProgressBar::hidden()).unwrap();
         assert_eq!(s.window_max.len(), 9);
         let first = s.window_max[0];
         assert!(first < 1e-10, "{first}");

@@ -24,14 +24,14 @@ pub struct Options {
 }
 
 /// The runs done so far, on a progress bar (stderr, terminals only).
-pub struct Progress(indicatif::ProgressBar);
+pub struct Progress(zd_scenario::progress::ProgressBar);
 
 impl Progress {
     fn new(total: usize, enabled: bool) -> Self {
         Self(if enabled {
             crate::progress::bar(total as u64, "verify-order: runs")
         } else {
-            indicatif::ProgressBar::hidden()
+            zd_scenario::progress::ProgressBar::hidden()
         })
     }
 

@@ -184,7 +184,7 @@ fn bad_scenarios_name_the_field() {
         (
             "no-radius.toml",
             GOOD.replace("radius = 0.5\n", ""),
-            "path.radius is required",
+            "path.radius: required for kind = \"clover\"",
         ),
         (
             "nan-tau.toml",

@@ -69,6 +69,15 @@ pub enum ControlError {
         /// What is wrong, with where (e.g. the CSV line).
         reason: String,
     },
+    /// A written path ([`crate::path::PathSpec`]) with a key missing or
+    /// malformed, named.
+    #[error("path.{key}: {reason}")]
+    PathKey {
+        /// The key (`radius`, `center[1]`).
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A tracking run produced a non-finite state.
     #[error("run diverged at step {step} (t = {time:.6} s): the state is not finite")]
     Diverged {

@@ -29,12 +29,12 @@ pub use run::{
     RunOptions, RunSummary, Tolerance, Verdict,
 };
 pub use tracker::{
-    ActuatorModel, Algorithm, Derivative, GainReport, HealthFlags, HistorySource, LawConfig,
-    LimitPolicy, MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError, Plant,
-    Redundancy, RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain, StepInfo,
-    StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig, TrackerReport,
-    TrackerStats, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH,
-    HEALTH_WINDOW,
+    ActuatorModel, Algorithm, ArmConfig, Derivative, GainReport, HealthFlags, HistorySource,
+    LawConfig, LimitPolicy, MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError,
+    Plant, Redundancy, RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain,
+    StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
+    TrackerReport, TrackerStats, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR,
+    HEALTH_GROWTH, HEALTH_WINDOW,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

@@ -2,7 +2,9 @@
 //! what is read back validated.
 #![cfg(feature = "serde")]
 
-use zd_control::path::{Circle, Line, Waypoints};
+use zd_control::path::{
+    Circle, CylinderRose, DesiredPath, Line, Lissajous, PathOrigin, PathSpec, Waypoints,
+};
 use zd_control::{example1, Algorithm, Derivative, RunOptions, RunSummary, TrackerConfig};
 use zd_core::Formula;
 
@@ -67,9 +69,24 @@ fn paths_round_trip_and_bad_parameters_are_refused() {
     let json = serde_json::to_string(&c).unwrap();
     assert_eq!(
         json,
-        r#"{"center":[0.1,0.2,0.3],"radius":0.05,"period":4.0}"#
+        r#"{"kind":"circle","radius":0.05,"period":4.0,"center":[0.1,0.2,0.3]}"#
     );
     assert_eq!(serde_json::from_str::<Circle>(&json).unwrap(), c);
+    // The form without its kind reads too; another kind is refused.
+    let bare = r#"{"center":[0.1,0.2,0.3],"radius":0.05,"period":4.0}"#;
+    assert_eq!(serde_json::from_str::<Circle>(bare).unwrap(), c);
+    let e = serde_json::from_str::<Circle>(&json.replace("circle", "clover")).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("path.kind: \"clover\" where a \"circle\" path is read"),
+        "{e}"
+    );
+    let e = serde_json::from_str::<Circle>(r#"{"radius":0.05,"period":4.0}"#).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("path.center: required for kind = \"circle\""),
+        "{e}"
+    );
     let e = serde_json::from_str::<Circle>(r#"{"center":[0,0,0],"radius":-1,"period":4}"#);
     assert!(e
         .unwrap_err()
@@ -85,4 +102,79 @@ fn paths_round_trip_and_bad_parameters_are_refused() {
     assert_eq!((back.dimension(), back), (2, w));
     let e = serde_json::from_str::<Waypoints>(r#"{"times":[0,0],"points":[[0,0,0],[1,1,1]]}"#);
     assert!(e.is_err());
+    let l = Lissajous::new([0.0, 0.0, 1.0].into(), [0.1, 0.2], [1.0, 2.0], 0.3, 5.0).unwrap();
+    let json = serde_json::to_string(&l).unwrap();
+    assert_eq!(serde_json::from_str::<Lissajous>(&json).unwrap(), l);
+    let r = CylinderRose::new(0.6, 0.2, 2.5, 1.0).unwrap();
+    let json = serde_json::to_string(&r).unwrap();
+    assert_eq!(
+        json,
+        r#"{"kind":"cylinder-rose","radius":0.2,"speed":0.6,"petals":2.5,"height":1.0}"#
+    );
+    assert_eq!(serde_json::from_str::<CylinderRose>(&json).unwrap(), r);
+}
+
+#[test]
+fn one_written_form_reads_every_kind_and_names_the_key() {
+    // What a scenario's [path] table holds is what the types' serde forms are.
+    let spec: PathSpec = serde_json::from_str(
+        r#"{"kind":"waypoints","times":[0,1,2],"points":[[0,0,0],[1,1,1],[2,0,2]]}"#,
+    )
+    .unwrap();
+    let path = spec.curve(PathOrigin::none()).unwrap();
+    assert_eq!(
+        path.sample(1.0).position,
+        nalgebra::Vector3::new(1.0, 1.0, 1.0)
+    );
+    let written =
+        serde_json::to_value(Waypoints::from_csv("0,0,0,0\n1,1,1,1\n2,0,2,2\n").unwrap()).unwrap();
+    assert_eq!(
+        serde_json::from_value::<PathSpec>(written).unwrap().kind,
+        "waypoints"
+    );
+    let start = nalgebra::Vector3::new(0.3, 0.0, 0.5);
+    for (text, message) in [
+        (
+            r#"{"kind":"spiral"}"#,
+            "path.kind: \"spiral\" is not one of circle,",
+        ),
+        (r#"{}"#, "path.kind: required, one of circle,"),
+        (
+            r#"{"kind":"line","time":1}"#,
+            "path.end: required for kind = \"line\"",
+        ),
+        (
+            r#"{"kind":"line","end":[1,2],"time":1}"#,
+            "path.end: needs 3 values, got 2",
+        ),
+        (
+            r#"{"kind":"lissajous","amplitude":[1],"period":1}"#,
+            "path.amplitude: needs 2 values, got 1",
+        ),
+        (
+            r#"{"kind":"waypoints"}"#,
+            "path.file: give either file or times and points",
+        ),
+    ] {
+        let spec: PathSpec = match serde_json::from_str(text) {
+            Ok(s) => s,
+            Err(e) => panic!("{text}: {e}"),
+        };
+        let e = spec
+            .curve(PathOrigin::at(start))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains(message), "{text}: {e}");
+    }
+    assert!(serde_json::from_str::<PathSpec>(r#"{"kind":"circle","radious":1}"#).is_err());
+    let spec = PathSpec {
+        kind: "circle".into(),
+        radius: Some(1.0),
+        period: Some(1.0),
+        center: Some(vec![0.0, f64::INFINITY, 0.0]),
+        ..PathSpec::default()
+    };
+    let e = spec.curve(PathOrigin::at(start)).err().unwrap();
+    assert_eq!(e.to_string(), "path.center[1]: not finite");
 }

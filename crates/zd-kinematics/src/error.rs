@@ -25,6 +25,15 @@ pub enum KinematicsError {
         /// The parser's message, on one line.
         message: String,
     },
+    /// A written geometry ([`crate::stewart::GeometrySpec`]) that is not one,
+    /// with the key at fault.
+    #[error("{key}: {reason}")]
+    Geometry {
+        /// The key, with the anchor's index (`base_anchors[2]`).
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A pose given with a number of values other than 3 or 6.
     #[error("needs [x, y, z] or [x, y, z, roll, pitch, yaw], got {found} values")]
     PoseValues {

@@ -6,9 +6,9 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use zd_control::{LimitPolicy, StewartConfig};
-use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
+use zd_kinematics::stewart::{GeometrySpec, PlatformPose, StewartData, StewartGeometry};
 use zd_kinematics::KinematicsError;
-use zd_scenario::scenario::GeometrySpec;
+use zd_scenario::scenario::load_geometry;
 
 use crate::convert::word;
 use crate::convert::{array1, array33, matrix3, read_vector, value_error, vector3, PoseArrays};
@@ -24,18 +24,21 @@ fn geometry(arg: Option<&Bound<'_, PyAny>>) -> PyResult<StewartGeometry> {
         return Ok(StewartGeometry::default());
     };
     if let Ok(d) = arg.cast::<PyDict>() {
-        return geometry_spec(d)?.build("geometry.").map_err(value_error);
+        return geometry_spec(d)?
+            .build()
+            .map_err(|e| value_error(format!("geometry.{e}")));
     }
     let path: PathBuf = arg.extract().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(
             "geometry: expected None, a dict or a TOML file's path",
         )
     })?;
-    GeometrySpec::load(&path).map_err(value_error)
+    load_geometry(&path).map_err(value_error)
 }
 
-/// A dict read as a `[geometry]` table: the same keys, unknown ones refused;
-/// the values are checked by the table's own reader.
+/// A dict read as a `[geometry]` table ([`GeometrySpec`], the one written
+/// form): the same keys, unknown ones refused; the values are checked by
+/// [`GeometrySpec::build`].
 fn geometry_spec(d: &Bound<'_, PyDict>) -> PyResult<GeometrySpec> {
     let mut spec = GeometrySpec::default();
     for (k, v) in d.iter() {

@@ -910,7 +910,7 @@ impl SerialTracker {
         format!(
             "zd.SerialTracker(algorithm={:?}, task={:?}, tau={}, dof={})",
             Tracker::algorithm(t).name(),
-            t.config().task.name(),
+            t.arm_config().task.name(),
             Tracker::tau(t),
             Tracker::input_dim(t)
         )

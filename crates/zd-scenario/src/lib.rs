@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+#[cfg(feature = "progress")]
+pub mod progress;
 pub mod report;
 pub mod scenario;
 pub mod verify_order;

@@ -9,7 +9,7 @@ use serde::Serialize;
 use zd_kinematics::stewart::{PlatformPose, StewartData, StewartGeometry};
 
 use super::kinematics::parse_list;
-use zd_scenario::scenario::GeometrySpec;
+use zd_scenario::scenario::load_geometry;
 
 /// `zd stewart …`
 #[derive(Subcommand)]
@@ -67,7 +67,7 @@ struct Output {
 
 fn geometry(common: &Common) -> Result<StewartGeometry> {
     match &common.geometry {
-        Some(file) => Ok(GeometrySpec::load(file)?),
+        Some(file) => Ok(load_geometry(file)?),
         None => Ok(StewartGeometry::default()),
     }
 }

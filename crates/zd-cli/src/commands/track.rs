@@ -151,7 +151,7 @@ const PROGRESS_STRIDE: usize = 4096;
 /// for runs of more than a million steps, a line every five seconds;
 /// nothing otherwise.
 enum Progress {
-    Bar(indicatif::ProgressBar),
+    Bar(zd_scenario::progress::ProgressBar),
     Lines(LineProgress),
 }
 
@@ -167,7 +167,6 @@ struct LineProgress {
 impl Progress {
     /// Over `total` instants, which are `updates` updates.
     fn new(total: u64, updates: u64) -> Self {
-        use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
         let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
         if !terminal {
             let now = std::time::Instant::now();
@@ -180,15 +179,9 @@ impl Progress {
             });
         }
         if total < 500_000 {
-            return Progress::Bar(ProgressBar::hidden());
+            return Progress::Bar(zd_scenario::progress::ProgressBar::hidden());
         }
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template(
-            "zd track [{bar:30}] {percent}% {msg} ({elapsed}, about {eta} left)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        Progress::Bar(bar)
+        Progress::Bar(zd_scenario::progress::bar(total, "zd track"))
     }
 
     fn set_message(&mut self, message: String) {

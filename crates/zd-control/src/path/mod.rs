@@ -28,12 +28,14 @@ mod periodic;
 mod ramp;
 #[cfg(feature = "serde")]
 mod serde_repr;
+mod spec;
 mod waypoints;
 
 pub use cylinder::CylinderRose;
 pub use line::Line;
 pub use periodic::{Circle, CircleCurve, Clover, CloverCurve, Lissajous, Ring, RingCurve};
 pub use ramp::{StartRamp, StartWarp};
+pub use spec::{PathOrigin, PathSpec, PATH_KINDS};
 pub use waypoints::Waypoints;
 
 use nalgebra::{Matrix3, Vector3};

@@ -23,7 +23,7 @@ pub use stats::{StepInfo, TrackerStats};
 pub use orientation::rotation_log;
 pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};
 pub use redundancy::{Redundancy, RedundancyOptions};
-pub use serial::{SerialArm, SerialTracker, TrackerConfig};
+pub use serial::{ArmConfig, SerialArm, SerialTracker, TrackerConfig};
 pub use stewart::{StewartConfig, StewartPlatform, StewartTracker};
 
 pub use zd_core::{

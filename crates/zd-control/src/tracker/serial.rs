@@ -11,9 +11,9 @@ use super::{Algorithm, LimitPolicy};
 use crate::error::{ControlError, Result};
 
 /// Settings of a [`SerialTracker`]: the law's options ([`LawConfig`], the
-/// one builder of them, its limit policy for the joints) and the arm's own,
-/// its task, damping and null-space objectives. The law's builder methods
-/// are here too, forwarded.
+/// one builder of them, its limit policy for the joints) and the arm's own
+/// ([`ArmConfig`]: task, damping, null-space objectives). Both builders'
+/// methods are here too, forwarded.
 ///
 /// ```
 /// use zd_control::{Algorithm, TrackerConfig};
@@ -22,7 +22,7 @@ use crate::error::{ControlError, Result};
 ///     .with_algorithm("ZD-II".parse::<Algorithm>().unwrap())
 ///     .with_task(Task::Position)
 ///     .with_tau(0.005);
-/// assert_eq!((c.law.algorithm.name(), c.task, c.law.tau, c.law.derivative), ("ZD-II", Task::Position, 0.005, None));
+/// assert_eq!((c.law.algorithm.name(), c.arm.task, c.law.tau, c.law.derivative), ("ZD-II", Task::Position, 0.005, None));
 /// assert_eq!(c.law.h, zd_core::DEFAULT_H);
 /// ```
 #[derive(Clone, Debug, PartialEq)]
@@ -32,6 +32,17 @@ pub struct TrackerConfig {
     /// The law's options; its `limits` policy applies to the joints.
     #[cfg_attr(feature = "serde", serde(flatten))]
     pub law: LawConfig,
+    /// The arm's options, what [`SerialArm`] takes.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub arm: ArmConfig,
+}
+
+/// What a [`SerialArm`] needs of its own: the task, the damping near
+/// singularities, the secondary objectives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct ArmConfig {
     /// The task space.
     pub task: Task,
     /// Damped least squares near singularities, judged on the task
@@ -43,6 +54,24 @@ pub struct TrackerConfig {
     /// avoidance, manipulability; docs/redundancy.md). Default: none, the
     /// minimum-norm law.
     pub redundancy: Redundancy,
+}
+
+impl Default for ArmConfig {
+    /// The pose task, default damping, no null-space objective.
+    fn default() -> Self {
+        Self::new(Task::Pose)
+    }
+}
+
+impl ArmConfig {
+    /// `task` with default damping and no null-space objective.
+    pub fn new(task: Task) -> Self {
+        Self {
+            task,
+            damping: Damping::DEFAULT,
+            redundancy: Redundancy::NONE,
+        }
+    }
 }
 
 impl Default for TrackerConfig {
@@ -58,9 +87,7 @@ impl TrackerConfig {
     pub fn new(algorithm: Algorithm, task: Task, tau: f64) -> Self {
         Self {
             law: LawConfig::new(algorithm, tau, zd_core::DEFAULT_H),
-            task,
-            damping: Damping::DEFAULT,
-            redundancy: Redundancy::NONE,
+            arm: ArmConfig::new(task),
         }
     }
 
@@ -75,19 +102,36 @@ impl TrackerConfig {
         self.law.limits = policy;
         self
     }
+
+    /// With this task.
+    #[must_use]
+    pub fn with_task(mut self, task: Task) -> Self {
+        self.arm.task = task;
+        self
+    }
+
+    /// With this damping near singularities.
+    #[must_use]
+    pub fn with_damping(mut self, damping: Damping) -> Self {
+        self.arm.damping = damping;
+        self
+    }
+
+    /// With these secondary objectives in the task's null space.
+    #[must_use]
+    pub fn with_redundancy(mut self, redundancy: Redundancy) -> Self {
+        self.arm.redundancy = redundancy;
+        self
+    }
 }
 
 super::plant::law_setters!(TrackerConfig);
 
 zd_core::with_setters!(TrackerConfig {
-    /// With this task.
-    with_task: task: Task,
-    /// With this damping near singularities.
-    with_damping: damping: Damping,
-    /// With these secondary objectives in the task's null space.
-    with_redundancy: redundancy: Redundancy,
     /// With these law options.
     with_law: law: LawConfig,
+    /// With these arm options.
+    with_arm: arm: ArmConfig,
 });
 
 /// A serial arm as a [`Plant`]: the input is the joint vector, the
@@ -97,7 +141,9 @@ zd_core::with_setters!(TrackerConfig {
 pub struct SerialArm {
     chain: Arc<SerialChain>,
     data: ChainData,
-    config: TrackerConfig,
+    config: ArmConfig,
+    /// The sampling gap τ: the objectives' rates become steps `τz`.
+    tau: f64,
     /// `1/L` rounded to a power of two: what the position rows of `J` and
     /// `u` are scaled by before the solve.
     inv_length: f64,
@@ -143,10 +189,10 @@ impl NullSpace {
 }
 
 impl SerialArm {
-    /// The plant of `chain` for a tracker with `config`. The chain is
-    /// shared, not copied: pass an `Arc<SerialChain>` to drive many arms
-    /// (or trackers) from one model.
-    pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Self {
+    /// The plant of `chain` with the arm's options `config`, sampled every
+    /// `tau` seconds. The chain is shared, not copied: pass an
+    /// `Arc<SerialChain>` to drive many arms (or trackers) from one model.
+    pub fn new(chain: impl Into<Arc<SerialChain>>, config: ArmConfig, tau: f64) -> Self {
         let chain = chain.into();
         let null = if config.redundancy.is_active() {
             let limits = chain.actuated_joints().map(|j| j.limits.bounds()).collect();
@@ -163,6 +209,7 @@ impl SerialArm {
             scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
             chain,
             config,
+            tau,
             null,
         }
     }
@@ -260,7 +307,7 @@ impl SerialArm {
     /// objectives ask for at the last measurement (the task Jacobian as
     /// [`Plant::map`] left it: row scaling leaves its null space as it is).
     fn add_null_space(&mut self, theta_dot: &mut [f64]) -> Result<()> {
-        let (task, n, tau) = (self.config.task, self.chain.dof(), self.config.law.tau);
+        let (task, n, tau) = (self.config.task, self.chain.dof(), self.tau);
         let r = self.config.redundancy;
         let ns = &mut self.null;
         ns.z.iter_mut().for_each(|v| *v = 0.0);
@@ -368,8 +415,9 @@ impl ZdTracker<SerialArm> {
     /// The chain is shared, not copied: one `Arc<SerialChain>` serves many
     /// trackers (a `SerialChain` is moved into a new `Arc`).
     pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Result<Self> {
-        config.redundancy.check()?;
-        Self::with_plant(SerialArm::new(chain, config.clone()), config.law())
+        config.arm.redundancy.check()?;
+        let arm = SerialArm::new(chain, config.arm, config.law.tau);
+        Self::with_plant(arm, config.law)
     }
 
     /// The chain it tracks with.
@@ -377,8 +425,8 @@ impl ZdTracker<SerialArm> {
         &self.plant().chain
     }
 
-    /// Its settings.
-    pub fn config(&self) -> &TrackerConfig {
+    /// The arm's options.
+    pub fn arm_config(&self) -> &ArmConfig {
         &self.plant().config
     }
 
@@ -390,7 +438,7 @@ impl ZdTracker<SerialArm> {
     /// [`ControlError::InvalidConfig`] when no posture objective is on;
     /// [`zd_core::InputError`] for a reference of the wrong length or not finite.
     pub fn with_posture_reference(mut self, reference: &[f64]) -> Result<Self> {
-        if self.config().redundancy.posture == 0.0 {
+        if self.arm_config().redundancy.posture == 0.0 {
             return Err(ControlError::InvalidConfig {
                 field: "posture",
                 reason: "a posture reference needs a posture gain above 0".into(),

@@ -70,7 +70,7 @@ zd_core::with_setters!(StewartConfig {
 #[derive(Clone, Debug)]
 pub struct StewartPlatform {
     geometry: StewartGeometry,
-    config: StewartConfig,
+    fk: FkOptions,
     data: StewartData,
     pose: PlatformPose,
 }
@@ -91,12 +91,9 @@ impl StewartPlatform {
     /// Jacobian at that pose is left in the workspace.
     fn pose_of(&mut self, legs: &[f64]) -> Result<PlatformPose> {
         let legs = as_legs(legs)?;
-        let (pose, _) = self.geometry.forward_kinematics_with(
-            &legs,
-            &self.pose,
-            &mut self.data,
-            self.config.fk,
-        )?;
+        let (pose, _) =
+            self.geometry
+                .forward_kinematics_with(&legs, &self.pose, &mut self.data, self.fk)?;
         Ok(pose)
     }
 }
@@ -192,14 +189,13 @@ impl ZdTracker<StewartPlatform> {
         initial_pose: PlatformPose,
     ) -> Result<Self> {
         super::check_rotation("initial pose rotation", &initial_pose.rotation)?;
-        let law = config.law();
         let plant = StewartPlatform {
             geometry,
-            config,
+            fk: config.fk,
             data: StewartData::default(),
             pose: initial_pose,
         };
-        let tracker = Self::with_plant(plant, law)?;
+        let tracker = Self::with_plant(plant, config.law)?;
         zd_core::check_input("initial pose position", initial_pose.position.as_slice(), 3)?;
         zd_core::check_input("initial pose rotation", initial_pose.rotation.as_slice(), 9)?;
         Ok(tracker)
@@ -210,9 +206,9 @@ impl ZdTracker<StewartPlatform> {
         self.plant().geometry()
     }
 
-    /// Its settings.
-    pub fn config(&self) -> &StewartConfig {
-        &self.plant().config
+    /// The options of its forward kinematics.
+    pub fn fk_options(&self) -> FkOptions {
+        self.plant().fk
     }
 
     /// The last measured pose.

@@ -20,10 +20,7 @@ pub struct LegLimits {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(
-        try_from = "serde_repr::GeometryRepr",
-        into = "serde_repr::GeometryRepr"
-    )
+    serde(try_from = "super::GeometrySpec", into = "super::GeometrySpec")
 )]
 pub struct StewartGeometry {
     pub(crate) base: [Vector3<f64>; 6],
@@ -225,45 +222,5 @@ impl StewartData {
             .fold(f64::INFINITY, |m, &v| m.min(v))
             .max(0.0)
             .sqrt()
-    }
-}
-
-#[cfg(feature = "serde")]
-mod serde_repr {
-    //! A geometry as plain anchors, read back through [`StewartGeometry::new`]
-    //! and [`StewartGeometry::with_leg_limits`] so that it is validated.
-
-    use nalgebra::Vector3;
-
-    use super::{LegLimits, StewartGeometry};
-    use crate::KinematicsError;
-
-    #[derive(serde::Serialize, serde::Deserialize)]
-    pub struct GeometryRepr {
-        base: [[f64; 3]; 6],
-        platform: [[f64; 3]; 6],
-        #[serde(default)]
-        leg_limits: Option<LegLimits>,
-    }
-
-    impl From<StewartGeometry> for GeometryRepr {
-        fn from(g: StewartGeometry) -> Self {
-            Self {
-                base: g.base.map(Into::into),
-                platform: g.platform.map(Into::into),
-                leg_limits: g.limits,
-            }
-        }
-    }
-
-    impl TryFrom<GeometryRepr> for StewartGeometry {
-        type Error = KinematicsError;
-        fn try_from(r: GeometryRepr) -> Result<Self, KinematicsError> {
-            let g = StewartGeometry::new(r.base.map(Vector3::from), r.platform.map(Vector3::from))?;
-            match r.leg_limits {
-                Some(l) => g.with_leg_limits(l.min, l.max),
-                None => Ok(g),
-            }
-        }
     }
 }

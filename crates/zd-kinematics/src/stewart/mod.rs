@@ -21,6 +21,8 @@
 mod fk;
 mod geometry;
 mod ik;
+mod spec;
 
 pub use fk::{FkOptions, FkReport};
 pub use geometry::{LegLimits, PlatformPose, StewartData, StewartGeometry};
+pub use spec::GeometrySpec;

@@ -405,7 +405,8 @@ fn stewart_robot(s: &ScenarioFile) -> Result<Start> {
         .geometry
         .clone()
         .unwrap_or_default()
-        .build_anyhow("geometry.")?;
+        .build()
+        .map_err(|e| anyhow!("geometry.{e}"))?;
     let pose0 = pose0_of(s.pose0.as_deref())?;
     geometry
         .inverse_kinematics(&pose0, &mut StewartData::default())

@@ -9,8 +9,8 @@ mod path;
 mod schema;
 
 pub use schema::{
-    DampingSpec, GeometrySpec, LimitsSpec, ListOrWord, ModelSpec, NumberOrWord, PathSpec,
-    PlantSpec, ScenarioFile,
+    load_geometry, DampingSpec, LimitsSpec, ListOrWord, ModelSpec, NumberOrWord, PlantSpec,
+    ScenarioFile,
 };
 
 use std::path::{Path, PathBuf};
@@ -176,9 +176,9 @@ impl Scenario {
                 c.law.derivative = Some(self.derivative);
                 c.law.limits = self.limits;
                 c.law.underactuated = self.underactuated;
-                c.damping = self.damping;
+                c.arm.damping = self.damping;
                 c.law.model = self.model.clone();
-                c.redundancy = self.redundancy;
+                c.arm.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
                 if let Some(m) = &self.motion {
                     t = t.with_motion_limits(m)?;

@@ -5,12 +5,8 @@ use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use zd_control::path::{
-    Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Waypoints,
-};
+use zd_control::path::{DesiredPath, FixedOrientation, PathOrigin, PathSpec, Waypoints};
 use zd_kinematics::Task;
-
-use super::schema::PathSpec;
 
 /// A periodic path must be sampled at least 20 times a period.
 pub(super) fn check_aliasing(path: &dyn DesiredPath, taus: &[f64]) -> Result<()> {
@@ -25,17 +21,6 @@ pub(super) fn check_aliasing(path: &dyn DesiredPath, taus: &[f64]) -> Result<()>
         );
     }
     Ok(())
-}
-
-/// The `file` of a waypoints path, read and checked.
-fn waypoints(p: &PathSpec, dir: &Path, task: Task, duration: f64) -> Result<Waypoints> {
-    let file = p
-        .file
-        .as_deref()
-        .ok_or_else(|| anyhow!("path.file is required for kind = \"waypoints\""))?;
-    let w = Waypoints::from_csv_file(&dir.join(file)).map_err(|e| anyhow!("{e}"))?;
-    check_waypoints(&w, task, duration)?;
-    Ok(w)
 }
 
 /// Waypoints for a 3-D task need z, and must cover `[0, duration]`.
@@ -53,37 +38,6 @@ fn check_waypoints(w: &Waypoints, task: Task, duration: f64) -> Result<()> {
         );
     }
     Ok(())
-}
-
-fn vec3(field: &str, v: &[f64], task: Task) -> Result<Vector3<f64>> {
-    let ok_len = if task == Task::Planar {
-        v.len() == 2 || v.len() == 3
-    } else {
-        v.len() == 3
-    };
-    if !ok_len {
-        bail!(
-            "path.{field}: needs {} values, got {}",
-            if task == Task::Planar { "2 or 3" } else { "3" },
-            v.len()
-        );
-    }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        bail!("path.{field}[{i}] is not finite");
-    }
-    Ok(Vector3::new(v[0], v[1], v.get(2).copied().unwrap_or(0.0)))
-}
-
-fn need(field: &str, v: Option<f64>) -> Result<f64> {
-    v.ok_or_else(|| anyhow!("path.{field} is required for this path kind"))
-}
-
-fn pair(field: &str, v: &Option<Vec<f64>>) -> Result<[f64; 2]> {
-    match v {
-        Some(v) if v.len() == 2 => Ok([v[0], v[1]]),
-        Some(v) => bail!("path.{field}: needs 2 values, got {}", v.len()),
-        None => bail!("path.{field} is required for kind = \"lissajous\""),
-    }
 }
 
 /// The desired path and whether its velocity is known: the translational
@@ -122,82 +76,23 @@ pub(super) fn build_path(
     ))
 }
 
-/// The `[path]` table's curve, through the tip's start unless centred.
+/// The `[path]` table's curve, through the tip's start unless centred;
+/// waypoints are checked against the task and the run's duration.
 fn translational(
     p: &PathSpec,
     dir: &Path,
     (task, duration): (Task, f64),
     start: Vector3<f64>,
 ) -> Result<Box<dyn DesiredPath>> {
-    let start = if task == Task::Planar {
-        Vector3::new(start.x, start.y, 0.0)
-    } else {
-        start
+    let origin = PathOrigin {
+        start: Some(start),
+        planar: task == Task::Planar,
+        dir,
     };
-    let center = p
-        .center
-        .as_deref()
-        .map(|c| vec3("center", c, task))
-        .transpose()?;
-    let path_err = |e: zd_control::ControlError| anyhow!("{e}");
-    let translational: Box<dyn DesiredPath> = match p.kind.as_str() {
-        "circle" => {
-            let (r, t) = (need("radius", p.radius)?, need("period", p.period)?);
-            Box::new(
-                match center {
-                    Some(c) => Circle::new(c, r, t),
-                    None => Circle::through(start, r, t),
-                }
-                .map_err(path_err)?,
-            )
-        }
-        "clover" => {
-            let (r, t) = (need("radius", p.radius)?, need("period", p.period)?);
-            Box::new(
-                match center {
-                    Some(c) => Clover::new(c, r, t),
-                    None => Clover::through(start, r, t),
-                }
-                .map_err(path_err)?,
-            )
-        }
-        "lissajous" => {
-            let (a, f) = (
-                pair("amplitude", &p.amplitude)?,
-                pair("frequency", &p.frequency)?,
-            );
-            let (phase, t) = (p.phase.unwrap_or(0.0), need("period", p.period)?);
-            Box::new(
-                match center {
-                    Some(c) => Lissajous::new(c, a, f, phase, t),
-                    None => Lissajous::through(start, a, f, phase, t),
-                }
-                .map_err(path_err)?,
-            )
-        }
-        "line" => {
-            let end = vec3(
-                "end",
-                p.end
-                    .as_deref()
-                    .ok_or_else(|| anyhow!("path.end is required for kind = \"line\""))?,
-                task,
-            )?;
-            Box::new(Line::new(start, end, need("time", p.time)?).map_err(path_err)?)
-        }
-        "waypoints" => Box::new(waypoints(p, dir, task, duration)?),
-        "cylinder-rose" => Box::new(
-            CylinderRose::new(
-                p.speed.unwrap_or(0.6),
-                p.radius.unwrap_or(0.2),
-                p.petals.unwrap_or(2.5),
-                p.height.unwrap_or(1.0),
-            )
-            .map_err(path_err)?,
-        ),
-        other => bail!(
-            "path.kind: {other:?} is not one of circle, clover, lissajous, line, waypoints, cylinder-rose"
-        ),
-    };
-    Ok(translational)
+    if p.kind == "waypoints" {
+        let w = p.waypoints(origin).map_err(|e| anyhow!("{e}"))?;
+        check_waypoints(&w, task, duration)?;
+        return Ok(Box::new(w));
+    }
+    p.curve(origin).map_err(|e| anyhow!("{e}"))
 }

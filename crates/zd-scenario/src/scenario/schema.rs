@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Context, Result};
-use nalgebra::Vector3;
 use serde::Deserialize;
+use zd_control::path::PathSpec;
 use zd_control::{Redundancy, RedundancyOptions, SimulatedActuator};
 use zd_core::{ActuatorModel, Damping, MotionLimits, MotionPolicy, ServoEstimate};
-use zd_kinematics::stewart::StewartGeometry;
+use zd_kinematics::stewart::{GeometrySpec, StewartGeometry};
 
 use super::{shown, toml_error};
 
@@ -523,117 +523,16 @@ fn per_input(field: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>> {
     Ok(v)
 }
 
-/// A Stewart geometry table: `[geometry]` in a scenario, or a file for `zd stewart`.
-#[derive(Deserialize, Debug, Clone, Default)]
-#[serde(deny_unknown_fields)]
-pub struct GeometrySpec {
-    /// Six base anchors `[x, y, z]` (base frame, m).
-    pub base_anchors: Option<Vec<Vec<f64>>>,
-    /// Six platform anchors `[x, y, z]` (platform frame, m).
-    pub platform_anchors: Option<Vec<Vec<f64>>>,
-    /// `[min, max]` leg length (m).
-    pub leg_limits: Option<Vec<f64>>,
-}
-
-impl GeometrySpec {
-    /// Reads a geometry file (TOML with the keys of the `[geometry]` table).
-    pub fn load(file: &Path) -> std::result::Result<StewartGeometry, super::ScenarioError> {
-        Ok(Self::load_anyhow(file)?)
-    }
-
-    fn load_anyhow(file: &Path) -> Result<StewartGeometry> {
-        let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read geometry {}", shown(file)))?;
-        let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
-        spec.build_anyhow("").with_context(|| shown(file))
-    }
-
-    /// The geometry; `prefix` names the table in messages (`"geometry."`).
-    pub fn build(
-        &self,
-        prefix: &str,
-    ) -> std::result::Result<StewartGeometry, super::ScenarioError> {
-        Ok(self.build_anyhow(prefix)?)
-    }
-
-    pub(super) fn build_anyhow(&self, prefix: &str) -> Result<StewartGeometry> {
-        let default = StewartGeometry::default();
-        let anchors = |field: &str,
-                       v: &Option<Vec<Vec<f64>>>,
-                       fallback: &[Vector3<f64>; 6]|
-         -> Result<[Vector3<f64>; 6]> {
-            let Some(v) = v else { return Ok(*fallback) };
-            if v.len() != 6 {
-                bail!("{prefix}{field}: needs 6 anchors, got {}", v.len());
-            }
-            let mut out = [Vector3::zeros(); 6];
-            for (i, a) in v.iter().enumerate() {
-                if a.len() != 3 {
-                    bail!(
-                        "{prefix}{field}[{i}]: needs [x, y, z], got {} values",
-                        a.len()
-                    );
-                }
-                if a.iter().any(|x| !x.is_finite()) {
-                    bail!("{prefix}{field}[{i}] is not finite");
-                }
-                out[i] = Vector3::new(a[0], a[1], a[2]);
-            }
-            Ok(out)
-        };
-        let base = anchors("base_anchors", &self.base_anchors, default.base_anchors())?;
-        let platform = anchors(
-            "platform_anchors",
-            &self.platform_anchors,
-            default.platform_anchors(),
-        )?;
-        let g =
-            StewartGeometry::new(base, platform).map_err(|e| anyhow!("{prefix}anchors: {e}"))?;
-        match &self.leg_limits {
-            None => Ok(g),
-            Some(l) if l.len() == 2 => g
-                .with_leg_limits(l[0], l[1])
-                .map_err(|e| anyhow!("{prefix}leg_limits: {e}")),
-            Some(l) => bail!(
-                "{prefix}leg_limits: needs [min, max], got {} values",
-                l.len()
-            ),
-        }
-    }
-}
-
-/// The `[path]` table.
-#[derive(Deserialize, Debug, Clone)]
-#[serde(deny_unknown_fields)]
-pub struct PathSpec {
-    /// `circle`, `clover`, `lissajous`, `line` or `waypoints`.
-    pub kind: String,
-    /// Circle and clover size (m).
-    pub radius: Option<f64>,
-    /// Period of circle, clover, Lissajous (s).
-    pub period: Option<f64>,
-    /// Centre `[x, y]` or `[x, y, z]`; absent: chosen so that r_d(0) is the tip's start.
-    pub center: Option<Vec<f64>>,
-    /// Lissajous amplitudes `[a_x, a_y]` (m).
-    pub amplitude: Option<Vec<f64>>,
-    /// Lissajous frequencies `[f_x, f_y]` (per period).
-    pub frequency: Option<Vec<f64>>,
-    /// Lissajous phase of x (rad).
-    pub phase: Option<f64>,
-    /// Line end point.
-    pub end: Option<Vec<f64>>,
-    /// Line travel time (s).
-    pub time: Option<f64>,
-    /// Waypoints CSV file (`t,x,y[,z]` rows), relative to the scenario file.
-    pub file: Option<String>,
-    /// Cylinder rose: angular speed ω (rad/s), default 0.6.
-    pub speed: Option<f64>,
-    /// Cylinder rose: petal factor k, default 2.5.
-    pub petals: Option<f64>,
-    /// Cylinder rose: base height z₀ (m), default 1.
-    pub height: Option<f64>,
-    /// Pose tasks: held orientation as roll, pitch, yaw (rad); default: the tip's start orientation.
-    pub rpy: Option<Vec<f64>>,
+/// Reads a geometry file (TOML with the keys of a scenario's `[geometry]`
+/// table, [`GeometrySpec`]); errors name the file and the key.
+///
+/// # Errors
+/// A file that cannot be read, is not TOML, or is not a geometry.
+pub fn load_geometry(file: &Path) -> std::result::Result<StewartGeometry, super::ScenarioError> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("cannot read geometry {}", shown(file)))?;
+    let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
+    Ok(spec.build().with_context(|| shown(file))?)
 }
 
 #[cfg(test)]
