@@ -130,3 +130,67 @@ fn steps_with_every_secondary_objective_dik_and_the_bounded_qp_allocate_nothing(
         trackers[2].stats()
     );
 }
+
+#[test]
+fn steps_with_a_rigid_body_servo_model_and_latency_allocate_nothing() {
+    // Two joints with inertials; the model's command through M(q) and the
+    // bias forces, predicted across a step of latency.
+    let urdf = r#"<robot name="two"><link name="base"/>
+      <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="2"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+      <link name="b"><inertial><origin xyz="0.15 0 0"/><mass value="1"/>
+        <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="10"/></joint>
+      <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+        <origin xyz="0.4 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="10"/></joint>
+      <link name="tip"/>
+      <joint name="jt" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.3 0 0"/></joint>
+    </robot>"#;
+    let spec = zd_kinematics::ChainSpec::default();
+    let chain = zd_kinematics::SerialChain::from_urdf_str(urdf, &spec).unwrap();
+    let rigid = zd_core::RigidPd {
+        kp: vec![400.0],
+        kv: vec![40.0],
+        euler_substeps: 2,
+        gravity: [0.0; 3],
+    };
+    let model = zd_control::ActuatorModel::default()
+        .with_latency(1)
+        .with_second_order(zd_core::SecondOrderModel::Rigid(rigid));
+    let cfg = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Planar, 2e-3)
+        .with_model(model);
+    let mut t = SerialTracker::new(chain.clone(), cfg).unwrap();
+    let (mut q, mut v) = ([0.3, 0.8], [0.0; 2]);
+    let start = t.tip_pose(&q).unwrap().position;
+    let circle = Circle::through(start, 0.02, 4.0).unwrap();
+    let (mut next, mut acting) = ([0.0; 2], q);
+    let mut data = chain.data();
+    let (mut m, mut b) = ([0.0; 4], [0.0; 2]);
+    let before = zd_testkit::allocations();
+    for k in 0..5_000 {
+        t.step(&circle.sample((k + 1) as f64 * 2e-3), &q, &mut next)
+            .unwrap();
+        // The plant the model describes: two Euler substeps of 1 ms.
+        for _ in 0..2 {
+            chain.mass_matrix(&mut data, &q, &mut m).unwrap();
+            chain
+                .bias_forces(&mut data, &q, &v, &nalgebra::Vector3::zeros(), &mut b)
+                .unwrap();
+            let a = nalgebra::Matrix2::new(m[0] + 0.04, m[1], m[2], m[3] + 0.04);
+            let f = nalgebra::Vector2::from_fn(|i, _| {
+                1e-3 * (400.0 * (acting[i] - q[i]) - 40.0 * v[i] - b[i])
+            });
+            let dv = a.try_inverse().unwrap() * f;
+            for i in 0..2 {
+                v[i] += dv[i];
+                q[i] += 1e-3 * v[i];
+            }
+        }
+        acting = next;
+    }
+    assert_eq!(zd_testkit::allocations() - before, 0);
+    let end = t.tip_pose(&q).unwrap().position;
+    let err = (end - circle.sample(5_000.0 * 2e-3).position).norm();
+    assert!(err < 1e-6, "{err}");
+}

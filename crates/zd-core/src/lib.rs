@@ -45,7 +45,7 @@ pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
     command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
-    IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, PdActuator, RateBound,
+    IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, PdActuator, RateBound, RigidPd,
     SampledPd, SecondOrderModel, ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY,
     MAX_WINDOW,
 };

@@ -49,3 +49,25 @@ fn stewart_ik_and_warm_fk_do_not_allocate() {
     assert_eq!(zd_testkit::allocations() - before, 0);
     assert!(sum.is_finite());
 }
+
+#[test]
+fn mass_matrix_and_bias_forces_do_not_allocate() {
+    let urdf = include_str!("fixtures/dynamics_arm.urdf");
+    let spec = zd_kinematics::ChainSpec::new(Some("base"), Some("tip"));
+    let chain = zd_kinematics::SerialChain::from_urdf_str(urdf, &spec).unwrap();
+    let mut data = chain.data();
+    let (mut m, mut b) = ([0.0; 16], [0.0; 4]);
+    let g = zd_kinematics::serial::STANDARD_GRAVITY;
+    let mut sum = 0.0;
+    let before = zd_testkit::allocations();
+    for k in 0..10_000 {
+        let q = [1e-4 * k as f64, 0.2, 0.05, -0.3];
+        chain.mass_matrix(&mut data, &q, &mut m).unwrap();
+        chain
+            .bias_forces(&mut data, &q, &[0.1, 0.2, 0.0, -0.1], &g, &mut b)
+            .unwrap();
+        sum += m[0] + b[3];
+    }
+    assert_eq!(zd_testkit::allocations() - before, 0);
+    assert!(sum.is_finite());
+}

@@ -56,7 +56,7 @@ PLANTS = {
     "stiff-sag": {"scale": 1.0, "gravity_compensated": False},
     "soft": {"scale": 0.1, "gravity_compensated": True},
 }
-LAWS = ["NI", "ZD-III", "ZD-III+model", "ZD-III+identified", "ZD-III+engine"]
+LAWS = ["NI", "ZD-III", "ZD-III+model", "ZD-III+identified", "ZD-III+rigid", "ZD-III+engine"]
 #: The identification's settings: the initial guess from the servos' time
 #: constant kv/kp = 0.1 s, a memory of 2000 steps (with zd's default of
 #: 1000 the stiff plant's loop runs away at 1 and 2 ms: docs/real-plants.md).
@@ -110,10 +110,26 @@ def servo_model(plant: str, model: mujoco.MjModel, substeps: int) -> dict:
     }
 
 
-def tracker_arguments(law: str, servo: dict, latency: int) -> dict:
+def rigid_servo(plant: str, substeps: int) -> dict:
+    """The actuators as zd's rigid-body servo model is told them: kp and kv
+    per joint, MuJoCo's Euler substeps, the gravity the joints carry; the
+    arm's mass matrix and bias forces zd computes from the URDF itself."""
+    p = PLANTS[plant]
+    return {
+        "rigid": True,
+        "kp": [kp * p["scale"] for kp, _, _ in STIFF],
+        "kv": [kv * p["scale"] for _, kv, _ in STIFF],
+        "euler_substeps": substeps,
+        "gravity": "compensated" if p["gravity_compensated"] else [0.0, 0.0, -9.81],
+    }
+
+
+def tracker_arguments(law: str, servo: dict, latency: int, rigid: dict | None = None) -> dict:
     """The keyword arguments of zd.SerialTracker for a law."""
     if law == "NI":
         return {"algorithm": "NI"}
+    if law == "ZD-III+rigid":
+        return {"algorithm": "ZD-III", "latency": latency, "servo": rigid}
     if law in ("ZD-III", "ZD-III+engine"):
         return {"algorithm": "ZD-III"}
     told = {"algorithm": "ZD-III", "history": "commanded", "latency": latency}
@@ -178,7 +194,9 @@ def run(
         task="position",
         tau=tau,
         derivative="known",
-        **tracker_arguments(law, servo_model(plant, model, substeps), latency),
+        **tracker_arguments(
+            law, servo_model(plant, model, substeps), latency, rigid_servo(plant, substeps)
+        ),
     )
     lead = tracker.lead_steps
     start, _ = chain.forward_kinematics(THETA0)

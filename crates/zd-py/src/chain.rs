@@ -173,6 +173,44 @@ impl SerialChain {
         Ok(j.into_pyarray(py))
     }
 
+    /// The (n, n) joint-space mass matrix `M(q)` from the URDF's
+    /// inertials (composite-rigid-body algorithm; links off the chain, a
+    /// gripper's fingers, ride along with their joints at 0).
+    fn mass_matrix<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.chain.dof();
+        let mut out = vec![0.0; n * n];
+        self.at(q, |c, d, q| c.mass_matrix(d, q, &mut out))?;
+        let m = Array2::from_shape_vec((n, n), out).map_err(value_error)?;
+        Ok(m.into_pyarray(py))
+    }
+
+    /// The (n,) bias forces `b(q, v) = C(q, v) v + g(q)` (recursive
+    /// Newton–Euler) under `gravity` in the base frame (default
+    /// `[0, 0, -9.80665]`; `[0, 0, 0]` for none).
+    #[pyo3(signature = (q, v, gravity = None))]
+    fn bias_forces<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        gravity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.chain.dof();
+        let mut rates = vec![0.0; n];
+        read_vector(v, "v", &mut rates)?;
+        let g = match gravity {
+            Some(g) => crate::convert::vector3(g, "gravity")?,
+            None => zd_kinematics::serial::STANDARD_GRAVITY,
+        };
+        let mut out = vec![0.0; n];
+        self.at(q, |c, d, q| c.bias_forces(d, q, &rates, &g, &mut out))?;
+        Ok(array1(py, &out))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "zd.SerialChain({:?} -> {:?}, {} joints)",

@@ -90,6 +90,9 @@ fn model(
     if let Some(servos) = servo.per_joint {
         m.second_order = Some(zd_core::SecondOrderModel::Known(servos));
     }
+    if let Some(rigid) = servo.rigid {
+        m.second_order = Some(zd_core::SecondOrderModel::Rigid(rigid));
+    }
     if let Some(zd_core::SecondOrderModel::Known(servos)) = m.second_order.as_mut() {
         servos
             .iter_mut()
@@ -107,6 +110,8 @@ struct ServoArgument {
     /// Substeps of a simulator's Euler integration (0: a continuous plant,
     /// sampled exactly).
     euler_substeps: u32,
+    /// PD servos on the arm's rigid body (`"rigid": True`).
+    rigid: Option<zd_core::RigidPd>,
 }
 
 /// The keyword argument `servo` into `spec`: None; `"identify"` (a
@@ -132,51 +137,20 @@ fn second_order_servo(
             "servo: expected None, \"identify\" or a dict (kp, kv, inertia, load, or identify with its settings)",
         )
     })?;
-    let number = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<f64> {
-        v.extract().map_err(|_| {
-            pyo3::exceptions::PyTypeError::new_err(format!("servo[{key:?}]: expected a number"))
-        })
-    };
-    // A parameter given as a list: one value per joint.
-    let mut lists: [Option<Vec<f64>>; 4] = Default::default();
-    let mut euler_substeps = 0;
-    for (k, v) in d.iter() {
-        let key: String = k.extract()?;
-        let slot = SERVO_KEYS.iter().position(|n| *n == key);
-        if let (Some(i), Ok(values)) = (slot, v.extract::<Vec<f64>>()) {
-            lists[i] = Some(values);
-            continue;
-        }
-        match key.as_str() {
-            "kp" => spec.servo_kp = Some(number(&key, &v)?),
-            "kv" => spec.servo_kv = Some(number(&key, &v)?),
-            "inertia" => spec.servo_inertia = Some(number(&key, &v)?),
-            "load" => spec.servo_load = Some(number(&key, &v)?),
-            "identify" if v.is_truthy()? => spec.second_order = Some("identify".into()),
-            "identify" => {}
-            "window" => spec.identify_window = Some(count(Some(&v), "servo[\"window\"]", 0)?),
-            "forgetting" => spec.identify_forgetting = Some(number(&key, &v)?),
-            "floor" => spec.identify_floor = Some(number(&key, &v)?),
-            "initial_gain" => spec.identify_initial_gain = Some(number(&key, &v)?),
-            "time_constant" => spec.identify_time_constant = Some(number(&key, &v)?),
-            "euler_substeps" => {
-                euler_substeps = v.extract().map_err(|_| {
-                    value_error(
-                        "servo[\"euler_substeps\"]: expected a count of substeps (0: exact)",
-                    )
-                })?
-            }
-            other => {
-                return Err(value_error(format!(
-                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant"
-                )))
-            }
-        }
+    let ServoKeys {
+        lists,
+        euler_substeps,
+        rigid,
+        gravity,
+    } = servo_keys(spec, d)?;
+    if rigid {
+        return rigid_servo(spec, &lists, euler_substeps, gravity);
     }
     if lists.iter().all(Option::is_none) {
         return Ok(ServoArgument {
             per_joint: None,
             euler_substeps,
+            rigid: None,
         });
     }
     let scalars = [
@@ -194,7 +168,113 @@ fn second_order_servo(
     Ok(ServoArgument {
         per_joint: Some(per_joint_servos(&lists, scalars)?),
         euler_substeps,
+        rigid: None,
     })
+}
+
+/// `"rigid": True`: PD servos on the arm's rigid body, of gains `kp` and
+/// `kv` (numbers, or lists one per joint), `euler_substeps` (default 1) and
+/// the `gravity` the joints carry.
+fn rigid_servo(
+    spec: &mut ModelSpec,
+    lists: &[Option<Vec<f64>>; 4],
+    euler_substeps: u32,
+    gravity: [f64; 3],
+) -> PyResult<ServoArgument> {
+    let gains = |i: usize, scalar: Option<f64>| match (&lists[i], scalar) {
+        (Some(l), _) => Ok(l.clone()),
+        (None, Some(v)) => Ok(vec![v]),
+        (None, None) if i == 1 => Ok(vec![0.0]),
+        (None, None) => Err(value_error(
+            "servo: a rigid-body servo needs kp (kv defaults to 0)",
+        )),
+    };
+    let r = zd_core::RigidPd {
+        kp: gains(0, spec.servo_kp)?,
+        kv: gains(1, spec.servo_kv)?,
+        euler_substeps: euler_substeps.max(1) as usize,
+        gravity,
+    };
+    (spec.servo_kp, spec.servo_kv, spec.servo_inertia) = (None, None, None);
+    Ok(ServoArgument {
+        rigid: Some(r),
+        ..ServoArgument::default()
+    })
+}
+
+/// A rigid-body servo's `gravity`: `"compensated"` (none) or `[gx, gy, gz]`.
+fn servo_gravity(v: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    if let Ok(w) = v.extract::<String>() {
+        return match w.as_str() {
+            "compensated" => Ok([0.0; 3]),
+            other => Err(value_error(format!(
+                "servo[\"gravity\"]: {other:?} is neither \"compensated\" nor [gx, gy, gz]"
+            ))),
+        };
+    }
+    v.extract::<[f64; 3]>()
+        .map_err(|_| value_error("servo[\"gravity\"]: expected \"compensated\" or [gx, gy, gz]"))
+}
+
+/// What a `servo` dict says beyond the scenario schema's keys.
+struct ServoKeys {
+    /// A parameter given as a list: one value per joint.
+    lists: [Option<Vec<f64>>; 4],
+    euler_substeps: u32,
+    rigid: bool,
+    gravity: [f64; 3],
+}
+
+/// Reads a `servo` dict's keys: the scenario schema's into `spec`, the
+/// rest returned.
+fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys> {
+    let number = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<f64> {
+        v.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!("servo[{key:?}]: expected a number"))
+        })
+    };
+    let mut keys = ServoKeys {
+        lists: Default::default(),
+        euler_substeps: 0,
+        rigid: false,
+        gravity: zd_kinematics::serial::STANDARD_GRAVITY.into(),
+    };
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        let slot = SERVO_KEYS.iter().position(|n| *n == key);
+        if let (Some(i), Ok(values)) = (slot, v.extract::<Vec<f64>>()) {
+            keys.lists[i] = Some(values);
+            continue;
+        }
+        match key.as_str() {
+            "kp" => spec.servo_kp = Some(number(&key, &v)?),
+            "kv" => spec.servo_kv = Some(number(&key, &v)?),
+            "inertia" => spec.servo_inertia = Some(number(&key, &v)?),
+            "load" => spec.servo_load = Some(number(&key, &v)?),
+            "identify" if v.is_truthy()? => spec.second_order = Some("identify".into()),
+            "identify" => {}
+            "rigid" => keys.rigid = v.is_truthy()?,
+            "gravity" => keys.gravity = servo_gravity(&v)?,
+            "window" => spec.identify_window = Some(count(Some(&v), "servo[\"window\"]", 0)?),
+            "forgetting" => spec.identify_forgetting = Some(number(&key, &v)?),
+            "floor" => spec.identify_floor = Some(number(&key, &v)?),
+            "initial_gain" => spec.identify_initial_gain = Some(number(&key, &v)?),
+            "time_constant" => spec.identify_time_constant = Some(number(&key, &v)?),
+            "euler_substeps" => {
+                keys.euler_substeps = v.extract().map_err(|_| {
+                    value_error(
+                        "servo[\"euler_substeps\"]: expected a count of substeps (0: exact)",
+                    )
+                })?
+            }
+            other => {
+                return Err(value_error(format!(
+                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant, or rigid, gravity"
+                )))
+            }
+        }
+    }
+    Ok(keys)
 }
 
 /// The keys of a second-order servo's parameters, in `PdActuator`'s order.

@@ -60,6 +60,60 @@ def test_with_the_engines_coupled_inverse_zd3_keeps_its_order(plant):
     assert errors[2] * 1e6 < ni, (errors, ni)
 
 
+@pytest.mark.parametrize("plant", ["stiff", "stiff-sag", "soft"])
+def test_zds_own_rigid_body_model_keeps_the_order(plant):
+    # zd's model: the actuators' kp and kv, the arm's M(q) and bias forces
+    # from the URDF's inertials (8 s: stiff 1.0e-8, 7.7e-10, 1.1e-12 m;
+    # stiff-sag 1.8e-7, 1.8e-8, 1.1e-12; soft 6.4e-8, 6.5e-9, 1.1e-12).
+    rows = [mujoco_panda.run(plant, "ZD-III+rigid", tau, SECONDS) for tau in mujoco_panda.TAUS]
+    errors = [r["msste"] for r in rows]
+    ni = mujoco_panda.run(plant, "NI", 1e-3, SECONDS)["msste"]
+    assert all(e is not None for e in errors), rows
+    assert mujoco_panda.slope(mujoco_panda.TAUS, errors) >= 3.5, errors
+    assert errors[2] * 1e6 < ni, (errors, ni)
+
+
+def test_the_rigid_body_model_told_a_step_of_latency():
+    # 8 s, 1 ms: 4.8e-10 m against NI's 7.9e-3 (stiff), 1.8e-8 (stiff-sag).
+    for plant in ["stiff", "stiff-sag", "soft"]:
+        zd3 = mujoco_panda.run(plant, "ZD-III+rigid", 1e-3, SECONDS, latency=1)
+        ni = mujoco_panda.run(plant, "NI", 1e-3, SECONDS, latency=1)
+        assert not zd3["diverged"] and zd3["msste"] * 1e4 < ni["msste"], (plant, zd3, ni)
+
+
+def test_zds_mass_matrix_and_bias_forces_are_mujocos():
+    np = mujoco_panda.np
+    mujoco = mujoco_panda.mujoco
+    model = mujoco_panda.panda_spec("stiff-sag", 1e-3).compile()
+    data = mujoco.MjData(model)
+    chain = zd.SerialChain.from_urdf(mujoco_panda.URDF, base="panda_link0", tip=mujoco_panda.TIP)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = mujoco_panda.THETA0 + 0.4 * rng.standard_normal(7)
+        v = rng.standard_normal(7)
+        data.qpos[:7], data.qvel[:7] = q, v
+        mujoco.mj_forward(model, data)
+        mass = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, mass)
+        assert np.abs(chain.mass_matrix(q) - mass).max() < 1e-9
+        bias = chain.bias_forces(q, v, gravity=[0.0, 0.0, -9.81])
+        assert np.abs(bias - data.qfrc_bias[:7]).max() < 1e-9
+
+
+def test_a_rigid_body_servo_needs_inertials_and_says_what_is_wrong():
+    chain = zd.SerialChain.from_urdf(mujoco_panda.URDF, base="panda_link0", tip=mujoco_panda.TIP)
+    servo = {"rigid": True, "kp": 4500.0, "kv": 450.0, "gravity": "compensated"}
+    zd.SerialTracker(chain, task="position", servo=servo)
+    with pytest.raises(ValueError, match="neither \"compensated\""):
+        zd.SerialTracker(chain, task="position", servo={**servo, "gravity": "none"})
+    with pytest.raises(ValueError, match="servo kp"):
+        zd.SerialTracker(chain, task="position", servo={**servo, "kp": -1.0})
+    planar = Path(__file__).resolve().parents[2] / "zd-kinematics" / "robots" / "planar5.urdf"
+    bare = zd.SerialChain.from_urdf(str(planar))
+    with pytest.raises(ValueError, match="inertial"):
+        zd.SerialTracker(bare, task="planar", servo={**servo, "kp": 10.0})
+
+
 def test_no_run_diverges_silently():
     # The soft plant and one step of latency: every run either ends with a
     # finite error or raised TrackingError (diverged, with its message).

@@ -168,6 +168,27 @@ impl TaskLaw {
         self.core.identified_servo_gain()
     }
 
+    /// The gravity a rigid-body servo's model carries, when the model is
+    /// one (see [`zd_core::RigidPd::gravity`]).
+    pub fn rigid_gravity(&self) -> Option<[f64; 3]> {
+        match &self.core.plant().second_order {
+            Some(zd_core::SecondOrderModel::Rigid(r)) => Some(r.gravity),
+            _ => None,
+        }
+    }
+
+    /// A rigid-body servo's predicted joint velocity (see
+    /// [`zd_core::Law::rigid_velocity`]).
+    pub fn rigid_velocity(&self) -> Option<&[f64]> {
+        self.core.rigid_velocity()
+    }
+
+    /// Hands a rigid-body servo's model the arm's dynamics (see
+    /// [`zd_core::Law::set_dynamics`]).
+    pub fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
+        Ok(self.core.set_dynamics(mass, bias)?)
+    }
+
     /// The smallest gain the command may divide by (see
     /// [`zd_core::Law::smallest_inverted_gain`]).
     pub fn smallest_inverted_gain(&self) -> Option<f64> {

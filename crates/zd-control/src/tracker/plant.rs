@@ -94,6 +94,44 @@ pub trait Plant {
     /// that keeps something from the first step forgets it too. Nothing by
     /// default.
     fn reset(&mut self) {}
+    /// Whether the plant has rigid-body dynamics ([`Plant::dynamics`]), as
+    /// a law whose model is a rigid-body servo needs.
+    ///
+    /// # Errors
+    /// Why not (by default: it has none).
+    fn check_dynamics(&self) -> Result<()> {
+        Err(ControlError::InvalidConfig {
+            field: "servo",
+            reason: "a rigid-body servo needs a plant with dynamics (a URDF arm with inertials)"
+                .into(),
+        })
+    }
+    /// The mass matrix `M(x)` (inputs × inputs, row-major) and the bias
+    /// forces `b(x, v)` under `gravity` (base frame), for a law whose model
+    /// is a rigid-body servo.
+    ///
+    /// # Errors
+    /// As [`Plant::check_dynamics`]; the dynamics' own.
+    fn dynamics(
+        &mut self,
+        x: &[f64],
+        v: &[f64],
+        gravity: &[f64; 3],
+        mass: &mut [f64],
+        bias: &mut [f64],
+    ) -> Result<()> {
+        let _ = (x, v, gravity, mass, bias);
+        self.check_dynamics()
+    }
+}
+
+/// What a tracker hands a rigid-body servo's model each step.
+#[derive(Clone, Debug)]
+struct DynamicsBuffers {
+    gravity: [f64; 3],
+    velocity: Vec<f64>,
+    mass: Vec<f64>,
+    bias: Vec<f64>,
 }
 
 /// The law's settings, whatever the plant.
@@ -299,6 +337,8 @@ pub struct ZdTracker<P> {
     /// The per-step QP, with bounds as constraints (boxed: the tracker
     /// stays small for the steps that have none).
     bounds: Option<Box<BoundSolver>>,
+    /// The arm's dynamics for a rigid-body servo's model, when the law has one.
+    dynamics: Option<Box<DynamicsBuffers>>,
 }
 
 impl<P: Plant> ZdTracker<P> {
@@ -340,6 +380,18 @@ impl<P: Plant> ZdTracker<P> {
         })?;
         let health =
             HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &law, config.tau));
+        let dynamics = match law.rigid_gravity() {
+            Some(gravity) => {
+                plant.check_dynamics()?;
+                Some(Box::new(DynamicsBuffers {
+                    gravity,
+                    velocity: vec![0.0; n],
+                    mass: vec![0.0; n * n],
+                    bias: vec![0.0; n],
+                }))
+            }
+            None => None,
+        };
         Ok(Self {
             plant,
             law,
@@ -351,6 +403,7 @@ impl<P: Plant> ZdTracker<P> {
             stats: TrackerStats::new(),
             health,
             bounds: None,
+            dynamics,
         })
     }
 
@@ -525,6 +578,7 @@ impl<P: Plant> ZdTracker<P> {
         } else {
             Bounded::default()
         };
+        self.hand_dynamics(x_k)?;
         let clamped = self
             .law
             .finish(x_k, &self.xdot, desired, x_next)
@@ -554,6 +608,20 @@ impl<P: Plant> ZdTracker<P> {
             broken: bounded.broken,
             health: self.health.flags(),
         })
+    }
+
+    /// Hands a rigid-body servo's model the arm's dynamics at `x_k` (the
+    /// state the command acts from) and its predicted velocity.
+    fn hand_dynamics(&mut self, x_k: &[f64]) -> Result<()> {
+        let Some(d) = self.dynamics.as_mut() else {
+            return Ok(());
+        };
+        if let Some(v) = self.law.rigid_velocity() {
+            d.velocity.copy_from_slice(v);
+        }
+        self.plant
+            .dynamics(x_k, &d.velocity, &d.gravity, &mut d.mass, &mut d.bias)?;
+        self.law.set_dynamics(&d.mass, &d.bias)
     }
 
     /// A limit error with its input named by the plant (the law knows

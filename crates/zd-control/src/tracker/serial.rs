@@ -141,6 +141,9 @@ zd_core::with_setters!(TrackerConfig {
 pub struct SerialArm {
     chain: Arc<SerialChain>,
     data: ChainData,
+    /// The workspace of the dynamics (a rigid-body servo's model), apart
+    /// from the measurement's.
+    dynamics_data: ChainData,
     config: ArmConfig,
     /// The sampling gap τ: the objectives' rates become steps `τz`.
     tau: f64,
@@ -205,6 +208,7 @@ impl SerialArm {
         };
         Self {
             data: chain.data(),
+            dynamics_data: chain.data(),
             inv_length: inverse_length_scale(chain.length_scale()),
             scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
             chain,
@@ -299,6 +303,22 @@ impl Plant for SerialArm {
     }
     fn input(&self, index: usize) -> InputName {
         InputName::Joint(self.joint_name(index))
+    }
+    fn check_dynamics(&self) -> Result<()> {
+        Ok(self.chain.check_inertia()?)
+    }
+    fn dynamics(
+        &mut self,
+        x: &[f64],
+        v: &[f64],
+        gravity: &[f64; 3],
+        mass: &mut [f64],
+        bias: &mut [f64],
+    ) -> Result<()> {
+        let data = &mut self.dynamics_data;
+        self.chain.mass_matrix(data, x, mass)?;
+        let g = nalgebra::Vector3::from(*gravity);
+        Ok(self.chain.bias_forces(data, x, v, &g, bias)?)
     }
 }
 

@@ -159,6 +159,12 @@ impl core::fmt::Display for ActuatorModel {
             Some(super::SecondOrderModel::Identified(_)) => {
                 write!(f, ", second-order servo identified online")?;
             }
+            Some(super::SecondOrderModel::Rigid(r)) => {
+                write!(f, ", PD servos on the rigid body")?;
+                if let ([kp], [kv]) = (r.kp.as_slice(), r.kv.as_slice()) {
+                    write!(f, " kp {kp} kv {kv}")?;
+                }
+            }
             None => {}
         }
         if self.latency > 0 {

@@ -12,6 +12,7 @@ use alloc::vec::Vec;
 
 use super::actuator::{ActuatorModel, ServoGain};
 use super::estimate::GainEstimator;
+use super::rigid::RigidState;
 use super::second_order::{IdentifiedServo, SecondOrderModel, SecondOrderState};
 use super::servo::Arx;
 use crate::{HistorySource, Result};
@@ -44,6 +45,8 @@ pub(super) struct Compensation {
     estimator: Option<GainEstimator>,
     /// A second-order servo's model running, when the law has one.
     second: Option<SecondOrderState>,
+    /// The rigid-body servos' model running, when the law has one.
+    rigid: Option<RigidState>,
 }
 
 impl Compensation {
@@ -63,6 +66,7 @@ impl Compensation {
             measured_pending: false,
             estimator: None,
             second: None,
+            rigid: None,
         }
     }
 
@@ -76,9 +80,15 @@ impl Compensation {
     pub(super) fn set_model(&mut self, model: ActuatorModel, tau: f64) -> Result<()> {
         model.check()?;
         let n = self.len();
+        self.rigid = match &model.second_order {
+            Some(SecondOrderModel::Rigid(r)) => Some(RigidState::new(r, tau, n)?),
+            _ => None,
+        };
         self.second = match &model.second_order {
+            Some(SecondOrderModel::Rigid(_)) => None,
             Some(m) => {
-                if matches!(m, SecondOrderModel::Known(_)) && !(tau.is_finite() && tau > 0.0) {
+                let sampled = !matches!(m, SecondOrderModel::Identified(_));
+                if sampled && !(tau.is_finite() && tau > 0.0) {
                     return super::invalid(
                         "tau",
                         tau,
@@ -163,6 +173,11 @@ impl Compensation {
         self.measured_pending = true;
         out.copy_from_slice(x_k);
         let l = self.in_flight.len();
+        if let Some(r) = self.rigid.as_mut() {
+            let (flight, head, set) = (&self.in_flight, self.head, self.in_flight_set);
+            r.predict(out, l, |j| if set { &flight[(head + j) % l] } else { x_k });
+            return Ok(());
+        }
         if let Some(s) = self.second.as_mut() {
             let (flight, head, set) = (&self.in_flight, self.head, self.in_flight_set);
             s.predict(out, l, |j| if set { &flight[(head + j) % l] } else { x_k });
@@ -217,7 +232,10 @@ impl Compensation {
     pub(super) fn command(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
         crate::check_length("x_k", x_k, self.len())?;
         self.pending.copy_from_slice(next);
-        if let Some(s) = self.second.as_ref() {
+        if let Some(r) = self.rigid.as_mut() {
+            r.invert(x_k, next)?;
+            crate::error::check_next(next)?;
+        } else if let Some(s) = self.second.as_ref() {
             for (i, (c, x)) in next.iter_mut().zip(x_k).enumerate() {
                 *c = s.invert(i, *c, *x);
             }
@@ -234,6 +252,10 @@ impl Compensation {
     /// After limits changed the command `next`: the step's target is where
     /// the servo takes it from `x_k`.
     pub(super) fn retarget(&mut self, x_k: &[f64], next: &[f64]) {
+        if let Some(r) = self.rigid.as_mut() {
+            r.end(x_k, next, &mut self.pending);
+            return;
+        }
         for i in 0..self.pending.len() {
             self.pending[i] = self.target_of(i, next[i], x_k[i]);
         }
@@ -268,6 +290,9 @@ impl Compensation {
             if let Some(s) = self.second.as_mut() {
                 s.commit(measured, &self.pending_command);
             }
+            if let Some(r) = self.rigid.as_mut() {
+                r.commit(measured, &self.pending_command);
+            }
             return;
         }
         if !self.in_flight_set {
@@ -283,6 +308,9 @@ impl Compensation {
         }
         if let Some(s) = self.second.as_mut() {
             s.commit(measured, &self.in_flight[self.head]);
+        }
+        if let Some(r) = self.rigid.as_mut() {
+            r.commit(measured, &self.in_flight[self.head]);
         }
         self.in_flight[self.head].copy_from_slice(&self.pending_command);
         self.head = (self.head + 1) % l;
@@ -300,6 +328,24 @@ impl Compensation {
         }
         if let Some(s) = self.second.as_mut() {
             s.reset();
+        }
+        if let Some(r) = self.rigid.as_mut() {
+            r.reset();
+        }
+    }
+
+    /// The rigid-body model's joint velocity at the state the next command
+    /// acts from (see [`super::Law::rigid_velocity`]).
+    pub(super) fn rigid_velocity(&self) -> Option<&[f64]> {
+        self.rigid.as_ref().map(RigidState::acting_velocity)
+    }
+
+    /// Hands the rigid-body model the arm's dynamics (see
+    /// [`super::Law::set_dynamics`]).
+    pub(super) fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
+        match self.rigid.as_mut() {
+            Some(r) => r.set_dynamics(mass, bias),
+            None => Ok(()),
         }
     }
 }

@@ -16,10 +16,12 @@ mod compensation;
 mod estimate;
 mod gain;
 mod motion;
+mod rigid;
 mod second_order;
 mod servo;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
+pub use rigid::RigidPd;
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
 pub use servo::{Arx, PdActuator, SampledPd};
 
@@ -327,6 +329,31 @@ impl Law {
     /// measurement is that many steps of motion.
     pub fn smallest_inverted_gain(&self) -> Option<f64> {
         self.comp.smallest_inverted_gain()
+    }
+
+    /// Whether the law's model is a rigid-body servo, which needs the
+    /// arm's dynamics each step ([`Law::set_dynamics`]).
+    pub fn needs_dynamics(&self) -> bool {
+        self.comp.rigid_velocity().is_some()
+    }
+
+    /// The joint velocity a rigid-body servo's model predicts at the state
+    /// the next command acts from (after [`Law::predict_state`]), at which
+    /// the caller evaluates the bias forces; `None` without such a model.
+    pub fn rigid_velocity(&self) -> Option<&[f64]> {
+        self.comp.rigid_velocity()
+    }
+
+    /// Hands a rigid-body servo's model the arm's mass matrix `M(q)` (n × n,
+    /// row-major) and bias forces `b(q, v)` (with the gravity it carries)
+    /// at the state the next command acts from. Without such a model it
+    /// does nothing.
+    ///
+    /// # Errors
+    /// [`InputError`] for wrong lengths or values that are not finite;
+    /// [`InputError::InvalidParameter`] when `M + δK_v` is singular.
+    pub fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
+        self.comp.set_dynamics(mass, bias)
     }
 
     /// Steps of latency the law predicts across: a caller hands it the

@@ -26,6 +26,9 @@ pub enum SecondOrderModel {
     Known(Vec<PdActuator>),
     /// Identified online per input.
     Identified(ArxEstimate),
+    /// PD servos on the arm's rigid body, coupled through its mass matrix,
+    /// which the caller hands the law each step ([`super::Law::set_dynamics`]).
+    Rigid(super::RigidPd),
 }
 
 /// Online identification of a second-order servo per input.
@@ -87,6 +90,7 @@ impl SecondOrderModel {
                 )
             }
             SecondOrderModel::Known(ps) => return ps.iter().try_for_each(PdActuator::check),
+            SecondOrderModel::Rigid(r) => return r.check(),
             SecondOrderModel::Identified(e) => e,
         };
         let bad = super::invalid;
@@ -206,6 +210,9 @@ impl SecondOrderState {
                 }))
             }
             SecondOrderModel::Identified(e) => (Vec::new(), Some(*e)),
+            SecondOrderModel::Rigid(_) => {
+                return super::invalid("servo", 0.0, "a rigid-body servo runs as RigidState")
+            }
         };
         let mut s = Self {
             known,

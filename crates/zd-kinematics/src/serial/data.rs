@@ -2,6 +2,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Matrix6xX, Vector3};
 
+use super::dynamics::DynamicsScratch;
 use super::{SerialChain, Task};
 use crate::error::{KinematicsError, Result};
 use crate::frame::Frame;
@@ -16,6 +17,8 @@ pub struct ChainData {
     pub(crate) tip: Frame,
     /// Row-major 6 × n.
     pub(crate) jacobian: Vec<f64>,
+    /// What the dynamics write.
+    pub(crate) dynamics: DynamicsScratch,
     n: usize,
 }
 
@@ -26,6 +29,7 @@ impl ChainData {
             axes: vec![Vector3::zeros(); chain.joints.len()],
             tip: Frame::identity(),
             jacobian: vec![0.0; 6 * chain.dof()],
+            dynamics: DynamicsScratch::new(chain.joints.len()),
             n: chain.dof(),
         }
     }

@@ -13,6 +13,7 @@
 //! ```
 
 mod data;
+mod dynamics;
 #[cfg(test)]
 mod fast_path_tests;
 mod joint;
@@ -21,6 +22,7 @@ mod planar;
 mod urdf;
 
 pub use data::ChainData;
+pub use dynamics::{BodyInertia, STANDARD_GRAVITY};
 pub use joint::{ChainJoint, JointKind, JointLimits};
 pub use model::{ChainLink, SerialChain};
 pub use urdf::ChainSpec;

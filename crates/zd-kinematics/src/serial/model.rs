@@ -40,6 +40,10 @@ pub struct SerialChain {
     pub(crate) planar: Option<Vec<PlanarJoint>>,
     /// What loading noticed and tolerated (a mimic of a joint off the chain).
     pub(crate) warnings: Vec<String>,
+    /// The body each movable joint carries (zero without inertials).
+    pub(crate) bodies: Vec<super::BodyInertia>,
+    /// Why the chain has no dynamics, when it has none.
+    pub(crate) inertia_error: Option<String>,
 }
 
 impl SerialChain {
@@ -114,6 +118,8 @@ impl SerialChain {
             tip_and_tool: tip_offset,
             planar: None,
             warnings: Vec::new(),
+            bodies: vec![super::BodyInertia::default(); lengths.len()],
+            inertia_error: Some("the planar arm built in code has no inertials".into()),
         }
         .with_fast_paths())
     }

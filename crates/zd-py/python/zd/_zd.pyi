@@ -63,6 +63,10 @@ class SerialChain:
         """(p, R): tip position (3,) and rotation (3, 3) in the base frame."""
     def jacobian(self, q: _Vec) -> _F64:
         """The (6, n) geometric Jacobian, linear rows first."""
+    def mass_matrix(self, q: _Vec) -> _F64:
+        """The (n, n) joint-space mass matrix from the URDF's inertials."""
+    def bias_forces(self, q: _Vec, v: _Vec, gravity: _Vec | None = None) -> _F64:
+        """The (n,) bias forces C(q, v) v + g(q) (default gravity [0, 0, -9.80665])."""
 
 class SerialTracker:
     """A look-ahead tracker of a serial chain: step(theta_k, desired at t_k) -> theta_{k+1}.

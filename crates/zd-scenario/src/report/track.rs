@@ -273,6 +273,10 @@ fn model_json(scenario: &Scenario) -> Value {
                 "identify": true, "window": e.window, "forgetting": e.forgetting,
                 "floor": e.floor, "initial_gain": e.initial_gain,
             }),
+            Some(zd_core::SecondOrderModel::Rigid(r)) => json!({
+                "rigid": true, "kp": r.kp, "kv": r.kv,
+                "euler_substeps": r.euler_substeps, "gravity": r.gravity,
+            }),
         },
         "latency": m.latency,
         "description": m.to_string(),

@@ -34,6 +34,18 @@ pub(super) struct Kinematic {
     pub joint_lines: HashMap<String, usize>,
     /// Line of each link by name.
     pub link_lines: HashMap<String, usize>,
+    /// The attributes of each link's first `<inertial>`: its `origin`,
+    /// `mass` and `inertia` elements' (read as numbers by `inertia.rs`).
+    pub inertials: HashMap<String, RawInertial>,
+}
+
+/// A link's `<inertial>` as written, with its line.
+#[derive(Clone, Debug, Default)]
+pub(super) struct RawInertial {
+    pub line: usize,
+    pub origin: Vec<(String, String)>,
+    pub mass: Vec<(String, String)>,
+    pub inertia: Vec<(String, String)>,
 }
 
 /// What an open element is, for the elements inside it.
@@ -41,6 +53,8 @@ pub(super) struct Kinematic {
 enum Place {
     Robot,
     Link,
+    /// A link's first `<inertial>`.
+    Inertial,
     Joint,
     /// Dropped (a visual, a `gazebo` block, a joint's `dynamics`), with
     /// everything inside it.
@@ -54,6 +68,7 @@ pub(super) fn kinematic_part(text: &str) -> Result<Kinematic> {
         xml: String::new(),
         joint_lines: HashMap::new(),
         link_lines: HashMap::new(),
+        inertials: HashMap::new(),
     };
     // The open elements, innermost last: a Vec, not recursion, so depth
     // costs memory (bounded by MAX_DEPTH) and never the stack.
@@ -106,6 +121,8 @@ struct State {
     robot_seen: bool,
     /// The kinematic children the current joint has had (the first counts).
     joint_children: Vec<&'static str>,
+    /// The link being read.
+    link: String,
 }
 
 impl State {
@@ -135,8 +152,32 @@ impl State {
             (Some(Place::Robot), "link") => {
                 let link = named(&attrs, "link", line)?;
                 let _ = write!(out.xml, "<link name=\"{}\"/>", escape(link.as_str()));
-                out.link_lines.entry(link).or_insert(line);
+                out.link_lines.entry(link.clone()).or_insert(line);
+                self.link = link;
                 Place::Link
+            }
+            (Some(Place::Link), "inertial") if !out.inertials.contains_key(&self.link) => {
+                out.inertials.insert(
+                    self.link.clone(),
+                    RawInertial {
+                        line,
+                        ..RawInertial::default()
+                    },
+                );
+                Place::Inertial
+            }
+            (Some(Place::Inertial), child @ ("origin" | "mass" | "inertia")) => {
+                if let Some(raw) = out.inertials.get_mut(&self.link) {
+                    let slot = match child {
+                        "origin" => &mut raw.origin,
+                        "mass" => &mut raw.mass,
+                        _ => &mut raw.inertia,
+                    };
+                    if slot.is_empty() {
+                        *slot = attrs;
+                    }
+                }
+                Place::Skipped
             }
             (Some(Place::Robot), "joint") => {
                 out.joint_lines

@@ -3,6 +3,7 @@
 //! validates the tree and extracts the base-to-tip chain.
 
 mod filter;
+mod inertia;
 mod tree;
 
 use tree::Tree;
@@ -64,7 +65,7 @@ impl SerialChain {
     pub fn from_urdf_str(text: &str, spec: &ChainSpec) -> Result<Self> {
         let kinematic = filter::kinematic_part(text)?;
         let robot = parse(&kinematic.xml)?;
-        build(&robot, spec).map_err(|e| with_line(e, &kinematic))
+        build(&robot, spec, &kinematic.inertials).map_err(|e| with_line(e, &kinematic))
     }
 }
 
@@ -133,7 +134,11 @@ fn kind_name(kind: &urdf_rs::JointType) -> &'static str {
     }
 }
 
-fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
+fn build(
+    robot: &urdf_rs::Robot,
+    spec: &ChainSpec,
+    inertials: &HashMap<String, filter::RawInertial>,
+) -> Result<SerialChain> {
     let tree = Tree::new(robot)?;
     let base = tree.base(spec)?;
     let tip = tree.tip(spec, &base)?;
@@ -153,6 +158,8 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
     };
     let (actuated, mimic_warnings) = resolve_mimics(&movable, &mut joints, &context)?;
     warnings.extend(mimic_warnings);
+    let (bodies, inertia_error) =
+        inertia::lump(robot, &path, &folded.links, joints.len(), inertials);
     Ok(SerialChain {
         name: robot.name.clone(),
         base,
@@ -165,6 +172,8 @@ fn build(robot: &urdf_rs::Robot, spec: &ChainSpec) -> Result<SerialChain> {
         actuated,
         planar: None,
         warnings,
+        bodies,
+        inertia_error,
     }
     .with_fast_paths())
 }

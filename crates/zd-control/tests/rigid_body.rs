@@ -1,0 +1,154 @@
+//! A law whose model is the arm's PD servos on its rigid body
+//! ([`zd_core::RigidPd`]; docs/real-plants.md, "The arm's own dynamics"),
+//! on a plant simulated here as a physics engine would: the URDF's mass
+//! matrix and bias forces recomputed every substep of 1 ms,
+//! `(M + δKv)(v' − v) = δ(Kp(c − q) − Kv v − b)`, `q' = q + δv'`. The law
+//! holds them over a step; the order stays.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use zd_control::path::{Circle, DesiredPath, StartRamp};
+use zd_control::{ActuatorModel, Algorithm, SerialTracker, TrackerConfig};
+use zd_core::convergence::loglog_slope;
+use zd_core::{RigidPd, SecondOrderModel};
+use zd_kinematics::{ChainSpec, SerialChain, Task};
+
+/// Three joints with off-axis masses, a hand fixed to the last.
+const ARM: &str = r#"<robot name="arm3">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0 0.01 0.12"/><mass value="3.0"/>
+    <inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.03" iyz="0" izz="0.01"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.15 0 0.01" rpy="0.2 0 0.1"/><mass value="2.0"/>
+    <inertia ixx="0.004" ixy="0" ixz="0.0002" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0.12 0.01 0"/><mass value="1.2"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.008" iyz="0.0001" izz="0.008"/></inertial></link>
+  <link name="hand"><inertial><origin xyz="0 0 0.03"/><mass value="0.6"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0008"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="100"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.25" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="100"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="100"/></joint>
+  <joint name="jh" type="fixed"><parent link="c"/><child link="hand"/><origin xyz="0.25 0 0"/></joint>
+</robot>"#;
+
+const KP: [f64; 3] = [900.0, 900.0, 400.0];
+const KV: [f64; 3] = [90.0, 90.0, 40.0];
+const GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+const TAUS: [f64; 3] = [0.005, 0.002, 0.001];
+
+fn arm() -> SerialChain {
+    SerialChain::from_urdf_str(ARM, &ChainSpec::new(Some("base"), Some("hand"))).unwrap()
+}
+
+/// The engine's step: `substeps` of `dt` from `(q, v)` under `command`.
+fn engine(
+    chain: &SerialChain,
+    q: &mut [f64],
+    v: &mut [f64],
+    command: &[f64],
+    dt: f64,
+    substeps: usize,
+) {
+    let mut data = chain.data();
+    let (mut m, mut b) = ([0.0; 9], [0.0; 3]);
+    for _ in 0..substeps {
+        chain.mass_matrix(&mut data, q, &mut m).unwrap();
+        chain
+            .bias_forces(&mut data, q, v, &GRAVITY, &mut b)
+            .unwrap();
+        let mut a = DMatrix::from_row_slice(3, 3, &m);
+        let rhs = DVector::from_iterator(
+            3,
+            (0..3).map(|i| dt * (KP[i] * (command[i] - q[i]) - KV[i] * v[i] - b[i])),
+        );
+        for i in 0..3 {
+            a[(i, i)] += dt * KV[i];
+        }
+        let dv = a.lu().solve(&rhs).unwrap();
+        for i in 0..3 {
+            v[i] += dv[i];
+            q[i] += dt * v[i];
+        }
+    }
+}
+
+/// The largest tip error over the second half of a 6 s run at `tau`, the
+/// commands `latency` steps late (the model told so when `rigid`).
+fn run(algorithm: &str, rigid: bool, tau: f64, latency: usize) -> f64 {
+    let chain = arm();
+    let substeps = (tau / 1e-3).round() as usize;
+    let mut model = ActuatorModel::default().with_latency(latency);
+    if rigid {
+        model = model.with_second_order(SecondOrderModel::Rigid(RigidPd {
+            kp: KP.to_vec(),
+            kv: KV.to_vec(),
+            euler_substeps: substeps,
+            gravity: GRAVITY.into(),
+        }));
+    }
+    let config = TrackerConfig::new(algorithm.parse::<Algorithm>().unwrap(), Task::Position, tau)
+        .with_model(model);
+    let mut t = SerialTracker::new(chain.clone(), config).unwrap();
+    let (mut q, mut v) = ([0.3, 0.9, -1.2], [0.0; 3]);
+    // At rest under gravity: the servos hold the start against it.
+    let mut hold = [0.0; 3];
+    chain
+        .bias_forces(&mut chain.data(), &q, &[0.0; 3], &GRAVITY, &mut hold)
+        .unwrap();
+    let held: Vec<f64> = (0..3).map(|i| q[i] + hold[i] / KP[i]).collect();
+    let start = t.tip_pose(&q).unwrap().position;
+    let path = StartRamp::new(Circle::through(start, 0.03, 3.0).unwrap(), 0.5).unwrap();
+    let mut in_flight = vec![held.clone(); latency];
+    let (steps, mut worst) = ((6.0 / tau).round() as usize, 0.0f64);
+    let mut command = [0.0; 3];
+    for k in 0..steps {
+        let sample = path.sample((k + latency) as f64 * tau);
+        t.step(&sample, &q, &mut command).unwrap();
+        in_flight.push(command.to_vec());
+        let acting = in_flight.remove(0);
+        engine(
+            &chain,
+            &mut q,
+            &mut v,
+            &acting,
+            tau / substeps as f64,
+            substeps,
+        );
+        let err =
+            (t.tip_pose(&q).unwrap().position - path.sample((k + 1) as f64 * tau).position).norm();
+        if k >= steps / 2 {
+            worst = worst.max(err);
+        }
+    }
+    worst
+}
+
+#[test]
+fn told_the_rigid_body_zd3_keeps_its_order_and_ni_lags() {
+    let zd3: Vec<f64> = TAUS
+        .iter()
+        .map(|&tau| run("ZD-III", true, tau, 0))
+        .collect();
+    let ni = run("NI", false, 1e-3, 0);
+    let slope = loglog_slope(&TAUS, &zd3, 0.0).unwrap();
+    eprintln!("ZD-III told {zd3:?} (slope {slope}), NI {ni}");
+    assert!(slope >= 3.5, "{zd3:?}: slope {slope}");
+    assert!(zd3[2] * 1e4 < ni, "{zd3:?} vs NI {ni}");
+    // Untold, the paper's law lags by the servos' time: no order.
+    let untold: Vec<f64> = TAUS
+        .iter()
+        .map(|&tau| run("ZD-III", false, tau, 0))
+        .collect();
+    assert!(
+        loglog_slope(&TAUS, &untold, 0.0).unwrap().abs() < 0.5,
+        "{untold:?}"
+    );
+}
+
+#[test]
+fn told_a_step_of_latency_the_rigid_body_model_predicts_across_it() {
+    let zd3 = run("ZD-III", true, 1e-3, 1);
+    let ni = run("NI", false, 1e-3, 1);
+    assert!(zd3 * 1e3 < ni, "{zd3} vs NI {ni}");
+}
