@@ -154,6 +154,7 @@ fn steps_with_a_rigid_body_servo_model_and_latency_allocate_nothing() {
         kv: vec![40.0],
         euler_substeps: 2,
         gravity: [0.0; 3],
+        identify: None,
     };
     let model = zd_control::ActuatorModel::default()
         .with_latency(1)

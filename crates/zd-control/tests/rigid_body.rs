@@ -73,18 +73,32 @@ fn engine(
     }
 }
 
+/// What the law is told of the servos.
+#[derive(Clone, Copy, PartialEq)]
+enum Told {
+    Nothing,
+    Gains,
+    /// A guess of the gains (kp and kv times these), identified online.
+    Guess(f64, f64),
+}
+
 /// The largest tip error over the second half of a 6 s run at `tau`, the
-/// commands `latency` steps late (the model told so when `rigid`).
-fn run(algorithm: &str, rigid: bool, tau: f64, latency: usize) -> f64 {
+/// commands `latency` steps late (the model told so), and the tracker.
+fn run_with(algorithm: &str, told: Told, tau: f64, latency: usize) -> (f64, SerialTracker) {
     let chain = arm();
     let substeps = (tau / 1e-3).round() as usize;
     let mut model = ActuatorModel::default().with_latency(latency);
-    if rigid {
+    let (gp, gv, identify) = match told {
+        Told::Guess(p, v) => (p, v, Some(zd_core::RigidEstimate::default())),
+        _ => (1.0, 1.0, None),
+    };
+    if told != Told::Nothing {
         model = model.with_second_order(SecondOrderModel::Rigid(RigidPd {
-            kp: KP.to_vec(),
-            kv: KV.to_vec(),
+            kp: KP.iter().map(|k| k * gp).collect(),
+            kv: KV.iter().map(|k| k * gv).collect(),
             euler_substeps: substeps,
             gravity: GRAVITY.into(),
+            identify,
         }));
     }
     let config = TrackerConfig::new(algorithm.parse::<Algorithm>().unwrap(), Task::Position, tau)
@@ -104,6 +118,11 @@ fn run(algorithm: &str, rigid: bool, tau: f64, latency: usize) -> f64 {
     let mut command = [0.0; 3];
     for k in 0..steps {
         let sample = path.sample((k + latency) as f64 * tau);
+        if matches!(told, Told::Guess(..)) {
+            // Identifying, the law reads the joints' velocity too (over
+            // several substeps the positions alone do not give it).
+            t.measure_velocity(&v).unwrap();
+        }
         t.step(&sample, &q, &mut command).unwrap();
         in_flight.push(command.to_vec());
         let acting = in_flight.remove(0);
@@ -121,7 +140,12 @@ fn run(algorithm: &str, rigid: bool, tau: f64, latency: usize) -> f64 {
             worst = worst.max(err);
         }
     }
-    worst
+    (worst, t)
+}
+
+fn run(algorithm: &str, rigid: bool, tau: f64, latency: usize) -> f64 {
+    let told = if rigid { Told::Gains } else { Told::Nothing };
+    run_with(algorithm, told, tau, latency).0
 }
 
 #[test]
@@ -151,4 +175,80 @@ fn told_a_step_of_latency_the_rigid_body_model_predicts_across_it() {
     let zd3 = run("ZD-III", true, 1e-3, 1);
     let ni = run("NI", false, 1e-3, 1);
     assert!(zd3 * 1e3 < ni, "{zd3} vs NI {ni}");
+}
+
+#[test]
+fn the_gains_identified_online_from_a_guess_reach_the_servos_and_the_order() {
+    // From kp 30 % too stiff and kv 30 % too soft.
+    let runs: Vec<(f64, SerialTracker)> = TAUS
+        .iter()
+        .map(|&tau| run_with("ZD-III", Told::Guess(1.3, 0.7), tau, 0))
+        .collect();
+    let errors: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    let slope = loglog_slope(&TAUS, &errors, 0.0).unwrap();
+    eprintln!("ZD-III identified {errors:?} (slope {slope})");
+    assert!(slope >= 3.5, "{errors:?}: slope {slope}");
+    let gains = runs[2].1.identified_gains().unwrap();
+    for (g, (kp, kv)) in gains.iter().zip(KP.iter().zip(&KV)) {
+        let g = g.unwrap();
+        assert!(
+            (g.kp / kp - 1.0).abs() < 1e-5 && (g.kv / kv - 1.0).abs() < 1e-5,
+            "{g:?}"
+        );
+        assert_eq!(g.trust, 1.0);
+    }
+    // Told the gains, the tracker has none to identify.
+    assert!(run_with("ZD-III", Told::Gains, 1e-3, 0)
+        .1
+        .identified_gains()
+        .is_none());
+}
+
+#[test]
+fn a_measured_velocity_needs_a_rigid_body_model() {
+    let config = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3);
+    let mut t = SerialTracker::new(arm(), config).unwrap();
+    let e = t.measure_velocity(&[0.0; 3]).unwrap_err().to_string();
+    assert!(e.contains("only a rigid-body servo's model reads"), "{e}");
+}
+
+#[test]
+fn an_estimate_not_accepted_in_twice_its_window_is_flagged() {
+    // Held still, the arm does not excite its gains: no fit is accepted,
+    // and after 2 x 100 steps the watch says so (the law runs on its guess).
+    let model = ActuatorModel::default().with_second_order(SecondOrderModel::Rigid(RigidPd {
+        kp: KP.to_vec(),
+        kv: KV.to_vec(),
+        euler_substeps: 1,
+        gravity: [0.0; 3],
+        identify: Some(zd_core::RigidEstimate::default()),
+    }));
+    let config = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)
+        .with_model(model);
+    let mut t = SerialTracker::new(arm(), config).unwrap();
+    let q = [0.3, 0.9, -1.2];
+    let hold = zd_control::path::PathSample::translational(
+        t.tip_pose(&q).unwrap().position,
+        Vector3::zeros(),
+    );
+    let mut next = [0.0; 3];
+    let flags: Vec<bool> = (0..300)
+        .map(|_| {
+            t.measure_velocity(&[0.0; 3]).unwrap();
+            t.step(&hold, &q, &mut next).unwrap().health.unidentified
+        })
+        .collect();
+    assert!(
+        !flags[199] && flags[200] && flags[299],
+        "first flagged at {:?}",
+        flags.iter().position(|f| *f)
+    );
+    let info = t.step(&hold, &q, &mut next).unwrap();
+    assert!(!info.health.healthy());
+    assert!(info
+        .health
+        .warnings()
+        .iter()
+        .any(|w| w.contains("not been accepted")));
+    assert!(t.identified_gains().unwrap().iter().all(Option::is_none));
 }

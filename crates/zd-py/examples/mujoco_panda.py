@@ -16,13 +16,16 @@ MuJoCo's joints) from the desired sample over the second half of the run.
 Plants: ``stiff`` (the gains above, gravity compensated), ``stiff-sag``
 (the same, gravity not compensated) and ``soft`` (kp and kv divided by 10,
 compensated). Laws: ``NI``; ``ZD-III`` (the paper's law, told nothing);
-``ZD-III+model`` (commanded history, the actuators' kp, kv and the mass
-matrix's diagonal at the start given as a second-order servo per joint);
-``ZD-III+identified`` (commanded history, the second-order servo identified
-online per joint); ``ZD-III+engine`` (zd's paper law gives the next joint
-target, and this script turns it into the actuators' command with MuJoCo's
-own mass matrix and bias forces: the coupled inverse zd does not have yet).
-docs/real-plants.md has the numbers.
+``ZD-III+model`` (the actuators' kp and kv given as PD servos on the arm's
+rigid body, whose mass matrix and bias forces zd computes from the URDF);
+``ZD-III+identified`` (the same, the gains identified online from a guess
+30 % off, with MuJoCo's joint velocities); ``ZD-III+per-joint`` (commanded
+history, kp, kv and the mass matrix's diagonal at the start given as a
+second-order servo per joint); ``ZD-III+per-joint-identified`` (commanded
+history, the second-order servo identified online per joint);
+``ZD-III+engine`` (zd's paper law gives the next joint target, and this
+script turns it into the actuators' command with MuJoCo's own mass matrix
+and bias forces). docs/real-plants.md has the numbers.
 
 Run:  python crates/zd-py/examples/mujoco_panda.py [--json] [--seconds 8]
           [--plants stiff,soft] [--latency 1] [--noise 1e-6] [--substep 5e-4]
@@ -56,7 +59,22 @@ PLANTS = {
     "stiff-sag": {"scale": 1.0, "gravity_compensated": False},
     "soft": {"scale": 0.1, "gravity_compensated": True},
 }
-LAWS = ["NI", "ZD-III", "ZD-III+model", "ZD-III+identified", "ZD-III+rigid", "ZD-III+engine"]
+LAWS = [
+    "NI",
+    "ZD-III",
+    "ZD-III+per-joint",
+    "ZD-III+per-joint-identified",
+    "ZD-III+model",
+    "ZD-III+identified",
+    "ZD-III+engine",
+]
+#: The laws that read MuJoCo's joint velocities (the rigid-body model
+#: identified online: over several Euler substeps the positions alone do
+#: not give the velocity while the gains are still wrong).
+MEASURED_VELOCITY = {"ZD-III+identified"}
+#: The rigid-body model identified online starts from gains this far off:
+#: kp 30 % too stiff, kv 30 % too soft.
+RIGID_GUESS = (1.3, 0.7)
 #: The identification's settings: the initial guess from the servos' time
 #: constant kv/kp = 0.1 s, a memory of 2000 steps (with zd's default of
 #: 1000 the stiff plant's loop runs away at 1 and 2 ms: docs/real-plants.md).
@@ -128,14 +146,21 @@ def tracker_arguments(law: str, servo: dict, latency: int, rigid: dict | None = 
     """The keyword arguments of zd.SerialTracker for a law."""
     if law == "NI":
         return {"algorithm": "NI"}
-    if law == "ZD-III+rigid":
+    if law == "ZD-III+model":
         return {"algorithm": "ZD-III", "latency": latency, "servo": rigid}
+    if law == "ZD-III+identified":
+        guess = {
+            "kp": [k * RIGID_GUESS[0] for k in rigid["kp"]],
+            "kv": [k * RIGID_GUESS[1] for k in rigid["kv"]],
+        }
+        servo = {**rigid, **guess, "identify": True}
+        return {"algorithm": "ZD-III", "latency": latency, "servo": servo}
     if law in ("ZD-III", "ZD-III+engine"):
         return {"algorithm": "ZD-III"}
     told = {"algorithm": "ZD-III", "history": "commanded", "latency": latency}
-    if law == "ZD-III+model":
+    if law == "ZD-III+per-joint":
         return {**told, "servo": servo}
-    if law == "ZD-III+identified":
+    if law == "ZD-III+per-joint-identified":
         return {**told, "servo": IDENTIFY}
     raise ValueError(f"unknown law {law!r}")
 
@@ -219,7 +244,11 @@ def run(
             theta = data.qpos[:7].copy()
             measured = theta + noise * rng.standard_normal(7) if noise > 0 else theta
             p, v = desired((k + lead) * tau)
-            command = tracker.step(measured, p, velocity=v)
+            if law in MEASURED_VELOCITY:
+                qvel = data.qvel[:7].copy()
+                command = tracker.step(measured, p, velocity=v, joint_velocity=qvel)
+            else:
+                command = tracker.step(measured, p, velocity=v)
             if law == "ZD-III+engine":
                 command = engine_command(model, data, plant, command, tau / substeps, substeps)
             if latency:

@@ -189,13 +189,29 @@ fn rigid_servo(
             "servo: a rigid-body servo needs kp (kv defaults to 0)",
         )),
     };
+    // `"identify": True`: kp and kv are the guess; `window` and
+    // `forgetting` the estimate's.
+    let identify = (spec.second_order.as_deref() == Some("identify")).then(|| {
+        let d = zd_core::RigidEstimate::default();
+        zd_core::RigidEstimate {
+            forgetting: spec.identify_forgetting.unwrap_or(d.forgetting),
+            window: spec.identify_window.unwrap_or(d.window),
+            ..d
+        }
+    });
     let r = zd_core::RigidPd {
         kp: gains(0, spec.servo_kp)?,
         kv: gains(1, spec.servo_kv)?,
         euler_substeps: euler_substeps.max(1) as usize,
         gravity,
+        identify,
     };
     (spec.servo_kp, spec.servo_kv, spec.servo_inertia) = (None, None, None);
+    (
+        spec.second_order,
+        spec.identify_forgetting,
+        spec.identify_window,
+    ) = (None, None, None);
     Ok(ServoArgument {
         rigid: Some(r),
         ..ServoArgument::default()
@@ -705,12 +721,29 @@ impl<P: Plant> Loop<P> {
 
     /// Per input, the second-order servo identified online (a dict of its
     /// difference equation `a1`, `a2`, `b0`, `b1`, `e`, its `steady_gain`,
-    /// `command_pole` and the law's `trust`; None where not identified);
-    /// None unless the model identifies one.
+    /// `command_pole` and the law's `trust`; for a rigid-body servo its
+    /// `kp`, `kv` and `trust`; None where not identified); None unless the
+    /// model identifies one.
     pub fn identified_servo<'py>(
         &self,
         py: Python<'py>,
     ) -> PyResult<Option<Vec<Option<Bound<'py, PyDict>>>>> {
+        if let Some(gains) = self.inner.identified_gains() {
+            return gains
+                .iter()
+                .map(|g| {
+                    g.map(|g| -> PyResult<Bound<'py, PyDict>> {
+                        let d = PyDict::new(py);
+                        d.set_item("kp", g.kp)?;
+                        d.set_item("kv", g.kv)?;
+                        d.set_item("trust", g.trust)?;
+                        Ok(d)
+                    })
+                    .transpose()
+                })
+                .collect::<PyResult<_>>()
+                .map(Some);
+        }
         let fits = self.inner.identified_servos();
         if fits.is_empty() {
             return Ok(None);
@@ -887,8 +920,11 @@ impl SerialTracker {
     /// sample (position (3,), its velocity, rotation (3, 3), angular
     /// velocity), the joints to command for the next instant, shape (n,).
     /// Pass the sample at `t_{k+L}`, `L = lead_steps` (the model's latency,
-    /// one more for DIK).
-    #[pyo3(signature = (theta, position, velocity = None, rotation = None, angular_velocity = None))]
+    /// one more for DIK). `joint_velocity` (n,): the joints' measured
+    /// velocity, which a rigid-body servo model then takes instead of its
+    /// own estimate.
+    #[pyo3(signature = (theta, position, velocity = None, rotation = None, angular_velocity = None, *, joint_velocity = None))]
+    #[allow(clippy::too_many_arguments)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -897,7 +933,16 @@ impl SerialTracker {
         velocity: Option<&Bound<'py, PyAny>>,
         rotation: Option<&Bound<'py, PyAny>>,
         angular_velocity: Option<&Bound<'py, PyAny>>,
+        joint_velocity: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(v) = joint_velocity {
+            let mut rates = vec![0.0; self.0.tracker().input_dim()];
+            read_vector(v, "joint_velocity", &mut rates)?;
+            self.0
+                .tracker_mut()
+                .measure_velocity(&rates)
+                .map_err(|e| value_error(format!("joint_velocity: {e}")))?;
+        }
         self.0.step(
             py,
             "theta",

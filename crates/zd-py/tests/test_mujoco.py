@@ -38,7 +38,7 @@ def test_the_paper_law_lags_by_the_servos_time_whatever_tau(stiff):
 
 def test_identified_online_the_servo_is_made_up_for(stiff):
     ni = stiff["NI", 1e-3]["msste"]
-    errors = [stiff["ZD-III+identified", tau]["msste"] for tau in mujoco_panda.TAUS]
+    errors = [stiff["ZD-III+per-joint-identified", tau]["msste"] for tau in mujoco_panda.TAUS]
     assert all(e is not None for e in errors), errors
     # 5 ms 7.6e-7, 2 ms 4.2e-8, 1 ms 8.4e-9 m (8 s): about 900x below NI,
     # slope 2.8 (docs/real-plants.md: the coupling of the joints, which a
@@ -60,12 +60,14 @@ def test_with_the_engines_coupled_inverse_zd3_keeps_its_order(plant):
     assert errors[2] * 1e6 < ni, (errors, ni)
 
 
+@pytest.mark.parametrize("law", ["ZD-III+model", "ZD-III+identified"])
 @pytest.mark.parametrize("plant", ["stiff", "stiff-sag", "soft"])
-def test_zds_own_rigid_body_model_keeps_the_order(plant):
-    # zd's model: the actuators' kp and kv, the arm's M(q) and bias forces
-    # from the URDF's inertials (8 s: stiff 1.0e-8, 7.7e-10, 1.1e-12 m;
-    # stiff-sag 1.8e-7, 1.8e-8, 1.1e-12; soft 6.4e-8, 6.5e-9, 1.1e-12).
-    rows = [mujoco_panda.run(plant, "ZD-III+rigid", tau, SECONDS) for tau in mujoco_panda.TAUS]
+def test_zds_own_rigid_body_model_keeps_the_order(plant, law):
+    # zd's model: the actuators' kp and kv (given, or identified online from
+    # a guess 30 % off), the arm's M(q) and bias forces from the URDF's
+    # inertials (8 s, stiff: 6.5e-9, 3.3e-10, 1.1e-12 m given; 2.5e-8,
+    # 4.8e-11, 1.1e-12 identified).
+    rows = [mujoco_panda.run(plant, law, tau, SECONDS) for tau in mujoco_panda.TAUS]
     errors = [r["msste"] for r in rows]
     ni = mujoco_panda.run(plant, "NI", 1e-3, SECONDS)["msste"]
     assert all(e is not None for e in errors), rows
@@ -74,11 +76,19 @@ def test_zds_own_rigid_body_model_keeps_the_order(plant):
 
 
 def test_the_rigid_body_model_told_a_step_of_latency():
-    # 8 s, 1 ms: 4.8e-10 m against NI's 7.9e-3 (stiff), 1.8e-8 (stiff-sag).
+    # 8 s, 1 ms: 1.1e-12 m on every plant, against NI's 7.9e-3.
     for plant in ["stiff", "stiff-sag", "soft"]:
-        zd3 = mujoco_panda.run(plant, "ZD-III+rigid", 1e-3, SECONDS, latency=1)
+        zd3 = mujoco_panda.run(plant, "ZD-III+model", 1e-3, SECONDS, latency=1)
         ni = mujoco_panda.run(plant, "NI", 1e-3, SECONDS, latency=1)
-        assert not zd3["diverged"] and zd3["msste"] * 1e4 < ni["msste"], (plant, zd3, ni)
+        assert not zd3["diverged"] and zd3["msste"] * 1e6 < ni["msste"], (plant, zd3, ni)
+
+
+def test_a_rigid_body_model_that_runs_away_raises_with_its_commands_held():
+    # Identifying from a guess 30 % off across a step of latency: the loop
+    # runs away, and the watch holds each command within its gap bound
+    # until it raises (no command sent metres away).
+    row = mujoco_panda.run("stiff", "ZD-III+identified", 1e-3, 1.0, latency=1)
+    assert row["diverged"] and "the loop diverges" in row["error"], row
 
 
 def test_zds_mass_matrix_and_bias_forces_are_mujocos():
@@ -118,8 +128,8 @@ def test_no_run_diverges_silently():
     # The soft plant and one step of latency: every run either ends with a
     # finite error or raised TrackingError (diverged, with its message).
     rows = [
-        mujoco_panda.run("soft", "ZD-III+model", 2e-3, 1.0),
-        mujoco_panda.run("stiff", "ZD-III+identified", 2e-3, 1.0, latency=1),
+        mujoco_panda.run("soft", "ZD-III+per-joint", 2e-3, 1.0),
+        mujoco_panda.run("stiff", "ZD-III+per-joint-identified", 2e-3, 1.0, latency=1),
         mujoco_panda.run("stiff", "ZD-III", 2e-3, 1.0, latency=1),
     ]
     for r in rows:

@@ -41,12 +41,16 @@ pub struct HealthFlags {
     pub gap_growing: bool,
     /// The last command was held at its gap bound ([`GAP_FACTOR`]).
     pub gap_bounded: bool,
+    /// An estimate identified online has gone twice its window without a
+    /// fit accepted ([`zd_core::Law::estimate_overdue`]): the law still
+    /// runs on its guess.
+    pub unidentified: bool,
 }
 
 impl HealthFlags {
     /// Whether nothing grew.
     pub fn healthy(self) -> bool {
-        !(self.error_growing || self.gap_growing || self.gap_bounded)
+        !(self.error_growing || self.gap_growing || self.gap_bounded || self.unidentified)
     }
 
     /// The warnings, one phrase each.
@@ -60,6 +64,9 @@ impl HealthFlags {
         }
         if self.gap_bounded {
             w.push("the command was held at its gap bound from the measurement");
+        }
+        if self.unidentified {
+            w.push("the servo's estimate has not been accepted in twice its window: the law runs on its guess");
         }
         w
     }
@@ -104,6 +111,19 @@ impl HealthWatch {
     pub fn with_gap_limit(mut self, limit: Vec<f64>) -> Self {
         self.gap_limit = limit.iter().any(|l| l.is_finite()).then_some(limit);
         self
+    }
+
+    /// Flags (or clears) an online estimate not accepted in time.
+    pub fn set_unidentified(&mut self, overdue: bool) {
+        self.flags.unidentified = overdue;
+    }
+
+    /// Sets input `i`'s gap bound (for a model whose gain per step changes
+    /// with the state); nothing without a bound.
+    pub fn set_gap_limit(&mut self, i: usize, limit: f64) {
+        if let Some(l) = self.gap_limit.as_mut().and_then(|l| l.get_mut(i)) {
+            *l = limit;
+        }
     }
 
     /// Back to a fresh start.
@@ -180,6 +200,7 @@ impl HealthWatch {
             error_growing: error > HEALTH_ERROR_FLOOR && error > HEALTH_GROWTH * e0,
             gap_growing: gap > HEALTH_GAP_FLOOR && gap > HEALTH_GROWTH * g0,
             gap_bounded: self.flags.gap_bounded,
+            unidentified: self.flags.unidentified,
         };
         let both = self.flags.error_growing && self.flags.gap_growing;
         self.growing = if both { self.growing + 1 } else { 0 };

@@ -177,10 +177,49 @@ impl TaskLaw {
         }
     }
 
+    /// Per input, a rigid-body servo's gains as identified online (`None`
+    /// unless the model identifies them; see [`zd_core::Law::identified_gains`]).
+    pub fn identified_gains(&self, n: usize) -> Option<Vec<Option<zd_core::IdentifiedGains>>> {
+        match &self.core.plant().second_order {
+            Some(zd_core::SecondOrderModel::Rigid(r)) if r.identify.is_some() => {
+                Some((0..n).map(|i| self.core.identified_gains(i)).collect())
+            }
+            _ => None,
+        }
+    }
+
     /// A rigid-body servo's predicted joint velocity (see
     /// [`zd_core::Law::rigid_velocity`]).
-    pub fn rigid_velocity(&self) -> Option<&[f64]> {
-        self.core.rigid_velocity()
+    pub fn rigid_velocity(&mut self, x_k: &[f64]) -> Option<&[f64]> {
+        self.core.rigid_velocity(x_k)
+    }
+
+    /// Whether an online estimate is overdue (see
+    /// [`zd_core::Law::estimate_overdue`]).
+    pub fn estimate_overdue(&self) -> bool {
+        self.core.estimate_overdue()
+    }
+
+    /// Whether the law identifies something online.
+    pub fn identifies(&self) -> bool {
+        let m = self.core.plant();
+        matches!(m.servo_gain, Some(zd_core::ServoGain::Estimate(_)))
+            || match &m.second_order {
+                Some(zd_core::SecondOrderModel::Identified(_)) => true,
+                Some(zd_core::SecondOrderModel::Rigid(r)) => r.identify.is_some(),
+                _ => false,
+            }
+    }
+
+    /// A rigid-body servo's step gain of input `i` (see
+    /// [`zd_core::Law::rigid_command_gain`]).
+    pub fn rigid_command_gain(&self, i: usize) -> Option<f64> {
+        self.core.rigid_command_gain(i)
+    }
+
+    /// The step's measured joint velocity (see [`zd_core::Law::measure_velocity`]).
+    pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
+        Ok(self.core.measure_velocity(v)?)
     }
 
     /// Hands a rigid-body servo's model the arm's dynamics (see

@@ -129,6 +129,8 @@ pub trait Plant {
 #[derive(Clone, Debug)]
 struct DynamicsBuffers {
     gravity: [f64; 3],
+    /// The inputs' velocity limits (the gap bound's).
+    velocity_limits: Vec<f64>,
     velocity: Vec<f64>,
     mass: Vec<f64>,
     bias: Vec<f64>,
@@ -201,8 +203,13 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
 /// The bound on a servo-inverting law's command gap per input
 /// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`, `k_p` the smallest gain the
 /// law may invert: [`zd_core::Law::smallest_inverted_gain`]); infinite
-/// without a servo in the law's model or without a velocity limit.
+/// without a servo in the law's model or without a velocity limit. A
+/// rigid-body servo's gain changes with the state: its bound is set each
+/// step (`ZdTracker::bound_rigid_gap`), from none (`f64::MAX`) at first.
 fn gap_limit<P: Plant>(plant: &P, law: &TaskLaw, tau: f64) -> Vec<f64> {
+    if law.rigid_gravity().is_some() {
+        return vec![f64::MAX; plant.input_dim()];
+    }
     let Some(kp) = law.smallest_inverted_gain() else {
         return vec![f64::INFINITY; plant.input_dim()];
     };
@@ -339,6 +346,9 @@ pub struct ZdTracker<P> {
     bounds: Option<Box<BoundSolver>>,
     /// The arm's dynamics for a rigid-body servo's model, when the law has one.
     dynamics: Option<Box<DynamicsBuffers>>,
+    /// Whether the law identifies its servo online (the watch then looks
+    /// for a fit not accepted in time).
+    identifies: bool,
 }
 
 impl<P: Plant> ZdTracker<P> {
@@ -380,11 +390,13 @@ impl<P: Plant> ZdTracker<P> {
         })?;
         let health =
             HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &law, config.tau));
+        let identifies = law.identifies();
         let dynamics = match law.rigid_gravity() {
             Some(gravity) => {
                 plant.check_dynamics()?;
                 Some(Box::new(DynamicsBuffers {
                     gravity,
+                    velocity_limits: plant.velocity_limits(),
                     velocity: vec![0.0; n],
                     mass: vec![0.0; n * n],
                     bias: vec![0.0; n],
@@ -403,6 +415,7 @@ impl<P: Plant> ZdTracker<P> {
             stats: TrackerStats::new(),
             health,
             bounds: None,
+            identifies,
             dynamics,
         })
     }
@@ -512,7 +525,7 @@ impl<P: Plant> ZdTracker<P> {
         self.check_io(x_k, x_next)?;
         if self.law.lead() == 0 {
             let measured = self.plant.measure(x_k)?;
-            self.update_from(desired, x_k, &measured, x_next)
+            self.update_from(desired, [x_k, x_k], &measured, x_next)
         } else {
             let mut predicted = std::mem::take(&mut self.predicted);
             let result = self.step_predicted(desired, x_k, &mut predicted, x_next);
@@ -531,7 +544,7 @@ impl<P: Plant> ZdTracker<P> {
     ) -> Result<StepInfo> {
         self.law.predict_state(x_k, predicted)?;
         let measured = self.plant.measure(predicted)?;
-        self.update_from(desired, predicted, &measured, x_next)
+        self.update_from(desired, [predicted, x_k], &measured, x_next)
     }
 
     /// Checks the lengths of `x_k` and `x_next` and that `x_k` is finite.
@@ -543,11 +556,13 @@ impl<P: Plant> ZdTracker<P> {
     }
 
     /// The update from a pose already measured at `x_k` (the plant's map
-    /// readied there; `x_k` and `x_next` checked).
+    /// readied there; `x_k` and `x_next` checked), `[x_k, measurement]`: the
+    /// state the law steps from (a prediction across a latency) and the
+    /// input measured, from which the watch bounds the command's gap.
     pub(crate) fn update_from(
         &mut self,
         desired: &PathSample,
-        x_k: &[f64],
+        [x_k, measurement]: [&[f64]; 2],
         measured: &Measured,
         x_next: &mut [f64],
     ) -> Result<StepInfo> {
@@ -594,8 +609,14 @@ impl<P: Plant> ZdTracker<P> {
         if clamped > 0 && self.stats.first_clamped.is_none() {
             self.stats.first_clamped = self.law.clamped_input();
         }
+        if self.dynamics.is_some() {
+            self.bound_rigid_gap();
+        }
+        if self.identifies {
+            self.health.set_unidentified(self.law.estimate_overdue());
+        }
         self.health
-            .observe(position_error + orientation_error, x_k, x_next)?;
+            .observe(position_error + orientation_error, measurement, x_next)?;
         Ok(StepInfo {
             position: measured.position,
             rotation: measured.rotation,
@@ -610,13 +631,41 @@ impl<P: Plant> ZdTracker<P> {
         })
     }
 
+    /// The joint velocity measured with the next step's `x_k`, for a law
+    /// whose model is a rigid-body servo: the model takes it instead of its
+    /// own estimate for that step (give it before each step).
+    ///
+    /// # Errors
+    /// [`zd_core::InputError`] for a wrong length or a value that is not
+    /// finite; [`zd_core::InputError::InvalidParameter`] (wrapped) without
+    /// a rigid-body model.
+    pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
+        self.law.measure_velocity(v)
+    }
+
+    /// A rigid-body servo's gap bound per input from this step's gain:
+    /// [`super::health::GAP_FACTOR`]`·v·τ/g`, `g` how far the joint moves
+    /// per unit of gap over the step.
+    fn bound_rigid_gap(&mut self) {
+        let Some(d) = self.dynamics.as_ref() else {
+            return;
+        };
+        for (i, v) in d.velocity_limits.iter().enumerate() {
+            let g = self.law.rigid_command_gain(i).unwrap_or(0.0);
+            if v.is_finite() && g > 0.0 {
+                let limit = super::health::GAP_FACTOR * v * self.tau / g;
+                self.health.set_gap_limit(i, limit);
+            }
+        }
+    }
+
     /// Hands a rigid-body servo's model the arm's dynamics at `x_k` (the
     /// state the command acts from) and its predicted velocity.
     fn hand_dynamics(&mut self, x_k: &[f64]) -> Result<()> {
         let Some(d) = self.dynamics.as_mut() else {
             return Ok(());
         };
-        if let Some(v) = self.law.rigid_velocity() {
+        if let Some(v) = self.law.rigid_velocity(x_k) {
             d.velocity.copy_from_slice(v);
         }
         self.plant
@@ -739,6 +788,12 @@ impl<P: Plant> ZdTracker<P> {
             b.kind.name(),
             self.plant.input(b.input)
         ))
+    }
+
+    /// Per input, a rigid-body servo's gains identified online (`None`
+    /// unless the model identifies them).
+    pub fn identified_gains(&self) -> Option<Vec<Option<zd_core::IdentifiedGains>>> {
+        self.law.identified_gains(self.plant.input_dim())
     }
 
     /// Per input, the second-order servo identified online (see

@@ -315,10 +315,9 @@ impl Plant for SerialArm {
         mass: &mut [f64],
         bias: &mut [f64],
     ) -> Result<()> {
-        let data = &mut self.dynamics_data;
-        self.chain.mass_matrix(data, x, mass)?;
         let g = nalgebra::Vector3::from(*gravity);
-        Ok(self.chain.bias_forces(data, x, v, &g, bias)?)
+        let data = &mut self.dynamics_data;
+        Ok(self.chain.dynamics(data, (x, v), &g, mass, bias)?)
     }
 }
 

@@ -252,7 +252,7 @@ impl ZdTracker<StewartPlatform> {
         self.check_io(legs_k, legs_next)?;
         let p = self.plant_mut();
         p.geometry.ik_jacobian(pose_k, &mut p.data)?;
-        self.update_from(desired, legs_k, &measured(pose_k), legs_next)
+        self.update_from(desired, [legs_k, legs_k], &measured(pose_k), legs_next)
     }
 }
 

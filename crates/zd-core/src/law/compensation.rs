@@ -47,6 +47,8 @@ pub(super) struct Compensation {
     second: Option<SecondOrderState>,
     /// The rigid-body servos' model running, when the law has one.
     rigid: Option<RigidState>,
+    /// Steps committed since the start or the last reset (saturating).
+    steps: usize,
 }
 
 impl Compensation {
@@ -67,6 +69,7 @@ impl Compensation {
             estimator: None,
             second: None,
             rigid: None,
+            steps: 0,
         }
     }
 
@@ -270,6 +273,7 @@ impl Compensation {
     /// step's target, what the estimates learn from the measurement, and
     /// the commands in flight.
     pub(super) fn commit(&mut self, x_k: &[f64]) {
+        self.steps = self.steps.saturating_add(1);
         self.target.copy_from_slice(&self.pending);
         self.has_target = true;
         // The estimate learns from the measurement, not from a prediction.
@@ -319,6 +323,7 @@ impl Compensation {
     /// Forgets the history: the targets, the commands in flight, what the
     /// estimates learnt.
     pub(super) fn reset(&mut self) {
+        self.steps = 0;
         self.has_target = false;
         self.in_flight_set = false;
         self.measured_pending = false;
@@ -334,10 +339,66 @@ impl Compensation {
         }
     }
 
+    /// A rigid-body servo's gains of input `i` as identified (see
+    /// [`super::Law::identified_gains`]).
+    pub(super) fn identified_gains(&self, i: usize) -> Option<super::IdentifiedGains> {
+        self.rigid.as_ref()?.identified(i)
+    }
+
     /// The rigid-body model's joint velocity at the state the next command
     /// acts from (see [`super::Law::rigid_velocity`]).
-    pub(super) fn rigid_velocity(&self) -> Option<&[f64]> {
-        self.rigid.as_ref().map(RigidState::acting_velocity)
+    pub(super) fn rigid_velocity(&mut self, x_k: &[f64]) -> Option<&[f64]> {
+        let r = self.rigid.as_mut()?;
+        r.observe(x_k);
+        Some(r.acting_velocity())
+    }
+
+    /// The step's measured joint velocity, for a rigid-body model (see
+    /// [`super::Law::measure_velocity`]).
+    pub(super) fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
+        match self.rigid.as_mut() {
+            Some(r) => r.measure_velocity(v),
+            None => super::invalid(
+                "joint velocity",
+                f64::NAN,
+                "only a rigid-body servo's model reads a measured joint velocity",
+            ),
+        }
+    }
+
+    /// A rigid-body model's step gain of input `i` (see
+    /// [`super::Law::rigid_command_gain`]).
+    pub(super) fn rigid_command_gain(&self, i: usize) -> Option<f64> {
+        Some(self.rigid.as_ref()?.command_gain(i))
+    }
+
+    /// Whether an estimate identified online has gone twice its window
+    /// without a fit accepted (see [`super::Law::estimate_overdue`]).
+    pub(super) fn estimate_overdue(&self) -> bool {
+        let window = match (&self.model.servo_gain, &self.model.second_order) {
+            (Some(ServoGain::Estimate(e)), _) => e.window,
+            (_, Some(SecondOrderModel::Identified(e))) => e.window,
+            (_, Some(SecondOrderModel::Rigid(r))) => match r.identify {
+                Some(e) => e.window,
+                None => return false,
+            },
+            _ => return false,
+        };
+        if self.steps <= 2 * window {
+            return false;
+        }
+        let n = self.len();
+        match (&self.estimator, &self.second, &self.rigid) {
+            (Some(e), _, _) => e.identified().is_none(),
+            (_, Some(s), _) => (0..n).any(|i| s.identified(i).is_none()),
+            (_, _, Some(r)) => (0..n).any(|i| r.identified(i).is_none()),
+            _ => false,
+        }
+    }
+
+    /// Whether the model is a rigid-body servo's.
+    pub(super) fn is_rigid(&self) -> bool {
+        self.rigid.is_some()
     }
 
     /// Hands the rigid-body model the arm's dynamics (see

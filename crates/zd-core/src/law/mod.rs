@@ -17,11 +17,13 @@ mod estimate;
 mod gain;
 mod motion;
 mod rigid;
+mod rigid_estimate;
 mod second_order;
 mod servo;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 pub use rigid::RigidPd;
+pub use rigid_estimate::{IdentifiedGains, RigidEstimate};
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
 pub use servo::{Arx, PdActuator, SampledPd};
 
@@ -331,17 +333,51 @@ impl Law {
         self.comp.smallest_inverted_gain()
     }
 
+    /// The gains of input `i`'s rigid-body servo as identified online,
+    /// once accepted (`None` before, or without such an estimate).
+    pub fn identified_gains(&self, i: usize) -> Option<IdentifiedGains> {
+        self.comp.identified_gains(i)
+    }
+
+    /// Whether an estimate identified online (a servo gain, a second-order
+    /// servo, a rigid-body servo's gains) has gone twice its window without
+    /// a fit accepted: the law still runs on its guess.
+    pub fn estimate_overdue(&self) -> bool {
+        self.comp.estimate_overdue()
+    }
+
     /// Whether the law's model is a rigid-body servo, which needs the
     /// arm's dynamics each step ([`Law::set_dynamics`]).
     pub fn needs_dynamics(&self) -> bool {
-        self.comp.rigid_velocity().is_some()
+        self.comp.is_rigid()
     }
 
-    /// The joint velocity a rigid-body servo's model predicts at the state
-    /// the next command acts from (after [`Law::predict_state`]), at which
-    /// the caller evaluates the bias forces; `None` without such a model.
-    pub fn rigid_velocity(&self) -> Option<&[f64]> {
-        self.comp.rigid_velocity()
+    /// The joint velocity a rigid-body servo's model estimates at the state
+    /// the next command acts from, at which the caller evaluates the bias
+    /// forces; `None` without such a model. `x_k` is the step's
+    /// measurement (the first call of a step reads it; after
+    /// [`Law::predict_state`], the prediction's velocity).
+    pub fn rigid_velocity(&mut self, x_k: &[f64]) -> Option<&[f64]> {
+        self.comp.rigid_velocity(x_k)
+    }
+
+    /// How far input `i` moves over a step per unit of its command's gap
+    /// under a rigid-body servo's model (`∂q_end,i/∂c_i` of the last
+    /// command; 0 before one), or `None` without such a model: a bound on
+    /// the command's gap is that many steps of motion.
+    pub fn rigid_command_gain(&self, i: usize) -> Option<f64> {
+        self.comp.rigid_command_gain(i)
+    }
+
+    /// The joint velocity measured at this step's `x_k`, for a rigid-body
+    /// servo's model, which then takes it instead of its own estimate
+    /// (give it before the step, every step).
+    ///
+    /// # Errors
+    /// [`InputError`] for a wrong length or a value that is not finite;
+    /// [`InputError::InvalidParameter`] without a rigid-body model.
+    pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
+        self.comp.measure_velocity(v)
     }
 
     /// Hands a rigid-body servo's model the arm's mass matrix `M(q)` (n × n,

@@ -9,6 +9,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use super::rigid_estimate::{IdentifiedGains, RigidEstimate, RigidFit};
 use crate::Result;
 
 /// A joint PD servo on the arm's rigid body: gains per input (one value
@@ -27,6 +28,10 @@ pub struct RigidPd {
     /// The gravity the joints carry, in the arm's base frame (m/s²);
     /// `[0, 0, 0]` where it is compensated.
     pub gravity: [f64; 3],
+    /// Identify the gains online, `kp` and `kv` the initial guess (`None`:
+    /// they are known).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub identify: Option<RigidEstimate>,
 }
 
 impl RigidPd {
@@ -58,7 +63,7 @@ impl RigidPd {
         if self.gravity.iter().any(|g| !g.is_finite()) {
             return super::invalid("servo gravity", f64::NAN, "must be finite");
         }
-        Ok(())
+        self.identify.as_ref().map_or(Ok(()), RigidEstimate::check)
     }
 }
 
@@ -66,19 +71,34 @@ impl RigidPd {
 #[derive(Clone, Debug)]
 pub(super) struct RigidState {
     n: usize,
+    /// The gains given (the guess, when identified) and those used now.
+    kp0: Vec<f64>,
+    kv0: Vec<f64>,
     kp: Vec<f64>,
     kv: Vec<f64>,
     substeps: usize,
+    tau: f64,
     /// The substep `δ = τ / substeps`.
     dt: f64,
-    /// `b(q, v)` handed for this step, once `has_dynamics`.
+    /// `M(q)` and `b(q, v)` handed for this step, once `has_dynamics`.
+    mass: Vec<f64>,
     bias: Vec<f64>,
     has_dynamics: bool,
-    /// The joint velocity the model predicts at the last measurement, and
-    /// at the state the next command acts from (after a latency's
-    /// prediction).
+    /// The joint velocity at the last measurement, and at the state the
+    /// next command acts from (after a latency's prediction).
     v: Vec<f64>,
     v_act: Vec<f64>,
+    /// The model's prediction of the next measurement and the velocity
+    /// there, once `predicted`: the measurement corrects the velocity.
+    x_next: Vec<f64>,
+    v_next: Vec<f64>,
+    predicted: bool,
+    /// Whether this step's measurement has corrected the velocity.
+    observed: bool,
+    /// Whether this step's joint velocity was measured (into `v`).
+    velocity_given: bool,
+    /// The gains identified online, when asked for.
+    estimator: Option<RigidFit>,
     /// `(M + δKv)` factored, the end's sensitivity to the command, and
     /// their workspaces.
     lhs: Vec<f64>,
@@ -90,6 +110,19 @@ pub(super) struct RigidState {
     q: Vec<f64>,
     qv: Vec<f64>,
     base: Vec<f64>,
+    /// The estimator's simulation: `M + δKv(θ̂)` factored, and the
+    /// sensitivities of position and velocity to `θ` (n × 2n).
+    est_lhs: Vec<f64>,
+    est_pivots: Vec<usize>,
+    est_dq: Vec<f64>,
+    est_dv: Vec<f64>,
+    est_col: Vec<f64>,
+    /// The inverses of `M + δKv` (the law's and the estimate's) and the
+    /// sensitivities' forcing (n × n, n × 2n).
+    inv: Vec<f64>,
+    rhs: Vec<f64>,
+    est_inv: Vec<f64>,
+    est_rhs: Vec<f64>,
 }
 
 impl RigidState {
@@ -110,31 +143,68 @@ impl RigidState {
                 .into()),
             }
         };
+        let (kp, kv) = (
+            per_input(&model.kp, "servo kp")?,
+            per_input(&model.kv, "servo kv")?,
+        );
+        let z = || vec![0.0; n];
         Ok(Self {
             n,
-            kp: per_input(&model.kp, "servo kp")?,
-            kv: per_input(&model.kv, "servo kv")?,
+            kp0: kp.clone(),
+            kv0: kv.clone(),
+            kp,
+            kv,
             substeps: model.euler_substeps,
+            tau,
             dt: tau / model.euler_substeps as f64,
-            bias: vec![0.0; n],
+            mass: vec![0.0; n * n],
+            bias: z(),
             has_dynamics: false,
-            v: vec![0.0; n],
-            v_act: vec![0.0; n],
+            v: z(),
+            v_act: z(),
+            x_next: z(),
+            v_next: z(),
+            predicted: false,
+            observed: false,
+            velocity_given: false,
+            estimator: model.identify.map(|e| RigidFit::new(e, n)),
             lhs: vec![0.0; n * n],
             sens: vec![0.0; n * n],
             sens_v: vec![0.0; n * n],
             work: vec![0.0; n * n],
             pivots: vec![0; n],
             sens_pivots: vec![0; n],
-            q: vec![0.0; n],
-            qv: vec![0.0; n],
-            base: vec![0.0; n],
+            q: z(),
+            qv: z(),
+            base: z(),
+            est_lhs: vec![0.0; n * n],
+            est_pivots: vec![0; n],
+            est_dq: vec![0.0; 2 * n * n],
+            est_dv: vec![0.0; 2 * n * n],
+            est_col: z(),
+            inv: vec![0.0; n * n],
+            rhs: vec![0.0; n * n],
+            est_inv: vec![0.0; n * n],
+            est_rhs: vec![0.0; 2 * n * n],
         })
+    }
+
+    /// How far joint `i` moves over a step per unit of its command's gap,
+    /// `∂q_end,i/∂c_i` of the last inversion (0 before one).
+    pub(super) fn command_gain(&self, i: usize) -> f64 {
+        self.sens.get(i * self.n + i).copied().unwrap_or(0.0)
     }
 
     /// The joint velocity at the state the next command acts from.
     pub(super) fn acting_velocity(&self) -> &[f64] {
         &self.v_act
+    }
+
+    /// The gains of joint `i` as identified, once accepted.
+    pub(super) fn identified(&self, i: usize) -> Option<IdentifiedGains> {
+        self.estimator
+            .as_ref()?
+            .identified(i, self.kp0[i], self.kv0[i])
     }
 
     /// Moves `x` (the measurement) through the `latency` commands still in
@@ -146,6 +216,7 @@ impl RigidState {
         latency: usize,
         command: impl Fn(usize) -> &'a [f64],
     ) {
+        self.observe(x);
         let mut v = core::mem::take(&mut self.v_act);
         v.copy_from_slice(&self.v);
         if self.has_dynamics {
@@ -160,13 +231,15 @@ impl RigidState {
     pub(super) fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
         crate::check_input("mass matrix", mass, self.n * self.n)?;
         crate::check_input("bias forces", bias, self.n)?;
+        self.mass.copy_from_slice(mass);
         self.bias.copy_from_slice(bias);
-        let dt = self.dt;
-        for (i, row) in self.lhs.chunks_exact_mut(self.n).enumerate() {
-            row.copy_from_slice(&mass[i * self.n..(i + 1) * self.n]);
-            row[i] += dt * self.kv[i];
-        }
-        if !lu_in_place(&mut self.lhs, self.n, &mut self.pivots) {
+        if !factor(
+            &mut self.lhs,
+            &self.mass,
+            &self.kv,
+            self.dt,
+            &mut self.pivots,
+        ) {
             return super::invalid("mass matrix", 0.0, "M + dt·Kv is singular");
         }
         self.has_dynamics = true;
@@ -210,6 +283,10 @@ impl RigidState {
         if !self.has_dynamics {
             return Ok(());
         }
+        if self.substeps == 1 {
+            self.invert_one(x_k, next);
+            return Ok(());
+        }
         let n = self.n;
         // The end under the command x_k.
         let mut base = core::mem::take(&mut self.base);
@@ -230,76 +307,269 @@ impl RigidState {
         Ok(())
     }
 
+    /// The inversion in closed form for one substep `δ = τ`: with
+    /// `v' = (x* − x)/δ`, `c = x + K_p⁻¹(A(v' − v)/δ + K_v v + b)`,
+    /// `A = M + δK_v` (no solve). The step gain per joint is taken as
+    /// `δ² k_p / A_ii` (a lower bound of `∂x'_i/∂c_i`).
+    fn invert_one(&mut self, x_k: &[f64], next: &mut [f64]) {
+        let (n, dt) = (self.n, self.dt);
+        for i in 0..n {
+            self.q[i] = ((next[i] - x_k[i]) / dt - self.v_act[i]) / dt;
+        }
+        for i in 0..n {
+            let row = &self.mass[i * n..(i + 1) * n];
+            let a_dv: f64 = row.iter().zip(&self.q).map(|(m, d)| m * d).sum::<f64>()
+                + dt * self.kv[i] * self.q[i];
+            let force = a_dv + self.kv[i] * self.v_act[i] + self.bias[i];
+            next[i] = x_k[i] + force / self.kp[i];
+            self.sens[i * n + i] = dt * dt * self.kp[i] / (row[i] + dt * self.kv[i]);
+        }
+    }
+
     /// `∂q_end/∂c` into `sens`: `S_v ← S_v + A⁻¹δ(Kp(I − S_q) − Kv S_v)`,
     /// `S_q ← S_q + δ S_v`, from zero, per substep.
     fn sensitivity(&mut self) {
         let (n, dt) = (self.n, self.dt);
         self.sens.iter_mut().for_each(|s| *s = 0.0);
         self.sens_v.iter_mut().for_each(|s| *s = 0.0);
+        inverse(&self.lhs, n, &self.pivots, &mut self.inv, &mut self.q);
         for _ in 0..self.substeps {
-            for col in 0..n {
-                for i in 0..n {
+            for i in 0..n {
+                for col in 0..n {
                     let eye = if i == col { 1.0 } else { 0.0 };
                     let (sq, sv) = (self.sens[i * n + col], self.sens_v[i * n + col]);
-                    self.q[i] = dt * (self.kp[i] * (eye - sq) - self.kv[i] * sv);
+                    self.rhs[i * n + col] = dt * (self.kp[i] * (eye - sq) - self.kv[i] * sv);
                 }
-                lu_solve(&self.lhs, n, &self.pivots, &mut self.q);
-                for i in 0..n {
-                    self.sens_v[i * n + col] += self.q[i];
-                    self.sens[i * n + col] += dt * self.sens_v[i * n + col];
-                }
+            }
+            multiply_add(&self.inv, &self.rhs, n, n, &mut self.sens_v);
+            for (s, sv) in self.sens.iter_mut().zip(&self.sens_v) {
+                *s += dt * sv;
             }
         }
     }
 
+    /// The step's measurement `x_k`, once: the velocity there is the
+    /// predicted one corrected by the measurement (exact for one Euler
+    /// substep, where `x_k = x_{k−1} + τ v_k`), and the gains learn from it.
+    pub(super) fn observe(&mut self, x_k: &[f64]) {
+        if self.observed || !(self.predicted || self.velocity_given) {
+            return;
+        }
+        if !self.velocity_given {
+            let predicted = self.v_next.iter().zip(&self.x_next);
+            for ((v, (vn, xn)), x) in self.v.iter_mut().zip(predicted).zip(x_k) {
+                *v = vn + (x - xn) / self.tau;
+            }
+        }
+        self.v_act.copy_from_slice(&self.v);
+        if self.predicted {
+            self.learn(x_k);
+        }
+        self.observed = true;
+    }
+
+    /// The step's joint velocity, measured: the model takes it instead of
+    /// its own estimate (which, over several Euler substeps, the positions
+    /// alone do not give exactly).
+    pub(super) fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
+        crate::check_input("joint velocity", v, self.n)?;
+        self.v.copy_from_slice(v);
+        self.v_act.copy_from_slice(v);
+        self.velocity_given = true;
+        Ok(())
+    }
+
     /// After the step from measurement `x_k` under the acting `command`:
-    /// the velocity the model predicts at the next measurement.
+    /// the prediction of the next measurement (and the estimate's).
     pub(super) fn commit(&mut self, x_k: &[f64], command: &[f64]) {
         if !self.has_dynamics {
             return;
         }
-        let mut x = core::mem::take(&mut self.work);
-        x[..self.n].copy_from_slice(x_k);
-        let mut v = core::mem::take(&mut self.qv);
+        self.observe(x_k);
+        if let Some(mut est) = self.estimator.take() {
+            self.predict_estimate(&mut est, x_k, command);
+            self.estimator = Some(est);
+        }
+        self.x_next.copy_from_slice(x_k);
+        let (mut x, mut v) = (
+            core::mem::take(&mut self.x_next),
+            core::mem::take(&mut self.v_next),
+        );
         v.copy_from_slice(&self.v);
-        self.simulate(&mut x[..self.n], &mut v, command);
-        self.v.copy_from_slice(&v);
-        self.v_act.copy_from_slice(&v);
-        self.qv = v;
-        self.work = x;
+        self.simulate(&mut x, &mut v, command);
+        (self.x_next, self.v_next) = (x, v);
+        self.predicted = true;
+        self.observed = false;
+        self.velocity_given = false;
     }
 
-    /// Forgets the velocity and the dynamics (the arm at rest).
+    /// The estimator's step: the measurement corrects the gains, and the
+    /// law takes them as its trust allows (from the next dynamics handed).
+    fn learn(&mut self, x_k: &[f64]) {
+        let Some(est) = self.estimator.as_mut() else {
+            return;
+        };
+        est.observe(x_k, &mut self.est_col);
+        let n = self.n;
+        for i in 0..n {
+            self.kp[i] = self.kp0[i] * est.used(i);
+            self.kv[i] = self.kv0[i] * est.used(n + i);
+        }
+        // M + δKv with the gains used now (the last M handed).
+        self.has_dynamics = factor(
+            &mut self.lhs,
+            &self.mass,
+            &self.kv,
+            self.dt,
+            &mut self.pivots,
+        );
+    }
+
+    /// The estimate's prediction of the next measurement from `(x_k, v)`
+    /// under `command`, with `∂x/∂θ` (kp's relative to the guess, then
+    /// kv's), through the substeps.
+    fn predict_estimate(&mut self, est: &mut RigidFit, x_k: &[f64], command: &[f64]) {
+        let (n, dt) = (self.n, self.dt);
+        let m = 2 * n;
+        for i in 0..n {
+            self.qv[i] = self.kv0[i] * est.theta[n + i];
+        }
+        est.predicted = factor(
+            &mut self.est_lhs,
+            &self.mass,
+            &self.qv,
+            dt,
+            &mut self.est_pivots,
+        );
+        if !est.predicted {
+            return;
+        }
+        inverse(
+            &self.est_lhs,
+            n,
+            &self.est_pivots,
+            &mut self.est_inv,
+            &mut self.est_col,
+        );
+        let (x, v) = (&mut est.prediction, &mut self.base);
+        x.copy_from_slice(x_k);
+        v.copy_from_slice(&self.v);
+        self.est_dq.iter_mut().for_each(|d| *d = 0.0);
+        self.est_dv.iter_mut().for_each(|d| *d = 0.0);
+        for _ in 0..self.substeps {
+            // The substep's velocity change.
+            for i in 0..n {
+                let kp = self.kp0[i] * est.theta[i];
+                self.q[i] = dt * (kp * (command[i] - x[i]) - self.qv[i] * v[i] - self.bias[i]);
+            }
+            lu_solve(&self.est_lhs, n, &self.est_pivots, &mut self.q);
+            // Its sensitivity to every parameter at once: A⁻¹ times the
+            // forcing's, column by parameter.
+            for i in 0..n {
+                let kp = self.kp0[i] * est.theta[i];
+                let row = &mut self.est_rhs[i * m..(i + 1) * m];
+                let (dq, dv) = (
+                    &self.est_dq[i * m..(i + 1) * m],
+                    &self.est_dv[i * m..(i + 1) * m],
+                );
+                for ((r, q), w) in row.iter_mut().zip(dq).zip(dv) {
+                    *r = dt * (-kp * q - self.qv[i] * w);
+                }
+                row[i] += dt * self.kp0[i] * (command[i] - x[i]);
+                row[n + i] -= dt * self.kv0[i] * (v[i] + self.q[i]);
+            }
+            multiply_add(&self.est_inv, &self.est_rhs, n, m, &mut self.est_dv);
+            for (q, w) in self.est_dq.iter_mut().zip(&self.est_dv) {
+                *q += dt * w;
+            }
+            for i in 0..n {
+                v[i] += self.q[i];
+                x[i] += dt * v[i];
+            }
+        }
+        est.sens.copy_from_slice(&self.est_dq);
+    }
+
+    /// Forgets the velocity, the dynamics and what was learnt (the arm at rest).
     pub(super) fn reset(&mut self) {
         self.v.iter_mut().for_each(|v| *v = 0.0);
         self.v_act.iter_mut().for_each(|v| *v = 0.0);
         self.has_dynamics = false;
+        self.predicted = false;
+        self.observed = false;
+        self.velocity_given = false;
+        if let Some(e) = self.estimator.as_mut() {
+            e.reset();
+            self.kp.copy_from_slice(&self.kp0);
+            self.kv.copy_from_slice(&self.kv0);
+        }
     }
+}
+
+/// The inverse of the matrix whose factors [`lu_in_place`] left in `lu`,
+/// row-major into `inv` (`col` is scratch of length n).
+fn inverse(lu: &[f64], n: usize, pivots: &[usize], inv: &mut [f64], col: &mut [f64]) {
+    for j in 0..n {
+        col.iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = if i == j { 1.0 } else { 0.0 });
+        lu_solve(lu, n, pivots, col);
+        for (i, c) in col.iter().enumerate() {
+            inv[i * n + j] = *c;
+        }
+    }
+}
+
+/// `out += a · b` for `a` n × n and `b`, `out` n × m, row-major.
+fn multiply_add(a: &[f64], b: &[f64], n: usize, m: usize, out: &mut [f64]) {
+    for (a_row, out_row) in a.chunks_exact(n).zip(out.chunks_exact_mut(m)) {
+        for (w, b_row) in a_row.iter().zip(b.chunks_exact(m)) {
+            for (o, x) in out_row.iter_mut().zip(b_row) {
+                *o += w * x;
+            }
+        }
+    }
+}
+
+/// Factors `M + δ·diag(kv)` into `lhs`; false when singular.
+fn factor(lhs: &mut [f64], mass: &[f64], kv: &[f64], dt: f64, pivots: &mut [usize]) -> bool {
+    let n = kv.len();
+    lhs.copy_from_slice(mass);
+    for (i, k) in kv.iter().enumerate() {
+        lhs[i * n + i] += dt * k;
+    }
+    lu_in_place(lhs, n, pivots)
 }
 
 /// LU with partial pivoting of the n × n row-major `a` in place; false
 /// when a pivot vanishes.
-fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
+pub(super) fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
+    let a = &mut a[..n * n];
     let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
-            .unwrap_or(k);
+        let (mut p, mut best) = (k, a[k * n + k].abs());
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                (p, best) = (i, v);
+            }
+        }
         pivots[k] = p;
-        let pivot = a[p * n + k].abs();
-        if pivot.is_nan() || pivot <= 1e-14 * scale {
+        if best.is_nan() || best <= 1e-14 * scale {
             return false;
         }
         if p != k {
-            for c in 0..n {
-                a.swap(k * n + c, p * n + c);
-            }
+            let (top, bottom) = a.split_at_mut(p * n);
+            top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
         }
-        for i in k + 1..n {
-            let f = a[i * n + k] / a[k * n + k];
-            a[i * n + k] = f;
-            for c in k + 1..n {
-                a[i * n + c] -= f * a[k * n + c];
+        let (upper, lower) = a.split_at_mut((k + 1) * n);
+        let pivot_row = &upper[k * n..];
+        let inv = 1.0 / pivot_row[k];
+        for row in lower.chunks_exact_mut(n) {
+            let f = row[k] * inv;
+            row[k] = f;
+            for (x, u) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                *x -= f * u;
             }
         }
     }
@@ -307,20 +577,24 @@ fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
 }
 
 /// Solves `a x = b` in place with the factors of [`lu_in_place`].
-fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+pub(super) fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    let (a, b) = (&a[..n * n], &mut b[..n]);
     for (k, &p) in pivots.iter().enumerate().take(n) {
         b.swap(k, p);
     }
-    for k in 0..n {
-        for i in k + 1..n {
-            b[i] -= a[i * n + k] * b[k];
-        }
+    for i in 1..n {
+        let row = &a[i * n..i * n + i];
+        let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
+        b[i] -= s;
     }
     for k in (0..n).rev() {
-        for c in k + 1..n {
-            b[k] -= a[k * n + c] * b[c];
-        }
-        b[k] /= a[k * n + k];
+        let row = &a[k * n..(k + 1) * n];
+        let s: f64 = row[k + 1..]
+            .iter()
+            .zip(&b[k + 1..])
+            .map(|(u, x)| u * x)
+            .sum();
+        b[k] = (b[k] - s) / row[k];
     }
 }
 
@@ -359,6 +633,7 @@ mod tests {
             kv: vec![90.0, 40.0],
             euler_substeps: 3,
             gravity: [0.0; 3],
+            identify: None,
         };
         model.check().unwrap();
         let mut s = RigidState::new(&model, 3e-3, 2).unwrap();
@@ -370,6 +645,21 @@ mod tests {
         s.end(&x, &c, &mut end);
         assert!(
             (end[0] - 0.102).abs() < 1e-15 && (end[1] + 0.199).abs() < 1e-15,
+            "{end:?}"
+        );
+        // One substep: the closed form, the same end.
+        let one = RigidPd {
+            euler_substeps: 1,
+            ..model.clone()
+        };
+        let mut s = RigidState::new(&one, 1e-3, 2).unwrap();
+        s.set_dynamics(&[0.8, 0.3, 0.3, 0.5], &[0.4, -0.2]).unwrap();
+        s.v_act.copy_from_slice(&[0.3, -0.1]);
+        let mut c = [0.1004, -0.2003];
+        s.invert(&x, &mut c).unwrap();
+        s.end(&x, &c, &mut end);
+        assert!(
+            (end[0] - 0.1004).abs() < 1e-15 && (end[1] + 0.2003).abs() < 1e-15,
             "{end:?}"
         );
         let bad = RigidPd {

@@ -171,25 +171,9 @@ impl SerialChain {
     /// As [`SerialChain::forward_kinematics`]; a wrong `out` length;
     /// [`SerialChain::check_inertia`]'s error.
     pub fn mass_matrix(&self, data: &mut ChainData, q: &[f64], out: &mut [f64]) -> Result<()> {
-        let n = self.dof();
-        zd_core::check_length("mass matrix", out, n * n)?;
+        zd_core::check_length("mass matrix", out, self.dof() * self.dof())?;
         self.place_bodies(data, q)?;
-        let s = &mut data.dynamics;
-        for j in (0..self.joints.len().saturating_sub(1)).rev() {
-            let child = s.inertia[j + 1];
-            s.inertia[j] += child;
-        }
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for (i, ji) in self.joints.iter().enumerate() {
-            for (j, jj) in self.joints.iter().enumerate().skip(i) {
-                let mij =
-                    s.motion[i].dot(&(s.inertia[j] * s.motion[j])) * ji.multiplier * jj.multiplier;
-                out[ji.coordinate * n + jj.coordinate] += mij;
-                if i != j {
-                    out[jj.coordinate * n + ji.coordinate] += mij;
-                }
-            }
-        }
+        self.composite_mass(data, out);
         Ok(())
     }
 
@@ -207,10 +191,68 @@ impl SerialChain {
         gravity: &Vector3<f64>,
         out: &mut [f64],
     ) -> Result<()> {
+        zd_core::check_input("v", v, self.dof())?;
+        zd_core::check_length("bias forces", out, self.dof())?;
+        self.place_bodies(data, q)?;
+        self.newton_euler(data, v, gravity, out);
+        Ok(())
+    }
+
+    /// Both [`SerialChain::mass_matrix`] and [`SerialChain::bias_forces`]
+    /// at `q`, the bodies placed once.
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn dynamics(
+        &self,
+        data: &mut ChainData,
+        (q, v): (&[f64], &[f64]),
+        gravity: &Vector3<f64>,
+        mass: &mut [f64],
+        bias: &mut [f64],
+    ) -> Result<()> {
         let n = self.dof();
         zd_core::check_input("v", v, n)?;
-        zd_core::check_length("bias forces", out, n)?;
+        zd_core::check_length("mass matrix", mass, n * n)?;
+        zd_core::check_length("bias forces", bias, n)?;
         self.place_bodies(data, q)?;
+        self.newton_euler(data, v, gravity, bias);
+        self.composite_mass(data, mass);
+        Ok(())
+    }
+
+    /// CRBA over placed bodies (their inertias become the composites; the
+    /// forces `F_j = I^c_j S_j` go in the force scratch).
+    fn composite_mass(&self, data: &mut ChainData, out: &mut [f64]) {
+        let n = self.dof();
+        let s = &mut data.dynamics;
+        for j in (0..self.joints.len().saturating_sub(1)).rev() {
+            let child = s.inertia[j + 1];
+            s.inertia[j] += child;
+        }
+        for ((f, i), m) in s.force.iter_mut().zip(&s.inertia).zip(&s.motion) {
+            *f = i * m;
+        }
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, ji) in self.joints.iter().enumerate() {
+            for (j, jj) in self.joints.iter().enumerate().skip(i) {
+                let mij = s.motion[i].dot(&s.force[j]) * ji.multiplier * jj.multiplier;
+                out[ji.coordinate * n + jj.coordinate] += mij;
+                if i != j {
+                    out[jj.coordinate * n + ji.coordinate] += mij;
+                }
+            }
+        }
+    }
+
+    /// RNEA over placed bodies at zero acceleration.
+    fn newton_euler(
+        &self,
+        data: &mut ChainData,
+        v: &[f64],
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) {
         let s = &mut data.dynamics;
         let mut vel = Vector6::zeros();
         let mut acc = Vector6::new(0.0, 0.0, 0.0, -gravity.x, -gravity.y, -gravity.z);
@@ -227,6 +269,5 @@ impl SerialChain {
             total += s.force[j];
             out[joint.coordinate] += joint.multiplier * s.motion[j].dot(&total);
         }
-        Ok(())
     }
 }

@@ -105,6 +105,8 @@ class SerialTracker:
         velocity: Optional[_Vec] = None,
         rotation: Optional[_Mat] = None,
         angular_velocity: Optional[_Vec] = None,
+        *,
+        joint_velocity: Optional[_Vec] = None,
     ) -> _F64:
         """The joints to command for the next instant, shape (n,)."""
     @property

@@ -1,0 +1,311 @@
+//! The rigid-body servos' gains identified online (docs/real-plants.md,
+//! "The arm's own dynamics"): exponentially weighted least squares on the
+//! prediction error of the next measurement, linearised at the estimate
+//! (a recursive Gauss–Newton step in information form). Each step the model predicts
+//! where the joints go under the acting command, with the sensitivity of
+//! that end to every joint's `k_p` and `k_v` (relative to the guess); the
+//! measurement then corrects the estimate.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::Result;
+
+/// How the rigid-body servos' gains are identified online: the `kp` and
+/// `kv` given are the initial guess (better too stiff than too soft: a
+/// guess of half the true `k_p` makes the command overshoot by all of its
+/// correction).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct RigidEstimate {
+    /// Forgetting factor per step, in `(0, 1]` (default 0.99: a memory of
+    /// about 100 steps, so that the equations linearised at earlier, wronger
+    /// estimates fade).
+    pub forgetting: f64,
+    /// Steps before a fit is accepted, and over which the law's trust in
+    /// it then rises from the guess (default 100).
+    pub window: usize,
+    /// A fit is accepted after a window in which it explained the motion
+    /// (a root-mean-square innovation within `settled` of the motion's,
+    /// default 3e-3: all but 0.3 % of each step's motion predicted) or no
+    /// gain moved by more than `10·settled` (3 %).
+    pub settled: f64,
+    /// How far from the guess an estimate may go, as a factor either way
+    /// (default 4): a fit outside `[guess/range, guess·range]` is not taken.
+    pub range: f64,
+}
+
+impl Default for RigidEstimate {
+    fn default() -> Self {
+        Self {
+            forgetting: 0.99,
+            window: 100,
+            settled: 3e-3,
+            range: 4.0,
+        }
+    }
+}
+
+impl RigidEstimate {
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// [`crate::InputError::InvalidParameter`] naming the bad one.
+    pub fn check(&self) -> Result<()> {
+        if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
+            return super::invalid("identify forgetting", self.forgetting, "must lie in (0, 1]");
+        }
+        if self.window < 4 || self.window > super::MAX_WINDOW {
+            return super::invalid(
+                "identify window",
+                self.window as f64,
+                "a window of 4 to 100000 steps",
+            );
+        }
+        if !(self.settled > 0.0 && self.settled.is_finite()) {
+            return super::invalid(
+                "identify settled",
+                self.settled,
+                "must be finite and positive",
+            );
+        }
+        if !(self.range > 1.0 && self.range.is_finite()) {
+            return super::invalid("identify range", self.range, "must be finite and above 1");
+        }
+        Ok(())
+    }
+}
+
+/// The gains of one joint as identified, and the law's trust in them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct IdentifiedGains {
+    /// `k_p`.
+    pub kp: f64,
+    /// `k_v`.
+    pub kv: f64,
+    /// The law's trust in them, rising from 0 to 1 over the window.
+    pub trust: f64,
+}
+
+/// The estimate running, for `n` joints: `2n` parameters, the gains
+/// relative to the guess (`k_p = guess·θ`).
+#[derive(Clone, Debug)]
+pub(super) struct RigidFit {
+    settings: RigidEstimate,
+    n: usize,
+    /// `θ` (kp's, then kv's), and its value a window ago.
+    pub(super) theta: Vec<f64>,
+    theta_then: Vec<f64>,
+    /// The prediction of the next measurement and its sensitivity to `θ`
+    /// (n × 2n), once `predicted`.
+    pub(super) prediction: Vec<f64>,
+    pub(super) sens: Vec<f64>,
+    pub(super) predicted: bool,
+    /// Over the current window: the squared innovations and the squared
+    /// motion they are measured against, and the last measurement.
+    residual: f64,
+    motion: f64,
+    last_x: Vec<f64>,
+    has_last: bool,
+    /// Steps observed, and steps since the fit was accepted.
+    seen: usize,
+    accepted: Option<usize>,
+    /// The normal equations `H θ = g` (2n × 2n, lower triangle; 2n), and
+    /// workspaces.
+    h: Vec<f64>,
+    g: Vec<f64>,
+    work: Vec<f64>,
+    rhs: Vec<f64>,
+    r: Vec<f64>,
+}
+
+impl RigidFit {
+    pub(super) fn new(settings: RigidEstimate, n: usize) -> Self {
+        let m = 2 * n;
+        Self {
+            settings,
+            n,
+            theta: vec![1.0; m],
+            theta_then: vec![1.0; m],
+            prediction: vec![0.0; n],
+            sens: vec![0.0; n * m],
+            predicted: false,
+            residual: 0.0,
+            motion: 0.0,
+            last_x: vec![0.0; n],
+            has_last: false,
+            seen: 0,
+            accepted: None,
+            h: vec![0.0; m * m],
+            g: vec![0.0; m],
+            work: vec![0.0; m * m],
+            rhs: vec![0.0; m],
+            r: vec![0.0; n],
+        }
+    }
+
+    /// The relative gains the law uses: the guess (1) until a fit is
+    /// accepted, then moving to the fit as the trust rises.
+    pub(super) fn used(&self, i: usize) -> f64 {
+        1.0 + self.trust() * (self.theta[i] - 1.0)
+    }
+
+    fn trust(&self) -> f64 {
+        match self.accepted {
+            Some(since) => (since as f64 / self.settings.window as f64).min(1.0),
+            None => 0.0,
+        }
+    }
+
+    /// The gains of joint `i` (their guesses `kp`, `kv`), once accepted.
+    pub(super) fn identified(&self, i: usize, kp: f64, kv: f64) -> Option<IdentifiedGains> {
+        self.accepted?;
+        Some(IdentifiedGains {
+            kp: kp * self.theta[i],
+            kv: kv * self.theta[self.n + i],
+            trust: self.trust(),
+        })
+    }
+
+    /// Corrects the estimate with the measurement `x` of the state
+    /// predicted last; returns the innovation `x − prediction` in `out`
+    /// (zeros when nothing was predicted). The normal equations of the
+    /// linearised predictions, `H = Σ λ^{k−j} JᵀJ` and `g = Σ λ^{k−j}
+    /// Jᵀ(r + Jθ_j)`, are accumulated and solved each step (with a prior of
+    /// a millionth of a step's weight at the guess).
+    pub(super) fn observe(&mut self, x: &[f64], out: &mut [f64]) {
+        let (n, m) = (self.n, 2 * self.n);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        if !self.predicted {
+            return;
+        }
+        for i in 0..n {
+            out[i] = x[i] - self.prediction[i];
+            self.residual += out[i] * out[i];
+            if self.has_last {
+                self.motion += (x[i] - self.last_x[i]).powi(2);
+            }
+        }
+        self.last_x.copy_from_slice(x);
+        self.has_last = true;
+        // Each step's equations scaled to a unit sensitivity: every step
+        // weighs alike.
+        let scale = self.sens.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !(scale > 1e-300 && scale.is_finite()) {
+            return;
+        }
+        let lambda = self.settings.forgetting;
+        self.sens.iter_mut().for_each(|v| *v /= scale);
+        for ((r, row), o) in self.r.iter_mut().zip(self.sens.chunks_exact(m)).zip(&*out) {
+            // r + J θ, scaled.
+            let jt: f64 = row.iter().zip(&self.theta).map(|(j, t)| j * t).sum();
+            *r = o / scale + jt;
+        }
+        // H ← λH + JᵀJ and g ← λg + Jᵀr, row by row of J (the lower
+        // triangle of H, which the Cholesky factor reads).
+        self.h.iter_mut().for_each(|h| *h *= lambda);
+        self.g.iter_mut().for_each(|g| *g *= lambda);
+        for (row, r) in self.sens.chunks_exact(m).zip(&self.r) {
+            for (a, &ja) in row.iter().enumerate() {
+                self.g[a] += ja * r;
+                let h = &mut self.h[a * m..a * m + a + 1];
+                for (hab, jb) in h.iter_mut().zip(row) {
+                    *hab += ja * jb;
+                }
+            }
+        }
+        self.solve();
+        self.settle();
+    }
+
+    /// `θ = (H + εI)⁻¹ (g + ε·1)` by Cholesky (`H` symmetric positive
+    /// semi-definite, its lower triangle kept), kept where not definite.
+    fn solve(&mut self) {
+        let m = 2 * self.n;
+        const PRIOR: f64 = 1e-12;
+        self.work.copy_from_slice(&self.h);
+        for a in 0..m {
+            self.work[a * m + a] += PRIOR;
+            self.rhs[a] = self.g[a] + PRIOR;
+        }
+        if cholesky(&mut self.work, m) {
+            cholesky_solve(&self.work, m, &mut self.rhs);
+            let range = self.settings.range;
+            let plausible = |t: &f64| t.is_finite() && *t >= 1.0 / range && *t <= range;
+            if self.rhs.iter().all(plausible) {
+                self.theta.copy_from_slice(&self.rhs);
+            }
+        }
+    }
+
+    /// Counts the step and accepts the fit once it explains the motion or
+    /// has settled (see [`RigidEstimate::settled`]).
+    fn settle(&mut self) {
+        self.seen += 1;
+        let w = self.settings.window;
+        if let Some(since) = self.accepted.as_mut() {
+            *since += 1;
+            return;
+        }
+        if !self.seen.is_multiple_of(w) {
+            return;
+        }
+        let tol = self.settings.settled;
+        let explained = self.motion > 0.0 && self.residual <= tol * tol * self.motion;
+        let moved = self
+            .theta
+            .iter()
+            .zip(&self.theta_then)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / b.abs()));
+        self.theta_then.copy_from_slice(&self.theta);
+        (self.residual, self.motion) = (0.0, 0.0);
+        if self.seen > w && (explained || moved <= 10.0 * tol) {
+            self.accepted = Some(0);
+        }
+    }
+
+    /// Forgets what was learnt.
+    pub(super) fn reset(&mut self) {
+        *self = Self::new(self.settings, self.n);
+    }
+}
+
+/// In-place Cholesky `A = LLᵀ` of the lower triangle of the row-major
+/// `m × m` `a` (rows as slices: the dot products run over contiguous
+/// memory); false unless positive definite.
+fn cholesky(a: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let row_j = &mut a[j * m..(j + 1) * m];
+        let d = row_j[j] - row_j[..j].iter().map(|x| x * x).sum::<f64>();
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        row_j[j] = d.sqrt();
+        let (upper, lower) = a.split_at_mut((j + 1) * m);
+        let row_j = &upper[j * m..];
+        let inv = 1.0 / row_j[j];
+        for row_i in lower.chunks_exact_mut(m) {
+            let s: f64 = row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum();
+            row_i[j] = (row_i[j] - s) * inv;
+        }
+    }
+    true
+}
+
+/// Solves `LLᵀ x = b` in place with the factor of [`cholesky`].
+fn cholesky_solve(l: &[f64], m: usize, b: &mut [f64]) {
+    for i in 0..m {
+        let s: f64 = l[i * m..i * m + i]
+            .iter()
+            .zip(&b[..i])
+            .map(|(x, y)| x * y)
+            .sum();
+        b[i] = (b[i] - s) / l[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let s: f64 = (i + 1..m).map(|p| l[p * m + i] * b[p]).sum();
+        b[i] = (b[i] - s) / l[i * m + i];
+    }
+}
