@@ -76,6 +76,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> History<S> {
     /// # Errors
     /// [`crate::InputError::DimensionMismatch`] or [`crate::InputError::NotFinite`]; then
     /// nothing is stored.
+    #[inline]
     pub fn push(&mut self, x: &[f64]) -> Result<()> {
         crate::check_input("history sample", x, self.dim)?;
         if self.capacity == 0 {

@@ -349,6 +349,8 @@ pub struct ZdTracker<P> {
     /// Whether the law identifies its servo online (the watch then looks
     /// for a fit not accepted in time).
     identifies: bool,
+    /// `identifies` or a rigid-body model: the watch reads the model.
+    watches_model: bool,
 }
 
 impl<P: Plant> ZdTracker<P> {
@@ -416,6 +418,7 @@ impl<P: Plant> ZdTracker<P> {
             health,
             bounds: None,
             identifies,
+            watches_model: identifies || dynamics.is_some(),
             dynamics,
         })
     }
@@ -609,11 +612,8 @@ impl<P: Plant> ZdTracker<P> {
         if clamped > 0 && self.stats.first_clamped.is_none() {
             self.stats.first_clamped = self.law.clamped_input();
         }
-        if self.dynamics.is_some() {
-            self.bound_rigid_gap();
-        }
-        if self.identifies {
-            self.health.set_unidentified(self.law.estimate_overdue());
+        if self.watches_model {
+            self.watch_model();
         }
         self.health
             .observe(position_error + orientation_error, measurement, x_next)?;
@@ -641,6 +641,17 @@ impl<P: Plant> ZdTracker<P> {
     /// a rigid-body model.
     pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
         self.law.measure_velocity(v)
+    }
+
+    /// What the watch reads of the law's model each step: a rigid-body
+    /// servo's gap bound, an online estimate not accepted in time.
+    fn watch_model(&mut self) {
+        if self.dynamics.is_some() {
+            self.bound_rigid_gap();
+        }
+        if self.identifies {
+            self.health.set_unidentified(self.law.estimate_overdue());
+        }
     }
 
     /// A rigid-body servo's gap bound per input from this step's gain:
