@@ -185,7 +185,8 @@ impl RigidFit {
             out[i] = x[i] - self.prediction[i];
             self.residual += out[i] * out[i];
             if self.has_last {
-                self.motion += (x[i] - self.last_x[i]).powi(2);
+                let d = x[i] - self.last_x[i];
+                self.motion += d * d;
             }
         }
         self.last_x.copy_from_slice(x);
@@ -282,7 +283,7 @@ fn cholesky(a: &mut [f64], m: usize) -> bool {
         if d.is_nan() || d <= 0.0 {
             return false;
         }
-        row_j[j] = d.sqrt();
+        row_j[j] = libm::sqrt(d);
         let (upper, lower) = a.split_at_mut((j + 1) * m);
         let row_j = &upper[j * m..];
         let inv = 1.0 / row_j[j];
