@@ -374,8 +374,8 @@ impl Law {
     /// (give it before the step, every step).
     ///
     /// # Errors
-    /// [`InputError`] for a wrong length or a value that is not finite;
-    /// [`InputError::InvalidParameter`] without a rigid-body model.
+    /// [`crate::InputError`] for a wrong length or a value that is not finite;
+    /// [`crate::InputError::InvalidParameter`] without a rigid-body model.
     pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
         self.comp.measure_velocity(v)
     }
@@ -386,8 +386,8 @@ impl Law {
     /// does nothing.
     ///
     /// # Errors
-    /// [`InputError`] for wrong lengths or values that are not finite;
-    /// [`InputError::InvalidParameter`] when `M + δK_v` is singular.
+    /// [`crate::InputError`] for wrong lengths or values that are not finite;
+    /// [`crate::InputError::InvalidParameter`] when `M + δK_v` is singular.
     pub fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
         self.comp.set_dynamics(mass, bias)
     }
