@@ -115,3 +115,27 @@ fn a_chain_without_inertials_says_so() {
     );
     assert!(e.contains("line "), "{e}");
 }
+
+#[test]
+fn dynamics_read_the_frames_of_the_last_kinematics() {
+    // A loop that has measured the arm (its Jacobian) gets the same mass
+    // matrix and bias forces as from the configuration, without a second
+    // forward kinematics; before any, it is told so.
+    let chain = arm();
+    let (q, v) = ([0.4, -0.2, 0.1, 1.3], [0.5, 0.3, -0.2, 0.9]);
+    let mut data = chain.data();
+    let (mut m, mut b) = ([0.0; 16], [0.0; 4]);
+    let e = chain
+        .dynamics(&mut data, &v, &STANDARD_GRAVITY, &mut m, &mut b)
+        .unwrap_err();
+    assert!(e.to_string().contains("no forward kinematics yet"), "{e}");
+    chain.compute_jacobian(&mut data, &q).unwrap();
+    chain
+        .dynamics(&mut data, &v, &STANDARD_GRAVITY, &mut m, &mut b)
+        .unwrap();
+    assert_eq!(DMatrix::from_row_slice(4, 4, &m), mass(&chain, &q));
+    assert_eq!(
+        DVector::from_row_slice(&b),
+        bias(&chain, &q, &v, &STANDARD_GRAVITY)
+    );
+}

@@ -200,15 +200,10 @@ impl TaskLaw {
         self.core.estimate_overdue()
     }
 
-    /// Whether the law identifies something online.
+    /// Whether the law identifies something online (see
+    /// [`zd_core::Law::identifies`]).
     pub fn identifies(&self) -> bool {
-        let m = self.core.plant();
-        matches!(m.servo_gain, Some(zd_core::ServoGain::Estimate(_)))
-            || match &m.second_order {
-                Some(zd_core::SecondOrderModel::Identified(_)) => true,
-                Some(zd_core::SecondOrderModel::Rigid(r)) => r.identify.is_some(),
-                _ => false,
-            }
+        self.core.identifies()
     }
 
     /// A rigid-body servo's step gain of input `i` (see

@@ -107,20 +107,20 @@ pub trait Plant {
         })
     }
     /// The mass matrix `M(x)` (inputs × inputs, row-major) and the bias
-    /// forces `b(x, v)` under `gravity` (base frame), for a law whose model
-    /// is a rigid-body servo.
+    /// forces `b(x, v)` under `gravity` (base frame) at the input `x` of
+    /// the last [`Plant::measure`], for a law whose model is a rigid-body
+    /// servo.
     ///
     /// # Errors
     /// As [`Plant::check_dynamics`]; the dynamics' own.
     fn dynamics(
         &mut self,
-        x: &[f64],
         v: &[f64],
         gravity: &[f64; 3],
         mass: &mut [f64],
         bias: &mut [f64],
     ) -> Result<()> {
-        let _ = (x, v, gravity, mass, bias);
+        let _ = (v, gravity, mass, bias);
         self.check_dynamics()
     }
 }
@@ -671,7 +671,8 @@ impl<P: Plant> ZdTracker<P> {
     }
 
     /// Hands a rigid-body servo's model the arm's dynamics at `x_k` (the
-    /// state the command acts from) and its predicted velocity.
+    /// state the command acts from, which the plant has just measured) and
+    /// its predicted velocity.
     fn hand_dynamics(&mut self, x_k: &[f64]) -> Result<()> {
         let Some(d) = self.dynamics.as_mut() else {
             return Ok(());
@@ -680,7 +681,7 @@ impl<P: Plant> ZdTracker<P> {
             d.velocity.copy_from_slice(v);
         }
         self.plant
-            .dynamics(x_k, &d.velocity, &d.gravity, &mut d.mass, &mut d.bias)?;
+            .dynamics(&d.velocity, &d.gravity, &mut d.mass, &mut d.bias)?;
         self.law.set_dynamics(&d.mass, &d.bias)
     }
 

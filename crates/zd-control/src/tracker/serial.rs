@@ -141,9 +141,6 @@ zd_core::with_setters!(TrackerConfig {
 pub struct SerialArm {
     chain: Arc<SerialChain>,
     data: ChainData,
-    /// The workspace of the dynamics (a rigid-body servo's model), apart
-    /// from the measurement's.
-    dynamics_data: ChainData,
     config: ArmConfig,
     /// The sampling gap τ: the objectives' rates become steps `τz`.
     tau: f64,
@@ -208,7 +205,6 @@ impl SerialArm {
         };
         Self {
             data: chain.data(),
-            dynamics_data: chain.data(),
             inv_length: inverse_length_scale(chain.length_scale()),
             scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
             chain,
@@ -309,15 +305,14 @@ impl Plant for SerialArm {
     }
     fn dynamics(
         &mut self,
-        x: &[f64],
         v: &[f64],
         gravity: &[f64; 3],
         mass: &mut [f64],
         bias: &mut [f64],
     ) -> Result<()> {
+        // At the frames the measurement left: no second forward kinematics.
         let g = nalgebra::Vector3::from(*gravity);
-        let data = &mut self.dynamics_data;
-        Ok(self.chain.dynamics(data, (x, v), &g, mass, bias)?)
+        Ok(self.chain.dynamics(&mut self.data, v, &g, mass, bias)?)
     }
 }
 

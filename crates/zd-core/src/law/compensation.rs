@@ -372,17 +372,22 @@ impl Compensation {
         Some(self.rigid.as_ref()?.command_gain(i))
     }
 
+    /// The window of the model's online estimate, `None` when it
+    /// identifies nothing (see [`super::Law::identifies`]).
+    pub(super) fn estimate_window(&self) -> Option<usize> {
+        match (&self.model.servo_gain, &self.model.second_order) {
+            (Some(ServoGain::Estimate(e)), _) => Some(e.window),
+            (_, Some(SecondOrderModel::Identified(e))) => Some(e.window),
+            (_, Some(SecondOrderModel::Rigid(r))) => r.identify.map(|e| e.window),
+            _ => None,
+        }
+    }
+
     /// Whether an estimate identified online has gone twice its window
     /// without a fit accepted (see [`super::Law::estimate_overdue`]).
     pub(super) fn estimate_overdue(&self) -> bool {
-        let window = match (&self.model.servo_gain, &self.model.second_order) {
-            (Some(ServoGain::Estimate(e)), _) => e.window,
-            (_, Some(SecondOrderModel::Identified(e))) => e.window,
-            (_, Some(SecondOrderModel::Rigid(r))) => match r.identify {
-                Some(e) => e.window,
-                None => return false,
-            },
-            _ => return false,
+        let Some(window) = self.estimate_window() else {
+            return false;
         };
         if self.steps <= 2 * window {
             return false;

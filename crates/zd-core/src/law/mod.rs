@@ -339,6 +339,12 @@ impl Law {
         self.comp.identified_gains(i)
     }
 
+    /// Whether the law's model identifies something online (a servo gain,
+    /// a second-order servo, a rigid-body servo's gains).
+    pub fn identifies(&self) -> bool {
+        self.comp.estimate_window().is_some()
+    }
+
     /// Whether an estimate identified online (a servo gain, a second-order
     /// servo, a rigid-body servo's gains) has gone twice its window without
     /// a fit accepted: the law still runs on its guess.

@@ -84,6 +84,9 @@ pub(super) struct RigidState {
     mass: Vec<f64>,
     bias: Vec<f64>,
     has_dynamics: bool,
+    /// Whether the gains changed since `M + δKv` was factored (the next
+    /// simulation refactors it).
+    stale: bool,
     /// The joint velocity at the last measurement, and at the state the
     /// next command acts from (after a latency's prediction).
     v: Vec<f64>,
@@ -114,6 +117,8 @@ pub(super) struct RigidState {
     /// sensitivities of position and velocity to `θ` (n × 2n).
     est_lhs: Vec<f64>,
     est_pivots: Vec<usize>,
+    est_kv: Vec<f64>,
+    est_v: Vec<f64>,
     est_dq: Vec<f64>,
     est_dv: Vec<f64>,
     est_col: Vec<f64>,
@@ -160,6 +165,7 @@ impl RigidState {
             mass: vec![0.0; n * n],
             bias: z(),
             has_dynamics: false,
+            stale: false,
             v: z(),
             v_act: z(),
             x_next: z(),
@@ -179,6 +185,8 @@ impl RigidState {
             base: z(),
             est_lhs: vec![0.0; n * n],
             est_pivots: vec![0; n],
+            est_kv: z(),
+            est_v: z(),
             est_dq: vec![0.0; 2 * n * n],
             est_dv: vec![0.0; 2 * n * n],
             est_col: z(),
@@ -243,11 +251,22 @@ impl RigidState {
             return super::invalid("mass matrix", 0.0, "M + dt·Kv is singular");
         }
         self.has_dynamics = true;
+        self.stale = false;
         Ok(())
+    }
+
+    /// Refactors `M + δKv` if the gains changed since (the last `M` handed).
+    fn refactor(&mut self) {
+        if self.stale {
+            let (lhs, pivots) = (&mut self.lhs, &mut self.pivots);
+            self.has_dynamics = factor(lhs, &self.mass, &self.kv, self.dt, pivots);
+            self.stale = false;
+        }
     }
 
     /// Simulates the substeps from `(x, v)` under `command` into `x`, `v`.
     fn simulate(&mut self, x: &mut [f64], v: &mut [f64], command: &[f64]) {
+        self.refactor();
         let (n, dt) = (self.n, self.dt);
         for _ in 0..self.substeps {
             for i in 0..n {
@@ -415,14 +434,9 @@ impl RigidState {
             self.kp[i] = self.kp0[i] * est.used(i);
             self.kv[i] = self.kv0[i] * est.used(n + i);
         }
-        // M + δKv with the gains used now (the last M handed).
-        self.has_dynamics = factor(
-            &mut self.lhs,
-            &self.mass,
-            &self.kv,
-            self.dt,
-            &mut self.pivots,
-        );
+        // M + δKv with these gains: factored by the next simulation, or by
+        // the next dynamics handed.
+        self.stale = true;
     }
 
     /// The estimate's prediction of the next measurement from `(x_k, v)`
@@ -432,12 +446,12 @@ impl RigidState {
         let (n, dt) = (self.n, self.dt);
         let m = 2 * n;
         for i in 0..n {
-            self.qv[i] = self.kv0[i] * est.theta[n + i];
+            self.est_kv[i] = self.kv0[i] * est.theta[n + i];
         }
         est.predicted = factor(
             &mut self.est_lhs,
             &self.mass,
-            &self.qv,
+            &self.est_kv,
             dt,
             &mut self.est_pivots,
         );
@@ -451,7 +465,7 @@ impl RigidState {
             &mut self.est_inv,
             &mut self.est_col,
         );
-        let (x, v) = (&mut est.prediction, &mut self.base);
+        let (x, v) = (&mut est.prediction, &mut self.est_v);
         x.copy_from_slice(x_k);
         v.copy_from_slice(&self.v);
         self.est_dq.iter_mut().for_each(|d| *d = 0.0);
@@ -460,7 +474,7 @@ impl RigidState {
             // The substep's velocity change.
             for i in 0..n {
                 let kp = self.kp0[i] * est.theta[i];
-                self.q[i] = dt * (kp * (command[i] - x[i]) - self.qv[i] * v[i] - self.bias[i]);
+                self.q[i] = dt * (kp * (command[i] - x[i]) - self.est_kv[i] * v[i] - self.bias[i]);
             }
             lu_solve(&self.est_lhs, n, &self.est_pivots, &mut self.q);
             // Its sensitivity to every parameter at once: A⁻¹ times the
@@ -473,7 +487,7 @@ impl RigidState {
                     &self.est_dv[i * m..(i + 1) * m],
                 );
                 for ((r, q), w) in row.iter_mut().zip(dq).zip(dv) {
-                    *r = dt * (-kp * q - self.qv[i] * w);
+                    *r = dt * (-kp * q - self.est_kv[i] * w);
                 }
                 row[i] += dt * self.kp0[i] * (command[i] - x[i]);
                 row[n + i] -= dt * self.kv0[i] * (v[i] + self.q[i]);

@@ -174,7 +174,8 @@ impl RigidFit {
     /// (zeros when nothing was predicted). The normal equations of the
     /// linearised predictions, `H = Σ λ^{k−j} JᵀJ` and `g = Σ λ^{k−j}
     /// Jᵀ(r + Jθ_j)`, are accumulated and solved each step (with a prior of
-    /// a millionth of a step's weight at the guess).
+    /// 1e-12 of a step's weight at the guess; the shared Cholesky of
+    /// `crate::linalg`).
     pub(super) fn observe(&mut self, x: &[f64], out: &mut [f64]) {
         let (n, m) = (self.n, 2 * self.n);
         out.iter_mut().for_each(|v| *v = 0.0);
@@ -231,8 +232,8 @@ impl RigidFit {
             self.work[a * m + a] += PRIOR;
             self.rhs[a] = self.g[a] + PRIOR;
         }
-        if cholesky(&mut self.work, m) {
-            cholesky_solve(&self.work, m, &mut self.rhs);
+        if crate::linalg::cholesky_in_place(&mut self.work, m, 0.0) {
+            crate::linalg::cholesky_solve(&self.work, m, &mut self.rhs);
             let range = self.settings.range;
             let plausible = |t: &f64| t.is_finite() && *t >= 1.0 / range && *t <= range;
             if self.rhs.iter().all(plausible) {
@@ -270,43 +271,5 @@ impl RigidFit {
     /// Forgets what was learnt.
     pub(super) fn reset(&mut self) {
         *self = Self::new(self.settings, self.n);
-    }
-}
-
-/// In-place Cholesky `A = LLᵀ` of the lower triangle of the row-major
-/// `m × m` `a` (rows as slices: the dot products run over contiguous
-/// memory); false unless positive definite.
-fn cholesky(a: &mut [f64], m: usize) -> bool {
-    for j in 0..m {
-        let row_j = &mut a[j * m..(j + 1) * m];
-        let d = row_j[j] - row_j[..j].iter().map(|x| x * x).sum::<f64>();
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        row_j[j] = libm::sqrt(d);
-        let (upper, lower) = a.split_at_mut((j + 1) * m);
-        let row_j = &upper[j * m..];
-        let inv = 1.0 / row_j[j];
-        for row_i in lower.chunks_exact_mut(m) {
-            let s: f64 = row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum();
-            row_i[j] = (row_i[j] - s) * inv;
-        }
-    }
-    true
-}
-
-/// Solves `LLᵀ x = b` in place with the factor of [`cholesky`].
-fn cholesky_solve(l: &[f64], m: usize, b: &mut [f64]) {
-    for i in 0..m {
-        let s: f64 = l[i * m..i * m + i]
-            .iter()
-            .zip(&b[..i])
-            .map(|(x, y)| x * y)
-            .sum();
-        b[i] = (b[i] - s) / l[i * m + i];
-    }
-    for i in (0..m).rev() {
-        let s: f64 = (i + 1..m).map(|p| l[p * m + i] * b[p]).sum();
-        b[i] = (b[i] - s) / l[i * m + i];
     }
 }

@@ -236,7 +236,7 @@ fn gram(jac: &[f64], m: usize, n: usize, wide: bool, a: &mut [f64], mu2: f64) {
 
 /// In-place Cholesky `A = LLᵀ` of a row-major `k × k` SPD matrix; the lower
 /// triangle becomes `L`. Returns false if a pivot is `≤ min_pivot`.
-fn cholesky_in_place(a: &mut [f64], k: usize, min_pivot: f64) -> bool {
+pub(crate) fn cholesky_in_place(a: &mut [f64], k: usize, min_pivot: f64) -> bool {
     for j in 0..k {
         let mut d = a[j * k + j];
         for p in 0..j {
@@ -259,7 +259,7 @@ fn cholesky_in_place(a: &mut [f64], k: usize, min_pivot: f64) -> bool {
 }
 
 /// Solves `LLᵀ x = b` in place.
-fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
+pub(crate) fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
     for i in 0..k {
         let mut s = b[i];
         for p in 0..i {

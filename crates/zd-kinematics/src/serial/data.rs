@@ -19,6 +19,8 @@ pub struct ChainData {
     pub(crate) jacobian: Vec<f64>,
     /// What the dynamics write.
     pub(crate) dynamics: DynamicsScratch,
+    /// Whether a forward kinematics has filled `frames` and `axes`.
+    pub(crate) has_kinematics: bool,
     n: usize,
 }
 
@@ -30,6 +32,7 @@ impl ChainData {
             tip: Frame::identity(),
             jacobian: vec![0.0; 6 * chain.dof()],
             dynamics: DynamicsScratch::new(chain.joints.len()),
+            has_kinematics: false,
             n: chain.dof(),
         }
     }

@@ -148,6 +148,12 @@ impl SerialChain {
     fn place_bodies(&self, data: &mut ChainData, q: &[f64]) -> Result<()> {
         self.check_inertia()?;
         self.forward_kinematics(data, q)?;
+        self.place(data);
+        Ok(())
+    }
+
+    /// Places the bodies at the frames `data` holds.
+    fn place(&self, data: &mut ChainData) {
         let scratch = &mut data.dynamics;
         let placed = self.joints.iter().zip(&data.frames).zip(&data.axes);
         for (j, ((joint, frame), z)) in placed.enumerate() {
@@ -160,7 +166,6 @@ impl SerialChain {
             };
             scratch.inertia[j] = self.bodies[j].moved(&frame.r, &frame.p).spatial();
         }
-        Ok(())
     }
 
     /// The joint-space mass matrix `M(q)` (n × n over the actuated
@@ -199,14 +204,18 @@ impl SerialChain {
     }
 
     /// Both [`SerialChain::mass_matrix`] and [`SerialChain::bias_forces`]
-    /// at `q`, the bodies placed once.
+    /// at the configuration of the last forward kinematics into `data`
+    /// ([`SerialChain::forward_kinematics`] or
+    /// [`SerialChain::compute_jacobian`]): a loop that has just measured
+    /// the arm pays for no second forward kinematics.
     ///
     /// # Errors
-    /// As those two.
+    /// As those two; [`zd_core::InputError::InvalidParameter`] for `data`
+    /// without a forward kinematics yet.
     pub fn dynamics(
         &self,
         data: &mut ChainData,
-        (q, v): (&[f64], &[f64]),
+        v: &[f64],
         gravity: &Vector3<f64>,
         mass: &mut [f64],
         bias: &mut [f64],
@@ -215,7 +224,18 @@ impl SerialChain {
         zd_core::check_input("v", v, n)?;
         zd_core::check_length("mass matrix", mass, n * n)?;
         zd_core::check_length("bias forces", bias, n)?;
-        self.place_bodies(data, q)?;
+        self.check_inertia()?;
+        data.check_shape(self)?;
+        if !data.has_kinematics {
+            return Err(KinematicsError::Input(
+                zd_core::InputError::InvalidParameter {
+                    what: "chain data",
+                    value: 0.0,
+                    reason: "no forward kinematics yet: the dynamics read its frames",
+                },
+            ));
+        }
+        self.place(data);
         self.newton_euler(data, v, gravity, bias);
         self.composite_mass(data, mass);
         Ok(())

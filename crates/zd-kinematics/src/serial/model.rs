@@ -309,6 +309,7 @@ impl SerialChain {
         }
         let tip = Frame { r, p }.compose(&self.tip_and_tool);
         data.tip = tip;
+        data.has_kinematics = true;
         Ok(())
     }
 

@@ -100,6 +100,7 @@ pub(crate) fn forward(
         r: rz(s, c) * tip_and_tool.r,
         p: tip,
     };
+    data.has_kinematics = true;
     if !jacobian {
         return;
     }
