@@ -438,16 +438,26 @@ fn kinematics_warns_of_q_outside_the_limits_and_bench_refuses_underactuated_task
 #[test]
 fn the_damping_table_sets_the_threshold() {
     // A threshold above every sigma_min of the singular start's neighbourhood
-    // damps every update; a zero threshold damps none and the exactly
-    // singular start is an error of the run (failed, exit 1).
+    // damps every update when no exact step is taken within the velocity
+    // limits; with them (the default) the steps the joints can take are
+    // exact. A zero threshold damps none and the exactly singular start is
+    // an error of the run (failed, exit 1).
     let (code, v) = run_variant("damp.toml", "arm7-singular-start.toml", |t| {
+        t.replace(
+            "[path]",
+            "[damping]\nthreshold = 0.5\nmax_damping = 0.01\nexact_within_limits = false\n\n[path]",
+        )
+    });
+    assert_eq!(code, 1);
+    assert_eq!(v["runs"][0]["damped_steps"], 4000);
+    let (_, v) = run_variant("damp-exact.toml", "arm7-singular-start.toml", |t| {
         t.replace(
             "[path]",
             "[damping]\nthreshold = 0.5\nmax_damping = 0.01\n\n[path]",
         )
     });
-    assert_eq!(code, 1);
-    assert_eq!(v["runs"][0]["damped_steps"], 4000);
+    let damped = v["runs"][0]["damped_steps"].as_u64().unwrap();
+    assert!((1..4000).contains(&damped), "{damped}");
     let (code, v) = run_variant("nodamp.toml", "arm7-singular-start.toml", |t| {
         t.replace(
             "[path]",

@@ -1,11 +1,13 @@
 //! Motion through singular configurations: a path through the base of a
 //! two-link arm (folded, rank 1), a path out to full stretch and back, and
-//! the gain report a run summary carries.
+//! the gain report a run summary carries; near a singularity, the exact step
+//! when the joints can take it.
 
 use nalgebra::Vector3;
-use zd_control::path::{DesiredPath, Line, PathSample};
+use zd_control::path::{Circle, DesiredPath, Line, PathSample};
 use zd_control::{
-    run_closed_loop, Algorithm, Derivative, RunOptions, RunSummary, SerialTracker, TrackerConfig,
+    run_closed_loop, Algorithm, Derivative, Redundancy, RunOptions, RunSummary, SerialTracker,
+    TrackerConfig, Verdict,
 };
 use zd_core::{Formula, StabilityPolicy};
 use zd_kinematics::{SerialChain, Task};
@@ -239,5 +241,88 @@ fn a_centimetre_arm_keeps_its_order() {
             (slope(errors[2], errors[3]) - 4.0).abs() < 0.15,
             "{errors:?}"
         );
+    }
+}
+
+/// Three links of 0.5, 0.3 and 0.2 m about z, each joint limited to
+/// `velocity` rad/s.
+fn stretched_arm(velocity: f64) -> SerialChain {
+    let link = |name: &str| format!("<link name=\"{name}\"/>");
+    let joint = |name: &str, parent: &str, child: &str, x: f64| {
+        format!(
+            "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/>\
+             <child link=\"{child}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 0 1\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"{velocity}\"/></joint>"
+        )
+    };
+    let urdf = format!(
+        "<robot name=\"stretched\">{}{}{}{}{}{}{}{}</robot>",
+        link("base"),
+        link("l1"),
+        link("l2"),
+        link("tip"),
+        joint("j1", "base", "l1", 0.0),
+        joint("j2", "l1", "l2", 0.5),
+        joint("j3", "l2", "tip", 0.3),
+        "<joint name=\"tool\" type=\"fixed\"><parent link=\"tip\"/><child link=\"end\"/>\
+         <origin xyz=\"0.2 0 0\"/></joint><link name=\"end\"/>",
+    );
+    SerialChain::from_urdf_str(&urdf, &zd_kinematics::ChainSpec::default()).unwrap()
+}
+
+/// ZD-III on a 1 cm circle through the nearly stretched arm, 8 s at 1 ms.
+fn near_stretch(velocity: f64, exact: bool, redundancy: Redundancy) -> RunSummary {
+    let theta0 = [0.0, 0.06, 0.06];
+    let mut cfg = TrackerConfig::new("ZD-III".parse().unwrap(), Task::Planar, 0.001)
+        .with_exact_within_limits(exact)
+        .with_redundancy(redundancy);
+    cfg.law.derivative = Some(Derivative::Known);
+    let mut t = SerialTracker::new(stretched_arm(velocity), cfg).unwrap();
+    let start = t.tip_pose(&theta0).unwrap().position;
+    let path = Circle::through(start, 0.01, 4.0).unwrap();
+    run_closed_loop(&mut t, &path, &theta0, RunOptions::new(8.0)).unwrap()
+}
+
+#[test]
+fn near_a_singularity_the_exact_step_is_taken_when_the_joints_can_take_it() {
+    let (within, always) = (true, false);
+    let none = Redundancy::NONE;
+    let posture = Redundancy::default().with_posture(1.0);
+    let manip = Redundancy::default().with_manipulability(1.0);
+    for (label, velocity, exact, redundancy) in [
+        ("exact", 3.0, within, none),
+        ("exact, posture", 3.0, within, posture),
+        ("exact, manipulability", 3.0, within, manip),
+        ("damped", 3.0, always, none),
+        ("damped, posture", 3.0, always, posture),
+        ("damped, manipulability", 3.0, always, manip),
+        // 0.05 rad/s: the joints cannot take the exact steps, so they are damped.
+        ("slow joints", 0.05, within, none),
+    ] {
+        let r = near_stretch(velocity, exact, redundancy);
+        println!(
+            "{label}: msste {:.3e} m, damped {} of {} steps, min sigma {:.3e}, verdict {:?}",
+            r.msste, r.damped_steps, r.steps, r.min_sigma, r.verdict
+        );
+        // The whole circle lies below the damping threshold.
+        assert!(r.min_sigma < 0.03, "{label}: {}", r.min_sigma);
+        if label.starts_with("exact") {
+            // Every step within 3 rad/s: none damped, the objectives' null
+            // space projection exact too, ZD-III at its accuracy.
+            assert_eq!(
+                (r.damped_steps, r.verdict),
+                (0, Verdict::Tracked),
+                "{label}"
+            );
+            assert!(r.msste < 1e-11, "{label}: {}", r.msste);
+        } else {
+            // Damped every time the path nears the stretch: the task misses.
+            assert!(r.damped_steps > 1000, "{label}: {}", r.damped_steps);
+            assert!(
+                r.msste > 1e-5 && r.msste.is_finite(),
+                "{label}: {}",
+                r.msste
+            );
+        }
     }
 }

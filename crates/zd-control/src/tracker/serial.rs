@@ -50,6 +50,14 @@ pub struct ArmConfig {
     /// [`SerialChain::length_scale`] rounded to a power of two (unit-free,
     /// so the same threshold serves a finger and a crane).
     pub damping: Damping,
+    /// Below the damping threshold, take the exact step when every joint
+    /// stays within its URDF velocity limit, and damp only the steps the
+    /// joints cannot take (default true; a chain with a joint without a
+    /// velocity limit is always damped there). Damping gives up part of the
+    /// task in its weak direction every step, and a law that corrects the
+    /// fraction `h` of its error per step ends about `1/h` times further
+    /// off there than one that corrects all of it (docs/redundancy.md).
+    pub exact_within_limits: bool,
     /// Secondary objectives in the task's null space (posture, limit
     /// avoidance, manipulability; docs/redundancy.md). Default: none, the
     /// minimum-norm law.
@@ -69,6 +77,7 @@ impl ArmConfig {
         Self {
             task,
             damping: Damping::DEFAULT,
+            exact_within_limits: true,
             redundancy: Redundancy::NONE,
         }
     }
@@ -117,6 +126,14 @@ impl TrackerConfig {
         self
     }
 
+    /// With the exact step below the damping threshold when the joints can
+    /// take it (`true`, the default) or always damped there (`false`).
+    #[must_use]
+    pub fn with_exact_within_limits(mut self, on: bool) -> Self {
+        self.arm.exact_within_limits = on;
+        self
+    }
+
     /// With these secondary objectives in the task's null space.
     #[must_use]
     pub fn with_redundancy(mut self, redundancy: Redundancy) -> Self {
@@ -148,6 +165,11 @@ pub struct SerialArm {
     /// `u` are scaled by before the solve.
     inv_length: f64,
     scratch: Vec<f64>,
+    /// Each joint's velocity limit times τ, when the damping may take the
+    /// exact step within them (empty otherwise: a joint without a limit).
+    step_limits: Vec<f64>,
+    /// The undamped step tried when a step was damped.
+    exact: Vec<f64>,
     /// The secondary objectives' workspace (empty when none is on).
     null: NullSpace,
 }
@@ -203,10 +225,17 @@ impl SerialArm {
         } else {
             NullSpace::default()
         };
+        let step_limits = if config.exact_within_limits {
+            step_limits(&chain, tau)
+        } else {
+            Vec::new()
+        };
         Self {
             data: chain.data(),
             inv_length: inverse_length_scale(chain.length_scale()),
             scratch: vec![0.0; min_norm_scratch_len(config.task.dim(), chain.dof())],
+            exact: vec![0.0; step_limits.len()],
+            step_limits,
             chain,
             config,
             tau,
@@ -274,7 +303,7 @@ impl Plant for SerialArm {
             jac[..pd * n].iter_mut().for_each(|v| *v *= s);
             u[..pd].iter_mut().for_each(|v| *v *= s);
         }
-        let info = min_norm_solve(
+        let mut info = min_norm_solve(
             jac,
             task.dim(),
             n,
@@ -283,6 +312,9 @@ impl Plant for SerialArm {
             self.config.damping,
             &mut self.scratch,
         )?;
+        if info.damped() && self.exact_within(u, theta_dot) {
+            info.mu = 0.0;
+        }
         if self.null.on {
             self.add_null_space(theta_dot)?;
         }
@@ -317,6 +349,37 @@ impl Plant for SerialArm {
 }
 
 impl SerialArm {
+    /// Replaces a damped step `theta_dot` (for the scaled `u`) by the exact
+    /// one when every joint's exact step is within its velocity limit
+    /// (docs/redundancy.md, "Near a singularity"), and says so. Out of
+    /// line: only damped steps come here.
+    #[cold]
+    #[inline(never)]
+    fn exact_within(&mut self, u: &[f64], theta_dot: &mut [f64]) -> bool {
+        let (task, n) = (self.config.task, self.step_limits.len());
+        let jac = self.data.task_jacobian(task);
+        let exact = &mut self.exact;
+        let taken = n > 0
+            && min_norm_solve(
+                jac,
+                task.dim(),
+                n,
+                u,
+                exact,
+                Damping::NONE,
+                &mut self.scratch,
+            )
+            .is_ok()
+            && exact
+                .iter()
+                .zip(&self.step_limits)
+                .all(|(x, l)| x.abs() <= *l);
+        if taken {
+            theta_dot.copy_from_slice(exact);
+        }
+        taken
+    }
+
     /// Adds `(I − J⁺J) τz` to `τθ̇`, where `z` is what the secondary
     /// objectives ask for at the last measurement (the task Jacobian as
     /// [`Plant::map`] left it: row scaling leaves its null space as it is).
@@ -339,15 +402,13 @@ impl SerialArm {
                 .map(|(a, b)| a * b)
                 .sum();
         }
-        min_norm_solve(
-            jac,
-            m,
-            n,
-            &w[..m],
-            &mut ns.back,
-            self.config.damping,
-            &mut self.scratch,
-        )?;
+        // The projection is exact however close the task is to a
+        // singularity (`J⁺J` is bounded): a damped one would leak the
+        // objectives into the task. Damped only where `J` cannot be factored.
+        let (w, back, scratch) = (&w[..m], &mut ns.back, &mut self.scratch);
+        if min_norm_solve(jac, m, n, w, back, Damping::NONE, scratch).is_err() {
+            min_norm_solve(jac, m, n, w, back, self.config.damping, scratch)?;
+        }
         for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
             *t += z - b;
         }
@@ -382,6 +443,20 @@ impl SerialArm {
 
 /// `1/L` rounded to the nearest power of two: scaling by it is exact in
 /// floating point, so an undamped solve gives the same bits as without it,
+/// Each joint's velocity limit times `tau`, or nothing if a joint has no
+/// finite positive limit (its step could not be judged).
+fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
+    let limits: Vec<f64> = chain
+        .actuated_joints()
+        .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY) * tau)
+        .collect();
+    if limits.iter().all(|l| l.is_finite() && *l > 0.0) {
+        limits
+    } else {
+        Vec::new()
+    }
+}
+
 /// and the singularity test is unit-free to within a factor of √2.
 fn inverse_length_scale(length: f64) -> f64 {
     let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;

@@ -110,6 +110,9 @@ pub struct Scenario {
     pub underactuated: bool,
     /// Damped least squares near singularities.
     pub damping: Damping,
+    /// Below the damping threshold, the exact step when the joints can
+    /// take it ([`zd_control::ArmConfig::exact_within_limits`]).
+    pub exact_within_limits: bool,
     /// The simulated plant every run closes its loop through.
     pub plant: zd_control::SimulatedActuator,
     /// What every run's law knows of the plant.
@@ -177,6 +180,7 @@ impl Scenario {
                 c.law.limits = self.limits;
                 c.law.underactuated = self.underactuated;
                 c.arm.damping = self.damping;
+                c.arm.exact_within_limits = self.exact_within_limits;
                 c.law.model = self.model.clone();
                 c.arm.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;

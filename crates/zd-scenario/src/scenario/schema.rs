@@ -80,6 +80,9 @@ pub struct DampingSpec {
     pub threshold: Option<f64>,
     /// The damping reached at `σ_min = 0` (default 0.05).
     pub max_damping: Option<f64>,
+    /// Below the threshold, take the undamped step when every joint stays
+    /// within its URDF velocity limit (default true).
+    pub exact_within_limits: Option<bool>,
 }
 
 impl DampingSpec {
@@ -96,6 +99,11 @@ impl DampingSpec {
             threshold,
             max_damping,
         })
+    }
+
+    /// The `exact_within_limits` key (default true).
+    pub(super) fn exact_within_limits(&self) -> bool {
+        self.exact_within_limits.unwrap_or(true)
     }
 }
 
