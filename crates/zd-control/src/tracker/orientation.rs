@@ -3,6 +3,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// Below this `sin θ` (with `cos θ > 0.99`) the logarithm is `v` itself.
+const TINY_SINE: f64 = 2e-8;
+
 /// `log(R)` as a rotation vector (axis · angle, angle in `[0, π]`).
 ///
 /// Uses `θ = atan2(‖v‖, (tr R − 1)/2)` with `v = vee(R − Rᵀ)/2 = sin θ·axis`,
@@ -15,10 +18,17 @@ pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
     ) * 0.5;
     let s = v.norm();
     let c = 0.5 * (r.trace() - 1.0);
-    let angle = s.atan2(c);
     if s < 1e-300 && c > 0.0 {
         return Vector3::zeros();
     }
+    if s < TINY_SINE && c > 0.99 {
+        // θ = atan2(s, c) < 2.03e-8, so θ/sin θ = 1 + θ²/6 rounds to 1
+        // exactly (θ²/6 < 7e-17, under half an ulp of 1): v itself, the
+        // same to the bit as the general branch, without the atan2 a
+        // tracking error at rest would pay every step.
+        return v;
+    }
+    let angle = s.atan2(c);
     if c > -0.99 {
         // θ / sin θ, with its series near 0.
         let k = if angle < 1e-4 {
@@ -73,6 +83,18 @@ mod tests {
                 epsilon = 1e-9 * angle.max(1e-300),
                 max_relative = 1e-9
             );
+        }
+        // Below TINY_SINE the shortcut returns what the series branch gives.
+        for angle in [1e-15, 3e-10, 1.9e-8, 2.05e-8, 5e-8] {
+            let r = Rotation3::from_scaled_axis(axis * angle);
+            let m = r.matrix();
+            let v = Vector3::new(
+                m[(2, 1)] - m[(1, 2)],
+                m[(0, 2)] - m[(2, 0)],
+                m[(1, 0)] - m[(0, 1)],
+            ) * 0.5;
+            let theta = v.norm().atan2(0.5 * (m.trace() - 1.0));
+            assert_eq!(rotation_log(m), v * (1.0 + theta * theta / 6.0), "{angle}");
         }
         // Relative precision for tiny angles.
         let tiny = Rotation3::from_scaled_axis(axis * 1e-12);

@@ -112,10 +112,9 @@ pub(crate) struct Aligned {
     /// Column `k` of `r·R0` is `sign[k]` times column `source[k]` of `r`.
     source: [usize; 3],
     sign: [f64; 3],
-    /// The axis index `a` and the two columns `(i, k)` the motion mixes:
-    /// `e_i ↦ c e_i + s e_k`, `e_k ↦ −s e_i + c e_k`.
+    /// The axis index `a` (the motion mixes the two columns after it,
+    /// cyclically) and its sign.
     axis: usize,
-    mix: (usize, usize),
     axis_sign: f64,
 }
 
@@ -155,27 +154,40 @@ impl Aligned {
             source,
             sign,
             axis: a,
-            mix: ((a + 1) % 3, (a + 2) % 3),
             axis_sign,
         })
     }
 
     /// `r · R0 · Rot(axis, value)` from `r` and `(sin, cos)` of the value,
-    /// and the world joint axis.
+    /// and the world joint axis. The axis' column is unchanged by the turn;
+    /// the columns are named by the axis, so that none is indexed at run
+    /// time (an indexed column is a store and a reload on the chain's
+    /// critical path).
     #[inline]
     pub(super) fn apply(&self, r: &Matrix3<f64>, s: f64, c: f64) -> (Matrix3<f64>, Vector3<f64>) {
         let col = |k: usize| {
             let src = self.source[k];
             Vector3::new(r[(0, src)], r[(1, src)], r[(2, src)]) * self.sign[k]
         };
-        let mut cols = [col(0), col(1), col(2)];
+        let (c0, c1, c2) = (col(0), col(1), col(2));
         let s = s * self.axis_sign;
-        let (i, k) = self.mix;
-        let (ci, ck) = (cols[i], cols[k]);
-        cols[i] = ci * c + ck * s;
-        cols[k] = ck * c - ci * s;
-        let axis = cols[self.axis] * self.axis_sign;
-        (Matrix3::from_columns(&cols), axis)
+        // e_i ↦ c e_i + s e_k, e_k ↦ −s e_i + c e_k for (i, a, k) cyclic.
+        let turn = |ci: Vector3<f64>, ck: Vector3<f64>| (ci * c + ck * s, ck * c - ci * s);
+        let (cols, axis) = match self.axis {
+            0 => {
+                let (n1, n2) = turn(c1, c2);
+                ([c0, n1, n2], c0)
+            }
+            1 => {
+                let (n2, n0) = turn(c2, c0);
+                ([n0, c1, n2], c1)
+            }
+            _ => {
+                let (n0, n1) = turn(c0, c1);
+                ([n0, n1, c2], c2)
+            }
+        };
+        (Matrix3::from_columns(&cols), axis * self.axis_sign)
     }
 }
 
