@@ -113,13 +113,21 @@ impl HealthWatch {
         self
     }
 
+    /// With a bound on the command's gap that is set each step
+    /// ([`HealthWatch::set_gap_limit`], for a model whose gain per step
+    /// changes with the state), none for an input until then.
+    pub fn with_gap_limit_per_step(mut self, inputs: usize) -> Self {
+        self.gap_limit = Some(vec![f64::INFINITY; inputs]);
+        self
+    }
+
     /// Flags (or clears) an online estimate not accepted in time.
     pub fn set_unidentified(&mut self, overdue: bool) {
         self.flags.unidentified = overdue;
     }
 
-    /// Sets input `i`'s gap bound (for a model whose gain per step changes
-    /// with the state); nothing without a bound.
+    /// Sets input `i`'s gap bound (see
+    /// [`HealthWatch::with_gap_limit_per_step`]); nothing without a bound.
     pub fn set_gap_limit(&mut self, i: usize, limit: f64) {
         if let Some(l) = self.gap_limit.as_mut().and_then(|l| l.get_mut(i)) {
             *l = limit;

@@ -203,13 +203,8 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
 /// The bound on a servo-inverting law's command gap per input
 /// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`, `k_p` the smallest gain the
 /// law may invert: [`zd_core::Law::smallest_inverted_gain`]); infinite
-/// without a servo in the law's model or without a velocity limit. A
-/// rigid-body servo's gain changes with the state: its bound is set each
-/// step (`ZdTracker::bound_rigid_gap`), from none (`f64::MAX`) at first.
+/// without a servo in the law's model or without a velocity limit.
 fn gap_limit<P: Plant>(plant: &P, law: &TaskLaw, tau: f64) -> Vec<f64> {
-    if law.rigid_gravity().is_some() {
-        return vec![f64::MAX; plant.input_dim()];
-    }
     let Some(kp) = law.smallest_inverted_gain() else {
         return vec![f64::INFINITY; plant.input_dim()];
     };
@@ -349,7 +344,8 @@ pub struct ZdTracker<P> {
     /// Whether the law identifies its servo online (the watch then looks
     /// for a fit not accepted in time).
     identifies: bool,
-    /// `identifies` or a rigid-body model: the watch reads the model.
+    /// `identifies || dynamics.is_some()`, kept as one flag: the test of
+    /// the two on every step costs 7 instructions an update (callgrind).
     watches_model: bool,
 }
 
@@ -390,8 +386,6 @@ impl<P: Plant> ZdTracker<P> {
             policy: config.limits,
             model: config.model.clone(),
         })?;
-        let health =
-            HealthWatch::new(config.tau).with_gap_limit(gap_limit(&plant, &law, config.tau));
         let identifies = law.identifies();
         let dynamics = match law.rigid_gravity() {
             Some(gravity) => {
@@ -405,6 +399,13 @@ impl<P: Plant> ZdTracker<P> {
                 }))
             }
             None => None,
+        };
+        // A rigid-body servo's gain per step changes with the state: its
+        // gap bound is set each step (`ZdTracker::bound_rigid_gap`).
+        let health = HealthWatch::new(config.tau);
+        let health = match dynamics {
+            Some(_) => health.with_gap_limit_per_step(n),
+            None => health.with_gap_limit(gap_limit(&plant, &law, config.tau)),
         };
         Ok(Self {
             plant,

@@ -266,10 +266,7 @@ impl Plant for SerialArm {
         ("theta_k", "theta_next")
     }
     fn velocity_limits(&self) -> Vec<f64> {
-        self.chain
-            .actuated_joints()
-            .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY))
-            .collect()
+        velocity_limits(&self.chain)
     }
     fn measure(&mut self, theta: &[f64]) -> Result<Measured> {
         self.chain.compute_jacobian(&mut self.data, theta)?;
@@ -441,15 +438,18 @@ impl SerialArm {
     }
 }
 
-/// `1/L` rounded to the nearest power of two: scaling by it is exact in
-/// floating point, so an undamped solve gives the same bits as without it,
+/// Each joint's velocity limit (infinite where the URDF gives none).
+fn velocity_limits(chain: &SerialChain) -> Vec<f64> {
+    chain
+        .actuated_joints()
+        .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY))
+        .collect()
+}
+
 /// Each joint's velocity limit times `tau`, or nothing if a joint has no
 /// finite positive limit (its step could not be judged).
 fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
-    let limits: Vec<f64> = chain
-        .actuated_joints()
-        .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY) * tau)
-        .collect();
+    let limits: Vec<f64> = velocity_limits(chain).iter().map(|v| v * tau).collect();
     if limits.iter().all(|l| l.is_finite() && *l > 0.0) {
         limits
     } else {
@@ -457,6 +457,8 @@ fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
     }
 }
 
+/// `1/L` rounded to the nearest power of two: scaling by it is exact in
+/// floating point, so an undamped solve gives the same bits as without it,
 /// and the singularity test is unit-free to within a factor of √2.
 fn inverse_length_scale(length: f64) -> f64 {
     let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;

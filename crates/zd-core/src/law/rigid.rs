@@ -557,7 +557,7 @@ fn factor(lhs: &mut [f64], mass: &[f64], kv: &[f64], dt: f64, pivots: &mut [usiz
 
 /// LU with partial pivoting of the n × n row-major `a` in place; false
 /// when a pivot vanishes.
-pub(super) fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
+fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
     let a = &mut a[..n * n];
     let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for k in 0..n {
@@ -591,7 +591,7 @@ pub(super) fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool
 }
 
 /// Solves `a x = b` in place with the factors of [`lu_in_place`].
-pub(super) fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
     let (a, b) = (&a[..n * n], &mut b[..n]);
     for (k, &p) in pivots.iter().enumerate().take(n) {
         b.swap(k, p);

@@ -107,7 +107,7 @@ impl Scenario {
                 .map(|d| d.build())
                 .transpose()?
                 .unwrap_or(Damping::DEFAULT),
-            exact_within_limits: s.damping.is_none_or(|d| d.exact_within_limits()),
+            exact_within_limits: s.damping.and_then(|d| d.exact_within_limits),
             plant: s.plant.map(|p| p.build()).transpose()?.unwrap_or_default(),
             model: s
                 .model

@@ -111,8 +111,9 @@ pub struct Scenario {
     /// Damped least squares near singularities.
     pub damping: Damping,
     /// Below the damping threshold, the exact step when the joints can
-    /// take it ([`zd_control::ArmConfig::exact_within_limits`]).
-    pub exact_within_limits: bool,
+    /// take it ([`zd_control::ArmConfig::exact_within_limits`]; `None`:
+    /// the arm's default).
+    pub exact_within_limits: Option<bool>,
     /// The simulated plant every run closes its loop through.
     pub plant: zd_control::SimulatedActuator,
     /// What every run's law knows of the plant.
@@ -180,7 +181,9 @@ impl Scenario {
                 c.law.limits = self.limits;
                 c.law.underactuated = self.underactuated;
                 c.arm.damping = self.damping;
-                c.arm.exact_within_limits = self.exact_within_limits;
+                if let Some(exact) = self.exact_within_limits {
+                    c.arm.exact_within_limits = exact;
+                }
                 c.law.model = self.model.clone();
                 c.arm.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;

@@ -81,7 +81,8 @@ pub struct DampingSpec {
     /// The damping reached at `σ_min = 0` (default 0.05).
     pub max_damping: Option<f64>,
     /// Below the threshold, take the undamped step when every joint stays
-    /// within its URDF velocity limit (default true).
+    /// within its URDF velocity limit (default: the arm's,
+    /// `zd_control::ArmConfig::exact_within_limits`).
     pub exact_within_limits: Option<bool>,
 }
 
@@ -99,11 +100,6 @@ impl DampingSpec {
             threshold,
             max_damping,
         })
-    }
-
-    /// The `exact_within_limits` key (default true).
-    pub(super) fn exact_within_limits(&self) -> bool {
-        self.exact_within_limits.unwrap_or(true)
     }
 }
 
