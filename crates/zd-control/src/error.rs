@@ -86,20 +86,19 @@ pub enum ControlError {
         /// Time.
         time: f64,
     },
-    /// The loop is running away: over two windows in a row the task error
-    /// and the command's gap from the measurement both grew tenfold (a
-    /// model that does not match the actuator, an untold latency). Unlike
-    /// the other errors of a step it comes after the step was taken: the
-    /// tracker's state has moved on, and the loop should stop.
-    #[error("the loop diverges: {} (is the actuator model or its latency wrong?)", diverging_text(*error, *gap, *held))]
+    /// The loop is running away (a model that does not match the actuator,
+    /// an untold latency): the tracker's health watch saw one of the causes
+    /// of [`DivergingCause`] (docs/reliability.md, "The health watch").
+    /// Unlike the other errors of a step it comes after the step was taken:
+    /// the tracker's state has moved on, and the loop should stop.
+    #[error("the loop diverges: {} (is the actuator model or its latency wrong?)", diverging_text(*error, *gap, *cause))]
     Diverging {
-        /// The last window's largest task error (m or rad).
+        /// The largest task error (m or rad) of the last two windows.
         error: f64,
-        /// The gap `‖x_{k+1} − x_k‖_∞` at its end.
+        /// The gap `‖x_{k+1} − x_k‖_∞` the last command asked for.
         gap: f64,
-        /// Whether the commands were held at their gap bound for a whole
-        /// window (rather than both growing tenfold twice).
-        held: bool,
+        /// Which rule of the watch ended the loop.
+        cause: DivergingCause,
     },
     /// A run its observer stopped (a user's interrupt, say).
     #[error("run stopped at step {step} (t = {time:.6} s)")]
@@ -138,16 +137,36 @@ impl ControlError {
     }
 }
 
+/// Which rule of the health watch ended a loop ([`ControlError::Diverging`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DivergingCause {
+    /// The task error and the command gap both grew tenfold in each of two
+    /// windows in a row.
+    Growth,
+    /// Every command of a window was held at its gap bound from the
+    /// measurement, and the error did not shrink meanwhile.
+    Held,
+    /// The task error rose past `bound` (m or rad, the watch's tolerance)
+    /// and stayed there for the watch's `diverge_after`, its commands held
+    /// at their gap bound or at the inputs' limits.
+    Excess {
+        /// The bound it stayed past.
+        bound: f64,
+    },
+}
+
 /// What [`ControlError::Diverging`] saw, in words.
-fn diverging_text(error: f64, gap: f64, held: bool) -> String {
-    if held {
-        format!(
-            "every command of the last 0.025 s was held at its gap bound from the measurement (the last asked for a gap of {gap:.3e}; task error up to {error:.3e})"
-        )
-    } else {
-        format!(
+fn diverging_text(error: f64, gap: f64, cause: DivergingCause) -> String {
+    match cause {
+        DivergingCause::Held => format!(
+            "every command of the last 0.025 s was held at its gap bound from the measurement, and the task error did not shrink (the last command asked for a gap of {gap:.3e}; task error up to {error:.3e})"
+        ),
+        DivergingCause::Growth => format!(
             "the task error ({error:.3e}) and the command's gap from the measurement ({gap:.3e}) grew tenfold in each of the last two windows of 0.025 s"
-        )
+        ),
+        DivergingCause::Excess { bound } => format!(
+            "the task error rose window after window past {bound:.3e} and stayed there, the commands held at their limits (task error up to {error:.3e})"
+        ),
     }
 }
 

@@ -8,7 +8,7 @@ pub mod path;
 pub mod run;
 pub mod tracker;
 
-pub use error::{ControlError, Result};
+pub use error::{ControlError, DivergingCause, Result};
 pub use path::{
     Circle, Clover, CylinderRose, DesiredPath, FixedOrientation, Line, Lissajous, Orientation,
     PathSample, Waypoints,
@@ -33,8 +33,8 @@ pub use tracker::{
     LawConfig, LimitPolicy, MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError,
     Plant, Redundancy, RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain,
     StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
-    TrackerReport, TrackerStats, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR,
-    HEALTH_GROWTH, HEALTH_WINDOW,
+    TrackerReport, TrackerStats, WatchConfig, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR,
+    HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, RISE_FACTOR,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

@@ -343,19 +343,27 @@ fn a_law_that_knows_the_latency_predicts_across_it() {
                 .with_servo_gain(0.1),
         ),
     ] {
-        let blind = run_knowing(&chain, "ZD-III", 0.001, ActuatorModel::default(), plant);
+        // The paper's law, not told: it runs away (two steps of latency,
+        // ended by the health watch) or lags.
+        let blind = try_run_knowing(&chain, "ZD-III", 0.001, ActuatorModel::default(), plant);
         let errors: Vec<f64> = taus
             .iter()
             .map(|&tau| run_knowing(&chain, "ZD-III", tau, model.clone(), plant).msste)
             .collect();
         let slope = loglog_slope(&taus, &errors, 1e-14).unwrap();
+        let blind = match blind {
+            Ok(r) => r.msste,
+            Err(e) => {
+                assert!(e.is_divergence() && plant.latency == 2, "{plant}: {e}");
+                f64::INFINITY
+            }
+        };
         eprintln!(
-            "plant {plant}: the paper's law {:.3e} m ({}); knowing it {errors:?}, slope {slope:.2}",
-            blind.msste, blind.verdict
+            "plant {plant}: the paper's law {blind:.3e} m; knowing it {errors:?}, slope {slope:.2}"
         );
         assert!(slope >= 3.5, "{plant}: slope {slope}: {errors:?}");
         assert!(
-            errors[3] < 1e-10 && blind.msste > 1e4 * errors[3],
+            errors[3] < 1e-10 && blind > 1e4 * errors[3],
             "{plant}: {errors:?}"
         );
     }

@@ -252,3 +252,41 @@ fn an_estimate_not_accepted_in_twice_its_window_is_flagged() {
         .any(|w| w.contains("not been accepted")));
     assert!(t.identified_gains().unwrap().iter().all(Option::is_none));
 }
+
+#[test]
+fn a_guess_is_never_reported_as_identified_unless_the_motion_confirms_it() {
+    // From guesses 3x too stiff (kv 3x or right), and a good one: each
+    // ends identified near the truth, or not identified with its reason;
+    // never the guess itself with full trust. (A guess too soft makes the
+    // commands overshoot: the watch ends that loop.)
+    let mut reasons = Vec::new();
+    for (gp, gv) in [(3.0, 3.0), (3.0, 1.0), (1.3, 0.7)] {
+        let (_, t) = run_with("ZD-III", Told::Guess(gp, gv), 1e-3, 0);
+        let gains = t.identified_gains().unwrap();
+        for (i, g) in gains.iter().enumerate() {
+            match g {
+                Some(g) => {
+                    let (ep, ev) = (g.kp / KP[i] - 1.0, g.kv / KV[i] - 1.0);
+                    eprintln!("guess x({gp:.2}, {gv:.2}) joint {i}: kp {ep:+.2e}, kv {ev:+.2e}, unexplained {:.2e}", g.unexplained);
+                    assert!(ep.abs() < 0.05 && ev.abs() < 0.05, "{g:?}");
+                    assert!(g.unexplained.is_finite() && g.unexplained < 0.5, "{g:?}");
+                }
+                None => {
+                    let why = t.not_identified().expect("a reason");
+                    eprintln!(
+                        "guess x({gp:.2}, {gv:.2}) joint {i}: not identified: {}",
+                        why.reason()
+                    );
+                    reasons.push((gp, gv, why));
+                }
+            }
+        }
+    }
+    // The 3x guesses stay out of the range the fit may take (the fit of
+    // the linearised predictions overshoots): not identified, and said so.
+    assert!(reasons.iter().any(|r| r.0 == 3.0), "{reasons:?}");
+    assert!(
+        reasons.iter().all(|r| r.0 == 3.0),
+        "the good guess is identified: {reasons:?}"
+    );
+}

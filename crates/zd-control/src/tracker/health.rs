@@ -1,35 +1,119 @@
-//! The tracker's watch over its own health (docs/real-plants.md, "No
-//! silent divergence"): a loop that runs away shows as the task error and
-//! the command gap `‖x_{k+1} − x_k‖_∞` both growing tenfold and more, window
-//! after window. The watch compares each window's largest error and its last
-//! gap with the window before: one window of such growth makes the step
-//! unhealthy (a warning), two in a row end the loop with
-//! [`ControlError::Diverging`]. It costs a comparison per step and a pass
-//! over the inputs per window. A servo-inverting law's command is also held
-//! within a gap of the measurement derived from the velocity limits
-//! ([`GAP_FACTOR`]); a loop held there for a whole window has run away.
+//! The tracker's watch over its own health (docs/reliability.md, "The
+//! health watch"). It rests on invariants of a loop that tracks, not on one
+//! growth factor:
+//!
+//! - **A bounded command gap.** Where the inputs have velocity limits, a
+//!   command is never further from the measurement than
+//!   [`GAP_FACTOR`]`·v·τ/k` (`k` the servo gain the law inverts, 1 without
+//!   one): a command beyond it is held at it, and a whole window of held
+//!   steps over which the error did not shrink ([`HOLD_SHRINK`]) is a
+//!   runaway.
+//! - **An error that stays within its bound, and actuators that are not
+//!   held at their limits.** The task error past the task's own tolerance
+//!   ([`WatchConfig::tolerance`]), reached by growth window after window
+//!   ([`RISE_FACTOR`]), flags the step within two windows (0.05 s);
+//!   lasting [`WatchConfig::diverge_after`] with, in at least half its
+//!   windows, commands held at their gap bound or changed by the inputs'
+//!   limits while the arm missed them (a limit cycle), it ends the loop. A
+//!   path out of reach, an arm resting at its limit, or a steady lag behind
+//!   a servo is flagged but is no divergence.
+//! - **A measurement the model predicted.** The paper's law assumes the
+//!   arm reaches each command; where the law has no actuator model the
+//!   watch compares each measurement with the command before it, and a
+//!   window in which the arm missed more than half its commanded motion
+//!   says that the model does not match the plant.
+//! - Fast growth: the error and the gap both growing tenfold
+//!   ([`HEALTH_GROWTH`]) in each of two windows ends the loop at once.
+//!
+//! It costs a few comparisons per step and a pass over the inputs per
+//! window.
 
-use crate::error::{ControlError, Result};
+use crate::error::{ControlError, DivergingCause, Result};
 
-/// The length of a window (s); a divergence is told within two windows of
-/// its growth, 0.05 s.
+/// The length of a window (s).
 pub const HEALTH_WINDOW: f64 = 0.025;
 
-/// The growth over one window that counts (tenfold).
+/// The growth over one window of both the error and the gap that counts as
+/// fast (tenfold).
 pub const HEALTH_GROWTH: f64 = 10.0;
 
-/// Errors (m or rad) below this never count as growing: a start from rest or
-/// a lag building up rises from rounding level.
+/// Errors (m or rad) below this never count as growing or in excess: a start
+/// from rest or a lag building up rises from rounding level.
 pub const HEALTH_ERROR_FLOOR: f64 = 1e-6;
 
 /// Command gaps (rad or m per step) below this never count as growing.
 pub const HEALTH_GAP_FLOOR: f64 = 1e-3;
 
-/// The bound on a servo-inverting law's command gap, in steps of the
-/// velocity limit: `|c_i − x_i| ≤ 10·v_i·τ/k_p`, `k_p` the servo gain the
-/// law inverts (an estimate's floor while it estimates). A command beyond
-/// it is held at it; held for a whole window, the loop has run away.
+/// The bound on a command's gap, in steps of the velocity limit:
+/// `|c_i − x_i| ≤ 10·v_i·τ/k`, `k` the servo gain the law inverts (an
+/// estimate's floor while it estimates; 1 for the paper's law).
 pub const GAP_FACTOR: f64 = 10.0;
+
+/// A window of commands held at the gap bound is a runaway unless the error
+/// shrank below this share of its value when the holding began (an offset
+/// start corrected at the bound).
+pub const HOLD_SHRINK: f64 = 0.9;
+
+/// The growth per window that makes a rise: an error reaches excess through
+/// two windows in a row that each grew by at least this factor (a lag
+/// building up after a start or a ramp grows by less).
+pub const RISE_FACTOR: f64 = 1.5;
+
+/// The share of its commanded motion the arm may miss over a window before
+/// the watch says the model does not match the plant.
+pub const MISMATCH_SHARE: f64 = 0.5;
+
+/// What the watch is told of the task: how large an error may grow and how
+/// long an excess may last.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct WatchConfig {
+    /// The task's tolerance (m for a position, plus rad for a pose's
+    /// orientation): an error past it, reached by growth, is in excess
+    /// whatever its settled level. [`WatchConfig::DEFAULT_TOLERANCE`] by
+    /// default; a run sets its own ([`crate::Tolerance`]).
+    pub tolerance: f64,
+    /// How long (s) an excess may last before the loop ends with
+    /// [`ControlError::Diverging`].
+    pub diverge_after: f64,
+}
+
+impl WatchConfig {
+    /// The default tolerance, 0.01 (1 cm, or 1 cm and 0.01 rad together).
+    pub const DEFAULT_TOLERANCE: f64 = 0.01;
+    /// The default time an excess may last, 0.25 s.
+    pub const DEFAULT_DIVERGE_AFTER: f64 = 0.25;
+
+    /// Checks both values: positive (the tolerance may be infinite: no
+    /// absolute bound) and the time finite.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] naming the bad one.
+    pub fn check(&self) -> Result<()> {
+        if self.tolerance.is_nan() || self.tolerance <= 0.0 {
+            return Err(ControlError::InvalidConfig {
+                field: "watch.tolerance",
+                reason: format!("must be positive, got {}", self.tolerance),
+            });
+        }
+        if !(self.diverge_after > 0.0 && self.diverge_after.is_finite()) {
+            return Err(ControlError::InvalidConfig {
+                field: "watch.diverge_after",
+                reason: format!("must be a positive time (s), got {}", self.diverge_after),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for WatchConfig {
+    fn default() -> Self {
+        Self {
+            tolerance: Self::DEFAULT_TOLERANCE,
+            diverge_after: Self::DEFAULT_DIVERGE_AFTER,
+        }
+    }
+}
 
 /// What the watch saw at its last window.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -45,30 +129,41 @@ pub struct HealthFlags {
     /// fit accepted ([`zd_core::Law::estimate_overdue`]): the law still
     /// runs on its guess.
     pub unidentified: bool,
+    /// The task error rose past the tolerance window after window, and
+    /// has not come back.
+    pub error_excess: bool,
+    /// Over the last window the arm missed more than [`MISMATCH_SHARE`] of
+    /// the motion the law's model predicted: the model does not match the
+    /// plant.
+    pub mismatch: bool,
 }
 
 impl HealthFlags {
-    /// Whether nothing grew.
+    /// Whether nothing grew, nothing was held and the model matched.
     pub fn healthy(self) -> bool {
-        !(self.error_growing || self.gap_growing || self.gap_bounded || self.unidentified)
+        !(self.error_growing
+            || self.gap_growing
+            || self.gap_bounded
+            || self.unidentified
+            || self.error_excess
+            || self.mismatch)
     }
 
     /// The warnings, one phrase each.
     pub fn warnings(self) -> Vec<&'static str> {
-        let mut w = Vec::new();
-        if self.error_growing {
-            w.push("the task error grew tenfold over the last 0.025 s");
-        }
-        if self.gap_growing {
-            w.push("the command's gap from the measurement grew tenfold over the last 0.025 s");
-        }
-        if self.gap_bounded {
-            w.push("the command was held at its gap bound from the measurement");
-        }
-        if self.unidentified {
-            w.push("the servo's estimate has not been accepted in twice its window: the law runs on its guess");
-        }
-        w
+        let phrases = [
+            (self.error_growing, "the task error grew tenfold over the last 0.025 s"),
+            (self.gap_growing, "the command's gap from the measurement grew tenfold over the last 0.025 s"),
+            (self.gap_bounded, "the command was held at its gap bound from the measurement"),
+            (self.unidentified, "the servo's estimate has not been accepted in twice its window: the law runs on its guess"),
+            (self.error_excess, "the task error rose past the tolerance window after window and stays there"),
+            (self.mismatch, "the arm does not move as the law's model predicts (the model does not match the plant: is there a servo lag or a latency to tell it?)"),
+        ];
+        phrases
+            .into_iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, p)| p)
+            .collect()
     }
 }
 
@@ -80,20 +175,55 @@ pub(crate) struct HealthWatch {
     error: f64,
     /// The last window's largest error and end gap, once there is one.
     previous: Option<(f64, f64)>,
-    /// Windows in a row in which both grew.
+    /// Windows in a row in which both grew tenfold.
     growing: u32,
     /// Per input, the largest gap a command may have from the measurement
-    /// (a servo-inverting law with velocity limits; none otherwise).
+    /// (inputs with velocity limits; none otherwise).
     gap_limit: Option<Vec<f64>>,
-    /// Steps in a row held at the gap bound.
+    /// Steps in a row held at the gap bound, and the error when they began.
     held: u32,
+    hold_error: f64,
+    /// Whether a step of the current window was held, or had its command
+    /// changed by the inputs' limits ([`HealthWatch::note_limited`]).
+    held_in_window: bool,
+    limited_in_window: bool,
+    excess: Excess,
+    /// The paper's law's prediction of the next measurement (its command),
+    /// when the law has no actuator model.
+    prediction: Option<Box<Prediction>>,
     flags: HealthFlags,
+}
+
+/// The excess rule's state ([`WatchConfig`]).
+#[derive(Clone, Copy, Debug)]
+struct Excess {
+    tolerance: f64,
+    /// Windows an excess may last.
+    limit: u32,
+    /// Windows in a row that grew by [`RISE_FACTOR`].
+    rising: u32,
+    /// The windows of the excess in progress, and how many of them a held
+    /// command or a missed prediction corroborated.
+    windows: u32,
+    corroborated: u32,
+}
+
+/// The command the arm should reach, against the measurement it reached.
+#[derive(Clone, Debug)]
+struct Prediction {
+    last: Vec<f64>,
+    valid: bool,
+    /// Over the window: the largest miss per step, summed, and the
+    /// commanded motion, summed.
+    missed: f64,
+    moved: f64,
 }
 
 impl HealthWatch {
     /// A watch for steps of `tau` seconds (windows of at least 5 steps).
-    pub fn new(tau: f64) -> Self {
+    pub fn new(tau: f64, config: WatchConfig) -> Self {
         let window = (HEALTH_WINDOW / tau).round().clamp(5.0, 1e6) as u32;
+        let windows = (config.diverge_after / (f64::from(window) * tau)).ceil();
         Self {
             window,
             count: 0,
@@ -102,6 +232,17 @@ impl HealthWatch {
             growing: 0,
             gap_limit: None,
             held: 0,
+            hold_error: 0.0,
+            held_in_window: false,
+            limited_in_window: false,
+            excess: Excess {
+                tolerance: config.tolerance,
+                limit: windows.clamp(1.0, 1e9) as u32,
+                rising: 0,
+                windows: 0,
+                corroborated: 0,
+            },
+            prediction: None,
             flags: HealthFlags::default(),
         }
     }
@@ -121,6 +262,26 @@ impl HealthWatch {
         self
     }
 
+    /// With the measurement compared to the command before it (a law with
+    /// no actuator model, which assumes the arm reaches each command).
+    pub fn predicting(mut self, inputs: usize) -> Self {
+        self.prediction = Some(Box::new(Prediction {
+            last: vec![0.0; inputs],
+            valid: false,
+            missed: 0.0,
+            moved: 0.0,
+        }));
+        self
+    }
+
+    /// Notes that this step's command was changed by the inputs' limits (a
+    /// joint clamped, the motion limits, a bound of the QP active): an
+    /// actuator held at its limit, which makes an excess a divergence.
+    #[inline]
+    pub fn note_limited(&mut self) {
+        self.limited_in_window = true;
+    }
+
     /// Flags (or clears) an online estimate not accepted in time.
     pub fn set_unidentified(&mut self, overdue: bool) {
         self.flags.unidentified = overdue;
@@ -136,10 +297,22 @@ impl HealthWatch {
 
     /// Back to a fresh start.
     pub fn reset(&mut self) {
+        let excess = Excess {
+            rising: 0,
+            windows: 0,
+            corroborated: 0,
+            ..self.excess
+        };
+        let mut prediction = self.prediction.take();
+        if let Some(p) = prediction.as_mut() {
+            (p.valid, p.missed, p.moved) = (false, 0.0, 0.0);
+        }
         *self = Self {
             window: self.window,
             gap_limit: self.gap_limit.take(),
-            ..Self::new(1.0)
+            excess,
+            prediction,
+            ..Self::new(1.0, WatchConfig::default())
         };
     }
 
@@ -151,12 +324,17 @@ impl HealthWatch {
     /// One step's task error, from `x_k` to the command `next`.
     ///
     /// # Errors
-    /// [`ControlError::Diverging`] after two windows in a row of tenfold
-    /// growth of both the error and the gap.
+    /// [`ControlError::Diverging`] when a rule of the module's ends the loop.
     #[inline]
     pub fn observe(&mut self, error: f64, x_k: &[f64], next: &mut [f64]) -> Result<()> {
+        if let Some(p) = self.prediction.as_mut() {
+            p.compare(x_k);
+        }
         if self.gap_limit.is_some() {
-            self.bound_gap(x_k, next)?;
+            self.bound_gap(error, x_k, next)?;
+        }
+        if let Some(p) = self.prediction.as_mut() {
+            p.command(x_k, next);
         }
         self.error = self.error.max(error);
         self.count += 1;
@@ -167,8 +345,8 @@ impl HealthWatch {
     }
 
     /// Holds the command within its gap bound; a window of held steps in a
-    /// row is a runaway.
-    fn bound_gap(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
+    /// row over which the error did not shrink is a runaway.
+    fn bound_gap(&mut self, error: f64, x_k: &[f64], next: &mut [f64]) -> Result<()> {
         let Some(limit) = &self.gap_limit else {
             return Ok(());
         };
@@ -177,21 +355,41 @@ impl HealthWatch {
         for ((c, x), l) in next.iter_mut().zip(x_k).zip(limit) {
             let d = *c - x;
             gap = gap.max(d.abs());
-            if d.abs() > *l {
+            // Not `d.abs() > l`: a NaN gap is held too.
+            if d.is_nan() || d.abs() > *l {
                 *c = x + l.copysign(d);
                 held = true;
             }
         }
         self.flags.gap_bounded = held;
-        self.held = if held { self.held + 1 } else { 0 };
-        if self.held >= self.window {
-            return Err(ControlError::Diverging {
-                error: self.error,
-                gap,
-                held: true,
-            });
+        self.held_in_window |= held;
+        if !held {
+            self.held = 0;
+            return Ok(());
         }
-        Ok(())
+        if self.held == 0 {
+            self.hold_error = error;
+        }
+        self.held += 1;
+        if self.held < self.window {
+            return Ok(());
+        }
+        if error < HOLD_SHRINK * self.hold_error {
+            // Held, but converging: an offset start corrected at the bound.
+            (self.held, self.hold_error) = (1, error);
+            return Ok(());
+        }
+        Err(ControlError::Diverging {
+            error: self.worst(error),
+            gap,
+            cause: DivergingCause::Held,
+        })
+    }
+
+    /// The largest error of this window and the last.
+    fn worst(&self, error: f64) -> f64 {
+        let last = self.previous.map_or(0.0, |(e, _)| e);
+        error.max(self.error).max(last)
     }
 
     fn end_window(&mut self, x_k: &[f64], next: &[f64]) -> Result<()> {
@@ -201,25 +399,89 @@ impl HealthWatch {
             .fold(0.0f64, |g, (a, b)| g.max((b - a).abs()));
         let error = self.error;
         (self.count, self.error) = (0, 0.0);
-        let Some((e0, g0)) = self.previous.replace((error, gap)) else {
+        self.flags.mismatch = self.prediction.as_mut().is_some_and(|p| p.end_window());
+        let limited = std::mem::take(&mut self.limited_in_window) && self.flags.mismatch;
+        let corroborated = std::mem::take(&mut self.held_in_window) || limited;
+        let previous = self.previous.replace((error, gap));
+        self.watch_excess(error, previous.map(|(e, _)| e), corroborated)?;
+        let Some((e0, g0)) = previous else {
             return Ok(());
         };
-        self.flags = HealthFlags {
-            error_growing: error > HEALTH_ERROR_FLOOR && error > HEALTH_GROWTH * e0,
-            gap_growing: gap > HEALTH_GAP_FLOOR && gap > HEALTH_GROWTH * g0,
-            gap_bounded: self.flags.gap_bounded,
-            unidentified: self.flags.unidentified,
-        };
+        self.flags.error_growing = error > HEALTH_ERROR_FLOOR && error > HEALTH_GROWTH * e0;
+        self.flags.gap_growing = gap > HEALTH_GAP_FLOOR && gap > HEALTH_GROWTH * g0;
         let both = self.flags.error_growing && self.flags.gap_growing;
         self.growing = if both { self.growing + 1 } else { 0 };
         if self.growing >= 2 {
             return Err(ControlError::Diverging {
                 error,
                 gap,
-                held: false,
+                cause: DivergingCause::Growth,
             });
         }
         Ok(())
+    }
+
+    /// The excess rule over one window's largest error: past the tolerance,
+    /// reached by two windows of growth ([`RISE_FACTOR`]), flagged while it
+    /// lasts; it ends the loop once it has lasted the configured time with,
+    /// in at least half its windows, a command held at its gap bound, or
+    /// commands changed by the inputs' limits while the arm missed them (a
+    /// limit cycle against the limits). A path out of reach, an arm resting
+    /// at its limit, or a steady lag behind a servo is flagged but is no
+    /// divergence.
+    fn watch_excess(&mut self, error: f64, last: Option<f64>, corroborated: bool) -> Result<()> {
+        let x = &mut self.excess;
+        let bound = x.tolerance.max(HEALTH_ERROR_FLOOR);
+        let rose = last.is_some_and(|e0| error > HEALTH_ERROR_FLOOR && error > RISE_FACTOR * e0);
+        x.rising = if rose { x.rising + 1 } else { 0 };
+        if x.windows > 0 && error <= bound {
+            (x.windows, x.corroborated) = (0, 0);
+        } else if x.windows > 0 || (x.rising >= 2 && error > bound) {
+            x.windows += 1;
+            x.corroborated += u32::from(corroborated);
+        }
+        let (windows, limit, held) = (x.windows, x.limit, x.corroborated);
+        self.flags.error_excess = windows > 0;
+        if windows >= limit && 2 * held >= windows {
+            return Err(ControlError::Diverging {
+                error: self.worst(error),
+                gap: 0.0,
+                cause: DivergingCause::Excess { bound },
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Prediction {
+    /// The miss of the last command by the measurement `x_k`.
+    fn compare(&mut self, x_k: &[f64]) {
+        if self.valid {
+            let miss = x_k
+                .iter()
+                .zip(&self.last)
+                .fold(0.0f64, |m, (x, c)| m.max((x - c).abs()));
+            self.missed += miss;
+        }
+    }
+
+    /// The command sent from `x_k`.
+    fn command(&mut self, x_k: &[f64], next: &[f64]) {
+        let moved = x_k
+            .iter()
+            .zip(next)
+            .fold(0.0f64, |m, (x, c)| m.max((x - c).abs()));
+        self.moved += moved;
+        self.last.copy_from_slice(next);
+        self.valid = true;
+    }
+
+    /// Whether the window's misses exceed [`MISMATCH_SHARE`] of its motion
+    /// (and rounding); starts the next window.
+    fn end_window(&mut self) -> bool {
+        let mismatch = self.missed > MISMATCH_SHARE * self.moved && self.missed > 1e-12;
+        (self.missed, self.moved) = (0.0, 0.0);
+        mismatch
     }
 }
 
@@ -240,9 +502,13 @@ mod tests {
         Ok(steps)
     }
 
+    fn watch() -> HealthWatch {
+        HealthWatch::new(1e-3, WatchConfig::default())
+    }
+
     #[test]
     fn a_runaway_is_told_within_two_windows_of_its_growth() {
-        let mut w = HealthWatch::new(1e-3);
+        let mut w = watch();
         assert_eq!(w.window, 25);
         // Steady for 0.2 s, then both grow by 15 % per step (×33 per window).
         feed(&mut w, 200, |_| (1e-5, 1e-4)).unwrap();
@@ -253,31 +519,160 @@ mod tests {
             let g = 1.15f64.powi(k as i32);
             (1e-5 * g, 1e-4 * g)
         });
-        assert!(matches!(r, Err(ControlError::Diverging { .. })), "{r:?}");
+        assert!(
+            matches!(
+                r,
+                Err(ControlError::Diverging {
+                    cause: DivergingCause::Growth,
+                    ..
+                })
+            ),
+            "{r:?}"
+        );
         assert!(last < 3 * 25, "told after {last} steps");
     }
 
     #[test]
-    fn a_lag_building_up_or_an_error_alone_is_not_a_divergence() {
+    fn a_lag_building_up_or_a_ramp_from_rest_is_not_a_divergence() {
         // A lag rising from 0 to 1e-4 m within the first window, gaps small.
-        let mut w = HealthWatch::new(1e-3);
+        let mut w = watch();
         feed(&mut w, 2000, |k| {
             (1e-4 * (1.0 - (-(k as f64) / 10.0).exp()), 2e-4)
         })
         .unwrap();
         assert!(w.flags().healthy());
-        // An error that grows alone (a path leaving the reach, a
-        // singularity crossed) warns, but the commands stay near the arm.
-        let mut w = HealthWatch::new(1e-3);
-        feed(&mut w, 50, |_| (1e-9, 1e-4)).unwrap();
-        feed(&mut w, 200, |k| (1e-9 * 1.2f64.powi(k as i32), 1e-4)).unwrap();
-        assert!(w.flags().error_growing && !w.flags().gap_growing);
-        assert_eq!(w.flags().warnings().len(), 1);
+        // NI's lag on a smooth ramp from rest: it grows as the speed, from
+        // rounding level to 1e-3 m over 0.5 s (×4, ×2.25, ×1.8 … per window).
+        let mut w = watch();
+        feed(&mut w, 3000, |k| {
+            let s = (k as f64 * 1e-3 / 0.5).min(1.0);
+            (1e-3 * s * s * (3.0 - 2.0 * s) + 1e-16, 1e-3 * s)
+        })
+        .unwrap();
+        assert!(w.flags().healthy(), "{:?}", w.flags());
+    }
+
+    #[test]
+    fn an_error_that_rises_past_the_tolerance_and_stays_ends_the_loop_after_its_time() {
+        // A loop running away: the error grows ×95 per window and saturates
+        // at 0.3 m, the arm never moving as commanded (an untold latency).
+        let run = |config: WatchConfig| {
+            let mut w = HealthWatch::new(1e-3, config).predicting(1);
+            feed(&mut w, 50, |_| (1e-9, 0.0)).unwrap();
+            let mut flagged = None;
+            let mut k = 0;
+            let r = (0..2000).try_for_each(|_| {
+                k += 1;
+                let e = (1e-9 * 1.2f64.powi(k)).min(0.3);
+                if e == 0.3 {
+                    w.note_limited(); // saturated: a limit cycle at the joints' limits
+                }
+                // The arm never moves: every command missed.
+                let r = w.observe(e, &[0.0], &mut [1e-4]);
+                if flagged.is_none() && w.flags().error_excess {
+                    flagged = Some((k, w.flags()));
+                }
+                r
+            });
+            let (at, flags) = flagged.unwrap();
+            (r, at, k, flags)
+        };
+        let (r, flagged, raised, flags) = run(WatchConfig::default());
+        assert!(
+            flags.error_growing && flags.error_excess && flags.mismatch,
+            "{flags:?}"
+        );
+        assert!(flagged <= 100, "flagged after {flagged} steps");
+        assert!(
+            matches!(r, Err(ControlError::Diverging { cause: DivergingCause::Excess { bound }, error, .. })
+                if bound == WatchConfig::DEFAULT_TOLERANCE && error == 0.3),
+            "{r:?}"
+        );
+        let waited = (raised - flagged) as f64 * 1e-3;
+        assert!((0.2..=0.25 + 0.025).contains(&waited), "{flagged} {raised}");
+        // Told a longer time, it waits that long.
+        let slow = WatchConfig {
+            diverge_after: 1.0,
+            ..WatchConfig::default()
+        };
+        let (r, flagged, raised, _) = run(slow);
+        assert!(
+            r.is_err() && (raised - flagged) as f64 * 1e-3 > 0.95,
+            "{flagged} {raised}"
+        );
+        let lax = WatchConfig {
+            tolerance: f64::INFINITY,
+            ..WatchConfig::default()
+        };
+        let mut w = HealthWatch::new(1e-3, lax).predicting(1);
+        feed(&mut w, 2000, |k| {
+            ((1e-9 * 1.2f64.powi(k as i32)).min(0.3), 1e-4)
+        })
+        .unwrap();
+        assert!(!w.flags().error_excess);
+        assert!(WatchConfig {
+            tolerance: 0.0,
+            ..lax
+        }
+        .check()
+        .is_err());
+        assert!(WatchConfig {
+            diverge_after: f64::NAN,
+            ..lax
+        }
+        .check()
+        .is_err());
+    }
+
+    #[test]
+    fn a_measurement_that_misses_the_commands_is_a_mismatch_and_a_limit_cycle_ends_the_loop() {
+        // The law's command is x + 1e-4 each step; the arm reaches it (an
+        // ideal plant) or reaches a fifth of it.
+        let drive = |share: f64, e: &dyn Fn(usize) -> f64, limited: bool| {
+            let mut w = watch().predicting(1);
+            let mut x = 0.0;
+            let mut mismatch = false;
+            let r = (0..1000).try_for_each(|k| {
+                let mut next = [x + 1e-4];
+                if limited {
+                    w.note_limited();
+                }
+                let r = w.observe(e(k), &[x], &mut next);
+                x += share * 1e-4;
+                mismatch |= w.flags().mismatch;
+                r
+            });
+            (r, mismatch, w.flags())
+        };
+        let rising = |k: usize| (1e-5 * 1.2f64.powi(k as i32)).min(0.3);
+        let (r, mismatch, flags) = drive(1.0, &|_| 1e-6, false);
+        assert!(r.is_ok() && !mismatch && flags.healthy());
+        let (r, mismatch, flags) = drive(0.2, &|_| 1e-6, false);
+        assert!(
+            r.is_ok() && mismatch && !flags.healthy(),
+            "a mismatch alone is a warning"
+        );
+        assert!(flags.warnings()[0].contains("model does not match"));
+        // A rise past the tolerance is flagged; against the limits it ends
+        // the loop, a steady lag or a path out of reach does not.
+        let (r, _, _) = drive(0.2, &rising, true);
+        assert!(
+            matches!(
+                r,
+                Err(ControlError::Diverging {
+                    cause: DivergingCause::Excess { .. },
+                    ..
+                })
+            ),
+            "{r:?}"
+        );
+        let (r, _, flags) = drive(0.2, &rising, false);
+        assert!(r.is_ok() && flags.error_excess && !flags.healthy(), "{r:?}");
     }
 
     #[test]
     fn a_command_beyond_its_gap_bound_is_held_and_a_window_of_it_ends_the_loop() {
-        let mut w = HealthWatch::new(1e-3).with_gap_limit(vec![0.5, f64::INFINITY]);
+        let mut w = watch().with_gap_limit(vec![0.5, f64::INFINITY]);
         let mut next = [0.2, 3.0];
         w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
         assert_eq!(next, [0.2, 3.0]);
@@ -286,11 +681,31 @@ mod tests {
         w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
         assert_eq!(next, [-0.5, 3.0]);
         assert!(w.flags().gap_bounded && !w.flags().healthy());
+        let mut next = [f64::NAN, 0.0];
+        w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
+        assert!(
+            next[0].is_nan() || next[0].abs() <= 0.5,
+            "a NaN gap is held: {next:?}"
+        );
         let r = (0..30).try_for_each(|_| w.observe(1e-5, &[0.0, 0.0], &mut [7.0, 0.0]));
-        assert!(matches!(r, Err(ControlError::Diverging { .. })), "{r:?}");
-        assert!(HealthWatch::new(1e-3)
+        assert!(
+            matches!(r, Err(ControlError::Diverging { cause: DivergingCause::Held, gap, .. }) if gap == 7.0),
+            "{r:?}"
+        );
+        assert!(watch()
             .with_gap_limit(vec![f64::INFINITY])
             .gap_limit
             .is_none());
+        // An offset start corrected at the bound: held for 0.1 s while the
+        // error shrinks window after window, never a divergence.
+        let mut w = watch().with_gap_limit(vec![0.01]);
+        let mut x = 0.0;
+        for k in 0..100 {
+            let e = 1.0 - x;
+            let mut next = [1.0];
+            w.observe(e, &[x], &mut next)
+                .unwrap_or_else(|e| panic!("step {k}: {e}"));
+            x = next[0];
+        }
     }
 }

@@ -188,6 +188,12 @@ impl TaskLaw {
         }
     }
 
+    /// Why the rigid-body gains are not identified yet (see
+    /// [`zd_core::Law::not_identified`]).
+    pub fn not_identified(&self) -> Option<zd_core::NotIdentified> {
+        self.core.not_identified()
+    }
+
     /// A rigid-body servo's predicted joint velocity (see
     /// [`zd_core::Law::rigid_velocity`]).
     pub fn rigid_velocity(&mut self, x_k: &[f64]) -> Option<&[f64]> {
@@ -198,6 +204,13 @@ impl TaskLaw {
     /// [`zd_core::Law::estimate_overdue`]).
     pub fn estimate_overdue(&self) -> bool {
         self.core.estimate_overdue()
+    }
+
+    /// Whether the law has no actuator model: the paper's law, which
+    /// assumes the plant reaches each command (its prediction of the next
+    /// measurement is the command).
+    pub fn assumes_ideal_plant(&self) -> bool {
+        self.core.plant().is_ideal()
     }
 
     /// Whether the law identifies something online (see

@@ -15,7 +15,8 @@ mod stewart;
 pub use algorithm::{Algorithm, ParseAlgorithmError};
 pub use bounds::BrokenBound;
 pub use health::{
-    HealthFlags, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW,
+    HealthFlags, WatchConfig, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH,
+    HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, RISE_FACTOR,
 };
 pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use stats::{StepInfo, TrackerStats};

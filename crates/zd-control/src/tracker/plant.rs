@@ -10,7 +10,7 @@ use zd_core::{ActuatorModel, CoreError, InputName, MotionLimits, StabilityPolicy
 use zd_kinematics::Task;
 
 use super::bounds::{BoundSolver, Bounded};
-use super::health::HealthWatch;
+use super::health::{HealthWatch, WatchConfig};
 use super::law::{LawSpec, TaskLaw, TaskShape};
 use super::{
     Algorithm, Derivative, GainReport, LimitPolicy, StepInfo, Tracker, TrackerReport, TrackerStats,
@@ -131,6 +131,8 @@ struct DynamicsBuffers {
     gravity: [f64; 3],
     /// The inputs' velocity limits (the gap bound's).
     velocity_limits: Vec<f64>,
+    /// The inputs' ranges (which cap the gap bound).
+    ranges: Vec<(f64, f64)>,
     velocity: Vec<f64>,
     mass: Vec<f64>,
     bias: Vec<f64>,
@@ -168,6 +170,9 @@ pub struct LawConfig {
     /// measurement (docs/real-plants.md; default: a plant that reaches each
     /// command).
     pub model: ActuatorModel,
+    /// What the health watch is told of the task (docs/reliability.md,
+    /// "The health watch").
+    pub watch: WatchConfig,
 }
 
 impl Default for LawConfig {
@@ -200,19 +205,59 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
     Ok(())
 }
 
-/// The bound on a servo-inverting law's command gap per input
-/// ([`super::health::GAP_FACTOR`]`·v·τ/k_p`, `k_p` the smallest gain the
-/// law may invert: [`zd_core::Law::smallest_inverted_gain`]); infinite
-/// without a servo in the law's model or without a velocity limit.
-fn gap_limit<P: Plant>(plant: &P, law: &TaskLaw, tau: f64) -> Vec<f64> {
-    let Some(kp) = law.smallest_inverted_gain() else {
-        return vec![f64::INFINITY; plant.input_dim()];
+/// The tracker's health watch: the command gap bounded per input where the
+/// inputs have velocity limits (each step for a rigid-body servo, whose
+/// gain per step changes with the state), the measurement compared with the
+/// command for a law without an actuator model.
+fn watch<P: Plant>(
+    plant: &P,
+    law: &TaskLaw,
+    config: &LawConfig,
+    rigid: bool,
+) -> Result<HealthWatch> {
+    config.watch.check()?;
+    let n = plant.input_dim();
+    let health = HealthWatch::new(config.tau, config.watch);
+    let health = if rigid {
+        health.with_gap_limit_per_step(n)
+    } else {
+        health.with_gap_limit(gap_limit(plant, law, config.tau))
     };
+    Ok(if law.assumes_ideal_plant() {
+        health.predicting(n)
+    } else {
+        health
+    })
+}
+
+/// The bound on a command's gap per input: never wider than the input's
+/// range (a command further from the measurement than the whole range is
+/// never needed), and for a law that inverts a servo gain with a velocity
+/// limit [`super::health::GAP_FACTOR`]`·v·τ/k_p`, `k_p` the smallest gain
+/// it may invert ([`zd_core::Law::smallest_inverted_gain`]). (The paper's
+/// law has no tighter bound: through a servo that sags under gravity its
+/// commands stand the sag away from the arm.)
+fn gap_limit<P: Plant>(plant: &P, law: &TaskLaw, tau: f64) -> Vec<f64> {
+    let kp = law.smallest_inverted_gain();
     plant
         .velocity_limits()
         .iter()
-        .map(|v| super::health::GAP_FACTOR * v * tau / kp)
+        .zip(plant.limits())
+        .map(|(v, range)| {
+            let limit = kp.map_or(f64::INFINITY, |kp| super::health::GAP_FACTOR * v * tau / kp);
+            capped_gap(limit, range)
+        })
         .collect()
+}
+
+/// A gap bound no wider than the input's range.
+fn capped_gap(limit: f64, (lo, hi): (f64, f64)) -> f64 {
+    let width = hi - lo;
+    if width.is_finite() && width > 0.0 {
+        limit.min(width)
+    } else {
+        limit
+    }
 }
 
 /// The paper's ZD-III formula, the default algorithm.
@@ -233,6 +278,7 @@ impl LawConfig {
             limits: LimitPolicy::Clamp,
             underactuated: false,
             model: ActuatorModel::default(),
+            watch: WatchConfig::default(),
         }
     }
 
@@ -266,6 +312,8 @@ zd_core::with_setters!(LawConfig {
     with_underactuated: underactuated: bool,
     /// Knowing this much of the plant.
     with_model: model: ActuatorModel,
+    /// With this health watch's tolerance and time to end a loop.
+    with_watch: watch: WatchConfig,
 });
 
 /// The law's builder methods on a settings type with a `law: LawConfig`
@@ -314,6 +362,12 @@ macro_rules! law_setters {
             #[must_use]
             pub fn with_model(mut self, model: zd_core::ActuatorModel) -> Self {
                 self.law = self.law.with_model(model);
+                self
+            }
+            /// With this health watch's tolerance and time to end a loop.
+            #[must_use]
+            pub fn with_watch(mut self, watch: $crate::tracker::WatchConfig) -> Self {
+                self.law = self.law.with_watch(watch);
                 self
             }
         }
@@ -393,6 +447,7 @@ impl<P: Plant> ZdTracker<P> {
                 Some(Box::new(DynamicsBuffers {
                     gravity,
                     velocity_limits: plant.velocity_limits(),
+                    ranges: plant.limits(),
                     velocity: vec![0.0; n],
                     mass: vec![0.0; n * n],
                     bias: vec![0.0; n],
@@ -402,11 +457,7 @@ impl<P: Plant> ZdTracker<P> {
         };
         // A rigid-body servo's gain per step changes with the state: its
         // gap bound is set each step (`ZdTracker::bound_rigid_gap`).
-        let health = HealthWatch::new(config.tau);
-        let health = match dynamics {
-            Some(_) => health.with_gap_limit_per_step(n),
-            None => health.with_gap_limit(gap_limit(&plant, &law, config.tau)),
-        };
+        let health = watch(&plant, &law, &config, dynamics.is_some())?;
         Ok(Self {
             plant,
             law,
@@ -616,6 +667,9 @@ impl<P: Plant> ZdTracker<P> {
         if self.watches_model {
             self.watch_model();
         }
+        if clamped > 0 || limited || bounded.active {
+            self.health.note_limited();
+        }
         self.health
             .observe(position_error + orientation_error, measurement, x_next)?;
         Ok(StepInfo {
@@ -657,17 +711,19 @@ impl<P: Plant> ZdTracker<P> {
 
     /// A rigid-body servo's gap bound per input from this step's gain:
     /// [`super::health::GAP_FACTOR`]`·v·τ/g`, `g` how far the joint moves
-    /// per unit of gap over the step.
+    /// per unit of gap over the step, never wider than the joint's range.
     fn bound_rigid_gap(&mut self) {
         let Some(d) = self.dynamics.as_ref() else {
             return;
         };
-        for (i, v) in d.velocity_limits.iter().enumerate() {
+        for (i, (v, range)) in d.velocity_limits.iter().zip(&d.ranges).enumerate() {
             let g = self.law.rigid_command_gain(i).unwrap_or(0.0);
-            if v.is_finite() && g > 0.0 {
-                let limit = super::health::GAP_FACTOR * v * self.tau / g;
-                self.health.set_gap_limit(i, limit);
-            }
+            let limit = if v.is_finite() && g > 0.0 {
+                super::health::GAP_FACTOR * v * self.tau / g
+            } else {
+                f64::INFINITY
+            };
+            self.health.set_gap_limit(i, capped_gap(limit, *range));
         }
     }
 
@@ -807,6 +863,12 @@ impl<P: Plant> ZdTracker<P> {
     /// unless the model identifies them).
     pub fn identified_gains(&self) -> Option<Vec<Option<zd_core::IdentifiedGains>>> {
         self.law.identified_gains(self.plant.input_dim())
+    }
+
+    /// Why a rigid-body servo's gains identified online are not accepted
+    /// yet (`None` once they are, or without such an estimate).
+    pub fn not_identified(&self) -> Option<zd_core::NotIdentified> {
+        self.law.not_identified()
     }
 
     /// Per input, the second-order servo identified online (see

@@ -345,6 +345,12 @@ impl Compensation {
         self.rigid.as_ref()?.identified(i)
     }
 
+    /// Why the rigid-body servos' gains are not identified yet (see
+    /// [`super::Law::not_identified`]).
+    pub(super) fn not_identified(&self) -> Option<super::NotIdentified> {
+        self.rigid.as_ref()?.not_identified()
+    }
+
     /// The rigid-body model's joint velocity at the state the next command
     /// acts from (see [`super::Law::rigid_velocity`]).
     pub(super) fn rigid_velocity(&mut self, x_k: &[f64]) -> Option<&[f64]> {

@@ -23,7 +23,9 @@ mod servo;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
 pub use rigid::RigidPd;
-pub use rigid_estimate::{IdentifiedGains, RigidEstimate};
+pub use rigid_estimate::{
+    IdentifiedGains, NotIdentified, RigidEstimate, RIGID_BETTER, RIGID_EXCITATION,
+};
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
 pub use servo::{Arx, PdActuator, SampledPd};
 
@@ -337,6 +339,13 @@ impl Law {
     /// once accepted (`None` before, or without such an estimate).
     pub fn identified_gains(&self, i: usize) -> Option<IdentifiedGains> {
         self.comp.identified_gains(i)
+    }
+
+    /// Why the rigid-body servos' gains identified online have not been
+    /// accepted yet ([`NotIdentified`]; `None` once they are, or without
+    /// such an estimate).
+    pub fn not_identified(&self) -> Option<NotIdentified> {
+        self.comp.not_identified()
     }
 
     /// Whether the law's model identifies something online (a servo gain,

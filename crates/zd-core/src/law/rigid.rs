@@ -215,6 +215,12 @@ impl RigidState {
             .identified(i, self.kp0[i], self.kv0[i])
     }
 
+    /// Why no fit has been accepted yet (`None` once one has, or without an
+    /// estimate).
+    pub(super) fn not_identified(&self) -> Option<super::NotIdentified> {
+        self.estimator.as_ref()?.not_identified()
+    }
+
     /// Moves `x` (the measurement) through the `latency` commands still in
     /// flight (`command(j)`, oldest first) with the last dynamics handed;
     /// the velocity there becomes the acting one.

@@ -28,8 +28,13 @@ pub struct RigidEstimate {
     pub window: usize,
     /// A fit is accepted after a window in which it explained the motion
     /// (a root-mean-square innovation within `settled` of the motion's,
-    /// default 3e-3: all but 0.3 % of each step's motion predicted) or no
-    /// gain moved by more than `10·settled` (3 %).
+    /// default 3e-3: all but 0.3 % of each step's motion predicted), or in
+    /// which no gain moved by more than `10·settled` (3 %) and the fit
+    /// predicted the motion at least twice as well as the guess
+    /// ([`RIGID_BETTER`]); never while a gain sits outside its range or the
+    /// motion leaves one unexcited (docs/real-plants.md, "The arm's own
+    /// dynamics"). A guess that already explains the motion is accepted as
+    /// it is.
     pub settled: f64,
     /// How far from the guess an estimate may go, as a factor either way
     /// (default 4): a fit outside `[guess/range, guess·range]` is not taken.
@@ -77,6 +82,42 @@ impl RigidEstimate {
     }
 }
 
+/// How much better than the guess a fit must predict the motion before it
+/// is accepted: its root-mean-square innovation at most this share of the
+/// guess's.
+pub const RIGID_BETTER: f64 = 0.5;
+
+/// A parameter counts as excited when its diagonal entry of the normal
+/// equations is at least this share of the largest.
+pub const RIGID_EXCITATION: f64 = 1e-9;
+
+/// Why a rigid-body fit has not been accepted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NotIdentified {
+    /// Fewer steps than the window were observed.
+    TooFewSteps,
+    /// The motion left a gain unexcited (its column of the normal
+    /// equations below [`RIGID_EXCITATION`] of the largest).
+    Unexcited,
+    /// A fit came out outside `[guess/range, guess·range]`.
+    OutOfRange,
+    /// The fit did not predict the motion at least [`RIGID_BETTER`] times
+    /// better than the guess, nor explain it.
+    NoBetterThanGuess,
+}
+
+impl NotIdentified {
+    /// The reason in words.
+    pub fn reason(self) -> &'static str {
+        match self {
+            Self::TooFewSteps => "fewer steps than the identification window",
+            Self::Unexcited => "the motion does not excite every gain",
+            Self::OutOfRange => "a fitted gain left its range around the guess",
+            Self::NoBetterThanGuess => "the fit does not predict the motion better than the guess",
+        }
+    }
+}
+
 /// The gains of one joint as identified, and the law's trust in them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -87,6 +128,10 @@ pub struct IdentifiedGains {
     pub kv: f64,
     /// The law's trust in them, rising from 0 to 1 over the window.
     pub trust: f64,
+    /// The share of the motion the fit left unexplained over the window in
+    /// which it was accepted (its root-mean-square innovation over the
+    /// motion's): the fit's spread.
+    pub unexplained: f64,
 }
 
 /// The estimate running, for `n` joints: `2n` parameters, the gains
@@ -107,6 +152,13 @@ pub(super) struct RigidFit {
     /// motion they are measured against, and the last measurement.
     residual: f64,
     motion: f64,
+    /// The window's squared innovations of the fit (linearised at the
+    /// prediction), whether a solve came out of range, and the spread and
+    /// reason of the last judgement.
+    fit_residual: f64,
+    out_of_range: bool,
+    unexplained: f64,
+    why: NotIdentified,
     last_x: Vec<f64>,
     has_last: bool,
     /// Steps observed, and steps since the fit was accepted.
@@ -134,6 +186,10 @@ impl RigidFit {
             predicted: false,
             residual: 0.0,
             motion: 0.0,
+            fit_residual: 0.0,
+            out_of_range: false,
+            unexplained: f64::NAN,
+            why: NotIdentified::TooFewSteps,
             last_x: vec![0.0; n],
             has_last: false,
             seen: 0,
@@ -166,7 +222,13 @@ impl RigidFit {
             kp: kp * self.theta[i],
             kv: kv * self.theta[self.n + i],
             trust: self.trust(),
+            unexplained: self.unexplained,
         })
+    }
+
+    /// Why no fit has been accepted yet (`None` once one has).
+    pub(super) fn not_identified(&self) -> Option<NotIdentified> {
+        self.accepted.is_none().then_some(self.why)
     }
 
     /// Corrects the estimate with the measurement `x` of the state
@@ -185,6 +247,14 @@ impl RigidFit {
         for i in 0..n {
             out[i] = x[i] - self.prediction[i];
             self.residual += out[i] * out[i];
+            // The fit's innovation: the prediction moved from the gains
+            // used to θ along the sensitivity.
+            let row = &self.sens[i * m..(i + 1) * m];
+            let shift: f64 = (0..m)
+                .map(|a| row[a] * (self.theta[a] - self.used(a)))
+                .sum();
+            let r = out[i] - shift;
+            self.fit_residual += r * r;
             if self.has_last {
                 let d = x[i] - self.last_x[i];
                 self.motion += d * d;
@@ -238,12 +308,14 @@ impl RigidFit {
             let plausible = |t: &f64| t.is_finite() && *t >= 1.0 / range && *t <= range;
             if self.rhs.iter().all(plausible) {
                 self.theta.copy_from_slice(&self.rhs);
+            } else {
+                self.out_of_range = true;
             }
         }
     }
 
-    /// Counts the step and accepts the fit once it explains the motion or
-    /// has settled (see [`RigidEstimate::settled`]).
+    /// Counts the step and, at the end of each window, accepts the fit when
+    /// it passes [`RigidFit::judge`].
     fn settle(&mut self) {
         self.seen += 1;
         let w = self.settings.window;
@@ -254,18 +326,60 @@ impl RigidFit {
         if !self.seen.is_multiple_of(w) {
             return;
         }
+        let verdict = self.judge();
+        self.theta_then.copy_from_slice(&self.theta);
+        (self.residual, self.motion, self.fit_residual) = (0.0, 0.0, 0.0);
+        self.out_of_range = false;
+        match verdict {
+            Ok(()) => self.accepted = Some(0),
+            Err(why) => self.why = why,
+        }
+    }
+
+    /// The window's judgement of the fit (see [`RigidEstimate::settled`]).
+    fn judge(&mut self) -> core::result::Result<(), NotIdentified> {
         let tol = self.settings.settled;
-        let explained = self.motion > 0.0 && self.residual <= tol * tol * self.motion;
+        let motion = self.motion;
+        if self.seen <= self.settings.window || motion.is_nan() || motion <= 0.0 {
+            return Err(NotIdentified::TooFewSteps);
+        }
+        self.unexplained = (self.fit_residual / motion).sqrt();
+        if self.residual <= tol * tol * motion {
+            // The guess itself predicts the motion: kept unless the fit
+            // predicts it better still.
+            if self.residual < self.fit_residual || self.out_of_range {
+                self.unexplained = (self.residual / motion).sqrt();
+                self.theta.iter_mut().for_each(|t| *t = 1.0);
+            }
+            return Ok(());
+        }
+        if self.out_of_range {
+            return Err(NotIdentified::OutOfRange);
+        }
+        if !self.excited() {
+            return Err(NotIdentified::Unexcited);
+        }
+        let explained = self.fit_residual <= tol * tol * motion;
         let moved = self
             .theta
             .iter()
             .zip(&self.theta_then)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / b.abs()));
-        self.theta_then.copy_from_slice(&self.theta);
-        (self.residual, self.motion) = (0.0, 0.0);
-        if self.seen > w && (explained || moved <= 10.0 * tol) {
-            self.accepted = Some(0);
+        let better = self.fit_residual <= RIGID_BETTER * RIGID_BETTER * self.residual;
+        if better && (explained || moved <= 10.0 * tol) {
+            Ok(())
+        } else {
+            Err(NotIdentified::NoBetterThanGuess)
         }
+    }
+
+    /// Whether every parameter's diagonal entry of the normal equations is
+    /// at least [`RIGID_EXCITATION`] of the largest.
+    fn excited(&self) -> bool {
+        let m = 2 * self.n;
+        let diag = (0..m).map(|a| self.h[a * m + a]);
+        let largest = diag.clone().fold(0.0f64, f64::max);
+        largest > 0.0 && diag.fold(f64::INFINITY, f64::min) >= RIGID_EXCITATION * largest
     }
 
     /// Forgets what was learnt.
