@@ -153,6 +153,12 @@ pub enum DivergingCause {
         /// The bound it stayed past.
         bound: f64,
     },
+    /// A value of the actuator model's own state (its predicted velocity,
+    /// the arm's dynamics there) came out non-finite.
+    ModelState {
+        /// Which value.
+        what: &'static str,
+    },
 }
 
 /// What [`ControlError::Diverging`] saw, in words.
@@ -163,6 +169,9 @@ fn diverging_text(error: f64, gap: f64, cause: DivergingCause) -> String {
         ),
         DivergingCause::Growth => format!(
             "the task error ({error:.3e}) and the command's gap from the measurement ({gap:.3e}) grew tenfold in each of the last two windows of 0.025 s"
+        ),
+        DivergingCause::ModelState { what } => format!(
+            "the actuator model's own state is no longer finite ({what})"
         ),
         DivergingCause::Excess { bound } => format!(
             "the task error rose window after window past {bound:.3e} and stayed there, the commands held at their limits (task error up to {error:.3e})"

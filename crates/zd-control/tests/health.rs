@@ -130,3 +130,46 @@ fn the_time_an_excess_may_last_is_the_user_s() {
     let (q, s) = (quick.raised.unwrap().0, slow.raised.unwrap().0);
     assert!(s >= q + 700, "raised at {q} and {s} ms");
 }
+
+/// A hand loop through a first-order servo closing `kp` of the gap per
+/// step, measured with seeded noise of `sigma`, the law told `told`; the
+/// share of its steps whose watch said the model does not match.
+fn servo_loop(told: Option<f64>, kp: f64, sigma: f64) -> f64 {
+    let chain = Arc::new(samples::panda().unwrap());
+    let mut model = zd_control::ActuatorModel::default();
+    if let Some(g) = told {
+        model = model.with_servo_gain(g);
+    }
+    let config = TrackerConfig::default()
+        .with_task(Task::Position)
+        .with_model(model);
+    let mut t = SerialTracker::new(chain, config).unwrap();
+    let mut q = samples::PANDA_READY.to_vec();
+    let start = t.tip_pose(&q).unwrap().position;
+    let circle = Circle::through(start, 0.05, 4.0).unwrap();
+    let mut rng = zd_core::SplitMix(7);
+    let (mut next, mut flagged) = (vec![0.0; 7], 0);
+    let steps = 2000;
+    for k in 0..steps {
+        let measured: Vec<f64> = q.iter().map(|x| x + sigma * rng.next_gaussian()).collect();
+        let info = t
+            .step(&circle.sample(k as f64 * 1e-3), &measured, &mut next)
+            .unwrap();
+        flagged += usize::from(info.health.mismatch);
+        q.iter_mut()
+            .zip(&next)
+            .for_each(|(x, c)| *x += kp * (c - *x));
+    }
+    flagged as f64 / steps as f64
+}
+
+#[test]
+fn the_model_s_prediction_is_held_against_the_measurement() {
+    // Told the servo, noise or not: the prediction holds.
+    assert_eq!(servo_loop(Some(0.1), 0.1, 0.0), 0.0);
+    assert_eq!(servo_loop(Some(0.1), 0.1, 1e-5), 0.0);
+    // The paper's law through the servo, and a law told a servo three
+    // times as fast as it is: the arm falls short of every prediction.
+    assert!(servo_loop(None, 0.1, 0.0) > 0.95);
+    assert!(servo_loop(Some(0.3), 0.1, 0.0) > 0.95);
+}

@@ -290,3 +290,54 @@ fn a_guess_is_never_reported_as_identified_unless_the_motion_confirms_it() {
         "the good guess is identified: {reasons:?}"
     );
 }
+
+#[test]
+fn absurd_gains_and_gravity_are_refused_and_a_model_state_gone_infinite_is_a_divergence() {
+    let rigid = |kp: f64, kv: f64, gravity: [f64; 3]| {
+        let model = ActuatorModel::default().with_second_order(SecondOrderModel::Rigid(RigidPd {
+            kp: vec![kp; 3],
+            kv: vec![kv; 3],
+            euler_substeps: 1,
+            gravity,
+            identify: Some(zd_core::RigidEstimate::default()),
+        }));
+        let config =
+            TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)
+                .with_model(model);
+        SerialTracker::new(arm(), config)
+    };
+    for (kp, kv, g, says) in [
+        (
+            1e-9,
+            1e9,
+            [0.0, 0.0, -9.81],
+            "servo kp = 0.000000001 is invalid",
+        ),
+        (
+            900.0,
+            1e9,
+            [0.0, 0.0, -9.81],
+            "servo kv = 1000000000 is invalid",
+        ),
+        (900.0, 90.0, [0.0, 0.0, -1e300], "servo gravity"),
+    ] {
+        let e = rigid(kp, kv, g).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+    // A measured velocity so large that the arm's bias forces overflow:
+    // the model's state is gone, and the loop says so as a divergence.
+    let mut t = rigid(900.0, 90.0, [0.0, 0.0, -9.81]).unwrap();
+    let q = [0.3, 0.9, -1.2];
+    let hold = zd_control::path::PathSample::translational(
+        t.tip_pose(&q).unwrap().position,
+        Vector3::zeros(),
+    );
+    t.measure_velocity(&[1e200; 3]).unwrap();
+    let e = t.step(&hold, &q, &mut [0.0; 3]).unwrap_err();
+    assert!(e.is_divergence(), "{e}");
+    assert!(
+        e.to_string()
+            .contains("model's own state is no longer finite"),
+        "{e}"
+    );
+}

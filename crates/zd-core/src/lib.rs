@@ -47,7 +47,8 @@ pub use law::{
     command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
     IdentifiedGains, IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, NotIdentified,
     PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel, ServoEstimate,
-    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW,
+    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW, RIGID_BETTER, RIGID_EXCITATION,
+    RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

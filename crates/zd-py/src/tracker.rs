@@ -783,6 +783,36 @@ impl<P: Plant> Loop<P> {
 #[pyclass(name = "SerialTracker", module = "zd")]
 pub struct SerialTracker(Loop<SerialArm>);
 
+/// The health watch's settings from the keyword argument `watch`: None, or
+/// a dict with `tolerance` (m, plus rad for a pose) and `diverge_after`
+/// (s), the scenario's `[watch]` (docs/reliability.md, "The health watch").
+pub fn watch_config(watch: Option<&Bound<'_, PyDict>>) -> PyResult<zd_control::WatchConfig> {
+    let mut w = zd_control::WatchConfig::default();
+    let Some(d) = watch else { return Ok(w) };
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        let slot = match key.as_str() {
+            "tolerance" => &mut w.tolerance,
+            "diverge_after" => &mut w.diverge_after,
+            other => {
+                return Err(value_error(format!(
+                    "watch: unknown key {other:?}; expected tolerance, diverge_after"
+                )))
+            }
+        };
+        if v.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "watch[{key:?}]: expected a number, got a bool"
+            )));
+        }
+        *slot = v.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!("watch[{key:?}]: expected a number"))
+        })?;
+    }
+    w.check().map_err(value_error)?;
+    Ok(w)
+}
+
 /// The serial tracker of `config` on `chain`, with the posture objective's
 /// reference (None: θ0) and the motion limits of the keyword argument
 /// `limits`.
@@ -830,13 +860,15 @@ impl SerialTracker {
     /// (docs/redundancy.md). `servo` is a second-order servo the law makes
     /// up for: a dict of the actuator's `kp`, `kv`, `inertia`, `load`, or
     /// `"identify"` (docs/real-plants.md, "Second-order actuators").
+    /// `watch` (a dict of `tolerance` and `diverge_after`) is its `[watch]`
+    /// (docs/reliability.md, "The health watch").
     #[new]
     #[pyo3(signature = (chain, algorithm = None, task = None, tau = None, h = None,
         derivative = None, joint_limits = None, history = None,
         servo_gain = None, latency = None, estimate_window = None, underactuated = false,
         limits = None, *, posture = None, posture_gain = None, limit_avoidance = false,
         limit_margin = None, limit_gain = None, manipulability = false,
-        manipulability_gain = None, servo = None))]
+        manipulability_gain = None, servo = None, watch = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, SerialChain>,
@@ -860,6 +892,7 @@ impl SerialTracker {
         manipulability: bool,
         manipulability_gain: Option<f64>,
         servo: Option<&Bound<'_, PyAny>>,
+        watch: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let py = chain.py();
         let settings = given(
@@ -878,6 +911,7 @@ impl SerialTracker {
                 ("limits", limits.map(|d| d.as_any())),
                 ("posture", posture),
                 ("servo", servo),
+                ("watch", watch.map(|d| d.as_any())),
             ],
         )?;
         if underactuated {
@@ -908,7 +942,8 @@ impl SerialTracker {
         )?;
         let derivative = common.derivative;
         let config = serial_config(algorithm, task, joint_limits, underactuated, common)?
-            .with_redundancy(redundancy);
+            .with_redundancy(redundancy)
+            .with_watch(watch_config(watch)?);
         let inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
         let mut l = Loop::new(inner, derivative);
         let robot = chain.into_pyobject(py)?.into_any().unbind();

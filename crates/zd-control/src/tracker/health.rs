@@ -17,11 +17,13 @@
 //!   limits while the arm missed them (a limit cycle), it ends the loop. A
 //!   path out of reach, an arm resting at its limit, or a steady lag behind
 //!   a servo is flagged but is no divergence.
-//! - **A measurement the model predicted.** The paper's law assumes the
-//!   arm reaches each command; where the law has no actuator model the
-//!   watch compares each measurement with the command before it, and a
-//!   window in which the arm missed more than half its commanded motion
-//!   says that the model does not match the plant.
+//! - **A measurement the model predicted.** Each measurement is compared
+//!   with the law's prediction of it: the command for the paper's law
+//!   (which assumes the arm reaches it), the actuator model's target
+//!   otherwise (a law told of a latency is not compared). A window whose
+//!   miss, projected on the predicted motion, exceeds [`MISMATCH_SHARE`]
+//!   of that motion (the arm fell short of it, or overshot it; noise
+//!   averages out) says that the model does not match the plant.
 //! - Fast growth: the error and the gap both growing tenfold
 //!   ([`HEALTH_GROWTH`]) in each of two windows ends the loop at once.
 //!
@@ -59,14 +61,15 @@ pub const HOLD_SHRINK: f64 = 0.9;
 /// building up after a start or a ramp grows by less).
 pub const RISE_FACTOR: f64 = 1.5;
 
-/// The share of its commanded motion the arm may miss over a window before
-/// the watch says the model does not match the plant.
+/// The share of its predicted motion the arm may fall short of or overshoot
+/// over a window before the watch says the model does not match the plant.
 pub const MISMATCH_SHARE: f64 = 0.5;
 
 /// What the watch is told of the task: how large an error may grow and how
 /// long an excess may last.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct WatchConfig {
     /// The task's tolerance (m for a position, plus rad for a pose's
     /// orientation): an error past it, reached by growth, is in excess
@@ -132,9 +135,9 @@ pub struct HealthFlags {
     /// The task error rose past the tolerance window after window, and
     /// has not come back.
     pub error_excess: bool,
-    /// Over the last window the arm missed more than [`MISMATCH_SHARE`] of
-    /// the motion the law's model predicted: the model does not match the
-    /// plant.
+    /// Over the last window the arm fell short of (or overshot) more than
+    /// [`MISMATCH_SHARE`] of the motion the law's model predicted: the
+    /// model does not match the plant.
     pub mismatch: bool,
 }
 
@@ -208,15 +211,18 @@ struct Excess {
     corroborated: u32,
 }
 
-/// The command the arm should reach, against the measurement it reached.
+/// The law's prediction of the next measurement against the measurement:
+/// over a window, the miss projected on the predicted motion, summed, and
+/// the predicted motion's square, summed. Their ratio is 0 when the model
+/// matches, −1 when the arm stays put (a latency, a lag the law was not
+/// told), +1 when it overshoots by the whole motion; noise averages out.
 #[derive(Clone, Debug)]
 struct Prediction {
-    last: Vec<f64>,
+    last_x: Vec<f64>,
+    last_p: Vec<f64>,
     valid: bool,
-    /// Over the window: the largest miss per step, summed, and the
-    /// commanded motion, summed.
-    missed: f64,
-    moved: f64,
+    projected: f64,
+    motion: f64,
 }
 
 impl HealthWatch {
@@ -262,14 +268,16 @@ impl HealthWatch {
         self
     }
 
-    /// With the measurement compared to the command before it (a law with
-    /// no actuator model, which assumes the arm reaches each command).
+    /// With each measurement compared to the law's prediction of it (the
+    /// command for the paper's law, the model's target otherwise: see
+    /// [`HealthWatch::observe`]).
     pub fn predicting(mut self, inputs: usize) -> Self {
         self.prediction = Some(Box::new(Prediction {
-            last: vec![0.0; inputs],
+            last_x: vec![0.0; inputs],
+            last_p: vec![0.0; inputs],
             valid: false,
-            missed: 0.0,
-            moved: 0.0,
+            projected: 0.0,
+            motion: 0.0,
         }));
         self
     }
@@ -305,7 +313,7 @@ impl HealthWatch {
         };
         let mut prediction = self.prediction.take();
         if let Some(p) = prediction.as_mut() {
-            (p.valid, p.missed, p.moved) = (false, 0.0, 0.0);
+            (p.valid, p.projected, p.motion) = (false, 0.0, 0.0);
         }
         *self = Self {
             window: self.window,
@@ -321,12 +329,19 @@ impl HealthWatch {
         self.flags
     }
 
-    /// One step's task error, from `x_k` to the command `next`.
+    /// One step's task error, from `x_k` to the command `next`, and the
+    /// law's prediction of the next measurement (`None`: the command).
     ///
     /// # Errors
     /// [`ControlError::Diverging`] when a rule of the module's ends the loop.
     #[inline]
-    pub fn observe(&mut self, error: f64, x_k: &[f64], next: &mut [f64]) -> Result<()> {
+    pub fn observe(
+        &mut self,
+        error: f64,
+        x_k: &[f64],
+        next: &mut [f64],
+        predicted: Option<&[f64]>,
+    ) -> Result<()> {
         if let Some(p) = self.prediction.as_mut() {
             p.compare(x_k);
         }
@@ -334,7 +349,7 @@ impl HealthWatch {
             self.bound_gap(error, x_k, next)?;
         }
         if let Some(p) = self.prediction.as_mut() {
-            p.command(x_k, next);
+            p.predict(x_k, predicted.unwrap_or(next));
         }
         self.error = self.error.max(error);
         self.count += 1;
@@ -454,33 +469,30 @@ impl HealthWatch {
 }
 
 impl Prediction {
-    /// The miss of the last command by the measurement `x_k`.
+    /// The miss of the last prediction by the measurement `x_k`.
     fn compare(&mut self, x_k: &[f64]) {
-        if self.valid {
-            let miss = x_k
-                .iter()
-                .zip(&self.last)
-                .fold(0.0f64, |m, (x, c)| m.max((x - c).abs()));
-            self.missed += miss;
+        if !self.valid {
+            return;
+        }
+        for ((x, p), x0) in x_k.iter().zip(&self.last_p).zip(&self.last_x) {
+            let d = p - x0;
+            self.projected += (x - p) * d;
+            self.motion += d * d;
         }
     }
 
-    /// The command sent from `x_k`.
-    fn command(&mut self, x_k: &[f64], next: &[f64]) {
-        let moved = x_k
-            .iter()
-            .zip(next)
-            .fold(0.0f64, |m, (x, c)| m.max((x - c).abs()));
-        self.moved += moved;
-        self.last.copy_from_slice(next);
+    /// The prediction made from `x_k`.
+    fn predict(&mut self, x_k: &[f64], predicted: &[f64]) {
+        self.last_x.copy_from_slice(x_k);
+        self.last_p.copy_from_slice(predicted);
         self.valid = true;
     }
 
-    /// Whether the window's misses exceed [`MISMATCH_SHARE`] of its motion
-    /// (and rounding); starts the next window.
+    /// Whether the window's projected miss exceeds [`MISMATCH_SHARE`] of
+    /// its predicted motion (above rounding); starts the next window.
     fn end_window(&mut self) -> bool {
-        let mismatch = self.missed > MISMATCH_SHARE * self.moved && self.missed > 1e-12;
-        (self.missed, self.moved) = (0.0, 0.0);
+        let mismatch = self.projected.abs() > MISMATCH_SHARE * self.motion && self.motion > 1e-24;
+        (self.projected, self.motion) = (0.0, 0.0);
         mismatch
     }
 }
@@ -497,7 +509,7 @@ mod tests {
     ) -> Result<usize> {
         for k in 0..steps {
             let (e, g) = f(k);
-            w.observe(e, &[0.0], &mut [g])?;
+            w.observe(e, &[0.0], &mut [g], None)?;
         }
         Ok(steps)
     }
@@ -568,7 +580,7 @@ mod tests {
                     w.note_limited(); // saturated: a limit cycle at the joints' limits
                 }
                 // The arm never moves: every command missed.
-                let r = w.observe(e, &[0.0], &mut [1e-4]);
+                let r = w.observe(e, &[0.0], &mut [1e-4], None);
                 if flagged.is_none() && w.flags().error_excess {
                     flagged = Some((k, w.flags()));
                 }
@@ -637,7 +649,7 @@ mod tests {
                 if limited {
                     w.note_limited();
                 }
-                let r = w.observe(e(k), &[x], &mut next);
+                let r = w.observe(e(k), &[x], &mut next, None);
                 x += share * 1e-4;
                 mismatch |= w.flags().mismatch;
                 r
@@ -674,20 +686,20 @@ mod tests {
     fn a_command_beyond_its_gap_bound_is_held_and_a_window_of_it_ends_the_loop() {
         let mut w = watch().with_gap_limit(vec![0.5, f64::INFINITY]);
         let mut next = [0.2, 3.0];
-        w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
+        w.observe(1e-5, &[0.0, 0.0], &mut next, None).unwrap();
         assert_eq!(next, [0.2, 3.0]);
         assert!(w.flags().healthy());
         let mut next = [-2.0, 3.0];
-        w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
+        w.observe(1e-5, &[0.0, 0.0], &mut next, None).unwrap();
         assert_eq!(next, [-0.5, 3.0]);
         assert!(w.flags().gap_bounded && !w.flags().healthy());
         let mut next = [f64::NAN, 0.0];
-        w.observe(1e-5, &[0.0, 0.0], &mut next).unwrap();
+        w.observe(1e-5, &[0.0, 0.0], &mut next, None).unwrap();
         assert!(
             next[0].is_nan() || next[0].abs() <= 0.5,
             "a NaN gap is held: {next:?}"
         );
-        let r = (0..30).try_for_each(|_| w.observe(1e-5, &[0.0, 0.0], &mut [7.0, 0.0]));
+        let r = (0..30).try_for_each(|_| w.observe(1e-5, &[0.0, 0.0], &mut [7.0, 0.0], None));
         assert!(
             matches!(r, Err(ControlError::Diverging { cause: DivergingCause::Held, gap, .. }) if gap == 7.0),
             "{r:?}"
@@ -703,7 +715,7 @@ mod tests {
         for k in 0..100 {
             let e = 1.0 - x;
             let mut next = [1.0];
-            w.observe(e, &[x], &mut next)
+            w.observe(e, &[x], &mut next, None)
                 .unwrap_or_else(|e| panic!("step {k}: {e}"));
             x = next[0];
         }

@@ -206,11 +206,10 @@ impl TaskLaw {
         self.core.estimate_overdue()
     }
 
-    /// Whether the law has no actuator model: the paper's law, which
-    /// assumes the plant reaches each command (its prediction of the next
-    /// measurement is the command).
-    pub fn assumes_ideal_plant(&self) -> bool {
-        self.core.plant().is_ideal()
+    /// The model's prediction of the next measurement (see
+    /// [`zd_core::Law::predicted_measurement`]).
+    pub fn predicted_measurement(&self) -> Option<&[f64]> {
+        self.core.predicted_measurement()
     }
 
     /// Whether the law identifies something online (see

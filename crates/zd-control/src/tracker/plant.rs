@@ -208,7 +208,7 @@ fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
 /// The tracker's health watch: the command gap bounded per input where the
 /// inputs have velocity limits (each step for a rigid-body servo, whose
 /// gain per step changes with the state), the measurement compared with the
-/// command for a law without an actuator model.
+/// law's prediction of it where the law predicts no latency.
 fn watch<P: Plant>(
     plant: &P,
     law: &TaskLaw,
@@ -223,7 +223,7 @@ fn watch<P: Plant>(
     } else {
         health.with_gap_limit(gap_limit(plant, law, config.tau))
     };
-    Ok(if law.assumes_ideal_plant() {
+    Ok(if law.lead() == 0 {
         health.predicting(n)
     } else {
         health
@@ -257,6 +257,22 @@ fn capped_gap(limit: f64, (lo, hi): (f64, f64)) -> f64 {
         limit.min(width)
     } else {
         limit
+    }
+}
+
+/// A value of the tracker's own (the rigid-body model's predicted velocity,
+/// the dynamics there) that is not finite: the model's state diverged, a
+/// divergence of the loop rather than a bad input.
+fn model_diverged(e: ControlError) -> ControlError {
+    match e {
+        ControlError::Input(zd_core::InputError::NotFinite { what, .. }) => {
+            ControlError::Diverging {
+                error: f64::NAN,
+                gap: f64::NAN,
+                cause: crate::error::DivergingCause::ModelState { what },
+            }
+        }
+        e => e,
     }
 }
 
@@ -670,8 +686,12 @@ impl<P: Plant> ZdTracker<P> {
         if clamped > 0 || limited || bounded.active {
             self.health.note_limited();
         }
-        self.health
-            .observe(position_error + orientation_error, measurement, x_next)?;
+        self.health.observe(
+            position_error + orientation_error,
+            measurement,
+            x_next,
+            self.law.predicted_measurement(),
+        )?;
         Ok(StepInfo {
             position: measured.position,
             rotation: measured.rotation,
@@ -738,8 +758,9 @@ impl<P: Plant> ZdTracker<P> {
             d.velocity.copy_from_slice(v);
         }
         self.plant
-            .dynamics(&d.velocity, &d.gravity, &mut d.mass, &mut d.bias)?;
-        self.law.set_dynamics(&d.mass, &d.bias)
+            .dynamics(&d.velocity, &d.gravity, &mut d.mass, &mut d.bias)
+            .and_then(|()| self.law.set_dynamics(&d.mass, &d.bias))
+            .map_err(model_diverged)
     }
 
     /// A limit error with its input named by the plant (the law knows

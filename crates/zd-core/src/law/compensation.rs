@@ -200,6 +200,13 @@ impl Compensation {
         Ok(())
     }
 
+    /// The committed step's target, where the model says the input will be
+    /// measured next (without latency; `None` before the first step, with
+    /// latency, or without a model).
+    pub(super) fn predicted_measurement(&self) -> Option<&[f64]> {
+        (!self.ideal && self.has_target && self.model.latency == 0).then_some(&self.target[..])
+    }
+
     /// The value the formula steps from: `x_k`, or the last target under
     /// commanded history.
     pub(super) fn base<'a>(&'a self, x_k: &'a [f64]) -> &'a [f64] {

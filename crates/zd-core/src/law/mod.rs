@@ -22,7 +22,7 @@ mod second_order;
 mod servo;
 
 pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WINDOW};
-pub use rigid::RigidPd;
+pub use rigid::{RigidPd, RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX};
 pub use rigid_estimate::{
     IdentifiedGains, NotIdentified, RigidEstimate, RIGID_BETTER, RIGID_EXCITATION,
 };
@@ -405,6 +405,14 @@ impl Law {
     /// [`crate::InputError::InvalidParameter`] when `M + δK_v` is singular.
     pub fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {
         self.comp.set_dynamics(mass, bias)
+    }
+
+    /// Where the law's actuator model says the input will be measured
+    /// next: the target of the step last committed (`None` for the paper's
+    /// law, whose prediction is its command, before the first step, and
+    /// with latency in the model).
+    pub fn predicted_measurement(&self) -> Option<&[f64]> {
+        self.comp.predicted_measurement()
     }
 
     /// Steps of latency the law predicts across: a caller hands it the

@@ -34,8 +34,19 @@ pub struct RigidPd {
     pub identify: Option<RigidEstimate>,
 }
 
+/// The position gains a rigid-body servo's model takes (N·m/rad or N/m):
+/// beyond them a guess is not a servo (a real arm's are 10 to 1e6).
+pub const RIGID_KP_RANGE: (f64, f64) = (1e-3, 1e9);
+
+/// The largest velocity gain a rigid-body servo's model takes (N·m·s/rad).
+pub const RIGID_KV_MAX: f64 = 1e8;
+
+/// The largest gravity (m/s², its norm) a rigid-body servo's model takes.
+pub const RIGID_GRAVITY_MAX: f64 = 1e3;
+
 impl RigidPd {
-    /// Checks the gains and the substeps.
+    /// Checks the gains (within [`RIGID_KP_RANGE`] and [`RIGID_KV_MAX`]),
+    /// the substeps and the gravity (at most [`RIGID_GRAVITY_MAX`]).
     ///
     /// # Errors
     /// [`crate::InputError::InvalidParameter`] naming the bad one.
@@ -47,11 +58,24 @@ impl RigidPd {
                 "give kp and kv alike: one value for all inputs or one per input",
             );
         }
-        if let Some(&k) = self.kp.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
-            return super::invalid("servo kp", k, "must be finite and positive");
+        let (lo, hi) = RIGID_KP_RANGE;
+        if let Some(&k) = self.kp.iter().find(|k| !(**k >= lo && **k <= hi)) {
+            return super::invalid(
+                "servo kp",
+                k,
+                "a position gain of 1e-3 to 1e9 N·m/rad (or N/m) per joint",
+            );
         }
-        if let Some(&k) = self.kv.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
-            return super::invalid("servo kv", k, "must be finite and not negative");
+        if let Some(&k) = self
+            .kv
+            .iter()
+            .find(|k| !(**k >= 0.0 && **k <= RIGID_KV_MAX))
+        {
+            return super::invalid(
+                "servo kv",
+                k,
+                "a velocity gain of 0 to 1e8 N·m·s/rad (or N·s/m) per joint",
+            );
         }
         if self.euler_substeps == 0 || self.euler_substeps > 10_000 {
             return super::invalid(
@@ -60,8 +84,13 @@ impl RigidPd {
                 "1 to 10000 substeps",
             );
         }
-        if self.gravity.iter().any(|g| !g.is_finite()) {
-            return super::invalid("servo gravity", f64::NAN, "must be finite");
+        let g = self.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+        if g.is_nan() || g > RIGID_GRAVITY_MAX {
+            return super::invalid(
+                "servo gravity",
+                g,
+                "a gravity of at most 1000 m/s² (Earth's is 9.81)",
+            );
         }
         self.identify.as_ref().map_or(Ok(()), RigidEstimate::check)
     }

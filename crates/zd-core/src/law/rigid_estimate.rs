@@ -33,8 +33,7 @@ pub struct RigidEstimate {
     /// predicted the motion at least twice as well as the guess
     /// ([`RIGID_BETTER`]); never while a gain sits outside its range or the
     /// motion leaves one unexcited (docs/real-plants.md, "The arm's own
-    /// dynamics"). A guess that already explains the motion is accepted as
-    /// it is.
+    /// dynamics").
     pub settled: f64,
     /// How far from the guess an estimate may go, as a factor either way
     /// (default 4): a fit outside `[guess/range, guess·range]` is not taken.
@@ -152,10 +151,10 @@ pub(super) struct RigidFit {
     /// motion they are measured against, and the last measurement.
     residual: f64,
     motion: f64,
-    /// The window's squared innovations of the fit (linearised at the
-    /// prediction), whether a solve came out of range, and the spread and
-    /// reason of the last judgement.
-    fit_residual: f64,
+    /// The window's squared innovations of the guess (linearised at the
+    /// fit's prediction), whether a solve came out of range, and the
+    /// spread and reason of the last judgement.
+    guess_residual: f64,
     out_of_range: bool,
     unexplained: f64,
     why: NotIdentified,
@@ -186,7 +185,7 @@ impl RigidFit {
             predicted: false,
             residual: 0.0,
             motion: 0.0,
-            fit_residual: 0.0,
+            guess_residual: 0.0,
             out_of_range: false,
             unexplained: f64::NAN,
             why: NotIdentified::TooFewSteps,
@@ -247,14 +246,16 @@ impl RigidFit {
         for i in 0..n {
             out[i] = x[i] - self.prediction[i];
             self.residual += out[i] * out[i];
-            // The fit's innovation: the prediction moved from the gains
-            // used to θ along the sensitivity.
+            // The guess's innovation: the prediction (made at θ) moved
+            // back to the guess along its sensitivity.
             let row = &self.sens[i * m..(i + 1) * m];
-            let shift: f64 = (0..m)
-                .map(|a| row[a] * (self.theta[a] - self.used(a)))
+            let shift: f64 = row
+                .iter()
+                .zip(&self.theta)
+                .map(|(j, t)| j * (t - 1.0))
                 .sum();
-            let r = out[i] - shift;
-            self.fit_residual += r * r;
+            let r = out[i] + shift;
+            self.guess_residual += r * r;
             if self.has_last {
                 let d = x[i] - self.last_x[i];
                 self.motion += d * d;
@@ -328,7 +329,7 @@ impl RigidFit {
         }
         let verdict = self.judge();
         self.theta_then.copy_from_slice(&self.theta);
-        (self.residual, self.motion, self.fit_residual) = (0.0, 0.0, 0.0);
+        (self.residual, self.motion, self.guess_residual) = (0.0, 0.0, 0.0);
         self.out_of_range = false;
         match verdict {
             Ok(()) => self.accepted = Some(0),
@@ -336,37 +337,31 @@ impl RigidFit {
         }
     }
 
-    /// The window's judgement of the fit (see [`RigidEstimate::settled`]).
+    /// The window's judgement of the fit (see [`RigidEstimate::settled`]):
+    /// accepted when, with every solve in range and every gain excited, it
+    /// explains the motion, or it has settled and predicts the motion at
+    /// least [`RIGID_BETTER`] times better than the guess.
     fn judge(&mut self) -> core::result::Result<(), NotIdentified> {
         let tol = self.settings.settled;
         let motion = self.motion;
         if self.seen <= self.settings.window || motion.is_nan() || motion <= 0.0 {
             return Err(NotIdentified::TooFewSteps);
         }
-        self.unexplained = (self.fit_residual / motion).sqrt();
-        if self.residual <= tol * tol * motion {
-            // The guess itself predicts the motion: kept unless the fit
-            // predicts it better still.
-            if self.residual < self.fit_residual || self.out_of_range {
-                self.unexplained = (self.residual / motion).sqrt();
-                self.theta.iter_mut().for_each(|t| *t = 1.0);
-            }
-            return Ok(());
-        }
+        self.unexplained = (self.residual / motion).sqrt();
         if self.out_of_range {
             return Err(NotIdentified::OutOfRange);
         }
         if !self.excited() {
             return Err(NotIdentified::Unexcited);
         }
-        let explained = self.fit_residual <= tol * tol * motion;
+        let explained = self.residual <= tol * tol * motion;
         let moved = self
             .theta
             .iter()
             .zip(&self.theta_then)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / b.abs()));
-        let better = self.fit_residual <= RIGID_BETTER * RIGID_BETTER * self.residual;
-        if better && (explained || moved <= 10.0 * tol) {
+        let better = self.residual <= RIGID_BETTER * RIGID_BETTER * self.guess_residual;
+        if explained || (moved <= 10.0 * tol && better) {
             Ok(())
         } else {
             Err(NotIdentified::NoBetterThanGuess)

@@ -116,6 +116,7 @@ impl Scenario {
                 .transpose()?
                 .unwrap_or_default(),
             motion,
+            watch: watch(s.watch)?,
             start_ramp,
             redundancy,
             posture,
@@ -436,4 +437,11 @@ fn positive(field: &str, v: Option<f64>) -> Result<Option<f64>> {
         }
         other => Ok(other),
     }
+}
+
+/// The `[watch]` table, checked.
+fn watch(given: Option<zd_control::WatchConfig>) -> Result<zd_control::WatchConfig> {
+    let w = given.unwrap_or_default();
+    w.check().map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(w)
 }

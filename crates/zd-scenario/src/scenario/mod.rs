@@ -120,6 +120,8 @@ pub struct Scenario {
     pub model: zd_core::ActuatorModel,
     /// Velocity, acceleration and jerk limits on every run's commands.
     pub motion: Option<zd_core::MotionLimits>,
+    /// What every run's health watch is told.
+    pub watch: zd_control::WatchConfig,
     /// The start ramp the path was warped with (s; 0: none).
     pub start_ramp: f64,
     /// Serial arms: the secondary objectives in the task's null space.
@@ -185,6 +187,7 @@ impl Scenario {
                     c.arm.exact_within_limits = exact;
                 }
                 c.law.model = self.model.clone();
+                c.law.watch = self.watch;
                 c.arm.redundancy = self.redundancy;
                 let mut t = SerialTracker::new(std::sync::Arc::clone(chain), c)?;
                 if let Some(m) = &self.motion {
@@ -201,6 +204,7 @@ impl Scenario {
                 c.law.derivative = Some(self.derivative);
                 c.law.limits = self.limits;
                 c.law.model = self.model.clone();
+                c.law.watch = self.watch;
                 let mut t = StewartTracker::new(*geometry, c, *pose0)?;
                 if let Some(m) = &self.motion {
                     t = t.with_motion_limits(m)?;

@@ -66,6 +66,10 @@ pub struct ScenarioFile {
     pub limits: Option<LimitsSpec>,
     /// Secondary objectives of a redundant arm, in its task's null space.
     pub redundancy: Option<RedundancySpec>,
+    /// The health watch: `tolerance` (m, plus rad for a pose; default
+    /// 0.01) and `diverge_after` (s, default 0.25) (docs/reliability.md,
+    /// "The health watch").
+    pub watch: Option<zd_control::WatchConfig>,
     /// The desired path.
     pub path: PathSpec,
 }
