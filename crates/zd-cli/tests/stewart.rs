@@ -177,3 +177,62 @@ fn stewart_scenario_tracks_example2() {
         );
     }
 }
+
+/// The cycle drift is over the path's whole period: Example 2's closed lap
+/// (over one petal it read 0.152 m for every law), a Lissajous figure's
+/// common period of its axes (over the faster axis's period, half the
+/// figure for [1, 2]), and none, with a note, for a figure that never
+/// repeats whole.
+#[test]
+fn the_cycle_drift_is_over_the_whole_period() {
+    let s = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/stewart-example2.toml");
+    let v = json(&["track", s.to_str().unwrap(), "--json"]);
+    assert!(v["cycle_drift_note"].is_null(), "{v}");
+    for r in v["runs"].as_array().unwrap() {
+        let drift = r["cycle_drift"].as_f64().unwrap();
+        let bound = if r["tau"] == 0.001 { 2e-6 } else { 2e-4 };
+        assert!(drift < bound, "{r}");
+    }
+    let text = std::fs::read_to_string(&s).unwrap();
+    let head = &text[..text.find("[path]").unwrap()];
+    let dir = std::env::temp_dir().join(format!("zd-stewart-lap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, frequency, whole) in [
+        ("halves.toml", "[1.0, 2.0]", true),
+        ("never.toml", "[1.4142135623730951, 1.0]", false),
+    ] {
+        let body = head
+            .replace("duration = 20.943951023931955", "duration = 16.0")
+            .replace(r#"["NI", "ZD-I", "ZD-II", "ZD-III"]"#, r#"["ZD-I", "ZD-III"]"#)
+            + &format!(
+                "[path]\nkind = \"lissajous\"\namplitude = [0.05, 0.04]\nfrequency = {frequency}\nphase = 0.0\nperiod = 8.0\n"
+            );
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        let v = json(&["track", p.to_str().unwrap(), "--json"]);
+        let runs = v["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 4);
+        let out = String::from_utf8(zd(&["track", p.to_str().unwrap()]).stdout).unwrap();
+        if whole {
+            assert!(v["cycle_drift_note"].is_null(), "{v}");
+            for r in runs {
+                assert!(r["cycle_drift"].as_f64().unwrap() < 1e-12, "{r}");
+            }
+            assert!(
+                out.contains("ZD-III at tau = 0.001 s: cycle drift "),
+                "{out}"
+            );
+        } else {
+            let note = v["cycle_drift_note"].as_str().unwrap();
+            assert!(
+                note.contains("no cycle drift: the lissajous path"),
+                "{note}"
+            );
+            assert!(runs.iter().all(|r| r["cycle_drift"].is_null()), "{v}");
+            assert!(
+                out.contains(note) && !out.contains("cycle drift 0"),
+                "{out}"
+            );
+        }
+    }
+}

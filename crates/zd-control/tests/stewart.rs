@@ -208,3 +208,33 @@ fn a_matrix_that_is_not_a_rotation_is_refused_at_every_entry() {
     let e = t.legs_at(&bad).unwrap_err();
     assert!(e.to_string().contains("pose rotation"), "{e}");
 }
+
+/// The cycle drift is measured over the rose's closed lap (2π/ω), not over
+/// one petal: over a petal every leg length changes by up to 0.15 m and the
+/// drift read 0.152 m for every law; over the lap a ZD law's legs come back.
+#[test]
+fn example2_cycle_drift_is_over_the_closed_lap() {
+    let path = example2::path();
+    assert!((path.lap().unwrap() - path.lap_time()).abs() < 1e-12);
+    for (name, tau, bound) in [("ZD-III", 0.001, 1e-5), ("ZD-I", 0.01, 1e-3)] {
+        let mut t = StewartTracker::new(
+            example2::geometry(),
+            example2::config(algo(name), Derivative::Known, tau),
+            example2::pose0(),
+        )
+        .unwrap();
+        let legs = t.legs_at(&example2::pose0()).unwrap();
+        let opts = RunOptions {
+            duration: 2.0 * path.lap_time(),
+            record_trace: false,
+            tolerance: None,
+            ..RunOptions::default()
+        };
+        let r = run_closed_loop(&mut t, &path, &legs, opts).unwrap();
+        let drift = r.cycle_drift.unwrap();
+        assert!(
+            drift < bound,
+            "{name} at tau = {tau}: cycle drift {drift:e}"
+        );
+    }
+}

@@ -320,6 +320,9 @@ fn redundancy_shown(r: &zd_control::Redundancy) -> String {
 /// period and the joint that came closest to a limit.
 fn print_inputs(scenario: &Scenario, runs: &[Run]) -> Result<()> {
     let names = scenario.input_names();
+    if let Some(note) = scenario.cycle_note() {
+        outln!("{note}");
+    }
     for run in runs {
         let Ok(r) = &run.outcome else { continue };
         let Some(drift) = r.cycle_drift else { continue };

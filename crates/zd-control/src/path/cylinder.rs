@@ -45,7 +45,9 @@ impl CylinderRose {
         }
     }
 
-    /// Time of one closed lap, `2π/ω`.
+    /// Time of one turn about the axis, `2π/ω`: a closed lap when `2k` is
+    /// a whole number (Example 2's `k = 2.5`); [`DesiredPath::lap`] gives
+    /// the closed lap for any `k`.
     pub fn lap_time(&self) -> f64 {
         std::f64::consts::TAU / self.speed
     }
@@ -78,6 +80,13 @@ impl DesiredPath for CylinderRose {
     fn period(&self) -> Option<f64> {
         Some(self.lap_time() / self.petals)
     }
+    /// The closed lap: `r` and `z` repeat with `sin²(kε)`, every
+    /// `π/(kω)`, the angle every `2π/ω`; their least common multiple
+    /// ([`super::common_period`]), `2π/ω` for Example 2.
+    fn lap(&self) -> Option<f64> {
+        let turn = self.lap_time();
+        super::common_period(turn, turn / (2.0 * self.petals))
+    }
 }
 
 #[cfg(test)]
@@ -107,5 +116,27 @@ mod tests {
         );
         super::super::tests::check_velocity(&p, &[0.0, 0.4, 3.3, 7.7, 10.0]);
         assert!(CylinderRose::new(0.6, -0.2, 2.5, 1.0).is_err());
+    }
+
+    #[test]
+    fn the_lap_is_a_closed_lap_not_a_petal() {
+        let p = CylinderRose::example2();
+        let lap = p.lap().unwrap();
+        assert_relative_eq!(lap, std::f64::consts::TAU / 0.6, epsilon = 1e-12);
+        let back = |p: &CylinderRose, after: f64| {
+            (p.sample(2.1 + after).position - p.sample(2.1).position).norm()
+        };
+        assert!(back(&p, lap) < 1e-14);
+        assert!(back(&p, p.period().unwrap()) > 0.05);
+        // k = 0.3: sin²(kε) repeats every 10π/3 of ε, the angle every 2π; together every 10π.
+        let slow = CylinderRose::new(0.6, 0.2, 0.3, 1.0).unwrap();
+        assert_relative_eq!(slow.lap().unwrap(), 5.0 * p.lap_time(), epsilon = 1e-9);
+        assert!(back(&slow, slow.lap().unwrap()) < 1e-13);
+        assert!(back(&slow, slow.lap_time()) > 1e-3);
+        // An irrational petal factor never closes.
+        assert_eq!(
+            CylinderRose::new(0.6, 0.2, 2f64.sqrt(), 1.0).unwrap().lap(),
+            None
+        );
     }
 }

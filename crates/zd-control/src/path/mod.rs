@@ -19,6 +19,9 @@ macro_rules! delegate_to_wrapped_path {
         fn period(&self) -> Option<f64> {
             self.path.period()
         }
+        fn lap(&self) -> Option<f64> {
+            self.path.lap()
+        }
     };
 }
 
@@ -137,6 +140,63 @@ pub trait DesiredPath: Send + Sync {
     fn period(&self) -> Option<f64> {
         None
     }
+
+    /// The path's whole period in seconds: the shortest time after which
+    /// every part of its motion repeats together (a Lissajous figure's
+    /// common period of its two axes, the cylinder rose's closed lap), over
+    /// which a run measures its cycle drift (docs/redundancy.md). `None`
+    /// (the default) for a path that does not repeat, or whose parts have
+    /// no common period ([`common_period`]): then no drift is measured.
+    fn lap(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// The largest denominator [`common_period`] tries for the ratio of two
+/// periods.
+pub const MAX_PERIOD_DENOMINATOR: u64 = 1000;
+
+/// The least common multiple of the periods `a` and `b` (s): `q·long =
+/// p·short` for the ratio of the longer to the shorter, `long/short = p/q`
+/// in lowest terms with `q ≤` [`MAX_PERIOD_DENOMINATOR`], within `1e-9`
+/// relative. `None` when no such ratio exists (the motions never repeat
+/// together) or a period is not finite and positive.
+pub fn common_period(a: f64, b: f64) -> Option<f64> {
+    if !(a.is_finite() && a > 0.0 && b.is_finite() && b > 0.0) {
+        return None;
+    }
+    let (long, short) = if a >= b { (a, b) } else { (b, a) };
+    let (p, q) = rational(long / short, MAX_PERIOD_DENOMINATOR, 1e-9)?;
+    // Both products are the common period; their mean halves the rounding.
+    Some(0.5 * (q as f64 * long + p as f64 * short))
+}
+
+/// The first convergent `p/q` of `x > 0`'s continued fraction within `rel`
+/// of `x` with `q ≤ max_q` (lowest terms, as convergents are).
+fn rational(x: f64, max_q: u64, rel: f64) -> Option<(u64, u64)> {
+    let (mut p0, mut q0, mut p1, mut q1) = (0u64, 1u64, 1u64, 0u64);
+    let mut r = x;
+    for _ in 0..64 {
+        let a = r.floor();
+        if a > 1e15 {
+            return None;
+        }
+        let a = a as u64;
+        let (p2, q2) = (a.checked_mul(p1)? + p0, a.checked_mul(q1)? + q0);
+        if q2 > max_q {
+            return None;
+        }
+        if (p2 as f64 / q2 as f64 - x).abs() <= rel * x {
+            return Some((p2, q2));
+        }
+        (p0, q0, p1, q1) = (p1, q1, p2, q2);
+        let frac = r - a as f64;
+        if frac == 0.0 {
+            return None;
+        }
+        r = 1.0 / frac;
+    }
+    None
 }
 
 /// A path with its orientation held at a fixed rotation (pose tasks).
@@ -173,6 +233,9 @@ impl<P: DesiredPath + ?Sized> DesiredPath for Box<P> {
     }
     fn period(&self) -> Option<f64> {
         (**self).period()
+    }
+    fn lap(&self) -> Option<f64> {
+        (**self).lap()
     }
 }
 
@@ -235,5 +298,25 @@ pub(crate) mod tests {
                 s.velocity
             );
         }
+    }
+
+    #[test]
+    fn the_common_period_is_the_least_common_multiple() {
+        assert_eq!(common_period(2.0, 1.0), Some(2.0));
+        assert_eq!(common_period(1.0, 2.0), Some(2.0));
+        // 3 s and 2 s: together after 6 s.
+        assert!((common_period(3.0, 2.0).unwrap() - 6.0).abs() < 1e-12);
+        // Periods 1/3 and 1/7 of a second: together after 1 s.
+        assert!((common_period(1.0 / 3.0, 1.0 / 7.0).unwrap() - 1.0).abs() < 1e-12);
+        // A ratio of 1001/1000 is found; 1002/1001 is past the denominator bound.
+        assert!((common_period(1.0, 1000.0 / 1001.0).unwrap() - 1000.0).abs() < 1e-9);
+        assert_eq!(common_period(1.0, 1001.0 / 1002.0), None);
+        // A long period of 1001 short ones: the denominator is 1.
+        assert!((common_period(1.0 / 1001.0, 1.0).unwrap() - 1.0).abs() < 1e-12);
+        // No common period: √2 : 1, π : 1.
+        assert_eq!(common_period(2f64.sqrt(), 1.0), None);
+        assert_eq!(common_period(std::f64::consts::PI, 1.0), None);
+        assert_eq!(common_period(f64::NAN, 1.0), None);
+        assert_eq!(common_period(0.0, 1.0), None);
     }
 }

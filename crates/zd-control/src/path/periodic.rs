@@ -72,6 +72,9 @@ impl<C: RingCurve> DesiredPath for Ring<C> {
     fn period(&self) -> Option<f64> {
         Some(self.period)
     }
+    fn lap(&self) -> Option<f64> {
+        Some(self.period)
+    }
 }
 
 /// The circle's curve: `radius·[cos s, sin s, 0]`.
@@ -192,6 +195,14 @@ impl DesiredPath for Lissajous {
     fn period(&self) -> Option<f64> {
         Some(self.period / self.frequency[0].max(self.frequency[1]))
     }
+    /// The common period of the axes, the least common multiple of
+    /// `period/f_x` and `period/f_y` (`period` for frequencies [1, 2]);
+    /// `None` when the frequencies' ratio is not a fraction with a
+    /// denominator of at most [`super::MAX_PERIOD_DENOMINATOR`].
+    fn lap(&self) -> Option<f64> {
+        let [fx, fy] = self.frequency;
+        super::common_period(self.period / fx, self.period / fy)
+    }
 }
 
 #[cfg(test)]
@@ -236,6 +247,31 @@ mod tests {
             start,
             epsilon = 1e-15
         );
+    }
+
+    /// The whole figure's period, checked by sampling: the figure is back
+    /// where it started after it, and not after the faster axis's period.
+    #[test]
+    fn the_lissajous_lap_is_the_axes_common_period() {
+        let c = Vector3::zeros();
+        let f = |fx: f64, fy: f64| Lissajous::new(c, [0.3, 0.2], [fx, fy], 0.4, 8.0).unwrap();
+        let back = |p: &Lissajous, after: f64| {
+            (p.sample(1.3 + after).position - p.sample(1.3).position).norm()
+        };
+        let one_two = f(1.0, 2.0);
+        assert_eq!(one_two.period(), Some(4.0));
+        assert_relative_eq!(one_two.lap().unwrap(), 8.0, epsilon = 1e-12);
+        assert!(back(&one_two, 4.0) > 0.1);
+        assert!(back(&one_two, 8.0) < 1e-14);
+        // 3 : 2 repeats after 8 s too; 2 : 4 after 4 s; 0.3 : 0.7 after 80 s.
+        assert_relative_eq!(f(3.0, 2.0).lap().unwrap(), 8.0, epsilon = 1e-12);
+        assert_relative_eq!(f(2.0, 4.0).lap().unwrap(), 4.0, epsilon = 1e-12);
+        let slow = f(0.3, 0.7);
+        assert_relative_eq!(slow.lap().unwrap(), 80.0, epsilon = 1e-9);
+        assert!(back(&slow, 80.0) < 1e-12);
+        // √2 : 1 never repeats whole.
+        assert_eq!(f(2f64.sqrt(), 1.0).lap(), None);
+        assert_eq!(f(2f64.sqrt(), 1.0).period(), Some(8.0 / 2f64.sqrt()));
     }
 
     #[test]

@@ -180,10 +180,12 @@ pub struct RunSummary {
     #[cfg_attr(feature = "serde", serde(with = "unbounded_as_null"))]
     pub min_limit_distance: Vec<f64>,
     /// For a periodic path, the largest change of an input over the last
-    /// whole period, `max_i |x_i(t_K) − x_i(t_K − P)|` (rad or m; the
-    /// period rounded to whole steps): 0 for joints that come back each
-    /// cycle, the drift per cycle for joints that wander. `None` for a
-    /// path without a period or a run shorter than one.
+    /// whole period `P` ([`DesiredPath::lap`]: the time after which every
+    /// part of the path repeats together), `max_i |x_i(t_K) − x_i(t_K − P)|`
+    /// (rad or m; `P` rounded to whole steps): 0 for joints that come back
+    /// each cycle, the drift per cycle for joints that wander. `None` for a
+    /// path without a whole period (docs/redundancy.md) or a run shorter
+    /// than one.
     pub cycle_drift: Option<f64>,
     /// Updates with a bound active in their QP (bounds as constraints).
     pub bound_steps: u64,
@@ -409,7 +411,7 @@ impl ClosedLoop {
             peaks: CommandPeaks::new(theta0, tau),
             durations: timing::TimingSketch::new(),
             acc: Accumulator::new(steps, sized),
-            inputs: InputWatch::new(tracker.input_limits(), path.period(), tau, steps, n),
+            inputs: InputWatch::new(tracker.input_limits(), path.lap(), tau, steps, n),
         })
     }
 

@@ -232,6 +232,22 @@ impl Scenario {
         }
     }
 
+    /// Why the runs report no cycle drift although the path repeats: its
+    /// parts have no common period ([`zd_control::path::common_period`],
+    /// docs/redundancy.md). `None` when the drift is measured or the path
+    /// does not repeat at all.
+    pub fn cycle_note(&self) -> Option<String> {
+        let period = self.path.period()?;
+        if self.path.lap().is_some() {
+            return None;
+        }
+        Some(format!(
+            "no cycle drift: the {} path's motions (the fastest repeating every {period:.6} s) have no common period (their periods' ratio is no fraction with a denominator of at most {})",
+            self.path.name(),
+            zd_control::path::MAX_PERIOD_DENOMINATOR
+        ))
+    }
+
     /// What loading the robot noticed and tolerated (the URDF's warnings).
     pub fn warnings(&self) -> &[String] {
         match &self.robot {
