@@ -180,3 +180,27 @@ fn bounds_as_constraints_keep_the_drifting_arm_tracking_and_say_so() {
         assert!(err.contains(words), "{err}");
     }
 }
+
+/// The Panda's ready pose with panda_joint4 at 1.0, outside its limits
+/// [-3.0718, -0.0698]: refused before any run, naming the joint and its
+/// limits (it ran before, the posture pulling the joint against its limit).
+#[test]
+fn a_posture_outside_the_joint_limits_is_refused() {
+    let s = shipped("posture-outside.toml", |t| {
+        t.replace(
+            "posture = \"theta0\"       # or a list of 7 joint values",
+            "posture = [0, -0.785, 0, 1.0, 0, 1.571, 0.785]",
+        )
+    });
+    let out = zd(&["track", &s, "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty());
+    assert!(
+        err.contains(
+            "redundancy.posture: joint \"panda_joint4\" = 1 is outside its limits [-3.0718, -0.0698]"
+        ),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

@@ -121,6 +121,41 @@ fn a_given_posture_is_approached_in_the_null_space_and_a_reset_keeps_it() {
     assert!(e.to_string().contains("posture"), "{e}");
 }
 
+/// A posture outside a joint's limits would pull that joint against its
+/// limit for ever: refused, naming the joint and its limits. One at the
+/// limit is a posture the arm can reach, and is taken.
+#[test]
+fn a_posture_outside_the_joint_limits_is_refused() {
+    let config = TrackerConfig::new("ZD-III".parse().unwrap(), Task::Pose, 1e-3)
+        .with_redundancy(Redundancy::default().with_posture(1.0));
+    let mut outside = READY;
+    outside[3] = 1.0; // panda_joint4 lies in [-3.0718, -0.0698]
+    let e = SerialTracker::new(panda(), config.clone())
+        .unwrap()
+        .with_posture_reference(&outside)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            zd_control::ControlError::InvalidConfig {
+                field: "posture",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "posture: joint \"panda_joint4\" = 1 is outside its limits [-3.0718, -0.0698]: give a posture within every joint's limits"
+    );
+    let mut at_limit = READY;
+    at_limit[3] = -0.0698;
+    assert!(SerialTracker::new(panda(), config)
+        .unwrap()
+        .with_posture_reference(&at_limit)
+        .is_ok());
+}
+
 #[test]
 fn limit_avoidance_alone_keeps_the_drifting_arm_off_its_limits() {
     // Without objectives the position task drives panda_joint2 into its

@@ -413,9 +413,26 @@ impl SerialArm {
     }
 
     /// Returns to `reference` instead of the first input (the posture
-    /// objective).
+    /// objective). A reference outside a joint's limits is refused: the
+    /// objective would pull the joint against its limit for ever
+    /// (docs/redundancy.md).
     fn set_posture_reference(&mut self, reference: &[f64]) -> Result<()> {
         zd_core::check_input("posture", reference, self.chain.dof())?;
+        let outside = reference
+            .iter()
+            .zip(self.limits())
+            .position(|(&r, (lo, hi))| r < lo || r > hi);
+        if let Some(i) = outside {
+            let (lo, hi) = self.limits()[i];
+            return Err(ControlError::InvalidConfig {
+                field: "posture",
+                reason: format!(
+                    "joint {:?} = {} is outside its limits [{lo}, {hi}]: give a posture within every joint's limits",
+                    self.joint_name(i),
+                    reference[i]
+                ),
+            });
+        }
         self.null.reference.copy_from_slice(reference);
         self.null.has_reference = true;
         self.null.given = true;
@@ -526,8 +543,10 @@ impl ZdTracker<SerialArm> {
     /// since the last reset.
     ///
     /// # Errors
-    /// [`ControlError::InvalidConfig`] when no posture objective is on;
-    /// [`zd_core::InputError`] for a reference of the wrong length or not finite.
+    /// [`ControlError::InvalidConfig`] when no posture objective is on, or
+    /// for a reference outside a joint's limits (naming the joint and its
+    /// limits); [`zd_core::InputError`] for a reference of the wrong length
+    /// or not finite.
     pub fn with_posture_reference(mut self, reference: &[f64]) -> Result<Self> {
         if self.arm_config().redundancy.posture == 0.0 {
             return Err(ControlError::InvalidConfig {

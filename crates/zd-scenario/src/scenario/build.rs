@@ -144,6 +144,9 @@ impl Scenario {
                         field: "position_margin",
                         ..
                     } => anyhow!("limits.{e}"),
+                    ControlError::InvalidConfig {
+                        field: "posture", ..
+                    } => anyhow!("redundancy.{e}"),
                     ControlError::Core(_) => anyhow!("h: {name}: {e}"),
                     other => anyhow!("{name}: {other}"),
                 })?;
