@@ -83,3 +83,30 @@ fn bad_parameters_are_named_in_one_line() {
         );
     }
 }
+
+/// `--kp 1e300 --inertia 1e-300`: each valid, but kp/inertia overflows
+/// and the sampled coefficients are NaN. Refused in one line naming the
+/// arguments and the coefficient, in text and in `--json` alike, never
+/// called `stable` with null numbers.
+#[test]
+fn coefficients_that_are_not_numbers_are_refused() {
+    for json_flag in [false, true] {
+        let mut args = vec!["servo", "--kp", "1e300", "--inertia", "1e-300"];
+        if json_flag {
+            args.push("--json");
+        }
+        let out = zd(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            out.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("--kp 1e300 --kv 0 --inertia 1e-300 at --tau 0.005: servo a1 = NaN is invalid: a sampled coefficient must be finite"),
+            "{err}"
+        );
+    }
+}

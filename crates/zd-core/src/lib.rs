@@ -45,9 +45,9 @@ pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
     command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
-    IdentifiedGains, IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, PdActuator,
-    RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel, ServoEstimate, ServoGain,
-    DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW,
+    IdentifiedGains, IdentifiedServo, InverseVerdict, Law, LimitPolicy, MotionLimits, MotionPolicy,
+    PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel, ServoEstimate,
+    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

@@ -5,6 +5,7 @@
 use anyhow::{anyhow, Result};
 use clap::Args;
 use serde::Serialize;
+use zd_control::run::number_shown;
 use zd_core::PdActuator;
 
 use super::kinematics::parse_list;
@@ -50,15 +51,6 @@ struct Row {
     verdict: &'static str,
 }
 
-/// The inverse's verdict from its command pole.
-fn verdict(pole: f64) -> &'static str {
-    match pole.abs() {
-        p if p >= 1.0 => "unstable: the inverting command grows without bound",
-        p if p > 0.95 => "fragile: the command rings for tens of steps",
-        _ => "stable",
-    }
-}
-
 /// Runs `zd servo`.
 pub fn run(a: ServoArgs) -> Result<()> {
     let pd = PdActuator::new(a.kp, a.kv, a.inertia)
@@ -70,7 +62,18 @@ pub fn run(a: ServoArgs) -> Result<()> {
         if !(tau.is_finite() && tau > 0.0) {
             anyhow::bail!("--tau: {tau} must be finite and positive");
         }
-        let x = pd.arx(tau);
+        // The library's checks: coefficients that are not numbers have no verdict.
+        let sampled = pd
+            .checked_arx(tau)
+            .and_then(|x| Ok((x, x.inverse_verdict()?)));
+        let (x, verdict) = sampled.map_err(|e| {
+            anyhow!(
+                "--kp {} --kv {} --inertia {} at --tau {tau}: {e}",
+                number_shown(a.kp),
+                number_shown(a.kv),
+                number_shown(a.inertia)
+            )
+        })?;
         rows.push(Row {
             tau,
             a1: x.a1,
@@ -80,7 +83,7 @@ pub fn run(a: ServoArgs) -> Result<()> {
             e: x.e,
             steady_gain: x.steady_gain(),
             command_pole: x.command_pole(),
-            verdict: verdict(x.command_pole()),
+            verdict: verdict.description(),
         });
     }
     if a.json {

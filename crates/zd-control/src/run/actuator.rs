@@ -243,6 +243,14 @@ impl ActuatorState {
     /// arrives.
     pub fn new(model: SimulatedActuator, theta0: &[f64], tau: f64) -> Result<Self> {
         model.check()?;
+        if let Servo::Pd(p) = model.servo {
+            // Parameters fine one by one can still sample to NaN.
+            p.checked_arx(tau)
+                .map_err(|e| ControlError::InvalidConfig {
+                    field: "servo",
+                    reason: e.to_string(),
+                })?;
+        }
         let gain = model.servo.gain(tau);
         if gain.is_nan() || gain < MIN_SERVO_GAIN {
             return Err(ControlError::InvalidConfig {
@@ -407,5 +415,21 @@ mod tests {
         assert!(
             e(SimulatedActuator::default().with_latency(MAX_LATENCY + 1)).starts_with("latency")
         );
+    }
+
+    /// A PD servo whose parameters pass one by one but sample to NaN is
+    /// refused when the plant is built, not run on NaN.
+    #[test]
+    fn a_servo_that_samples_to_nan_is_refused() {
+        let model = SimulatedActuator {
+            servo: Servo::Pd(zd_core::PdActuator::new(1e300, 0.0, 1e-300)),
+            ..SimulatedActuator::default()
+        };
+        model.check().unwrap();
+        let e = ActuatorState::new(model, &[0.0; 2], 1e-3)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.starts_with("servo: servo a1 = NaN is invalid"), "{e}");
     }
 }

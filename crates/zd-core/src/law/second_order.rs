@@ -198,10 +198,16 @@ impl SecondOrderState {
     /// nor one per input.
     pub(super) fn new(model: &SecondOrderModel, tau: f64, n: usize) -> Result<Self> {
         let (known, estimate) = match model {
-            SecondOrderModel::Known(ps) if ps.len() == 1 => (vec![ps[0].arx(tau); n], None),
-            SecondOrderModel::Known(ps) if ps.len() == n => {
-                (ps.iter().map(|p| p.arx(tau)).collect(), None)
+            // Checked: parameters fine one by one can still sample to NaN.
+            SecondOrderModel::Known(ps) if ps.len() == 1 => {
+                (vec![ps[0].checked_arx(tau)?; n], None)
             }
+            SecondOrderModel::Known(ps) if ps.len() == n => (
+                ps.iter()
+                    .map(|p| p.checked_arx(tau))
+                    .collect::<Result<_>>()?,
+                None,
+            ),
             SecondOrderModel::Known(ps) => {
                 return Err(CoreError::Input(InputError::DimensionMismatch {
                     what: "servo parameters (one, or one per input)",
@@ -634,5 +640,21 @@ mod tests {
         let two = SecondOrderModel::Known(vec![PdActuator::new(1.0, 1.0, 1.0); 2]);
         assert!(SecondOrderState::new(&two, 1e-3, 3).is_err());
         assert!(SecondOrderState::new(&two, 1e-3, 2).is_ok());
+    }
+
+    /// A known servo whose coefficients sample to NaN is refused when the
+    /// law is built, not inverted into NaN commands.
+    #[test]
+    fn a_known_servo_that_samples_to_nan_is_refused() {
+        let extreme = PdActuator::new(1e300, 0.0, 1e-300);
+        let model = SecondOrderModel::Known(vec![extreme]);
+        model.check().unwrap();
+        let e = SecondOrderState::new(&model, 1e-3, 2).err().unwrap();
+        assert!(
+            e.to_string().starts_with("servo a1 = NaN is invalid"),
+            "{e}"
+        );
+        let per_joint = SecondOrderModel::Known(vec![PdActuator::new(1.0, 1.0, 1.0), extreme]);
+        assert!(SecondOrderState::new(&per_joint, 1e-3, 2).is_err());
     }
 }

@@ -147,6 +147,56 @@ impl PdActuator {
     pub fn arx(&self, tau: f64) -> Arx {
         self.sampled(tau).arx()
     }
+
+    /// [`PdActuator::arx`] after checking the parameters and `tau`, with
+    /// every coefficient checked finite ([`Arx::check`]): parameters valid
+    /// one by one can still be beyond what `f64` samples (`kp = 1e300`,
+    /// `inertia = 1e-300`: `kp/inertia` overflows, the coefficients are NaN).
+    ///
+    /// # Errors
+    /// [`crate::InputError::InvalidParameter`] naming the bad parameter, `tau`
+    /// or coefficient.
+    pub fn checked_arx(&self, tau: f64) -> Result<Arx> {
+        self.check()?;
+        if !(tau.is_finite() && tau > 0.0) {
+            return super::invalid("tau", tau, "a sampling gap must be finite and positive");
+        }
+        let arx = self.arx(tau);
+        arx.check()?;
+        Ok(arx)
+    }
+}
+
+/// What inverting a servo's difference equation does to the command, by
+/// its command pole (docs/real-plants.md, "The inverting command's own pole").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InverseVerdict {
+    /// `|pole| ≤ 0.95`: the command settles within a few steps.
+    Stable,
+    /// `0.95 < |pole| < 1`: the command rings for tens of steps.
+    Fragile,
+    /// `|pole| ≥ 1`: the inverting command grows without bound.
+    Unstable,
+}
+
+impl InverseVerdict {
+    /// The verdict in a word.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Stable => "stable",
+            Self::Fragile => "fragile",
+            Self::Unstable => "unstable",
+        }
+    }
+
+    /// The verdict with what it means for the command.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Stable => "stable",
+            Self::Fragile => "fragile: the command rings for tens of steps",
+            Self::Unstable => "unstable: the inverting command grows without bound",
+        }
+    }
 }
 
 /// A PD actuator's exact step: `(x, v)_{k+1} = F (x, v)_k + h (k_p c + d)`.
@@ -232,6 +282,57 @@ impl Arx {
     /// command stays bounded only while `|pole| < 1`.
     pub fn command_pole(&self) -> f64 {
         -self.b1 / self.b0
+    }
+
+    /// Checks that every coefficient is finite and `b₀ ≠ 0` (a command
+    /// reaches the next step): only then are the command pole and the
+    /// steady gain numbers.
+    ///
+    /// # Errors
+    /// [`crate::InputError::InvalidParameter`] naming the first bad
+    /// coefficient (`servo a1`, …) and its value.
+    pub fn check(&self) -> Result<()> {
+        const REASON: &str = "a sampled coefficient must be finite: the servo's kp/inertia or kv/inertia is beyond what f64 can sample at this tau";
+        let named = [
+            ("servo a1", self.a1),
+            ("servo a2", self.a2),
+            ("servo b0", self.b0),
+            ("servo b1", self.b1),
+            ("servo e", self.e),
+        ];
+        if let Some(&(what, v)) = named.iter().find(|(_, v)| !v.is_finite()) {
+            return super::invalid(what, v, REASON);
+        }
+        if self.b0 == 0.0 {
+            return super::invalid(
+                "servo b0",
+                self.b0,
+                "no command reaches the next step: the servo cannot be inverted",
+            );
+        }
+        Ok(())
+    }
+
+    /// Whether inverting it keeps the command bounded, from its command
+    /// pole ([`InverseVerdict`]).
+    ///
+    /// # Errors
+    /// As [`Arx::check`]: coefficients that are not numbers have no verdict.
+    pub fn inverse_verdict(&self) -> Result<InverseVerdict> {
+        self.check()?;
+        let pole = self.command_pole();
+        if !pole.is_finite() {
+            return super::invalid(
+                "servo command pole",
+                pole,
+                "the command pole -b1/b0 must be finite",
+            );
+        }
+        Ok(match pole.abs() {
+            p if p >= 1.0 => InverseVerdict::Unstable,
+            p if p > 0.95 => InverseVerdict::Fragile,
+            _ => InverseVerdict::Stable,
+        })
     }
 
     /// The fraction of the gap the servo closes per step in steady motion,
@@ -391,5 +492,53 @@ mod tests {
         assert!(e(PdActuator::new(1.0, -1.0, 1.0)).contains("servo kv"));
         assert!(e(PdActuator::new(1.0, 1.0, f64::NAN)).contains("servo inertia"));
         assert!(e(PdActuator::new(1.0, 1.0, 1.0).with_load(f64::INFINITY)).contains("load"));
+    }
+
+    #[test]
+    fn the_inverse_verdict_follows_the_command_pole() {
+        // 1 ms: the stiff servo's command pole is -0.742, the soft one's beyond 0.95.
+        let stiff_at = stiff().checked_arx(1e-3).unwrap();
+        assert!((stiff_at.command_pole() + 0.742).abs() < 1e-3);
+        assert_eq!(stiff_at.inverse_verdict().unwrap(), InverseVerdict::Stable);
+        let soft = PdActuator::new(450.0, 45.0, 1.4).checked_arx(1e-3).unwrap();
+        assert_eq!(soft.inverse_verdict().unwrap(), InverseVerdict::Fragile);
+        let growing = Arx {
+            b1: -1.5 * stiff_at.b0,
+            ..stiff_at
+        };
+        assert_eq!(growing.inverse_verdict().unwrap(), InverseVerdict::Unstable);
+        assert_eq!(InverseVerdict::Fragile.name(), "fragile");
+    }
+
+    /// Parameters valid one by one whose sampled coefficients are NaN
+    /// (`kp/inertia` overflows) have no verdict: an error naming the
+    /// coefficient, never `stable`.
+    #[test]
+    fn coefficients_that_are_not_numbers_have_no_verdict() {
+        let extreme = PdActuator::new(1e300, 0.0, 1e-300);
+        extreme.check().unwrap();
+        let raw = extreme.arx(0.005);
+        assert!(raw.a1.is_nan() || raw.b0.is_nan(), "{raw:?}");
+        let e = raw.inverse_verdict().unwrap_err().to_string();
+        assert!(e.starts_with("servo a1 = NaN is invalid"), "{e}");
+        assert!(e.contains("must be finite"), "{e}");
+        let e = extreme.checked_arx(0.005).unwrap_err().to_string();
+        assert!(e.starts_with("servo a1 = NaN"), "{e}");
+        let e = stiff().checked_arx(0.0).unwrap_err().to_string();
+        assert!(e.starts_with("tau = 0 is invalid"), "{e}");
+        let no_command = Arx {
+            b0: 0.0,
+            ..stiff().arx(1e-3)
+        };
+        let e = no_command.inverse_verdict().unwrap_err().to_string();
+        assert!(e.contains("servo b0 = 0"), "{e}");
+        assert!(Arx {
+            e: f64::INFINITY,
+            ..stiff().arx(1e-3)
+        }
+        .check()
+        .unwrap_err()
+        .to_string()
+        .starts_with("servo e = inf"));
     }
 }
