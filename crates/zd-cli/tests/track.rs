@@ -292,3 +292,63 @@ fn a_gain_at_the_edge_of_its_range_is_noted() {
     assert!(!String::from_utf8_lossy(&calm.stdout).contains("warning:"));
     assert_eq!(calm.status.code(), Some(0));
 }
+
+/// Every file zd reads is capped: /dev/zero (no end) as a URDF, a
+/// scenario, a scenario's URDF or waypoints, a Stewart geometry stops at
+/// its kind's cap and is refused in one line naming the cap (before, zd
+/// kinematics --urdf /dev/zero reached 4.4 GB in 3 s).
+#[cfg(target_os = "linux")]
+#[test]
+fn files_without_end_are_refused_at_their_cap() {
+    let urdf = GOOD.replace("@ROBOTS@/planar5.urdf", "/dev/zero");
+    let waypoints = GOOD.replace(
+        "kind = \"clover\"\nradius = 0.5\nperiod = 10.0",
+        "kind = \"waypoints\"\nfile = \"/dev/zero\"",
+    );
+    assert_ne!(waypoints, GOOD);
+    let (urdf, waypoints) = (
+        scenario("zero-urdf.toml", &urdf),
+        scenario("zero-waypoints.toml", &waypoints),
+    );
+    for (args, says) in [
+        (
+            vec!["kinematics", "--urdf", "/dev/zero"],
+            "zd: error: /dev/zero is larger than the 64 MiB a URDF may be".to_string(),
+        ),
+        (
+            vec!["track", "/dev/zero"],
+            "zd: error: /dev/zero is larger than the 16 MiB a scenario may be".to_string(),
+        ),
+        (
+            vec!["track", "/dev/zero", "--json"],
+            "zd: error: /dev/zero is larger than the 16 MiB a scenario may be".to_string(),
+        ),
+        (
+            vec!["track", &urdf],
+            format!("zd: error: {urdf}: urdf: /dev/zero is larger than the 64 MiB a URDF may be"),
+        ),
+        (
+            vec!["track", &waypoints],
+            "/dev/zero is larger than the 256 MiB a waypoint CSV may be".to_string(),
+        ),
+        (
+            vec![
+                "stewart",
+                "ik",
+                "--pose",
+                "0,0,1",
+                "--geometry",
+                "/dev/zero",
+            ],
+            "zd: error: /dev/zero is larger than the 16 MiB a geometry file may be".to_string(),
+        ),
+    ] {
+        let start = std::time::Instant::now();
+        let out = zd(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&says), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(start.elapsed().as_secs_f64() < 30.0, "{args:?}");
+    }
+}

@@ -14,6 +14,8 @@ mod backward;
 mod choice;
 pub mod convergence;
 mod error;
+#[cfg(feature = "std")]
+pub mod file;
 pub mod formula;
 mod history;
 #[cfg(feature = "alloc")]
@@ -37,6 +39,8 @@ pub use choice::{parse_choice, UnknownName};
 pub use error::{
     check_input, check_length, CoreError, InputError, InputName, LimitViolation, Result,
 };
+#[cfg(feature = "std")]
+pub use file::{read_text, FileCap, FileError};
 pub use formula::{
     catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, HistorySource,
     CATALOGUE, MAX_INSTANTS, MAX_NAME_LEN,

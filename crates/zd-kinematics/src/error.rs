@@ -11,14 +11,10 @@ pub enum KinematicsError {
     /// its domain), in the workspace's shared words.
     #[error(transparent)]
     Input(#[from] zd_core::InputError),
-    /// The file could not be read.
-    #[error("cannot read {}: {message}", path.escape_debug())]
-    Io {
-        /// The path given.
-        path: String,
-        /// The operating system's message.
-        message: String,
-    },
+    /// The file could not be read, or is larger than a URDF may be
+    /// ([`zd_core::FileCap::URDF`]).
+    #[error(transparent)]
+    File(zd_core::FileError),
     /// The text is not valid URDF XML (message from the parser).
     #[error("invalid URDF: {message}")]
     Urdf {

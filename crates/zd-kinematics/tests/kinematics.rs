@@ -264,6 +264,25 @@ fn file_and_string_give_the_same_model() {
     assert!(err.to_string().contains("/no/such/file.urdf"), "{err}");
 }
 
+/// /dev/zero has no end: read to the URDF's cap of 64 MiB and refused,
+/// not read until memory runs out.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_urdf_without_end_is_refused_at_its_cap() {
+    let err = SerialChain::from_urdf_file("/dev/zero", &ChainSpec::default()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            zd_kinematics::KinematicsError::File(zd_core::FileError::TooLarge { .. })
+        ),
+        "{err:?}"
+    );
+    assert_eq!(
+        err.to_string(),
+        "/dev/zero is larger than the 64 MiB a URDF may be"
+    );
+}
+
 #[test]
 fn chosen_base_and_tip_select_a_sub_chain() {
     let spec = ChainSpec::new(Some("panda_link2"), Some("panda_link6"));

@@ -62,11 +62,12 @@ impl SerialChain {
         tip: Option<&str>,
     ) -> PyResult<Self> {
         let spec = ChainSpec::new(base, tip);
+        // Read once, capped (zd_core::FileCap::URDF): the chain and its
+        // pickle are the same text (a later change to the file is not this chain).
+        let text = zd_core::read_text(&path, zd_core::FileCap::URDF).map_err(value_error)?;
         let chain = py
-            .detach(|| zd_kinematics::SerialChain::from_urdf_file(&path, &spec))
+            .detach(|| zd_kinematics::SerialChain::from_urdf_str(&text, &spec))
             .map_err(value_error)?;
-        // The file as read, for a pickle (a later change to it is not this chain).
-        let text = std::fs::read_to_string(&path).unwrap_or_default();
         Ok(Self::made(
             chain,
             (text, base.map(str::to_string), tip.map(str::to_string)),

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use serde::Serialize;
 use zd_kinematics::{ChainSpec, SerialChain};
@@ -33,8 +33,11 @@ pub fn load_chain(
     base: Option<&str>,
     tip: Option<&str>,
 ) -> Result<SerialChain> {
-    SerialChain::from_urdf_file(urdf, &ChainSpec::new(base, tip))
-        .with_context(|| format!("{}", urdf.display()))
+    // A file error names the file itself; the others are given its name.
+    SerialChain::from_urdf_file(urdf, &ChainSpec::new(base, tip)).map_err(|e| match e {
+        zd_kinematics::KinematicsError::File(_) => anyhow::Error::new(e),
+        other => anyhow::Error::new(other).context(format!("{}", urdf.display())),
+    })
 }
 
 /// Parses `v1,v2,…` into numbers, naming the bad entry.

@@ -98,11 +98,14 @@ impl Waypoints {
     /// Reads [`Waypoints::from_csv`] from a file.
     ///
     /// # Errors
-    /// [`ControlError::Path`] when the file cannot be read, else as [`Waypoints::from_csv`].
+    /// [`ControlError::Path`] when the file cannot be read or is larger than
+    /// [`zd_core::FileCap::WAYPOINTS`] (256 MiB), else as [`Waypoints::from_csv`].
     pub fn from_csv_file(path: &std::path::Path) -> Result<Self> {
         let shown = path.display().to_string().escape_debug().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ControlError::Path {
-            reason: format!("cannot read {shown}: {e}"),
+        let text = zd_core::read_text(path, zd_core::FileCap::WAYPOINTS).map_err(|e| {
+            ControlError::Path {
+                reason: e.to_string(),
+            }
         })?;
         Self::from_csv(&text).map_err(|e| match e {
             ControlError::Path { reason } => ControlError::Path {
@@ -329,5 +332,17 @@ mod tests {
         let w = Waypoints::from_csv("0,0,0,0\n1,3,4,12\n").unwrap();
         assert_eq!(w.dimension(), 3);
         assert_relative_eq!(w.size().unwrap(), 13.0);
+    }
+
+    /// /dev/zero has no end: read to the waypoint CSV's cap of 256 MiB and
+    /// refused, not read until memory runs out.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_csv_without_end_is_refused_at_its_cap() {
+        let e = Waypoints::from_csv_file(std::path::Path::new("/dev/zero")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "path: /dev/zero is larger than the 256 MiB a waypoint CSV may be"
+        );
     }
 }

@@ -137,9 +137,7 @@ pub struct Scenario {
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(file: &Path) -> std::result::Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read scenario {}", shown(file)))
-            .map_err(ScenarioError::from)?;
+        let text = read_file(file, zd_core::FileCap::SCENARIO, "scenario")?;
         Self::parse(&text, file)
     }
 
@@ -294,6 +292,26 @@ impl Scenario {
             Robot::Stewart { .. } => Task::Pose,
         }
     }
+}
+
+/// The text of `file`, a `kind` of file (`scenario`, `geometry`) of at most
+/// `cap` bytes (docs/tracking.md): "cannot read scenario FILE: …" when it
+/// cannot be read, "FILE is larger than the 16 MiB a scenario may be" past
+/// the cap.
+pub(crate) fn read_file(
+    file: &Path,
+    cap: zd_core::FileCap,
+    kind: &str,
+) -> std::result::Result<String, ScenarioError> {
+    zd_core::read_text(file, cap).map_err(|e| {
+        let msg = match e {
+            zd_core::FileError::Io { message, .. } => {
+                format!("cannot read {kind} {}: {message}", shown(file))
+            }
+            too_large => too_large.to_string(),
+        };
+        ScenarioError::from(anyhow::anyhow!(msg))
+    })
 }
 
 /// A path as typed, with control characters (a newline in a file name)

@@ -533,8 +533,7 @@ fn per_input(field: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>> {
 /// # Errors
 /// A file that cannot be read, is not TOML, or is not a geometry.
 pub fn load_geometry(file: &Path) -> std::result::Result<StewartGeometry, super::ScenarioError> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("cannot read geometry {}", shown(file)))?;
+    let text = super::read_file(file, zd_core::FileCap::GEOMETRY, "geometry")?;
     let spec: GeometrySpec = toml::from_str(&text).map_err(|e| toml_error(file, &text, &e))?;
     Ok(spec.build().with_context(|| shown(file))?)
 }
@@ -558,5 +557,30 @@ mod tests {
         assert!(l.build(1, None).is_err());
         let l: LimitsSpec = toml::from_str("velocity = \"urdf\"").unwrap();
         assert_eq!(l.velocity, Some(ListOrWord::Word("urdf".into())));
+    }
+
+    /// /dev/zero has no end: a scenario or a geometry read from it stops
+    /// at its cap of 16 MiB and is refused, naming the cap.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn files_without_end_are_refused_at_their_cap() {
+        let zero = Path::new("/dev/zero");
+        let e = load_geometry(zero).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "/dev/zero is larger than the 16 MiB a geometry file may be"
+        );
+        let e = super::super::Scenario::load(zero)
+            .err()
+            .unwrap()
+            .to_string();
+        assert_eq!(e, "/dev/zero is larger than the 16 MiB a scenario may be");
+        let e = load_geometry(Path::new("/no/such/geometry.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("cannot read geometry /no/such/geometry.toml: "),
+            "{e}"
+        );
     }
 }

@@ -43,14 +43,12 @@ impl SerialChain {
     /// not needed and not read).
     ///
     /// # Errors
-    /// [`KinematicsError::Io`] when the file cannot be read, otherwise as
+    /// [`KinematicsError::File`] when the file cannot be read or is larger
+    /// than [`zd_core::FileCap::URDF`] (64 MiB), otherwise as
     /// [`SerialChain::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>, spec: &ChainSpec) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| KinematicsError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = zd_core::read_text(path.as_ref(), zd_core::FileCap::URDF)
+            .map_err(KinematicsError::File)?;
         Self::from_urdf_str(&text, spec)
     }
 
