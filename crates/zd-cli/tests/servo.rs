@@ -110,3 +110,37 @@ fn coefficients_that_are_not_numbers_are_refused() {
         );
     }
 }
+
+/// `--euler-substeps 1000000000` took 37 s; refused at once at the one cap
+/// every servo model shares (MAX_EULER_SUBSTEPS, 10 000), which is taken.
+#[test]
+fn euler_substeps_past_the_cap_are_refused() {
+    let base = [
+        "servo",
+        "--kp",
+        "4500",
+        "--kv",
+        "450",
+        "--inertia",
+        "0.5",
+        "--tau",
+        "0.001",
+    ];
+    let start = std::time::Instant::now();
+    let mut args = base.to_vec();
+    args.extend(["--euler-substeps", "1000000000"]);
+    let out = zd(&args);
+    assert!(start.elapsed().as_secs_f64() < 10.0);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(
+        err.trim(),
+        "zd: error: servo euler_substeps = 1000000000 is invalid: 0 (sampled exactly) to 10000 substeps (MAX_EULER_SUBSTEPS)"
+    );
+    let mut args = base.to_vec();
+    args.extend(["--euler-substeps", "10000", "--json"]);
+    let rows = json(&args);
+    // 10 000 substeps are close to the exact step: the steady gain ~0.00995.
+    let gain = rows[0]["steady_gain"].as_f64().unwrap();
+    assert!((gain - 0.00995).abs() < 1e-4, "{gain}");
+}

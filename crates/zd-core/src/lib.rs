@@ -51,7 +51,7 @@ pub use law::{
     command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
     IdentifiedGains, IdentifiedServo, InverseVerdict, Law, LimitPolicy, MotionLimits, MotionPolicy,
     PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel, ServoEstimate,
-    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW,
+    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_EULER_SUBSTEPS, MAX_LATENCY, MAX_WINDOW,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

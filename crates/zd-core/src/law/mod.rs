@@ -25,7 +25,7 @@ pub use actuator::{ActuatorModel, ServoEstimate, ServoGain, MAX_LATENCY, MAX_WIN
 pub use rigid::RigidPd;
 pub use rigid_estimate::{IdentifiedGains, RigidEstimate};
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
-pub use servo::{Arx, InverseVerdict, PdActuator, SampledPd};
+pub use servo::{Arx, InverseVerdict, PdActuator, SampledPd, MAX_EULER_SUBSTEPS};
 
 /// [`crate::InputError::InvalidParameter`] as the law's checks return it.
 pub(crate) fn invalid<T>(what: &'static str, value: f64, reason: &'static str) -> Result<T> {

@@ -23,7 +23,8 @@ pub struct RigidPd {
     pub kp: Vec<f64>,
     /// Velocity gains `k_v` (N·m·s/rad or N·s/m).
     pub kv: Vec<f64>,
-    /// Semi-implicit Euler substeps per sampling gap (default 1).
+    /// Semi-implicit Euler substeps per sampling gap (default 1; 1 to
+    /// [`super::MAX_EULER_SUBSTEPS`]).
     pub euler_substeps: usize,
     /// The gravity the joints carry, in the arm's base frame (m/s²);
     /// `[0, 0, 0]` where it is compensated.
@@ -53,11 +54,11 @@ impl RigidPd {
         if let Some(&k) = self.kv.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
             return super::invalid("servo kv", k, "must be finite and not negative");
         }
-        if self.euler_substeps == 0 || self.euler_substeps > 10_000 {
+        if self.euler_substeps == 0 || self.euler_substeps > super::MAX_EULER_SUBSTEPS as usize {
             return super::invalid(
                 "servo euler_substeps",
                 self.euler_substeps as f64,
-                "1 to 10000 substeps",
+                "1 to 10000 substeps (MAX_EULER_SUBSTEPS)",
             );
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {

@@ -657,4 +657,28 @@ mod tests {
         let per_joint = SecondOrderModel::Known(vec![PdActuator::new(1.0, 1.0, 1.0), extreme]);
         assert!(SecondOrderState::new(&per_joint, 1e-3, 2).is_err());
     }
+
+    /// Per-joint servos of 10⁹ Euler substeps took seconds to build (each
+    /// sampled substep by substep): refused at once, at the one cap.
+    #[test]
+    fn per_joint_servos_past_the_substep_cap_are_refused_at_once() {
+        let pd = PdActuator::new(4500.0, 450.0, 0.5);
+        let start = std::time::Instant::now();
+        let model = SecondOrderModel::Known(vec![pd, pd.with_euler_substeps(1_000_000_000)]);
+        let e = model.check().unwrap_err().to_string();
+        assert!(
+            e.starts_with("servo euler_substeps = 1000000000 is invalid"),
+            "{e}"
+        );
+        let e = SecondOrderState::new(&model, 1e-3, 2)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("to 10000 substeps"), "{e}");
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        let at_cap = SecondOrderModel::Known(vec![
+            pd.with_euler_substeps(super::super::MAX_EULER_SUBSTEPS)
+        ]);
+        assert!(SecondOrderState::new(&at_cap, 1e-3, 2).is_ok());
+    }
 }

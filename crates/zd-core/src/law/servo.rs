@@ -12,6 +12,13 @@
 
 use crate::Result;
 
+/// The most semi-implicit Euler substeps a step may be integrated in, for
+/// every servo model (a PD servo's [`PdActuator::euler_substeps`], a
+/// rigid-body servo's `RigidPd::euler_substeps`) from every entry (the
+/// command, Python, the library): 10 000, a physics step of 100 ns within
+/// a 1 ms control step. Each substep costs the law work on every step.
+pub const MAX_EULER_SUBSTEPS: u32 = 10_000;
+
 /// A PD position actuator on a rigid body, the same for every input:
 /// `inertia·ẍ = kp (c − x) − kv ẋ + load`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,7 +35,8 @@ pub struct PdActuator {
     pub load: f64,
     /// How a step is integrated: 0, exactly (a continuous plant); `n ≥ 1`,
     /// by `n` substeps of semi-implicit Euler with the damping implicit (a
-    /// simulator's, e.g. MuJoCo's `implicitfast` for a position actuator).
+    /// simulator's, e.g. MuJoCo's `implicitfast` for a position actuator);
+    /// at most [`MAX_EULER_SUBSTEPS`].
     #[cfg_attr(feature = "serde", serde(default))]
     pub euler_substeps: u32,
 }
@@ -89,6 +97,13 @@ impl PdActuator {
         }
         if !self.load.is_finite() {
             return bad("servo load", self.load, "a load must be finite");
+        }
+        if self.euler_substeps > MAX_EULER_SUBSTEPS {
+            return bad(
+                "servo euler_substeps",
+                f64::from(self.euler_substeps),
+                "0 (sampled exactly) to 10000 substeps (MAX_EULER_SUBSTEPS)",
+            );
         }
         Ok(())
     }
@@ -492,6 +507,49 @@ mod tests {
         assert!(e(PdActuator::new(1.0, -1.0, 1.0)).contains("servo kv"));
         assert!(e(PdActuator::new(1.0, 1.0, f64::NAN)).contains("servo inertia"));
         assert!(e(PdActuator::new(1.0, 1.0, 1.0).with_load(f64::INFINITY)).contains("load"));
+    }
+
+    /// One cap for every servo model: a PD servo and a rigid-body servo
+    /// take `MAX_EULER_SUBSTEPS` and refuse one more, the cap in the message.
+    #[test]
+    fn euler_substeps_are_capped_alike() {
+        let at = stiff().with_euler_substeps(MAX_EULER_SUBSTEPS);
+        at.check().unwrap();
+        assert!(at.checked_arx(1e-3).is_ok());
+        let start = std::time::Instant::now();
+        let e = stiff()
+            .with_euler_substeps(1_000_000_000)
+            .checked_arx(1e-3)
+            .unwrap_err()
+            .to_string();
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        assert_eq!(
+            e,
+            "servo euler_substeps = 1000000000 is invalid: 0 (sampled exactly) to 10000 substeps (MAX_EULER_SUBSTEPS)"
+        );
+        assert!(e.contains(&MAX_EULER_SUBSTEPS.to_string()));
+        let over = stiff().with_euler_substeps(MAX_EULER_SUBSTEPS + 1);
+        assert!(over
+            .check()
+            .unwrap_err()
+            .to_string()
+            .contains("10000 substeps"));
+        let rigid = |n: usize| super::super::RigidPd {
+            kp: vec![4500.0],
+            kv: vec![450.0],
+            euler_substeps: n,
+            gravity: [0.0; 3],
+            identify: None,
+        };
+        assert!(rigid(MAX_EULER_SUBSTEPS as usize).check().is_ok());
+        let e = rigid(MAX_EULER_SUBSTEPS as usize + 1)
+            .check()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("1 to {MAX_EULER_SUBSTEPS} substeps")),
+            "{e}"
+        );
     }
 
     #[test]
