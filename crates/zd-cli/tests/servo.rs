@@ -83,3 +83,64 @@ fn bad_parameters_are_named_in_one_line() {
         );
     }
 }
+
+/// `--kp 1e300 --inertia 1e-300`: each valid, but kp/inertia overflows
+/// and the sampled coefficients are NaN. Refused in one line naming the
+/// arguments and the coefficient, in text and in `--json` alike, never
+/// called `stable` with null numbers.
+#[test]
+fn coefficients_that_are_not_numbers_are_refused() {
+    for json_flag in [false, true] {
+        let mut args = vec!["servo", "--kp", "1e300", "--inertia", "1e-300"];
+        if json_flag {
+            args.push("--json");
+        }
+        let out = zd(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            out.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("--kp 1e300 --kv 0 --inertia 1e-300 at --tau 0.005: servo a1 = NaN is invalid: a sampled coefficient must be finite"),
+            "{err}"
+        );
+    }
+}
+
+/// `--euler-substeps 1000000000` took 37 s; refused at once at the one cap
+/// every servo model shares (MAX_EULER_SUBSTEPS, 10 000), which is taken.
+#[test]
+fn euler_substeps_past_the_cap_are_refused() {
+    let base = [
+        "servo",
+        "--kp",
+        "4500",
+        "--kv",
+        "450",
+        "--inertia",
+        "0.5",
+        "--tau",
+        "0.001",
+    ];
+    let start = std::time::Instant::now();
+    let mut args = base.to_vec();
+    args.extend(["--euler-substeps", "1000000000"]);
+    let out = zd(&args);
+    assert!(start.elapsed().as_secs_f64() < 10.0);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(
+        err.trim(),
+        "zd: error: servo euler_substeps = 1000000000 is invalid: 0 (sampled exactly) to 10000 substeps"
+    );
+    let mut args = base.to_vec();
+    args.extend(["--euler-substeps", "10000", "--json"]);
+    let rows = json(&args);
+    // 10 000 substeps are close to the exact step: the steady gain ~0.00995.
+    let gain = rows[0]["steady_gain"].as_f64().unwrap();
+    assert!((gain - 0.00995).abs() < 1e-4, "{gain}");
+}

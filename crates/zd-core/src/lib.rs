@@ -14,6 +14,8 @@ mod backward;
 mod choice;
 pub mod convergence;
 mod error;
+#[cfg(feature = "std")]
+pub mod file;
 pub mod formula;
 mod history;
 #[cfg(feature = "alloc")]
@@ -37,6 +39,8 @@ pub use choice::{parse_choice, UnknownName};
 pub use error::{
     check_input, check_length, CoreError, InputError, InputName, LimitViolation, Result,
 };
+#[cfg(feature = "std")]
+pub use file::{read_text, FileCap, FileError};
 pub use formula::{
     catalogue, Analysis, CatalogueEntry, Formula, FormulaName, GainInterval, HistorySource,
     CATALOGUE, MAX_INSTANTS, MAX_NAME_LEN,
@@ -45,10 +49,10 @@ pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
     command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
-    IdentifiedGains, IdentifiedServo, Law, LimitPolicy, MotionLimits, MotionPolicy, NotIdentified,
-    PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel, ServoEstimate,
-    ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_LATENCY, MAX_WINDOW, RIGID_BETTER, RIGID_EXCITATION,
-    RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX,
+    IdentifiedGains, IdentifiedServo, InverseVerdict, Law, LimitPolicy, MotionLimits, MotionPolicy,
+    NotIdentified, PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel,
+    ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_EULER_SUBSTEPS, MAX_LATENCY, MAX_WINDOW,
+    RIGID_BETTER, RIGID_EXCITATION, RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

@@ -27,7 +27,7 @@ pub use rigid_estimate::{
     IdentifiedGains, NotIdentified, RigidEstimate, RIGID_BETTER, RIGID_EXCITATION,
 };
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
-pub use servo::{Arx, PdActuator, SampledPd};
+pub use servo::{Arx, InverseVerdict, PdActuator, SampledPd, MAX_EULER_SUBSTEPS};
 
 /// [`crate::InputError::InvalidParameter`] as the law's checks return it.
 pub(crate) fn invalid<T>(what: &'static str, value: f64, reason: &'static str) -> Result<T> {

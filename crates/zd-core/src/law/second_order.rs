@@ -198,10 +198,16 @@ impl SecondOrderState {
     /// nor one per input.
     pub(super) fn new(model: &SecondOrderModel, tau: f64, n: usize) -> Result<Self> {
         let (known, estimate) = match model {
-            SecondOrderModel::Known(ps) if ps.len() == 1 => (vec![ps[0].arx(tau); n], None),
-            SecondOrderModel::Known(ps) if ps.len() == n => {
-                (ps.iter().map(|p| p.arx(tau)).collect(), None)
+            // Checked: parameters fine one by one can still sample to NaN.
+            SecondOrderModel::Known(ps) if ps.len() == 1 => {
+                (vec![ps[0].checked_arx(tau)?; n], None)
             }
+            SecondOrderModel::Known(ps) if ps.len() == n => (
+                ps.iter()
+                    .map(|p| p.checked_arx(tau))
+                    .collect::<Result<_>>()?,
+                None,
+            ),
             SecondOrderModel::Known(ps) => {
                 return Err(CoreError::Input(InputError::DimensionMismatch {
                     what: "servo parameters (one, or one per input)",
@@ -634,5 +640,45 @@ mod tests {
         let two = SecondOrderModel::Known(vec![PdActuator::new(1.0, 1.0, 1.0); 2]);
         assert!(SecondOrderState::new(&two, 1e-3, 3).is_err());
         assert!(SecondOrderState::new(&two, 1e-3, 2).is_ok());
+    }
+
+    /// A known servo whose coefficients sample to NaN is refused when the
+    /// law is built, not inverted into NaN commands.
+    #[test]
+    fn a_known_servo_that_samples_to_nan_is_refused() {
+        let extreme = PdActuator::new(1e300, 0.0, 1e-300);
+        let model = SecondOrderModel::Known(vec![extreme]);
+        model.check().unwrap();
+        let e = SecondOrderState::new(&model, 1e-3, 2).err().unwrap();
+        assert!(
+            e.to_string().starts_with("servo a1 = NaN is invalid"),
+            "{e}"
+        );
+        let per_joint = SecondOrderModel::Known(vec![PdActuator::new(1.0, 1.0, 1.0), extreme]);
+        assert!(SecondOrderState::new(&per_joint, 1e-3, 2).is_err());
+    }
+
+    /// Per-joint servos of 10⁹ Euler substeps took seconds to build (each
+    /// sampled substep by substep): refused at once, at the one cap.
+    #[test]
+    fn per_joint_servos_past_the_substep_cap_are_refused_at_once() {
+        let pd = PdActuator::new(4500.0, 450.0, 0.5);
+        let start = std::time::Instant::now();
+        let model = SecondOrderModel::Known(vec![pd, pd.with_euler_substeps(1_000_000_000)]);
+        let e = model.check().unwrap_err().to_string();
+        assert!(
+            e.starts_with("servo euler_substeps = 1000000000 is invalid"),
+            "{e}"
+        );
+        let e = SecondOrderState::new(&model, 1e-3, 2)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("to 10000 substeps"), "{e}");
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        let at_cap = SecondOrderModel::Known(vec![
+            pd.with_euler_substeps(super::super::MAX_EULER_SUBSTEPS)
+        ]);
+        assert!(SecondOrderState::new(&at_cap, 1e-3, 2).is_ok());
     }
 }

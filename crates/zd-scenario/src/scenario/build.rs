@@ -145,6 +145,9 @@ impl Scenario {
                         field: "position_margin",
                         ..
                     } => anyhow!("limits.{e}"),
+                    ControlError::InvalidConfig {
+                        field: "posture", ..
+                    } => anyhow!("redundancy.{e}"),
                     ControlError::Core(_) => anyhow!("h: {name}: {e}"),
                     other => anyhow!("{name}: {other}"),
                 })?;
