@@ -171,7 +171,8 @@ fn a_task_the_bounds_cannot_meet_is_degraded_and_named() {
         r.warnings
     );
     assert!(
-        r.min_limit_distance.iter().all(|&d| d > -1e-9),
+        r.min_limit_distance.iter().all(|&d| d >= -1e-12),
+        // within rounding (the QP's solution snapped onto its boxes)
         "{:?}",
         r.min_limit_distance
     );
@@ -183,7 +184,7 @@ fn a_margin_keeps_the_joints_inside_and_a_bad_one_is_named() {
     m.position_margin = 0.05;
     let r = run("ZD-III", &Setup::default(), Some(m.clone()), 200.0);
     assert!(
-        r.min_limit_distance.iter().all(|&d| d > 0.05 - 1e-9),
+        r.min_limit_distance.iter().all(|&d| d >= 0.05 - 1e-12),
         "{r:?}"
     );
     assert_eq!(r.verdict, Verdict::Tracked);

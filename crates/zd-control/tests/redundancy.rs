@@ -237,3 +237,44 @@ fn dik_steps_toward_the_next_sample_at_order_two() {
         msste[0]
     );
 }
+
+#[test]
+fn manipulability_at_a_singular_start_is_held_to_the_joints_velocity_limits_and_named() {
+    // Example 1's planar arm started all but stretched: the gradient of
+    // log sqrt(det J J^T) grows without bound there. The objectives' step
+    // is held to the joints' velocity limits (10 rad/s in the URDF), the
+    // run says so naming the objective, and nothing spins away.
+    let theta0 = [0.0, 1e-6, 0.0, 0.0, 0.0];
+    let config = example1::config("ZD-III".parse().unwrap(), Derivative::Known, 0.001)
+        .with_redundancy(Redundancy::default().with_manipulability(5.0));
+    let mut tracker = SerialTracker::new(example1::chain(), config).unwrap();
+    let start = tracker.tip_pose(&theta0).unwrap().position;
+    let path = Circle::through(start - nalgebra::Vector3::new(0.05, 0.0, 0.0), 0.02, 4.0).unwrap();
+    let r = run_closed_loop(&mut tracker, &path, &theta0, RunOptions::new(4.0)).unwrap();
+    let said = r.warnings.join("; ");
+    eprintln!(
+        "{said}; peaks {:?}; drift {:?}",
+        r.peak_velocity, r.cycle_drift
+    );
+    assert!(
+        said.contains("null-space objectives (manipulability)"),
+        "{said}"
+    );
+    assert!(tracker.stats().objective_capped_steps > 0);
+    // The objectives' share within 10 rad/s, the task's and the
+    // correction's beside it: 12.3 rad/s at most here (2.3e6 rad/s and a
+    // drift of 2.6e3 rad before the cap).
+    assert!(
+        r.peak_velocity.iter().all(|v| *v <= 20.0),
+        "{:?}",
+        r.peak_velocity
+    );
+    assert!(r.cycle_drift.unwrap() < 1.0, "{:?}", r.cycle_drift);
+    assert!(
+        r.final_theta
+            .iter()
+            .all(|t| t.is_finite() && t.abs() < 100.0),
+        "{:?}",
+        r.final_theta
+    );
+}

@@ -391,6 +391,7 @@ fn an_outside_plant_reuses_the_law() {
             Ok(MapInfo {
                 damped: false,
                 sigma_min: 1.0,
+                objectives_capped: false,
             })
         }
     }

@@ -564,6 +564,7 @@ fn summarize<T: Tracker + ?Sized>(
         gain: &gain,
         least_squares: report.least_squares,
         bounds: report.bounds,
+        objectives: report.objectives,
         first_clamped: report.first_clamped,
     }
     .judge();

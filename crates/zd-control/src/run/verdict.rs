@@ -95,6 +95,8 @@ pub(crate) struct Evidence<'a> {
     pub least_squares: Option<String>,
     /// Steps whose task the bounds held, in words.
     pub bounds: Option<String>,
+    /// Steps whose null-space objectives were scaled down, in words.
+    pub objectives: Option<String>,
     /// The input the run's first clamp held, in words.
     pub first_clamped: Option<String>,
 }
@@ -136,6 +138,7 @@ impl Evidence<'_> {
         degraded.extend(self.gain.cautions());
         degraded.extend(self.least_squares.clone());
         degraded.extend(self.bounds.clone());
+        degraded.extend(self.objectives.clone());
         let verdict = if !failed.is_empty() {
             Verdict::Failed
         } else if !degraded.is_empty() {
@@ -162,6 +165,7 @@ mod tests {
             gain,
             least_squares: None,
             bounds: None,
+            objectives: None,
             first_clamped: None,
         }
     }

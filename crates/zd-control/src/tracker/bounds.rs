@@ -119,6 +119,8 @@ impl BoundSolver {
     /// so any bound breaks it and `y` is clamped).
     pub fn apply(&mut self, task: Option<&[f64]>, y: &mut [f64]) -> Result<Bounded> {
         if y.iter().zip(&self.boxes).all(|(v, b)| b.contains(*v)) {
+            // Within rounding of every box: onto it exactly.
+            self.snap(y);
             return Ok(Bounded::default());
         }
         for (i, b) in self.boxes.iter().enumerate() {
@@ -143,6 +145,7 @@ impl BoundSolver {
         match self.qp.solve(&problem, &mut self.out) {
             Ok(_) => {
                 y.copy_from_slice(&self.out);
+                self.snap(y);
                 Ok(Bounded {
                     active: true,
                     broken: None,
@@ -176,6 +179,7 @@ impl BoundSolver {
             return Ok(self.clamp(y));
         }
         y.copy_from_slice(&self.out_relaxed[..n]);
+        self.snap(y);
         let miss = (0..m)
             .map(|row| (dot(&jac[row * n..(row + 1) * n], y) - self.eq_rhs[row]).abs())
             .fold(0.0, f64::max);
@@ -198,6 +202,17 @@ impl BoundSolver {
             active: true,
             broken: Some(self.broken(j / 2, j % 2 == 1)),
         })
+    }
+
+    /// The QP's solution exactly into its boxes: the solver meets an
+    /// inequality within its tolerance (1e-9 rad seen on a joint), the
+    /// joints' limits are met to the bit (a solution inside is unchanged).
+    fn snap(&self, y: &mut [f64]) {
+        for (v, b) in y.iter_mut().zip(&self.boxes) {
+            if *v < b.lo || *v > b.hi {
+                *v = v.clamp(b.lo, b.hi);
+            }
+        }
     }
 
     /// Each input into its box; the first clamped one named.

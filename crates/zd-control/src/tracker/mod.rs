@@ -95,6 +95,10 @@ pub struct TrackerReport {
     /// A note when the tracker follows its task only in the least-squares
     /// sense (fewer inputs than task rows, accepted by opt-in).
     pub least_squares: Option<String>,
+    /// A note when the null-space objectives asked for more than the
+    /// joints' rate caps and were scaled down (a run is then at best
+    /// degraded).
+    pub objectives: Option<String>,
     /// Per input, a second-order servo's fit identified online (`None`
     /// where none was accepted: "not identified"); empty unless the law's
     /// model identifies one.
@@ -111,6 +115,7 @@ impl TrackerReport {
             first_clamped: None,
             bounds: None,
             least_squares: None,
+            objectives: None,
             identified: Vec::new(),
         }
     }

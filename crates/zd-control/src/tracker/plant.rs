@@ -37,6 +37,9 @@ pub struct MapInfo {
     /// The smallest singular value it judged (unit-free; `∞` when the map
     /// is not a solve).
     pub sigma_min: f64,
+    /// Whether the null-space objectives' step was scaled down to the
+    /// joints' rate caps ([`crate::Redundancy::RATE_CAP`]).
+    pub objectives_capped: bool,
 }
 
 /// What a tracker needs of the robot it drives.
@@ -51,6 +54,10 @@ pub trait Plant {
     /// (none by default).
     fn velocity_limits(&self) -> Vec<f64> {
         vec![f64::INFINITY; self.input_dim()]
+    }
+    /// The null-space objectives on, in words (none by default).
+    fn objectives(&self) -> String {
+        String::new()
     }
     /// Names of the input `x_k` and of the output `x_{k+1}` in messages.
     fn io_names(&self) -> (&'static str, &'static str) {
@@ -677,6 +684,7 @@ impl<P: Plant> ZdTracker<P> {
         if bounded.active {
             self.stats.record_bounds(bounded.active, bounded.broken);
         }
+        self.stats.objective_capped_steps += u64::from(info.objectives_capped);
         if clamped > 0 && self.stats.first_clamped.is_none() {
             self.stats.first_clamped = self.law.clamped_input();
         }
@@ -831,6 +839,7 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             first_clamped: self.first_clamped(),
             bounds: self.bounds_note(),
             least_squares: self.least_squares_note(),
+            objectives: self.objectives_note(),
             identified: self.identified_servos(),
         }
     }
@@ -864,6 +873,21 @@ impl<P: Plant> ZdTracker<P> {
         self.stats
             .first_clamped
             .map(|i| self.plant.input(i).to_string())
+    }
+
+    /// Why the null-space objectives were scaled down, in words, when they
+    /// were on any step.
+    pub fn objectives_note(&self) -> Option<String> {
+        let s = self.stats;
+        (s.objective_capped_steps > 0).then(|| {
+            format!(
+                "on {} of {} steps the null-space objectives ({}) asked a joint for more than its velocity limit (or {} rad/s without one) and were scaled down",
+                s.objective_capped_steps,
+                s.steps,
+                self.plant.objectives(),
+                crate::Redundancy::RATE_CAP
+            )
+        })
     }
 
     /// Why the bounds held the task, in words, when they did on any step.

@@ -60,6 +60,12 @@ impl Redundancy {
     pub const DEFAULT_LIMIT_MARGIN: f64 = 0.1;
     /// The same for manipulability (rad/s).
     pub const DEFAULT_MANIPULABILITY_GAIN: f64 = 0.1;
+    /// The largest rate (rad/s or m/s) the objectives' null-space step may
+    /// ask of a joint without a velocity limit; a joint with one is held to
+    /// its limit. The gradient of `log det` grows without bound at a
+    /// singularity: a step beyond the cap is scaled down whole (it stays in
+    /// the null space), and the step says so.
+    pub const RATE_CAP: f64 = 1.0;
 
     /// No secondary objective: the minimum-norm law.
     pub const NONE: Self = Self {
@@ -90,6 +96,17 @@ impl Redundancy {
     pub fn with_manipulability(mut self, gain: f64) -> Self {
         self.manipulability = gain;
         self
+    }
+
+    /// The objectives on, in words (`"posture, manipulability"`).
+    pub fn names(&self) -> String {
+        let on = [
+            (self.posture != 0.0, "posture"),
+            (self.limit_avoidance != 0.0, "limit avoidance"),
+            (self.manipulability != 0.0, "manipulability"),
+        ];
+        let names: Vec<&str> = on.iter().filter(|(o, _)| *o).map(|(_, n)| *n).collect();
+        names.join(", ")
     }
 
     /// Whether any objective is on.

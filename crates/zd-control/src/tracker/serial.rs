@@ -189,6 +189,9 @@ struct NullSpace {
     /// Whether the reference was given (kept across a reset).
     given: bool,
     limits: Vec<(f64, f64)>,
+    /// Per joint, the largest rate the objectives' step may ask (its
+    /// velocity limit, else [`Redundancy::RATE_CAP`]).
+    caps: Vec<f64>,
     /// `τz`, the manipulability gradient, `J⁺Jτz`.
     z: Vec<f64>,
     grad: Vec<f64>,
@@ -218,8 +221,15 @@ impl SerialArm {
         let chain = chain.into();
         let null = if config.redundancy.is_active() {
             let limits = chain.actuated_joints().map(|j| j.limits.bounds()).collect();
+            let caps = chain
+                .joint_limits()
+                .iter()
+                .map(|l| l.velocity.filter(|v| v.is_finite() && *v > 0.0))
+                .map(|v| v.unwrap_or(Redundancy::RATE_CAP))
+                .collect();
             NullSpace {
                 manipulability: config.redundancy.manipulability != 0.0,
+                caps,
                 ..NullSpace::new(chain.dof(), limits)
             }
         } else {
@@ -312,16 +322,18 @@ impl Plant for SerialArm {
         if info.damped() && self.exact_within(u, theta_dot) {
             info.mu = 0.0;
         }
-        if self.null.on {
-            self.add_null_space(theta_dot)?;
-        }
+        let objectives_capped = self.null.on && self.add_null_space(theta_dot)?;
         Ok(MapInfo {
             damped: info.damped(),
             sigma_min: info.sigma_min,
+            objectives_capped,
         })
     }
     fn reset(&mut self) {
         self.null.has_reference = self.null.given;
+    }
+    fn objectives(&self) -> String {
+        self.config.redundancy.names()
     }
     fn task_rows(&self) -> Option<&[f64]> {
         Some(self.data.task_jacobian(self.config.task))
@@ -379,8 +391,10 @@ impl SerialArm {
 
     /// Adds `(I − J⁺J) τz` to `τθ̇`, where `z` is what the secondary
     /// objectives ask for at the last measurement (the task Jacobian as
-    /// [`Plant::map`] left it: row scaling leaves its null space as it is).
-    fn add_null_space(&mut self, theta_dot: &mut [f64]) -> Result<()> {
+    /// [`Plant::map`] left it: row scaling leaves its null space as it is),
+    /// scaled down whole where a joint's share would pass its rate cap;
+    /// returns whether it was.
+    fn add_null_space(&mut self, theta_dot: &mut [f64]) -> Result<bool> {
         let (task, n, tau) = (self.config.task, self.chain.dof(), self.tau);
         let r = self.config.redundancy;
         let ns = &mut self.null;
@@ -406,10 +420,28 @@ impl SerialArm {
         if min_norm_solve(jac, m, n, w, back, Damping::NONE, scratch).is_err() {
             min_norm_solve(jac, m, n, w, back, self.config.damping, scratch)?;
         }
+        let scale =
+            ns.z.iter()
+                .zip(&ns.back)
+                .zip(&ns.caps)
+                .fold(1.0f64, |s, ((z, b), c)| {
+                    let d = (z - b).abs();
+                    if d * s > c * tau {
+                        c * tau / d
+                    } else {
+                        s
+                    }
+                });
+        if scale < 1.0 {
+            for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
+                *t += (z - b) * scale;
+            }
+            return Ok(true);
+        }
         for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
             *t += z - b;
         }
-        Ok(())
+        Ok(false)
     }
 
     /// Returns to `reference` instead of the first input (the posture

@@ -54,6 +54,9 @@ pub struct TrackerStats {
     pub first_broken: Option<BrokenBound>,
     /// The input the first clamp held (the clamp after the law).
     pub first_clamped: Option<usize>,
+    /// Steps whose null-space objectives' step was scaled down to the
+    /// joints' rate caps ([`crate::Redundancy::RATE_CAP`]).
+    pub objective_capped_steps: u64,
 }
 
 impl TrackerStats {
@@ -69,6 +72,7 @@ impl TrackerStats {
             broken_steps: 0,
             first_broken: None,
             first_clamped: None,
+            objective_capped_steps: 0,
         }
     }
 

@@ -131,6 +131,7 @@ impl Plant for StewartPlatform {
         Ok(MapInfo {
             damped: false,
             sigma_min: f64::INFINITY,
+            objectives_capped: false,
         })
     }
     fn input(&self, index: usize) -> InputName {
