@@ -128,15 +128,16 @@ def servo_model(plant: str, model: mujoco.MjModel, substeps: int) -> dict:
     }
 
 
-def rigid_servo(plant: str, substeps: int) -> dict:
+def rigid_servo(plant: str, substeps: int, told: float = 1.0) -> dict:
     """The actuators as zd's rigid-body servo model is told them: kp and kv
-    per joint, MuJoCo's Euler substeps, the gravity the joints carry; the
-    arm's mass matrix and bias forces zd computes from the URDF itself."""
+    per joint (times `told`, a model told wrongly), MuJoCo's Euler
+    substeps, the gravity the joints carry; the arm's mass matrix and bias
+    forces zd computes from the URDF itself."""
     p = PLANTS[plant]
     return {
         "rigid": True,
-        "kp": [kp * p["scale"] for kp, _, _ in STIFF],
-        "kv": [kv * p["scale"] for _, kv, _ in STIFF],
+        "kp": [kp * p["scale"] * told for kp, _, _ in STIFF],
+        "kv": [kv * p["scale"] * told for _, kv, _ in STIFF],
         "euler_substeps": substeps,
         "gravity": "compensated" if p["gravity_compensated"] else [0.0, 0.0, -9.81],
     }
@@ -204,9 +205,17 @@ def run(
     latency: int = 0,
     noise: float = 0.0,
     seed: int = 0,
+    wrong: dict | None = None,
 ) -> dict:
     """One closed loop; a row {"plant", "law", "tau", "msste", "diverged"}
-    (and "error", the message, when the tracker raised)."""
+    (and "error", the message, when the tracker raised). `wrong` tries the
+    watch (docs/reliability.md, "The health watch"): `told` scales the
+    rigid-body model's gains, `untold_latency` delays the commands without
+    telling the law, `period` shortens the circle, `guess` scales the
+    identification's initial gains; the row then also holds "unhealthy"
+    (the share of steps the watch flagged), "widest" (the largest gap of a
+    command from the measurement, rad) and "identified" (the tracker's
+    identified_servo at the end)."""
     substeps = max(1, int(math.ceil(tau / substep - 1e-9)))
     model = panda_spec(plant, tau / substeps).compile()
     data = mujoco.MjData(model)
@@ -214,19 +223,19 @@ def run(
     data.ctrl[:] = THETA0
     mujoco.mj_forward(model, data)
     chain = zd.SerialChain.from_urdf(URDF, base="panda_link0", tip=TIP)
-    tracker = zd.SerialTracker(
-        chain,
-        task="position",
-        tau=tau,
-        derivative="known",
-        **tracker_arguments(
-            law, servo_model(plant, model, substeps), latency, rigid_servo(plant, substeps)
-        ),
-    )
+    wrong = wrong or {}
+    rigid = rigid_servo(plant, substeps, wrong.get("told", 1.0))
+    arguments = tracker_arguments(law, servo_model(plant, model, substeps), latency, rigid)
+    if "guess" in wrong:
+        servo = arguments["servo"]
+        servo["kp"] = [k * wrong["guess"] for k in rigid["kp"]]
+        servo["kv"] = [k * wrong["guess"] for k in rigid["kv"]]
+    tracker = zd.SerialTracker(chain, task="position", tau=tau, derivative="known", **arguments)
     lead = tracker.lead_steps
     start, _ = chain.forward_kinematics(THETA0)
     center = start - np.array([RADIUS, 0.0, 0.0])
-    w = 2.0 * math.pi / PERIOD
+    w = 2.0 * math.pi / wrong.get("period", PERIOD)
+    latency_sent = latency + wrong.get("untold_latency", 0)
 
     def desired(t: float) -> tuple[np.ndarray, np.ndarray]:
         s, rate = zd.start_ramp(t, RAMP)
@@ -235,7 +244,8 @@ def run(
         return p, v
 
     rng = np.random.default_rng(seed)
-    in_flight = [THETA0.copy() for _ in range(latency)]
+    in_flight = [THETA0.copy() for _ in range(latency_sent)]
+    flagged, widest = 0, 0.0
     steps = int(round(seconds / tau))
     errors = np.full(steps, np.inf)
     row = {"plant": plant, "law": law, "tau": tau, "msste": None, "diverged": False}
@@ -251,7 +261,9 @@ def run(
                 command = tracker.step(measured, p, velocity=v)
             if law == "ZD-III+engine":
                 command = engine_command(model, data, plant, command, tau / substeps, substeps)
-            if latency:
+            flagged += not tracker.last_step["healthy"]
+            widest = max(widest, float(np.max(np.abs(command - measured))))
+            if latency_sent:
                 in_flight.append(command)
                 command = in_flight.pop(0)
             data.ctrl[:] = command
@@ -263,6 +275,11 @@ def run(
         row["diverged"] = True
         row["error"] = str(e)
         return row
+    finally:
+        if wrong:
+            row["unhealthy"] = flagged / steps
+            row["widest"] = widest
+            row["identified"] = tracker.identified_servo
     tail = errors[steps // 2 :]
     if not np.all(np.isfinite(tail)):
         row["diverged"] = True

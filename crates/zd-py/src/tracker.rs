@@ -722,7 +722,8 @@ impl<P: Plant> Loop<P> {
     /// Per input, the second-order servo identified online (a dict of its
     /// difference equation `a1`, `a2`, `b0`, `b1`, `e`, its `steady_gain`,
     /// `command_pole` and the law's `trust`; for a rigid-body servo its
-    /// `kp`, `kv` and `trust`; None where not identified); None unless the
+    /// `kp`, `kv`, `trust` and `unexplained`, the share of the motion the
+    /// fit left unexplained; None where not identified); None unless the
     /// model identifies one.
     pub fn identified_servo<'py>(
         &self,
@@ -737,6 +738,7 @@ impl<P: Plant> Loop<P> {
                         d.set_item("kp", g.kp)?;
                         d.set_item("kv", g.kv)?;
                         d.set_item("trust", g.trust)?;
+                        d.set_item("unexplained", g.unexplained)?;
                         Ok(d)
                     })
                     .transpose()
@@ -1026,6 +1028,16 @@ impl SerialTracker {
         py: Python<'py>,
     ) -> PyResult<Option<Vec<Option<Bound<'py, PyDict>>>>> {
         self.0.identified_servo(py)
+    }
+
+    /// Why the rigid-body servo's gains identified online are not accepted
+    /// yet, in words (None once they are, or without such an estimate).
+    #[getter]
+    fn not_identified(&self) -> Option<&'static str> {
+        self.0
+            .tracker()
+            .not_identified()
+            .map(zd_core::NotIdentified::reason)
     }
 
     /// The algorithm's name.

@@ -24,6 +24,10 @@
 //!   miss, projected on the predicted motion, exceeds [`MISMATCH_SHARE`]
 //!   of that motion (the arm fell short of it, or overshot it; noise
 //!   averages out) says that the model does not match the plant.
+//! - **Actuators not held at their limits.** A rigid-body servo's model
+//!   knows the actuators' effort limits (the URDF's `effort`); a window in
+//!   which most commands ask for more torque than that is flagged
+//!   (`saturated`), and it makes an excess a divergence.
 //! - Fast growth: the error and the gap both growing tenfold
 //!   ([`HEALTH_GROWTH`]) in each of two windows ends the loop at once.
 //!
@@ -139,6 +143,10 @@ pub struct HealthFlags {
     /// [`MISMATCH_SHARE`] of the motion the law's model predicted: the
     /// model does not match the plant.
     pub mismatch: bool,
+    /// Over most of the last window the commands asked an actuator for
+    /// more than its effort limit (the URDF's `effort`): held at its
+    /// limit, the arm does not follow them as the model predicts.
+    pub saturated: bool,
 }
 
 impl HealthFlags {
@@ -149,7 +157,8 @@ impl HealthFlags {
             || self.gap_bounded
             || self.unidentified
             || self.error_excess
-            || self.mismatch)
+            || self.mismatch
+            || self.saturated)
     }
 
     /// The warnings, one phrase each.
@@ -161,6 +170,7 @@ impl HealthFlags {
             (self.unidentified, "the servo's estimate has not been accepted in twice its window: the law runs on its guess"),
             (self.error_excess, "the task error rose past the tolerance window after window and stays there"),
             (self.mismatch, "the arm does not move as the law's model predicts (the model does not match the plant: is there a servo lag or a latency to tell it?)"),
+            (self.saturated, "the commands asked the actuators for more than their effort limits over most of the last 0.025 s (held at their limits, the arm cannot follow)"),
         ];
         phrases
             .into_iter()
@@ -190,6 +200,9 @@ pub(crate) struct HealthWatch {
     /// changed by the inputs' limits ([`HealthWatch::note_limited`]).
     held_in_window: bool,
     limited_in_window: bool,
+    /// Steps of the current window whose command asked an actuator for
+    /// more than its effort ([`HealthWatch::note_saturated`]).
+    saturated_steps: u32,
     excess: Excess,
     /// The paper's law's prediction of the next measurement (its command),
     /// when the law has no actuator model.
@@ -241,6 +254,7 @@ impl HealthWatch {
             hold_error: 0.0,
             held_in_window: false,
             limited_in_window: false,
+            saturated_steps: 0,
             excess: Excess {
                 tolerance: config.tolerance,
                 limit: windows.clamp(1.0, 1e9) as u32,
@@ -288,6 +302,13 @@ impl HealthWatch {
     #[inline]
     pub fn note_limited(&mut self) {
         self.limited_in_window = true;
+    }
+
+    /// Notes that this step's command asks an actuator for more than its
+    /// effort limit (a rigid-body model told the actuators' efforts).
+    #[inline]
+    pub fn note_saturated(&mut self) {
+        self.saturated_steps += 1;
     }
 
     /// Flags (or clears) an online estimate not accepted in time.
@@ -415,8 +436,10 @@ impl HealthWatch {
         let error = self.error;
         (self.count, self.error) = (0, 0.0);
         self.flags.mismatch = self.prediction.as_mut().is_some_and(|p| p.end_window());
+        self.flags.saturated = 2 * std::mem::take(&mut self.saturated_steps) > self.window;
         let limited = std::mem::take(&mut self.limited_in_window) && self.flags.mismatch;
-        let corroborated = std::mem::take(&mut self.held_in_window) || limited;
+        let corroborated =
+            std::mem::take(&mut self.held_in_window) || limited || self.flags.saturated;
         let previous = self.previous.replace((error, gap));
         self.watch_excess(error, previous.map(|(e, _)| e), corroborated)?;
         let Some((e0, g0)) = previous else {

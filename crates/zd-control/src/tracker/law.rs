@@ -206,6 +206,18 @@ impl TaskLaw {
         self.core.estimate_overdue()
     }
 
+    /// The actuators' effort limits for a rigid-body model (see
+    /// [`zd_core::Law::set_actuator_efforts`]).
+    pub fn set_actuator_efforts(&mut self, effort: &[f64]) -> Result<()> {
+        Ok(self.core.set_actuator_efforts(effort)?)
+    }
+
+    /// Whether the last command asked an actuator for more than its effort
+    /// (see [`zd_core::Law::saturated`]).
+    pub fn saturated(&self) -> bool {
+        self.core.saturated()
+    }
+
     /// The model's prediction of the next measurement (see
     /// [`zd_core::Law::predicted_measurement`]).
     pub fn predicted_measurement(&self) -> Option<&[f64]> {

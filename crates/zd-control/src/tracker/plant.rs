@@ -55,6 +55,12 @@ pub trait Plant {
     fn velocity_limits(&self) -> Vec<f64> {
         vec![f64::INFINITY; self.input_dim()]
     }
+    /// The effort limit per input (N·m or N), +∞ where there is none (none
+    /// by default): what a rigid-body servo's model checks its commands'
+    /// torques against.
+    fn efforts(&self) -> Vec<f64> {
+        vec![f64::INFINITY; self.input_dim()]
+    }
     /// The null-space objectives on, in words (none by default).
     fn objectives(&self) -> String {
         String::new()
@@ -449,7 +455,7 @@ impl<P: Plant> ZdTracker<P> {
                 joints: n,
             });
         }
-        let law = TaskLaw::new(LawSpec {
+        let mut law = TaskLaw::new(LawSpec {
             algorithm: config.algorithm,
             shape: TaskShape {
                 position_dim: task.position_dim(),
@@ -467,6 +473,7 @@ impl<P: Plant> ZdTracker<P> {
         let dynamics = match law.rigid_gravity() {
             Some(gravity) => {
                 plant.check_dynamics()?;
+                law.set_actuator_efforts(&plant.efforts())?;
                 Some(Box::new(DynamicsBuffers {
                     gravity,
                     velocity_limits: plant.velocity_limits(),
@@ -731,6 +738,9 @@ impl<P: Plant> ZdTracker<P> {
     fn watch_model(&mut self) {
         if self.dynamics.is_some() {
             self.bound_rigid_gap();
+            if self.law.saturated() {
+                self.health.note_saturated();
+            }
         }
         if self.identifies {
             self.health.set_unidentified(self.law.estimate_overdue());

@@ -335,6 +335,13 @@ impl Plant for SerialArm {
     fn objectives(&self) -> String {
         self.config.redundancy.names()
     }
+    fn efforts(&self) -> Vec<f64> {
+        let limits = self.chain.joint_limits();
+        limits
+            .iter()
+            .map(|l| l.effort.unwrap_or(f64::INFINITY))
+            .collect()
+    }
     fn task_rows(&self) -> Option<&[f64]> {
         Some(self.data.task_jacobian(self.config.task))
     }

@@ -352,6 +352,22 @@ impl Compensation {
         self.rigid.as_ref()?.identified(i)
     }
 
+    /// Hands a rigid-body model its actuators' effort limits (see
+    /// [`super::Law::set_actuator_efforts`]); nothing without one.
+    pub(super) fn set_efforts(&mut self, effort: &[f64]) -> Result<()> {
+        if let Some(r) = self.rigid.as_mut() {
+            crate::check_length("effort", effort, self.pending.len())?;
+            r.set_efforts(effort);
+        }
+        Ok(())
+    }
+
+    /// Whether the rigid-body model's last command asked an actuator for
+    /// more than its effort (see [`super::Law::saturated`]).
+    pub(super) fn saturated(&self) -> bool {
+        self.rigid.as_ref().is_some_and(RigidState::saturated)
+    }
+
     /// Why the rigid-body servos' gains are not identified yet (see
     /// [`super::Law::not_identified`]).
     pub(super) fn not_identified(&self) -> Option<super::NotIdentified> {

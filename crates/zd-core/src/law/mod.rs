@@ -341,6 +341,24 @@ impl Law {
         self.comp.identified_gains(i)
     }
 
+    /// The actuators' effort limits (N·m or N per input, +∞ for none), for
+    /// a rigid-body servo's model: a command whose PD torque at the start
+    /// of its step passes one is [`Law::saturated`]. Nothing without such
+    /// a model.
+    ///
+    /// # Errors
+    /// [`crate::InputError::DimensionMismatch`] for a wrong length.
+    pub fn set_actuator_efforts(&mut self, effort: &[f64]) -> Result<()> {
+        self.comp.set_efforts(effort)
+    }
+
+    /// Whether the last command of a rigid-body servo's model asked an
+    /// actuator for more than its effort limit: the arm will not follow
+    /// it as the model predicts (false without such a model).
+    pub fn saturated(&self) -> bool {
+        self.comp.saturated()
+    }
+
     /// Why the rigid-body servos' gains identified online have not been
     /// accepted yet ([`NotIdentified`]; `None` once they are, or without
     /// such an estimate).

@@ -121,6 +121,10 @@ pub(super) struct RigidState {
     /// next command acts from (after a latency's prediction).
     v: Vec<f64>,
     v_act: Vec<f64>,
+    /// The actuators' effort limits (N·m or N; +∞ for none), and whether
+    /// the last command asks one for more at the start of its step.
+    effort: Vec<f64>,
+    saturated: bool,
     /// The model's prediction of the next measurement and the velocity
     /// there, once `predicted`: the measurement corrects the velocity.
     x_next: Vec<f64>,
@@ -198,6 +202,8 @@ impl RigidState {
             stale: false,
             v: z(),
             v_act: z(),
+            effort: vec![f64::INFINITY; n],
+            saturated: false,
             x_next: z(),
             v_next: z(),
             predicted: false,
@@ -340,8 +346,35 @@ impl RigidState {
         }
         if self.substeps == 1 {
             self.invert_one(x_k, next);
-            return Ok(());
+        } else {
+            self.invert_substeps(x_k, next)?;
         }
+        self.saturated = self.asks_beyond_effort(x_k, next);
+        Ok(())
+    }
+
+    /// The actuators' effort limits (+∞ entries: none).
+    pub(super) fn set_efforts(&mut self, effort: &[f64]) {
+        self.effort.copy_from_slice(effort);
+    }
+
+    /// Whether the last command asked an actuator for more than its effort.
+    pub(super) fn saturated(&self) -> bool {
+        self.saturated
+    }
+
+    /// Whether the PD torque `k_p (c − x) − k_v v` at the start of the step
+    /// passes an actuator's effort limit.
+    fn asks_beyond_effort(&self, x_k: &[f64], command: &[f64]) -> bool {
+        (0..self.n).any(|i| {
+            let torque = self.kp[i] * (command[i] - x_k[i]) - self.kv[i] * self.v_act[i];
+            torque.abs() > self.effort[i]
+        })
+    }
+
+    /// [`RigidState::invert`] through several substeps: the end is affine
+    /// in the command, solved with its sensitivity.
+    fn invert_substeps(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
         let n = self.n;
         // The end under the command x_k.
         let mut base = core::mem::take(&mut self.base);

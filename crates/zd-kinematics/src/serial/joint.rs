@@ -38,6 +38,10 @@ pub struct JointLimits {
     pub upper: Option<f64>,
     /// Velocity limit (rad/s or m/s).
     pub velocity: Option<f64>,
+    /// Effort limit (N·m or N): the largest torque or force its actuator
+    /// gives, as the URDF's `effort` (None where it is not positive).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub effort: Option<f64>,
 }
 
 impl JointLimits {

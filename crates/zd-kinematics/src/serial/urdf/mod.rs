@@ -349,11 +349,13 @@ fn limits_of(
         }
     }
     let velocity = (l.velocity.is_finite() && l.velocity > 0.0).then_some(l.velocity);
+    let effort = (l.effort.is_finite() && l.effort > 0.0).then_some(l.effort);
     if kind == JointKind::Continuous {
         return Ok(JointLimits {
             lower: None,
             upper: None,
             velocity,
+            effort,
         });
     }
     // urdf-rs fills an absent <limit> with zeros: lower == upper == 0 means
@@ -363,6 +365,7 @@ fn limits_of(
             lower: None,
             upper: None,
             velocity,
+            effort,
         });
     }
     if l.lower > l.upper {
@@ -376,11 +379,13 @@ fn limits_of(
             lower: None,
             upper: None,
             velocity,
+            effort,
         });
     }
     Ok(JointLimits {
         lower: l.lower.is_finite().then_some(l.lower),
         upper: l.upper.is_finite().then_some(l.upper),
         velocity,
+        effort,
     })
 }
