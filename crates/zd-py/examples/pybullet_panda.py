@@ -8,8 +8,9 @@ circle holding its orientation, and the tip error reported is the one
 pybullet measures (its own forward kinematics of its own joint state).
 
 Run:  python crates/zd-py/examples/pybullet_panda.py [--seconds 8]
-          [--limits franka] [--start-ramp 0.5]
+          [--limits franka] [--start-ramp 0.5] [--noise 1e-5] [--seed 0]
 
+The algorithms are NI, DIK (the next-sample baseline), ZD-I and ZD-III.
 Each algorithm runs twice: with the plant model at its default (the paper's
 ideal plant, which reaches each command) and with the model of the servo
 (commanded history; servo gain given, or estimated online).
@@ -172,9 +173,13 @@ def run(
     gravity: bool = True,
     limits: str = "none",
     start_ramp: float = 0.0,
+    noise: float = 0.0,
+    seed: int = 0,
 ) -> Result:
     """One closed loop of `seconds` at 1 kHz; errors measured by pybullet.
-    `limits` names an entry of LIMITS; `start_ramp` (s) ramps the path's speed up from rest."""
+    `limits` names an entry of LIMITS; `start_ramp` (s) ramps the path's speed up from rest;
+    `noise` (rad) is the standard deviation of seeded Gaussian noise on the measured joints."""
+    rng = np.random.default_rng(seed)
     chain = zd.SerialChain.from_urdf(URDF, base="panda_link0", tip=TIP)
     assert chain.joint_names == [f"panda_joint{j}" for j in range(1, 8)]
     tracker = zd.SerialTracker(
@@ -198,6 +203,8 @@ def run(
         lead = tracker.lead_steps
         for k in range(steps):
             theta = panda.measure()
+            if noise > 0:
+                theta = theta + noise * rng.standard_normal(7)
             target = tracker.step(theta, desired((k + lead) * TAU), rotation=rotation)
             commands[k] = target
             limited += tracker.last_step["limited"] or tracker.last_step["bounded"]
@@ -230,21 +237,27 @@ def main() -> None:
     parser.add_argument(
         "--start-ramp", type=float, default=0.0, help="seconds over which the path starts from rest"
     )
+    parser.add_argument(
+        "--noise", type=float, default=0.0, help="measurement noise sigma on the joints (rad)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     args = parser.parse_args()
+    if not args.noise >= 0:
+        parser.error(f"--noise: must be at least 0, got {args.noise}")
     try:
         zd.start_ramp(0.0, args.start_ramp)
     except ValueError as e:
         parser.error(f"--start-ramp: {e}")
     print(
         f"Panda (pybullet {URDF}), 5 cm circle, pose task, tau = 1 ms, {args.seconds} s, "
-        f"limits {args.limits}, start ramp {args.start_ramp} s"
+        f"limits {args.limits}, start ramp {args.start_ramp} s, noise {args.noise} rad"
     )
     print(
         f"{'algorithm':<10} {'model':<20} {'MSSTE (m)':>12} {'max (m)':>12} {'gain':>8} "
         f"{'limited':>8}  verdict"
     )
     for model in MODELS:
-        for algorithm in ["NI", "ZD-I", "ZD-III"]:
+        for algorithm in ["NI", "DIK", "ZD-I", "ZD-III"]:
             try:
                 r = run(
                     algorithm,
@@ -253,6 +266,8 @@ def main() -> None:
                     gravity=not args.no_gravity,
                     limits=args.limits,
                     start_ramp=args.start_ramp,
+                    noise=args.noise,
+                    seed=args.seed,
                 )
             except zd.TrackingError as e:
                 # The tracker's watch ended a loop that ran away.

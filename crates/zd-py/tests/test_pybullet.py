@@ -72,3 +72,14 @@ def test_franka_limits_as_qp_constraints():
         # carry their rounding).
         assert all(p <= 1.0 + 1e-6 for p in r.peaks), (r.algorithm, r.peaks)
     assert zd3.msste * 10 <= ni.msste, (zd3.msste, ni.msste)
+
+
+def test_dik_runs_from_the_script_and_noise_is_seeded(results):
+    # DIK, fed the sample lead_steps ahead, with the servo given: at the
+    # engine's floor beside ZD-III (docs/python.md).
+    dik = pybullet_panda.run("DIK", "servo known", SECONDS)
+    assert dik.tracked and dik.msste <= 2.0 * results["ZD-III", "servo known"].msste
+    a = pybullet_panda.run("ZD-III", "servo known", 0.5, noise=1e-5, seed=3)
+    b = pybullet_panda.run("ZD-III", "servo known", 0.5, noise=1e-5, seed=3)
+    c = pybullet_panda.run("ZD-III", "servo known", 0.5, noise=1e-5, seed=4)
+    assert a.msste == b.msste and a.msste != c.msste
