@@ -278,3 +278,64 @@ fn manipulability_at_a_singular_start_is_held_to_the_joints_velocity_limits_and_
         r.final_theta
     );
 }
+
+/// The Panda with its left finger (a prismatic joint of 0 to 4 cm along
+/// the hand's y axis) as the tip, as pybullet's and example-robot-data's
+/// Pandas carry it: 8 joints.
+fn panda_with_finger() -> Arc<SerialChain> {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../zd-kinematics/robots/panda.urdf"),
+    )
+    .unwrap();
+    let finger = r#"  <link name="panda_leftfinger"/>
+  <joint name="panda_finger_joint1" type="prismatic">
+    <origin xyz="0 0 0.0584" rpy="0 0 0"/>
+    <parent link="panda_hand"/>
+    <child link="panda_leftfinger"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="0.0" upper="0.04" effort="20" velocity="0.2"/>
+  </joint>
+</robot>"#;
+    let text = text.replace("</robot>", finger);
+    let spec = zd_kinematics::ChainSpec::new(Some("panda_link0"), Some("panda_leftfinger"));
+    Arc::new(SerialChain::from_urdf_str(&text, &spec).unwrap())
+}
+
+#[test]
+fn an_objective_never_breaks_a_chain_with_a_finger_at_its_limit() {
+    // The finger's minimum-norm share drives it into its limit at 0: a
+    // clamp after the law then breaks the task. With an objective on, the
+    // joints' limits are the QP's constraints by default, and ZD-III
+    // tracks, better than NI.
+    let theta0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785, 0.0];
+    let run = |name: &str, redundancy: Redundancy| {
+        let config = TrackerConfig::new(name.parse().unwrap(), Task::Position, 1e-3)
+            .with_derivative(Derivative::Known)
+            .with_redundancy(redundancy);
+        let mut t = SerialTracker::new(panda_with_finger(), config).unwrap();
+        assert_eq!(t.default_bounds(), redundancy.is_active());
+        let start = t.tip_pose(&theta0).unwrap().position;
+        let path = Circle::through(start, 0.05, 4.0).unwrap();
+        run_closed_loop(&mut t, &path, &theta0, RunOptions::new(8.0)).unwrap()
+    };
+    let posture = Redundancy::default().with_posture(1.0);
+    let (zd3, ni) = (run("ZD-III", posture), run("NI", posture));
+    eprintln!(
+        "posture: ZD-III {:e} {}, NI {:e}",
+        zd3.msste, zd3.verdict, ni.msste
+    );
+    assert_eq!(zd3.verdict, Verdict::Tracked, "{:?}", zd3.warnings);
+    assert!(
+        zd3.msste < 1e-7 && zd3.msste * 1e3 < ni.msste,
+        "{} vs NI {}",
+        zd3.msste,
+        ni.msste
+    );
+    assert!(
+        zd3.min_limit_distance.iter().all(|d| *d >= -1e-12),
+        "{:?}",
+        zd3.min_limit_distance
+    );
+    let plain = run("ZD-III", Redundancy::NONE);
+    eprintln!("no objective: ZD-III {:e} {}", plain.msste, plain.verdict);
+}

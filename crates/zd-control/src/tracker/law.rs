@@ -157,6 +157,11 @@ impl TaskLaw {
         self.policy = LimitPolicy::Ignore;
     }
 
+    /// Back to this limit policy (the bounds no longer constraints).
+    pub fn set_limit_policy(&mut self, policy: LimitPolicy) {
+        self.policy = policy;
+    }
+
     /// Whether the motion limits changed the last command.
     pub fn limited(&self) -> bool {
         self.core.limited()

@@ -427,6 +427,10 @@ pub struct ZdTracker<P> {
     /// Whether the law identifies its servo online (the watch then looks
     /// for a fit not accepted in time).
     identifies: bool,
+    /// Whether `bounds` are the default of a tracker with null-space
+    /// objectives (the joints' positions alone), which motion limits given
+    /// later replace.
+    default_bounds: bool,
     /// `identifies || dynamics.is_some()`, kept as one flag: the test of
     /// the two on every step costs 7 instructions an update (callgrind).
     watches_model: bool,
@@ -499,6 +503,7 @@ impl<P: Plant> ZdTracker<P> {
             stats: TrackerStats::new(),
             health,
             bounds: None,
+            default_bounds: false,
             identifies,
             watches_model: identifies || dynamics.is_some(),
             dynamics,
@@ -517,6 +522,10 @@ impl<P: Plant> ZdTracker<P> {
     /// constraints of one small QP per step that keeps the task first
     /// (docs/redundancy.md); no clamp comes after it.
     pub fn with_motion_limits(mut self, limits: &MotionLimits) -> Result<Self> {
+        if std::mem::take(&mut self.default_bounds) {
+            self.bounds = None;
+            self.law.set_limit_policy(LimitPolicy::Clamp);
+        }
         self.law.set_motion_limits(limits, self.tau)?;
         if limits.policy == zd_core::MotionPolicy::Qp {
             let margin = limits.position_margin;
@@ -526,6 +535,24 @@ impl<P: Plant> ZdTracker<P> {
             self.law.limits_as_constraints();
         }
         Ok(self)
+    }
+
+    /// The joints' position limits as the constraints of the step's QP, as
+    /// the default of a tracker with null-space objectives (see
+    /// [`crate::SerialTracker::new`]).
+    pub(crate) fn with_default_bounds(self) -> Result<Self> {
+        let n = self.plant.input_dim();
+        let none = MotionLimits::none(n, zd_core::MotionPolicy::Qp);
+        let mut t = self.with_motion_limits(&none)?;
+        t.default_bounds = true;
+        Ok(t)
+    }
+
+    /// Whether the step's QP is the default of a tracker with null-space
+    /// objectives (the joints' positions as its constraints, no motion
+    /// limits given).
+    pub fn default_bounds(&self) -> bool {
+        self.default_bounds
     }
 
     /// The plant.

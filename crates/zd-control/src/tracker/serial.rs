@@ -561,10 +561,26 @@ impl ZdTracker<SerialArm> {
     ///
     /// The chain is shared, not copied: one `Arc<SerialChain>` serves many
     /// trackers (a `SerialChain` is moved into a new `Arc`).
+    ///
+    /// With null-space objectives on and the joints' limits clamped (the
+    /// default), the joints' position limits are the constraints of the
+    /// step's QP instead ([`zd_core::MotionPolicy::Qp`]): a clamp after the
+    /// law breaks the task where the QP lets the other joints take over
+    /// (docs/redundancy.md). Motion limits given later
+    /// ([`ZdTracker::with_motion_limits`]) replace that default; a chain
+    /// the QP cannot take (a joint locked at one value) keeps the clamp.
     pub fn new(chain: impl Into<Arc<SerialChain>>, config: TrackerConfig) -> Result<Self> {
         config.arm.redundancy.check()?;
+        let objectives =
+            config.arm.redundancy.is_active() && config.law.limits == LimitPolicy::Clamp;
         let arm = SerialArm::new(chain, config.arm, config.law.tau);
-        Self::with_plant(arm, config.law)
+        let tracker = Self::with_plant(arm, config.law)?;
+        if !objectives {
+            return Ok(tracker);
+        }
+        // A chain the QP cannot take (a joint locked at one value) keeps
+        // the clamp.
+        Ok(tracker.clone().with_default_bounds().unwrap_or(tracker))
     }
 
     /// The chain it tracks with.

@@ -355,6 +355,12 @@ pub fn limits_shown(scenario: &Scenario) -> String {
         }
         parts.push(format!("{given} ({})", m.policy));
     }
+    let objectives_qp = scenario.redundancy.is_active()
+        && scenario.limits == zd_control::LimitPolicy::Clamp
+        && scenario.motion.is_none();
+    if objectives_qp {
+        parts.push("joint positions (qp, the default with [redundancy])".into());
+    }
     if scenario.start_ramp > 0.0 {
         parts.push(format!("start ramp {} s", scenario.start_ramp));
     }
