@@ -85,7 +85,7 @@ impl RigidPd {
                 "1 to 10000 substeps",
             );
         }
-        let g = self.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+        let g = libm::sqrt(self.gravity.iter().map(|g| g * g).sum::<f64>());
         if g.is_nan() || g > RIGID_GRAVITY_MAX {
             return super::invalid(
                 "servo gravity",

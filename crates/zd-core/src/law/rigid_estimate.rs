@@ -347,7 +347,7 @@ impl RigidFit {
         if self.seen <= self.settings.window || motion.is_nan() || motion <= 0.0 {
             return Err(NotIdentified::TooFewSteps);
         }
-        self.unexplained = (self.residual / motion).sqrt();
+        self.unexplained = libm::sqrt(self.residual / motion);
         if self.out_of_range {
             return Err(NotIdentified::OutOfRange);
         }
