@@ -104,3 +104,37 @@ fn errors_exit_2_with_one_line() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// A mimic joint is listed with the others but takes no `--q` value: the
+/// JSON marks it (`"actuated": false`, and the `actuated` list holds only
+/// the joints `--q` takes), and the text numbers only the actuated ones.
+#[test]
+fn mimic_joints_are_marked_as_not_actuated() {
+    let urdf = common::repo().join("tests/robots/arm3-mimic.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let v = common::json(&["kinematics", "--urdf", urdf, "--json"]);
+    assert_eq!(v["dof"], 4);
+    assert_eq!(v["joints"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        v["actuated"],
+        serde_json::json!(["j1", "j2", "j3", "finger_left_joint"])
+    );
+    let flags: Vec<bool> = v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["actuated"].as_bool().unwrap())
+        .collect();
+    assert_eq!(flags, [true, true, true, true, false]);
+    assert_eq!(v["joints"][4]["mimics"], "finger_left_joint");
+    // --q takes the four actuated joints.
+    let out = zd(&["kinematics", "--urdf", urdf, "--q", "0,0.1,0.2,0.01"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(zd(&["kinematics", "--urdf", urdf]).stdout).unwrap();
+    let last = text.lines().last().unwrap();
+    assert!(
+        last.trim_start().starts_with("-  finger_right_joint"),
+        "{text}"
+    );
+    assert!(text.contains("  4  finger_left_joint"), "{text}");
+}

@@ -155,6 +155,18 @@ fn one_written_form_reads_every_kind_and_names_the_key() {
             r#"{"kind":"waypoints"}"#,
             "path.file: give either file or times and points",
         ),
+        (
+            r#"{"kind":"circle","radius":0.05,"period":4,"amplitude":[0.1,0.1]}"#,
+            "path.amplitude: not a key of kind = \"circle\" (its keys: radius, period, center, and rpy for a pose task)",
+        ),
+        (
+            r#"{"kind":"line","end":[1,2,3],"time":1,"period":2}"#,
+            "path.period: not a key of kind = \"line\"",
+        ),
+        (
+            r#"{"kind":"waypoints","points":[[0,0,0]]}"#,
+            "path.times: required with points: one time (s) per point",
+        ),
     ] {
         let spec: PathSpec = match serde_json::from_str(text) {
             Ok(s) => s,

@@ -302,3 +302,31 @@ fn deep_nesting_and_xacro_are_one_line_errors() {
         "line 4: joint \"j\" is movable but its axis is zero"
     );
 }
+
+/// A velocity limit of NaN is no number: refused naming the joint (it read
+/// as "no limit" before, so `limits.velocity = "urdf"` said the joint had
+/// none); an absent or zero velocity stays "no limit".
+#[test]
+fn a_nan_velocity_limit_is_refused_naming_the_joint() {
+    let with = |v: &str| {
+        robot(&format!(
+            "<link name=\"a\"/><link name=\"b\"/>{}",
+            joint(
+                "elbow",
+                "revolute",
+                "a",
+                "b",
+                &format!("<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"{v}\"/>")
+            )
+        ))
+    };
+    let e = load(&with("nan")).unwrap_err().to_string();
+    assert!(
+        e.contains("joint \"elbow\": limit velocity is not finite"),
+        "{e}"
+    );
+    let chain = load(&with("0")).unwrap();
+    assert_eq!(chain.joint_limits()[0].velocity, None);
+    let chain = load(&with("2.5")).unwrap();
+    assert_eq!(chain.joint_limits()[0].velocity, Some(2.5));
+}

@@ -119,8 +119,16 @@ fn a_non_finite_value_names_its_field() {
         ("duration = ", "duration = nan #", "duration"),
         ("tau = ", "tau = inf #", "tau"),
     ] {
-        let bad = text.replacen(from, to, 1);
+        let mut bad = text.replacen(from, to, 1);
         assert_ne!(bad, text);
+        if to.contains("waypoints") {
+            // A waypoints path has no radius nor period (refused first).
+            let kept: Vec<&str> = bad
+                .lines()
+                .filter(|l| !l.starts_with("radius") && !l.starts_with("period"))
+                .collect();
+            bad = kept.join("\n");
+        }
         let msg = format!("{:#}", Scenario::parse(&bad, &path).err().unwrap());
         assert!(msg.contains(field), "{field}: {msg}");
     }
@@ -141,8 +149,16 @@ fn a_file_name_with_a_newline_stays_on_one_line() {
             "kind = \"waypoints\"\nfile = \"a\\nb.csv\"",
         ),
     ] {
-        let bad = text.replacen(from, to, 1);
+        let mut bad = text.replacen(from, to, 1);
         assert_ne!(bad, text);
+        if to.contains("waypoints") {
+            // A waypoints path has no radius nor period (refused first).
+            let kept: Vec<&str> = bad
+                .lines()
+                .filter(|l| !l.starts_with("radius") && !l.starts_with("period"))
+                .collect();
+            bad = kept.join("\n");
+        }
         let msg = format!("{:#}", Scenario::parse(&bad, &path).err().unwrap());
         assert!(!msg.contains('\n') && msg.contains("\\n"), "{msg}");
     }

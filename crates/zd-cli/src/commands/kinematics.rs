@@ -65,6 +65,8 @@ struct JointInfo {
     upper: Option<f64>,
     velocity: Option<f64>,
     mimics: Option<String>,
+    /// Whether `--q` takes a value for it (a mimic joint follows another).
+    actuated: bool,
 }
 
 #[derive(Serialize)]
@@ -73,6 +75,8 @@ struct Description {
     base: String,
     tip: String,
     dof: usize,
+    /// The joints `--q` takes values for, in its order.
+    actuated: Vec<String>,
     joints: Vec<JointInfo>,
 }
 
@@ -112,6 +116,7 @@ pub fn run(args: KinematicsArgs) -> Result<()> {
 }
 
 fn describe(chain: &SerialChain, json: bool) -> Result<()> {
+    let actuated: Vec<String> = chain.joint_names().iter().map(|s| s.to_string()).collect();
     let joints: Vec<JointInfo> = chain
         .joints()
         .iter()
@@ -123,6 +128,7 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
             upper: j.limits.upper,
             velocity: j.limits.velocity,
             mimics: j.mimics.clone(),
+            actuated: actuated.contains(&j.name),
         })
         .collect();
     let d = Description {
@@ -130,6 +136,7 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
         base: chain.base_link().to_string(),
         tip: chain.tip_link().to_string(),
         dof: chain.dof(),
+        actuated,
         joints,
     };
     if json {
@@ -153,7 +160,15 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
         "velocity"
     );
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
-    for (i, j) in d.joints.iter().enumerate() {
+    // `#` counts the actuated joints, in --q's order; a mimic joint has none.
+    let mut index = 0;
+    for j in &d.joints {
+        let number = if j.actuated {
+            index += 1;
+            index.to_string()
+        } else {
+            "-".to_string()
+        };
         let limits = if j.lower.is_none() && j.upper.is_none() {
             "none".to_string()
         } else {
@@ -165,7 +180,7 @@ fn describe(chain: &SerialChain, json: bool) -> Result<()> {
         }
         outln!(
             "{:>3}  {:<24} {:<10} [{:>7.4}, {:>7.4}, {:>7.4}] {:<24} {:>8}",
-            i + 1,
+            number,
             j.name,
             kind,
             j.axis[0],

@@ -295,6 +295,9 @@ fn print_preamble(scenario: &Scenario, tolerance: Tolerance, ori: bool) -> Resul
     for w in scenario.warnings() {
         outln!("warning: {w}");
     }
+    for n in scenario.notes() {
+        outln!("note: {n}");
+    }
     Ok(())
 }
 

@@ -129,6 +129,7 @@ impl PathSpec {
     /// [`ControlError::PathKey`] naming a missing or malformed key or an
     /// unknown kind; the path's own errors for values out of its domain.
     pub fn curve(&self, origin: PathOrigin<'_>) -> Result<Box<dyn DesiredPath>> {
+        self.only_own_keys()?;
         Ok(match self.kind.as_str() {
             "circle" => Box::new(self.ring::<super::CircleCurve>(origin)?),
             "clover" => Box::new(self.ring::<super::CloverCurve>(origin)?),
@@ -139,6 +140,58 @@ impl PathSpec {
             "" => return Err(key("kind", format!("required, one of {PATH_KINDS}"))),
             other => return Err(key("kind", format!("{other:?} is not one of {PATH_KINDS}"))),
         })
+    }
+
+    /// The keys given, by name (`kind` and `rpy`, which every kind takes,
+    /// left out).
+    fn given_keys(&self) -> [(&'static str, bool); 16] {
+        [
+            ("radius", self.radius.is_some()),
+            ("period", self.period.is_some()),
+            ("center", self.center.is_some()),
+            ("amplitude", self.amplitude.is_some()),
+            ("frequency", self.frequency.is_some()),
+            ("phase", self.phase.is_some()),
+            ("start", self.start.is_some()),
+            ("end", self.end.is_some()),
+            ("time", self.time.is_some()),
+            ("file", self.file.is_some()),
+            ("times", self.times.is_some()),
+            ("points", self.points.is_some()),
+            ("dimension", self.dimension.is_some()),
+            ("speed", self.speed.is_some()),
+            ("petals", self.petals.is_some()),
+            ("height", self.height.is_some()),
+        ]
+    }
+
+    /// A key the kind does not read is refused, naming the keys it does:
+    /// `path.amplitude: not a key of kind = "circle" (its keys: radius,
+    /// period, center)`.
+    fn only_own_keys(&self) -> Result<()> {
+        let own: &[&str] = match self.kind.as_str() {
+            "circle" | "clover" => &["radius", "period", "center"],
+            "lissajous" => &["amplitude", "frequency", "phase", "period", "center"],
+            "line" => &["start", "end", "time"],
+            "waypoints" => &["file", "times", "points", "dimension"],
+            "cylinder-rose" => &["speed", "radius", "petals", "height"],
+            _ => return Ok(()),
+        };
+        match self
+            .given_keys()
+            .iter()
+            .find(|(k, given)| *given && !own.contains(k))
+        {
+            Some((k, _)) => Err(key(
+                k,
+                format!(
+                    "not a key of kind = {:?} (its keys: {}, and rpy for a pose task)",
+                    self.kind,
+                    own.join(", ")
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// A circle or clover (`C`).
@@ -192,6 +245,7 @@ impl PathSpec {
     /// # Errors
     /// As [`PathSpec::curve`]; the file's errors name it and its line.
     pub fn waypoints(&self, origin: PathOrigin<'_>) -> Result<Waypoints> {
+        self.only_own_keys()?;
         match (&self.file, &self.times, &self.points) {
             (Some(file), None, None) => Waypoints::from_csv_file(&origin.dir.join(file)),
             (None, Some(times), Some(points)) => {
@@ -206,10 +260,18 @@ impl PathSpec {
                     .collect::<Result<Vec<_>>>()?;
                 Waypoints::with_dimension(times.clone(), points, dimension)
             }
-            _ => Err(key(
+            (None, None, None) => Err(key(
                 "file",
                 "give either file or times and points for kind = \"waypoints\"",
             )),
+            (Some(_), _, _) => Err(key(
+                "file",
+                "give either file or times and points for kind = \"waypoints\", not both",
+            )),
+            (None, None, Some(_)) => {
+                Err(key("times", "required with points: one time (s) per point"))
+            }
+            (None, Some(_), None) => Err(key("points", "required with times: one point per time")),
         }
     }
 

@@ -320,6 +320,7 @@ pub fn report_json(scenario: &Scenario, runs: &[Run]) -> Value {
         "limits": limits_json(scenario),
         "start_ramp": scenario.start_ramp,
         "warnings": scenario.warnings(),
+        "notes": scenario.notes(),
         "cycle_drift_note": scenario.cycle_note(),
         "runs": rows,
     })

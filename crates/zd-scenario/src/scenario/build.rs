@@ -128,7 +128,9 @@ impl Scenario {
                 .map(|f| dir.join(f))
                 .collect(),
             prepared: Vec::new(),
+            notes: Vec::new(),
         };
+        scenario.notes = no_effect_notes(&s, &scenario.robot);
         check_plant(&scenario.plant, &scenario.taus, s.duration)?;
         scenario.prepared = scenario.prepare(&s.algorithms)?;
         Ok(scenario)
@@ -161,6 +163,33 @@ impl Scenario {
         }
         Ok(runs)
     }
+}
+
+/// Settings that are valid but do nothing for this robot, each said in a
+/// note that `zd track` prints: `[redundancy]` on an arm with no more
+/// joints than its task has rows (no null space, docs/redundancy.md), and
+/// `[damping] exact_within_limits = true` on a chain none of whose joints
+/// has a velocity limit (docs/tracking.md).
+fn no_effect_notes(s: &ScenarioFile, robot: &Robot) -> Vec<String> {
+    let Robot::Serial { chain, task, .. } = robot else {
+        return Vec::new();
+    };
+    let mut notes = Vec::new();
+    if s.redundancy.is_some() && chain.dof() <= task.dim() {
+        notes.push(format!(
+            "[redundancy] has no effect here: the {} task has {} rows and the chain {} joints, so there is no null space for secondary objectives",
+            task.name(),
+            task.dim(),
+            chain.dof()
+        ));
+    }
+    let exact = s.damping.and_then(|d| d.exact_within_limits) == Some(true);
+    if exact && chain.joint_limits().iter().all(|l| l.velocity.is_none()) {
+        notes.push(
+            "[damping] exact_within_limits = true has no effect here: no joint of the chain has a velocity limit in the URDF, so every step below the threshold is damped".into(),
+        );
+    }
+    notes
 }
 
 /// The sampling gaps as written: one number or a list of numbers.

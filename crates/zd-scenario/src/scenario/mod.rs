@@ -134,6 +134,8 @@ pub struct Scenario {
     pub(crate) read: Vec<PathBuf>,
     /// Every run's tracker, built once when the file was read.
     prepared: Vec<PreparedRun>,
+    /// Settings that have no effect on this robot ([`Scenario::notes`]).
+    notes: Vec<String>,
 }
 
 impl Scenario {
@@ -248,6 +250,13 @@ impl Scenario {
             self.path.name(),
             zd_control::path::MAX_PERIOD_DENOMINATOR
         ))
+    }
+
+    /// Settings of the file that are valid but have no effect on this
+    /// robot, each in a line naming it (`[redundancy] has no effect here:
+    /// …`).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// What loading the robot noticed and tolerated (the URDF's warnings).

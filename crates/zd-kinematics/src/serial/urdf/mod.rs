@@ -340,7 +340,12 @@ fn limits_of(
     warnings: &mut Vec<String>,
 ) -> Result<JointLimits> {
     let l = &j.limit;
-    for (v, field) in [(l.lower, "limit lower"), (l.upper, "limit upper")] {
+    // A NaN velocity is no number, not "no limit" (an absent limit is 0).
+    for (v, field) in [
+        (l.lower, "limit lower"),
+        (l.upper, "limit upper"),
+        (l.velocity, "limit velocity"),
+    ] {
         if v.is_nan() {
             return Err(KinematicsError::NonFiniteValue {
                 joint: j.name.clone(),

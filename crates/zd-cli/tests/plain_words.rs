@@ -1,0 +1,92 @@
+//! What `zd track` says of a setting: one that does nothing is refused or
+//! said to have no effect, and a bad value is named in the user's words
+//! with its value shown short (docs/reliability.md, "Verdicts and refusals").
+
+mod common;
+use common::{repo, robot, zd};
+
+/// A scenario of `body` on the Panda's position task (0.2 s at 1 kHz)
+/// unless `body` names its own robot, written to a file of its own.
+fn scenario(name: &str, body: &str) -> std::path::PathBuf {
+    let head = if body.contains("urdf =") {
+        String::new()
+    } else {
+        format!(
+            "urdf = {:?}\ntask = \"position\"\ntheta0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\n",
+            robot("panda.urdf")
+        )
+    };
+    let text = format!("{head}tau = 0.001\nduration = 0.2\nalgorithms = [\"ZD-III\"]\n{body}\n");
+    let path = std::env::temp_dir().join(format!("zd-plain-{}-{name}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const CIRCLE: &str = "[path]\nkind = \"circle\"\nradius = 0.01\nperiod = 4.0\n";
+
+/// `(exit status, stdout, stderr)` of `zd track` on the scenario.
+fn track(name: &str, body: &str) -> (i32, String, String) {
+    let path = scenario(name, body);
+    let out = zd(&["track", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    (
+        out.status.code().unwrap(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+/// The one-line refusal of a scenario (exit 2, nothing run).
+fn refusal(name: &str, body: &str) -> String {
+    let (code, out, err) = track(name, body);
+    assert_eq!(code, 2, "{name}: {out}{err}");
+    assert!(out.is_empty(), "{name}: {out}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+    err.trim_end().to_string()
+}
+
+#[test]
+fn a_key_of_another_path_kind_is_refused() {
+    let e = refusal("amplitude", &format!("{CIRCLE}amplitude = [0.1, 0.1]"));
+    assert!(
+        e.ends_with(
+            "path.amplitude: not a key of kind = \"circle\" (its keys: radius, period, center, and rpy for a pose task)"
+        ),
+        "{e}"
+    );
+    let e = refusal(
+        "inline",
+        "[path]\nkind = \"waypoints\"\npoints = [[0, 0, 0], [1, 1, 1]]",
+    );
+    assert!(
+        e.ends_with("path.times: required with points: one time (s) per point"),
+        "{e}"
+    );
+}
+
+#[test]
+fn settings_without_effect_on_this_arm_are_noted() {
+    let urdf = repo().join("tests/robots/arm3-mimic.urdf");
+    let body = format!(
+        "urdf = {:?}\ntip = \"l3\"\ntask = \"position\"\ntheta0 = [0.0, 0.5, 0.5]\n\
+         [redundancy]\nmanipulability = true\n[damping]\nexact_within_limits = true\n{CIRCLE}",
+        urdf.display().to_string()
+    );
+    let (_, out, _) = track("no-effect", &body);
+    assert!(
+        out.contains("note: [redundancy] has no effect here: the position task has 3 rows and the chain 3 joints"),
+        "{out}"
+    );
+    assert!(
+        out.contains("note: [damping] exact_within_limits = true has no effect here: no joint of the chain has a velocity limit"),
+        "{out}"
+    );
+    // On the 7-joint Panda with its URDF velocity limits, neither is said.
+    let (_, out, _) = track(
+        "effect",
+        &format!(
+            "[redundancy]\nmanipulability = true\n[damping]\nexact_within_limits = true\n{CIRCLE}"
+        ),
+    );
+    assert!(!out.contains("note:"), "{out}");
+}
