@@ -313,7 +313,9 @@ fn limits_a_command_broke_anyway_get_a_warning_and_numbers_stay_short() {
     assert!(
         stdout.lines().any(|l| l.starts_with("warning: ")
             && l.contains("jerk reached")
-            && l.contains("x its limit on panda_joint")),
+            && l.contains("times its limit on panda_joint")
+            && l.contains("(peak ")
+            && l.contains("try \"qp\"")),
         "{stdout}"
     );
     // A gain NI does not read, shown as a reader can take it.

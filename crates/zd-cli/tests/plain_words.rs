@@ -6,9 +6,9 @@ mod common;
 use common::{repo, robot, zd};
 
 /// A scenario of `body` on the Panda's position task (0.2 s at 1 kHz)
-/// unless `body` names its own robot, written to a file of its own.
+/// unless `body` names its own robot or URDF, written to a file of its own.
 fn scenario(name: &str, body: &str) -> std::path::PathBuf {
-    let head = if body.contains("urdf =") {
+    let head = if body.contains("urdf =") || body.contains("robot =") {
         String::new()
     } else {
         format!(
@@ -89,4 +89,63 @@ fn settings_without_effect_on_this_arm_are_noted() {
         ),
     );
     assert!(!out.contains("note:"), "{out}");
+}
+
+/// Under `qp`: the limits line names what is bounded (leg lengths for a
+/// platform), the per-run line counts the steps a bound held (not "0
+/// limit events"), and a limit broken anyway gives its ratio with the
+/// peak and the limit, without advising the policy in use.
+#[test]
+fn qp_runs_are_described_as_they_ran() {
+    let acc = "[limits]\npolicy = \"qp\"\nacceleration = [1e-12, 1e-12, 1e-12, 1e-12, 1e-12, 1e-12, 1e-12]\n";
+    let (_, out, _) = track("qp-tiny", &format!("{acc}{CIRCLE}"));
+    assert!(
+        out.contains("limits: joint positions, acceleration (qp)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("ZD-III at tau = 0.001 s: a bound active on 200 of 200 steps, 200 of them short of the task;"),
+        "{out}"
+    );
+    assert!(!out.contains("limit events"), "{out}");
+    let warning = out
+        .lines()
+        .find(|l| l.contains("the commands' acceleration reached"))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(
+        warning.contains("e6 times its limit on panda_joint"),
+        "{warning}"
+    );
+    assert!(warning.contains("limit 1.0000e-12 rad/s^2"), "{warning}");
+    assert!(warning.contains("(peak "), "{warning}");
+    assert!(!warning.contains("try \"qp\""), "{warning}");
+    let stewart =
+        "robot = \"stewart\"\n[limits]\npolicy = \"qp\"\n[path]\nkind = \"cylinder-rose\"\n";
+    let (_, out, _) = track("qp-stewart", stewart);
+    assert!(out.contains("limits: leg lengths (qp)"), "{out}");
+}
+
+/// A joint locked by its limits (lower = upper) under `qp` is refused
+/// naming it, not blamed on `limits.position_margin`, a key not written.
+#[test]
+fn a_locked_joint_under_qp_is_named() {
+    let text = std::fs::read_to_string(repo().join("tests/robots/arm3-mimic.urdf"))
+        .unwrap()
+        .replace(
+            "<axis xyz=\"0 1 0\"/><limit lower=\"-2.9\" upper=\"2.9\"",
+            "<axis xyz=\"0 1 0\"/><limit lower=\"0.5\" upper=\"0.5\"",
+        );
+    let urdf = std::env::temp_dir().join(format!("zd-plain-{}-locked.urdf", std::process::id()));
+    std::fs::write(&urdf, text).unwrap();
+    let body = format!(
+        "urdf = {:?}\ntip = \"l3\"\ntask = \"planar\"\ntheta0 = [0.0, 0.5, 0.5]\n[limits]\npolicy = \"qp\"\n{CIRCLE}",
+        urdf.display().to_string()
+    );
+    let e = refusal("locked", &body);
+    std::fs::remove_file(&urdf).unwrap();
+    assert!(
+        e.ends_with("limits.policy = \"qp\": joint \"j2\" is locked (lower = upper = 0.5): the QP has no range to move it in; widen its limits in the URDF or make it a fixed joint"),
+        "{e}"
+    );
+    assert!(!e.contains("position_margin"), "{e}");
 }

@@ -473,7 +473,9 @@ fn print_estimates(runs: &[Run]) -> Result<()> {
     Ok(())
 }
 
-/// Per run: the limit events and the largest ratio of each peak to its limit.
+/// Per run: the limit events (under `qp`, the steps a bound was active
+/// on and those it kept from meeting the task) and the largest ratio of
+/// each peak to its limit.
 fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
     let Some(m) = &scenario.motion else {
         return Ok(());
@@ -483,52 +485,113 @@ fn print_peaks(scenario: &Scenario, runs: &[Run]) -> Result<()> {
         if limits.iter().all(|l| l.is_infinite()) {
             return "-".to_string();
         }
-        let r = worst_ratio(peaks, limits).map_or(0.0, |(_, r)| r.max(0.0));
-        format!("{r:.3}")
+        short_ratio(worst_ratio(peaks, limits).map_or(0.0, |(_, r)| r.max(0.0)))
     };
     let names = scenario.input_names();
+    let units = input_units(scenario);
+    let qp = m.policy == zd_core::MotionPolicy::Qp;
     for run in runs {
         if let Ok(r) = &run.outcome {
+            let events = if qp {
+                format!(
+                    "a bound active on {} of {} steps, {} of them short of the task",
+                    r.bound_steps, r.steps, r.broken_steps
+                )
+            } else {
+                format!("{} limit events", r.limit_events)
+            };
             outln!(
-                "{} at tau = {} s: {} limit events; peak/limit velocity {}, acceleration {}, jerk {}",
+                "{} at tau = {} s: {events}; peak/limit velocity {}, acceleration {}, jerk {}",
                 run.algorithm,
                 run.tau,
-                r.limit_events,
                 ratio(&r.peak_velocity, &m.velocity),
                 ratio(&r.peak_acceleration, &m.acceleration),
                 ratio(&r.peak_jerk, &m.jerk),
             );
-            for (what, peaks, limits) in [
-                ("velocity", &r.peak_velocity, &m.velocity),
-                ("acceleration", &r.peak_acceleration, &m.acceleration),
-                ("jerk", &r.peak_jerk, &m.jerk),
+            for (what, per, peaks, limits) in [
+                ("velocity", "/s", &r.peak_velocity, &m.velocity),
+                (
+                    "acceleration",
+                    "/s^2",
+                    &r.peak_acceleration,
+                    &m.acceleration,
+                ),
+                ("jerk", "/s^3", &r.peak_jerk, &m.jerk),
             ] {
-                broken_limit(run, what, peaks, limits, &names)?;
+                let named = Named {
+                    what,
+                    per,
+                    names: &names,
+                    units: &units,
+                };
+                broken_limit(run, qp, &named, peaks, limits)?;
             }
         }
     }
     Ok(())
 }
 
+/// The unit of each input's position: `m` for a prismatic joint or a leg,
+/// `rad` otherwise.
+fn input_units(scenario: &Scenario) -> Vec<&'static str> {
+    match &scenario.robot {
+        zd_scenario::scenario::Robot::Serial { chain, .. } => chain
+            .actuated_joints()
+            .map(|j| match j.kind {
+                zd_kinematics::serial::JointKind::Prismatic => "m",
+                _ => "rad",
+            })
+            .collect(),
+        zd_scenario::scenario::Robot::Stewart { .. } => vec!["m"; 6],
+    }
+}
+
+/// A limit's name, the unit its rate adds (`/s^2`), and the inputs' names
+/// and units, for a warning.
+struct Named<'a> {
+    what: &'a str,
+    per: &'a str,
+    names: &'a [String],
+    units: &'a [&'static str],
+}
+
 /// A warning when a command broke a limit anyway (limits that conflict:
-/// a scaled step cannot meet a jerk bound that a velocity bound forces).
-fn broken_limit(
-    run: &Run,
-    what: &str,
-    peaks: &[f64],
-    limits: &[f64],
-    names: &[String],
-) -> Result<()> {
+/// a scaled step cannot meet a jerk bound that a velocity bound forces),
+/// with the ratio and the peak and limit themselves (a ratio of 1e6 may be
+/// an overshoot of 2e-6 over a limit of 1e-12). The advice to try `qp` is
+/// for the other policies.
+fn broken_limit(run: &Run, qp: bool, n: &Named<'_>, peaks: &[f64], limits: &[f64]) -> Result<()> {
     // More than rounding (0.1 %) over the limit.
     if let Some((i, r)) = worst_ratio(peaks, limits).filter(|(_, r)| *r > 1.001) {
+        let unit = format!("{}{}", n.units.get(i).copied().unwrap_or(""), n.per);
+        let advice = if qp {
+            "the QP could not hold every bound at once, or held this one only to its solver's tolerance"
+        } else {
+            "limits that conflict, or a policy that does not hold them together: try \"qp\""
+        };
         outln!(
-            "warning: {} at tau = {} s: the commands' {what} reached {r:.3}x its limit on {} (limits that conflict, or a policy that does not hold them together: try \"qp\")",
+            "warning: {} at tau = {} s: the commands' {} reached {} times its limit on {} (peak {:.4e} {unit}, limit {:.4e} {unit}, over by {:.4e} {unit}; {advice})",
             run.algorithm,
             run.tau,
-            names.get(i).map_or("an input", |n| n.as_str())
+            n.what,
+            short_ratio(r),
+            n.names.get(i).map_or("an input", |n| n.as_str()),
+            peaks[i],
+            limits[i],
+            peaks[i] - limits[i],
         );
     }
     Ok(())
+}
+
+/// A ratio for a message: three decimals below 1000, else 4 significant
+/// digits in e-notation.
+fn short_ratio(r: f64) -> String {
+    if r < 1e3 {
+        format!("{r:.3}")
+    } else {
+        format!("{r:.3e}")
+    }
 }
 
 /// The input whose peak is the largest multiple of its limit, and that multiple.

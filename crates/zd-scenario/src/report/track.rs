@@ -326,6 +326,29 @@ pub fn report_json(scenario: &Scenario, runs: &[Run]) -> Value {
     })
 }
 
+/// What the `qp` policy bounds the inputs' positions by, in words: a
+/// platform's leg lengths, an arm's joint positions (those of its joints
+/// that have position limits; none for continuous joints).
+fn position_bounds(scenario: &Scenario) -> String {
+    let chain = match &scenario.robot {
+        crate::scenario::Robot::Stewart { .. } => return "leg lengths".into(),
+        crate::scenario::Robot::Serial { chain, .. } => chain,
+    };
+    let limits = chain.joint_limits();
+    let limited = limits
+        .iter()
+        .filter(|l| l.lower.is_some() || l.upper.is_some())
+        .count();
+    match limited {
+        0 => String::new(),
+        k if k == limits.len() => "joint positions".into(),
+        k => format!(
+            "joint positions ({k} of {} joints have limits)",
+            limits.len()
+        ),
+    }
+}
+
 /// The motion limits and the start ramp in words.
 pub fn limits_shown(scenario: &Scenario) -> String {
     let mut parts = Vec::new();
@@ -346,12 +369,13 @@ pub fn limits_shown(scenario: &Scenario) -> String {
                 0.0 => String::new(),
                 d => format!(" ({d} inside)"),
             };
-            given = [format!("joint positions{margin}"), given]
+            given = [format!("{}{margin}", position_bounds(scenario)), given]
                 .into_iter()
                 .filter(|g| !g.is_empty())
                 .collect::<Vec<_>>()
                 .join(", ");
-        } else if given.is_empty() {
+        }
+        if given.is_empty() {
             given = "none given".into();
         }
         parts.push(format!("{given} ({})", m.policy));

@@ -335,9 +335,33 @@ fn motion_limits(s: &ScenarioFile, robot: &Robot) -> Result<Option<zd_core::Moti
         return Ok(None);
     };
     match robot {
-        Robot::Serial { chain, .. } => spec.for_chain(chain),
+        Robot::Serial { chain, .. } => {
+            let m = spec.for_chain(chain)?;
+            if m.as_ref().map(|m| m.policy) == Some(zd_core::MotionPolicy::Qp) {
+                refuse_locked_joints(chain)?;
+            }
+            Ok(m)
+        }
         Robot::Stewart { .. } => spec.build(6, None),
     }
+}
+
+/// Under `policy = "qp"` every bounded joint needs a range to move in
+/// (docs/redundancy.md): a joint whose lower and upper limits are equal is
+/// refused, naming it.
+fn refuse_locked_joints(chain: &SerialChain) -> Result<()> {
+    let names = chain.joint_names();
+    for (name, l) in names.iter().zip(chain.joint_limits()) {
+        if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
+            if lo == hi {
+                bail!(
+                    "limits.policy = \"qp\": joint {name:?} is locked (lower = upper = {}): the QP has no range to move it in; widen its limits in the URDF or make it a fixed joint",
+                    number_shown(lo)
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Keys that belong to the other kind of robot.
