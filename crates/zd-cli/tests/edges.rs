@@ -272,17 +272,25 @@ fn a_path_of_huge_coordinates_gets_a_tolerance_of_its_size() {
 fn the_formula_list_keeps_its_columns() {
     let out = zd(&["formula", "list"]);
     let text = String::from_utf8(out.stdout).unwrap();
-    // The order column ("order", "τ^3") ends at the same character on every
-    // line, however long a tracker's name ("ZD-III-W5").
+    // The order columns ("derivative" O(τ^3), "tracking" O(τ^4)) end at the
+    // same character on every line, however long a tracker's name
+    // ("ZD-III-W5"); the last line says which error each is.
     let end = |line: &str, word: &str, len: usize| {
         let byte = line.find(word).unwrap();
         line[..byte].chars().count() + len
     };
-    let mut lines = text.lines();
-    let header = end(lines.next().unwrap(), "order", 5);
-    for l in lines {
-        assert_eq!(end(l, "τ^", 3), header, "{text}");
+    let mut lines: Vec<&str> = text.lines().collect();
+    let legend = lines.pop().unwrap();
+    assert!(legend.starts_with("derivative: the formula's truncation error in the derivative; tracking: the steady-state tracking error"), "{legend}");
+    let header = end(lines[0], "derivative", 10);
+    let tracking = end(lines[0], "tracking", 8);
+    for l in &lines[1..] {
+        assert_eq!(end(l, "O(τ^", 6), header, "{text}");
+        let second = l.rfind("O(τ^").unwrap();
+        assert_eq!(l[..second].chars().count() + 6, tracking, "{text}");
     }
+    let zd3 = lines.iter().find(|l| l.contains(" ZD-III ")).unwrap();
+    assert!(zd3.contains("O(τ^3)     O(τ^4)"), "{zd3}");
 }
 
 #[test]

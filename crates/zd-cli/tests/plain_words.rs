@@ -149,3 +149,72 @@ fn a_locked_joint_under_qp_is_named() {
     );
     assert!(!e.contains("position_margin"), "{e}");
 }
+
+/// Values echoed short (12 significant digits at most, e-notation at the
+/// extremes), and messages that name the key the user wrote and the
+/// real cause.
+#[test]
+fn values_are_shown_short_and_causes_named() {
+    let plant = |extra: &str| format!("[plant]\n{extra}\n{CIRCLE}");
+    let e = refusal("kp300", &plant("servo_kp = 1e300\nservo_inertia = 1"));
+    assert!(
+        e.ends_with("plant.servo_kp = 1e300, servo_kv = 0, servo_inertia = 1: at tau = 0.001 s the servo cannot be sampled to finite numbers closing at least 1e-9 of the gap per step (kp/inertia or kv/inertia too large or too small)"),
+        "{e}"
+    );
+    let (_, out, _) = track("tc", &plant("servo_time_constant = 1e-300"));
+    assert!(
+        out.contains("plant: servo time constant 1e-300 s;"),
+        "{out}"
+    );
+    let (_, out, _) = track(
+        "kp-big",
+        &plant("servo_kp = 1e30\nservo_kv = 1e20\nservo_inertia = 1e25"),
+    );
+    assert!(
+        out.contains("second-order servo kp 1e30 kv 1e20 inertia 1e25"),
+        "{out}"
+    );
+    // The tau column at tau = 1e-7 s: 1e-4 ms, not 0.00009999999999999999.
+    let line = "[path]\nkind = \"line\"\nend = [0.3, 0.0, 0.5]\ntime = 1.0\n";
+    let path = scenario("tau7", line);
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("tau = 0.001", "tau = 1e-7")
+        .replace("duration = 0.2", "duration = 0.0001");
+    std::fs::write(&path, text).unwrap();
+    let out = String::from_utf8(zd(&["track", path.to_str().unwrap()]).stdout).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    assert!(out.contains("ZD-III          1e-4 "), "{out}");
+    let e = refusal("kplist", &plant("servo_kp = [1.0, 2.0]\nservo_inertia = 1"));
+    assert!(e.contains("expected one number, got a list"), "{e}");
+    assert!(!e.contains("f64"), "{e}");
+    let e = refusal(
+        "ident",
+        &format!("[model]\nsecond_order = \"identify\"\nservo_kp = 5\n{CIRCLE}"),
+    );
+    assert!(
+        e.ends_with(
+            "model.second_order and servo_kp: identify the servo or give its parameters, not both"
+        ),
+        "{e}"
+    );
+    let e = refusal("load", &format!("[model]\nservo_load = 5\n{CIRCLE}"));
+    assert!(e.ends_with("model.servo_load = 5 without servo_kp and servo_inertia: a second-order servo needs servo_kp and servo_inertia (servo_kv and servo_load default to 0)"), "{e}");
+    let e = refusal("lat", &plant("latency = -1"));
+    assert!(
+        e.ends_with("latency: expected a whole number of steps >= 0, got -1"),
+        "{e}"
+    );
+    let e = refusal("seed", &plant("seed = -1\nnoise_sigma = 0.001"));
+    assert!(
+        e.ends_with("seed: expected a whole number >= 0, got -1"),
+        "{e}"
+    );
+    let e = refusal("mlat", &format!("[model]\nlatency = 100000\n{CIRCLE}"));
+    assert!(
+        e.ends_with(
+            "model.latency = 100000 is invalid: more than 10000 steps, the most a latency may be"
+        ),
+        "{e}"
+    );
+}

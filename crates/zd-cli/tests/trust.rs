@@ -577,7 +577,7 @@ fn a_law_that_knows_the_servo_tracks_through_it() {
         ),
         (
             "latency = -2",
-            "invalid value: integer `-2`, expected usize",
+            "latency: expected a whole number of steps >= 0, got -2",
         ),
         ("servo_gain = 1.5", "model.servo_gain = 1.5"),
     ] {

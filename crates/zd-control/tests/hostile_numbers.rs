@@ -51,7 +51,7 @@ fn every_numeric_input_is_checked_and_named() {
         let mut next = [0.0; 5];
         names(
             t.step(&example1::path().sample(0.0), &[bad; 5], &mut next),
-            "theta_k",
+            "theta",
         );
         // Desired samples.
         let mut s = example1::path().sample(0.0);

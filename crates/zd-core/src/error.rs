@@ -168,7 +168,7 @@ pub enum CoreError {
     },
     /// The next state `x_(k+1)` came out NaN or infinite although every
     /// input was finite: the iteration diverged.
-    #[error("the next state x_(k+1)[{index}] is not finite: the iteration diverged")]
+    #[error("the next state (entry {index}) is not finite: the iteration diverged")]
     Diverged {
         /// Position of the first bad entry.
         index: usize,

@@ -27,6 +27,7 @@ pub mod poly;
 pub mod qp;
 mod rational;
 mod rng;
+mod shown;
 #[cfg(feature = "alloc")]
 mod solver;
 mod stepper;
@@ -60,6 +61,7 @@ pub use linalg::{min_norm_solve_dense, DenseWorkspace, DENSE_CROSSOVER};
 pub use num_complex::Complex64;
 pub use rational::{parse_rational, ratio, to_f64, Rational};
 pub use rng::SplitMix;
+pub use shown::ShortNumber;
 #[cfg(feature = "alloc")]
 pub use solver::{JacobianMut, Problem, SolverConfig, ZdSolver};
 pub use stepper::{StabilityPolicy, StepRule, Stepper};

@@ -21,6 +21,14 @@ pub enum KinematicsError {
         /// The parser's message, on one line.
         message: String,
     },
+    /// The chain has no rigid-body dynamics: the URDF's `<inertial>`
+    /// elements are missing (every link the joints move is massless) or one
+    /// cannot be read; the message names the link.
+    #[error("the rigid-body model needs the URDF's <inertial> elements: {message}")]
+    NoInertia {
+        /// What is missing or unreadable, naming the link(s).
+        message: String,
+    },
     /// A written geometry ([`crate::stewart::GeometrySpec`]) that is not one,
     /// with the key at fault.
     #[error("{key}: {reason}")]

@@ -1,6 +1,7 @@
 //! The progress bar of the long runs (feature `progress`, indicatif), one
 //! style for `zd track` and the xtask commands: drawn on stderr only when
-//! it is a terminal, so logs and pipes get nothing from it.
+//! it is a terminal (`zd track` writes progress lines into a pipe or a log
+//! itself, docs/reliability.md).
 
 pub use indicatif::ProgressBar;
 use indicatif::{ProgressDrawTarget, ProgressStyle};

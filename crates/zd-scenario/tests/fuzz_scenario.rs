@@ -189,7 +189,7 @@ fn a_second_order_servo_and_its_model_are_read_with_their_errors_named() {
     for (bad, says) in [
         (
             "[plant]\nservo_kp = 10.0",
-            "plant.servo_kp and servo_inertia",
+            "plant.servo_kp = 10 without servo_inertia: a second-order servo needs servo_kp and servo_inertia",
         ),
         (
             "[plant]\nservo_kp = 10.0\nservo_inertia = -1.0",

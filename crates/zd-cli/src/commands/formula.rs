@@ -141,23 +141,31 @@ fn list(json: bool) -> Result<()> {
             .iter()
             .map(|e| e.algorithm.len())
             .fold(7, usize::max);
+        // The formula's own truncation error is in the derivative, O(τ^p);
+        // the tracking error it gives (MSSTE) is one power higher, O(τ^(p+1))
+        // (docs/tracking.md).
         outln!(
-            "{:<name$} {:<tracker$} {:>8} {:>6}  reference",
+            "{:<name$} {:<tracker$} {:>8} {:>10} {:>10}  reference",
             "name",
             "tracker",
             "instants",
-            "order"
+            "derivative",
+            "tracking"
         );
         for e in &entries {
             outln!(
-                "{:<name$} {:<tracker$} {:>8} {:>6}  {}",
+                "{:<name$} {:<tracker$} {:>8} {:>10} {:>10}  {}",
                 e.name,
                 e.algorithm,
                 e.instants,
-                format!("τ^{}", e.order),
+                format!("O(τ^{})", e.order),
+                format!("O(τ^{})", e.order + 1),
                 e.reference
             );
         }
+        outln!(
+            "derivative: the formula's truncation error in the derivative; tracking: the steady-state tracking error (MSSTE) of its tracker, one power of τ higher"
+        );
     }
     Ok(())
 }

@@ -407,7 +407,7 @@ fn print_row(run: &Run, ori: bool) -> Result<()> {
     out!(
         "{:<10} {:>9} {:>9}",
         run.algorithm,
-        run.tau * 1e3,
+        zd_control::run::number_shown(run.tau * 1e3),
         run.verdict().name()
     );
     let Ok(r) = &run.outcome else {
@@ -451,7 +451,7 @@ fn print_estimates(runs: &[Run]) -> Result<()> {
                     })
                     .collect();
                 outln!(
-                    "{} at tau = {} s: second-order servo identified, steady gain per joint {}",
+                    "{} at tau = {} s: second-order servo identified, steady gain per joint {} (the fraction of the gap the identified servo closes per step in steady motion, (b0 + b1)/(2 + a1 - b0) of its difference equation)",
                     run.algorithm,
                     run.tau,
                     fits.join(", ")

@@ -181,20 +181,23 @@ impl std::fmt::Display for SimulatedActuator {
         if self.is_ideal() {
             return f.write_str("ideal");
         }
+        let n = zd_core::ShortNumber;
         let mut parts = Vec::new();
         match self.servo {
             Servo::Ideal => parts.push("ideal servo".to_string()),
-            Servo::Gain(kp) => parts.push(format!("servo gain {kp}")),
-            Servo::TimeConstant(t) => parts.push(format!("servo time constant {t} s")),
+            Servo::Gain(kp) => parts.push(format!("servo gain {}", n(kp))),
+            Servo::TimeConstant(t) => parts.push(format!("servo time constant {} s", n(t))),
             Servo::Pd(p) => {
                 let load = if p.load == 0.0 {
                     String::new()
                 } else {
-                    format!(", load {}", p.load)
+                    format!(", load {}", n(p.load))
                 };
                 parts.push(format!(
                     "second-order servo kp {} kv {} inertia {}{load}",
-                    p.kp, p.kv, p.inertia
+                    n(p.kp),
+                    n(p.kv),
+                    n(p.inertia)
                 ));
             }
         }
@@ -206,10 +209,14 @@ impl std::fmt::Display for SimulatedActuator {
             ));
         }
         if self.noise_sigma > 0.0 {
-            parts.push(format!("noise {:e} (seed {})", self.noise_sigma, self.seed));
+            parts.push(format!(
+                "noise {} (seed {})",
+                n(self.noise_sigma),
+                self.seed
+            ));
         }
         if self.quantization > 0.0 {
-            parts.push(format!("counts of {:e}", self.quantization));
+            parts.push(format!("counts of {}", n(self.quantization)));
         }
         f.write_str(&parts.join(", "))
     }
@@ -238,6 +245,39 @@ pub const MIN_SERVO_GAIN: f64 = 1e-9;
 /// ones overflow the count of any joint value.
 pub const MIN_QUANTIZATION: f64 = 1e-15;
 
+/// The error of a servo that closes under [`MIN_SERVO_GAIN`] of the gap
+/// per step at `tau` (or whose steady gain is no number), named by what
+/// was given: a time constant, or a second-order servo's parameters.
+fn never_moves(servo: Servo, gain: f64, tau: f64) -> ControlError {
+    let n = zd_core::ShortNumber;
+    let (field, reason) = match servo {
+        Servo::TimeConstant(t) => (
+            "servo_time_constant",
+            format!(
+                "{} s closes under {MIN_SERVO_GAIN:e} of the gap per step at tau = {} s: the plant would never move",
+                n(t),
+                n(tau)
+            ),
+        ),
+        Servo::Pd(p) => (
+            "servo",
+            format!(
+                "kp = {}, kv = {}, inertia = {}: at tau = {} s its steady gain per step is {} (kp/inertia and kv/inertia must be sampled to finite numbers, and close at least {MIN_SERVO_GAIN:e} of the gap)",
+                n(p.kp),
+                n(p.kv),
+                n(p.inertia),
+                n(tau),
+                n(gain)
+            ),
+        ),
+        other => (
+            "servo",
+            format!("{other:?} closes {} of the gap per step", n(gain)),
+        ),
+    };
+    ControlError::InvalidConfig { field, reason }
+}
+
 impl ActuatorState {
     /// The plant at rest at `theta0`, holding it until the first command
     /// arrives.
@@ -253,16 +293,7 @@ impl ActuatorState {
         }
         let gain = model.servo.gain(tau);
         if gain.is_nan() || gain < MIN_SERVO_GAIN {
-            return Err(ControlError::InvalidConfig {
-                field: "servo_time_constant",
-                reason: format!(
-                    "{:e} s closes under {MIN_SERVO_GAIN:e} of the gap per step at tau = {tau:e} s: the plant would never move",
-                    match model.servo {
-                        Servo::TimeConstant(t) => t,
-                        _ => f64::NAN,
-                    }
-                ),
-            });
+            return Err(never_moves(model.servo, gain, tau));
         }
         let second = match model.servo {
             Servo::Pd(p) => Some((p.sampled(tau), vec![0.0; theta0.len()])),

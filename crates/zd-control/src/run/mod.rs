@@ -756,14 +756,11 @@ pub(crate) fn checked_steps(duration: f64, tau: f64) -> Result<usize> {
     Ok(steps as usize)
 }
 
-/// A number for a message or a table: plain in `[1e-3, 1e6)`, in
-/// exponent notation outside (never hundreds of digits).
+/// A number for a message or a table: rounded to 12 significant digits,
+/// plain in `[1e-3, 1e6)`, in exponent notation outside (never hundreds
+/// of digits; [`zd_core::ShortNumber`]).
 pub fn number_shown(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    zd_core::ShortNumber(x).to_string()
 }
 
 /// An update count for a message: exact below 10^15, else in e-notation

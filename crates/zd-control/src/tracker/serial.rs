@@ -263,7 +263,7 @@ impl Plant for SerialArm {
             .collect()
     }
     fn io_names(&self) -> (&'static str, &'static str) {
-        ("theta_k", "theta_next")
+        ("theta", "theta_next")
     }
     fn velocity_limits(&self) -> Vec<f64> {
         velocity_limits(&self.chain)

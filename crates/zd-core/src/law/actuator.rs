@@ -136,9 +136,10 @@ impl ServoGain {
 /// when it makes up for a servo.
 impl core::fmt::Display for ActuatorModel {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let n = crate::ShortNumber;
         write!(f, "{} history", self.history)?;
         match self.servo_gain {
-            Some(ServoGain::Known(kp)) => write!(f, ", servo gain {kp}")?,
+            Some(ServoGain::Known(kp)) => write!(f, ", servo gain {}", n(kp))?,
             Some(ServoGain::Estimate(e)) => {
                 write!(f, ", servo gain estimated over {} steps", e.window)?;
             }
@@ -147,10 +148,10 @@ impl core::fmt::Display for ActuatorModel {
         match &self.second_order {
             Some(super::SecondOrderModel::Known(ps)) if ps.len() == 1 => {
                 let p = ps[0];
-                let (kp, kv, m) = (p.kp, p.kv, p.inertia);
+                let (kp, kv, m) = (n(p.kp), n(p.kv), n(p.inertia));
                 write!(f, ", second-order servo kp {kp} kv {kv} inertia {m}")?;
                 if p.load != 0.0 {
-                    write!(f, " load {}", p.load)?;
+                    write!(f, " load {}", n(p.load))?;
                 }
             }
             Some(super::SecondOrderModel::Known(ps)) => {
@@ -162,7 +163,7 @@ impl core::fmt::Display for ActuatorModel {
             Some(super::SecondOrderModel::Rigid(r)) => {
                 write!(f, ", PD servos on the rigid body")?;
                 if let ([kp], [kv]) = (r.kp.as_slice(), r.kv.as_slice()) {
-                    write!(f, " kp {kp} kv {kv}")?;
+                    write!(f, " kp {} kv {}", n(*kp), n(*kv))?;
                 }
             }
             None => {}
@@ -226,7 +227,7 @@ impl ActuatorModel {
             return super::invalid(
                 "latency",
                 self.latency as f64,
-                "more steps than MAX_LATENCY (10000)",
+                "more than 10000 steps, the most a latency may be",
             );
         }
         if let Some(m) = &self.second_order {

@@ -52,13 +52,24 @@ impl RigidPd {
     /// # Errors
     /// [`crate::InputError::InvalidParameter`] naming the bad one.
     pub fn check(&self) -> Result<()> {
+        self.check_values()?;
         if self.kp.is_empty() || self.kp.len() != self.kv.len() {
             return super::invalid(
-                "servo kp",
+                "servo kp count",
                 self.kp.len() as f64,
-                "give kp and kv alike: one value for all inputs or one per input",
+                "give as many kp values as kv values: one value for all inputs or one per input",
             );
         }
+        Ok(())
+    }
+
+    /// Checks every value as [`RigidPd::check`] does, but not that `kp`
+    /// and `kv` have as many values (a bad value is named before the
+    /// lengths).
+    ///
+    /// # Errors
+    /// [`crate::InputError::InvalidParameter`] naming the bad one.
+    pub fn check_values(&self) -> Result<()> {
         let (lo, hi) = RIGID_KP_RANGE;
         if let Some(&k) = self.kp.iter().find(|k| !(**k >= lo && **k <= hi)) {
             return super::invalid(

@@ -127,11 +127,11 @@ impl SerialChain {
     /// link it lumps had a readable `<inertial>`, or none at all).
     ///
     /// # Errors
-    /// [`KinematicsError::Urdf`] naming the link whose inertial could not
-    /// be read.
+    /// [`KinematicsError::NoInertia`] naming the link whose inertial could
+    /// not be read, or the links when none has mass.
     pub fn check_inertia(&self) -> Result<()> {
         match &self.inertia_error {
-            Some(message) => Err(KinematicsError::Urdf {
+            Some(message) => Err(KinematicsError::NoInertia {
                 message: message.clone(),
             }),
             None => Ok(()),

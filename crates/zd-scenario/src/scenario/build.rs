@@ -252,6 +252,21 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
 /// shorter than the run.
 fn check_plant(plant: &zd_control::SimulatedActuator, taus: &[f64], duration: f64) -> Result<()> {
     for &tau in taus {
+        if let zd_control::Servo::Pd(p) = plant.servo {
+            let gain = plant.servo.gain(tau);
+            if p.checked_arx(tau).is_err()
+                || gain.is_nan()
+                || gain < zd_control::run::MIN_SERVO_GAIN
+            {
+                bail!(
+                    "plant.servo_kp = {}, servo_kv = {}, servo_inertia = {}: at tau = {} s the servo cannot be sampled to finite numbers closing at least 1e-9 of the gap per step (kp/inertia or kv/inertia too large or too small)",
+                    number_shown(p.kp),
+                    number_shown(p.kv),
+                    number_shown(p.inertia),
+                    number_shown(tau)
+                );
+            }
+        }
         if let zd_control::Servo::TimeConstant(t) = plant.servo {
             let gain = plant.servo.gain(tau);
             if gain.is_nan() || gain < zd_control::run::MIN_SERVO_GAIN {

@@ -190,25 +190,79 @@ pub struct PlantSpec {
     /// Servo time constant (s).
     pub servo_time_constant: Option<f64>,
     /// Steps between a command and the servo acting on it.
+    #[serde(default, deserialize_with = "latency_steps")]
     pub latency: Option<usize>,
     /// Measurement noise (rad or m).
     pub noise_sigma: Option<f64>,
     /// Seed of the noise (default 0).
+    #[serde(default, deserialize_with = "noise_seed")]
     pub seed: Option<u64>,
     /// Measurement counts (rad or m per count).
     pub quantization: Option<f64>,
     /// A second-order servo's stiffness (with `servo_inertia`).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_kp: Option<f64>,
     /// A second-order servo's damping (default 0).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_kv: Option<f64>,
     /// A second-order servo's inertia per joint.
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_inertia: Option<f64>,
     /// A second-order servo's constant load (default 0).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_load: Option<f64>,
 }
 
+/// A whole number of at least 0 for `key`, in the user's words when it is
+/// not one: `latency: expected a whole number of steps >= 0, got -1`
+/// (serde's own message names the Rust type, `expected usize`).
+fn whole_number<'de, D, T>(d: D, key: &str, what: &str) -> std::result::Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: TryFrom<u64>,
+{
+    use serde::de::Error;
+    let v = toml::Value::deserialize(d)?;
+    let fail = |got: String| D::Error::custom(format!("{key}: expected {what} >= 0, got {got}"));
+    match v {
+        toml::Value::Integer(i) => u64::try_from(i)
+            .ok()
+            .and_then(|u| T::try_from(u).ok())
+            .map(Some)
+            .ok_or_else(|| fail(i.to_string())),
+        toml::Value::Float(x) => Err(fail(zd_control::run::number_shown(x))),
+        toml::Value::String(w) => Err(fail(format!("{w:?}"))),
+        other => Err(fail(format!("a {}", other.type_str()))),
+    }
+}
+
+fn latency_steps<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<usize>, D::Error> {
+    whole_number(d, "latency", "a whole number of steps")
+}
+
+fn noise_seed<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<u64>, D::Error> {
+    whole_number(d, "seed", "a whole number")
+}
+
+fn estimate_window_steps<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<usize>, D::Error> {
+    whole_number(d, "estimate_window", "a whole number of steps")
+}
+
+fn identify_window_steps<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<usize>, D::Error> {
+    whole_number(d, "identify_window", "a whole number of steps")
+}
+
 /// A second-order servo from the four `servo_*` keys of `[plant]` or
-/// `[model]`: `None` when none is given; `kp` and `inertia` go together.
+/// `[model]`: `None` when none is given; `kp` and `inertia` go together,
+/// and a message names the keys given and the ones missing.
 fn pd_servo(
     kp: Option<f64>,
     kv: Option<f64>,
@@ -219,11 +273,54 @@ fn pd_servo(
     match (kp, inertia) {
         (None, None) if kv.is_none() && load.is_none() => Ok(None),
         (Some(kp), Some(m)) => {
-            let p = zd_core::PdActuator::new(kp, kv.unwrap_or(0.0), m).with_load(load.unwrap_or(0.0));
+            let p =
+                zd_core::PdActuator::new(kp, kv.unwrap_or(0.0), m).with_load(load.unwrap_or(0.0));
             p.check().map_err(|e| anyhow!("{prefix}{e}"))?;
             Ok(Some(p))
         }
-        _ => bail!("{prefix}servo_kp and servo_inertia: a second-order servo needs both (servo_kv and servo_load default to 0)"),
+        _ => {
+            let keys = [
+                ("servo_kp", kp),
+                ("servo_kv", kv),
+                ("servo_inertia", inertia),
+                ("servo_load", load),
+            ];
+            let given: Vec<String> = keys
+                .iter()
+                .filter_map(|(k, v)| {
+                    v.map(|v| format!("{prefix}{k} = {}", zd_control::run::number_shown(v)))
+                })
+                .collect();
+            let missing: Vec<&str> = [("servo_kp", kp), ("servo_inertia", inertia)]
+                .iter()
+                .filter(|(_, v)| v.is_none())
+                .map(|(k, _)| *k)
+                .collect();
+            bail!(
+                "{} without {}: a second-order servo needs servo_kp and servo_inertia (servo_kv and servo_load default to 0)",
+                given.join(", "),
+                missing.join(" and ")
+            )
+        }
+    }
+}
+
+/// One number for a servo key of a scenario: its servo is the same on
+/// every joint (a list is refused in words; serde's says `expected f64`).
+fn one_number<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<f64>, D::Error> {
+    use serde::de::Error;
+    match toml::Value::deserialize(d)? {
+        toml::Value::Float(x) => Ok(Some(x)),
+        toml::Value::Integer(i) => Ok(Some(i as f64)),
+        toml::Value::Array(_) => Err(D::Error::custom(
+            "expected one number, got a list: a scenario's servo is the same on every joint (per-joint lists are for the Python package's servo dict)",
+        )),
+        other => Err(D::Error::custom(format!(
+            "expected a number, got a {}",
+            other.type_str()
+        ))),
     }
 }
 
@@ -298,22 +395,29 @@ pub struct ModelSpec {
     /// The servo's fraction of the gap closed per step, or `"estimate"`.
     pub servo_gain: Option<NumberOrWord>,
     /// Steps the online estimate's least squares runs over (default 50).
+    #[serde(default, deserialize_with = "estimate_window_steps")]
     pub estimate_window: Option<usize>,
     /// Steps of latency to predict across.
+    #[serde(default, deserialize_with = "latency_steps")]
     pub latency: Option<usize>,
     /// A known second-order servo's stiffness (with `servo_inertia`).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_kp: Option<f64>,
     /// A known second-order servo's damping (default 0).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_kv: Option<f64>,
     /// A known second-order servo's inertia.
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_inertia: Option<f64>,
     /// A known second-order servo's constant load (default 0).
+    #[serde(default, deserialize_with = "one_number")]
     pub servo_load: Option<f64>,
     /// `"identify"`: a second-order servo identified online.
     pub second_order: Option<String>,
     /// The identification's settings (docs/real-plants.md): steps before
     /// a fit is trusted, forgetting per step, smallest steady gain, and
     /// the first-order gain assumed until then.
+    #[serde(default, deserialize_with = "identify_window_steps")]
     pub identify_window: Option<usize>,
     /// Forgetting factor per step, in (0, 1].
     pub identify_forgetting: Option<f64>,
@@ -371,6 +475,18 @@ impl ModelSpec {
     /// The second-order servo the law is told of: its parameters
     /// (`servo_kp`, …) or `second_order = "identify"` with its settings.
     fn second_order(&self, prefix: &str) -> Result<Option<zd_core::SecondOrderModel>> {
+        let servo_keys = [
+            ("servo_kp", self.servo_kp),
+            ("servo_kv", self.servo_kv),
+            ("servo_inertia", self.servo_inertia),
+            ("servo_load", self.servo_load),
+        ];
+        if let (Some(_), Some((key, _))) = (
+            &self.second_order,
+            servo_keys.iter().find(|(_, v)| v.is_some()),
+        ) {
+            bail!("{prefix}second_order and {key}: identify the servo or give its parameters, not both");
+        }
         let known = pd_servo(
             self.servo_kp,
             self.servo_kv,

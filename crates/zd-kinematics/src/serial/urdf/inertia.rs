@@ -41,10 +41,17 @@ pub(super) fn lump(
             }
         }
     }
-    let error = bodies
+    let moved: Vec<&str> = links
         .iter()
-        .all(|b| b.mass == 0.0)
-        .then(|| "no link moved by the chain's joints has an <inertial> with mass".to_string());
+        .filter(|l| l.after_joint.is_some())
+        .map(|l| l.name.as_str())
+        .collect();
+    let error = bodies.iter().all(|b| b.mass == 0.0).then(|| {
+        format!(
+            "no link moved by the chain's joints has an <inertial> with mass (links {}: give each an <inertial> with its mass and inertia)",
+            moved.join(", ")
+        )
+    });
     (bodies, error)
 }
 
