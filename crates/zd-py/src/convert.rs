@@ -21,18 +21,70 @@ pub fn value_error(e: impl Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A `TypeError` for a bool where a number is meant (`True` would read as
+/// 1): `name: expected a number, got a bool (True)`.
+pub fn refuse_bool(o: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<()> {
+    if o.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected {expected}, got a bool ({})",
+            if o.is_truthy()? { "True" } else { "False" }
+        )));
+    }
+    Ok(())
+}
+
+/// A keyword argument's True or False (`None`: `default`); a `TypeError`
+/// naming the argument for anything else (`"yes"`, 1).
+pub fn flag(obj: Option<&Bound<'_, PyAny>>, name: &str, default: bool) -> PyResult<bool> {
+    match obj {
+        None => Ok(default),
+        Some(o) if o.is_none() => Ok(default),
+        Some(o) => o
+            .cast::<pyo3::types::PyBool>()
+            .map(|b| b.is_true())
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{name}: expected True or False, got {} ({})",
+                    type_name(o),
+                    o.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                ))
+            }),
+    }
+}
+
+/// A keyword argument's dict (`None`: none); a `TypeError` naming the
+/// argument and what the dict holds for anything else.
+pub fn dict<'a, 'py>(
+    obj: Option<&'a Bound<'py, PyAny>>,
+    name: &str,
+    holds: &str,
+) -> PyResult<Option<&'a Bound<'py, pyo3::types::PyDict>>> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(None),
+        Some(o) => o.cast::<pyo3::types::PyDict>().map(Some).map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name}: expected None or a dict of {holds}, got {}",
+                type_name(o)
+            ))
+        }),
+    }
+}
+
 /// A keyword argument's number (`None`: `default`); a `TypeError` naming
-/// the argument for anything else.
+/// the argument for anything else, a bool included.
 pub fn number(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
     match obj {
         None => Ok(default),
         Some(o) if o.is_none() => Ok(default),
-        Some(o) => o.extract::<f64>().map_err(|_| {
-            pyo3::exceptions::PyTypeError::new_err(format!(
-                "{name}: expected a number, got {}",
-                type_name(o)
-            ))
-        }),
+        Some(o) => {
+            refuse_bool(o, name, "a number")?;
+            o.extract::<f64>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{name}: expected a number, got {}",
+                    type_name(o)
+                ))
+            })
+        }
     }
 }
 
@@ -43,6 +95,7 @@ pub fn count(obj: Option<&Bound<'_, PyAny>>, name: &str, default: usize) -> PyRe
     let Some(o) = obj.filter(|o| !o.is_none()) else {
         return Ok(default);
     };
+    refuse_bool(o, name, "a whole number")?;
     let v: i128 = o.extract().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(format!(
             "{name}: expected a whole number, got {}",

@@ -15,8 +15,13 @@ use crate::TrackingError;
 /// read is a `ValueError`; when `check` (the default) and a run did not
 /// track, `zd.TrackingError` is raised with the dict as its `report`.
 #[pyfunction]
-#[pyo3(signature = (scenario, check = true))]
-pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'_, PyAny>> {
+#[pyo3(signature = (scenario, check = None))]
+pub fn track<'py>(
+    py: Python<'py>,
+    scenario: PathBuf,
+    check: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let check = crate::convert::flag(check, "check", true)?;
     // Signals (Ctrl-C) are checked every few thousand steps, with the GIL
     // taken back for the check; the first error raised stops the run.
     let mut interrupt: Option<PyErr> = None;
@@ -54,8 +59,12 @@ pub fn track(py: Python<'_>, scenario: PathBuf, check: bool) -> PyResult<Bound<'
 /// returns its JSON document as a dict; `quick` takes the test suite's
 /// coarser grid (seconds instead of a minute).
 #[pyfunction]
-#[pyo3(signature = (quick = false))]
-pub fn verify_order(py: Python<'_>, quick: bool) -> PyResult<Bound<'_, PyAny>> {
+#[pyo3(signature = (quick = None))]
+pub fn verify_order<'py>(
+    py: Python<'py>,
+    quick: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let quick = crate::convert::flag(quick, "quick", false)?;
     // Signals (Ctrl-C) are checked after every run of the checks.
     let interrupt = std::sync::Mutex::new(None);
     let stop = |_: &str| match Python::attach(|py| py.check_signals()) {

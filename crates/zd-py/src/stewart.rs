@@ -220,8 +220,9 @@ impl StewartTracker {
         latency: Option<&Bound<'_, PyAny>>,
         estimate_window: Option<&Bound<'_, PyAny>>,
         initial_pose: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
-        limits: Option<&Bound<'_, PyDict>>,
+        limits: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let limits = crate::convert::dict(limits, "limits", crate::tracker::LIMIT_KEYS)?;
         let pose = initial_pose
             .as_ref()
             .map(|(p, r)| pyo3::types::PyTuple::new(py, [p, r]).map(|t| t.into_any()))
@@ -352,6 +353,17 @@ impl StewartTracker {
         slf.borrow().0.reduce(slf.as_any())
     }
 
+    /// A copy that continues as this tracker would: its whole state (the
+    /// history, estimates, health watch, counters) copied.
+    fn __copy__(&self, py: Python<'_>) -> Self {
+        Self(self.0.duplicate(py))
+    }
+
+    /// As `__copy__` (the platform is shared: it does not change).
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Self {
+        Self(self.0.duplicate(py))
+    }
+
     /// The tracker of `platform` with `settings` (what a pickle calls).
     #[staticmethod]
     fn _from_settings<'py>(
@@ -369,7 +381,7 @@ impl StewartTracker {
         format!(
             "zd.StewartTracker(algorithm={:?}, tau={})",
             zd_control::Tracker::algorithm(t).name(),
-            zd_control::Tracker::tau(t)
+            zd_core::ShortNumber(zd_control::Tracker::tau(t))
         )
     }
 

@@ -18,8 +18,16 @@ use zd_scenario::scenario::{LimitsSpec, ListOrWord, ModelSpec, NumberOrWord};
 
 use crate::chain::SerialChain;
 use crate::convert::{
-    array1, count, matrix3, number, read_vector, step_error, value_error, vector3, word,
+    array1, count, dict, flag, matrix3, number, read_vector, step_error, value_error, vector3, word,
 };
+
+/// An optional keyword argument's number (None: not given), a bool refused.
+fn optional_number(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(None),
+        some => number(some, name, f64::NAN).map(Some),
+    }
+}
 use crate::formula::Formula;
 
 /// An algorithm: `"NI"`, a catalogue name (`"ZD-III"`, `"lzlm-2018"`), a
@@ -61,6 +69,11 @@ fn model(
         Some(v) => Some(if let Ok(s) = v.extract::<String>() {
             NumberOrWord::Word(s)
         } else {
+            crate::convert::refuse_bool(
+                v,
+                "servo_gain",
+                "None, a number in (0, 1] or \"estimate\"",
+            )?;
             NumberOrWord::Number(v.extract::<f64>().map_err(|_| {
                 pyo3::exceptions::PyTypeError::new_err(
                     "servo_gain: expected None, a number in (0, 1] or \"estimate\"",
@@ -146,6 +159,29 @@ fn second_order_servo(
     if rigid {
         return rigid_servo(spec, &lists, euler_substeps, gravity);
     }
+    let scalars_given = [
+        spec.servo_kp,
+        spec.servo_kv,
+        spec.servo_inertia,
+        spec.servo_load,
+    ]
+    .iter()
+    .any(Option::is_some);
+    if !scalars_given && lists.iter().all(Option::is_none) && spec.second_order.is_none() {
+        let settings = [
+            spec.identify_window.map(|w| w as f64),
+            spec.identify_forgetting,
+            spec.identify_floor,
+            spec.identify_initial_gain,
+            spec.identify_time_constant,
+        ];
+        if settings.iter().all(Option::is_none) {
+            return Err(value_error(format!(
+                "servo: {} gives no servo model (pass None for none; a dict needs kp and inertia, or \"identify\": True, or \"rigid\": True)",
+                d.repr()?
+            )));
+        }
+    }
     if lists.iter().all(Option::is_none) {
         return Ok(ServoArgument {
             per_joint: None,
@@ -199,6 +235,18 @@ fn rigid_servo(
             ..d
         }
     });
+    for (i, key) in [(2, "inertia"), (3, "load")] {
+        let scalar = if i == 2 {
+            spec.servo_inertia
+        } else {
+            spec.servo_load
+        };
+        if lists[i].is_some() || scalar.is_some() {
+            return Err(value_error(format!(
+                "servo[{key:?}]: a rigid-body servo (\"rigid\": True) takes no {key}: its inertia is the URDF's <inertial> elements and its load the gravity; leave it out"
+            )));
+        }
+    }
     let r = zd_core::RigidPd {
         kp: gains(0, spec.servo_kp)?,
         kv: gains(1, spec.servo_kv)?,
@@ -206,6 +254,21 @@ fn rigid_servo(
         gravity,
         identify,
     };
+    r.check_values().map_err(value_error)?;
+    if r.kp.len() != r.kv.len() {
+        let values = |n: usize| {
+            if n == 1 {
+                "1 value".to_string()
+            } else {
+                format!("{n} values")
+            }
+        };
+        return Err(value_error(format!(
+            "servo: kp has {}, kv has {}; give one value for all joints or one per joint, alike for both",
+            values(r.kp.len()),
+            values(r.kv.len())
+        )));
+    }
     (spec.servo_kp, spec.servo_kv, spec.servo_inertia) = (None, None, None);
     (
         spec.second_order,
@@ -221,7 +284,7 @@ fn rigid_servo(
 /// A rigid-body servo's `gravity`: `"compensated"` (none) or `[gx, gy, gz]`.
 fn servo_gravity(v: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
     if let Ok(w) = v.extract::<String>() {
-        return match w.as_str() {
+        return match w.to_ascii_lowercase().as_str() {
             "compensated" => Ok([0.0; 3]),
             other => Err(value_error(format!(
                 "servo[\"gravity\"]: {other:?} is neither \"compensated\" nor [gx, gy, gz]"
@@ -245,6 +308,7 @@ struct ServoKeys {
 /// rest returned.
 fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys> {
     let number = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<f64> {
+        crate::convert::refuse_bool(v, &format!("servo[{key:?}]"), "a number")?;
         v.extract().map_err(|_| {
             pyo3::exceptions::PyTypeError::new_err(format!("servo[{key:?}]: expected a number"))
         })
@@ -258,6 +322,11 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
         let slot = SERVO_KEYS.iter().position(|n| *n == key);
+        if let (Some(_), Ok(items)) = (slot, v.extract::<Vec<Bound<'_, PyAny>>>()) {
+            for item in &items {
+                crate::convert::refuse_bool(item, &format!("servo[{key:?}]"), "numbers")?;
+            }
+        }
         if let (Some(i), Ok(values)) = (slot, v.extract::<Vec<f64>>()) {
             keys.lists[i] = Some(values);
             continue;
@@ -267,9 +336,11 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             "kv" => spec.servo_kv = Some(number(&key, &v)?),
             "inertia" => spec.servo_inertia = Some(number(&key, &v)?),
             "load" => spec.servo_load = Some(number(&key, &v)?),
-            "identify" if v.is_truthy()? => spec.second_order = Some("identify".into()),
+            "identify" if crate::convert::flag(Some(&v), "servo[\"identify\"]", false)? => {
+                spec.second_order = Some("identify".into())
+            }
             "identify" => {}
-            "rigid" => keys.rigid = v.is_truthy()?,
+            "rigid" => keys.rigid = crate::convert::flag(Some(&v), "servo[\"rigid\"]", false)?,
             "gravity" => keys.gravity = servo_gravity(&v)?,
             "window" => spec.identify_window = Some(count(Some(&v), "servo[\"window\"]", 0)?),
             "forgetting" => spec.identify_forgetting = Some(number(&key, &v)?),
@@ -277,6 +348,7 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             "initial_gain" => spec.identify_initial_gain = Some(number(&key, &v)?),
             "time_constant" => spec.identify_time_constant = Some(number(&key, &v)?),
             "euler_substeps" => {
+                crate::convert::refuse_bool(&v, "servo[\"euler_substeps\"]", "a count of substeps")?;
                 keys.euler_substeps = v.extract().map_err(|_| {
                     value_error(
                         "servo[\"euler_substeps\"]: expected a count of substeps (0: exact)",
@@ -339,6 +411,11 @@ pub fn with_limits<P: Plant>(
     let Some(d) = limits else { return Ok(tracker) };
     let mut spec = LimitsSpec::default();
     let floats = |key: &str, v: &Bound<'_, PyAny>| -> PyResult<Vec<f64>> {
+        if let Ok(items) = v.extract::<Vec<Bound<'_, PyAny>>>() {
+            for item in &items {
+                crate::convert::refuse_bool(item, &format!("limits[{key:?}]"), "numbers")?;
+            }
+        }
         v.extract().map_err(|_| {
             pyo3::exceptions::PyTypeError::new_err(format!(
                 "limits[{key:?}]: expected a list of numbers, one per input"
@@ -358,6 +435,7 @@ pub fn with_limits<P: Plant>(
             "jerk" => spec.jerk = Some(floats(&key, &v)?),
             "policy" => spec.policy = Some(v.extract()?),
             "position_margin" => {
+                crate::convert::refuse_bool(&v, "limits[\"position_margin\"]", "a number (rad or m)")?;
                 spec.position_margin = Some(v.extract().map_err(|_| {
                     pyo3::exceptions::PyTypeError::new_err(
                         "limits[\"position_margin\"]: expected a number (rad or m)",
@@ -378,6 +456,9 @@ pub fn with_limits<P: Plant>(
     }
 }
 
+/// The keys of a `limits` dict, for messages.
+pub const LIMIT_KEYS: &str = "velocity, acceleration, jerk, policy, position_margin";
+
 /// The words a limit policy takes.
 pub const LIMIT_WORDS: &str = "ignore, clamp, error";
 
@@ -392,6 +473,15 @@ pub struct Common {
 }
 
 impl Common {
+    /// Whether the law's model reads a measured joint velocity (a
+    /// rigid-body servo's, `servo={"rigid": True}`).
+    pub fn reads_velocity(&self) -> bool {
+        matches!(
+            self.model.second_order,
+            Some(zd_core::SecondOrderModel::Rigid(_))
+        )
+    }
+
     #[allow(clippy::too_many_arguments)]
     pub fn read(
         tau: Option<&Bound<'_, PyAny>>,
@@ -500,6 +590,7 @@ impl Objectives<'_, '_> {
 
 /// The desired sample of one step, read from the arrays given to `step`
 /// for a tracker whose samples follow `derivative`.
+#[derive(Clone)]
 struct Desired {
     sample: PathSample,
     derivative: Derivative,
@@ -583,6 +674,9 @@ pub struct Loop<P> {
     /// The robot and the keyword arguments it was built with (what a
     /// pickle keeps).
     pub made_from: Option<(Py<PyAny>, Py<PyDict>)>,
+    /// Whether the law's model reads a measured joint velocity (a
+    /// rigid-body servo's).
+    pub reads_velocity: bool,
 }
 
 /// What a tracker's `__reduce__` returns: the maker, with the robot and
@@ -600,6 +694,26 @@ pub fn given(py: Python<'_>, args: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyRe
     Ok(d.unbind())
 }
 
+impl<P: Plant + Clone> Loop<P> {
+    /// A copy of the whole state (the tracker's history, estimates, watch
+    /// and counters, the last step), which continues as this one would:
+    /// what `copy.copy` and `copy.deepcopy` return.
+    pub fn duplicate(&self, py: Python<'_>) -> Self {
+        Self {
+            inner: self.inner.clone(),
+            desired: self.desired.clone(),
+            input: self.input.clone(),
+            next: self.next.clone(),
+            last: self.last,
+            made_from: self
+                .made_from
+                .as_ref()
+                .map(|(r, d)| (r.clone_ref(py), d.clone_ref(py))),
+            reads_velocity: self.reads_velocity,
+        }
+    }
+}
+
 impl<P: Plant> Loop<P> {
     /// Around `inner`, whose desired samples follow `derivative`.
     pub fn new(inner: ZdTracker<P>, derivative: Derivative) -> Self {
@@ -611,6 +725,7 @@ impl<P: Plant> Loop<P> {
             next: vec![0.0; n],
             last: None,
             made_from: None,
+            reads_velocity: false,
         }
     }
 
@@ -622,9 +737,19 @@ impl<P: Plant> Loop<P> {
         }
     }
 
-    /// A pickle: the class called again with the robot and the settings.
+    /// A pickle: the class called again with the robot and the settings,
+    /// for a tracker that has not stepped; one that has carries state
+    /// (history, estimates, the watch) that a pickle cannot rebuild, and is
+    /// refused with a `TypeError` (`copy.deepcopy` copies it whole).
     pub fn reduce<'py>(&self, slf: &Bound<'py, PyAny>) -> PyResult<Reduced<'py>> {
         let py = slf.py();
+        let steps = self.inner.stats().steps;
+        if steps > 0 || self.last.is_some() {
+            let name = slf.get_type().name()?;
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "cannot pickle this zd.{name}: it has stepped ({steps} steps) and carries state (its history, estimates and health watch) that pickle cannot rebuild; pickle it before its first step or after reset(), or use copy.deepcopy to continue it"
+            )));
+        }
         let (robot, _) = self
             .made_from
             .as_ref()
@@ -779,7 +904,10 @@ impl<P: Plant> Loop<P> {
 
 /// A look-ahead tracker of a serial chain (docs/tracking.md): each `step`
 /// takes the measured joints `θ_k` and the desired sample at `t_k` and
-/// returns `θ_{k+1}`, the command for the next instant.
+/// returns `θ_{k+1}`, the command for the next instant. `derivative`
+/// defaults to `"unknown"` (the law estimates the path's velocity; pass
+/// `derivative="known"` and a `velocity` to each step to give it), where a
+/// scenario file defaults to `"known"` for its analytic paths.
 #[pyclass(name = "SerialTracker", module = "zd")]
 pub struct SerialTracker(Loop<SerialArm>);
 
@@ -829,9 +957,10 @@ fn serial_tracker(
     with_limits(inner, limits, |s| s.for_chain(chain))
 }
 
-/// A serial tracker's configuration from its keyword arguments.
+/// A serial tracker's configuration from its keyword arguments (no
+/// algorithm: the default's).
 fn serial_config(
-    algorithm: Algorithm,
+    algorithm: Option<Algorithm>,
     task: Option<&Bound<'_, PyAny>>,
     joint_limits: Option<&Bound<'_, PyAny>>,
     underactuated: bool,
@@ -839,6 +968,7 @@ fn serial_config(
 ) -> PyResult<TrackerConfig> {
     let task = word(task, "task", "pose", "planar, position, pose")?;
     let joint_limits = word(joint_limits, "joint_limits", "clamp", LIMIT_WORDS)?;
+    let algorithm = algorithm.unwrap_or(TrackerConfig::default().law.algorithm);
     Ok(
         TrackerConfig::new(algorithm, parsed::<Task>("task", &task)?, common.tau)
             .with_h(common.h)
@@ -865,9 +995,9 @@ impl SerialTracker {
     #[new]
     #[pyo3(signature = (chain, algorithm = None, task = None, tau = None, h = None,
         derivative = None, joint_limits = None, history = None,
-        servo_gain = None, latency = None, estimate_window = None, underactuated = false,
-        limits = None, *, posture = None, posture_gain = None, limit_avoidance = false,
-        limit_margin = None, limit_gain = None, manipulability = false,
+        servo_gain = None, latency = None, estimate_window = None, underactuated = None,
+        limits = None, *, posture = None, posture_gain = None, limit_avoidance = None,
+        limit_margin = None, limit_gain = None, manipulability = None,
         manipulability_gain = None, servo = None, watch = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -882,19 +1012,21 @@ impl SerialTracker {
         servo_gain: Option<&Bound<'_, PyAny>>,
         latency: Option<&Bound<'_, PyAny>>,
         estimate_window: Option<&Bound<'_, PyAny>>,
-        underactuated: bool,
-        limits: Option<&Bound<'_, PyDict>>,
+        underactuated: Option<&Bound<'_, PyAny>>,
+        limits: Option<&Bound<'_, PyAny>>,
         posture: Option<&Bound<'_, PyAny>>,
-        posture_gain: Option<f64>,
-        limit_avoidance: bool,
-        limit_margin: Option<f64>,
-        limit_gain: Option<f64>,
-        manipulability: bool,
-        manipulability_gain: Option<f64>,
+        posture_gain: Option<&Bound<'_, PyAny>>,
+        limit_avoidance: Option<&Bound<'_, PyAny>>,
+        limit_margin: Option<&Bound<'_, PyAny>>,
+        limit_gain: Option<&Bound<'_, PyAny>>,
+        manipulability: Option<&Bound<'_, PyAny>>,
+        manipulability_gain: Option<&Bound<'_, PyAny>>,
         servo: Option<&Bound<'_, PyAny>>,
-        watch: Option<&Bound<'_, PyDict>>,
+        watch: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let py = chain.py();
+        let limits = dict(limits, "limits", LIMIT_KEYS)?;
+        let watch = dict(watch, "watch", "tolerance, diverge_after")?;
         let settings = given(
             py,
             &[
@@ -912,24 +1044,22 @@ impl SerialTracker {
                 ("posture", posture),
                 ("servo", servo),
                 ("watch", watch.map(|d| d.as_any())),
+                ("underactuated", underactuated),
             ],
         )?;
-        if underactuated {
-            settings.bind(py).set_item("underactuated", true)?;
-        }
+        let underactuated = flag(underactuated, "underactuated", false)?;
         let objectives = Objectives {
             posture,
-            posture_gain,
-            limit_avoidance,
-            limit_margin,
-            limit_gain,
-            manipulability,
-            manipulability_gain,
+            posture_gain: optional_number(posture_gain, "posture_gain")?,
+            limit_avoidance: flag(limit_avoidance, "limit_avoidance", false)?,
+            limit_margin: optional_number(limit_margin, "limit_margin")?,
+            limit_gain: optional_number(limit_gain, "limit_gain")?,
+            manipulability: flag(manipulability, "manipulability", false)?,
+            manipulability_gain: optional_number(manipulability_gain, "manipulability_gain")?,
         };
         objectives.record(settings.bind(py))?;
         let (redundancy, reference) = objectives.build()?;
         let algorithm = algorithm.map(self::algorithm).transpose()?;
-        let algorithm = algorithm.unwrap_or(TrackerConfig::default().law.algorithm);
         let common = Common::read(
             tau,
             h,
@@ -940,14 +1070,14 @@ impl SerialTracker {
             estimate_window,
             servo,
         )?;
-        let derivative = common.derivative;
+        let (derivative, reads_velocity) = (common.derivative, common.reads_velocity());
         let config = serial_config(algorithm, task, joint_limits, underactuated, common)?
             .with_redundancy(redundancy)
             .with_watch(watch_config(watch)?);
         let inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
         let mut l = Loop::new(inner, derivative);
-        let robot = chain.into_pyobject(py)?.into_any().unbind();
-        l.made_from = Some((robot, settings));
+        l.reads_velocity = reads_velocity;
+        l.made_from = Some((chain.into_pyobject(py)?.into_any().unbind(), settings));
         Ok(Self(l))
     }
 
@@ -970,7 +1100,26 @@ impl SerialTracker {
         angular_velocity: Option<&Bound<'py, PyAny>>,
         joint_velocity: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if let Some(v) = joint_velocity {
+        let task = self.0.tracker().arm_config().task;
+        if task != Task::Pose {
+            for (name, given) in [
+                ("rotation", rotation),
+                ("angular_velocity", angular_velocity),
+            ] {
+                if given.is_some_and(|v| !v.is_none()) {
+                    return Err(value_error(format!(
+                        "{name}: given, but the {} task has no orientation (build the tracker with task=\"pose\" to track one)",
+                        task.name()
+                    )));
+                }
+            }
+        }
+        if joint_velocity.is_some_and(|v| !v.is_none()) && !self.0.reads_velocity {
+            return Err(value_error(
+                "joint_velocity: given, but only a rigid-body servo model (servo={\"rigid\": True, ...}) reads a measured joint velocity; this tracker's does not (leave it out)",
+            ));
+        }
+        if let Some(v) = joint_velocity.filter(|v| !v.is_none()) {
             let mut rates = vec![0.0; self.0.tracker().input_dim()];
             read_vector(v, "joint_velocity", &mut rates)?;
             self.0
@@ -1053,6 +1202,17 @@ impl SerialTracker {
         slf.borrow().0.reduce(slf.as_any())
     }
 
+    /// A copy that continues as this tracker would: its whole state (the
+    /// history, estimates, health watch, counters) copied.
+    fn __copy__(&self, py: Python<'_>) -> Self {
+        Self(self.0.duplicate(py))
+    }
+
+    /// As `__copy__` (the chain is shared: it does not change).
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Self {
+        Self(self.0.duplicate(py))
+    }
+
     /// The tracker of `chain` with `settings` (what a pickle calls).
     #[staticmethod]
     fn _from_settings<'py>(
@@ -1071,7 +1231,7 @@ impl SerialTracker {
             "zd.SerialTracker(algorithm={:?}, task={:?}, tau={}, dof={})",
             Tracker::algorithm(t).name(),
             t.arm_config().task.name(),
-            Tracker::tau(t),
+            zd_core::ShortNumber(Tracker::tau(t)),
             Tracker::input_dim(t)
         )
     }

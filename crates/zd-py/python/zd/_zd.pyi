@@ -71,7 +71,9 @@ class SerialChain:
 class SerialTracker:
     """A look-ahead tracker of a serial chain: step(theta_k, desired at t_k) -> theta_{k+1}.
 
-    A setting given as None takes its default."""
+    A setting given as None takes its default. derivative defaults to
+    "unknown" (the law estimates the path's velocity), where a scenario
+    file defaults to "known" for its analytic paths."""
 
     def __init__(
         self,
@@ -129,6 +131,8 @@ class SerialTracker:
     @property
     def tau(self) -> float: ...
     def reset(self) -> None: ...
+    def __copy__(self) -> "SerialTracker": ...
+    def __deepcopy__(self, memo: Any) -> "SerialTracker": ...
 
 _Geometry = Union[None, dict[str, Any], _Path]
 
@@ -188,6 +192,8 @@ class StewartTracker:
     @property
     def servo_gain(self) -> Optional[float]: ...
     def reset(self) -> None: ...
+    def __copy__(self) -> "StewartTracker": ...
+    def __deepcopy__(self, memo: Any) -> "StewartTracker": ...
 
 def start_ramp(t: float, ramp: float) -> tuple[float, float]:
     """(sigma, rate): the path's own time at t under a start from rest over ramp s, and its rate."""
