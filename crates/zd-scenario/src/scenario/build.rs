@@ -128,7 +128,9 @@ impl Scenario {
                 .map(|f| dir.join(f))
                 .collect(),
             prepared: Vec::new(),
+            notes: Vec::new(),
         };
+        scenario.notes = no_effect_notes(&s, &scenario.robot);
         check_plant(&scenario.plant, &scenario.taus, s.duration)?;
         scenario.prepared = scenario.prepare(&s.algorithms)?;
         Ok(scenario)
@@ -161,6 +163,33 @@ impl Scenario {
         }
         Ok(runs)
     }
+}
+
+/// Settings that are valid but do nothing for this robot, each said in a
+/// note that `zd track` prints: `[redundancy]` on an arm with no more
+/// joints than its task has rows (no null space, docs/redundancy.md), and
+/// `[damping] exact_within_limits = true` on a chain none of whose joints
+/// has a velocity limit (docs/tracking.md).
+fn no_effect_notes(s: &ScenarioFile, robot: &Robot) -> Vec<String> {
+    let Robot::Serial { chain, task, .. } = robot else {
+        return Vec::new();
+    };
+    let mut notes = Vec::new();
+    if s.redundancy.is_some() && chain.dof() <= task.dim() {
+        notes.push(format!(
+            "[redundancy] has no effect here: the {} task has {} rows and the chain {} joints, so there is no null space for secondary objectives",
+            task.name(),
+            task.dim(),
+            chain.dof()
+        ));
+    }
+    let exact = s.damping.and_then(|d| d.exact_within_limits) == Some(true);
+    if exact && chain.joint_limits().iter().all(|l| l.velocity.is_none()) {
+        notes.push(
+            "[damping] exact_within_limits = true has no effect here: no joint of the chain has a velocity limit in the URDF, so every step below the threshold is damped".into(),
+        );
+    }
+    notes
 }
 
 /// The sampling gaps as written: one number or a list of numbers.
@@ -223,6 +252,21 @@ fn check_run_length(taus: &[f64], duration: f64, algorithms: usize) -> Result<()
 /// shorter than the run.
 fn check_plant(plant: &zd_control::SimulatedActuator, taus: &[f64], duration: f64) -> Result<()> {
     for &tau in taus {
+        if let zd_control::Servo::Pd(p) = plant.servo {
+            let gain = plant.servo.gain(tau);
+            if p.checked_arx(tau).is_err()
+                || gain.is_nan()
+                || gain < zd_control::run::MIN_SERVO_GAIN
+            {
+                bail!(
+                    "plant.servo_kp = {}, servo_kv = {}, servo_inertia = {}: at tau = {} s the servo cannot be sampled to finite numbers closing at least 1e-9 of the gap per step (kp/inertia or kv/inertia too large or too small)",
+                    number_shown(p.kp),
+                    number_shown(p.kv),
+                    number_shown(p.inertia),
+                    number_shown(tau)
+                );
+            }
+        }
         if let zd_control::Servo::TimeConstant(t) = plant.servo {
             let gain = plant.servo.gain(tau);
             if gain.is_nan() || gain < zd_control::run::MIN_SERVO_GAIN {
@@ -306,9 +350,33 @@ fn motion_limits(s: &ScenarioFile, robot: &Robot) -> Result<Option<zd_core::Moti
         return Ok(None);
     };
     match robot {
-        Robot::Serial { chain, .. } => spec.for_chain(chain),
+        Robot::Serial { chain, .. } => {
+            let m = spec.for_chain(chain)?;
+            if m.as_ref().map(|m| m.policy) == Some(zd_core::MotionPolicy::Qp) {
+                refuse_locked_joints(chain)?;
+            }
+            Ok(m)
+        }
         Robot::Stewart { .. } => spec.build(6, None),
     }
+}
+
+/// Under `policy = "qp"` every bounded joint needs a range to move in
+/// (docs/redundancy.md): a joint whose lower and upper limits are equal is
+/// refused, naming it.
+fn refuse_locked_joints(chain: &SerialChain) -> Result<()> {
+    let names = chain.joint_names();
+    for (name, l) in names.iter().zip(chain.joint_limits()) {
+        if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
+            if lo == hi {
+                bail!(
+                    "limits.policy = \"qp\": joint {name:?} is locked (lower = upper = {}): the QP has no range to move it in; widen its limits in the URDF or make it a fixed joint",
+                    number_shown(lo)
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Keys that belong to the other kind of robot.
