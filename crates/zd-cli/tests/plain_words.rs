@@ -112,8 +112,11 @@ fn qp_runs_are_described_as_they_ran() {
         .lines()
         .find(|l| l.contains("the commands' acceleration reached"))
         .unwrap_or_else(|| panic!("{out}"));
+    // A ratio in the thousands or millions (the QP's solution is snapped
+    // onto its boxes; what remains is the acceleration's rounding).
     assert!(
-        warning.contains("e6 times its limit on panda_joint"),
+        warning.contains("e3 times its limit on panda_joint")
+            || warning.contains("e6 times its limit on panda_joint"),
         "{warning}"
     );
     assert!(warning.contains("limit 1.0000e-12 rad/s^2"), "{warning}");
