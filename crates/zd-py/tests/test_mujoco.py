@@ -169,7 +169,7 @@ def test_a_servo_is_given_per_joint_or_identified_and_reported(tmp_path):
         zd.SerialTracker(chain, task="position", servo={"kp": [1.0] * 6, "inertia": [1.0] * 7})
     with pytest.raises(ValueError, match='unknown key "stiffness"'):
         zd.SerialTracker(chain, task="position", servo={"stiffness": 1.0})
-    with pytest.raises(ValueError, match="needs both|kp and inertia"):
+    with pytest.raises(ValueError, match="without servo_inertia|needs both|kp and inertia"):
         zd.SerialTracker(chain, task="position", servo={"kp": 1.0})
     with pytest.raises(TypeError, match="servo"):
         zd.SerialTracker(chain, task="position", servo=3)

@@ -99,6 +99,7 @@ class SerialTracker:
         manipulability: bool = False,
         manipulability_gain: Optional[float] = None,
         servo: Union[None, str, dict[str, Any]] = None,
+        watch: Optional[dict[str, float]] = None,
     ) -> None: ...
     def step(
         self,
@@ -113,7 +114,7 @@ class SerialTracker:
         """The joints to command for the next instant, shape (n,)."""
     @property
     def last_step(self) -> Optional[dict[str, Any]]:
-        """position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings."""
+        """position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings (docs/reliability.md, "The health watch")."""
     @property
     def stats(self) -> dict[str, Any]: ...
     @property
@@ -125,7 +126,10 @@ class SerialTracker:
     def servo_gain(self) -> Optional[float]: ...
     @property
     def identified_servo(self) -> Optional[list[Optional[dict[str, float]]]]:
-        """Per joint, the second-order servo identified online (servo="identify"): a1, a2, b0, b1, e, steady_gain, command_pole, trust; None where not identified."""
+        """Per joint, the second-order servo identified online (servo="identify"): a1, a2, b0, b1, e, steady_gain, command_pole, trust (a rigid-body servo: kp, kv, trust, unexplained); None where not identified."""
+    @property
+    def not_identified(self) -> Optional[str]:
+        """Why a rigid-body servo's gains identified online are not accepted yet; None once they are."""
     @property
     def algorithm(self) -> str: ...
     @property
