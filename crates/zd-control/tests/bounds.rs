@@ -224,3 +224,26 @@ fn a_velocity_bound_on_one_joint_is_taken_over_by_the_others() {
     );
     assert!(r.msste < 1e-8, "{}", r.msste);
 }
+
+#[test]
+fn a_locked_joint_under_qp_is_named_not_blamed_on_the_margin() {
+    let urdf = r#"<robot name="locked">
+  <link name="base"/><link name="a"/><link name="b"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/><limit lower="0.5" upper="0.5" velocity="1" effort="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="tip"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+</robot>"#;
+    let chain = SerialChain::from_urdf_str(urdf, &zd_kinematics::ChainSpec::new(None, Some("tip")))
+        .unwrap();
+    let config = TrackerConfig::new("ZD-III".parse().unwrap(), Task::Planar, 1e-3);
+    let e = SerialTracker::new(chain, config)
+        .unwrap()
+        .with_motion_limits(&MotionLimits::none(3, MotionPolicy::Qp))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("joint \"j2\" is locked (lower = upper = 0.5)"),
+        "{e}"
+    );
+    assert!(!e.contains("position_margin"), "{e}");
+}

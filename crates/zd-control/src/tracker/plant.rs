@@ -202,11 +202,19 @@ impl Default for LawConfig {
 
 /// Checks a position margin: finite, at least 0, and less than half of
 /// every finite range.
-fn check_margin(margin: f64, limits: &[(f64, f64)]) -> Result<()> {
-    let narrowest = limits
-        .iter()
-        .map(|(lo, hi)| hi - lo)
-        .fold(f64::INFINITY, f64::min);
+fn check_margin(margin: f64, limits: &[(f64, f64)], name: impl Fn(usize) -> String) -> Result<()> {
+    let widths = limits.iter().map(|(lo, hi)| hi - lo);
+    if let Some(i) = widths.clone().position(|w| w == 0.0) {
+        return Err(ControlError::InvalidConfig {
+            field: "limits.policy",
+            reason: format!(
+                "{} is locked (lower = upper = {}): the QP has no range to move it in; widen its limits or make it a fixed joint",
+                name(i),
+                limits[i].0
+            ),
+        });
+    }
+    let narrowest = widths.fold(f64::INFINITY, f64::min);
     if !margin.is_finite() || margin < 0.0 || 2.0 * margin >= narrowest {
         return Err(ControlError::InvalidConfig {
             field: "position_margin",
@@ -529,7 +537,9 @@ impl<P: Plant> ZdTracker<P> {
         self.law.set_motion_limits(limits, self.tau)?;
         if limits.policy == zd_core::MotionPolicy::Qp {
             let margin = limits.position_margin;
-            check_margin(margin, &self.plant.limits())?;
+            check_margin(margin, &self.plant.limits(), |i| {
+                self.plant.input(i).to_string()
+            })?;
             let (n, m) = (self.plant.input_dim(), self.plant.task().dim());
             self.bounds = Some(Box::new(BoundSolver::new(n, m, margin)));
             self.law.limits_as_constraints();
