@@ -283,10 +283,7 @@ fn manipulability_at_a_singular_start_is_held_to_the_joints_velocity_limits_and_
 /// the hand's y axis) as the tip, as pybullet's and example-robot-data's
 /// Pandas carry it: 8 joints.
 fn panda_with_finger() -> Arc<SerialChain> {
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../zd-kinematics/robots/panda.urdf"),
-    )
-    .unwrap();
+    let text = zd_kinematics::samples::PANDA_URDF;
     let finger = r#"  <link name="panda_leftfinger"/>
   <joint name="panda_finger_joint1" type="prismatic">
     <origin xyz="0 0 0.0584" rpy="0 0 0"/>
