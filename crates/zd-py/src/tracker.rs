@@ -930,14 +930,7 @@ pub fn watch_config(watch: Option<&Bound<'_, PyDict>>) -> PyResult<zd_control::W
                 )))
             }
         };
-        if v.is_instance_of::<pyo3::types::PyBool>() {
-            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                "watch[{key:?}]: expected a number, got a bool"
-            )));
-        }
-        *slot = v.extract().map_err(|_| {
-            pyo3::exceptions::PyTypeError::new_err(format!("watch[{key:?}]: expected a number"))
-        })?;
+        *slot = crate::convert::number(Some(&v), &format!("watch[{key:?}]"), *slot)?;
     }
     w.check().map_err(value_error)?;
     Ok(w)

@@ -575,12 +575,14 @@ impl ZdTracker<SerialArm> {
             config.arm.redundancy.is_active() && config.law.limits == LimitPolicy::Clamp;
         let arm = SerialArm::new(chain, config.arm, config.law.tau);
         let tracker = Self::with_plant(arm, config.law)?;
-        if !objectives {
-            return Ok(tracker);
-        }
         // A chain the QP cannot take (a joint locked at one value) keeps
         // the clamp.
-        Ok(tracker.clone().with_default_bounds().unwrap_or(tracker))
+        let locked = tracker.plant().limits().iter().any(|(lo, hi)| hi == lo);
+        if objectives && !locked {
+            tracker.with_default_bounds()
+        } else {
+            Ok(tracker)
+        }
     }
 
     /// The chain it tracks with.
