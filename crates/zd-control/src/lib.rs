@@ -34,7 +34,8 @@ pub use tracker::{
     Plant, Redundancy, RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain,
     StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
     TrackerReport, TrackerStats, WatchConfig, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR,
-    HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, RISE_FACTOR,
+    HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, MODEL_MISS_NOTE,
+    MODEL_MISS_WINDOWS, RISE_FACTOR,
 };
 /// The formulas, their analysis and the generic solver.
 pub use zd_core;

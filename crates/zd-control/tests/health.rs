@@ -133,8 +133,9 @@ fn the_time_an_excess_may_last_is_the_user_s() {
 
 /// A hand loop through a first-order servo closing `kp` of the gap per
 /// step, measured with seeded noise of `sigma`, the law told `told`; the
-/// share of its steps whose watch said the model does not match.
-fn servo_loop(told: Option<f64>, kp: f64, sigma: f64) -> f64 {
+/// share of its steps whose watch said the model does not match, whether
+/// it noted the model inexact at the end, and the model's miss.
+fn servo_loop(told: Option<f64>, kp: f64, sigma: f64) -> (f64, bool, f64) {
     let chain = Arc::new(samples::panda().unwrap());
     let mut model = zd_control::ActuatorModel::default();
     if let Some(g) = told {
@@ -148,7 +149,7 @@ fn servo_loop(told: Option<f64>, kp: f64, sigma: f64) -> f64 {
     let start = t.tip_pose(&q).unwrap().position;
     let circle = Circle::through(start, 0.05, 4.0).unwrap();
     let mut rng = zd_core::SplitMix(7);
-    let (mut next, mut flagged) = (vec![0.0; 7], 0);
+    let (mut next, mut flagged, mut inexact) = (vec![0.0; 7], 0, false);
     let steps = 2000;
     for k in 0..steps {
         let measured: Vec<f64> = q.iter().map(|x| x + sigma * rng.next_gaussian()).collect();
@@ -156,20 +157,34 @@ fn servo_loop(told: Option<f64>, kp: f64, sigma: f64) -> f64 {
             .step(&circle.sample(k as f64 * 1e-3), &measured, &mut next)
             .unwrap();
         flagged += usize::from(info.health.mismatch);
+        inexact = info.health.inexact;
         q.iter_mut()
             .zip(&next)
             .for_each(|(x, c)| *x += kp * (c - *x));
     }
-    flagged as f64 / steps as f64
+    // None (NaN here) while the watch flags a mismatch: no grade.
+    let miss = t.model_miss().unwrap_or(f64::NAN);
+    (flagged as f64 / steps as f64, inexact, miss)
 }
 
 #[test]
 fn the_model_s_prediction_is_held_against_the_measurement() {
-    // Told the servo, noise or not: the prediction holds.
-    assert_eq!(servo_loop(Some(0.1), 0.1, 0.0), 0.0);
-    assert_eq!(servo_loop(Some(0.1), 0.1, 1e-5), 0.0);
+    // Told the servo, noise or not: the prediction holds, graded exact.
+    let (flagged, inexact, miss) = servo_loop(Some(0.1), 0.1, 0.0);
+    assert!(flagged == 0.0 && !inexact && miss < 1e-9, "{miss}");
+    let (flagged, inexact, miss) = servo_loop(Some(0.1), 0.1, 1e-5);
+    assert!(flagged == 0.0 && !inexact, "{miss}");
     // The paper's law through the servo, and a law told a servo three
     // times as fast as it is: the arm falls short of every prediction.
-    assert!(servo_loop(None, 0.1, 0.0) > 0.95);
-    assert!(servo_loop(Some(0.3), 0.1, 0.0) > 0.95);
+    for told in [None, Some(0.3)] {
+        let (flagged, _, miss) = servo_loop(told, 0.1, 0.0);
+        assert!(
+            flagged > 0.95 && miss.is_nan(),
+            "{told:?}: {flagged} {miss}"
+        );
+    }
+    // Told 0.12 for 0.1: under the mismatch's threshold (the arm does 83 %
+    // of each predicted step), but graded and noted inexact.
+    let (flagged, inexact, miss) = servo_loop(Some(0.12), 0.1, 0.0);
+    assert!(flagged == 0.0 && inexact && miss > 1e-3, "{miss}");
 }

@@ -54,6 +54,17 @@ PERIOD = 4.0
 RAMP = 0.5
 #: Per joint (kp, kv, torque limit) of the stiff actuators.
 STIFF = [(4500.0, 450.0, 87.0)] * 4 + [(2000.0, 200.0, 12.0)] * 3
+#: The arms `run(robot=...)` drives: the Panda (the default) and, to try the
+#: watch on an arm it was not developed on, pybullet's KUKA iiwa with its
+#: URDF's torque limits (300 N m) and the Panda's stiff gains.
+ROBOTS = {
+    "panda": {"urdf": URDF, "base": "panda_link0", "tip": TIP, "joint": "panda_joint{}",
+              "theta0": THETA0, "stiff": STIFF},
+    "iiwa": {"urdf": os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf"),
+             "base": "lbr_iiwa_link_0", "tip": "lbr_iiwa_link_7", "joint": "lbr_iiwa_joint_{}",
+             "theta0": np.array([0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]),
+             "stiff": [(4500.0, 450.0, 300.0)] * 7},
+}
 PLANTS = {
     "stiff": {"scale": 1.0, "gravity_compensated": True},
     "stiff-sag": {"scale": 1.0, "gravity_compensated": False},
@@ -82,9 +93,12 @@ IDENTIFY = {"identify": True, "time_constant": 0.1, "forgetting": 0.9995}
 TAUS = [5e-3, 2e-3, 1e-3]
 
 
-def panda_spec(plant: str, timestep: float) -> mujoco.MjSpec:
-    """The Panda of pybullet's URDF as a MuJoCo spec with position actuators."""
-    text = open(URDF).read()
+def panda_spec(plant: str, timestep: float, wrong: dict | None = None, robot: str = "panda") -> mujoco.MjSpec:
+    """The Panda of pybullet's URDF as a MuJoCo spec with position actuators
+    (`wrong`: "armature" and "damping" added to each joint, which zd's model
+    is not told)."""
+    arm = ROBOTS[robot]
+    text = open(arm["urdf"]).read()
     text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)
     text = re.sub(r"<collision>.*?</collision>", "", text, flags=re.S)
     text = re.sub(r'(<joint name="panda_finger_joint\d" type=")prismatic(")', r"\1fixed\2", text)
@@ -95,11 +109,19 @@ def panda_spec(plant: str, timestep: float) -> mujoco.MjSpec:
     p = PLANTS[plant]
     for body in spec.bodies:
         body.gravcomp = 1.0 if p["gravity_compensated"] else 0.0
-    for j, (kp, kv, effort) in enumerate(STIFF, start=1):
+    wrong = wrong or {}
+    for joint in spec.joints:
+        joint.armature += wrong.get("armature", 0.0)
+        if wrong.get("damping"):
+            # A number in MuJoCo 4.1, [linear, ...] in 4.2.
+            damping = np.atleast_1d(np.array(joint.damping, dtype=float))
+            damping[0] += wrong["damping"]
+            joint.damping = damping if np.ndim(joint.damping) else float(damping[0])
+    for j, (kp, kv, effort) in enumerate(arm["stiff"], start=1):
         kp, kv = kp * p["scale"], kv * p["scale"]
         a = spec.add_actuator()
         a.name = f"actuator{j}"
-        a.target = f"panda_joint{j}"
+        a.target = arm["joint"].format(j)
         a.trntype = mujoco.mjtTrn.mjTRN_JOINT
         a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         a.gainprm[0] = kp
@@ -128,18 +150,21 @@ def servo_model(plant: str, model: mujoco.MjModel, substeps: int) -> dict:
     }
 
 
-def rigid_servo(plant: str, substeps: int, told: float = 1.0) -> dict:
+def rigid_servo(
+    plant: str, substeps: int, told: float = 1.0, gravity: float = 9.81, robot: str = "panda"
+) -> dict:
     """The actuators as zd's rigid-body servo model is told them: kp and kv
     per joint (times `told`, a model told wrongly), MuJoCo's Euler
     substeps, the gravity the joints carry; the arm's mass matrix and bias
-    forces zd computes from the URDF itself."""
+    forces zd computes from the URDF itself (`gravity`: the magnitude it is
+    told, MuJoCo's 9.81 unless a model told wrongly)."""
     p = PLANTS[plant]
     return {
         "rigid": True,
-        "kp": [kp * p["scale"] * told for kp, _, _ in STIFF],
-        "kv": [kv * p["scale"] * told for _, kv, _ in STIFF],
+        "kp": [kp * p["scale"] * told for kp, _, _ in ROBOTS[robot]["stiff"]],
+        "kv": [kv * p["scale"] * told for _, kv, _ in ROBOTS[robot]["stiff"]],
         "euler_substeps": substeps,
-        "gravity": "compensated" if p["gravity_compensated"] else [0.0, 0.0, -9.81],
+        "gravity": "compensated" if p["gravity_compensated"] else [0.0, 0.0, -gravity],
     }
 
 
@@ -206,6 +231,7 @@ def run(
     noise: float = 0.0,
     seed: int = 0,
     wrong: dict | None = None,
+    robot: str = "panda",
 ) -> dict:
     """One closed loop; a row {"plant", "law", "tau", "msste", "diverged"}
     (and "error", the message, when the tracker raised). `wrong` tries the
@@ -217,14 +243,16 @@ def run(
     command from the measurement, rad) and "identified" (the tracker's
     identified_servo at the end)."""
     substeps = max(1, int(math.ceil(tau / substep - 1e-9)))
-    model = panda_spec(plant, tau / substeps).compile()
-    data = mujoco.MjData(model)
-    data.qpos[:7] = THETA0
-    data.ctrl[:] = THETA0
-    mujoco.mj_forward(model, data)
-    chain = zd.SerialChain.from_urdf(URDF, base="panda_link0", tip=TIP)
     wrong = wrong or {}
-    rigid = rigid_servo(plant, substeps, wrong.get("told", 1.0))
+    arm = ROBOTS[robot]
+    theta0 = arm["theta0"]
+    model = panda_spec(plant, tau / substeps, wrong, robot).compile()
+    data = mujoco.MjData(model)
+    data.qpos[:7] = theta0
+    data.ctrl[:] = theta0
+    mujoco.mj_forward(model, data)
+    chain = zd.SerialChain.from_urdf(arm["urdf"], base=arm["base"], tip=arm["tip"])
+    rigid = rigid_servo(plant, substeps, wrong.get("told", 1.0), wrong.get("gravity", 9.81), robot)
     arguments = tracker_arguments(law, servo_model(plant, model, substeps), latency, rigid)
     if "guess" in wrong:
         servo = arguments["servo"]
@@ -232,7 +260,7 @@ def run(
         servo["kv"] = [k * wrong["guess"] for k in rigid["kv"]]
     tracker = zd.SerialTracker(chain, task="position", tau=tau, derivative="known", **arguments)
     lead = tracker.lead_steps
-    start, _ = chain.forward_kinematics(THETA0)
+    start, _ = chain.forward_kinematics(theta0)
     center = start - np.array([RADIUS, 0.0, 0.0])
     w = 2.0 * math.pi / wrong.get("period", PERIOD)
     latency_sent = latency + wrong.get("untold_latency", 0)
@@ -244,8 +272,8 @@ def run(
         return p, v
 
     rng = np.random.default_rng(seed)
-    in_flight = [THETA0.copy() for _ in range(latency_sent)]
-    flagged, widest = 0, 0.0
+    in_flight = [theta0.copy() for _ in range(latency_sent)]
+    flagged, inexact, widest, graded = 0, 0, 0.0, None
     steps = int(round(seconds / tau))
     errors = np.full(steps, np.inf)
     row = {"plant": plant, "law": law, "tau": tau, "msste": None, "diverged": False}
@@ -262,6 +290,9 @@ def run(
             if law == "ZD-III+engine":
                 command = engine_command(model, data, plant, command, tau / substeps, substeps)
             flagged += not tracker.last_step["healthy"]
+            inexact += any("does not match the plant exactly" in w for w in tracker.last_step["warnings"])
+            if tracker.last_step["model_miss"] is not None:
+                graded = tracker.last_step["model_miss"]
             widest = max(widest, float(np.max(np.abs(command - measured))))
             if latency_sent:
                 in_flight.append(command)
@@ -278,7 +309,10 @@ def run(
     finally:
         if wrong:
             row["unhealthy"] = flagged / steps
+            row["inexact"] = inexact / steps
             row["widest"] = widest
+            row["model_miss"] = tracker.last_step["model_miss"] if tracker.last_step else None
+            row["graded"] = graded
             row["identified"] = tracker.identified_servo
     tail = errors[steps // 2 :]
     if not np.all(np.isfinite(tail)):

@@ -797,7 +797,9 @@ impl<P: Plant> Loop<P> {
     /// `damped`, `clamped`, `limited`, `bounded`, `broken` (None, or the
     /// bound that kept the step from its task: `input`, `kind`, `upper`),
     /// `position`, `healthy` and `warnings` (the tracker's watch over its
-    /// own health; a loop that runs away raises `TrackingError`) (None
+    /// own health; a loop that runs away raises `TrackingError`) and
+    /// `model_miss` (how far the arm missed the law's prediction over the
+    /// run, as a share of the motion; None when it is not compared) (None
     /// before the first).
     pub fn last_step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(i) = &self.last else { return Ok(None) };
@@ -822,6 +824,7 @@ impl<P: Plant> Loop<P> {
         d.set_item("position", array1(py, i.position.as_slice()))?;
         d.set_item("healthy", i.health.healthy())?;
         d.set_item("warnings", i.health.warnings())?;
+        d.set_item("model_miss", self.inner.model_miss())?;
         Ok(Some(d))
     }
 

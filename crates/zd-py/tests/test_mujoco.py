@@ -75,6 +75,21 @@ def test_zds_own_rigid_body_model_keeps_the_order(plant, law):
     assert errors[2] * 1e6 < ni, (errors, ni)
 
 
+def test_physics_substeps_finer_than_the_step_cost_the_order_and_are_graded():
+    # docs/real-plants.md, "Physics substeps finer than the control step":
+    # MuJoCo in 0.1 ms substeps, the model told them, holds M and b over
+    # the step: 7.7e-11 m at 1 ms (1.1e-12 with 1 ms substeps), graded
+    # 1.7e-7, not noted; 5.4e-10 at 2 ms.
+    rows = [
+        mujoco_panda.run("stiff", "ZD-III+model", tau, SECONDS, substep=1e-4, wrong={"told": 1.0})
+        for tau in (2e-3, 1e-3)
+    ]
+    errors = [r["msste"] for r in rows]
+    assert 1e-11 < errors[1] < 3e-10 and errors[1] < errors[0] < 2e-9, rows
+    assert 2.0 < mujoco_panda.slope([2e-3, 1e-3], errors) < 3.8, errors
+    assert 1e-8 < rows[1]["model_miss"] < 1e-5 and rows[1]["inexact"] == 0, rows[1]
+
+
 def test_the_rigid_body_model_told_a_step_of_latency():
     # 8 s, 1 ms: 1.1e-12 m on every plant, against NI's 7.9e-3.
     for plant in ["stiff", "stiff-sag", "soft"]:

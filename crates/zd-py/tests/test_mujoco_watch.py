@@ -57,3 +57,42 @@ def test_a_guess_three_times_off_is_not_reported_as_identified():
         kp, _, _ = mujoco_panda.STIFF[joint]
         # Never the guess itself with full trust: near the truth, or none.
         assert abs(fit["kp"] / kp - 1.0) < 0.1, (joint, fit)
+
+
+@pytest.mark.parametrize(
+    "plant,wrong",
+    [
+        ("stiff", {"armature": 0.1}),  # M off by 0.1 on its diagonal
+        ("stiff-sag", {"gravity": 9.80665}),  # MuJoCo's gravity is 9.81
+        ("stiff", {"damping": 0.5}),  # joint damping the model does not know
+        ("stiff", {"told": 1.02}),  # gains 2 % off
+    ],
+)
+def test_a_model_slightly_off_is_noted_inexact_and_stays_healthy(plant, wrong):
+    # Each tracks to 1e-8..1e-7 m (the right model: 1.1e-12): no fault, but
+    # the watch says the model does not match the plant exactly.
+    row = mujoco_panda.run(plant, "ZD-III+model", 1e-3, SECONDS, wrong=wrong)
+    print(row)
+    assert not row["diverged"] and row["unhealthy"] < 0.01, row
+    assert 1e-9 < row["msste"] < 1e-6, row
+    assert row["inexact"] > 0.8 and row["model_miss"] > 1e-5, row
+
+
+def test_the_right_model_is_graded_exact():
+    row = mujoco_panda.run("stiff-sag", "ZD-III+model", 1e-3, SECONDS, wrong={"told": 1.0})
+    assert row["inexact"] == 0 and row["model_miss"] < 1e-9, row
+
+
+def test_another_arm_the_kuka_iiwa():
+    # Gains told x0.5 under its 300 N m limits: flagged or raised, with no
+    # command beyond the joints' range.
+    row = mujoco_panda.run("stiff", "ZD-III+model", 1e-3, SECONDS, wrong={"told": 0.5}, robot="iiwa")
+    print(row)
+    assert row["widest"] <= 2 * 3.0543, row
+    assert row["diverged"] or row["unhealthy"] > 0.5, row
+    # Told right but for the joint damping of its URDF (0.5 N m s/rad, which
+    # MuJoCo applies and zd's model does not read): healthy, noted inexact.
+    row = mujoco_panda.run("stiff", "ZD-III+model", 1e-3, SECONDS, wrong={"told": 1.0}, robot="iiwa")
+    print(row)
+    assert not row["diverged"] and row["unhealthy"] < 0.01, row
+    assert row["inexact"] > 0.8 and row["msste"] < 1e-5, row

@@ -69,6 +69,15 @@ pub const RISE_FACTOR: f64 = 1.5;
 /// over a window before the watch says the model does not match the plant.
 pub const MISMATCH_SHARE: f64 = 0.5;
 
+/// The run's systematic prediction miss, as a share of the predicted motion
+/// per step ([`HealthWatch::model_miss`]), past which the watch notes that
+/// the model does not match the plant exactly ([`HealthFlags::inexact`]).
+pub const MODEL_MISS_NOTE: f64 = 1e-5;
+
+/// The windows a model is graded over before [`HealthFlags::inexact`] may
+/// be set.
+pub const MODEL_MISS_WINDOWS: u32 = 10;
+
 /// What the watch is told of the task: how large an error may grow and how
 /// long an excess may last.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,6 +156,13 @@ pub struct HealthFlags {
     /// more than its effort limit (the URDF's `effort`): held at its
     /// limit, the arm does not follow them as the model predicts.
     pub saturated: bool,
+    /// A note, not a fault (it leaves [`HealthFlags::healthy`] true): over
+    /// the run the arm's motion missed the model's prediction by more than
+    /// [`MODEL_MISS_NOTE`] of it, systematically (above the noise; see
+    /// [`HealthWatch::model_miss`]): the model does not match the plant
+    /// exactly, and the tracking error is that much above what the law
+    /// reaches with the right model.
+    pub inexact: bool,
 }
 
 impl HealthFlags {
@@ -171,6 +187,7 @@ impl HealthFlags {
             (self.error_excess, "the task error rose past the tolerance window after window and stays there"),
             (self.mismatch, "the arm does not move as the law's model predicts (the model does not match the plant: is there a servo lag or a latency to tell it?)"),
             (self.saturated, "the commands asked the actuators for more than their effort limits over most of the last 0.025 s (held at their limits, the arm cannot follow)"),
+            (self.inexact, "the arm's motion misses the model's prediction systematically (by more than 1e-5 of the motion): the model does not match the plant exactly (its gains, inertia, gravity, damping, substeps or latency)"),
         ];
         phrases
             .into_iter()
@@ -229,6 +246,17 @@ struct Excess {
 /// the predicted motion's square, summed. Their ratio is 0 when the model
 /// matches, −1 when the arm stays put (a latency, a lag the law was not
 /// told), +1 when it overshoots by the whole motion; noise averages out.
+///
+/// Over the run it also grades the model ([`HealthWatch::model_miss`]):
+/// per window the miss vectors' sum `s` and their squares' sum `q`, whose
+/// difference `|s|² − q` (the products of distinct steps' misses) is the
+/// window's systematic miss squared times its pairs of steps, while a
+/// measurement's noise, which the next prediction carries with the opposite
+/// sign, adds nothing to it on average, or less. What noise could add by
+/// chance, three standard deviations of the sum (`3·√(2 Σ q²)`, the spread
+/// of `|s|² − q` for independent misses), is taken off. A miss that
+/// alternates from step to step (a limit cycle) cancels there: the grade is
+/// for a loop the watch does not flag.
 #[derive(Clone, Debug)]
 struct Prediction {
     last_x: Vec<f64>,
@@ -236,6 +264,18 @@ struct Prediction {
     valid: bool,
     projected: f64,
     motion: f64,
+    /// This window's miss vectors summed, their squares summed, and their
+    /// number.
+    miss_sum: Vec<f64>,
+    miss_square: f64,
+    compared: u32,
+    /// Over the run: the windows' `|s|² − q`, `q²` and pairs of steps,
+    /// summed; the predicted motion's square and the steps compared.
+    cross: f64,
+    square_square: f64,
+    pairs: f64,
+    run_motion: f64,
+    run_compared: f64,
 }
 
 impl HealthWatch {
@@ -292,6 +332,14 @@ impl HealthWatch {
             valid: false,
             projected: 0.0,
             motion: 0.0,
+            miss_sum: vec![0.0; inputs],
+            miss_square: 0.0,
+            compared: 0,
+            cross: 0.0,
+            square_square: 0.0,
+            pairs: 0.0,
+            run_motion: 0.0,
+            run_compared: 0.0,
         }));
         self
     }
@@ -334,7 +382,7 @@ impl HealthWatch {
         };
         let mut prediction = self.prediction.take();
         if let Some(p) = prediction.as_mut() {
-            (p.valid, p.projected, p.motion) = (false, 0.0, 0.0);
+            p.restart();
         }
         *self = Self {
             window: self.window,
@@ -348,6 +396,23 @@ impl HealthWatch {
     /// What the last window showed.
     pub fn flags(&self) -> HealthFlags {
         self.flags
+    }
+
+    /// How well the law's model predicted the measurements over the run:
+    /// the systematic miss per step (the part that persists over a window,
+    /// with a measurement's noise taken out) over the predicted motion per
+    /// step, both root mean squares over the windows since the start or the
+    /// last reset. 0 for a model that matches the plant, 1e-5 to 1e-3 for
+    /// one a little off (docs/reliability.md, "The health watch"). `None`
+    /// when the watch does not predict (a law told of a latency), before
+    /// any motion, and while its last window saw a mismatch or saturated
+    /// actuators: the grade is for a loop that tracks (in a limit cycle
+    /// the misses alternate and cancel in it; the flags say what is wrong).
+    pub fn model_miss(&self) -> Option<f64> {
+        if self.flags.mismatch || self.flags.saturated {
+            return None;
+        }
+        self.prediction.as_ref().and_then(|p| p.model_miss())
     }
 
     /// One step's task error, from `x_k` to the command `next`, and the
@@ -436,6 +501,10 @@ impl HealthWatch {
         let error = self.error;
         (self.count, self.error) = (0, 0.0);
         self.flags.mismatch = self.prediction.as_mut().is_some_and(|p| p.end_window());
+        self.flags.inexact = self.prediction.as_ref().is_some_and(|p| {
+            p.run_compared >= f64::from(MODEL_MISS_WINDOWS * self.window)
+                && p.model_miss().is_some_and(|m| m > MODEL_MISS_NOTE)
+        });
         self.flags.saturated = 2 * std::mem::take(&mut self.saturated_steps) > self.window;
         let limited = std::mem::take(&mut self.limited_in_window) && self.flags.mismatch;
         let corroborated =
@@ -497,11 +566,41 @@ impl Prediction {
         if !self.valid {
             return;
         }
-        for ((x, p), x0) in x_k.iter().zip(&self.last_p).zip(&self.last_x) {
-            let d = p - x0;
-            self.projected += (x - p) * d;
+        let points = x_k.iter().zip(&self.last_p).zip(&self.last_x);
+        let mut projected = 0.0;
+        for (((x, p), x0), s) in points.zip(self.miss_sum.iter_mut()) {
+            let (d, m) = (p - x0, x - p);
+            projected += m * d;
             self.motion += d * d;
+            *s += m;
+            self.miss_square += m * m;
         }
+        self.projected += projected;
+        self.compared += 1;
+    }
+
+    /// Back to no prediction and nothing summed.
+    fn restart(&mut self) {
+        self.valid = false;
+        self.start_window();
+        (self.cross, self.square_square, self.pairs) = (0.0, 0.0, 0.0);
+        (self.run_motion, self.run_compared) = (0.0, 0.0);
+    }
+
+    fn start_window(&mut self) {
+        (self.projected, self.motion, self.miss_square, self.compared) = (0.0, 0.0, 0.0, 0);
+        self.miss_sum.fill(0.0);
+    }
+
+    /// The run's systematic miss per step over its motion per step, both
+    /// root mean squares (see [`HealthWatch::model_miss`]).
+    fn model_miss(&self) -> Option<f64> {
+        if self.pairs < 1.0 || self.run_motion <= 1e-24 {
+            return None;
+        }
+        let chance = 3.0 * (2.0 * self.square_square).sqrt();
+        let miss = ((self.cross - chance).max(0.0) / self.pairs).sqrt();
+        Some(miss / (self.run_motion / self.run_compared).sqrt())
     }
 
     /// The prediction made from `x_k`.
@@ -515,7 +614,14 @@ impl Prediction {
     /// its predicted motion (above rounding); starts the next window.
     fn end_window(&mut self) -> bool {
         let mismatch = self.projected.abs() > MISMATCH_SHARE * self.motion && self.motion > 1e-24;
-        (self.projected, self.motion) = (0.0, 0.0);
+        let n = f64::from(self.compared);
+        let sum: f64 = self.miss_sum.iter().map(|s| s * s).sum();
+        self.cross += sum - self.miss_square;
+        self.square_square += self.miss_square * self.miss_square;
+        self.pairs += n * (n - 1.0);
+        self.run_motion += self.motion;
+        self.run_compared += n;
+        self.start_window();
         mismatch
     }
 }
@@ -703,6 +809,50 @@ mod tests {
         );
         let (r, _, flags) = drive(0.2, &rising, false);
         assert!(r.is_ok() && flags.error_excess && !flags.healthy(), "{r:?}");
+    }
+
+    #[test]
+    fn the_model_miss_grades_a_systematic_miss_and_not_the_noise() {
+        // The law commands x + 1e-4 each step; the arm reaches `share` of it,
+        // its measurement carries `noise` (a fixed pseudo-random sequence).
+        let drive = |share: f64, noise: f64| {
+            let mut w = watch().predicting(2);
+            let (mut x, mut seed) = ([0.0f64; 2], 12345u64);
+            let mut uniform = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            for _ in 0..2000 {
+                let measured = [x[0] + noise * uniform(), x[1] + noise * uniform()];
+                let mut next = [measured[0] + 1e-4, measured[1] - 2e-4];
+                w.observe(1e-6, &measured, &mut next, None).unwrap();
+                // The arm goes `share` of the way to the command.
+                x[0] += share * (next[0] - x[0]);
+                x[1] += share * (next[1] - x[1]);
+            }
+            (w.model_miss().unwrap(), w.flags())
+        };
+        let (miss, flags) = drive(1.0, 0.0);
+        assert!(miss < 1e-12 && !flags.inexact && flags.healthy(), "{miss}");
+        // 1e-4 of each step missed: graded as such, a note that leaves the
+        // step healthy.
+        let (miss, flags) = drive(1.0 - 1e-4, 0.0);
+        assert!((miss / 1e-4 - 1.0).abs() < 0.05, "{miss}");
+        assert!(flags.inexact && flags.healthy(), "{flags:?}");
+        assert!(flags.warnings()[0].contains("does not match the plant exactly"));
+        let (miss, flags) = drive(1.0 - 1e-6, 0.0);
+        assert!((miss / 1e-6 - 1.0).abs() < 0.05 && !flags.inexact, "{miss}");
+        // Noise of 1e-6 on steps of 1e-4 (each miss 1e-2 of its step) is no
+        // systematic miss; under it, a miss of 1e-3 still shows.
+        let (miss, flags) = drive(1.0, 1e-6);
+        assert!(miss < MODEL_MISS_NOTE && !flags.inexact, "{miss}");
+        let (miss, flags) = drive(1.0 - 1e-3, 1e-6);
+        assert!((miss / 1e-3 - 1.0).abs() < 0.1 && flags.inexact, "{miss}");
+        // Nothing to grade before any motion, or without predictions.
+        assert_eq!(watch().model_miss(), None);
+        assert_eq!(watch().predicting(1).model_miss(), None);
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub use algorithm::{Algorithm, ParseAlgorithmError};
 pub use bounds::BrokenBound;
 pub use health::{
     HealthFlags, WatchConfig, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH,
-    HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, RISE_FACTOR,
+    HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, MODEL_MISS_NOTE, MODEL_MISS_WINDOWS, RISE_FACTOR,
 };
 pub use law::{check_rotation, ROTATION_TOLERANCE};
 pub use stats::{StepInfo, TrackerStats};

@@ -575,6 +575,14 @@ impl<P: Plant> ZdTracker<P> {
         self.stats
     }
 
+    /// How far the arm's measured motion misses the law's prediction of it,
+    /// systematically, as a share of the predicted motion per step (see
+    /// [`super::HealthFlags::inexact`]; docs/reliability.md, "The health
+    /// watch"); `None` for a law told of a latency, or before any motion.
+    pub fn model_miss(&self) -> Option<f64> {
+        self.health.model_miss()
+    }
+
     /// Forgets the history (the next step starts with Euler and fresh estimates).
     pub fn reset(&mut self) {
         self.law.reset();
