@@ -134,7 +134,13 @@ fn steps_with_every_secondary_objective_dik_and_the_bounded_qp_allocate_nothing(
 #[test]
 fn steps_with_a_rigid_body_servo_model_and_latency_allocate_nothing() {
     // Two joints with inertials; the model's command through M(q) and the
-    // bias forces, predicted across a step of latency.
+    // bias forces, predicted across a step of latency; holding them over
+    // its two substeps, or following them.
+    rigid_body_steps(false);
+    rigid_body_steps(true);
+}
+
+fn rigid_body_steps(follow_substeps: bool) {
     let urdf = r#"<robot name="two"><link name="base"/>
       <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="2"/>
         <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
@@ -155,6 +161,7 @@ fn steps_with_a_rigid_body_servo_model_and_latency_allocate_nothing() {
         euler_substeps: 2,
         gravity: [0.0; 3],
         identify: None,
+        follow_substeps,
     };
     let model = zd_control::ActuatorModel::default()
         .with_latency(1)
@@ -193,5 +200,5 @@ fn steps_with_a_rigid_body_servo_model_and_latency_allocate_nothing() {
     assert_eq!(zd_testkit::allocations() - before, 0);
     let end = t.tip_pose(&q).unwrap().position;
     let err = (end - circle.sample(5_000.0 * 2e-3).position).norm();
-    assert!(err < 1e-6, "{err}");
+    assert!(err < 1e-6, "{follow_substeps}: {err}");
 }

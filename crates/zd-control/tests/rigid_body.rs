@@ -85,8 +85,20 @@ enum Told {
 /// The largest tip error over the second half of a 6 s run at `tau`, the
 /// commands `latency` steps late (the model told so), and the tracker.
 fn run_with(algorithm: &str, told: Told, tau: f64, latency: usize) -> (f64, SerialTracker) {
+    run_engine(algorithm, told, tau, latency, (1e-3, false))
+}
+
+/// [`run_with`] with the engine's physics in steps of `physics.0`, the model
+/// told them and following them (`physics.1`: `RigidPd::follow_substeps`).
+fn run_engine(
+    algorithm: &str,
+    told: Told,
+    tau: f64,
+    latency: usize,
+    physics: (f64, bool),
+) -> (f64, SerialTracker) {
     let chain = arm();
-    let substeps = (tau / 1e-3).round() as usize;
+    let substeps = (tau / physics.0).round() as usize;
     let mut model = ActuatorModel::default().with_latency(latency);
     let (gp, gv, identify) = match told {
         Told::Guess(p, v) => (p, v, Some(zd_core::RigidEstimate::default())),
@@ -99,6 +111,7 @@ fn run_with(algorithm: &str, told: Told, tau: f64, latency: usize) -> (f64, Seri
             euler_substeps: substeps,
             gravity: GRAVITY.into(),
             identify,
+            follow_substeps: physics.1,
         }));
     }
     let config = TrackerConfig::new(algorithm.parse::<Algorithm>().unwrap(), Task::Position, tau)
@@ -171,6 +184,31 @@ fn told_the_rigid_body_zd3_keeps_its_order_and_ni_lags() {
 }
 
 #[test]
+fn physics_substeps_finer_than_the_step_keep_the_order_when_the_model_follows_them() {
+    // The engine in 0.1 ms substeps (docs/real-plants.md, "Physics substeps
+    // finer than the control step"): holding M and b over the step costs
+    // the order; following them keeps it, down to the one-substep error.
+    let runs = |follow: bool| -> Vec<f64> {
+        TAUS.iter()
+            .map(|&tau| run_engine("ZD-III", Told::Gains, tau, 0, (1e-4, follow)).0)
+            .collect()
+    };
+    let (held, followed) = (runs(false), runs(true));
+    let (s_held, s_followed) = (
+        loglog_slope(&TAUS, &held, 0.0).unwrap(),
+        loglog_slope(&TAUS, &followed, 0.0).unwrap(),
+    );
+    let one = run("ZD-III", true, 1e-3, 0);
+    eprintln!("held {held:?} ({s_held}), followed {followed:?} ({s_followed}), one substep {one}");
+    assert!(s_followed >= 3.8, "{followed:?}: slope {s_followed}");
+    assert!(s_held < s_followed - 0.3, "{held:?} {followed:?}");
+    assert!(
+        followed[2] < 2.0 * one && followed[2] * 10.0 < held[2],
+        "{followed:?} {held:?} {one}"
+    );
+}
+
+#[test]
 fn told_a_step_of_latency_the_rigid_body_model_predicts_across_it() {
     let zd3 = run("ZD-III", true, 1e-3, 1);
     let ni = run("NI", false, 1e-3, 1);
@@ -222,6 +260,7 @@ fn an_estimate_not_accepted_in_twice_its_window_is_flagged() {
         euler_substeps: 1,
         gravity: [0.0; 3],
         identify: Some(zd_core::RigidEstimate::default()),
+        follow_substeps: false,
     }));
     let config = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)
         .with_model(model);
@@ -300,6 +339,7 @@ fn absurd_gains_and_gravity_are_refused_and_a_model_state_gone_infinite_is_a_div
             euler_substeps: 1,
             gravity,
             identify: Some(zd_core::RigidEstimate::default()),
+            follow_substeps: false,
         }));
         let config =
             TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)

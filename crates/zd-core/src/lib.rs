@@ -49,11 +49,12 @@ pub use formula::{
 pub use history::History;
 #[cfg(feature = "alloc")]
 pub use law::{
-    command_differences, ActuatorModel, Arx, ArxEstimate, BoundKind, Derivative, GainReport,
-    IdentifiedGains, IdentifiedServo, InverseVerdict, Law, LimitPolicy, MotionLimits, MotionPolicy,
-    NotIdentified, PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd, SecondOrderModel,
-    ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_EULER_SUBSTEPS, MAX_LATENCY, MAX_WINDOW,
-    RIGID_BETTER, RIGID_EXCITATION, RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX,
+    command_differences, ActuatorModel, ArmDynamics, Arx, ArxEstimate, BoundKind, Derivative,
+    GainReport, IdentifiedGains, IdentifiedServo, InverseVerdict, Law, LimitPolicy, MotionLimits,
+    MotionPolicy, NotIdentified, PdActuator, RateBound, RigidEstimate, RigidPd, SampledPd,
+    SecondOrderModel, ServoEstimate, ServoGain, DEFAULT_H, DEFAULT_TAU, MAX_EULER_SUBSTEPS,
+    MAX_LATENCY, MAX_WINDOW, RIGID_BETTER, RIGID_EXCITATION, RIGID_GRAVITY_MAX, RIGID_KP_RANGE,
+    RIGID_KV_MAX,
 };
 pub use linalg::{min_norm_scratch_len, min_norm_solve, Damping, SolveInfo};
 #[cfg(feature = "faer")]

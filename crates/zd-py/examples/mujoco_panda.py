@@ -253,6 +253,8 @@ def run(
     mujoco.mj_forward(model, data)
     chain = zd.SerialChain.from_urdf(arm["urdf"], base=arm["base"], tip=arm["tip"])
     rigid = rigid_servo(plant, substeps, wrong.get("told", 1.0), wrong.get("gravity", 9.81), robot)
+    if wrong.get("follow"):
+        rigid["follow_substeps"] = True
     arguments = tracker_arguments(law, servo_model(plant, model, substeps), latency, rigid)
     if "guess" in wrong:
         servo = arguments["servo"]

@@ -155,9 +155,15 @@ fn second_order_servo(
         euler_substeps,
         rigid,
         gravity,
+        follow_substeps,
     } = servo_keys(spec, d)?;
     if rigid {
-        return rigid_servo(spec, &lists, euler_substeps, gravity);
+        return rigid_servo(spec, &lists, (euler_substeps, follow_substeps), gravity);
+    }
+    if follow_substeps {
+        return Err(value_error(
+            "servo[\"follow_substeps\"]: only a rigid-body servo (\"rigid\": True) follows its dynamics through the substeps",
+        ));
     }
     let scalars_given = [
         spec.servo_kp,
@@ -209,12 +215,13 @@ fn second_order_servo(
 }
 
 /// `"rigid": True`: PD servos on the arm's rigid body, of gains `kp` and
-/// `kv` (numbers, or lists one per joint), `euler_substeps` (default 1) and
-/// the `gravity` the joints carry.
+/// `kv` (numbers, or lists one per joint), `euler_substeps` (default 1)
+/// and whether the model follows the dynamics through them, and the
+/// `gravity` the joints carry.
 fn rigid_servo(
     spec: &mut ModelSpec,
     lists: &[Option<Vec<f64>>; 4],
-    euler_substeps: u32,
+    (euler_substeps, follow_substeps): (u32, bool),
     gravity: [f64; 3],
 ) -> PyResult<ServoArgument> {
     let gains = |i: usize, scalar: Option<f64>| match (&lists[i], scalar) {
@@ -253,6 +260,7 @@ fn rigid_servo(
         euler_substeps: euler_substeps.max(1) as usize,
         gravity,
         identify,
+        follow_substeps,
     };
     r.check_values().map_err(value_error)?;
     if r.kp.len() != r.kv.len() {
@@ -302,6 +310,7 @@ struct ServoKeys {
     euler_substeps: u32,
     rigid: bool,
     gravity: [f64; 3],
+    follow_substeps: bool,
 }
 
 /// Reads a `servo` dict's keys: the scenario schema's into `spec`, the
@@ -318,6 +327,7 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
         euler_substeps: 0,
         rigid: false,
         gravity: zd_kinematics::serial::STANDARD_GRAVITY.into(),
+        follow_substeps: false,
     };
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
@@ -342,6 +352,10 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             "identify" => {}
             "rigid" => keys.rigid = crate::convert::flag(Some(&v), "servo[\"rigid\"]", false)?,
             "gravity" => keys.gravity = servo_gravity(&v)?,
+            "follow_substeps" => {
+                keys.follow_substeps =
+                    crate::convert::flag(Some(&v), "servo[\"follow_substeps\"]", false)?
+            }
             "window" => spec.identify_window = Some(count(Some(&v), "servo[\"window\"]", 0)?),
             "forgetting" => spec.identify_forgetting = Some(number(&key, &v)?),
             "floor" => spec.identify_floor = Some(number(&key, &v)?),
@@ -357,7 +371,7 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             }
             other => {
                 return Err(value_error(format!(
-                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant, or rigid, gravity"
+                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant, or rigid, gravity, follow_substeps"
                 )))
             }
         }

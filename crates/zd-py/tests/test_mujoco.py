@@ -75,19 +75,27 @@ def test_zds_own_rigid_body_model_keeps_the_order(plant, law):
     assert errors[2] * 1e6 < ni, (errors, ni)
 
 
-def test_physics_substeps_finer_than_the_step_cost_the_order_and_are_graded():
+def test_physics_substeps_finer_than_the_step_cost_the_order_unless_followed():
     # docs/real-plants.md, "Physics substeps finer than the control step":
-    # MuJoCo in 0.1 ms substeps, the model told them, holds M and b over
+    # MuJoCo in 0.1 ms substeps, the model told them. Holding M and b over
     # the step: 7.7e-11 m at 1 ms (1.1e-12 with 1 ms substeps), graded
-    # 1.7e-7, not noted; 5.4e-10 at 2 ms.
-    rows = [
-        mujoco_panda.run("stiff", "ZD-III+model", tau, SECONDS, substep=1e-4, wrong={"told": 1.0})
-        for tau in (2e-3, 1e-3)
-    ]
-    errors = [r["msste"] for r in rows]
-    assert 1e-11 < errors[1] < 3e-10 and errors[1] < errors[0] < 2e-9, rows
-    assert 2.0 < mujoco_panda.slope([2e-3, 1e-3], errors) < 3.8, errors
-    assert 1e-8 < rows[1]["model_miss"] < 1e-5 and rows[1]["inexact"] == 0, rows[1]
+    # 1.7e-7, not noted; 5.4e-10 at 2 ms. Following them
+    # (follow_substeps): 1.8e-11 and 1.1e-12, the order kept.
+    def rows(follow):
+        wrong = {"told": 1.0, "follow": follow}
+        return [
+            mujoco_panda.run("stiff-sag", "ZD-III+model", tau, SECONDS, substep=1e-4, wrong=wrong)
+            for tau in mujoco_panda.TAUS
+        ]
+
+    held, followed = rows(False), rows(True)
+    errors = [r["msste"] for r in held]
+    assert 1e-11 < errors[2] < 3e-9 and errors[2] < errors[1] < errors[0], held
+    assert 2.0 < mujoco_panda.slope(mujoco_panda.TAUS, errors) < 3.5, errors
+    assert 1e-8 < held[2]["model_miss"] < 1e-5 and held[2]["inexact"] == 0, held[2]
+    errors = [r["msste"] for r in followed]
+    assert errors[2] < 2e-12 and mujoco_panda.slope(mujoco_panda.TAUS, errors) >= 3.8, errors
+    assert followed[2]["model_miss"] < 1e-9, followed[2]
 
 
 def test_the_rigid_body_model_told_a_step_of_latency():
@@ -133,6 +141,11 @@ def test_a_rigid_body_servo_needs_inertials_and_says_what_is_wrong():
         zd.SerialTracker(chain, task="position", servo={**servo, "gravity": "none"})
     with pytest.raises(ValueError, match="servo kp"):
         zd.SerialTracker(chain, task="position", servo={**servo, "kp": -1.0})
+    zd.SerialTracker(chain, task="position", servo={**servo, "follow_substeps": True, "euler_substeps": 4})
+    with pytest.raises(ValueError, match="only a rigid-body servo"):
+        zd.SerialTracker(chain, task="position", servo={"kp": 100.0, "inertia": 1.0, "follow_substeps": True})
+    with pytest.raises(TypeError, match="follow_substeps"):
+        zd.SerialTracker(chain, task="position", servo={**servo, "follow_substeps": "yes"})
     planar = Path(__file__).resolve().parents[2] / "zd-kinematics" / "robots" / "planar5.urdf"
     bare = zd.SerialChain.from_urdf(str(planar))
     with pytest.raises(ValueError, match="inertial"):

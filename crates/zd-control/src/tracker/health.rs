@@ -70,7 +70,7 @@ pub const RISE_FACTOR: f64 = 1.5;
 pub const MISMATCH_SHARE: f64 = 0.5;
 
 /// The run's systematic prediction miss, as a share of the predicted motion
-/// per step ([`HealthWatch::model_miss`]), past which the watch notes that
+/// per step ([`crate::ZdTracker::model_miss`]), past which the watch notes that
 /// the model does not match the plant exactly ([`HealthFlags::inexact`]).
 pub const MODEL_MISS_NOTE: f64 = 1e-5;
 
@@ -159,7 +159,7 @@ pub struct HealthFlags {
     /// A note, not a fault (it leaves [`HealthFlags::healthy`] true): over
     /// the run the arm's motion missed the model's prediction by more than
     /// [`MODEL_MISS_NOTE`] of it, systematically (above the noise; see
-    /// [`HealthWatch::model_miss`]): the model does not match the plant
+    /// [`crate::ZdTracker::model_miss`]): the model does not match the plant
     /// exactly, and the tracking error is that much above what the law
     /// reaches with the right model.
     pub inexact: bool,

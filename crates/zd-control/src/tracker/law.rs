@@ -205,6 +205,18 @@ impl TaskLaw {
         self.core.rigid_velocity(x_k)
     }
 
+    /// Whether a rigid-body servo's model follows its substeps (see
+    /// [`zd_core::Law::follows_substeps`]).
+    pub fn follows_substeps(&self) -> bool {
+        self.core.follows_substeps()
+    }
+
+    /// Gives such a model its source of dynamics (see
+    /// [`zd_core::Law::set_dynamics_source`]).
+    pub fn set_dynamics_source(&mut self, source: Box<dyn zd_core::ArmDynamics>) {
+        self.core.set_dynamics_source(source);
+    }
+
     /// Whether an online estimate is overdue (see
     /// [`zd_core::Law::estimate_overdue`]).
     pub fn estimate_overdue(&self) -> bool {

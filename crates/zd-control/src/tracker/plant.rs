@@ -136,6 +136,14 @@ pub trait Plant {
         let _ = (v, gravity, mass, bias);
         self.check_dynamics()
     }
+    /// The dynamics at any state under `gravity`, for a rigid-body model
+    /// that follows them through its substeps
+    /// ([`zd_core::RigidPd::follow_substeps`]); `None` (the default): the
+    /// plant cannot give them.
+    fn dynamics_source(&self, gravity: [f64; 3]) -> Option<Box<dyn zd_core::ArmDynamics>> {
+        let _ = gravity;
+        None
+    }
 }
 
 /// What a tracker hands a rigid-body servo's model each step.
@@ -486,6 +494,15 @@ impl<P: Plant> ZdTracker<P> {
             Some(gravity) => {
                 plant.check_dynamics()?;
                 law.set_actuator_efforts(&plant.efforts())?;
+                if law.follows_substeps() {
+                    let source = plant.dynamics_source(gravity).ok_or_else(|| {
+                        ControlError::InvalidConfig {
+                            field: "servo.follow_substeps",
+                            reason: "this plant cannot evaluate its dynamics along the step".into(),
+                        }
+                    })?;
+                    law.set_dynamics_source(source);
+                }
                 Some(Box::new(DynamicsBuffers {
                     gravity,
                     velocity_limits: plant.velocity_limits(),

@@ -362,6 +362,53 @@ impl Plant for SerialArm {
         let g = nalgebra::Vector3::from(*gravity);
         Ok(self.chain.dynamics(&mut self.data, v, &g, mass, bias)?)
     }
+    fn dynamics_source(&self, gravity: [f64; 3]) -> Option<Box<dyn zd_core::ArmDynamics>> {
+        Some(Box::new(ChainDynamics {
+            chain: Arc::clone(&self.chain),
+            data: self.chain.data(),
+            gravity: gravity.into(),
+        }))
+    }
+}
+
+/// A chain's dynamics at any state, in a workspace of its own: what a
+/// rigid-body model that follows its substeps evaluates.
+#[derive(Clone, Debug)]
+struct ChainDynamics {
+    chain: Arc<SerialChain>,
+    data: ChainData,
+    gravity: nalgebra::Vector3<f64>,
+}
+
+impl zd_core::ArmDynamics for ChainDynamics {
+    fn evaluate(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        mass: &mut [f64],
+        bias: &mut [f64],
+    ) -> zd_core::Result<()> {
+        // The chain's inertials were checked when the tracker was built:
+        // what fails here is a state (a value that is not finite).
+        let kinematics = |e: zd_kinematics::KinematicsError| match e {
+            zd_kinematics::KinematicsError::Input(i) => zd_core::CoreError::Input(i),
+            _ => zd_core::CoreError::Input(zd_core::InputError::InvalidParameter {
+                what: "arm dynamics",
+                value: f64::NAN,
+                reason: "the chain's dynamics failed along the step",
+            }),
+        };
+        self.chain
+            .forward_kinematics(&mut self.data, q)
+            .and_then(|()| {
+                self.chain
+                    .dynamics(&mut self.data, v, &self.gravity, mass, bias)
+            })
+            .map_err(kinematics)
+    }
+    fn boxed_clone(&self) -> Box<dyn zd_core::ArmDynamics> {
+        Box::new(self.clone())
+    }
 }
 
 impl SerialArm {

@@ -435,6 +435,23 @@ impl Compensation {
         self.rigid.is_some()
     }
 
+    /// Whether the rigid-body model follows its substeps (see
+    /// [`super::Law::follows_substeps`]).
+    pub(super) fn follows_substeps(&self) -> bool {
+        self.rigid.as_ref().is_some_and(|r| r.follows_substeps())
+    }
+
+    /// The source of the substeps' dynamics (see
+    /// [`super::Law::set_dynamics_source`]).
+    pub(super) fn set_dynamics_source(
+        &mut self,
+        source: alloc::boxed::Box<dyn super::ArmDynamics>,
+    ) {
+        if let Some(r) = self.rigid.as_mut() {
+            r.set_source(source);
+        }
+    }
+
     /// Hands the rigid-body model the arm's dynamics (see
     /// [`super::Law::set_dynamics`]).
     pub(super) fn set_dynamics(&mut self, mass: &[f64], bias: &[f64]) -> Result<()> {

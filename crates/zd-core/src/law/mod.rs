@@ -18,6 +18,7 @@ mod gain;
 mod motion;
 mod rigid;
 mod rigid_estimate;
+mod rigid_path;
 mod second_order;
 mod servo;
 
@@ -26,6 +27,7 @@ pub use rigid::{RigidPd, RIGID_GRAVITY_MAX, RIGID_KP_RANGE, RIGID_KV_MAX};
 pub use rigid_estimate::{
     IdentifiedGains, NotIdentified, RigidEstimate, RIGID_BETTER, RIGID_EXCITATION,
 };
+pub use rigid_path::ArmDynamics;
 pub use second_order::{ArxEstimate, IdentifiedServo, SecondOrderModel};
 pub use servo::{Arx, InverseVerdict, PdActuator, SampledPd, MAX_EULER_SUBSTEPS};
 
@@ -411,6 +413,19 @@ impl Law {
     /// [`crate::InputError::InvalidParameter`] without a rigid-body model.
     pub fn measure_velocity(&mut self, v: &[f64]) -> Result<()> {
         self.comp.measure_velocity(v)
+    }
+
+    /// Whether a rigid-body servo's model follows the dynamics through its
+    /// substeps ([`RigidPd::follow_substeps`]) and needs their source
+    /// ([`Law::set_dynamics_source`]).
+    pub fn follows_substeps(&self) -> bool {
+        self.comp.follows_substeps()
+    }
+
+    /// Gives a rigid-body servo's model that follows its substeps the
+    /// arm's dynamics at any state (without such a model it does nothing).
+    pub fn set_dynamics_source(&mut self, source: alloc::boxed::Box<dyn ArmDynamics>) {
+        self.comp.set_dynamics_source(source);
     }
 
     /// Hands a rigid-body servo's model the arm's mass matrix `M(q)` (n × n,

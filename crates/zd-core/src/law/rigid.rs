@@ -10,6 +10,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use super::rigid_estimate::{IdentifiedGains, RigidEstimate, RigidFit};
+use super::rigid_path::{ArmDynamics, SubstepPath};
 use crate::Result;
 
 /// A joint PD servo on the arm's rigid body: gains per input (one value
@@ -33,6 +34,17 @@ pub struct RigidPd {
     /// they are known).
     #[cfg_attr(feature = "serde", serde(default))]
     pub identify: Option<RigidEstimate>,
+    /// Follow `M` and `b` through the substeps (with more than one): each
+    /// substep takes those of its own state along the motion of a first
+    /// solve, and the command is solved again (`euler_substeps` more
+    /// evaluations per step, given by the tracker's plant; see
+    /// [`super::ArmDynamics`]). Off (the default), the substeps hold those
+    /// of the step's start, which costs an order where the simulator's
+    /// physics step is finer than the control step (docs/real-plants.md,
+    /// "Physics substeps finer than the control step"). The online
+    /// identification's own prediction holds them either way.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub follow_substeps: bool,
 }
 
 /// The position gains a rigid-body servo's model takes (N·m/rad or N/m):
@@ -147,6 +159,12 @@ pub(super) struct RigidState {
     velocity_given: bool,
     /// The gains identified online, when asked for.
     estimator: Option<RigidFit>,
+    /// The substeps' own dynamics, when followed
+    /// ([`RigidPd::follow_substeps`], once a source is given).
+    path: Option<SubstepPath>,
+    follow: bool,
+    /// The step's target, kept across the two solves of a followed path.
+    target: Vec<f64>,
     /// `(M + δKv)` factored, the end's sensitivity to the command, and
     /// their workspaces.
     lhs: Vec<f64>,
@@ -221,6 +239,9 @@ impl RigidState {
             observed: false,
             velocity_given: false,
             estimator: model.identify.map(|e| RigidFit::new(e, n)),
+            path: None,
+            follow: model.follow_substeps && model.euler_substeps > 1,
+            target: z(),
             lhs: vec![0.0; n * n],
             sens: vec![0.0; n * n],
             sens_v: vec![0.0; n * n],
@@ -305,7 +326,24 @@ impl RigidState {
         }
         self.has_dynamics = true;
         self.stale = false;
+        if let Some(p) = self.path.as_mut() {
+            p.ready = false;
+        }
         Ok(())
+    }
+
+    /// Whether the model follows the dynamics through its substeps and
+    /// waits for their source ([`RigidState::set_source`]).
+    pub(super) fn follows_substeps(&self) -> bool {
+        self.follow
+    }
+
+    /// The source of the substeps' dynamics (see
+    /// [`RigidPd::follow_substeps`]); nothing unless the model follows them.
+    pub(super) fn set_source(&mut self, source: Box<dyn ArmDynamics>) {
+        if self.follow {
+            self.path = Some(SubstepPath::new(source, self.n, self.substeps));
+        }
     }
 
     /// Refactors `M + δKv` if the gains changed since (the last `M` handed).
@@ -318,15 +356,24 @@ impl RigidState {
     }
 
     /// Simulates the substeps from `(x, v)` under `command` into `x`, `v`.
+    /// Substep `j` uses its own dynamics once a followed path is ready
+    /// (and records its starting state while a first solve's motion is
+    /// traced), those of the step's start otherwise.
     fn simulate(&mut self, x: &mut [f64], v: &mut [f64], command: &[f64]) {
         self.refactor();
         let (n, dt) = (self.n, self.dt);
-        for _ in 0..self.substeps {
-            for i in 0..n {
-                self.q[i] =
-                    dt * (self.kp[i] * (command[i] - x[i]) - self.kv[i] * v[i] - self.bias[i]);
+        for j in 0..self.substeps {
+            if let Some(p) = self.path.as_mut().filter(|p| p.recording) {
+                p.record(j, x, v);
             }
-            lu_solve(&self.lhs, n, &self.pivots, &mut self.q);
+            let (lhs, bias, pivots) = match self.path.as_ref().filter(|p| p.ready) {
+                Some(p) => p.system(j),
+                None => (&self.lhs[..], &self.bias[..], &self.pivots[..]),
+            };
+            for i in 0..n {
+                self.q[i] = dt * (self.kp[i] * (command[i] - x[i]) - self.kv[i] * v[i] - bias[i]);
+            }
+            lu_solve(lhs, n, pivots, &mut self.q);
             for i in 0..n {
                 v[i] += self.q[i];
                 x[i] += dt * v[i];
@@ -384,8 +431,32 @@ impl RigidState {
     }
 
     /// [`RigidState::invert`] through several substeps: the end is affine
-    /// in the command, solved with its sensitivity.
+    /// in the command, solved with its sensitivity; on a followed path,
+    /// solved again with each substep's dynamics along the first solve's
+    /// motion.
     fn invert_substeps(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
+        if self.path.is_none() {
+            return self.solve_substeps(x_k, next);
+        }
+        self.target.copy_from_slice(next);
+        self.solve_substeps(x_k, next)?;
+        let mut end = core::mem::take(&mut self.base);
+        if let Some(p) = self.path.as_mut() {
+            p.recording = true;
+        }
+        self.end(x_k, next, &mut end);
+        self.base = end;
+        let (kv, dt) = (&self.kv, self.dt);
+        if let Some(p) = self.path.as_mut() {
+            p.recording = false;
+            p.evaluate(kv, dt)?;
+        }
+        next.copy_from_slice(&self.target);
+        self.solve_substeps(x_k, next)
+    }
+
+    /// One solve of [`RigidState::invert_substeps`].
+    fn solve_substeps(&mut self, x_k: &[f64], next: &mut [f64]) -> Result<()> {
         let n = self.n;
         // The end under the command x_k.
         let mut base = core::mem::take(&mut self.base);
@@ -431,8 +502,11 @@ impl RigidState {
         let (n, dt) = (self.n, self.dt);
         self.sens.iter_mut().for_each(|s| *s = 0.0);
         self.sens_v.iter_mut().for_each(|s| *s = 0.0);
-        inverse(&self.lhs, n, &self.pivots, &mut self.inv, &mut self.q);
-        for _ in 0..self.substeps {
+        let on_path = self.path.as_ref().is_some_and(|p| p.ready);
+        if !on_path {
+            inverse(&self.lhs, n, &self.pivots, &mut self.inv, &mut self.q);
+        }
+        for j in 0..self.substeps {
             for i in 0..n {
                 for col in 0..n {
                     let eye = if i == col { 1.0 } else { 0.0 };
@@ -440,7 +514,11 @@ impl RigidState {
                     self.rhs[i * n + col] = dt * (self.kp[i] * (eye - sq) - self.kv[i] * sv);
                 }
             }
-            multiply_add(&self.inv, &self.rhs, n, n, &mut self.sens_v);
+            let inv = match self.path.as_ref().filter(|p| p.ready) {
+                Some(p) => p.inverse(j),
+                None => &self.inv[..],
+            };
+            multiply_add(inv, &self.rhs, n, n, &mut self.sens_v);
             for (s, sv) in self.sens.iter_mut().zip(&self.sens_v) {
                 *s += dt * sv;
             }
@@ -497,6 +575,10 @@ impl RigidState {
         v.copy_from_slice(&self.v);
         self.simulate(&mut x, &mut v, command);
         (self.x_next, self.v_next) = (x, v);
+        if let Some(p) = self.path.as_mut() {
+            // The next step's latency prediction holds its start's dynamics.
+            p.ready = false;
+        }
         self.predicted = true;
         self.observed = false;
         self.velocity_given = false;
@@ -602,7 +684,7 @@ impl RigidState {
 
 /// The inverse of the matrix whose factors [`lu_in_place`] left in `lu`,
 /// row-major into `inv` (`col` is scratch of length n).
-fn inverse(lu: &[f64], n: usize, pivots: &[usize], inv: &mut [f64], col: &mut [f64]) {
+pub(super) fn inverse(lu: &[f64], n: usize, pivots: &[usize], inv: &mut [f64], col: &mut [f64]) {
     for j in 0..n {
         col.iter_mut()
             .enumerate()
@@ -626,7 +708,13 @@ fn multiply_add(a: &[f64], b: &[f64], n: usize, m: usize, out: &mut [f64]) {
 }
 
 /// Factors `M + δ·diag(kv)` into `lhs`; false when singular.
-fn factor(lhs: &mut [f64], mass: &[f64], kv: &[f64], dt: f64, pivots: &mut [usize]) -> bool {
+pub(super) fn factor(
+    lhs: &mut [f64],
+    mass: &[f64],
+    kv: &[f64],
+    dt: f64,
+    pivots: &mut [usize],
+) -> bool {
     let n = kv.len();
     lhs.copy_from_slice(mass);
     for (i, k) in kv.iter().enumerate() {
@@ -671,7 +759,7 @@ fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> bool {
 }
 
 /// Solves `a x = b` in place with the factors of [`lu_in_place`].
-fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+pub(super) fn lu_solve(a: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
     let (a, b) = (&a[..n * n], &mut b[..n]);
     for (k, &p) in pivots.iter().enumerate().take(n) {
         b.swap(k, p);
@@ -728,6 +816,7 @@ mod tests {
             euler_substeps: 3,
             gravity: [0.0; 3],
             identify: None,
+            follow_substeps: false,
         };
         model.check().unwrap();
         let mut s = RigidState::new(&model, 3e-3, 2).unwrap();

@@ -540,6 +540,7 @@ mod tests {
             euler_substeps: n,
             gravity: [0.0; 3],
             identify: None,
+            follow_substeps: false,
         };
         assert!(rigid(MAX_EULER_SUBSTEPS as usize).check().is_ok());
         let e = rigid(MAX_EULER_SUBSTEPS as usize + 1)
