@@ -162,6 +162,7 @@ fn rigid_body_steps(follow_substeps: bool) {
         gravity: [0.0; 3],
         identify: None,
         follow_substeps,
+        effort: None,
     };
     let model = zd_control::ActuatorModel::default()
         .with_latency(1)

@@ -112,6 +112,7 @@ fn run_engine(
             gravity: GRAVITY.into(),
             identify,
             follow_substeps: physics.1,
+            effort: None,
         }));
     }
     let config = TrackerConfig::new(algorithm.parse::<Algorithm>().unwrap(), Task::Position, tau)
@@ -261,6 +262,7 @@ fn an_estimate_not_accepted_in_twice_its_window_is_flagged() {
         gravity: [0.0; 3],
         identify: Some(zd_core::RigidEstimate::default()),
         follow_substeps: false,
+        effort: None,
     }));
     let config = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)
         .with_model(model);
@@ -340,6 +342,7 @@ fn absurd_gains_and_gravity_are_refused_and_a_model_state_gone_infinite_is_a_div
             gravity,
             identify: Some(zd_core::RigidEstimate::default()),
             follow_substeps: false,
+            effort: None,
         }));
         let config =
             TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, 1e-3)

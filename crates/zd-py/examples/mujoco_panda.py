@@ -255,6 +255,8 @@ def run(
     rigid = rigid_servo(plant, substeps, wrong.get("told", 1.0), wrong.get("gravity", 9.81), robot)
     if wrong.get("follow"):
         rigid["follow_substeps"] = True
+    if "effort" in wrong:
+        rigid["effort"] = wrong["effort"]
     arguments = tracker_arguments(law, servo_model(plant, model, substeps), latency, rigid)
     if "guess" in wrong:
         servo = arguments["servo"]

@@ -150,21 +150,16 @@ fn second_order_servo(
             "servo: expected None, \"identify\" or a dict (kp, kv, inertia, load, or identify with its settings)",
         )
     })?;
-    let ServoKeys {
-        lists,
-        euler_substeps,
-        rigid,
-        gravity,
-        follow_substeps,
-    } = servo_keys(spec, d)?;
-    if rigid {
-        return rigid_servo(spec, &lists, (euler_substeps, follow_substeps), gravity);
+    let keys = servo_keys(spec, d)?;
+    if keys.rigid {
+        return rigid_servo(spec, &keys);
     }
-    if follow_substeps {
-        return Err(value_error(
-            "servo[\"follow_substeps\"]: only a rigid-body servo (\"rigid\": True) follows its dynamics through the substeps",
-        ));
+    if let Some(key) = keys.rigid_only() {
+        return Err(value_error(format!(
+            "servo[{key:?}]: only a rigid-body servo (\"rigid\": True) takes {key}"
+        )));
     }
+    let (lists, euler_substeps) = (keys.lists, keys.euler_substeps);
     let scalars_given = [
         spec.servo_kp,
         spec.servo_kv,
@@ -216,14 +211,11 @@ fn second_order_servo(
 
 /// `"rigid": True`: PD servos on the arm's rigid body, of gains `kp` and
 /// `kv` (numbers, or lists one per joint), `euler_substeps` (default 1)
-/// and whether the model follows the dynamics through them, and the
-/// `gravity` the joints carry.
-fn rigid_servo(
-    spec: &mut ModelSpec,
-    lists: &[Option<Vec<f64>>; 4],
-    (euler_substeps, follow_substeps): (u32, bool),
-    gravity: [f64; 3],
-) -> PyResult<ServoArgument> {
+/// and whether the model follows the dynamics through them, the `gravity`
+/// the joints carry and the actuators' `effort` limits (default: the
+/// URDF's).
+fn rigid_servo(spec: &mut ModelSpec, keys: &ServoKeys) -> PyResult<ServoArgument> {
+    let lists = &keys.lists;
     let gains = |i: usize, scalar: Option<f64>| match (&lists[i], scalar) {
         (Some(l), _) => Ok(l.clone()),
         (None, Some(v)) => Ok(vec![v]),
@@ -257,10 +249,11 @@ fn rigid_servo(
     let r = zd_core::RigidPd {
         kp: gains(0, spec.servo_kp)?,
         kv: gains(1, spec.servo_kv)?,
-        euler_substeps: euler_substeps.max(1) as usize,
-        gravity,
+        euler_substeps: keys.euler_substeps.max(1) as usize,
+        gravity: keys.gravity,
         identify,
-        follow_substeps,
+        follow_substeps: keys.follow_substeps,
+        effort: keys.effort.clone(),
     };
     r.check_values().map_err(value_error)?;
     if r.kp.len() != r.kv.len() {
@@ -303,6 +296,20 @@ fn servo_gravity(v: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
         .map_err(|_| value_error("servo[\"gravity\"]: expected \"compensated\" or [gx, gy, gz]"))
 }
 
+/// A rigid-body servo's `effort`: a number for all joints or a list, one
+/// per joint (N·m or N).
+fn servo_effort(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    crate::convert::refuse_bool(v, "servo[\"effort\"]", "a number or a list of numbers")?;
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(vec![x]);
+    }
+    v.extract::<Vec<f64>>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "servo[\"effort\"]: expected a number or a list of numbers (N·m per joint)",
+        )
+    })
+}
+
 /// What a `servo` dict says beyond the scenario schema's keys.
 struct ServoKeys {
     /// A parameter given as a list: one value per joint.
@@ -311,6 +318,22 @@ struct ServoKeys {
     rigid: bool,
     gravity: [f64; 3],
     follow_substeps: bool,
+    effort: Option<Vec<f64>>,
+    /// Whether `gravity` was given (a rigid-body servo's key).
+    gravity_given: bool,
+}
+
+impl ServoKeys {
+    /// A key given that only a rigid-body servo takes.
+    fn rigid_only(&self) -> Option<&'static str> {
+        [
+            (self.follow_substeps, "follow_substeps"),
+            (self.effort.is_some(), "effort"),
+            (self.gravity_given, "gravity"),
+        ]
+        .into_iter()
+        .find_map(|(given, key)| given.then_some(key))
+    }
 }
 
 /// Reads a `servo` dict's keys: the scenario schema's into `spec`, the
@@ -328,6 +351,8 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
         rigid: false,
         gravity: zd_kinematics::serial::STANDARD_GRAVITY.into(),
         follow_substeps: false,
+        effort: None,
+        gravity_given: false,
     };
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
@@ -351,7 +376,8 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             }
             "identify" => {}
             "rigid" => keys.rigid = crate::convert::flag(Some(&v), "servo[\"rigid\"]", false)?,
-            "gravity" => keys.gravity = servo_gravity(&v)?,
+            "gravity" => (keys.gravity, keys.gravity_given) = (servo_gravity(&v)?, true),
+            "effort" => keys.effort = Some(servo_effort(&v)?),
             "follow_substeps" => {
                 keys.follow_substeps =
                     crate::convert::flag(Some(&v), "servo[\"follow_substeps\"]", false)?
@@ -371,7 +397,7 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             }
             other => {
                 return Err(value_error(format!(
-                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant, or rigid, gravity, follow_substeps"
+                    "servo: unknown key {other:?}; expected kp, kv, inertia, load, or identify, window, forgetting, floor, initial_gain, time_constant, or rigid, gravity, effort, follow_substeps"
                 )))
             }
         }

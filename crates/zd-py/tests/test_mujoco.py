@@ -142,10 +142,18 @@ def test_a_rigid_body_servo_needs_inertials_and_says_what_is_wrong():
     with pytest.raises(ValueError, match="servo kp"):
         zd.SerialTracker(chain, task="position", servo={**servo, "kp": -1.0})
     zd.SerialTracker(chain, task="position", servo={**servo, "follow_substeps": True, "euler_substeps": 4})
-    with pytest.raises(ValueError, match="only a rigid-body servo"):
+    with pytest.raises(ValueError, match="only a rigid-body servo .* takes follow_substeps"):
         zd.SerialTracker(chain, task="position", servo={"kp": 100.0, "inertia": 1.0, "follow_substeps": True})
     with pytest.raises(TypeError, match="follow_substeps"):
         zd.SerialTracker(chain, task="position", servo={**servo, "follow_substeps": "yes"})
+    zd.SerialTracker(chain, task="position", servo={**servo, "effort": 50.0})
+    zd.SerialTracker(chain, task="position", servo={**servo, "effort": [87.0] * 4 + [12.0] * 3})
+    for bad, error in [(0.0, ValueError), ([1.0, 2.0], ValueError), (True, TypeError), ("87", TypeError)]:
+        with pytest.raises(error, match="effort"):
+            zd.SerialTracker(chain, task="position", servo={**servo, "effort": bad})
+    for key, value in [("effort", 87.0), ("gravity", "compensated")]:
+        with pytest.raises(ValueError, match=f"only a rigid-body servo .* takes {key}"):
+            zd.SerialTracker(chain, task="position", servo={"kp": 100.0, "inertia": 1.0, key: value})
     planar = Path(__file__).resolve().parents[2] / "zd-kinematics" / "robots" / "planar5.urdf"
     bare = zd.SerialChain.from_urdf(str(planar))
     with pytest.raises(ValueError, match="inertial"):

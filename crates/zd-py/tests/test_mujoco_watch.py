@@ -41,6 +41,19 @@ def test_a_wrong_model_under_torque_limits_is_never_healthy(plant, law, tau, wro
         assert "the loop diverges" in row["error"], row
 
 
+def test_effort_limits_given_are_the_model_s_own():
+    # The URDF's limits given by hand: the same flags; limits given ten
+    # times higher than the actuators': the saturation goes unseen, which
+    # is what the watch was told.
+    urdf = {"told": 0.5}
+    given = {"told": 0.5, "effort": [87.0] * 4 + [12.0] * 3}
+    high = {"told": 0.5, "effort": [870.0] * 4 + [120.0] * 3}
+    rows = [mujoco_panda.run("stiff", "ZD-III+model", 1e-3, 1.0, wrong=w) for w in (urdf, given, high)]
+    print(rows)
+    assert rows[0]["unhealthy"] == rows[1]["unhealthy"] > 0.5, rows
+    assert rows[2]["unhealthy"] < rows[0]["unhealthy"], rows
+
+
 def test_the_right_model_stays_healthy():
     row = mujoco_panda.run("stiff", "ZD-III+model", 1e-3, SECONDS, wrong={"told": 1.0})
     assert not row["diverged"] and row["unhealthy"] < 0.01, row

@@ -45,6 +45,12 @@ pub struct RigidPd {
     /// identification's own prediction holds them either way.
     #[cfg_attr(feature = "serde", serde(default))]
     pub follow_substeps: bool,
+    /// The actuators' effort limits (N·m or N; one value for all inputs or
+    /// one per input), against which the model checks its commands'
+    /// torque (the health watch's `saturated`). `None` (the default): the
+    /// plant's (a URDF's `effort`, none where it has none).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub effort: Option<Vec<f64>>,
 }
 
 /// The position gains a rigid-body servo's model takes (N·m/rad or N/m):
@@ -116,6 +122,21 @@ impl RigidPd {
                 "a gravity of at most 1000 m/s² (Earth's is 9.81)",
             );
         }
+        let effort = self.effort.as_deref().unwrap_or(&[]);
+        if let Some(&e) = effort.iter().find(|e| e.is_nan() || **e <= 0.0) {
+            return super::invalid(
+                "servo effort",
+                e,
+                "a positive torque (N·m) or force (N) per joint, infinite for none",
+            );
+        }
+        if self.effort.as_ref().is_some_and(Vec::is_empty) {
+            return super::invalid(
+                "servo effort",
+                0.0,
+                "give one value for all joints or one per joint",
+            );
+        }
         self.identify.as_ref().map_or(Ok(()), RigidEstimate::check)
     }
 }
@@ -144,9 +165,12 @@ pub(super) struct RigidState {
     /// next command acts from (after a latency's prediction).
     v: Vec<f64>,
     v_act: Vec<f64>,
-    /// The actuators' effort limits (N·m or N; +∞ for none), and whether
-    /// the last command asks one for more at the start of its step.
+    /// The actuators' effort limits (N·m or N; +∞ for none), whether they
+    /// were given with the model (the plant's then do not replace them),
+    /// and whether the last command asks one for more at the start of its
+    /// step.
     effort: Vec<f64>,
+    effort_given: bool,
     saturated: bool,
     /// The model's prediction of the next measurement and the velocity
     /// there, once `predicted`: the measurement corrects the velocity.
@@ -231,7 +255,11 @@ impl RigidState {
             stale: false,
             v: z(),
             v_act: z(),
-            effort: vec![f64::INFINITY; n],
+            effort: match &model.effort {
+                Some(e) => per_input(e, "servo effort")?,
+                None => vec![f64::INFINITY; n],
+            },
+            effort_given: model.effort.is_some(),
             saturated: false,
             x_next: z(),
             v_next: z(),
@@ -411,9 +439,12 @@ impl RigidState {
         Ok(())
     }
 
-    /// The actuators' effort limits (+∞ entries: none).
+    /// The plant's effort limits (+∞ entries: none), unless the model was
+    /// given its own.
     pub(super) fn set_efforts(&mut self, effort: &[f64]) {
-        self.effort.copy_from_slice(effort);
+        if !self.effort_given {
+            self.effort.copy_from_slice(effort);
+        }
     }
 
     /// Whether the last command asked an actuator for more than its effort.
@@ -809,6 +840,41 @@ mod tests {
     }
 
     #[test]
+    fn effort_limits_given_with_the_model_replace_the_plant_s() {
+        let model = |effort: Option<Vec<f64>>| RigidPd {
+            kp: vec![100.0],
+            kv: vec![10.0],
+            euler_substeps: 1,
+            gravity: [0.0; 3],
+            identify: None,
+            follow_substeps: false,
+            effort,
+        };
+        // A target 0.1 rad away within 1 ms asks for far more than 5 N·m.
+        let saturated = |effort: Option<Vec<f64>>, plant: [f64; 2]| {
+            let mut s = RigidState::new(&model(effort), 1e-3, 2).unwrap();
+            s.set_efforts(&plant);
+            s.set_dynamics(&[1.0, 0.0, 0.0, 1.0], &[0.0, 0.0]).unwrap();
+            let mut c = [0.1, 0.0];
+            s.invert(&[0.0, 0.0], &mut c).unwrap();
+            s.saturated()
+        };
+        let none = [f64::INFINITY; 2];
+        assert!(!saturated(None, none));
+        assert!(saturated(None, [5.0, 5.0]));
+        assert!(saturated(Some(vec![5.0]), none));
+        assert!(
+            !saturated(Some(vec![1e9, 1e9]), [5.0, 5.0]),
+            "the model's own replace the plant's"
+        );
+        for bad in [vec![0.0], vec![-1.0], vec![f64::NAN], vec![]] {
+            assert!(model(Some(bad.clone())).check().is_err(), "{bad:?}");
+        }
+        assert!(model(Some(vec![f64::INFINITY])).check().is_ok());
+        assert!(RigidState::new(&model(Some(vec![1.0, 2.0, 3.0])), 1e-3, 2).is_err());
+    }
+
+    #[test]
     fn the_command_takes_the_model_to_its_target_through_the_substeps() {
         let model = RigidPd {
             kp: vec![900.0, 400.0],
@@ -817,6 +883,7 @@ mod tests {
             gravity: [0.0; 3],
             identify: None,
             follow_substeps: false,
+            effort: None,
         };
         model.check().unwrap();
         let mut s = RigidState::new(&model, 3e-3, 2).unwrap();

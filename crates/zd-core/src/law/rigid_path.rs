@@ -205,6 +205,7 @@ mod tests {
             gravity: [0.0, 0.0, -9.81],
             identify: None,
             follow_substeps: follow,
+            effort: None,
         };
         let mut s = RigidState::new(&model, tau, 2).unwrap();
         assert_eq!(s.follows_substeps(), follow && substeps > 1);

@@ -541,6 +541,7 @@ mod tests {
             gravity: [0.0; 3],
             identify: None,
             follow_substeps: false,
+            effort: None,
         };
         assert!(rigid(MAX_EULER_SUBSTEPS as usize).check().is_ok());
         let e = rigid(MAX_EULER_SUBSTEPS as usize + 1)
