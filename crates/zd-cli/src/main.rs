@@ -31,6 +31,9 @@ enum Command {
     /// A second-order position servo's sampled model and the stability of
     /// the command that inverts it, per tau.
     Servo(commands::servo::ServoArgs),
+    /// Print the JSON Schema of a scenario file (docs/scenario.md), for an
+    /// editor to check scenario files as they are written.
+    Schema,
 }
 
 fn main() -> ExitCode {
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Stewart(cmd) => commands::stewart::run(cmd),
         Command::Bench(args) => commands::bench::run(args),
         Command::Servo(args) => commands::servo::run(args),
+        Command::Schema => commands::print_schema(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -32,3 +32,9 @@ pub mod servo;
 pub mod stewart;
 pub mod track;
 mod track_plot;
+
+/// `zd schema`: the JSON Schema of a scenario file, on stdout.
+pub fn print_schema() -> anyhow::Result<()> {
+    out!("{}", zd_scenario::scenario::json_schema());
+    Ok(())
+}

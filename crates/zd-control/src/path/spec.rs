@@ -27,6 +27,7 @@ pub const PATH_KINDS: &str = "circle, clover, lissajous, line, waypoints, cylind
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct PathSpec {
     /// `circle`, `clover`, `lissajous`, `line`, `waypoints` or

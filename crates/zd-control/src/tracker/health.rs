@@ -82,6 +82,7 @@ pub const MODEL_MISS_WINDOWS: u32 = 10;
 /// long an excess may last.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct WatchConfig {
     /// The task's tolerance (m for a position, plus rad for a pose's

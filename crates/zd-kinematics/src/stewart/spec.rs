@@ -23,6 +23,7 @@ use crate::error::{KinematicsError, Result};
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct GeometrySpec {
     /// Six base anchors `[x, y, z]` (base frame, m).

@@ -9,8 +9,8 @@ mod path;
 mod schema;
 
 pub use schema::{
-    load_geometry, DampingSpec, LimitsSpec, ListOrWord, ModelSpec, NumberOrWord, PlantSpec,
-    ScenarioFile,
+    json_schema, load_geometry, DampingSpec, LimitsSpec, ListOrWord, ModelSpec, NumberOrWord,
+    PlantSpec, ScenarioFile,
 };
 
 use std::path::{Path, PathBuf};

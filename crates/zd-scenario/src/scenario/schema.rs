@@ -12,8 +12,42 @@ use zd_kinematics::stewart::{GeometrySpec, StewartGeometry};
 
 use super::{shown, toml_error};
 
+/// The JSON Schema of a scenario file (draft 2020-12), generated from
+/// [`ScenarioFile`] and the tables it holds: what `zd schema` prints and
+/// `docs/scenario.schema.json` holds, for an editor to check a scenario
+/// file as it is written (docs/scenario.md). Its text ends in a newline.
+pub fn json_schema() -> String {
+    let mut schema = schemars::schema_for!(ScenarioFile);
+    schema.insert("title".into(), "zd scenario file".into());
+    // serde's aliases, which schemars leaves out: the same schema under
+    // the other name.
+    for (table, name, alias) in SCHEMA_ALIASES {
+        let properties = schema
+            .get_mut("$defs")
+            .and_then(|d| d.get_mut(table))
+            .and_then(|t| t.get_mut("properties"))
+            .and_then(|p| p.as_object_mut());
+        if let Some(p) = properties {
+            if let Some(s) = p.get(name).cloned() {
+                p.insert(alias.into(), s);
+            }
+        }
+    }
+    let mut text = serde_json::to_string_pretty(&schema).expect("a schema is JSON");
+    text.push('\n');
+    text
+}
+
+/// The keys a table also reads under another name (serde's `alias`):
+/// `(table, key, alias)`.
+const SCHEMA_ALIASES: [(&str, &str, &str); 3] = [
+    ("PathSpec", "time", "duration"),
+    ("GeometrySpec", "base_anchors", "base"),
+    ("GeometrySpec", "platform_anchors", "platform"),
+];
+
 /// The scenario file as written.
-#[derive(Deserialize, Debug, Clone)]
+#[derive(Deserialize, Debug, Clone, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// `serial` (default) or `stewart`.
@@ -33,6 +67,7 @@ pub struct ScenarioFile {
     /// Stewart platforms: anchors and leg limits (default: the paper's geometry, docs/tracking.md).
     pub geometry: Option<GeometrySpec>,
     /// Sampling gap(s) in seconds: a number or a list.
+    #[schemars(with = "NumberOrList")]
     pub tau: toml::Value,
     /// Run length in seconds.
     pub duration: f64,
@@ -77,7 +112,7 @@ pub struct ScenarioFile {
 /// The `[damping]` table: damped least squares engages when the smallest
 /// singular value of the task Jacobian, position rows divided by the
 /// chain's length, falls below `threshold`.
-#[derive(Deserialize, Debug, Clone, Copy)]
+#[derive(Deserialize, Debug, Clone, Copy, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DampingSpec {
     /// Unit-free `σ_min` threshold (default 0.05).
@@ -114,10 +149,11 @@ impl DampingSpec {
 /// fraction of each range, default 0.1) at `limit_gain` (1/s, default 1);
 /// `manipulability = true` climbs `log √det(J Jᵀ)` at `manipulability_gain`
 /// (rad/s, default 0.1).
-#[derive(Deserialize, Debug, Clone)]
+#[derive(Deserialize, Debug, Clone, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RedundancySpec {
     /// `"theta0"` or a list of joint values.
+    #[schemars(with = "Option<ListOrWord>")]
     pub posture: Option<toml::Value>,
     /// 1/s.
     pub posture_gain: Option<f64>,
@@ -182,7 +218,7 @@ fn posture_list(items: &[toml::Value], dof: usize) -> Result<Vec<f64>> {
 /// `servo_time_constant` in seconds), a `latency` in steps, Gaussian
 /// `noise_sigma` on the measured inputs with its `seed`, and `quantization`
 /// (rad or m per count).
-#[derive(Deserialize, Debug, Clone, Copy)]
+#[derive(Deserialize, Debug, Clone, Copy, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
     /// Fraction of the gap closed per step, in (0, 1].
@@ -359,7 +395,7 @@ impl PlantSpec {
 
 /// A value that is a number or a word: `servo_gain = 0.1` or `"estimate"`.
 /// The Python package builds it straight from its argument.
-#[derive(Deserialize, Debug, Clone, PartialEq)]
+#[derive(Deserialize, Debug, Clone, PartialEq, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum NumberOrWord {
     /// A number.
@@ -367,12 +403,13 @@ pub enum NumberOrWord {
     /// A word.
     Word(String),
     /// Anything else: the table's check refuses it, saying what it got.
+    #[schemars(skip)]
     Other(toml::Value),
 }
 
 /// A value that is a list of numbers or a word: `velocity = [2.1, …]` or
 /// `"urdf"`. The Python package builds it straight from its argument.
-#[derive(Deserialize, Debug, Clone, PartialEq)]
+#[derive(Deserialize, Debug, Clone, PartialEq, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum ListOrWord {
     /// Numbers, one per input.
@@ -380,14 +417,26 @@ pub enum ListOrWord {
     /// A word.
     Word(String),
     /// Anything else: the table's check refuses it, saying what it got.
+    #[schemars(skip)]
     Other(toml::Value),
+}
+
+/// A number or a list of numbers (the schema of `tau`).
+#[derive(schemars::JsonSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+enum NumberOrList {
+    /// One number.
+    Number(f64),
+    /// Several.
+    List(Vec<f64>),
 }
 
 /// The `[model]` table (docs/real-plants.md): what the law knows of its
 /// plant, `history = "measured" | "commanded"`, a first-order servo's
 /// `servo_gain` (a number, or `"estimate"` with an optional
 /// `estimate_window`) and the `latency` in steps to predict across.
-#[derive(Deserialize, Debug, Clone)]
+#[derive(Deserialize, Debug, Clone, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
     /// Where the formula's values come from.
@@ -535,7 +584,7 @@ impl ModelSpec {
 /// `velocity` (a list, or `"urdf"` for the URDF's), `acceleration` and
 /// `jerk` limits on the commands, the `policy` for a command beyond them,
 /// and a `start_ramp` in seconds over which the path starts from rest.
-#[derive(Deserialize, Debug, Clone, Default)]
+#[derive(Deserialize, Debug, Clone, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Per input (rad/s or m/s), or `"urdf"`.
