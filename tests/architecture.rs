@@ -241,11 +241,22 @@ fn history_words(line: &str) -> Option<&'static str> {
     let phrases: &[(&str, &str)] = &[
         ("round of work", "a round of work"),
         ("rounds of work", "a round of work"),
+        ("first round", "a round of work"),
+        ("second round", "a round of work"),
+        ("third round", "a round of work"),
+        ("earlier stop", "a stop of work"),
+        ("last stop", "a stop of work"),
+        ("this stop", "a stop of work"),
+        ("the review after", "a review of the work"),
+        ("review mends", "a review of the work"),
         ("../shared", "a file outside the repository"),
         ("/work/", "a file outside the repository"),
     ];
     if let Some((_, what)) = phrases.iter().find(|(w, _)| lower.contains(w)) {
         return Some(what);
+    }
+    if was_a_size(&lower) {
+        return Some("a size the work once had (was N MB)");
     }
     let words: &[(&str, &str)] = &[
         ("issue", "an issue of the work"),
@@ -256,6 +267,20 @@ fn history_words(line: &str) -> Option<&'static str> {
     lower
         .split(|c: char| !c.is_alphanumeric())
         .find_map(|w| words.iter().find(|(k, _)| *k == w).map(|(_, what)| *what))
+}
+
+/// Whether `lower` says what a size was: "was 28 MB", "was 3.1 kb".
+fn was_a_size(lower: &str) -> bool {
+    lower.match_indices("was ").any(|(i, w)| {
+        let rest = &lower[i + w.len()..];
+        let digits = rest
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(rest.len());
+        digits > 0
+            && ["mb", "kb", "gb", " mb", " kb", " gb"]
+                .iter()
+                .any(|u| rest[digits..].starts_with(u))
+    })
 }
 
 #[test]
@@ -292,6 +317,78 @@ fn the_history_rule_catches_what_it_is_for() {
     assert!(history_words("at the session's last commit").is_some());
     assert!(history_words("measured 2026-12-18 at commit 32587ef").is_none());
     assert!(history_words("the tissue's sessile issuer").is_none());
+    assert!(history_words("before the second round of edge checks").is_some());
+    assert!(history_words("as the earlier stop measured").is_some());
+    assert!(history_words("the review after them").is_some());
+    assert!(history_words("(the module was 28 MB; now 2.6)").is_some());
+    assert!(history_words("it was 3.5MB").is_some());
+    assert!(history_words("(t / tau).round() as u64").is_none());
+    assert!(history_words("the step was 3 rad off").is_none());
+}
+
+/// The types `docs/architecture.md` names in backticks: a word in camel
+/// case (`ZdTracker`, `ZdTracker<P: Plant>`, `Plant::map` name `ZdTracker`,
+/// `ZdTracker` and `Plant`).
+fn named_types(text: &str) -> Vec<String> {
+    text.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter_map(|t| {
+            let first = t.split(['<', ':', '(', ' ', '{']).next()?;
+            let camel = first.len() > 1
+                && first.starts_with(|c: char| c.is_ascii_uppercase())
+                && first.chars().all(|c| c.is_ascii_alphanumeric())
+                && first.chars().any(|c| c.is_ascii_lowercase());
+            camel.then(|| first.to_string())
+        })
+        .collect()
+}
+
+/// Every type declared in the workspace's sources (any visibility).
+fn declared_types() -> std::collections::BTreeSet<String> {
+    let mut out = std::collections::BTreeSet::new();
+    for dir in ["crates", "xtask/src"] {
+        for file in files(&root().join(dir), &[".rs"]) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            for line in text.lines() {
+                let t = line.trim_start();
+                let t = t
+                    .strip_prefix("pub ")
+                    .or_else(|| t.strip_prefix("pub(crate) "))
+                    .or_else(|| t.strip_prefix("pub(super) "))
+                    .unwrap_or(t);
+                let rest = ["struct ", "enum ", "trait ", "type "]
+                    .iter()
+                    .find_map(|k| t.strip_prefix(k));
+                if let Some(rest) = rest {
+                    let end = rest
+                        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                        .unwrap_or(rest.len());
+                    out.insert(rest[..end].to_string());
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_architecture_doc_names_only_types_that_exist() {
+    let text = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
+    let named = named_types(&text);
+    assert!(named.len() >= 50, "{named:?}");
+    let declared = declared_types();
+    let missing: Vec<&String> = named.iter().filter(|t| !declared.contains(*t)).collect();
+    assert!(
+        missing.is_empty(),
+        "docs/architecture.md names types that no source declares: {missing:?}"
+    );
+    // The rule fails on a name nothing declares.
+    assert_eq!(
+        named_types("the `NoSuchTracker<P>` and `Plant::map`"),
+        ["NoSuchTracker", "Plant"]
+    );
+    assert!(!declared.contains("NoSuchTracker"));
 }
 
 /// The paths `docs/architecture.md` names in backticks: tokens with a `/`

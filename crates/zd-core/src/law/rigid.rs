@@ -6,6 +6,7 @@
 //! `(M + δKv)(v' − v) = δ(Kp(c − q) − Kv v − b)`, `q' = q + δv'`, and
 //! keeps the joint velocity that model predicts.
 
+use alloc::boxed::Box;
 use alloc::vec;
 use alloc::vec::Vec;
 
