@@ -377,7 +377,9 @@ fn the_architecture_doc_names_only_types_that_exist() {
     let text = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
     let named = named_types(&text);
     assert!(named.len() >= 50, "{named:?}");
-    let declared = declared_types();
+    let mut declared = declared_types();
+    // The standard library's, and the Python exception zd-py creates.
+    declared.extend(["FromStr".to_string(), "TrackingError".to_string()]);
     let missing: Vec<&String> = named.iter().filter(|t| !declared.contains(*t)).collect();
     assert!(
         missing.is_empty(),
