@@ -42,6 +42,27 @@ fn joints_by_run(csv: &str) -> Vec<(String, Vec<Vec<f64>>)> {
     runs
 }
 
+/// Per run in order, how many of its rows have each `status`.
+fn statuses(csv: &str) -> Statuses {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = header.iter().position(|h| *h == "status").unwrap();
+    let mut runs: Vec<(String, std::collections::BTreeMap<String, usize>)> = Vec::new();
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        if runs.last().is_none_or(|(name, _)| name != cells[0]) {
+            runs.push((cells[0].to_string(), Default::default()));
+        }
+        *runs
+            .last_mut()
+            .unwrap()
+            .1
+            .entry(cells[at].to_string())
+            .or_default() += 1;
+    }
+    runs.into_iter().map(|(_, s)| s).collect()
+}
+
 /// The largest ratio of `|Δ^k θ|/τ^k` to its limit over a run (the ideal
 /// plant reaches each command: row k + 1 is command k), from rest.
 fn worst_ratios(rows: &[Vec<f64>], tau: f64) -> [f64; 3] {
@@ -65,8 +86,12 @@ fn worst_ratios(rows: &[Vec<f64>], tau: f64) -> [f64; 3] {
     worst
 }
 
-/// `zd track` of a scenario with a CSV: (exit status, JSON, per-run ratios).
-fn track(p: &std::path::Path) -> (i32, serde_json::Value, Vec<(String, [f64; 3])>) {
+/// What each run of a CSV counts of each status.
+type Statuses = Vec<std::collections::BTreeMap<String, usize>>;
+
+/// `zd track` of `p`: the exit code, the JSON, per run its peak ratios to
+/// the limits and its status counts.
+fn track(p: &std::path::Path) -> (i32, serde_json::Value, Vec<(String, [f64; 3])>, Statuses) {
     let csv = p.with_extension("csv");
     let out = zd(&[
         "track",
@@ -82,12 +107,12 @@ fn track(p: &std::path::Path) -> (i32, serde_json::Value, Vec<(String, [f64; 3])
         .into_iter()
         .map(|(name, rows)| (name, worst_ratios(&rows, 1e-3)))
         .collect();
-    (out.status.code().unwrap(), v, ratios)
+    (out.status.code().unwrap(), v, ratios, statuses(&text))
 }
 
 #[test]
 fn the_panda_with_franka_limits_and_a_start_ramp_respects_them_in_its_csv() {
-    let (code, v, ratios) = track(&variant("ramp.toml", |t| t));
+    let (code, v, ratios, counts) = track(&variant("ramp.toml", |t| t));
     assert_eq!(code, 0, "{v}");
     assert_eq!(
         v["limits"]["description"],
@@ -113,6 +138,10 @@ fn the_panda_with_franka_limits_and_a_start_ramp_respects_them_in_its_csv() {
         assert_eq!(run["verdict"], "tracked");
     }
     assert!(v["runs"][2]["msste"].as_f64().unwrap() < 1e-11);
+    // Every update's status says so; the last row has none.
+    for s in counts {
+        assert_eq!(s.keys().collect::<Vec<_>>(), ["", "tracking"], "{s:?}");
+    }
 }
 
 #[test]
@@ -123,7 +152,7 @@ fn without_the_ramp_the_start_breaks_the_limits_unless_they_are_enforced() {
         let head = t.split("[limits]").next().unwrap().to_string();
         head + "[path]\nkind = \"circle\"\nradius = 0.05\nperiod = 4.0\n"
     });
-    let (code, _, ratios) = track(&free);
+    let (code, _, ratios, _) = track(&free);
     assert_eq!(code, 0);
     for (name, r) in &ratios {
         eprintln!("{name} free: peak/limit {r:?}");
@@ -137,7 +166,7 @@ fn without_the_ramp_the_start_breaks_the_limits_unless_they_are_enforced() {
             t.replace("start_ramp = 0.5", "start_ramp = 0.0")
                 .replace("policy = \"scale\"", &format!("policy = \"{policy}\""))
         });
-        let (code, v, ratios) = track(&p);
+        let (code, v, ratios, counts) = track(&p);
         assert_eq!(code, 1, "NI fails");
         for ((name, r), run) in ratios.iter().zip(v["runs"].as_array().unwrap()) {
             eprintln!("{name} {policy}: peak/limit {r:?}, {}", run["limit_events"]);
@@ -145,6 +174,14 @@ fn without_the_ramp_the_start_breaks_the_limits_unless_they_are_enforced() {
             assert!(run["limit_events"].as_u64().unwrap() > 0);
             let tracked = run["verdict"] == "tracked";
             assert_eq!(tracked, name != "NI", "{name}: {run}");
+        }
+        // The steps the limits changed say `limited` (or worse).
+        for (s, run) in counts.iter().zip(v["runs"].as_array().unwrap()) {
+            let limited = s.get("limited").copied().unwrap_or(0) as u64;
+            assert!(
+                limited > 0 && limited <= run["limit_events"].as_u64().unwrap(),
+                "{s:?}"
+            );
         }
     }
     // Refused: the step that would break a limit is named.

@@ -105,13 +105,13 @@ fn shipped_scenarios_run_and_write_csv_and_svg() {
         let csv = std::fs::read_to_string(&csv).unwrap();
         let header = csv.lines().next().unwrap();
         let expected = match name {
-            "panda-pose-circle.toml" => "algorithm,tau,t,panda_joint1,panda_joint2,panda_joint3,panda_joint4,panda_joint5,panda_joint6,panda_joint7,x,y,z,x_d,y_d,z_d,error,rx,ry,rz,rx_d,ry_d,rz_d,orientation_error,damped,clamped,command_panda_joint1,command_panda_joint2,command_panda_joint3,command_panda_joint4,command_panda_joint5,command_panda_joint6,command_panda_joint7",
+            "panda-pose-circle.toml" => "algorithm,tau,t,panda_joint1,panda_joint2,panda_joint3,panda_joint4,panda_joint5,panda_joint6,panda_joint7,x,y,z,x_d,y_d,z_d,error,rx,ry,rz,rx_d,ry_d,rz_d,orientation_error,damped,clamped,status,command_panda_joint1,command_panda_joint2,command_panda_joint3,command_panda_joint4,command_panda_joint5,command_panda_joint6,command_panda_joint7",
             _ => "",
         };
         if expected.is_empty() {
             assert!(
                 header.starts_with("algorithm,tau,t,")
-                    && header.contains(",x,y,z,x_d,y_d,z_d,error,damped,clamped,command_"),
+                    && header.contains(",x,y,z,x_d,y_d,z_d,error,damped,clamped,status,command_"),
                 "{header}"
             );
             assert!(!header.contains("theta"), "{header}");
@@ -119,15 +119,20 @@ fn shipped_scenarios_run_and_write_csv_and_svg() {
             assert_eq!(header, expected);
             // Every row has every column, and the Panda's hand points down:
             // its rotation vector is about (pi, 0, 0), the desired's too.
-            let row: Vec<f64> = csv
-                .lines()
-                .nth(1)
-                .unwrap()
-                .split(',')
+            let status = header.split(',').position(|h| h == "status").unwrap();
+            let fields: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+            assert_eq!(fields[status], "tracking", "{fields:?}");
+            let row: Vec<f64> = fields
+                .iter()
+                .enumerate()
                 .skip(1)
-                .map(|c| c.parse().unwrap())
+                .filter(|(i, _)| *i != status)
+                .map(|(_, c)| c.parse().unwrap())
                 .collect();
-            assert_eq!(row.len() + 1, header.split(',').count());
+            assert_eq!(row.len() + 2, header.split(',').count());
+            // The last row has no update: its status is empty.
+            let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
+            assert_eq!(last[status], "");
             assert!(
                 (row[16] - std::f64::consts::PI).abs() < 1e-6 && (row[19] - row[16]).abs() < 1e-12,
                 "{row:?}"

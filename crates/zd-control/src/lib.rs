@@ -32,7 +32,7 @@ pub use tracker::{
     ActuatorModel, Algorithm, ArmConfig, Derivative, GainReport, HealthFlags, HistorySource,
     LawConfig, LimitPolicy, MapInfo, Measured, MotionLimits, MotionPolicy, ParseAlgorithmError,
     Plant, Redundancy, RedundancyOptions, SerialArm, SerialTracker, ServoEstimate, ServoGain,
-    StepInfo, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
+    StepInfo, StepStatus, StewartConfig, StewartPlatform, StewartTracker, Tracker, TrackerConfig,
     TrackerReport, TrackerStats, WatchConfig, ZdTracker, GAP_FACTOR, HEALTH_ERROR_FLOOR,
     HEALTH_GAP_FLOOR, HEALTH_GROWTH, HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, MODEL_MISS_NOTE,
     MODEL_MISS_WINDOWS, RISE_FACTOR,

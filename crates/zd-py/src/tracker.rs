@@ -833,7 +833,10 @@ impl<P: Plant> Loop<P> {
         Ok(array1(py, &self.next))
     }
 
-    /// The last step as a dict: `position_error`, `orientation_error`,
+    /// The last step as a dict: `status` (one word, the most severe of what
+    /// the step did: `tracking`, `damped`, `bounded`, `limited`, `clamped`,
+    /// `held`, `unhealthy`; the other keys are its details),
+    /// `position_error`, `orientation_error`,
     /// `damped`, `clamped`, `limited`, `bounded`, `broken` (None, or the
     /// bound that kept the step from its task: `input`, `kind`, `upper`),
     /// `position`, `healthy` and `warnings` (the tracker's watch over its
@@ -862,6 +865,7 @@ impl<P: Plant> Loop<P> {
             .transpose()?;
         d.set_item("broken", broken)?;
         d.set_item("position", array1(py, i.position.as_slice()))?;
+        d.set_item("status", i.status().name())?;
         d.set_item("healthy", i.health.healthy())?;
         d.set_item("warnings", i.health.warnings())?;
         d.set_item("model_miss", self.inner.model_miss())?;

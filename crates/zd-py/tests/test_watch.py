@@ -16,9 +16,9 @@ THETA0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 TAU = 1e-3
 
 
-def late_loop(late, steps=2000, **kwargs):
+def late_loop(late, steps=2000, statuses=None, **kwargs):
     """The step at which the loop raised (None), the first unhealthy step,
-    and the message."""
+    and the message; each step's status appended to `statuses`."""
     chain = zd.SerialChain.from_urdf(str(PANDA), tip="panda_hand_tcp")
     t = zd.SerialTracker(chain, task="position", tau=TAU, **kwargs)
     theta = np.array(THETA0)
@@ -35,6 +35,8 @@ def late_loop(late, steps=2000, **kwargs):
             return k, flagged, str(e)
         if flagged is None and not t.last_step["healthy"]:
             flagged = k
+        if statuses is not None:
+            statuses.append(t.last_step["status"])
         queue.append(command)
         theta = queue.pop(0)
     return None, flagged, None
@@ -59,3 +61,20 @@ def test_the_time_an_excess_may_last_is_the_user_s_and_a_bad_one_is_named():
         zd.SerialTracker(zd.SerialChain.from_urdf(str(PANDA)), watch={"tolerence": 1.0})
     with pytest.raises(TypeError, match="watch"):
         zd.SerialTracker(zd.SerialChain.from_urdf(str(PANDA)), watch={"tolerance": True})
+
+
+def test_each_step_reports_one_status():
+    # A loop that tracks: every step "tracking"; one two steps late: it
+    # turns "unhealthy" where the watch flags it, as last_step["healthy"].
+    fine, late = [], []
+    assert late_loop(0, steps=300, statuses=fine)[0] is None
+    assert set(fine) == {"tracking"}, set(fine)
+    raised, flagged, _ = late_loop(2, statuses=late)
+    assert late[flagged] == "unhealthy" and set(late[:flagged]) <= {"tracking", "clamped"}, late[: flagged + 1]
+    # A command the velocity limits change: "limited".
+    chain = zd.SerialChain.from_urdf(str(PANDA), tip="panda_hand_tcp")
+    t = zd.SerialTracker(chain, task="position", tau=TAU, limits={"velocity": [1e-3] * 7})
+    theta = np.array(THETA0)
+    p, _ = chain.forward_kinematics(theta)
+    t.step(theta, p + np.array([0.0, 0.0, 0.02]))
+    assert t.last_step["status"] == "limited" and t.last_step["limited"], t.last_step

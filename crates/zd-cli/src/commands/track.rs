@@ -608,8 +608,10 @@ fn worst_ratio(peaks: &[f64], limits: &[f64]) -> Option<(usize, f64)> {
 /// the csv crate: `algorithm,tau,t`, the inputs by name (the URDF's joint
 /// names, or `leg1..leg6`), the actual and desired position and the error,
 /// for a pose task the actual and desired rotation vectors and the
-/// orientation error, then `damped` (0/1), `clamped` (inputs clamped) and
-/// the command each input was sent (`command_<name>`, empty on the last row).
+/// orientation error, then `damped` (0/1), `clamped` (inputs clamped), the
+/// update's `status` (`zd_control::StepStatus::name`, empty on the last
+/// row) and the command each input was sent (`command_<name>`, empty on
+/// the last row).
 struct CsvSink {
     path: PathBuf,
     staged: outputs::Staged,
@@ -643,7 +645,7 @@ impl CsvSink {
                 .map(String::from),
             );
         }
-        header.extend(["damped", "clamped"].map(String::from));
+        header.extend(["damped", "clamped", "status"].map(String::from));
         header.extend(
             scenario
                 .input_names()
@@ -713,6 +715,8 @@ impl CsvSink {
             cursor.position() as usize
         };
         self.out.write_field(&count[..len])?;
+        self.out
+            .write_field(row.status.map_or("", zd_control::StepStatus::name))?;
         match row.command {
             Some(c) => {
                 for &v in c {

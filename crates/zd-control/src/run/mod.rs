@@ -65,6 +65,8 @@ pub struct TraceRow<'a> {
     /// Whether a bound was active in the update's QP (bounds as
     /// constraints; false on the last row).
     pub bounded: bool,
+    /// The update's status (`None` on the last row).
+    pub status: Option<crate::StepStatus>,
     /// The command the update from `x_k` sent, `x_{k+1}` as commanded
     /// (what a non-ideal plant then moves toward; `None` on the last row).
     pub command: Option<&'a [f64]>,
@@ -370,6 +372,7 @@ struct InstantRow {
     damped: bool,
     clamped: usize,
     bounded: bool,
+    status: Option<crate::StepStatus>,
 }
 
 impl ClosedLoop {
@@ -441,6 +444,7 @@ impl ClosedLoop {
                 damped: false,
                 clamped: 0,
                 bounded: false,
+                status: None,
             }
         };
         self.acc.error(
@@ -462,6 +466,7 @@ impl ClosedLoop {
             damped: row.damped,
             clamped: row.clamped,
             bounded: row.bounded,
+            status: row.status,
             command: (k < self.steps).then_some(&self.next[..]),
         });
         if flow.is_continue() && k < self.steps {
@@ -500,6 +505,7 @@ impl ClosedLoop {
             damped: info.damped,
             clamped: info.clamped,
             bounded: info.bounded,
+            status: Some(info.status()),
         })
     }
 

@@ -19,7 +19,7 @@ pub use health::{
     HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, MODEL_MISS_NOTE, MODEL_MISS_WINDOWS, RISE_FACTOR,
 };
 pub use law::{check_rotation, ROTATION_TOLERANCE};
-pub use stats::{StepInfo, TrackerStats};
+pub use stats::{StepInfo, StepStatus, TrackerStats};
 
 pub use orientation::rotation_log;
 pub use plant::{LawConfig, MapInfo, Measured, Plant, ZdTracker};

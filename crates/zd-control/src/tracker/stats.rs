@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use super::{BrokenBound, HealthFlags};
 
-/// What one step did.
+/// What one step did: its status ([`StepInfo::status`]) and the details.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepInfo {
@@ -29,6 +29,88 @@ pub struct StepInfo {
     /// What the tracker's watch over its own health saw at its last window
     /// (docs/real-plants.md, "No silent divergence").
     pub health: HealthFlags,
+}
+
+/// What one step did, in one word: the first of these that applies, the
+/// most severe first. [`StepInfo`]'s fields are its details (which flags
+/// the watch raised, how many inputs were clamped, which bound held).
+///
+/// ```
+/// use zd_control::StepStatus;
+/// assert_eq!(StepStatus::Clamped(2).name(), "clamped");
+/// assert!(StepStatus::Unhealthy.severity() > StepStatus::Damped.severity());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum StepStatus {
+    /// Nothing changed the formula's command.
+    Tracking,
+    /// Damped least squares engaged near a singularity.
+    Damped,
+    /// A bound of the step's QP was active; the task was met.
+    Bounded,
+    /// The motion limits (velocity, acceleration, jerk) changed the command.
+    Limited,
+    /// This many inputs were clamped at their position limits.
+    Clamped(usize),
+    /// A bound kept the step from meeting its task.
+    Held(BrokenBound),
+    /// The health watch flagged the step ([`StepInfo::health`] says why);
+    /// a loop that runs away ends with [`crate::ControlError::Diverging`]
+    /// instead.
+    Unhealthy,
+}
+
+impl StepStatus {
+    /// Its rank, 0 (`tracking`) to 6 (`unhealthy`): of two statuses, the
+    /// higher is the one a step reports.
+    pub fn severity(self) -> u8 {
+        match self {
+            Self::Tracking => 0,
+            Self::Damped => 1,
+            Self::Bounded => 2,
+            Self::Limited => 3,
+            Self::Clamped(_) => 4,
+            Self::Held(_) => 5,
+            Self::Unhealthy => 6,
+        }
+    }
+
+    /// Its word: `tracking`, `damped`, `bounded`, `limited`, `clamped`,
+    /// `held` or `unhealthy` (the CSV's `status` column, Python's
+    /// `last_step["status"]`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Tracking => "tracking",
+            Self::Damped => "damped",
+            Self::Bounded => "bounded",
+            Self::Limited => "limited",
+            Self::Clamped(_) => "clamped",
+            Self::Held(_) => "held",
+            Self::Unhealthy => "unhealthy",
+        }
+    }
+}
+
+impl StepInfo {
+    /// The step's status: the most severe of what its fields say.
+    pub fn status(&self) -> StepStatus {
+        if !self.health.healthy() {
+            StepStatus::Unhealthy
+        } else if let Some(b) = self.broken {
+            StepStatus::Held(b)
+        } else if self.clamped > 0 {
+            StepStatus::Clamped(self.clamped)
+        } else if self.limited {
+            StepStatus::Limited
+        } else if self.bounded {
+            StepStatus::Bounded
+        } else if self.damped {
+            StepStatus::Damped
+        } else {
+            StepStatus::Tracking
+        }
+    }
 }
 
 /// Counters over the tracker's life.
@@ -96,5 +178,75 @@ impl TrackerStats {
 impl Default for TrackerStats {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_reports_its_most_severe_status() {
+        let mut info = StepInfo {
+            position: Vector3::zeros(),
+            rotation: nalgebra::Matrix3::identity(),
+            position_error: 0.0,
+            orientation_error: 0.0,
+            damped: false,
+            clamped: 0,
+            limited: false,
+            bounded: false,
+            broken: None,
+            health: HealthFlags::default(),
+        };
+        assert_eq!(info.status(), StepStatus::Tracking);
+        info.damped = true;
+        assert_eq!(info.status(), StepStatus::Damped);
+        info.bounded = true;
+        assert_eq!(info.status(), StepStatus::Bounded);
+        info.limited = true;
+        assert_eq!(info.status(), StepStatus::Limited);
+        info.clamped = 2;
+        assert_eq!(info.status(), StepStatus::Clamped(2));
+        let b = BrokenBound {
+            input: 3,
+            kind: zd_core::BoundKind::Velocity,
+            upper: true,
+        };
+        info.broken = Some(b);
+        assert_eq!(info.status(), StepStatus::Held(b));
+        // A note leaves the step as it was; a flag makes it unhealthy.
+        info.health.inexact = true;
+        assert_eq!(info.status(), StepStatus::Held(b));
+        info.health.mismatch = true;
+        assert_eq!(info.status(), StepStatus::Unhealthy);
+        let names: Vec<&str> = [
+            StepStatus::Tracking,
+            StepStatus::Damped,
+            StepStatus::Bounded,
+            StepStatus::Limited,
+            StepStatus::Clamped(1),
+            StepStatus::Held(b),
+            StepStatus::Unhealthy,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            assert_eq!(usize::from(s.severity()), i);
+            s.name()
+        })
+        .collect();
+        assert_eq!(
+            names,
+            [
+                "tracking",
+                "damped",
+                "bounded",
+                "limited",
+                "clamped",
+                "held",
+                "unhealthy"
+            ]
+        );
     }
 }

@@ -114,7 +114,7 @@ class SerialTracker:
         """The joints to command for the next instant, shape (n,)."""
     @property
     def last_step(self) -> Optional[dict[str, Any]]:
-        """position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings, model_miss (docs/reliability.md, "The health watch")."""
+        """status (tracking, damped, bounded, limited, clamped, held or unhealthy: the most severe of what the step did), then its details: position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings, model_miss (docs/reliability.md, "The health watch")."""
     @property
     def stats(self) -> dict[str, Any]: ...
     @property
