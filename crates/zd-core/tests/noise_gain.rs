@@ -16,7 +16,7 @@ fn monte_carlo(name: &str, h: f64, history: HistorySource, steps: usize) -> f64 
         let f = catalogue(name).unwrap();
         Law::zd(f, 1, h, StabilityPolicy::default()).unwrap()
     };
-    let mut law = law.with_plant(model).unwrap();
+    let mut law = law.with_actuator_model(model).unwrap();
     let mut rng = SplitMix(2026);
     let sigma = 1e-3;
     let (mut theta, mut sum, warm_up) = (0.0f64, 0.0, 5_000);

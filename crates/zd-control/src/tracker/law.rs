@@ -88,7 +88,7 @@ impl TaskLaw {
             Algorithm::Newton | Algorithm::NextSample => zd_core::Law::newton(n)?,
             Algorithm::Zd(f) => zd_core::Law::zd(f, n, spec.h, spec.stability)?,
         }
-        .with_plant_at(spec.model, tau)?;
+        .with_actuator_model_at(spec.model, tau)?;
         let order = core.estimate_order();
         Ok(Self {
             algorithm: spec.algorithm,
@@ -176,7 +176,7 @@ impl TaskLaw {
     /// The gravity a rigid-body servo's model carries, when the model is
     /// one (see [`zd_core::RigidPd::gravity`]).
     pub fn rigid_gravity(&self) -> Option<[f64; 3]> {
-        match &self.core.plant().second_order {
+        match &self.core.actuator_model().second_order {
             Some(zd_core::SecondOrderModel::Rigid(r)) => Some(r.gravity),
             _ => None,
         }
@@ -185,7 +185,7 @@ impl TaskLaw {
     /// Per input, a rigid-body servo's gains as identified online (`None`
     /// unless the model identifies them; see [`zd_core::Law::identified_gains`]).
     pub fn identified_gains(&self, n: usize) -> Option<Vec<Option<zd_core::IdentifiedGains>>> {
-        match &self.core.plant().second_order {
+        match &self.core.actuator_model().second_order {
             Some(zd_core::SecondOrderModel::Rigid(r)) if r.identify.is_some() => {
                 Some((0..n).map(|i| self.core.identified_gains(i)).collect())
             }
@@ -273,7 +273,7 @@ impl TaskLaw {
     /// Per input, the second-order fit identified online (empty unless
     /// the model identifies one; see [`zd_core::Law::identified_servo`]).
     pub fn identified_servos(&self, n: usize) -> Vec<Option<zd_core::IdentifiedServo>> {
-        match self.core.plant().second_order {
+        match self.core.actuator_model().second_order {
             Some(zd_core::SecondOrderModel::Identified(_)) => {
                 (0..n).map(|i| self.core.identified_servo(i)).collect()
             }

@@ -282,23 +282,24 @@ impl Law {
         self.limited
     }
 
-    /// The same law for a plant it knows this much of (docs/real-plants.md).
+    /// The same law told this much of the actuators it commands
+    /// (docs/real-plants.md).
     ///
     /// # Errors
     /// As [`ActuatorModel::check`].
-    pub fn with_plant(self, plant: ActuatorModel) -> Result<Self> {
-        self.with_plant_at(plant, f64::NAN)
+    pub fn with_actuator_model(self, model: ActuatorModel) -> Result<Self> {
+        self.with_actuator_model_at(model, f64::NAN)
     }
 
-    /// [`Law::with_plant`] at sampling gap `tau`, which a second-order
-    /// servo's parameters need ([`ActuatorModel::second_order`]).
+    /// [`Law::with_actuator_model`] at sampling gap `tau`, which a
+    /// second-order servo's parameters need ([`ActuatorModel::second_order`]).
     ///
     /// # Errors
     /// As [`ActuatorModel::check`], and
     /// [`crate::InputError::InvalidParameter`] for a known second-order
     /// servo without a finite positive `tau`.
-    pub fn with_plant_at(mut self, plant: ActuatorModel, tau: f64) -> Result<Self> {
-        self.comp.set_model(plant, tau)?;
+    pub fn with_actuator_model_at(mut self, model: ActuatorModel, tau: f64) -> Result<Self> {
+        self.comp.set_model(model, tau)?;
         Ok(self)
     }
 
@@ -467,8 +468,8 @@ impl Law {
         self.comp.predict_state(x_k, out)
     }
 
-    /// What it knows of its plant.
-    pub fn plant(&self) -> &ActuatorModel {
+    /// What it knows of the actuators it commands.
+    pub fn actuator_model(&self) -> &ActuatorModel {
         self.comp.model()
     }
 
