@@ -491,3 +491,22 @@ fn the_type_scanner_reads_declarations() {
     assert_eq!(declared_type("struct Private;"), None);
     assert_eq!(declared_type("pub fn law() {}"), None);
 }
+
+#[test]
+fn no_deprecated_alias_is_exported() {
+    let mut found = Vec::new();
+    for lib in LIBRARIES {
+        for file in files(&root().join("crates").join(lib).join("src"), &[".rs"]) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            for (i, line) in text.lines().enumerate() {
+                if line.trim_start().starts_with("#[deprecated") {
+                    found.push(format!("{}:{}", shown(&file), i + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "deprecated items still exported: {found:?}"
+    );
+}

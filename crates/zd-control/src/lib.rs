@@ -15,9 +15,6 @@ pub use path::{
 };
 pub use run::{Servo, SimulatedActuator, Timing, Trace, TraceRow, WindowCounts};
 
-/// The former name of [`SimulatedActuator`].
-#[deprecated(note = "renamed SimulatedActuator: the simulated plant a run closes its loop through")]
-pub type PlantModel = SimulatedActuator;
 pub use zd_core::{Formula, GainInterval};
 pub use zd_kinematics::{ChainSpec, SerialChain, Task};
 

@@ -47,9 +47,6 @@ pub const DEFAULT_H: f64 = 0.1;
 /// The default sampling gap τ (s): 1 kHz.
 pub const DEFAULT_TAU: f64 = 1e-3;
 
-/// The former name of [`ActuatorModel`].
-#[deprecated(note = "renamed ActuatorModel: what the law knows of its actuator")]
-pub type PlantKnowledge = ActuatorModel;
 pub use gain::GainReport;
 
 pub use motion::{command_differences, BoundKind, MotionLimits, MotionPolicy, RateBound};
