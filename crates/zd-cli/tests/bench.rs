@@ -90,3 +90,72 @@ fn bench_reports_per_update_times() {
         );
     }
 }
+
+#[test]
+fn against_the_wall_clock_the_bench_reports_quantiles_and_overruns() {
+    let urdf = robot("panda.urdf");
+    let out = common::zd(&[
+        "bench",
+        "--urdf",
+        &urdf,
+        "--task",
+        "pose",
+        "--wall-clock",
+        "0.2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["updates"], 200);
+    assert_eq!(v["scheduler"], "normal");
+    for key in ["step", "start_jitter"] {
+        let t = &v[key];
+        let q = |k: &str| t[k].as_f64().unwrap();
+        assert!(
+            0.0 <= q("median_ns")
+                && q("median_ns") <= q("p99_ns")
+                && q("p99_ns") <= q("p999_ns")
+                && q("p999_ns") <= q("max_ns"),
+            "{key}: {t}"
+        );
+    }
+    let overruns = v["overruns"].as_u64().unwrap();
+    assert!(v["longest_overrun_streak"].as_u64().unwrap() <= overruns && overruns <= 200);
+    // Text: the quantiles in microseconds, the overruns counted.
+    let out = common::zd(&["bench", "stewart", "--wall-clock", "0.2"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("p99.9") && text.contains("overruns of the 1000 us period"),
+        "{text}"
+    );
+    // Refused, naming the flag.
+    for (args, says) in [
+        (
+            vec!["bench", "stewart", "--fifo", "10"],
+            "only with --wall-clock",
+        ),
+        (
+            vec!["bench", "stewart", "--wall-clock", "0"],
+            "--wall-clock 0",
+        ),
+        (
+            vec!["bench", "stewart", "--wall-clock", "1e9"],
+            "--wall-clock",
+        ),
+        (
+            vec!["bench", "stewart", "--wall-clock", "0.2", "--fifo", "200"],
+            "--fifo 200",
+        ),
+    ] {
+        let out = common::zd(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.code() == Some(2) && err.contains(says),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
-use zd_control::path::{Circle, FixedOrientation};
+use zd_control::path::{Circle, DesiredPath, FixedOrientation};
 use zd_control::{
-    run_closed_loop, Algorithm, RunOptions, RunSummary, SerialTracker, StewartConfig,
-    StewartTracker, TrackerConfig,
+    run_closed_loop, Algorithm, RunOptions, SerialTracker, StewartConfig, StewartTracker, Tracker,
+    TrackerConfig,
 };
 use zd_kinematics::stewart::{PlatformPose, StewartGeometry};
 use zd_kinematics::Task;
@@ -54,6 +54,27 @@ pub struct BenchArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Step against the wall clock for this many seconds, one update every
+    /// tau (docs/real-time.md): the step time's and the start jitter's
+    /// p50, p99, p99.9 and maximum, and the overruns of the period.
+    #[arg(long, value_name = "SECONDS")]
+    wall_clock: Option<f64>,
+    /// With --wall-clock: run under SCHED_FIFO at this priority (1 to 99),
+    /// where the process may.
+    #[arg(long, value_name = "PRIORITY")]
+    fifo: Option<i32>,
+    /// With --wall-clock: lock the process's memory (mlockall), where it may.
+    #[arg(long)]
+    lock_memory: bool,
+}
+
+/// What a bench drives: a tracker, its path and its start.
+pub(super) struct Bench {
+    pub tracker: Box<dyn Tracker>,
+    pub path: Box<dyn DesiredPath>,
+    pub start: Vec<f64>,
+    pub task: String,
+    pub n: usize,
 }
 
 #[derive(Serialize)]
@@ -71,7 +92,7 @@ struct Report {
 }
 
 /// The default Stewart platform on a 2 cm circle from home.
-fn stewart(args: &BenchArgs, algorithm: Algorithm, options: RunOptions) -> Result<RunSummary> {
+fn stewart(args: &BenchArgs, algorithm: Algorithm) -> Result<Bench> {
     let mut c = StewartConfig::new(algorithm, args.tau);
     c.law.h = args.h;
     let home = PlatformPose::home();
@@ -81,16 +102,18 @@ fn stewart(args: &BenchArgs, algorithm: Algorithm, options: RunOptions) -> Resul
         path: Circle::through(home.position, 0.02, 2.0)?,
         rotation: home.rotation,
     };
-    Ok(run_closed_loop(&mut t, &path, &legs, options)?)
+    Ok(Bench {
+        tracker: Box::new(t),
+        path: Box::new(path),
+        start: legs.to_vec(),
+        task: "pose".into(),
+        n: 6,
+    })
 }
 
 /// The user's arm on a 2 cm circle from `--q0` (or mid-range), holding
-/// its start orientation: the summary, the task's name and the joints.
-fn serial(
-    args: &BenchArgs,
-    algorithm: Algorithm,
-    options: RunOptions,
-) -> Result<(RunSummary, String, usize)> {
+/// its start orientation.
+fn serial(args: &BenchArgs, algorithm: Algorithm) -> Result<Bench> {
     let urdf = args
         .urdf
         .as_deref()
@@ -122,17 +145,31 @@ fn serial(
     let mut c = TrackerConfig::new(algorithm, task, args.tau);
     c.law.h = args.h;
     c.law.underactuated = args.underactuated;
-    let mut t = SerialTracker::new(chain, c).map_err(|e| match e {
+    let t = SerialTracker::new(chain, c).map_err(|e| match e {
         zd_control::ControlError::Underactuated { .. } => {
             anyhow::anyhow!("--task: {e} (--underactuated accepts it)")
         }
         other => other.into(),
     })?;
-    Ok((
-        run_closed_loop(&mut t, &path, &q0, options)?,
-        task.name().to_string(),
+    Ok(Bench {
+        tracker: Box::new(t),
+        path: Box::new(path),
+        start: q0,
+        task: task.name().to_string(),
         n,
-    ))
+    })
+}
+
+impl BenchArgs {
+    /// The wall-clock run's settings.
+    fn realtime(&self, seconds: f64) -> super::realtime::Settings {
+        super::realtime::Settings {
+            seconds,
+            fifo: self.fifo,
+            lock_memory: self.lock_memory,
+            json: self.json,
+        }
+    }
 }
 
 /// Runs `zd bench`.
@@ -149,30 +186,36 @@ pub fn run(args: BenchArgs) -> Result<()> {
         args.tau.is_finite() && args.tau > 0.0,
         "--tau must be finite and positive"
     );
-    let duration = args.updates as f64 * args.tau;
-    let options = RunOptions {
-        duration,
-        record_trace: false,
-        tolerance: None,
-        ..RunOptions::default()
-    };
-    let (summary, task, n) = match args.target.as_deref() {
+    let mut bench = match args.target.as_deref() {
         Some("stewart") => {
             if args.urdf.is_some() {
                 bail!("--urdf: not used with `zd bench stewart`");
             }
-            (stewart(&args, algorithm, options)?, "pose".to_string(), 6)
+            stewart(&args, algorithm)?
         }
         Some(other) => bail!(
             "unknown bench target {other:?}; use `zd bench stewart` or `zd bench --urdf FILE`"
         ),
-        None => serial(&args, algorithm, options)?,
+        None => serial(&args, algorithm)?,
     };
+    if let Some(seconds) = args.wall_clock {
+        return super::realtime::run(&args.realtime(seconds), &mut bench);
+    }
+    if args.fifo.is_some() || args.lock_memory {
+        bail!("--fifo and --lock-memory: only with --wall-clock");
+    }
+    let options = RunOptions {
+        duration: args.updates as f64 * args.tau,
+        record_trace: false,
+        tolerance: None,
+        ..RunOptions::default()
+    };
+    let summary = run_closed_loop(&mut *bench.tracker, &*bench.path, &bench.start, options)?;
     let timing = summary.timing;
     let report = Report {
         algorithm: summary.algorithm.clone(),
-        task,
-        n,
+        task: bench.task,
+        n: bench.n,
         updates: summary.steps,
         median_ns: timing.median_ns,
         p99_ns: timing.p99_ns,

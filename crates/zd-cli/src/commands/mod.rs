@@ -28,6 +28,7 @@ pub mod bench;
 pub mod formula;
 pub mod kinematics;
 mod outputs;
+mod realtime;
 pub mod servo;
 pub mod stewart;
 pub mod track;

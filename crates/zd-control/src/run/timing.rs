@@ -10,6 +10,9 @@ pub struct Timing {
     pub median_ns: f64,
     /// 99th percentile.
     pub p99_ns: f64,
+    /// 99.9th percentile (what a real-time loop's budget is judged by).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub p999_ns: f64,
     /// Largest.
     pub max_ns: f64,
 }
@@ -27,6 +30,7 @@ impl Timing {
             mean_ns: samples.iter().map(|&v| v as f64).sum::<f64>() / n as f64,
             median_ns: at(0.5),
             p99_ns: at(0.99),
+            p999_ns: at(0.999),
             max_ns: samples[n - 1] as f64,
         }
     }
@@ -35,7 +39,7 @@ impl Timing {
 /// Per-update times kept in constant memory whatever the run's length: a
 /// histogram with one bin per nanosecond below 64 ns and bins 1 % wide
 /// above (to 10¹² ns), about 15 KB. The mean and the largest are exact;
-/// the median and the 99th percentile are within 0.5 % of the true order
+/// the median and the 99th and 99.9th percentiles are within 0.5 % of the true order
 /// statistic (the bin's geometric middle), exact below 64 ns.
 #[derive(Clone, Debug)]
 pub struct TimingSketch {
@@ -117,6 +121,7 @@ impl TimingSketch {
             mean_ns: self.sum / self.n as f64,
             median_ns: self.quantile(0.5),
             p99_ns: self.quantile(0.99),
+            p999_ns: self.quantile(0.999),
             max_ns: self.max as f64,
         }
     }

@@ -16,6 +16,10 @@ pub struct WallClockSummary {
     /// Updates whose computation took longer than τ, or that started after
     /// their successor's deadline had passed.
     pub deadline_misses: usize,
+    /// The most deadline misses in a row (libfranka stops a robot after
+    /// twenty).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub longest_miss_streak: usize,
     /// Start-time jitter (actual start − scheduled start).
     pub jitter: Timing,
     /// Compute time per update.
@@ -46,7 +50,7 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
     let mut next = vec![0.0; n];
     let mut compute = super::TimingSketch::new();
     let mut jitter = super::TimingSketch::new();
-    let mut misses = 0;
+    let (mut misses, mut streak, mut longest) = (0, 0, 0);
     let mut max_error = 0.0f64;
     let t0 = Instant::now();
     for k in 0..steps {
@@ -75,6 +79,10 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
         compute.push(took.as_nanos() as u64);
         if took > period || end > t0 + period * (k as u32 + 1) {
             misses += 1;
+            streak += 1;
+            longest = usize::max(longest, streak);
+        } else {
+            streak = 0;
         }
         max_error = max_error.max(info.position_error);
         std::mem::swap(&mut theta, &mut next);
@@ -82,6 +90,7 @@ pub fn run_wall_clock<T: Tracker + ?Sized>(
     Ok(WallClockSummary {
         steps,
         deadline_misses: misses,
+        longest_miss_streak: longest,
         jitter: jitter.timing(),
         compute: compute.timing(),
         max_error,
