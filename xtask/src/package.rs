@@ -34,6 +34,7 @@ pub fn main(opts: &Options) -> Result<bool> {
         .to_path_buf();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let version = env!("CARGO_PKG_VERSION");
+    forget_stale_overlays(version)?;
     let mut package = Command::new(&cargo);
     package.current_dir(&root).args(["package", "--locked"]);
     if opts.allow_dirty {
@@ -65,6 +66,36 @@ pub fn main(opts: &Options) -> Result<bool> {
         ok &= run(&mut test)?;
     }
     Ok(ok)
+}
+
+/// Removes the copies of these crates that an earlier `cargo package` left
+/// extracted in cargo's registry cache. Its verification build reads the
+/// packages through a local registry overlay at the same path every run,
+/// and cargo takes an extracted copy of the same name and version as it
+/// finds it: without this, the packages of an earlier commit are what the
+/// others are built against (the check then fails on an item added since,
+/// or, worse, passes against old code).
+fn forget_stale_overlays(version: &str) -> Result<()> {
+    let home = match std::env::var_os("CARGO_HOME") {
+        Some(h) => PathBuf::from(h),
+        None => match std::env::var_os("HOME") {
+            Some(h) => PathBuf::from(h).join(".cargo"),
+            None => return Ok(()),
+        },
+    };
+    let Ok(sources) = std::fs::read_dir(home.join("registry/src")) else {
+        return Ok(());
+    };
+    for source in sources.flatten() {
+        for name in CRATES {
+            let stale = source.path().join(format!("{name}-{version}"));
+            if stale.is_dir() {
+                std::fs::remove_dir_all(&stale).with_context(|| stale.display().to_string())?;
+                eprintln!("removed the stale extracted package {}", stale.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Unpacks `<name>-<version>.crate` of every crate from `from` into `into`,
