@@ -138,9 +138,15 @@ fn the_panda_with_franka_limits_and_a_start_ramp_respects_them_in_its_csv() {
         assert_eq!(run["verdict"], "tracked");
     }
     assert!(v["runs"][2]["msste"].as_f64().unwrap() < 1e-11);
-    // Every update's status says so; the last row has none.
-    for s in counts {
+    // Every update's status says so; the last row has none; the JSON's
+    // counts are the CSV's.
+    for (s, run) in counts.iter().zip(v["runs"].as_array().unwrap()) {
         assert_eq!(s.keys().collect::<Vec<_>>(), ["", "tracking"], "{s:?}");
+        assert_eq!(
+            run["status_steps"],
+            serde_json::json!({"tracking": run["steps"]})
+        );
+        assert_eq!(run["status_steps"]["tracking"], s["tracking"] as u64);
     }
 }
 
@@ -177,6 +183,9 @@ fn without_the_ramp_the_start_breaks_the_limits_unless_they_are_enforced() {
         }
         // The steps the limits changed say `limited` (or worse).
         for (s, run) in counts.iter().zip(v["runs"].as_array().unwrap()) {
+            for (status, n) in s.iter().filter(|(k, _)| !k.is_empty()) {
+                assert_eq!(run["status_steps"][status], *n as u64, "{status}: {run}");
+            }
             let limited = s.get("limited").copied().unwrap_or(0) as u64;
             assert!(
                 limited > 0 && limited <= run["limit_events"].as_u64().unwrap(),

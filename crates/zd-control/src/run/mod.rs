@@ -194,6 +194,10 @@ pub struct RunSummary {
     /// Updates whose task the bounds kept them from meeting (the run is
     /// then at best degraded, its warning naming the input and the bound).
     pub broken_steps: u64,
+    /// How many updates ended in each status ([`crate::StepStatus::name`]),
+    /// the statuses no update had left out.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub status_steps: std::collections::BTreeMap<String, u64>,
 }
 
 /// Options of [`run_closed_loop`].
@@ -603,7 +607,31 @@ fn summarize<T: Tracker + ?Sized>(
         cycle_drift: None,
         bound_steps: stats.bound_steps,
         broken_steps: stats.broken_steps,
+        status_steps: status_counts(&acc.statuses),
     }
+}
+
+/// The counts per status word, those of no update left out.
+fn status_counts(counts: &[u64; 7]) -> std::collections::BTreeMap<String, u64> {
+    use crate::StepStatus as S;
+    let held = S::Held(crate::tracker::BrokenBound {
+        input: 0,
+        kind: zd_core::BoundKind::None,
+        upper: false,
+    });
+    let all = [
+        S::Tracking,
+        S::Damped,
+        S::Bounded,
+        S::Limited,
+        S::Clamped(1),
+        held,
+        S::Unhealthy,
+    ];
+    all.iter()
+        .map(|s| (s.name().to_string(), counts[usize::from(s.severity())]))
+        .filter(|(_, n)| *n > 0)
+        .collect()
 }
 
 /// Serde of distances where `∞` (no limit) is `null`, as JSON has no infinity.
@@ -682,6 +710,8 @@ struct Accumulator {
     window: WindowCounts,
     lo: Vector3<f64>,
     hi: Vector3<f64>,
+    /// Updates per status, by [`crate::StepStatus::severity`].
+    statuses: [u64; 7],
 }
 
 impl Accumulator {
@@ -695,11 +725,13 @@ impl Accumulator {
             window: WindowCounts::default(),
             lo: Vector3::repeat(f64::INFINITY),
             hi: Vector3::repeat(f64::NEG_INFINITY),
+            statuses: [0; 7],
         }
     }
 
     /// The update from `x_k`: it belongs to the steady-state window when `k ≥ K/2`.
     fn update(&mut self, k: usize, info: &StepInfo) {
+        self.statuses[usize::from(info.status().severity())] += 1;
         if k >= self.steps / 2 {
             self.window.updates += 1;
             self.window.damped += u64::from(info.damped);

@@ -57,6 +57,8 @@ struct RunJson {
     cycle_drift: Option<f64>,
     /// Updates with a bound active in their QP (`[limits] policy = "qp"`).
     bound_steps: Option<u64>,
+    /// How many updates ended in each status (`tracking`, `damped`, …).
+    status_steps: Option<std::collections::BTreeMap<String, u64>>,
     /// Updates whose task the bounds held.
     broken_steps: Option<u64>,
 }
@@ -126,6 +128,7 @@ impl Run {
             cycle_drift: r.and_then(|r| r.cycle_drift),
             bound_steps: r.map(|r| r.bound_steps),
             broken_steps: r.map(|r| r.broken_steps),
+            status_steps: r.map(|r| r.status_steps.clone()),
         }
     }
 }
