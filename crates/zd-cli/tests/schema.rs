@@ -95,3 +95,27 @@ fn docs_scenario_md_names_every_key_of_the_schema() {
     let fewer = doc.replace("`quantization`", "quantization");
     assert_eq!(unnamed(&schema, &fewer), ["PlantSpec.quantization"]);
 }
+
+#[test]
+fn every_serde_alias_of_a_scenario_table_is_in_the_schema() {
+    // The aliases the readers take (schemars leaves them out; the schema
+    // adds them from its table): each must be a property of the schema.
+    let schema: serde_json::Value = serde_json::from_str(&printed()).unwrap();
+    let names: BTreeSet<String> = keys(&schema).into_iter().map(|(_, k)| k).collect();
+    let sources = [
+        "crates/zd-control/src/path/spec.rs",
+        "crates/zd-kinematics/src/stewart/spec.rs",
+        "crates/zd-control/src/tracker/health.rs",
+        "crates/zd-scenario/src/scenario/schema.rs",
+    ];
+    let mut aliases = Vec::new();
+    for file in sources {
+        let text = std::fs::read_to_string(repo().join(file)).unwrap();
+        for part in text.split("alias = \"").skip(1) {
+            aliases.push(part.split('"').next().unwrap().to_string());
+        }
+    }
+    assert_eq!(aliases.len(), 3, "{aliases:?}");
+    let missing: Vec<&String> = aliases.iter().filter(|a| !names.contains(*a)).collect();
+    assert!(missing.is_empty(), "aliases the schema lacks: {missing:?}");
+}

@@ -297,17 +297,27 @@ fn servo_gravity(v: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
 }
 
 /// A rigid-body servo's `effort`: a number for all joints or a list, one
-/// per joint (N·m or N).
-fn servo_effort(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    crate::convert::refuse_bool(v, "servo[\"effort\"]", "a number or a list of numbers")?;
-    if let Ok(x) = v.extract::<f64>() {
-        return Ok(vec![x]);
+/// per joint (N·m or N); None, the URDF's.
+fn servo_effort(v: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+    if v.is_none() {
+        return Ok(None);
     }
-    v.extract::<Vec<f64>>().map_err(|_| {
-        pyo3::exceptions::PyTypeError::new_err(
-            "servo[\"effort\"]: expected a number or a list of numbers (N·m per joint)",
-        )
-    })
+    let Ok(items) = v.extract::<Vec<Bound<'_, PyAny>>>() else {
+        return Ok(Some(vec![crate::convert::number(
+            Some(v),
+            "servo[\"effort\"]",
+            f64::NAN,
+        )?]));
+    };
+    let each = |(i, x): (usize, &Bound<'_, PyAny>)| {
+        crate::convert::number(Some(x), &format!("servo[\"effort\"][{i}]"), f64::NAN)
+    };
+    items
+        .iter()
+        .enumerate()
+        .map(each)
+        .collect::<PyResult<_>>()
+        .map(Some)
 }
 
 /// What a `servo` dict says beyond the scenario schema's keys.
@@ -377,7 +387,7 @@ fn servo_keys(spec: &mut ModelSpec, d: &Bound<'_, PyDict>) -> PyResult<ServoKeys
             "identify" => {}
             "rigid" => keys.rigid = crate::convert::flag(Some(&v), "servo[\"rigid\"]", false)?,
             "gravity" => (keys.gravity, keys.gravity_given) = (servo_gravity(&v)?, true),
-            "effort" => keys.effort = Some(servo_effort(&v)?),
+            "effort" => keys.effort = servo_effort(&v)?,
             "follow_substeps" => {
                 keys.follow_substeps =
                     crate::convert::flag(Some(&v), "servo[\"follow_substeps\"]", false)?

@@ -492,7 +492,8 @@ impl ClosedLoop {
         let start = Instant::now();
         let info = tracker.step(target, &self.measured, &mut self.next)?;
         self.durations.push(start.elapsed().as_nanos() as u64);
-        self.acc.update(k, &info);
+        let status = info.status();
+        self.acc.update(k, &info, status);
         let (position_error, orientation_error, pose) = if self.exact {
             let pose = Measured {
                 position: info.position,
@@ -509,7 +510,7 @@ impl ClosedLoop {
             damped: info.damped,
             clamped: info.clamped,
             bounded: info.bounded,
-            status: Some(info.status()),
+            status: Some(status),
         })
     }
 
@@ -613,24 +614,11 @@ fn summarize<T: Tracker + ?Sized>(
 
 /// The counts per status word, those of no update left out.
 fn status_counts(counts: &[u64; 7]) -> std::collections::BTreeMap<String, u64> {
-    use crate::StepStatus as S;
-    let held = S::Held(crate::tracker::BrokenBound {
-        input: 0,
-        kind: zd_core::BoundKind::None,
-        upper: false,
-    });
-    let all = [
-        S::Tracking,
-        S::Damped,
-        S::Bounded,
-        S::Limited,
-        S::Clamped(1),
-        held,
-        S::Unhealthy,
-    ];
-    all.iter()
-        .map(|s| (s.name().to_string(), counts[usize::from(s.severity())]))
-        .filter(|(_, n)| *n > 0)
+    crate::StepStatus::NAMES
+        .iter()
+        .zip(counts)
+        .filter(|(_, n)| **n > 0)
+        .map(|(name, n)| (name.to_string(), *n))
         .collect()
 }
 
@@ -730,8 +718,8 @@ impl Accumulator {
     }
 
     /// The update from `x_k`: it belongs to the steady-state window when `k ≥ K/2`.
-    fn update(&mut self, k: usize, info: &StepInfo) {
-        self.statuses[usize::from(info.status().severity())] += 1;
+    fn update(&mut self, k: usize, info: &StepInfo, status: crate::StepStatus) {
+        self.statuses[usize::from(status.severity())] += 1;
         if k >= self.steps / 2 {
             self.window.updates += 1;
             self.window.damped += u64::from(info.damped);

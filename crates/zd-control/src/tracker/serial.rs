@@ -486,16 +486,11 @@ impl SerialArm {
                         s
                     }
                 });
-        if scale < 1.0 {
-            for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
-                *t += (z - b) * scale;
-            }
-            return Ok(true);
-        }
+        // (Times 1 is exact: an uncapped step is added as it is.)
         for ((t, z), b) in theta_dot.iter_mut().zip(&ns.z).zip(&ns.back) {
-            *t += z - b;
+            *t += (z - b) * scale;
         }
-        Ok(false)
+        Ok(scale < 1.0)
     }
 
     /// Returns to `reference` instead of the first input (the posture

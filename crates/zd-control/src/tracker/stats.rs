@@ -62,6 +62,17 @@ pub enum StepStatus {
 }
 
 impl StepStatus {
+    /// The words, by [`StepStatus::severity`].
+    pub const NAMES: [&'static str; 7] = [
+        "tracking",
+        "damped",
+        "bounded",
+        "limited",
+        "clamped",
+        "held",
+        "unhealthy",
+    ];
+
     /// Its rank, 0 (`tracking`) to 6 (`unhealthy`): of two statuses, the
     /// higher is the one a step reports.
     pub fn severity(self) -> u8 {
@@ -80,15 +91,7 @@ impl StepStatus {
     /// `held` or `unhealthy` (the CSV's `status` column, Python's
     /// `last_step["status"]`).
     pub fn name(self) -> &'static str {
-        match self {
-            Self::Tracking => "tracking",
-            Self::Damped => "damped",
-            Self::Bounded => "bounded",
-            Self::Limited => "limited",
-            Self::Clamped(_) => "clamped",
-            Self::Held(_) => "held",
-            Self::Unhealthy => "unhealthy",
-        }
+        Self::NAMES[usize::from(self.severity())]
     }
 }
 
