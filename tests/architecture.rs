@@ -153,14 +153,15 @@ const LAYERS: &[(&str, u8)] = &[
     ("zd-plot", 0),
     ("zd-core", 1),
     ("zd-kinematics", 2),
-    ("zd-control", 3),
-    ("zd-scenario", 4),
-    ("zd-bench", 5),
-    ("zd-cli", 6),
-    ("zd-py", 6),
-    ("xtask", 6),
-    ("zd-fuzz", 6),
-    ("zd-workspace-tests", 6),
+    ("zd-collision", 3),
+    ("zd-control", 4),
+    ("zd-scenario", 5),
+    ("zd-bench", 6),
+    ("zd-cli", 7),
+    ("zd-py", 7),
+    ("xtask", 7),
+    ("zd-fuzz", 7),
+    ("zd-workspace-tests", 7),
 ];
 
 /// The zd packages of a manifest's metadata, each with its zd
@@ -428,6 +429,7 @@ fn the_architecture_doc_names_only_files_that_exist() {
 const LIBRARIES: &[&str] = &[
     "zd-core",
     "zd-kinematics",
+    "zd-collision",
     "zd-control",
     "zd-scenario",
     "zd-plot",

@@ -14,7 +14,13 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 
 /// The publishable crates, each after the crates it depends on.
-const CRATES: &[&str] = &["zd-testkit", "zd-core", "zd-kinematics", "zd-control"];
+const CRATES: &[&str] = &[
+    "zd-testkit",
+    "zd-core",
+    "zd-kinematics",
+    "zd-collision",
+    "zd-control",
+];
 
 /// Options of `cargo xtask package`.
 #[derive(Clone, Debug, clap::Args)]

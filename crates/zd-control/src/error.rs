@@ -17,6 +17,10 @@ pub enum ControlError {
     /// From the kinematics.
     #[error(transparent)]
     Kinematics(KinematicsError),
+    /// A collision model that cannot be built or queried (a mesh, an SRDF,
+    /// an obstacle; docs/collision.md).
+    #[error(transparent)]
+    Collision(zd_collision::CollisionError),
     /// A commanded input (a joint, a leg) outside its limits under
     /// `LimitPolicy::Error`, or a given joint value outside them.
     #[error(transparent)]
@@ -189,6 +193,16 @@ impl From<CoreError> for ControlError {
             CoreError::Input(i) => ControlError::Input(i),
             CoreError::Limit(v) => ControlError::Limit(v),
             other => ControlError::Core(other),
+        }
+    }
+}
+
+impl From<zd_collision::CollisionError> for ControlError {
+    fn from(e: zd_collision::CollisionError) -> Self {
+        match e {
+            zd_collision::CollisionError::Input(i) => ControlError::Input(i),
+            zd_collision::CollisionError::Kinematics(k) => k.into(),
+            other => ControlError::Collision(other),
         }
     }
 }

@@ -617,6 +617,9 @@ struct CsvSink {
     staged: outputs::Staged,
     out: csv::Writer<std::fs::File>,
     pose: bool,
+    /// Whether the scenario has collision constraints (a `min_distance`
+    /// column after `status`).
+    collision: bool,
     /// How many inputs (and command columns).
     inputs: usize,
     header: Vec<String>,
@@ -646,6 +649,10 @@ impl CsvSink {
             );
         }
         header.extend(["damped", "clamped", "status"].map(String::from));
+        let collision = scenario.collision.is_some();
+        if collision {
+            header.push("min_distance".into());
+        }
         header.extend(
             scenario
                 .input_names()
@@ -658,6 +665,7 @@ impl CsvSink {
             path: path.to_path_buf(),
             out: csv::Writer::from_writer(file),
             pose,
+            collision,
             header,
             float: ryu::Buffer::new(),
             error: None,
@@ -717,6 +725,14 @@ impl CsvSink {
         self.out.write_field(&count[..len])?;
         self.out
             .write_field(row.status.map_or("", zd_control::StepStatus::name))?;
+        if self.collision {
+            // Empty when no pair is within its influence distance.
+            if row.min_distance.is_finite() {
+                self.out.write_field(self.float.format(row.min_distance))?;
+            } else {
+                self.out.write_field("")?;
+            }
+        }
         match row.command {
             Some(c) => {
                 for &v in c {

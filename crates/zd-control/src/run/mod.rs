@@ -67,6 +67,10 @@ pub struct TraceRow<'a> {
     pub bounded: bool,
     /// The update's status (`None` on the last row).
     pub status: Option<crate::StepStatus>,
+    /// The smallest distance of the collision pairs within their influence
+    /// distance at `x_k` (m; `∞` when none is near, on the last row, or
+    /// without collision constraints).
+    pub min_distance: f64,
     /// The command the update from `x_k` sent, `x_{k+1}` as commanded
     /// (what a non-ideal plant then moves toward; `None` on the last row).
     pub command: Option<&'a [f64]>,
@@ -198,6 +202,18 @@ pub struct RunSummary {
     /// the statuses no update had left out.
     #[cfg_attr(feature = "serde", serde(default))]
     pub status_steps: std::collections::BTreeMap<String, u64>,
+    /// The smallest distance between two shapes of a collision pair over
+    /// the run (m; negative when they overlapped), `None` when no pair came
+    /// within its influence distance or the run has no collision
+    /// constraints (docs/collision.md).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub min_distance: Option<f64>,
+    /// The two names of that pair (links or obstacles).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub min_distance_pair: Option<(String, String)>,
+    /// Updates a collision pair kept from their task.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub collision_steps: u64,
 }
 
 /// Options of [`run_closed_loop`].
@@ -377,6 +393,7 @@ struct InstantRow {
     clamped: usize,
     bounded: bool,
     status: Option<crate::StepStatus>,
+    min_distance: f64,
 }
 
 impl ClosedLoop {
@@ -449,6 +466,7 @@ impl ClosedLoop {
                 clamped: 0,
                 bounded: false,
                 status: None,
+                min_distance: f64::INFINITY,
             }
         };
         self.acc.error(
@@ -471,6 +489,7 @@ impl ClosedLoop {
             clamped: row.clamped,
             bounded: row.bounded,
             status: row.status,
+            min_distance: row.min_distance,
             command: (k < self.steps).then_some(&self.next[..]),
         });
         if flow.is_continue() && k < self.steps {
@@ -511,6 +530,7 @@ impl ClosedLoop {
             clamped: info.clamped,
             bounded: info.bounded,
             status: Some(status),
+            min_distance: info.min_distance,
         })
     }
 
@@ -575,6 +595,7 @@ fn summarize<T: Tracker + ?Sized>(
         gain: &gain,
         least_squares: report.least_squares,
         bounds: report.bounds,
+        collision: report.collision,
         objectives: report.objectives,
         first_clamped: report.first_clamped,
     }
@@ -609,11 +630,17 @@ fn summarize<T: Tracker + ?Sized>(
         bound_steps: stats.bound_steps,
         broken_steps: stats.broken_steps,
         status_steps: status_counts(&acc.statuses),
+        min_distance: stats.min_distance_pair.map(|_| stats.min_distance),
+        min_distance_pair: report.min_distance_pair,
+        collision_steps: stats.collision_steps,
     }
 }
 
+/// How many statuses there are.
+const STATUSES: usize = crate::StepStatus::NAMES.len();
+
 /// The counts per status word, those of no update left out.
-fn status_counts(counts: &[u64; 7]) -> std::collections::BTreeMap<String, u64> {
+fn status_counts(counts: &[u64; STATUSES]) -> std::collections::BTreeMap<String, u64> {
     crate::StepStatus::NAMES
         .iter()
         .zip(counts)
@@ -699,7 +726,7 @@ struct Accumulator {
     lo: Vector3<f64>,
     hi: Vector3<f64>,
     /// Updates per status, by [`crate::StepStatus::severity`].
-    statuses: [u64; 7],
+    statuses: [u64; STATUSES],
 }
 
 impl Accumulator {
@@ -713,7 +740,7 @@ impl Accumulator {
             window: WindowCounts::default(),
             lo: Vector3::repeat(f64::INFINITY),
             hi: Vector3::repeat(f64::NEG_INFINITY),
-            statuses: [0; 7],
+            statuses: [0; STATUSES],
         }
     }
 

@@ -95,6 +95,8 @@ pub(crate) struct Evidence<'a> {
     pub least_squares: Option<String>,
     /// Steps whose task the bounds held, in words.
     pub bounds: Option<String>,
+    /// Why collision pairs held the task, when they did on any step.
+    pub collision: Option<String>,
     /// Steps whose null-space objectives were scaled down, in words.
     pub objectives: Option<String>,
     /// The input the run's first clamp held, in words.
@@ -138,6 +140,7 @@ impl Evidence<'_> {
         degraded.extend(self.gain.cautions());
         degraded.extend(self.least_squares.clone());
         degraded.extend(self.bounds.clone());
+        degraded.extend(self.collision.clone());
         degraded.extend(self.objectives.clone());
         let verdict = if !failed.is_empty() {
             Verdict::Failed
@@ -165,6 +168,7 @@ mod tests {
             gain,
             least_squares: None,
             bounds: None,
+            collision: None,
             objectives: None,
             first_clamped: None,
         }

@@ -14,6 +14,11 @@
 //! to the bit. When no command within the bounds meets the task, the task
 //! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` — to the
 //! closest feasible command, and the step says which bound broke it.
+//!
+//! A plant may add rows of its own, `a·(x_{k+1} − x_k) ≥ b` on the step's
+//! targets ([`ConstraintRows`]: the collision pairs' velocity dampers,
+//! docs/collision.md); they join the box as `G y ≥ g` rows of the same QP,
+//! and a step that meets them all at `y_ref` takes no QP either.
 
 use zd_core::qp::{DenseQp, QpProblem};
 use zd_core::{BoundKind, CoreError, RateBound};
@@ -43,6 +48,77 @@ pub(crate) struct Bounded {
     pub active: bool,
     /// The task could not be met within the bounds: this bound held it.
     pub broken: Option<BrokenBound>,
+    /// The task could not be met within a plant's row: this row's tag.
+    pub row: Option<usize>,
+}
+
+/// Rows `a·(x_{k+1} − x_k) ≥ b` on the change of the step's targets that a
+/// plant adds to the step's QP ([`crate::Plant::constraint_rows`]), each
+/// with a tag the plant names it by (a collision pair's index). Sized once;
+/// filling it does not allocate.
+#[derive(Clone, Debug)]
+pub struct ConstraintRows {
+    n: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    tags: Vec<usize>,
+    len: usize,
+}
+
+impl ConstraintRows {
+    /// Room for `capacity` rows over `n` inputs.
+    pub fn new(n: usize, capacity: usize) -> Self {
+        Self {
+            n,
+            a: vec![0.0; n * capacity],
+            b: vec![0.0; capacity],
+            tags: vec![0; capacity],
+            len: 0,
+        }
+    }
+
+    /// No rows.
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Adds the row `a·Δx ≥ b` tagged `tag`; `false` (and nothing added)
+    /// when the rows are full or `a` has the wrong length.
+    pub fn push(&mut self, a: &[f64], b: f64, tag: usize) -> bool {
+        if self.len == self.b.len() || a.len() != self.n {
+            return false;
+        }
+        let k = self.len;
+        self.a[k * self.n..(k + 1) * self.n].copy_from_slice(a);
+        self.b[k] = b;
+        self.tags[k] = tag;
+        self.len += 1;
+        true
+    }
+
+    /// How many rows there are.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// How many rows fit.
+    pub fn capacity(&self) -> usize {
+        self.b.len()
+    }
+
+    /// Row `k`: its coefficients, its bound and its tag.
+    pub fn row(&self, k: usize) -> (&[f64], f64, usize) {
+        (
+            &self.a[k * self.n..(k + 1) * self.n],
+            self.b[k],
+            self.tags[k],
+        )
+    }
 }
 
 /// The per-step QP's workspace for `n` inputs and `m` task rows.
@@ -51,10 +127,21 @@ pub(crate) struct BoundSolver {
     n: usize,
     m: usize,
     margin: f64,
+    /// Whether the inputs' limits are boxes of this QP (else the boxes are
+    /// free and only the plant's rows bound the step).
+    pub boxes_on: bool,
     pub boxes: Vec<RateBound>,
+    /// The plant's rows, filled before each [`BoundSolver::apply`].
+    pub rows: ConstraintRows,
+    /// The rows in force this step (after the `2n` box rows).
+    extra: usize,
+    /// The rate term that holds every target where it is (`x_k`): the
+    /// step when the plant's rows cannot be met at all.
+    halt: Vec<f64>,
     qp: DenseQp,
     relaxed: DenseQp,
-    /// `±e_i` rows (2n × n), and the same padded for the relaxed variables.
+    /// `±e_i` rows (2n × n) and room for the plant's rows after them, and
+    /// the same padded for the relaxed variables.
     ineq: Vec<f64>,
     ineq_relaxed: Vec<f64>,
     ineq_rhs: Vec<f64>,
@@ -70,11 +157,12 @@ pub(crate) struct BoundSolver {
 
 impl BoundSolver {
     /// For `n` inputs, `m` task rows, targets kept `margin` inside the
-    /// position limits.
-    pub fn new(n: usize, m: usize, margin: f64) -> Self {
-        let r = n + m;
-        let mut ineq = vec![0.0; 2 * n * n];
-        let mut ineq_relaxed = vec![0.0; 2 * n * r];
+    /// position limits (`boxes_on`; else the boxes are free), and room for
+    /// `capacity` rows of the plant's.
+    pub fn new(n: usize, m: usize, margin: f64, capacity: usize, boxes_on: bool) -> Self {
+        let (r, p) = (n + m, 2 * n + capacity);
+        let mut ineq = vec![0.0; p * n];
+        let mut ineq_relaxed = vec![0.0; p * r];
         for i in 0..n {
             ineq[2 * i * n + i] = 1.0;
             ineq[(2 * i + 1) * n + i] = -1.0;
@@ -85,12 +173,16 @@ impl BoundSolver {
             n,
             m,
             margin,
+            boxes_on,
             boxes: vec![RateBound::FREE; n],
-            qp: DenseQp::new(n, m, 2 * n),
-            relaxed: DenseQp::new(r, m, 2 * n),
+            rows: ConstraintRows::new(n, capacity),
+            extra: 0,
+            halt: vec![0.0; n],
+            qp: DenseQp::new(n, m, p),
+            relaxed: DenseQp::new(r, m, p),
             ineq,
             ineq_relaxed,
-            ineq_rhs: vec![0.0; 2 * n],
+            ineq_rhs: vec![0.0; p],
             eq_relaxed: vec![0.0; m * r],
             eq_rhs: vec![0.0; m],
             v0: vec![0.0; n],
@@ -98,8 +190,37 @@ impl BoundSolver {
             out: vec![0.0; n],
             out_relaxed: vec![0.0; r],
             lambda: vec![0.0; m],
-            mu: vec![0.0; 2 * n],
+            mu: vec![0.0; p],
         }
+    }
+
+    /// The plant's rows as rows of `y`, the targets being `offset + w·y`
+    /// from `x_k`: `(w a)·y ≥ b − a·(offset − x_k)`; whether `y` meets them.
+    pub fn place_rows(&mut self, (offset, w): (&[f64], f64), x_k: &[f64], y: &[f64]) -> bool {
+        let (n, r) = (self.n, self.n + self.m);
+        self.extra = self.rows.len();
+        for ((h, o), x) in self.halt.iter_mut().zip(offset).zip(x_k) {
+            *h = (x - o) / w;
+        }
+        let mut met = true;
+        for k in 0..self.extra {
+            let (a, b, _) = self.rows.row(k);
+            let row = 2 * n + k;
+            let shift: f64 = a
+                .iter()
+                .zip(offset.iter().zip(x_k))
+                .map(|(a, (o, x))| a * (o - x))
+                .sum();
+            let dst = &mut self.ineq[row * n..(row + 1) * n];
+            let relaxed = &mut self.ineq_relaxed[row * r..(row + 1) * r];
+            for (i, v) in a.iter().enumerate() {
+                dst[i] = w * v;
+                relaxed[i] = w * v;
+            }
+            self.ineq_rhs[row] = b - shift;
+            met &= dot(dst, y) >= self.ineq_rhs[row];
+        }
+        met
     }
 
     /// How far inside its position limits each target stays.
@@ -117,8 +238,13 @@ impl BoundSolver {
     /// [`BoundSolver::boxes`], meeting the task `J y = J y_ref` of the
     /// `m × n` rows `task` (`None`: a plant whose task takes every input,
     /// so any bound breaks it and `y` is clamped).
-    pub fn apply(&mut self, task: Option<&[f64]>, y: &mut [f64]) -> Result<Bounded> {
-        if y.iter().zip(&self.boxes).all(|(v, b)| b.contains(*v)) {
+    pub fn apply(
+        &mut self,
+        task: Option<&[f64]>,
+        y: &mut [f64],
+        rows_met: bool,
+    ) -> Result<Bounded> {
+        if rows_met && y.iter().zip(&self.boxes).all(|(v, b)| b.contains(*v)) {
             // Within rounding of every box: onto it exactly.
             self.snap(y);
             return Ok(Bounded::default());
@@ -130,7 +256,7 @@ impl BoundSolver {
         let Some(jac) = task else {
             return Ok(self.clamp(y));
         };
-        let n = self.n;
+        let (n, p) = (self.n, 2 * self.n + self.extra);
         self.v0.copy_from_slice(y);
         for (r, e) in self.eq_rhs.iter_mut().enumerate() {
             *e = dot(&jac[r * n..(r + 1) * n], y);
@@ -139,8 +265,8 @@ impl BoundSolver {
             v0: &self.v0,
             eq: jac,
             eq_rhs: &self.eq_rhs,
-            ineq: &self.ineq,
-            ineq_rhs: &self.ineq_rhs,
+            ineq: &self.ineq[..p * n],
+            ineq_rhs: &self.ineq_rhs[..p],
         };
         match self.qp.solve(&problem, &mut self.out) {
             Ok(_) => {
@@ -148,7 +274,7 @@ impl BoundSolver {
                 self.snap(y);
                 Ok(Bounded {
                     active: true,
-                    broken: None,
+                    ..Bounded::default()
                 })
             }
             Err(CoreError::QpInfeasible { .. } | CoreError::Singular) => self.relax(jac, y),
@@ -160,6 +286,7 @@ impl BoundSolver {
     /// task, and the bound that held it most.
     fn relax(&mut self, jac: &[f64], y: &mut [f64]) -> Result<Bounded> {
         let (n, m, r) = (self.n, self.m, self.n + self.m);
+        let p = 2 * n + self.extra;
         for row in 0..m {
             let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
             dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
@@ -172,11 +299,11 @@ impl BoundSolver {
             v0: &self.v0_relaxed,
             eq: &self.eq_relaxed,
             eq_rhs: &self.eq_rhs,
-            ineq: &self.ineq_relaxed,
-            ineq_rhs: &self.ineq_rhs,
+            ineq: &self.ineq_relaxed[..p * r],
+            ineq_rhs: &self.ineq_rhs[..p],
         };
         if self.relaxed.solve(&problem, &mut self.out_relaxed).is_err() {
-            return Ok(self.clamp(y));
+            return Ok(self.nearest_or_halt(y));
         }
         y.copy_from_slice(&self.out_relaxed[..n]);
         self.snap(y);
@@ -188,19 +315,26 @@ impl BoundSolver {
             // The task was met after all (a rank-deficient task row set).
             return Ok(Bounded {
                 active: true,
-                broken: None,
+                ..Bounded::default()
             });
         }
-        self.relaxed
-            .multipliers(&problem, &mut self.lambda, &mut self.mu);
-        let (j, _) =
-            self.mu.iter().enumerate().fold(
-                (0, 0.0),
-                |best, (j, &u)| if u > best.1 { (j, u) } else { best },
-            );
+        let mu = &mut self.mu[..p];
+        self.relaxed.multipliers(&problem, &mut self.lambda, mu);
+        let (j, _) = mu.iter().enumerate().fold(
+            (0, 0.0),
+            |best, (j, &u)| if u > best.1 { (j, u) } else { best },
+        );
+        if j >= 2 * n {
+            return Ok(Bounded {
+                active: true,
+                broken: None,
+                row: Some(self.rows.row(j - 2 * n).2),
+            });
+        }
         Ok(Bounded {
             active: true,
             broken: Some(self.broken(j / 2, j % 2 == 1)),
+            row: None,
         })
     }
 
@@ -212,6 +346,42 @@ impl BoundSolver {
             if *v < b.lo || *v > b.hi {
                 *v = v.clamp(b.lo, b.hi);
             }
+        }
+    }
+
+    /// When the task-weighted relaxation fails (its slack rows are nearly
+    /// dependent for a task that takes every input): with the plant's rows,
+    /// the step within every bound and row nearest `y_ref` in the inputs,
+    /// else every target held where it is (rows that contradict each other
+    /// or the boxes), the first row named; without rows, the clamp.
+    fn nearest_or_halt(&mut self, y: &mut [f64]) -> Bounded {
+        if self.extra == 0 {
+            return self.clamp(y);
+        }
+        let (n, p) = (self.n, 2 * self.n + self.extra);
+        let problem = QpProblem {
+            v0: &self.v0,
+            eq: &[],
+            eq_rhs: &[],
+            ineq: &self.ineq[..p * n],
+            ineq_rhs: &self.ineq_rhs[..p],
+        };
+        let row = Some(self.rows.row(0).2);
+        if self.qp.solve(&problem, &mut self.out).is_ok() {
+            y.copy_from_slice(&self.out);
+            self.snap(y);
+            return Bounded {
+                active: true,
+                broken: None,
+                row,
+            };
+        }
+        y.copy_from_slice(&self.halt);
+        self.snap(y);
+        Bounded {
+            active: true,
+            broken: None,
+            row,
         }
     }
 
@@ -228,6 +398,7 @@ impl BoundSolver {
         Bounded {
             active: broken.is_some(),
             broken,
+            row: None,
         }
     }
 

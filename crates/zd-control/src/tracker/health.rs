@@ -218,6 +218,9 @@ pub(crate) struct HealthWatch {
     /// changed by the inputs' limits ([`HealthWatch::note_limited`]).
     held_in_window: bool,
     limited_in_window: bool,
+    /// Whether a constraint of the step (a collision pair) kept a step of
+    /// the current window from its task ([`HealthWatch::note_constrained`]).
+    constrained_in_window: bool,
     /// Steps of the current window whose command asked an actuator for
     /// more than its effort ([`HealthWatch::note_saturated`]).
     saturated_steps: u32,
@@ -295,6 +298,7 @@ impl HealthWatch {
             hold_error: 0.0,
             held_in_window: false,
             limited_in_window: false,
+            constrained_in_window: false,
             saturated_steps: 0,
             excess: Excess {
                 tolerance: config.tolerance,
@@ -351,6 +355,14 @@ impl HealthWatch {
     #[inline]
     pub fn note_limited(&mut self) {
         self.limited_in_window = true;
+    }
+
+    /// Notes that a constraint of the step (a collision pair) kept this
+    /// step from its task: the window's error is the constraint's doing,
+    /// said by the step's status, so it is neither growth nor an excess.
+    #[inline]
+    pub fn note_constrained(&mut self) {
+        self.constrained_in_window = true;
     }
 
     /// Notes that this step's command asks an actuator for more than its
@@ -511,6 +523,15 @@ impl HealthWatch {
         let corroborated =
             std::mem::take(&mut self.held_in_window) || limited || self.flags.saturated;
         let previous = self.previous.replace((error, gap));
+        if std::mem::take(&mut self.constrained_in_window) {
+            let x = &mut self.excess;
+            (x.rising, x.windows, x.corroborated) = (0, 0, 0);
+            self.flags.error_excess = false;
+            self.flags.error_growing = false;
+            self.flags.gap_growing = false;
+            self.growing = 0;
+            return Ok(());
+        }
         self.watch_excess(error, previous.map(|(e, _)| e), corroborated)?;
         let Some((e0, g0)) = previous else {
             return Ok(());

@@ -146,6 +146,12 @@ impl TaskLaw {
         Ok(self.core.rate_box(x_k, &self.limits, margin, out)?)
     }
 
+    /// The next step's targets as `offset + w·y` of its rate term (see
+    /// [`zd_core::Law::rate_line`]).
+    pub fn rate_line(&mut self, x_k: &[f64]) -> Result<(&[f64], f64)> {
+        Ok(self.core.rate_line(x_k)?)
+    }
+
     /// The first input the last step clamped (see
     /// [`zd_core::Law::clamped_input`]).
     pub fn clamped_input(&self) -> Option<usize> {

@@ -13,7 +13,7 @@ mod stats;
 mod stewart;
 
 pub use algorithm::{Algorithm, ParseAlgorithmError};
-pub use bounds::BrokenBound;
+pub use bounds::{BrokenBound, ConstraintRows};
 pub use health::{
     HealthFlags, WatchConfig, GAP_FACTOR, HEALTH_ERROR_FLOOR, HEALTH_GAP_FLOOR, HEALTH_GROWTH,
     HEALTH_WINDOW, HOLD_SHRINK, MISMATCH_SHARE, MODEL_MISS_NOTE, MODEL_MISS_WINDOWS, RISE_FACTOR,
@@ -92,6 +92,12 @@ pub struct TrackerReport {
     /// Why the bounds held the task, in words, when they did on any step
     /// (bounds as constraints; a run is then at best degraded).
     pub bounds: Option<String>,
+    /// Why collision pairs held the task, in words, when they did on any
+    /// step (the run is then at best degraded).
+    pub collision: Option<String>,
+    /// The two names of the collision pair that came closest
+    /// ([`TrackerStats::min_distance`]).
+    pub min_distance_pair: Option<(String, String)>,
     /// A note when the tracker follows its task only in the least-squares
     /// sense (fewer inputs than task rows, accepted by opt-in).
     pub least_squares: Option<String>,
@@ -114,6 +120,8 @@ impl TrackerReport {
             servo_gain: None,
             first_clamped: None,
             bounds: None,
+            collision: None,
+            min_distance_pair: None,
             least_squares: None,
             objectives: None,
             identified: Vec::new(),

@@ -103,6 +103,44 @@ pub trait Plant {
     fn task_rows(&self) -> Option<&[f64]> {
         None
     }
+    /// How many rows [`Plant::constraint_rows`] may add at most (0, the
+    /// default: none; the tracker then sizes no room for them).
+    fn constraint_capacity(&self) -> usize {
+        0
+    }
+    /// Rows `a·(x_{k+1} − x_k) ≥ b` on the step's targets from input `x`
+    /// (the state the law steps from) that the step's QP keeps beside its
+    /// bounds: a serial arm's collision pairs within their influence
+    /// distance (docs/collision.md). Returns the smallest distance among
+    /// them with its tag, `None` when nothing is near. Called only when
+    /// [`Plant::constraint_capacity`] is not 0.
+    ///
+    /// # Errors
+    /// The plant's own (kinematics at `x`).
+    fn constraint_rows(
+        &mut self,
+        x: &[f64],
+        tau: f64,
+        rows: &mut super::ConstraintRows,
+    ) -> Result<Option<(usize, f64)>> {
+        let _ = (x, tau);
+        rows.clear();
+        Ok(None)
+    }
+    /// The two names of the row tagged `tag` (a collision pair's links or
+    /// obstacles), when it has them.
+    fn constraint_pair(&self, tag: usize) -> Option<(String, String)> {
+        let _ = tag;
+        None
+    }
+    /// The words for the row tagged `tag` (a collision pair: `"panda_hand"
+    /// and "box"`).
+    fn constraint_name(&self, tag: usize) -> String {
+        match self.constraint_pair(tag) {
+            Some((a, b)) => format!("{a:?} and {b:?}"),
+            None => format!("constraint {tag}"),
+        }
+    }
     /// The tracker forgot its history ([`ZdTracker::reset`]): a plant
     /// that keeps something from the first step forgets it too. Nothing by
     /// default.
@@ -210,6 +248,16 @@ impl Default for LawConfig {
 
 /// Checks a position margin: finite, at least 0, and less than half of
 /// every finite range.
+/// The step's QP for a plant's own rows alone (boxes free), when it has
+/// room for some.
+fn constraint_solver<P: Plant>(plant: &P) -> Option<Box<BoundSolver>> {
+    let capacity = plant.constraint_capacity();
+    (capacity > 0).then(|| {
+        let (n, m) = (plant.input_dim(), plant.task().dim());
+        Box::new(BoundSolver::new(n, m, 0.0, capacity, false))
+    })
+}
+
 fn check_margin(margin: f64, limits: &[(f64, f64)], name: impl Fn(usize) -> String) -> Result<()> {
     let widths = limits.iter().map(|(lo, hi)| hi - lo);
     if let Some(i) = widths.clone().position(|w| w == 0.0) {
@@ -517,6 +565,7 @@ impl<P: Plant> ZdTracker<P> {
         // A rigid-body servo's gain per step changes with the state: its
         // gap bound is set each step (`ZdTracker::bound_rigid_gap`).
         let health = watch(&plant, &law, &config, dynamics.is_some())?;
+        let bounds = constraint_solver(&plant);
         Ok(Self {
             plant,
             law,
@@ -527,7 +576,7 @@ impl<P: Plant> ZdTracker<P> {
             predicted: vec![0.0; n],
             stats: TrackerStats::new(),
             health,
-            bounds: None,
+            bounds,
             default_bounds: false,
             identifies,
             watches_model: identifies || dynamics.is_some(),
@@ -548,7 +597,7 @@ impl<P: Plant> ZdTracker<P> {
     /// (docs/redundancy.md); no clamp comes after it.
     pub fn with_motion_limits(mut self, limits: &MotionLimits) -> Result<Self> {
         if std::mem::take(&mut self.default_bounds) {
-            self.bounds = None;
+            self.bounds = constraint_solver(&self.plant);
             self.law.set_limit_policy(LimitPolicy::Clamp);
         }
         self.law.set_motion_limits(limits, self.tau)?;
@@ -558,7 +607,8 @@ impl<P: Plant> ZdTracker<P> {
                 self.plant.input(i).to_string()
             })?;
             let (n, m) = (self.plant.input_dim(), self.plant.task().dim());
-            self.bounds = Some(Box::new(BoundSolver::new(n, m, margin)));
+            let capacity = self.plant.constraint_capacity();
+            self.bounds = Some(Box::new(BoundSolver::new(n, m, margin, capacity, true)));
             self.law.limits_as_constraints();
         }
         Ok(self)
@@ -735,10 +785,10 @@ impl<P: Plant> ZdTracker<P> {
             .plant
             .map(&mut self.u[..m], &mut self.xdot)
             .map_err(astronomical)?;
-        let bounded = if self.bounds.is_some() {
+        let (bounded, nearest) = if self.bounds.is_some() {
             self.bound_step(x_k).map_err(astronomical)?
         } else {
-            Bounded::default()
+            (Bounded::default(), None)
         };
         self.hand_dynamics(x_k)?;
         let clamped = self
@@ -753,6 +803,9 @@ impl<P: Plant> ZdTracker<P> {
         if bounded.active {
             self.stats.record_bounds(bounded.active, bounded.broken);
         }
+        if nearest.is_some() || bounded.row.is_some() {
+            self.stats.record_collision(nearest, bounded.row);
+        }
         self.stats.objective_capped_steps += u64::from(info.objectives_capped);
         if clamped > 0 && self.stats.first_clamped.is_none() {
             self.stats.first_clamped = self.law.clamped_input();
@@ -762,6 +815,9 @@ impl<P: Plant> ZdTracker<P> {
         }
         if clamped > 0 || limited || bounded.active {
             self.health.note_limited();
+        }
+        if bounded.row.is_some() {
+            self.health.note_constrained();
         }
         self.health.observe(
             position_error + orientation_error,
@@ -779,6 +835,8 @@ impl<P: Plant> ZdTracker<P> {
             limited,
             bounded: bounded.active,
             broken: bounded.broken,
+            min_distance: nearest.map_or(f64::INFINITY, |(_, d)| d),
+            collision: bounded.row,
             health: self.health.flags(),
         })
     }
@@ -868,12 +926,42 @@ impl<P: Plant> ZdTracker<P> {
 
     /// Keeps the step's rate term within the bounds by the step's QP (when
     /// bounds are constraints).
-    fn bound_step(&mut self, x_k: &[f64]) -> Result<Bounded> {
+    fn bound_step(&mut self, x_k: &[f64]) -> Result<(Bounded, Option<(usize, f64)>)> {
         let Some(b) = self.bounds.as_mut() else {
-            return Ok(Bounded::default());
+            return Ok((Bounded::default(), None));
         };
-        self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
-        b.apply(self.plant.task_rows(), &mut self.xdot)
+        if b.boxes_on {
+            self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+        }
+        let mut nearest = None;
+        let mut met = true;
+        if b.rows.capacity() > 0 {
+            nearest = self.plant.constraint_rows(x_k, self.tau, &mut b.rows)?;
+            if !b.rows.is_empty() {
+                let line = self.law.rate_line(x_k)?;
+                met = b.place_rows(line, x_k, &self.xdot);
+            } else {
+                b.place_rows((&[], 0.0), x_k, &self.xdot);
+            }
+        }
+        Ok((
+            b.apply(self.plant.task_rows(), &mut self.xdot, met)?,
+            nearest,
+        ))
+    }
+
+    /// The step's QP resized for the plant's rows after they changed (a
+    /// collision model given), its boxes and margin kept.
+    pub(crate) fn refit_constraints(&mut self) {
+        let capacity = self.plant.constraint_capacity();
+        self.bounds = match self.bounds.take() {
+            Some(b) => {
+                let (n, m) = (self.plant.input_dim(), self.plant.task().dim());
+                let (margin, boxes_on) = (b.margin(), b.boxes_on);
+                Some(Box::new(BoundSolver::new(n, m, margin, capacity, boxes_on)))
+            }
+            None => constraint_solver(&self.plant),
+        };
     }
 
     pub(crate) fn plant_mut(&mut self) -> &mut P {
@@ -910,6 +998,11 @@ impl<P: Plant> Tracker for ZdTracker<P> {
             servo_gain: self.servo_gain(),
             first_clamped: self.first_clamped(),
             bounds: self.bounds_note(),
+            collision: self.collision_note(),
+            min_distance_pair: self
+                .stats
+                .min_distance_pair
+                .and_then(|p| self.plant.constraint_pair(p)),
             least_squares: self.least_squares_note(),
             objectives: self.objectives_note(),
             identified: self.identified_servos(),
@@ -973,6 +1066,20 @@ impl<P: Plant> ZdTracker<P> {
             if b.upper { "upper" } else { "lower" },
             b.kind.name(),
             self.plant.input(b.input)
+        ))
+    }
+
+    /// Why collision pairs held the task, in words, when they did on any
+    /// step.
+    pub fn collision_note(&self) -> Option<String> {
+        let s = self.stats;
+        let first = s.first_collision?;
+        Some(format!(
+            "{} of {} steps a collision pair held the task (first {}); the smallest distance reached was {:.6} m",
+            s.collision_steps,
+            s.steps,
+            self.plant.constraint_name(first),
+            s.min_distance
         ))
     }
 

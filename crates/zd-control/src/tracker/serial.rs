@@ -172,6 +172,16 @@ pub struct SerialArm {
     exact: Vec<f64>,
     /// The secondary objectives' workspace (empty when none is on).
     null: NullSpace,
+    /// The collision model and its workspace, when collisions are
+    /// constraints of the step (docs/collision.md).
+    collision: Option<Box<ArmCollision>>,
+}
+
+/// A collision model with its workspace.
+#[derive(Clone, Debug)]
+struct ArmCollision {
+    model: zd_collision::CollisionModel,
+    data: zd_collision::CollisionData,
 }
 
 /// What the secondary objectives keep between and within steps.
@@ -250,7 +260,33 @@ impl SerialArm {
             config,
             tau,
             null,
+            collision: None,
         }
+    }
+
+    /// The collision model, when collisions are constraints of the step.
+    pub fn collision_model(&self) -> Option<&zd_collision::CollisionModel> {
+        self.collision.as_ref().map(|c| &c.model)
+    }
+
+    /// The near pairs of the last step, with their distances and witness
+    /// points (empty without collision constraints).
+    pub fn near_pairs(&self) -> &[zd_collision::NearPair] {
+        self.collision.as_ref().map_or(&[], |c| c.data.near())
+    }
+
+    /// Moves obstacle `index` to `pose` (base frame) for the next steps.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] without collision constraints; as
+    /// [`zd_collision::CollisionModel::set_obstacle_pose`].
+    pub fn set_obstacle_pose(
+        &mut self,
+        index: usize,
+        pose: &nalgebra::Isometry3<f64>,
+    ) -> Result<()> {
+        let c = self.collision.as_mut().ok_or_else(no_collision)?;
+        Ok(c.model.set_obstacle_pose(index, pose)?)
     }
 
     /// The chain.
@@ -259,7 +295,53 @@ impl SerialArm {
     }
 }
 
+/// The squared norm (m²/rad²) under which a collision pair's distance
+/// gradient counts as zero: no joint moves the pair apart at first order.
+const MIN_COLLISION_GRADIENT: f64 = 1e-18;
+
+fn no_collision() -> ControlError {
+    ControlError::InvalidConfig {
+        field: "collision",
+        reason: "the tracker has no collision model (give one with with_collision)".into(),
+    }
+}
+
 impl Plant for SerialArm {
+    fn constraint_capacity(&self) -> usize {
+        self.collision.as_ref().map_or(0, |c| c.model.pair_count())
+    }
+
+    fn constraint_rows(
+        &mut self,
+        x: &[f64],
+        tau: f64,
+        rows: &mut super::ConstraintRows,
+    ) -> Result<Option<(usize, f64)>> {
+        rows.clear();
+        let Some(c) = self.collision.as_mut() else {
+            return Ok(None);
+        };
+        c.model.update(&self.chain, x, &mut c.data)?;
+        let config = c.model.config();
+        let share = config.step_share(tau);
+        for (k, near) in c.data.near().iter().enumerate() {
+            let a = c.data.gradient(k);
+            // A pair the joints cannot move apart at first order (two shapes
+            // whose distance no joint changes here) is no row of this step.
+            if a.iter().map(|v| v * v).sum::<f64>() < MIN_COLLISION_GRADIENT {
+                continue;
+            }
+            let b = -share * (near.distance - config.d_safe);
+            rows.push(a, b, near.pair);
+        }
+        Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
+    }
+
+    fn constraint_pair(&self, tag: usize) -> Option<(String, String)> {
+        let (a, b) = self.collision.as_ref()?.model.pair_names(tag)?;
+        Some((a.to_string(), b.to_string()))
+    }
+
     fn input_dim(&self) -> usize {
         self.chain.dof()
     }
@@ -630,6 +712,31 @@ impl ZdTracker<SerialArm> {
     /// The chain it tracks with.
     pub fn chain(&self) -> &Arc<SerialChain> {
         &self.plant().chain
+    }
+
+    /// The same tracker keeping the arm's shapes apart from each other and
+    /// from the obstacles of `model` (built for this tracker's chain): each
+    /// pair within the influence distance is one row of the step's QP
+    /// (docs/collision.md). With no pair near, a step is the one without
+    /// collision constraints, to the bit.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] for a model of another chain.
+    pub fn with_collision(mut self, model: zd_collision::CollisionModel) -> Result<Self> {
+        if model.dof() != self.chain().dof() {
+            return Err(ControlError::InvalidConfig {
+                field: "collision",
+                reason: format!(
+                    "the collision model is for a chain of {} joints, the tracker's has {}",
+                    model.dof(),
+                    self.chain().dof()
+                ),
+            });
+        }
+        let data = model.data(self.chain());
+        self.plant_mut().collision = Some(Box::new(ArmCollision { model, data }));
+        self.refit_constraints();
+        Ok(self)
     }
 
     /// The arm's options.

@@ -26,6 +26,13 @@ pub struct StepInfo {
     pub bounded: bool,
     /// The bound that kept the step from meeting its task, when one did.
     pub broken: Option<BrokenBound>,
+    /// The smallest distance of the collision pairs within their influence
+    /// distance at `x_k` (m; `∞` when none is near, or without collision
+    /// constraints; docs/collision.md).
+    pub min_distance: f64,
+    /// The collision pair that kept the step from meeting its task, when
+    /// one did (its index in the tracker's collision model).
+    pub collision: Option<usize>,
     /// What the tracker's watch over its own health saw at its last window
     /// (docs/real-plants.md, "No silent divergence").
     pub health: HealthFlags,
@@ -55,6 +62,9 @@ pub enum StepStatus {
     Clamped(usize),
     /// A bound kept the step from meeting its task.
     Held(BrokenBound),
+    /// A collision pair (its index in the collision model) kept the step
+    /// from meeting its task: the arm stopped short of it.
+    Collision(usize),
     /// The health watch flagged the step ([`StepInfo::health`] says why);
     /// a loop that runs away ends with [`crate::ControlError::Diverging`]
     /// instead.
@@ -63,17 +73,18 @@ pub enum StepStatus {
 
 impl StepStatus {
     /// The words, by [`StepStatus::severity`].
-    pub const NAMES: [&'static str; 7] = [
+    pub const NAMES: [&'static str; 8] = [
         "tracking",
         "damped",
         "bounded",
         "limited",
         "clamped",
         "held",
+        "collision",
         "unhealthy",
     ];
 
-    /// Its rank, 0 (`tracking`) to 6 (`unhealthy`): of two statuses, the
+    /// Its rank, 0 (`tracking`) to 7 (`unhealthy`): of two statuses, the
     /// higher is the one a step reports.
     pub fn severity(self) -> u8 {
         match self {
@@ -83,12 +94,13 @@ impl StepStatus {
             Self::Limited => 3,
             Self::Clamped(_) => 4,
             Self::Held(_) => 5,
-            Self::Unhealthy => 6,
+            Self::Collision(_) => 6,
+            Self::Unhealthy => 7,
         }
     }
 
     /// Its word: `tracking`, `damped`, `bounded`, `limited`, `clamped`,
-    /// `held` or `unhealthy` (the CSV's `status` column, Python's
+    /// `held`, `collision` or `unhealthy` (the CSV's `status` column, Python's
     /// `last_step["status"]`).
     pub fn name(self) -> &'static str {
         Self::NAMES[usize::from(self.severity())]
@@ -100,6 +112,8 @@ impl StepInfo {
     pub fn status(&self) -> StepStatus {
         if !self.health.healthy() {
             StepStatus::Unhealthy
+        } else if let Some(pair) = self.collision {
+            StepStatus::Collision(pair)
         } else if let Some(b) = self.broken {
             StepStatus::Held(b)
         } else if self.clamped > 0 {
@@ -142,6 +156,17 @@ pub struct TrackerStats {
     /// Steps whose null-space objectives' step was scaled down to the
     /// joints' rate caps ([`crate::Redundancy::RATE_CAP`]).
     pub objective_capped_steps: u64,
+    /// Steps a collision pair kept from their task.
+    pub collision_steps: u64,
+    /// Steps with a collision pair within its influence distance.
+    pub near_steps: u64,
+    /// The smallest collision distance seen (m; `∞` if no pair came within
+    /// its influence distance) and its pair.
+    pub min_distance: f64,
+    /// The pair of [`TrackerStats::min_distance`].
+    pub min_distance_pair: Option<usize>,
+    /// The first pair that kept a step from its task.
+    pub first_collision: Option<usize>,
 }
 
 impl TrackerStats {
@@ -158,6 +183,25 @@ impl TrackerStats {
             first_broken: None,
             first_clamped: None,
             objective_capped_steps: 0,
+            collision_steps: 0,
+            near_steps: 0,
+            min_distance: f64::INFINITY,
+            min_distance_pair: None,
+            first_collision: None,
+        }
+    }
+
+    pub(crate) fn record_collision(&mut self, nearest: Option<(usize, f64)>, held: Option<usize>) {
+        if let Some((pair, d)) = nearest {
+            self.near_steps += 1;
+            if d < self.min_distance {
+                self.min_distance = d;
+                self.min_distance_pair = Some(pair);
+            }
+        }
+        if let Some(pair) = held {
+            self.collision_steps += 1;
+            self.first_collision.get_or_insert(pair);
         }
     }
 
@@ -200,6 +244,8 @@ mod tests {
             limited: false,
             bounded: false,
             broken: None,
+            min_distance: f64::INFINITY,
+            collision: None,
             health: HealthFlags::default(),
         };
         assert_eq!(info.status(), StepStatus::Tracking);
@@ -218,9 +264,11 @@ mod tests {
         };
         info.broken = Some(b);
         assert_eq!(info.status(), StepStatus::Held(b));
+        info.collision = Some(4);
+        assert_eq!(info.status(), StepStatus::Collision(4));
         // A note leaves the step as it was; a flag makes it unhealthy.
         info.health.inexact = true;
-        assert_eq!(info.status(), StepStatus::Held(b));
+        assert_eq!(info.status(), StepStatus::Collision(4));
         info.health.mismatch = true;
         assert_eq!(info.status(), StepStatus::Unhealthy);
         let names: Vec<&str> = [
@@ -230,6 +278,7 @@ mod tests {
             StepStatus::Limited,
             StepStatus::Clamped(1),
             StepStatus::Held(b),
+            StepStatus::Collision(0),
             StepStatus::Unhealthy,
         ]
         .iter()
@@ -248,6 +297,7 @@ mod tests {
                 "limited",
                 "clamped",
                 "held",
+                "collision",
                 "unhealthy"
             ]
         );

@@ -222,10 +222,7 @@ impl Law {
                 }));
             }
         }
-        crate::check_length("x_k", x_k, n)?;
-        self.stepper
-            .predict(self.comp.base(x_k), &self.zeros, &mut self.offset)?;
-        let w = self.stepper.rate_weight();
+        let w = self.rate_line(x_k)?.1;
         // The τẋ interval whose targets span [a, b], with the kinds of its
         // sides (swapped for a negative weight).
         let offset = &self.offset;
@@ -253,6 +250,19 @@ impl Law {
             }
         }
         Ok(())
+    }
+
+    /// The next [`Law::advance`]'s targets from `x_k` as an affine map of
+    /// its rate term `y = τẋ_k`: `target = offset + w·y` per input, as
+    /// `(offset, w)`. Changes nothing the next step reads.
+    ///
+    /// # Errors
+    /// [`crate::InputError`] for a wrong length or a non-finite `x_k`.
+    pub fn rate_line(&mut self, x_k: &[f64]) -> Result<(&[f64], f64)> {
+        crate::check_length("x_k", x_k, self.comp.len())?;
+        self.stepper
+            .predict(self.comp.base(x_k), &self.zeros, &mut self.offset)?;
+        Ok((&self.offset, self.stepper.rate_weight()))
     }
 
     /// The same law with velocity, acceleration and jerk limits on the

@@ -61,6 +61,15 @@ struct RunJson {
     status_steps: Option<std::collections::BTreeMap<String, u64>>,
     /// Updates whose task the bounds held.
     broken_steps: Option<u64>,
+    /// With collision constraints: the smallest distance of a collision
+    /// pair over the run (m; null when no pair came within its influence
+    /// distance), its two names, and the updates a pair held.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_distance: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_distance_pair: Option<Option<(String, String)>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    collision_steps: Option<u64>,
 }
 
 /// One run of the scenario: its summary, or the error it ended in.
@@ -73,6 +82,9 @@ pub struct Run {
     pub tau: f64,
     /// The run's summary, or the error it ended in.
     pub outcome: std::result::Result<RunSummary, String>,
+    /// Whether the run had collision constraints (its JSON then gives the
+    /// smallest distance).
+    pub collision: bool,
 }
 
 impl Run {
@@ -129,6 +141,11 @@ impl Run {
             bound_steps: r.map(|r| r.bound_steps),
             broken_steps: r.map(|r| r.broken_steps),
             status_steps: r.map(|r| r.status_steps.clone()),
+            min_distance: self.collision.then(|| r.and_then(|r| r.min_distance)),
+            min_distance_pair: self
+                .collision
+                .then(|| r.and_then(|r| r.min_distance_pair.clone())),
+            collision_steps: r.filter(|_| self.collision).map(|r| r.collision_steps),
         }
     }
 }
@@ -169,6 +186,7 @@ pub fn run_one(
         coefficients,
         tau: prepared.tau,
         outcome,
+        collision: scenario.collision.is_some(),
     }
 }
 

@@ -84,6 +84,10 @@ impl Scenario {
         if stewart && (s.underactuated.is_some() || s.damping.is_some() || s.redundancy.is_some()) {
             bail!("underactuated, [damping], [redundancy]: only for serial arms");
         }
+        if stewart && (s.collision.is_some() || s.obstacles.is_some()) {
+            bail!("[collision], [[obstacles]]: only for serial arms");
+        }
+        let (collision, collision_note) = collision_model(&s, dir, &start.robot)?;
         let (redundancy, posture) = match (&s.redundancy, &start.robot) {
             (Some(r), Robot::Serial { chain, .. }) => r.build(chain.dof())?,
             _ => (zd_control::Redundancy::default(), None),
@@ -120,6 +124,7 @@ impl Scenario {
             start_ramp,
             redundancy,
             posture,
+            collision,
             file: PathBuf::new(),
             read: s
                 .urdf
@@ -131,6 +136,7 @@ impl Scenario {
             notes: Vec::new(),
         };
         scenario.notes = no_effect_notes(&s, &scenario.robot);
+        scenario.notes.extend(collision_note);
         check_plant(&scenario.plant, &scenario.taus, s.duration)?;
         scenario.prepared = scenario.prepare(&s.algorithms)?;
         Ok(scenario)
@@ -385,6 +391,58 @@ fn refuse(fields: &[(&str, bool)], why: &str) -> Result<()> {
         Some((field, _)) => bail!("{field}: {why}"),
         None => Ok(()),
     }
+}
+
+/// The collision model of `[collision]` and `[[obstacles]]` (either
+/// alone turns it on), with a note when `theta0` is already closer than
+/// `d_safe`: the runs then start by moving the pair apart.
+fn collision_model(
+    s: &ScenarioFile,
+    dir: &Path,
+    robot: &Robot,
+) -> Result<(Option<zd_collision::CollisionModel>, Option<String>)> {
+    let Robot::Serial {
+        chain,
+        urdf,
+        theta0,
+        ..
+    } = robot
+    else {
+        return Ok((None, None));
+    };
+    if s.collision.is_none() && s.obstacles.is_none() {
+        return Ok((None, None));
+    }
+    let mut config = s.collision.clone().unwrap_or_default();
+    config.srdf = config.srdf.map(|p| dir.join(p));
+    config.package_path = config.package_path.iter().map(|p| dir.join(p)).collect();
+    let mut obstacles = Vec::new();
+    for (i, spec) in s.obstacles.iter().flatten().enumerate() {
+        let mut spec = spec.clone();
+        if let Some(f) = spec.filename.as_mut() {
+            if !f.starts_with("package://") && Path::new(f.as_str()).is_relative() {
+                *f = dir.join(&*f).display().to_string();
+            }
+        }
+        obstacles.push(spec.obstacle(i).map_err(|e| anyhow!("{e}"))?);
+    }
+    let model = zd_collision::CollisionModel::from_urdf_file(chain, urdf, &config, &obstacles)
+        .map_err(|e| anyhow!("collision: {e}"))?;
+    let mut data = model.data(chain);
+    model
+        .update(chain, theta0, &mut data)
+        .map_err(|e| anyhow!("collision: {e}"))?;
+    let note = data
+        .nearest()
+        .filter(|n| n.distance < config.d_safe)
+        .map(|n| {
+            let (a, b) = model.pair_names(n.pair).unwrap_or(("?", "?"));
+            format!(
+                "theta0 starts in collision: {a:?} and {b:?} are {:.6} m apart, under d_safe = {} m; the runs first move them apart",
+                n.distance, config.d_safe
+            )
+        });
+    Ok((Some(model), note))
 }
 
 fn serial_robot(s: &ScenarioFile, dir: &Path) -> Result<Start> {

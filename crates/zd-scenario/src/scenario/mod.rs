@@ -128,6 +128,9 @@ pub struct Scenario {
     pub redundancy: zd_control::Redundancy,
     /// The posture they return to, when given (default: `theta0`).
     pub posture: Option<Vec<f64>>,
+    /// Serial arms: the collision model every run keeps apart
+    /// (`[collision]`, `[[obstacles]]`; docs/collision.md).
+    pub collision: Option<zd_collision::CollisionModel>,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
     /// The other files it read (URDF, waypoints).
@@ -195,6 +198,9 @@ impl Scenario {
                 }
                 if let Some(p) = &self.posture {
                     t = t.with_posture_reference(p)?;
+                }
+                if let Some(m) = &self.collision {
+                    t = t.with_collision(m.clone())?;
                 }
                 Ok((Box::new(t), theta0.clone()))
             }

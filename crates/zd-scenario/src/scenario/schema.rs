@@ -105,6 +105,13 @@ pub struct ScenarioFile {
     /// 0.01) and `diverge_after` (s, default 0.25) (docs/reliability.md,
     /// "The health watch").
     pub watch: Option<zd_control::WatchConfig>,
+    /// Serial arms: collision pairs as constraints of the step —
+    /// self-collision, the safety and influence distances, an SRDF, the
+    /// package path (docs/collision.md).
+    pub collision: Option<zd_collision::CollisionConfig>,
+    /// Serial arms: obstacles around the arm, each a shape at a pose in the
+    /// base frame (docs/collision.md).
+    pub obstacles: Option<Vec<zd_collision::ObstacleSpec>>,
     /// The desired path.
     pub path: PathSpec,
 }

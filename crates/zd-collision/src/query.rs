@@ -1,0 +1,240 @@
+//! The near pairs of one configuration (docs/collision.md, "The
+//! distances"): a broad phase of bounding spheres against the influence
+//! distance, then parry3d's distance, witness points and normal of each
+//! pair that passes it, and the distance's gradient in the joints.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::math::{Pose, Vector as PVec};
+use zd_kinematics::{ChainData, SerialChain};
+
+use crate::error::{CollisionError, Result};
+use crate::geometry::{Geometry, MeshFiles};
+use crate::model::{quarter_turn, CollisionModel};
+
+/// One pair within the influence distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NearPair {
+    /// Which pair of [`CollisionModel::pair_names`].
+    pub pair: usize,
+    /// Their signed distance (m; negative when they overlap).
+    pub distance: f64,
+    /// The closest point on the first (base frame).
+    pub point_a: [f64; 3],
+    /// The closest point on the second (base frame).
+    pub point_b: [f64; 3],
+    /// The unit normal from the first toward the second.
+    pub normal: [f64; 3],
+}
+
+/// What [`CollisionModel::update`] writes: the near pairs and, per near
+/// pair, the gradient of its distance in the chain's coordinates. Made
+/// once by [`CollisionModel::data`]; reused without allocation.
+#[derive(Clone, Debug)]
+pub struct CollisionData {
+    chain: ChainData,
+    world: Vec<Isometry3<f64>>,
+    near: Vec<NearPair>,
+    /// Row-major `near × dof`.
+    gradients: Vec<f64>,
+    dof: usize,
+}
+
+impl CollisionData {
+    /// The pairs within the influence distance, in pair order.
+    pub fn near(&self) -> &[NearPair] {
+        &self.near
+    }
+
+    /// The gradient of near pair `k`'s distance in the chain's coordinates.
+    pub fn gradient(&self, k: usize) -> &[f64] {
+        &self.gradients[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// The nearest near pair, if any pair is within the influence distance.
+    pub fn nearest(&self) -> Option<&NearPair> {
+        self.near
+            .iter()
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+    }
+}
+
+impl CollisionModel {
+    /// A workspace for [`CollisionModel::update`].
+    pub fn data(&self, chain: &SerialChain) -> CollisionData {
+        CollisionData {
+            chain: chain.data(),
+            world: vec![Isometry3::identity(); self.items.len()],
+            near: Vec::with_capacity(self.pairs.len()),
+            gradients: vec![0.0; self.pairs.len() * self.dof],
+            dof: self.dof,
+        }
+    }
+
+    /// The near pairs at configuration `q` of `chain` (the chain the model
+    /// was built for), with their gradients.
+    ///
+    /// # Errors
+    /// Kinematics errors for a `q` of the wrong length or not finite;
+    /// [`CollisionError::Input`] for a shape pair parry3d cannot measure.
+    pub fn update(&self, chain: &SerialChain, q: &[f64], data: &mut CollisionData) -> Result<()> {
+        chain.forward_kinematics(&mut data.chain, q)?;
+        for (w, item) in data.world.iter_mut().zip(&self.items) {
+            *w = match item.after_joint {
+                Some(j) => data.chain.joint_isometry(j).unwrap_or_default() * item.local,
+                None => item.local,
+            };
+        }
+        data.near.clear();
+        let reach = self.config.d_influence;
+        for (p, &(a, b)) in self.pairs.iter().enumerate() {
+            let (ia, ib) = (&self.items[a], &self.items[b]);
+            let (wa, wb) = (&data.world[a], &data.world[b]);
+            let gap = (wa * Point3::from(ia.center) - wb * Point3::from(ib.center)).norm()
+                - ia.radius
+                - ib.radius;
+            if gap > reach {
+                continue;
+            }
+            let contact = parry3d_f64::query::contact(
+                &pose(wa),
+                ia.shape.as_ref(),
+                &pose(wb),
+                ib.shape.as_ref(),
+                reach,
+            )
+            .map_err(|_| unmeasurable(p))?;
+            let Some(c) = contact else { continue };
+            if c.dist > reach {
+                continue;
+            }
+            let k = data.near.len();
+            let near = polished(
+                (ia.shape.as_ref(), &pose(wa)),
+                (ib.shape.as_ref(), &pose(wb)),
+                &c,
+            );
+            data.near.push(NearPair { pair: p, ..near });
+            let row = &mut data.gradients[k * self.dof..(k + 1) * self.dof];
+            self.gradient(chain, &data.chain, (a, b), &data.near[k], row);
+        }
+        Ok(())
+    }
+
+    /// `∂d/∂q = n·(J_b(p_b) − J_a(p_a))`, each `J` the translational
+    /// Jacobian of the witness point fixed on its shape (zero for an
+    /// obstacle or the base).
+    fn gradient(
+        &self,
+        chain: &SerialChain,
+        data: &ChainData,
+        (a, b): (usize, usize),
+        near: &NearPair,
+        row: &mut [f64],
+    ) {
+        row.iter_mut().for_each(|v| *v = 0.0);
+        let n = Vector3::from(near.normal);
+        for (item, point, sign) in [(a, near.point_a, -1.0), (b, near.point_b, 1.0)] {
+            let Some(last) = self.items[item].after_joint else {
+                continue;
+            };
+            let p = Vector3::from(point);
+            for (j, joint) in chain.joints().iter().enumerate().take(last + 1) {
+                let Some(frame) = data.joint_isometry(j) else {
+                    continue;
+                };
+                let z = frame.rotation * joint.axis;
+                let column = if joint.kind == zd_kinematics::serial::JointKind::Prismatic {
+                    z
+                } else {
+                    z.cross(&(p - frame.translation.vector))
+                };
+                row[joint.coordinate] += sign * joint.multiplier * n.dot(&column);
+            }
+        }
+    }
+}
+
+/// The signed distance of two shapes at their poses (base frame), with
+/// the witness points and the normal from the first toward the second:
+/// what the step's constraint reads of a pair, for a check against another
+/// library (docs/collision.md, "What is checked").
+///
+/// # Errors
+/// As [`Geometry::shape`] for either shape; [`CollisionError::Input`]
+/// for a pair parry3d cannot measure.
+pub fn pair_distance(
+    (a, pose_a): (&Geometry, &Isometry3<f64>),
+    (b, pose_b): (&Geometry, &Isometry3<f64>),
+    files: &MeshFiles,
+) -> Result<NearPair> {
+    let placed = |g: &Geometry, p: &Isometry3<f64>, owner: &str| -> Result<_> {
+        let (shape, turned) = g.shape(owner, files)?;
+        Ok((shape, if turned { p * quarter_turn() } else { *p }))
+    };
+    let (sa, pa) = placed(a, pose_a, "the first shape")?;
+    let (sb, pb) = placed(b, pose_b, "the second shape")?;
+    let far = 1e6;
+    let (pa, pb) = (pose(&pa), pose(&pb));
+    let c = parry3d_f64::query::contact(&pa, sa.as_ref(), &pb, sb.as_ref(), far)
+        .map_err(|_| unmeasurable(0))?
+        .ok_or_else(|| unmeasurable(0))?;
+    Ok(polished((sa.as_ref(), &pa), (sb.as_ref(), &pb), &c))
+}
+
+/// Alternating projections that sharpen a separated pair's witness points.
+const POLISH_ROUNDS: usize = 8;
+
+/// The pair of `contact` with its witness points sharpened: GJK meets the
+/// distance to second order in the witness points, so a point on a flat
+/// face or at a box's corner may be off along it by 1e-5 m, and the
+/// distance's gradient with it. For a separated pair, alternating exact
+/// projections of each point onto the other shape (each never increases
+/// the gap) settle them; an overlapping pair keeps EPA's.
+fn polished(
+    (sa, pa): (&dyn parry3d_f64::shape::Shape, &Pose),
+    (sb, pb): (&dyn parry3d_f64::shape::Shape, &Pose),
+    c: &parry3d_f64::query::Contact,
+) -> NearPair {
+    let (mut p1, mut p2) = (c.point1, c.point2);
+    if c.dist > 0.0 {
+        for _ in 0..POLISH_ROUNDS {
+            let q2 = sb.project_point(pb, p1, false).point;
+            let q1 = sa.project_point(pa, q2, false).point;
+            if (q2 - q1).length() > (p2 - p1).length() {
+                break;
+            }
+            (p1, p2) = (q1, q2);
+        }
+    }
+    let gap = p2 - p1;
+    let length = gap.length();
+    let normal = if c.dist > 0.0 && length > 0.0 {
+        gap / length
+    } else {
+        c.normal1
+    };
+    NearPair {
+        pair: 0,
+        distance: if c.dist > 0.0 { length } else { c.dist },
+        point_a: [p1.x, p1.y, p1.z],
+        point_b: [p2.x, p2.y, p2.z],
+        normal: [normal.x, normal.y, normal.z],
+    }
+}
+
+fn unmeasurable(pair: usize) -> CollisionError {
+    CollisionError::Input(zd_core::InputError::InvalidParameter {
+        what: "collision pair",
+        value: pair as f64,
+        reason: "parry3d cannot measure this pair of shapes",
+    })
+}
+
+fn pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords;
+    Pose::from_parts(
+        PVec::new(t.x, t.y, t.z),
+        parry3d_f64::math::Rotation::from_xyzw(q.x, q.y, q.z, q.w),
+    )
+}
