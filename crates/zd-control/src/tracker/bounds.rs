@@ -50,6 +50,9 @@ pub(crate) struct Bounded {
     pub broken: Option<BrokenBound>,
     /// The task could not be met within a plant's row: this row's tag.
     pub row: Option<usize>,
+    /// The task was met with a plant's row active: the tag of the row
+    /// with the largest multiplier.
+    pub touching: Option<usize>,
 }
 
 /// Rows `a·(x_{k+1} − x_k) ≥ b` on the change of the step's targets that a
@@ -272,8 +275,11 @@ impl BoundSolver {
             Ok(_) => {
                 y.copy_from_slice(&self.out);
                 self.snap(y);
+                let mu = &mut self.mu[..p];
+                self.qp.multipliers(&problem, &mut self.lambda, mu);
                 Ok(Bounded {
                     active: true,
+                    touching: self.strongest_row(),
                     ..Bounded::default()
                 })
             }
@@ -311,15 +317,16 @@ impl BoundSolver {
             .map(|row| (dot(&jac[row * n..(row + 1) * n], y) - self.eq_rhs[row]).abs())
             .fold(0.0, f64::max);
         let scale = self.eq_rhs.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+        let mu = &mut self.mu[..p];
+        self.relaxed.multipliers(&problem, &mut self.lambda, mu);
         if miss <= 1e-9 * (1e-3 + scale) {
             // The task was met after all (a rank-deficient task row set).
             return Ok(Bounded {
                 active: true,
+                touching: self.strongest_row(),
                 ..Bounded::default()
             });
         }
-        let mu = &mut self.mu[..p];
-        self.relaxed.multipliers(&problem, &mut self.lambda, mu);
         let (j, _) = mu.iter().enumerate().fold(
             (0, 0.0),
             |best, (j, &u)| if u > best.1 { (j, u) } else { best },
@@ -327,15 +334,29 @@ impl BoundSolver {
         if j >= 2 * n {
             return Ok(Bounded {
                 active: true,
-                broken: None,
                 row: Some(self.rows.row(j - 2 * n).2),
+                ..Bounded::default()
             });
         }
         Ok(Bounded {
             active: true,
             broken: Some(self.broken(j / 2, j % 2 == 1)),
-            row: None,
+            ..Bounded::default()
         })
+    }
+
+    /// The tag of the plant's row with the largest multiplier of the last
+    /// solve (in `mu`), if any is active.
+    fn strongest_row(&self) -> Option<usize> {
+        let p = 2 * self.n + self.extra;
+        let (j, u) = self.mu[2 * self.n..p]
+            .iter()
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |best, (j, &u)| if u > best.1 { (j, u) } else { best },
+            );
+        (u > 0.0).then(|| self.rows.row(j).2)
     }
 
     /// The QP's solution exactly into its boxes: the solver meets an
@@ -372,16 +393,16 @@ impl BoundSolver {
             self.snap(y);
             return Bounded {
                 active: true,
-                broken: None,
                 row,
+                ..Bounded::default()
             };
         }
         y.copy_from_slice(&self.halt);
         self.snap(y);
         Bounded {
             active: true,
-            broken: None,
             row,
+            ..Bounded::default()
         }
     }
 
@@ -398,7 +419,7 @@ impl BoundSolver {
         Bounded {
             active: broken.is_some(),
             broken,
-            row: None,
+            ..Bounded::default()
         }
     }
 

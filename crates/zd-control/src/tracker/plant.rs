@@ -798,27 +798,7 @@ impl<P: Plant> ZdTracker<P> {
             .map_err(|e| self.named_inputs(e))?;
         self.plant.accept(measured);
         let limited = self.law.limited();
-        self.stats
-            .record(clamped, info.damped, info.sigma_min, limited);
-        if bounded.active {
-            self.stats.record_bounds(bounded.active, bounded.broken);
-        }
-        if nearest.is_some() || bounded.row.is_some() {
-            self.stats.record_collision(nearest, bounded.row);
-        }
-        self.stats.objective_capped_steps += u64::from(info.objectives_capped);
-        if clamped > 0 && self.stats.first_clamped.is_none() {
-            self.stats.first_clamped = self.law.clamped_input();
-        }
-        if self.watches_model {
-            self.watch_model();
-        }
-        if clamped > 0 || limited || bounded.active {
-            self.health.note_limited();
-        }
-        if bounded.row.is_some() {
-            self.health.note_constrained();
-        }
+        self.count_step(clamped, &info, bounded, nearest);
         self.health.observe(
             position_error + orientation_error,
             measurement,
@@ -837,8 +817,43 @@ impl<P: Plant> ZdTracker<P> {
             broken: bounded.broken,
             min_distance: nearest.map_or(f64::INFINITY, |(_, d)| d),
             collision: bounded.row,
+            avoiding: bounded.touching,
             health: self.health.flags(),
         })
+    }
+
+    /// The step's counters and the health watch's notes of what changed
+    /// its command.
+    fn count_step(
+        &mut self,
+        clamped: usize,
+        info: &MapInfo,
+        bounded: Bounded,
+        nearest: Option<(usize, f64)>,
+    ) {
+        let limited = self.law.limited();
+        self.stats
+            .record(clamped, info.damped, info.sigma_min, limited);
+        if bounded.active {
+            self.stats.record_bounds(bounded.active, bounded.broken);
+        }
+        if nearest.is_some() || bounded.row.is_some() {
+            self.stats
+                .record_collision(nearest, bounded.row, bounded.touching);
+        }
+        self.stats.objective_capped_steps += u64::from(info.objectives_capped);
+        if clamped > 0 && self.stats.first_clamped.is_none() {
+            self.stats.first_clamped = self.law.clamped_input();
+        }
+        if self.watches_model {
+            self.watch_model();
+        }
+        if clamped > 0 || limited || bounded.active {
+            self.health.note_limited();
+        }
+        if bounded.row.is_some() {
+            self.health.note_constrained();
+        }
     }
 
     /// The joint velocity measured with the next step's `x_k`, for a law

@@ -33,6 +33,9 @@ pub struct StepInfo {
     /// The collision pair that kept the step from meeting its task, when
     /// one did (its index in the tracker's collision model).
     pub collision: Option<usize>,
+    /// The collision pair whose row shaped the step while the task was met
+    /// (the arm moved around it in the task's null space), when one did.
+    pub avoiding: Option<usize>,
     /// What the tracker's watch over its own health saw at its last window
     /// (docs/real-plants.md, "No silent divergence").
     pub health: HealthFlags,
@@ -56,6 +59,9 @@ pub enum StepStatus {
     Damped,
     /// A bound of the step's QP was active; the task was met.
     Bounded,
+    /// A collision pair's row (its index in the collision model) was
+    /// active in the step's QP; the task was met: the arm moved around it.
+    Avoiding(usize),
     /// The motion limits (velocity, acceleration, jerk) changed the command.
     Limited,
     /// This many inputs were clamped at their position limits.
@@ -73,10 +79,11 @@ pub enum StepStatus {
 
 impl StepStatus {
     /// The words, by [`StepStatus::severity`].
-    pub const NAMES: [&'static str; 8] = [
+    pub const NAMES: [&'static str; 9] = [
         "tracking",
         "damped",
         "bounded",
+        "avoiding",
         "limited",
         "clamped",
         "held",
@@ -84,22 +91,23 @@ impl StepStatus {
         "unhealthy",
     ];
 
-    /// Its rank, 0 (`tracking`) to 7 (`unhealthy`): of two statuses, the
+    /// Its rank, 0 (`tracking`) to 8 (`unhealthy`): of two statuses, the
     /// higher is the one a step reports.
     pub fn severity(self) -> u8 {
         match self {
             Self::Tracking => 0,
             Self::Damped => 1,
             Self::Bounded => 2,
-            Self::Limited => 3,
-            Self::Clamped(_) => 4,
-            Self::Held(_) => 5,
-            Self::Collision(_) => 6,
-            Self::Unhealthy => 7,
+            Self::Avoiding(_) => 3,
+            Self::Limited => 4,
+            Self::Clamped(_) => 5,
+            Self::Held(_) => 6,
+            Self::Collision(_) => 7,
+            Self::Unhealthy => 8,
         }
     }
 
-    /// Its word: `tracking`, `damped`, `bounded`, `limited`, `clamped`,
+    /// Its word: `tracking`, `damped`, `bounded`, `avoiding`, `limited`, `clamped`,
     /// `held`, `collision` or `unhealthy` (the CSV's `status` column, Python's
     /// `last_step["status"]`).
     pub fn name(self) -> &'static str {
@@ -120,6 +128,8 @@ impl StepInfo {
             StepStatus::Clamped(self.clamped)
         } else if self.limited {
             StepStatus::Limited
+        } else if let Some(pair) = self.avoiding {
+            StepStatus::Avoiding(pair)
         } else if self.bounded {
             StepStatus::Bounded
         } else if self.damped {
@@ -158,6 +168,8 @@ pub struct TrackerStats {
     pub objective_capped_steps: u64,
     /// Steps a collision pair kept from their task.
     pub collision_steps: u64,
+    /// Steps a collision pair's row shaped while their task was met.
+    pub avoiding_steps: u64,
     /// Steps with a collision pair within its influence distance.
     pub near_steps: u64,
     /// The smallest collision distance seen (m; `∞` if no pair came within
@@ -184,6 +196,7 @@ impl TrackerStats {
             first_clamped: None,
             objective_capped_steps: 0,
             collision_steps: 0,
+            avoiding_steps: 0,
             near_steps: 0,
             min_distance: f64::INFINITY,
             min_distance_pair: None,
@@ -191,7 +204,13 @@ impl TrackerStats {
         }
     }
 
-    pub(crate) fn record_collision(&mut self, nearest: Option<(usize, f64)>, held: Option<usize>) {
+    pub(crate) fn record_collision(
+        &mut self,
+        nearest: Option<(usize, f64)>,
+        held: Option<usize>,
+        avoiding: Option<usize>,
+    ) {
+        self.avoiding_steps += u64::from(avoiding.is_some());
         if let Some((pair, d)) = nearest {
             self.near_steps += 1;
             if d < self.min_distance {
@@ -246,6 +265,7 @@ mod tests {
             broken: None,
             min_distance: f64::INFINITY,
             collision: None,
+            avoiding: None,
             health: HealthFlags::default(),
         };
         assert_eq!(info.status(), StepStatus::Tracking);
@@ -253,6 +273,8 @@ mod tests {
         assert_eq!(info.status(), StepStatus::Damped);
         info.bounded = true;
         assert_eq!(info.status(), StepStatus::Bounded);
+        info.avoiding = Some(2);
+        assert_eq!(info.status(), StepStatus::Avoiding(2));
         info.limited = true;
         assert_eq!(info.status(), StepStatus::Limited);
         info.clamped = 2;
@@ -275,6 +297,7 @@ mod tests {
             StepStatus::Tracking,
             StepStatus::Damped,
             StepStatus::Bounded,
+            StepStatus::Avoiding(0),
             StepStatus::Limited,
             StepStatus::Clamped(1),
             StepStatus::Held(b),
@@ -294,6 +317,7 @@ mod tests {
                 "tracking",
                 "damped",
                 "bounded",
+                "avoiding",
                 "limited",
                 "clamped",
                 "held",
