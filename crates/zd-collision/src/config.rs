@@ -110,7 +110,11 @@ impl Obstacle {
         }
     }
 
-    pub(crate) fn check(&self, index: usize) -> Result<()> {
+    /// Checks that its pose is finite, `index` naming it in the error.
+    ///
+    /// # Errors
+    /// [`CollisionError::Shape`] for a pose that is not finite.
+    pub fn check(&self, index: usize) -> Result<()> {
         let p = &self.pose;
         let finite = p.translation.vector.iter().all(|v| v.is_finite())
             && p.rotation.coords.iter().all(|v| v.is_finite());

@@ -15,6 +15,6 @@ pub use error::{CollisionError, Result};
 pub use geometry::{Geometry, MeshFiles};
 pub use mesh::MESH_CAP;
 pub use model::CollisionModel;
-pub use query::{pair_distance, CollisionData, NearPair};
+pub use query::{pair_distance, CollisionData, NearPair, EXTRA_POINTS};
 pub use srdf::disabled_pairs;
 pub use urdf::LinkCollision;

@@ -29,6 +29,10 @@ pub(crate) struct Item {
     /// Its bounding sphere in its own frame: centre and radius.
     pub center: Vector3<f64>,
     pub radius: f64,
+    /// An obstacle's twist in the base frame: its origin's velocity (m/s)
+    /// and its angular velocity (rad/s); zero for a link and an obstacle
+    /// at rest.
+    pub twist: (Vector3<f64>, Vector3<f64>),
 }
 
 impl std::fmt::Debug for Item {
@@ -167,13 +171,49 @@ impl CollisionModel {
             .collect()
     }
 
-    /// Moves obstacle `index` to `pose` (base frame), for an obstacle that
-    /// moves along a path.
+    /// Obstacle `index`'s pose now (base frame).
     ///
     /// # Errors
     /// [`zd_core::InputError::InvalidParameter`] for an index past the
-    /// obstacles or a pose that is not finite.
+    /// obstacles.
+    pub fn obstacle_pose(&self, index: usize) -> Result<Isometry3<f64>> {
+        let Some(&item) = self.obstacles.get(index) else {
+            return Err(crate::error::bad(
+                "obstacle index",
+                index as f64,
+                "past the obstacles",
+            ));
+        };
+        let it = &self.items[item];
+        Ok(it.local * it.local_turn().inverse())
+    }
+
+    /// Moves obstacle `index` to `pose` (base frame) and holds it there
+    /// (at rest): [`CollisionModel::set_obstacle_motion`] with a zero twist.
+    ///
+    /// # Errors
+    /// As [`CollisionModel::set_obstacle_motion`].
     pub fn set_obstacle_pose(&mut self, index: usize, pose: &Isometry3<f64>) -> Result<()> {
+        self.set_obstacle_motion(index, pose, [0.0; 3], [0.0; 3])
+    }
+
+    /// Moves obstacle `index` to `pose` (base frame), moving on with its
+    /// origin's `velocity` (m/s) and `angular` velocity (rad/s), both in the
+    /// base frame: each near pair's [`crate::NearPair::drift`] is then how
+    /// fast the obstacle's own motion closes or opens its distance, which
+    /// the step's constraint takes into account (docs/collision.md,
+    /// "Moving obstacles").
+    ///
+    /// # Errors
+    /// [`zd_core::InputError::InvalidParameter`] for an index past the
+    /// obstacles or a pose or twist that is not finite.
+    pub fn set_obstacle_motion(
+        &mut self,
+        index: usize,
+        pose: &Isometry3<f64>,
+        velocity: [f64; 3],
+        angular: [f64; 3],
+    ) -> Result<()> {
         let Some(&item) = self.obstacles.get(index) else {
             return Err(crate::error::bad(
                 "obstacle index",
@@ -190,8 +230,12 @@ impl CollisionModel {
                 "must be finite",
             ));
         }
+        if let Some(v) = velocity.iter().chain(&angular).find(|v| !v.is_finite()) {
+            return Err(crate::error::bad("obstacle twist", *v, "must be finite"));
+        }
         let turn = self.items[item].local_turn();
         self.items[item].local = pose * turn;
+        self.items[item].twist = (Vector3::from(velocity), Vector3::from(angular));
         Ok(())
     }
 }
@@ -219,6 +263,7 @@ impl Item {
             local,
             center: Vector3::new(c.x, c.y, c.z),
             radius: sphere.radius(),
+            twist: (Vector3::zeros(), Vector3::zeros()),
         }
     }
 

@@ -5,6 +5,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector as PVec};
+use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
 use zd_kinematics::{ChainData, SerialChain};
 
 use crate::error::{CollisionError, Result};
@@ -24,6 +25,11 @@ pub struct NearPair {
     pub point_b: [f64; 3],
     /// The unit normal from the first toward the second.
     pub normal: [f64; 3],
+    /// How fast the obstacles' own motion changes the distance (m/s;
+    /// negative when it closes it): `n·(v_b(p_b) − v_a(p_a))` with each
+    /// obstacle's twist ([`CollisionModel::set_obstacle_motion`]), zero for
+    /// a pair of links or of obstacles at rest.
+    pub drift: f64,
 }
 
 /// What [`CollisionModel::update`] writes: the near pairs and, per near
@@ -36,8 +42,18 @@ pub struct CollisionData {
     near: Vec<NearPair>,
     /// Row-major `near × dof`.
     gradients: Vec<f64>,
+    /// Every contact point of the near pairs: each pair's witness, then
+    /// the other points of its contact manifold.
+    points: Vec<NearPair>,
+    /// Row-major `points × dof`.
+    point_gradients: Vec<f64>,
+    manifold: ContactManifold<(), ()>,
     dof: usize,
 }
+
+/// The most contact points a pair adds beside its witness (the corners of
+/// a face on a face; a box on a box has up to eight, the nearest kept).
+pub const EXTRA_POINTS: usize = 4;
 
 impl CollisionData {
     /// The pairs within the influence distance, in pair order.
@@ -48,6 +64,21 @@ impl CollisionData {
     /// The gradient of near pair `k`'s distance in the chain's coordinates.
     pub fn gradient(&self, k: usize) -> &[f64] {
         &self.gradients[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Every contact point of the near pairs, the rows of a step's
+    /// constraint: each pair's witness first, then the other points of
+    /// its contact manifold within the influence distance (two features
+    /// that are nearly parallel, as a hull's edge along a box's face, give
+    /// a point at each end, so that the nearest point switching from one
+    /// end to the other does not jump the constraint).
+    pub fn points(&self) -> &[NearPair] {
+        &self.points
+    }
+
+    /// The gradient of contact point `k`'s distance in the joints.
+    pub fn point_gradient(&self, k: usize) -> &[f64] {
+        &self.point_gradients[k * self.dof..(k + 1) * self.dof]
     }
 
     /// The nearest near pair, if any pair is within the influence distance.
@@ -66,6 +97,9 @@ impl CollisionModel {
             world: vec![Isometry3::identity(); self.items.len()],
             near: Vec::with_capacity(self.pairs.len()),
             gradients: vec![0.0; self.pairs.len() * self.dof],
+            points: Vec::with_capacity(self.point_capacity()),
+            point_gradients: vec![0.0; self.point_capacity() * self.dof],
+            manifold: ContactManifold::new(),
             dof: self.dof,
         }
     }
@@ -85,6 +119,7 @@ impl CollisionModel {
             };
         }
         data.near.clear();
+        data.points.clear();
         let reach = self.config.d_influence;
         for (p, &(a, b)) in self.pairs.iter().enumerate() {
             let (ia, ib) = (&self.items[a], &self.items[b]);
@@ -113,11 +148,102 @@ impl CollisionModel {
                 (ib.shape.as_ref(), &pose(wb)),
                 &c,
             );
-            data.near.push(NearPair { pair: p, ..near });
+            let drift = self.drift((a, b), &near);
+            data.near.push(NearPair {
+                pair: p,
+                drift,
+                ..near
+            });
             let row = &mut data.gradients[k * self.dof..(k + 1) * self.dof];
             self.gradient(chain, &data.chain, (a, b), &data.near[k], row);
+            self.add_points(chain, data, (a, b), k);
         }
         Ok(())
+    }
+
+    /// How many contact points [`CollisionData::points`] may hold.
+    pub fn point_capacity(&self) -> usize {
+        self.pairs.len() * (1 + EXTRA_POINTS)
+    }
+
+    /// Near pair `k`'s witness as a contact point, then the other points
+    /// of its contact manifold (parry3d's) within the influence distance,
+    /// the nearest [`EXTRA_POINTS`] of them, each with its gradient.
+    fn add_points(
+        &self,
+        chain: &SerialChain,
+        data: &mut CollisionData,
+        (a, b): (usize, usize),
+        k: usize,
+    ) {
+        let witness = data.near[k];
+        self.push_point(chain, data, (a, b), witness);
+        let (pa, pb) = (pose(&data.world[a]), pose(&data.world[b]));
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        data.manifold.clear();
+        let found = DefaultQueryDispatcher.contact_manifold_convex_convex(
+            &pa.inv_mul(&pb),
+            ia.shape.as_ref(),
+            ib.shape.as_ref(),
+            None,
+            None,
+            self.config.d_influence,
+            &mut data.manifold,
+        );
+        if found.is_err() || witness.distance <= 0.0 {
+            return;
+        }
+        let n = pa.rotation * data.manifold.local_n1;
+        let mut extra = [None; EXTRA_POINTS];
+        for c in &data.manifold.points {
+            let (p1, p2) = (
+                pa.transform_point(c.local_p1),
+                pb.transform_point(c.local_p2),
+            );
+            let same = (p1 - PVec::from(witness.point_a)).length() < 1e-6
+                && (p2 - PVec::from(witness.point_b)).length() < 1e-6;
+            if same || c.dist > self.config.d_influence || !c.dist.is_finite() {
+                continue;
+            }
+            let point = NearPair {
+                distance: c.dist,
+                point_a: p1.into(),
+                point_b: p2.into(),
+                normal: n.into(),
+                ..witness
+            };
+            keep_nearest(&mut extra, point);
+        }
+        for point in extra.into_iter().flatten() {
+            let drift = self.drift((a, b), &point);
+            self.push_point(chain, data, (a, b), NearPair { drift, ..point });
+        }
+    }
+
+    fn push_point(
+        &self,
+        chain: &SerialChain,
+        data: &mut CollisionData,
+        (a, b): (usize, usize),
+        point: NearPair,
+    ) {
+        let k = data.points.len();
+        data.points.push(point);
+        let row = &mut data.point_gradients[k * self.dof..(k + 1) * self.dof];
+        self.gradient(chain, &data.chain, (a, b), &point, row);
+    }
+
+    /// `n·(v_b(p_b) − v_a(p_a))` of the obstacles' twists, at the witness
+    /// points (world frame).
+    fn drift(&self, (a, b): (usize, usize), near: &NearPair) -> f64 {
+        let n = Vector3::from(near.normal);
+        let speed = |item: usize, p: [f64; 3]| {
+            let it = &self.items[item];
+            let (v, w) = it.twist;
+            let r = Vector3::from(p) - it.local.translation.vector;
+            v + w.cross(&r)
+        };
+        n.dot(&(speed(b, near.point_b) - speed(a, near.point_a)))
     }
 
     /// `∂d/∂q = n·(J_b(p_b) − J_a(p_a))`, each `J` the translational
@@ -184,6 +310,22 @@ pub fn pair_distance(
 /// Alternating projections that sharpen a separated pair's witness points.
 const POLISH_ROUNDS: usize = 8;
 
+/// `point` into `kept` in place of its farthest entry, if nearer (an empty
+/// slot first).
+fn keep_nearest(kept: &mut [Option<NearPair>], point: NearPair) {
+    let slot = kept.iter_mut().max_by(|x, y| match (x, y) {
+        (None, None) => std::cmp::Ordering::Equal,
+        (None, _) => std::cmp::Ordering::Greater,
+        (_, None) => std::cmp::Ordering::Less,
+        (Some(x), Some(y)) => x.distance.total_cmp(&y.distance),
+    });
+    if let Some(slot) = slot {
+        if slot.is_none_or(|s| point.distance < s.distance) {
+            *slot = Some(point);
+        }
+    }
+}
+
 /// The pair of `contact` with its witness points sharpened: GJK meets the
 /// distance to second order in the witness points, so a point on a flat
 /// face or at a box's corner may be off along it by 1e-5 m, and the
@@ -219,6 +361,7 @@ fn polished(
         point_a: [p1.x, p1.y, p1.z],
         point_b: [p2.x, p2.y, p2.z],
         normal: [normal.x, normal.y, normal.z],
+        drift: 0.0,
     }
 }
 

@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use zd_collision::{CollisionConfig, CollisionModel, Geometry, Obstacle};
-use zd_control::path::{Circle, DesiredPath};
+use zd_control::path::{Circle, DesiredPath, Line};
 use zd_control::{Algorithm, Redundancy, SerialTracker, StepStatus, Tracker, TrackerConfig};
 use zd_kinematics::{ChainSpec, SerialChain, Task};
 
@@ -100,7 +100,10 @@ struct Run {
 fn run(t: &mut SerialTracker, laps: f64) -> Run {
     let start = t.tip_pose(&READY).unwrap().position;
     let path = Circle::through(start, 0.05, PERIOD).unwrap();
-    let steps = (laps * PERIOD / TAU) as usize;
+    run_along(t, &path, (laps * PERIOD / TAU) as usize)
+}
+
+fn run_along(t: &mut SerialTracker, path: &dyn DesiredPath, steps: usize) -> Run {
     let (mut q, mut next) = (READY, [0.0; 7]);
     let mut r = Run {
         qs: vec![q],
@@ -196,6 +199,46 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .fold(0.0f64, |a, (e, _)| a.max(*e));
     println!("largest tip error over the avoiding steps: {avoiding_worst:.3e} m");
     println!("report: {:?}", t.report().collision);
+    toward_itself(&panda, "link0", |_| nalgebra::Vector3::new(0.12, 0.0, 0.1))?;
+    toward_itself(&panda, "upper arm", |d| {
+        d.joint_isometry(1).unwrap().translation.vector + nalgebra::Vector3::new(0.1, 0.0, 0.0)
+    })?;
+    Ok(())
+}
+
+/// The hand driven in 2 s from its ready pose onto a point of the arm's
+/// own body (`target` of the ready pose's joint frames), then held there
+/// for 1 s: the run stops at the safety distance, and says which pair.
+fn toward_itself(
+    panda: &Panda,
+    what: &str,
+    target: impl Fn(&zd_kinematics::ChainData) -> nalgebra::Vector3<f64>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut data = panda.chain.data();
+    panda.chain.forward_kinematics(&mut data, &READY)?;
+    let mut t = panda.tracker(Some(&[]));
+    let start = t.tip_pose(&READY)?.position;
+    let path = Line::new(start, target(&data), 2.0)?;
+    let r = run_along(&mut t, &path, 3000);
+    let first = r
+        .statuses
+        .iter()
+        .position(|s| matches!(s, StepStatus::Collision(_)));
+    let held = r
+        .statuses
+        .iter()
+        .filter(|s| matches!(s, StepStatus::Collision(_)))
+        .count();
+    let model = t.plant().collision_model().unwrap();
+    let pair = first.and_then(|k| match r.statuses[k] {
+        StepStatus::Collision(p) => model.pair_names(p),
+        _ => None,
+    });
+    println!(
+        "hand toward {what}: self-collision distance ≥ {:.6} m; {held} of 3000 steps held (first at step {first:?} by {pair:?}); tip {:.4} m short at the end",
+        panda.smallest(&r.qs, &[], true),
+        r.errors.last().unwrap()
+    );
     Ok(())
 }
 

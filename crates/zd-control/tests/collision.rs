@@ -9,24 +9,7 @@ use zd_control::{Algorithm, SerialTracker, StepStatus, TrackerConfig};
 use zd_kinematics::{ChainSpec, SerialChain, Task};
 
 /// A three-joint arm (yaw, pitch, pitch) of two 0.4 m capsule links.
-const ARM: &str = r#"<robot name="capsule_arm">
-  <link name="base"><collision><origin xyz="0 0 0.1"/>
-    <geometry><cylinder radius="0.06" length="0.2"/></geometry></collision></link>
-  <link name="turret"/>
-  <link name="upper"><collision><origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
-    <geometry><capsule radius="0.04" length="0.4"/></geometry></collision></link>
-  <link name="fore"><collision><origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
-    <geometry><capsule radius="0.04" length="0.4"/></geometry></collision></link>
-  <link name="tip"/>
-  <joint name="yaw" type="revolute"><parent link="base"/><child link="turret"/>
-    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="3" effort="10"/></joint>
-  <joint name="shoulder" type="revolute"><parent link="turret"/><child link="upper"/>
-    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="3" effort="10"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="3" effort="10"/></joint>
-  <joint name="tip_joint" type="fixed"><parent link="fore"/><child link="tip"/>
-    <origin xyz="0.4 0 0"/></joint>
-</robot>"#;
+const ARM: &str = include_str!("fixtures/capsule_arm.urdf");
 
 const TAU: f64 = 1e-3;
 const PERIOD: f64 = 2.0;
@@ -207,4 +190,127 @@ fn a_bad_collision_setting_or_obstacle_is_refused_by_name() {
         e.contains("link \"base\"") && e.contains("nowhere/base.stl"),
         "{e}"
     );
+}
+
+/// A 4 cm ball moving at 0.1 m/s along a line that crosses the forearm,
+/// while the arm holds its tip still: the arm yields (the ball's own motion
+/// is in the step's rows) and comes back once the ball has passed, and no
+/// distance falls below the safety distance.
+#[test]
+fn a_moving_obstacle_pushes_the_arm_aside_and_lets_it_come_back() {
+    let (middle, along) = forearm(&START);
+    let side = Vector3::z().cross(&along).normalize();
+    let up = along.cross(&side);
+    let speed = 0.1;
+    let start = middle - side * 0.3 + up * 0.06;
+    let ball = Obstacle::new(
+        "ball",
+        Geometry::Sphere { radius: 0.04 },
+        start.into(),
+        [0.0; 3],
+    );
+    let mut t = tracker(Some(std::slice::from_ref(&ball)));
+    let hold = t.tip_pose(&START).unwrap().position;
+    let goal = zd_control::path::PathSample::translational(hold, Vector3::zeros());
+    let steps = (0.6 / speed / TAU) as usize;
+    let (mut q, mut next) = (START, [0.0; 3]);
+    let (mut qs, mut statuses, mut errors) = (vec![q], Vec::new(), Vec::new());
+    for k in 0..steps {
+        let c = start + side * (speed * k as f64 * TAU);
+        let pose = nalgebra::Isometry3::translation(c.x, c.y, c.z);
+        let v = side * speed;
+        t.set_obstacle_motion(0, &pose, [v.x, v.y, v.z], [0.0; 3])
+            .unwrap();
+        let info = t.step(&goal, &q, &mut next).unwrap();
+        statuses.push(info.status());
+        errors.push(info.position_error);
+        q = next;
+        qs.push(q);
+        // Against the ball where it is when the arm reaches `q`.
+        let mut at = ball.clone();
+        at.pose = nalgebra::Isometry3::translation(v.x * TAU, v.y * TAU, v.z * TAU) * pose;
+        let d = smallest_distance(&[q], &[at]);
+        assert!(
+            d >= CollisionConfig::default().d_safe - 1e-6,
+            "step {k}: distance {d}"
+        );
+    }
+    let held = statuses
+        .iter()
+        .filter(|s| matches!(s, StepStatus::Collision(_)))
+        .count();
+    assert!(held > 100, "the ball held the arm {held} steps");
+    let worst = errors.iter().fold(0.0f64, |a, e| a.max(*e));
+    assert!(worst > 0.01, "the arm yielded {worst} m");
+    let tail = errors[steps * 9 / 10..]
+        .iter()
+        .fold(0.0f64, |a, e| a.max(*e));
+    assert!(tail < 1e-9, "back at the tip's target: {tail}");
+}
+
+/// Example 1's planar arm (five 1 m links about z) as URDF, with no
+/// collision geometry.
+fn planar_urdf() -> String {
+    let mut text = String::from(r#"<robot name="planar5"><link name="l0"/>"#);
+    for i in 0..5 {
+        let x = if i == 0 { 0.0 } else { 1.0 };
+        text += &format!(
+            r#"<link name="l{}"/><joint name="j{i}" type="continuous"><parent link="l{i}"/><child link="l{}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/></joint>"#,
+            i + 1,
+            i + 1
+        );
+    }
+    text + r#"<link name="tip"/><joint name="t" type="fixed"><parent link="l5"/><child link="tip"/><origin xyz="1 0 0"/></joint></robot>"#
+}
+
+/// With collision constraints on (and a box far away), Example 1's runs are
+/// the runs without them to the bit, so its orders are ZD's: 1, 2, 3, 4.
+#[test]
+fn example_1_keeps_its_orders_with_collision_constraints_on() {
+    use zd_control::example1;
+    use zd_control::{run_closed_loop, Derivative, RunOptions};
+    let text = planar_urdf();
+    let chain = SerialChain::from_urdf_str(&text, &ChainSpec::default()).unwrap();
+    let far = [Obstacle::new(
+        "far",
+        Geometry::Box { size: [0.1; 3] },
+        [30.0, 30.0, 0.0],
+        [0.0; 3],
+    )];
+    let model = CollisionModel::from_urdf_str(
+        &chain,
+        &text,
+        &MeshFiles::default(),
+        &CollisionConfig::default(),
+        &far,
+    )
+    .unwrap();
+    assert_eq!(model.pair_count(), 0, "no geometry, no pair");
+    let taus = [0.01, 0.005, 0.0025];
+    // The paper's orders with the derivative known (measured: 1.0003,
+    // 1.990, 2.983, 3.980).
+    for (name, order) in [("NI", 1.0), ("ZD-I", 2.0), ("ZD-II", 3.0), ("ZD-III", 4.0)] {
+        let mut errors = Vec::new();
+        for tau in taus {
+            let algorithm: Algorithm = name.parse().unwrap();
+            let config = example1::config(algorithm, Derivative::Known, tau);
+            let run = |collision: bool| {
+                let mut t = SerialTracker::new(chain.clone(), config.clone()).unwrap();
+                if collision {
+                    t = t.with_collision(model.clone()).unwrap();
+                }
+                let mut options = RunOptions::new(example1::DURATION);
+                options.record_trace = true;
+                run_closed_loop(&mut t, &example1::path(), &example1::theta0(), options).unwrap()
+            };
+            let (with, without) = (run(true), run(false));
+            assert_eq!(with.trace, without.trace, "{name} at {tau}");
+            errors.push(with.msste);
+        }
+        let slope = (errors[0] / errors[2]).log2() / (taus[0] / taus[2]).log2();
+        assert!(
+            (slope - order).abs() < 0.05,
+            "{name}: {errors:?} slope {slope}"
+        );
+    }
 }

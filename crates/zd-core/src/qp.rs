@@ -194,14 +194,17 @@ impl DenseQp {
 
     /// The last solve's active set, if it is optimal for this problem.
     fn try_warm(&mut self, problem: &QpProblem<'_>, v: &mut [f64]) -> bool {
+        let (m, p) = (problem.eq_rhs.len(), problem.ineq_rhs.len());
         self.active.clear();
-        self.active.extend(0..problem.eq_rhs.len());
-        self.active.extend(self.last.iter().copied());
+        self.active.extend(0..m);
+        // A problem with fewer rows than the last (a plant's rows come and
+        // go) keeps only the rows it has; a wrong guess is caught below.
+        let kept = self.last.iter().copied().filter(|&c| c >= m && c < m + p);
+        self.active.extend(kept);
         if !self.factor(problem) {
             return false;
         }
         self.solve_active(problem, v);
-        let m = problem.eq_rhs.len();
         let dual = self
             .active
             .iter()
@@ -489,6 +492,44 @@ mod tests {
         // The same problem again: the warm start settles it at once.
         let again = qp.solve(&problem, &mut v).unwrap();
         assert!(again.warm && again.iterations == 0);
+    }
+
+    #[test]
+    fn a_warm_start_from_a_problem_with_more_rows_keeps_the_rows_there_are() {
+        // Three rows, the last active; then the same QP with one row and
+        // then with none and no equality: each solved afresh where the
+        // warm start does not hold (it used to index past the rows).
+        let mut qp = DenseQp::new(2, 1, 3);
+        let mut v = [0.0; 2];
+        let three = QpProblem {
+            v0: &[2.0, 2.0],
+            eq: &[1.0, 1.0],
+            eq_rhs: &[1.0],
+            ineq: &[1.0, 0.0, 0.0, 1.0, -1.0, 0.0],
+            ineq_rhs: &[-5.0, -5.0, -0.25],
+        };
+        qp.solve(&three, &mut v).unwrap();
+        assert!((v[0] - 0.25).abs() < 1e-15, "{v:?}");
+        let one = QpProblem {
+            ineq: &[1.0, 0.0],
+            ineq_rhs: &[-5.0],
+            ..three
+        };
+        qp.solve(&one, &mut v).unwrap();
+        assert!(
+            (v[0] - 0.5).abs() < 1e-15 && (v[1] - 0.5).abs() < 1e-15,
+            "{v:?}"
+        );
+        qp.solve(&three, &mut v).unwrap();
+        let free = QpProblem {
+            eq: &[],
+            eq_rhs: &[],
+            ineq: &[1.0, 0.0],
+            ineq_rhs: &[-5.0],
+            ..three
+        };
+        qp.solve(&free, &mut v).unwrap();
+        assert_eq!(v, [2.0, 2.0]);
     }
 
     #[test]

@@ -10,8 +10,10 @@ use zd_kinematics::{ChainData, ChainSpec};
 
 use crate::convert::{array1, array33, read_vector, value_error, PoseArrays};
 
-/// Where a chain came from: the URDF text, the base and the tip asked for.
-type Source = (String, Option<String>, Option<String>);
+/// Where a chain came from: the URDF text, the base and the tip asked for,
+/// and the file it was read from (its folder resolves relative mesh paths
+/// of a collision model).
+type Source = (String, Option<String>, Option<String>, Option<PathBuf>);
 
 /// A serial chain from base to tip, loaded from a URDF file: the model
 /// shared by every tracker built on it, and a workspace of its own for
@@ -34,6 +36,11 @@ impl SerialChain {
             chain: Arc::new(chain),
             source: Arc::new(source),
         }
+    }
+
+    /// The URDF text and the file it was read from (None for text).
+    pub(crate) fn urdf(&self) -> (&str, Option<&std::path::Path>) {
+        (&self.source.0, self.source.3.as_deref())
     }
 
     /// Reads `q` (the chain's joints) and runs `f` on the chain and its data.
@@ -70,24 +77,34 @@ impl SerialChain {
             .map_err(value_error)?;
         Ok(Self::made(
             chain,
-            (text, base.map(str::to_string), tip.map(str::to_string)),
+            (
+                text,
+                base.map(str::to_string),
+                tip.map(str::to_string),
+                Some(path),
+            ),
         ))
     }
 
     /// The chain of URDF `text` from `base` to `tip` (what a pickle holds).
     #[staticmethod]
-    #[pyo3(signature = (text, base = None, tip = None))]
-    fn _from_urdf_text(text: String, base: Option<String>, tip: Option<String>) -> PyResult<Self> {
+    #[pyo3(signature = (text, base = None, tip = None, file = None))]
+    fn _from_urdf_text(
+        text: String,
+        base: Option<String>,
+        tip: Option<String>,
+        file: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let spec = ChainSpec::new(base.as_deref(), tip.as_deref());
         let chain = zd_kinematics::SerialChain::from_urdf_str(&text, &spec).map_err(value_error)?;
-        Ok(Self::made(chain, (text, base, tip)))
+        Ok(Self::made(chain, (text, base, tip, file)))
     }
 
     /// A pickle: the URDF text and the base and tip, loaded again.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Source)> {
         let load = slf.get_type().getattr("_from_urdf_text")?;
         let s = &slf.borrow().source;
-        Ok((load, (s.0.clone(), s.1.clone(), s.2.clone())))
+        Ok((load, (s.0.clone(), s.1.clone(), s.2.clone(), s.3.clone())))
     }
 
     /// The same chain (shared, as trackers share it), with a workspace of its own.

@@ -3,6 +3,7 @@
 // crates; this crate only converts arrays and errors.
 
 mod chain;
+mod collision;
 mod convert;
 mod formula;
 mod path;
@@ -28,6 +29,7 @@ fn _zd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(formula::formulas, m)?)?;
     m.add_class::<chain::SerialChain>()?;
     m.add_class::<tracker::SerialTracker>()?;
+    m.add_function(wrap_pyfunction!(collision::_check_obstacle, m)?)?;
     m.add_class::<stewart::StewartPlatform>()?;
     m.add_class::<stewart::StewartTracker>()?;
     m.add_function(wrap_pyfunction!(path::start_ramp, m)?)?;

@@ -733,6 +733,13 @@ pub struct Loop<P> {
 /// the settings.
 pub type Reduced<'py> = (Bound<'py, PyAny>, (Py<PyAny>, Bound<'py, PyDict>));
 
+/// [`given`] of the keyword arguments named, each under its own name.
+macro_rules! given {
+    ($py:expr; $($name:ident),* $(,)?) => {
+        crate::tracker::given($py, &[$((stringify!($name), $name)),*])
+    };
+}
+
 /// The keyword arguments given (those not None), as a dict.
 pub fn given(py: Python<'_>, args: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<Py<PyDict>> {
     let d = PyDict::new(py);
@@ -844,8 +851,11 @@ impl<P: Plant> Loop<P> {
     }
 
     /// The last step as a dict: `status` (one word, the most severe of what
-    /// the step did: `tracking`, `damped`, `bounded`, `limited`, `clamped`,
-    /// `held`, `unhealthy`; the other keys are its details),
+    /// the step did: `tracking`, `damped`, `bounded`, `avoiding`, `limited`,
+    /// `clamped`, `held`, `collision`, `unhealthy`; the other keys are its
+    /// details), `min_distance` (m, the nearest collision pair within its
+    /// influence distance, None when none is), `collision` and `avoiding`
+    /// (the two names of the pair that held the task or shaped the step),
     /// `position_error`, `orientation_error`,
     /// `damped`, `clamped`, `limited`, `bounded`, `broken` (None, or the
     /// bound that kept the step from its task: `input`, `kind`, `upper`),
@@ -879,6 +889,17 @@ impl<P: Plant> Loop<P> {
         d.set_item("healthy", i.health.healthy())?;
         d.set_item("warnings", i.health.warnings())?;
         d.set_item("model_miss", self.inner.model_miss())?;
+        let plant = self.inner.plant();
+        let distance = i.min_distance.is_finite().then_some(i.min_distance);
+        d.set_item("min_distance", distance)?;
+        d.set_item(
+            "collision",
+            i.collision.and_then(|t| plant.constraint_pair(t)),
+        )?;
+        d.set_item(
+            "avoiding",
+            i.avoiding.and_then(|t| plant.constraint_pair(t)),
+        )?;
         Ok(Some(d))
     }
 
@@ -893,6 +914,17 @@ impl<P: Plant> Loop<P> {
         d.set_item("limit_events", s.limit_events)?;
         d.set_item("bound_steps", s.bound_steps)?;
         d.set_item("broken_steps", s.broken_steps)?;
+        d.set_item("collision_steps", s.collision_steps)?;
+        d.set_item("avoiding_steps", s.avoiding_steps)?;
+        d.set_item("near_steps", s.near_steps)?;
+        d.set_item(
+            "min_distance",
+            s.min_distance.is_finite().then_some(s.min_distance),
+        )?;
+        let pair = s
+            .min_distance_pair
+            .and_then(|t| self.inner.plant().constraint_pair(t));
+        d.set_item("min_distance_pair", pair)?;
         Ok(d)
     }
 
@@ -1043,14 +1075,20 @@ impl SerialTracker {
     /// up for: a dict of the actuator's `kp`, `kv`, `inertia`, `load`, or
     /// `"identify"` (docs/real-plants.md, "Second-order actuators").
     /// `watch` (a dict of `tolerance` and `diverge_after`) is its `[watch]`
-    /// (docs/reliability.md, "The health watch").
+    /// (docs/reliability.md, "The health watch"). `collision` (a dict of
+    /// `self`, `d_safe`, `d_influence`, `approach_speed`, `srdf`,
+    /// `package_path`) and `obstacles` (a list of `zd.Obstacle` or dicts of
+    /// `shape`, `size`, `radius`, `length`, `filename`, `scale`, `xyz`,
+    /// `rpy`, `name`) are its `[collision]` and `[[obstacles]]`
+    /// (docs/collision.md); either alone turns collision constraints on.
     #[new]
     #[pyo3(signature = (chain, algorithm = None, task = None, tau = None, h = None,
         derivative = None, joint_limits = None, history = None,
         servo_gain = None, latency = None, estimate_window = None, underactuated = None,
         limits = None, *, posture = None, posture_gain = None, limit_avoidance = None,
         limit_margin = None, limit_gain = None, manipulability = None,
-        manipulability_gain = None, servo = None, watch = None))]
+        manipulability_gain = None, servo = None, watch = None, collision = None,
+        obstacles = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, SerialChain>,
@@ -1075,30 +1113,16 @@ impl SerialTracker {
         manipulability_gain: Option<&Bound<'_, PyAny>>,
         servo: Option<&Bound<'_, PyAny>>,
         watch: Option<&Bound<'_, PyAny>>,
+        collision: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let py = chain.py();
+        #[rustfmt::skip]
+        let settings = given!(py; algorithm, task, tau, h, derivative, joint_limits, history,
+            servo_gain, latency, estimate_window, limits, posture, servo, watch, underactuated,
+            collision, obstacles)?;
         let limits = dict(limits, "limits", LIMIT_KEYS)?;
         let watch = dict(watch, "watch", "tolerance, diverge_after")?;
-        let settings = given(
-            py,
-            &[
-                ("algorithm", algorithm),
-                ("task", task),
-                ("tau", tau),
-                ("h", h),
-                ("derivative", derivative),
-                ("joint_limits", joint_limits),
-                ("history", history),
-                ("servo_gain", servo_gain),
-                ("latency", latency),
-                ("estimate_window", estimate_window),
-                ("limits", limits.map(|d| d.as_any())),
-                ("posture", posture),
-                ("servo", servo),
-                ("watch", watch.map(|d| d.as_any())),
-                ("underactuated", underactuated),
-            ],
-        )?;
         let underactuated = flag(underactuated, "underactuated", false)?;
         let objectives = Objectives {
             posture,
@@ -1126,7 +1150,10 @@ impl SerialTracker {
         let config = serial_config(algorithm, task, joint_limits, underactuated, common)?
             .with_redundancy(redundancy)
             .with_watch(watch_config(watch)?);
-        let inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
+        let mut inner = serial_tracker(&chain.chain, config, reference.as_deref(), limits)?;
+        if let Some(model) = crate::collision::model(&chain, collision, obstacles)? {
+            inner = inner.with_collision(model).map_err(value_error)?;
+        }
         let mut l = Loop::new(inner, derivative);
         l.reads_velocity = reads_velocity;
         l.made_from = Some((chain.into_pyobject(py)?.into_any().unbind(), settings));
@@ -1296,6 +1323,59 @@ impl SerialTracker {
             zd_core::ShortNumber(Tracker::tau(t)),
             Tracker::input_dim(t)
         )
+    }
+
+    /// Moves obstacle `index` to `xyz` (base frame; turned by `rpy`, by
+    /// default as given), moving on with `velocity` (m/s) and
+    /// `angular_velocity` (rad/s), for the next step: the step's rows make
+    /// up for the distance its motion closes (docs/collision.md, "Moving
+    /// obstacles"). `ValueError` without collision constraints, for an
+    /// index past the obstacles or values that are not finite.
+    #[pyo3(signature = (index, xyz, rpy = None, velocity = None, angular_velocity = None))]
+    fn set_obstacle(
+        &mut self,
+        index: usize,
+        xyz: &Bound<'_, PyAny>,
+        rpy: Option<&Bound<'_, PyAny>>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        angular_velocity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let vector = |v: Option<&Bound<'_, PyAny>>, name: &str| -> PyResult<Option<[f64; 3]>> {
+            let Some(v) = v.filter(|v| !v.is_none()) else {
+                return Ok(None);
+            };
+            let mut out = [0.0; 3];
+            crate::convert::read_vector(v, name, &mut out)?;
+            Ok(Some(out))
+        };
+        let at = vector(Some(xyz), "xyz")?.unwrap_or_default();
+        let t = self.0.tracker_mut();
+        let model = t.plant().collision_model().ok_or_else(|| {
+            value_error("set_obstacle: the tracker has no collision constraints (give collision= or obstacles=)")
+        })?;
+        let rotation = match vector(rpy, "rpy")? {
+            Some(r) => nalgebra::UnitQuaternion::from_euler_angles(r[0], r[1], r[2]),
+            None => model.obstacle_pose(index).map_err(value_error)?.rotation,
+        };
+        let pose = nalgebra::Isometry3::from_parts(at.into(), rotation);
+        let v = vector(velocity, "velocity")?.unwrap_or_default();
+        let w = vector(angular_velocity, "angular_velocity")?.unwrap_or_default();
+        t.set_obstacle_motion(index, &pose, v, w)
+            .map_err(value_error)
+    }
+
+    /// The collision pairs within their influence distance at the last
+    /// step, each a dict of `pair`, `distance`, `point_a`, `point_b`,
+    /// `normal`, `drift` (empty without collision constraints).
+    fn near_pairs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let arm = self.0.tracker().plant();
+        let Some(model) = arm.collision_model() else {
+            return Ok(Vec::new());
+        };
+        arm.near_pairs()
+            .iter()
+            .map(|n| crate::collision::near_pair(py, model, n))
+            .collect()
     }
 
     /// Forgets the history and the counters: the next step starts afresh.

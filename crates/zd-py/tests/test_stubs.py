@@ -30,7 +30,9 @@ def test_the_stubs_name_what_the_module_has():
     stubs = stubbed()
     public = {n for n in dir(_zd) if not n.startswith("_")}
     assert public == set(stubs), "stubs and module differ"
-    assert set(zd.__all__) == public
+    # zd.Obstacle is written in Python (a dict checked by the module).
+    assert set(zd.__all__) == public | {"Obstacle"}
+    assert zd.Obstacle.__doc__
     for name, members in stubs.items():
         if members is None:
             continue

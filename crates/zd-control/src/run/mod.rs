@@ -452,6 +452,7 @@ impl ClosedLoop {
         let desired = path.sample(t);
         self.plant.measure(&mut self.measured);
         let row = if k < self.steps {
+            tracker.advance(t).map_err(|e| at_step(e, k, t))?;
             let ahead = (self.lead > 0).then(|| path.sample((k + self.lead) as f64 * self.tau));
             self.update(tracker, ahead.as_ref().unwrap_or(&desired), &desired, k)
                 .map_err(|e| at_step(e, k, t))?

@@ -64,6 +64,16 @@ pub trait Tracker {
     fn lead_steps(&self) -> usize {
         0
     }
+    /// The world moves on to time `t` (s) before the step at `t`: the
+    /// obstacles given paths move along them (nothing by default). A run
+    /// ([`crate::run_closed_loop`]) calls it before each step.
+    ///
+    /// # Errors
+    /// As [`crate::Plant::advance`].
+    fn advance(&mut self, t: f64) -> Result<()> {
+        let _ = t;
+        Ok(())
+    }
     /// `(lower, upper)` per input, ±∞ where there is none (what a run's
     /// [`crate::RunSummary::min_limit_distance`] is measured against;
     /// none by default).

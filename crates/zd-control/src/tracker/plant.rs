@@ -141,6 +141,15 @@ pub trait Plant {
             None => format!("constraint {tag}"),
         }
     }
+    /// The world moves on to time `t` (s) before the step at `t`: a serial
+    /// arm moves its obstacles along their paths. Nothing by default.
+    ///
+    /// # Errors
+    /// As the plant's (an obstacle path's sample that is not finite).
+    fn advance(&mut self, t: f64) -> Result<()> {
+        let _ = t;
+        Ok(())
+    }
     /// The tracker forgot its history ([`ZdTracker::reset`]): a plant
     /// that keeps something from the first step forgets it too. Nothing by
     /// default.
@@ -979,6 +988,12 @@ impl<P: Plant> ZdTracker<P> {
         };
     }
 
+    /// Whether motion limits were given (not the default bounds of a
+    /// tracker with null-space objectives).
+    pub(crate) fn motion_limits_given(&self) -> bool {
+        self.law.has_motion_limits() && !self.default_bounds
+    }
+
     pub(crate) fn plant_mut(&mut self) -> &mut P {
         &mut self.plant
     }
@@ -1005,6 +1020,9 @@ impl<P: Plant> Tracker for ZdTracker<P> {
     }
     fn input_limits(&self) -> Vec<(f64, f64)> {
         self.plant.limits()
+    }
+    fn advance(&mut self, t: f64) -> Result<()> {
+        self.plant.advance(t)
     }
     fn report(&self) -> TrackerReport {
         TrackerReport {

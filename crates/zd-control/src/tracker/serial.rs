@@ -177,11 +177,45 @@ pub struct SerialArm {
     collision: Option<Box<ArmCollision>>,
 }
 
-/// A collision model with its workspace.
+/// A collision model with its workspace, and the obstacles that move
+/// along paths.
 #[derive(Clone, Debug)]
 struct ArmCollision {
     model: zd_collision::CollisionModel,
     data: zd_collision::CollisionData,
+    paths: Vec<ObstaclePath>,
+}
+
+/// An obstacle whose origin follows a path (its turn held).
+#[derive(Clone)]
+struct ObstaclePath {
+    index: usize,
+    path: Arc<dyn crate::path::DesiredPath>,
+    rotation: nalgebra::UnitQuaternion<f64>,
+}
+
+impl std::fmt::Debug for ObstaclePath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ObstaclePath")
+            .field("index", &self.index)
+            .field("path", &self.path.name())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ArmCollision {
+    /// Each obstacle with a path at its sample at `t`, moving with the
+    /// sample's velocity.
+    fn advance(&mut self, t: f64) -> Result<()> {
+        for p in &self.paths {
+            let s = p.path.sample(t);
+            let pose = nalgebra::Isometry3::from_parts(s.position.into(), p.rotation);
+            let v = s.velocity;
+            self.model
+                .set_obstacle_motion(p.index, &pose, [v.x, v.y, v.z], [0.0; 3])?;
+        }
+        Ok(())
+    }
 }
 
 /// What the secondary objectives keep between and within steps.
@@ -275,7 +309,8 @@ impl SerialArm {
         self.collision.as_ref().map_or(&[], |c| c.data.near())
     }
 
-    /// Moves obstacle `index` to `pose` (base frame) for the next steps.
+    /// Moves obstacle `index` to `pose` (base frame) for the next steps,
+    /// at rest.
     ///
     /// # Errors
     /// [`ControlError::InvalidConfig`] without collision constraints; as
@@ -285,8 +320,27 @@ impl SerialArm {
         index: usize,
         pose: &nalgebra::Isometry3<f64>,
     ) -> Result<()> {
+        self.set_obstacle_motion(index, pose, [0.0; 3], [0.0; 3])
+    }
+
+    /// Moves obstacle `index` to `pose` (base frame) for the next step,
+    /// moving with its origin's `velocity` (m/s) and `angular` velocity
+    /// (rad/s): the step's rows make up for the distance its motion closes
+    /// over the step (docs/collision.md, "Moving obstacles").
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] without collision constraints; as
+    /// [`zd_collision::CollisionModel::set_obstacle_motion`].
+    pub fn set_obstacle_motion(
+        &mut self,
+        index: usize,
+        pose: &nalgebra::Isometry3<f64>,
+        velocity: [f64; 3],
+        angular: [f64; 3],
+    ) -> Result<()> {
         let c = self.collision.as_mut().ok_or_else(no_collision)?;
-        Ok(c.model.set_obstacle_pose(index, pose)?)
+        Ok(c.model
+            .set_obstacle_motion(index, pose, velocity, angular)?)
     }
 
     /// The chain.
@@ -307,8 +361,17 @@ fn no_collision() -> ControlError {
 }
 
 impl Plant for SerialArm {
+    fn advance(&mut self, t: f64) -> Result<()> {
+        match self.collision.as_mut() {
+            Some(c) => c.advance(t),
+            None => Ok(()),
+        }
+    }
+
     fn constraint_capacity(&self) -> usize {
-        self.collision.as_ref().map_or(0, |c| c.model.pair_count())
+        self.collision
+            .as_ref()
+            .map_or(0, |c| c.model.point_capacity())
     }
 
     fn constraint_rows(
@@ -324,14 +387,16 @@ impl Plant for SerialArm {
         c.model.update(&self.chain, x, &mut c.data)?;
         let config = c.model.config();
         let share = config.step_share(tau);
-        for (k, near) in c.data.near().iter().enumerate() {
-            let a = c.data.gradient(k);
+        for (k, near) in c.data.points().iter().enumerate() {
+            let a = c.data.point_gradient(k);
             // A pair the joints cannot move apart at first order (two shapes
             // whose distance no joint changes here) is no row of this step.
             if a.iter().map(|v| v * v).sum::<f64>() < MIN_COLLISION_GRADIENT {
                 continue;
             }
-            let b = -share * (near.distance - config.d_safe);
+            // The obstacles' own motion over the step closes (or opens)
+            // the gap by τ·drift: the joints make up for it.
+            let b = -share * (near.distance - config.d_safe) - tau * near.drift;
             rows.push(a, b, near.pair);
         }
         Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
@@ -717,8 +782,11 @@ impl ZdTracker<SerialArm> {
     /// The same tracker keeping the arm's shapes apart from each other and
     /// from the obstacles of `model` (built for this tracker's chain): each
     /// pair within the influence distance is one row of the step's QP
-    /// (docs/collision.md). With no pair near, a step is the one without
-    /// collision constraints, to the bit.
+    /// (docs/collision.md). Without motion limits given before, the joints'
+    /// position limits and their URDF velocity limits become boxes of that
+    /// QP (a clamp after it could break a row, and the damper holds for
+    /// small steps). With no pair near and no limit reached, a step is the
+    /// one without collision constraints, to the bit.
     ///
     /// # Errors
     /// [`ControlError::InvalidConfig`] for a model of another chain.
@@ -734,9 +802,76 @@ impl ZdTracker<SerialArm> {
             });
         }
         let data = model.data(self.chain());
-        self.plant_mut().collision = Some(Box::new(ArmCollision { model, data }));
+        self.plant_mut().collision = Some(Box::new(ArmCollision {
+            model,
+            data,
+            paths: Vec::new(),
+        }));
         self.refit_constraints();
+        if self.motion_limits_given() {
+            return Ok(self);
+        }
+        // The damper is first order and a clamp after the QP could break a
+        // row: the joints' position and URDF velocity limits become boxes
+        // of the same QP (docs/collision.md, "Limits in the same QP").
+        let velocity = self
+            .chain()
+            .actuated_joints()
+            .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY))
+            .collect();
+        let limits = zd_core::MotionLimits {
+            velocity,
+            ..zd_core::MotionLimits::none(self.chain().dof(), zd_core::MotionPolicy::Qp)
+        };
+        self.with_motion_limits(&limits)
+    }
+
+    /// The same tracker with obstacle `index` of its collision model moving
+    /// along `path` (its origin at the path's sample, its turn held): each
+    /// step of a run ([`crate::run_closed_loop`], [`crate::Tracker::advance`])
+    /// first moves it to the sample at the step's time, with the sample's
+    /// velocity in the step's rows.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidConfig`] without a collision model or for an
+    /// index past its obstacles.
+    pub fn with_obstacle_path(
+        mut self,
+        index: usize,
+        path: Arc<dyn crate::path::DesiredPath>,
+    ) -> Result<Self> {
+        let c = self
+            .plant_mut()
+            .collision
+            .as_mut()
+            .ok_or_else(no_collision)?;
+        let rotation = c.model.obstacle_pose(index)?.rotation;
+        c.paths.retain(|p| p.index != index);
+        c.paths.push(ObstaclePath {
+            index,
+            path,
+            rotation,
+        });
+        c.advance(0.0)?;
         Ok(self)
+    }
+
+    /// Moves obstacle `index` of the collision model to `pose` (base
+    /// frame), moving with its origin's `velocity` (m/s) and `angular`
+    /// velocity (rad/s), for the next step: an obstacle along a path is
+    /// given its sample's pose and velocity before each step.
+    ///
+    /// # Errors
+    /// As [`SerialArm::set_obstacle_motion`].
+    pub fn set_obstacle_motion(
+        &mut self,
+        index: usize,
+        pose: &nalgebra::Isometry3<f64>,
+        velocity: [f64; 3],
+        angular: [f64; 3],
+    ) -> Result<()> {
+        self.plant_mut()
+            .set_obstacle_motion(index, pose, velocity, angular)
     }
 
     /// The arm's options.

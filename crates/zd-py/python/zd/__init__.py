@@ -18,14 +18,33 @@ from ._zd import (
     StewartTracker,
     TrackingError,
     __version__,
+    _check_obstacle,
     formulas,
     start_ramp,
     track,
     verify_order,
 )
 
+
+
+class Obstacle(dict):
+    """An obstacle for a tracker's ``obstacles=`` list, in the words of a
+    scenario's ``[[obstacles]]`` table (docs/collision.md): ``shape`` (box,
+    sphere, cylinder, capsule, mesh) with ``size``, ``radius``, ``length``,
+    ``filename``, ``scale`` as URDF's ``<geometry>``, and its pose ``xyz``,
+    ``rpy`` in the base frame. Checked when made: ``ValueError`` names a
+    missing or foreign key, a size that is not positive and finite.
+
+    It is a dict of those keys, so it pickles and prints as one."""
+
+    def __init__(self, shape: str, **keys):
+        super().__init__(shape=shape, **keys)
+        _check_obstacle(self)
+
+
 __all__ = [
     "Formula",
+    "Obstacle",
     "SerialChain",
     "SerialTracker",
     "StewartPlatform",

@@ -100,6 +100,8 @@ class SerialTracker:
         manipulability_gain: Optional[float] = None,
         servo: Union[None, str, dict[str, Any]] = None,
         watch: Optional[dict[str, float]] = None,
+        collision: Optional[dict[str, Any]] = None,
+        obstacles: Optional[list[dict[str, Any]]] = None,
     ) -> None: ...
     def step(
         self,
@@ -114,7 +116,7 @@ class SerialTracker:
         """The joints to command for the next instant, shape (n,)."""
     @property
     def last_step(self) -> Optional[dict[str, Any]]:
-        """status (tracking, damped, bounded, limited, clamped, held or unhealthy: the most severe of what the step did), then its details: position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings, model_miss (docs/reliability.md, "The health watch")."""
+        """status (tracking, damped, bounded, avoiding, limited, clamped, held, collision or unhealthy: the most severe of what the step did), then its details: position_error, orientation_error, damped, clamped, limited, bounded, broken, position, healthy, warnings, model_miss (docs/reliability.md, "The health watch"), min_distance, collision, avoiding (docs/collision.md)."""
     @property
     def stats(self) -> dict[str, Any]: ...
     @property
@@ -134,6 +136,17 @@ class SerialTracker:
     def algorithm(self) -> str: ...
     @property
     def tau(self) -> float: ...
+    def set_obstacle(
+        self,
+        index: int,
+        xyz: _Vec,
+        rpy: Optional[_Vec] = None,
+        velocity: Optional[_Vec] = None,
+        angular_velocity: Optional[_Vec] = None,
+    ) -> None:
+        """Moves obstacle index (base frame) for the next step, with its velocity."""
+    def near_pairs(self) -> list[dict[str, Any]]:
+        """The collision pairs within their influence distance at the last step."""
     def reset(self) -> None: ...
     def __copy__(self) -> "SerialTracker": ...
     def __deepcopy__(self, memo: Any) -> "SerialTracker": ...

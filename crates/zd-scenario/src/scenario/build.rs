@@ -16,7 +16,7 @@ use zd_kinematics::{ChainSpec, SerialChain, Task};
 
 use super::path::{build_path, check_aliasing};
 use super::schema::ScenarioFile;
-use super::{PreparedRun, Robot, Scenario};
+use super::{ObstaclePath, PreparedRun, Robot, Scenario};
 
 /// The robot with the pose its paths start from.
 struct Start {
@@ -88,6 +88,7 @@ impl Scenario {
             bail!("[collision], [[obstacles]]: only for serial arms");
         }
         let (collision, collision_note) = collision_model(&s, dir, &start.robot)?;
+        let obstacle_paths = obstacle_paths(&s, dir)?;
         let (redundancy, posture) = match (&s.redundancy, &start.robot) {
             (Some(r), Robot::Serial { chain, .. }) => r.build(chain.dof())?,
             _ => (zd_control::Redundancy::default(), None),
@@ -125,6 +126,7 @@ impl Scenario {
             redundancy,
             posture,
             collision,
+            obstacle_paths,
             file: PathBuf::new(),
             read: s
                 .urdf
@@ -393,6 +395,21 @@ fn refuse(fields: &[(&str, bool)], why: &str) -> Result<()> {
     }
 }
 
+/// The paths of the obstacles that move (`[obstacles.path]`), by the
+/// obstacle's index, each from the obstacle's `xyz` where its kind starts
+/// at a start point.
+fn obstacle_paths(s: &ScenarioFile, dir: &Path) -> Result<Vec<(usize, ObstaclePath)>> {
+    let mut paths = Vec::new();
+    for (i, table) in s.obstacles.iter().flatten().enumerate() {
+        let Some(p) = &table.path else { continue };
+        let start = Vector3::from(table.spec.xyz);
+        let path = super::path::obstacle_path(p, dir, s.duration, start)
+            .map_err(|e| anyhow!("obstacles[{i}].{e}"))?;
+        paths.push((i, path));
+    }
+    Ok(paths)
+}
+
 /// The collision model of `[collision]` and `[[obstacles]]` (either
 /// alone turns it on), with a note when `theta0` is already closer than
 /// `d_safe`: the runs then start by moving the pair apart.
@@ -417,8 +434,8 @@ fn collision_model(
     config.srdf = config.srdf.map(|p| dir.join(p));
     config.package_path = config.package_path.iter().map(|p| dir.join(p)).collect();
     let mut obstacles = Vec::new();
-    for (i, spec) in s.obstacles.iter().flatten().enumerate() {
-        let mut spec = spec.clone();
+    for (i, table) in s.obstacles.iter().flatten().enumerate() {
+        let mut spec = table.spec.clone();
         if let Some(f) = spec.filename.as_mut() {
             if !f.starts_with("package://") && Path::new(f.as_str()).is_relative() {
                 *f = dir.join(&*f).display().to_string();

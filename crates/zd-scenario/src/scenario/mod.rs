@@ -86,6 +86,9 @@ pub enum Robot {
     },
 }
 
+/// The path an obstacle's origin follows.
+pub type ObstaclePath = std::sync::Arc<dyn DesiredPath>;
+
 /// A scenario ready to run.
 pub struct Scenario {
     /// What is tracked with.
@@ -131,6 +134,9 @@ pub struct Scenario {
     /// Serial arms: the collision model every run keeps apart
     /// (`[collision]`, `[[obstacles]]`; docs/collision.md).
     pub collision: Option<zd_collision::CollisionModel>,
+    /// Serial arms: the obstacles that move (`[obstacles.path]`), by their
+    /// index in the collision model.
+    pub obstacle_paths: Vec<(usize, ObstaclePath)>,
     /// Where the scenario came from, for messages.
     pub file: PathBuf,
     /// The other files it read (URDF, waypoints).
@@ -201,6 +207,9 @@ impl Scenario {
                 }
                 if let Some(m) = &self.collision {
                     t = t.with_collision(m.clone())?;
+                }
+                for (index, path) in &self.obstacle_paths {
+                    t = t.with_obstacle_path(*index, std::sync::Arc::clone(path))?;
                 }
                 Ok((Box::new(t), theta0.clone()))
             }

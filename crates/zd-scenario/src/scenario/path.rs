@@ -76,6 +76,20 @@ pub(super) fn build_path(
     ))
 }
 
+/// An obstacle's `[obstacles.path]`: its curve through `start` (the
+/// obstacle's `xyz`) unless centred, 3-D, covering the run.
+pub(super) fn obstacle_path(
+    p: &PathSpec,
+    dir: &Path,
+    duration: f64,
+    start: Vector3<f64>,
+) -> Result<std::sync::Arc<dyn DesiredPath>> {
+    if p.rpy.is_some() {
+        bail!("path.rpy: an obstacle's path moves its origin only (its turn is rpy)");
+    }
+    Ok(translational(p, dir, (Task::Position, duration), start)?.into())
+}
+
 /// The `[path]` table's curve, through the tip's start unless centred;
 /// waypoints are checked against the task and the run's duration.
 fn translational(

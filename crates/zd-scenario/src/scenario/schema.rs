@@ -110,10 +110,39 @@ pub struct ScenarioFile {
     /// package path (docs/collision.md).
     pub collision: Option<zd_collision::CollisionConfig>,
     /// Serial arms: obstacles around the arm, each a shape at a pose in the
-    /// base frame (docs/collision.md).
-    pub obstacles: Option<Vec<zd_collision::ObstacleSpec>>,
+    /// base frame, fixed or moving along a path (docs/collision.md).
+    pub obstacles: Option<Vec<ObstacleTable>>,
     /// The desired path.
     pub path: PathSpec,
+}
+
+/// An `[[obstacles]]` table: the shape and pose in URDF's words, and an
+/// `[obstacles.path]` of the kinds of `[path]` that moves its origin (from
+/// `xyz` where the path starts at a start point).
+#[derive(Debug, Clone, schemars::JsonSchema)]
+#[schemars(deny_unknown_fields)]
+pub struct ObstacleTable {
+    /// The shape and its pose.
+    #[serde(flatten)]
+    pub spec: zd_collision::ObstacleSpec,
+    /// The path its origin follows over the run (its turn held).
+    pub path: Option<PathSpec>,
+}
+
+impl<'de> Deserialize<'de> for ObstacleTable {
+    /// The table less `path` read as the shape, whose unknown keys are
+    /// refused (serde's `flatten` would let them through).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
+        let path = table
+            .remove("path")
+            .map(|p| serde_json::from_value(p).map_err(|e| D::Error::custom(format!("path: {e}"))))
+            .transpose()?;
+        let spec =
+            serde_json::from_value(serde_json::Value::Object(table)).map_err(D::Error::custom)?;
+        Ok(Self { spec, path })
+    }
 }
 
 /// The `[damping]` table: damped least squares engages when the smallest

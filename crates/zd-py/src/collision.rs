@@ -1,0 +1,131 @@
+//! A serial tracker's collision constraints from Python (docs/collision.md):
+//! the `collision=` dict and the `obstacles=` list in the scenario file's
+//! written form (`[collision]`, `[[obstacles]]`), read by the same serde
+//! types, so that a key means the same in both.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde::de::DeserializeOwned;
+use zd_collision::{CollisionConfig, CollisionModel, MeshFiles, NearPair, ObstacleSpec};
+
+use crate::chain::SerialChain;
+use crate::convert::{array1, value_error};
+
+/// `obj` (dicts, lists, numbers, strings; numpy arrays as lists) read as
+/// `T` through JSON: `ValueError` naming `name` and the key at fault (a
+/// number that is not finite by its key, as JSON has no NaN).
+fn read<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<T> {
+    let text = json(obj).map_err(|e| {
+        let at = not_finite(obj, name).unwrap_or_else(|| name.to_string());
+        value_error(format!("{at}: {e}"))
+    })?;
+    serde_json::from_str(&text).map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// `obj` as JSON text, numpy arrays as lists, NaN and infinities refused.
+fn json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let py = obj.py();
+    let tolist = py
+        .import("operator")?
+        .getattr("methodcaller")?
+        .call1(("tolist",))?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", tolist)?;
+    kwargs.set_item("allow_nan", false)?;
+    py.import("json")?
+        .call_method("dumps", (obj,), Some(&kwargs))?
+        .extract()
+}
+
+/// Where in `obj` (named `at`) the first value JSON cannot hold is: a key
+/// of a dict or an index of a list, down to the value.
+fn not_finite(obj: &Bound<'_, PyAny>, at: &str) -> Option<String> {
+    if json(obj).is_ok() {
+        return None;
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            if let Some(inner) = not_finite(&v, &format!("{at}.{k}")) {
+                return Some(inner);
+            }
+        }
+    } else if let Ok(list) = obj.cast::<pyo3::types::PyList>() {
+        for (i, v) in list.iter().enumerate() {
+            if let Some(inner) = not_finite(&v, &format!("{at}[{i}]")) {
+                return Some(inner);
+            }
+        }
+    }
+    Some(at.to_string())
+}
+
+/// The obstacle of `spec` checked as the tracker would take it (what
+/// `zd.Obstacle` calls on creation).
+#[pyfunction]
+pub fn _check_obstacle(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+    let spec: ObstacleSpec = read(spec, "obstacle")?;
+    let obstacle = spec.obstacle(0).map_err(value_error)?;
+    obstacle.check(0).map_err(value_error)?;
+    if !matches!(obstacle.geometry, zd_collision::Geometry::Mesh { .. }) {
+        // A mesh is read when the tracker is built (its file then found).
+        let owner = format!("obstacle {:?}", obstacle.name);
+        obstacle
+            .geometry
+            .shape(&owner, &MeshFiles::default())
+            .map_err(value_error)?;
+    }
+    Ok(())
+}
+
+/// The collision model of `chain` with the `collision` settings and the
+/// `obstacles` (None when neither is given; either alone turns it on).
+pub fn model(
+    chain: &SerialChain,
+    collision: Option<&Bound<'_, PyAny>>,
+    obstacles: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<CollisionModel>> {
+    let (collision, obstacles) = (
+        collision.filter(|c| !c.is_none()),
+        obstacles.filter(|o| !o.is_none()),
+    );
+    if collision.is_none() && obstacles.is_none() {
+        return Ok(None);
+    }
+    let config: CollisionConfig = match collision {
+        Some(c) => read(c, "collision")?,
+        None => CollisionConfig::default(),
+    };
+    let specs: Vec<ObstacleSpec> = match obstacles {
+        Some(o) => read(o, "obstacles")?,
+        None => Vec::new(),
+    };
+    let obstacles = specs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| s.obstacle(i))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(value_error)?;
+    let (text, file) = chain.urdf();
+    let files = MeshFiles::new(file, &config.package_path);
+    CollisionModel::from_urdf_str(&chain.chain, text, &files, &config, &obstacles)
+        .map(Some)
+        .map_err(value_error)
+}
+
+/// A near pair as a dict: `pair` (the two names), `distance` (m),
+/// `point_a`, `point_b` (base frame), `normal` (from a toward b) and
+/// `drift` (m/s, the obstacles' own motion along the normal).
+pub fn near_pair<'py>(
+    py: Python<'py>,
+    model: &CollisionModel,
+    near: &NearPair,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("pair", model.pair_names(near.pair))?;
+    d.set_item("distance", near.distance)?;
+    d.set_item("point_a", array1(py, &near.point_a))?;
+    d.set_item("point_b", array1(py, &near.point_b))?;
+    d.set_item("normal", array1(py, &near.normal))?;
+    d.set_item("drift", near.drift)?;
+    Ok(d)
+}
