@@ -48,6 +48,13 @@ pub struct CollisionData {
     /// Row-major `points × dof`.
     point_gradients: Vec<f64>,
     manifold: ContactManifold<(), ()>,
+    /// Per item, how far any of its points moved since the last update
+    /// (m; a bound from its bounding sphere).
+    moved: Vec<f64>,
+    /// Per pair, a lower bound of its distance, kept across updates and
+    /// lowered by what its shapes moved: a pair whose bound stays beyond
+    /// the influence distance is not measured (−∞ before the first).
+    lower: Vec<f64>,
     dof: usize,
 }
 
@@ -100,6 +107,8 @@ impl CollisionModel {
             points: Vec::with_capacity(self.point_capacity()),
             point_gradients: vec![0.0; self.point_capacity() * self.dof],
             manifold: ContactManifold::new(),
+            moved: vec![0.0; self.items.len()],
+            lower: vec![f64::NEG_INFINITY; self.pairs.len()],
             dof: self.dof,
         }
     }
@@ -112,36 +121,15 @@ impl CollisionModel {
     /// [`CollisionError::Input`] for a shape pair parry3d cannot measure.
     pub fn update(&self, chain: &SerialChain, q: &[f64], data: &mut CollisionData) -> Result<()> {
         chain.forward_kinematics(&mut data.chain, q)?;
-        for (w, item) in data.world.iter_mut().zip(&self.items) {
-            *w = match item.after_joint {
-                Some(j) => data.chain.joint_isometry(j).unwrap_or_default() * item.local,
-                None => item.local,
-            };
-        }
+        self.move_items(data);
         data.near.clear();
         data.points.clear();
-        let reach = self.config.d_influence;
         for (p, &(a, b)) in self.pairs.iter().enumerate() {
+            let Some(c) = self.narrow(p, (a, b), data)? else {
+                continue;
+            };
             let (ia, ib) = (&self.items[a], &self.items[b]);
             let (wa, wb) = (&data.world[a], &data.world[b]);
-            let gap = (wa * Point3::from(ia.center) - wb * Point3::from(ib.center)).norm()
-                - ia.radius
-                - ib.radius;
-            if gap > reach {
-                continue;
-            }
-            let contact = parry3d_f64::query::contact(
-                &pose(wa),
-                ia.shape.as_ref(),
-                &pose(wb),
-                ib.shape.as_ref(),
-                reach,
-            )
-            .map_err(|_| unmeasurable(p))?;
-            let Some(c) = contact else { continue };
-            if c.dist > reach {
-                continue;
-            }
             let k = data.near.len();
             let near = polished(
                 (ia.shape.as_ref(), &pose(wa)),
@@ -159,6 +147,60 @@ impl CollisionModel {
             self.add_points(chain, data, (a, b), k);
         }
         Ok(())
+    }
+
+    /// Each item's pose in the world at the chain's configuration, and how
+    /// far any of its points moved from the last: its centre's shift plus
+    /// its radius times the angle it turned.
+    fn move_items(&self, data: &mut CollisionData) {
+        for ((w, item), moved) in data.world.iter_mut().zip(&self.items).zip(&mut data.moved) {
+            let now = match item.after_joint {
+                Some(j) => data.chain.joint_isometry(j).unwrap_or_default() * item.local,
+                None => item.local,
+            };
+            let c = Point3::from(item.center);
+            let turn = w.rotation.angle_to(&now.rotation);
+            *moved = (now * c - *w * c).norm() + item.radius * turn;
+            *w = now;
+        }
+    }
+
+    /// Pair `p`'s contact within the influence distance, or `None`: its
+    /// kept lower bound, lowered by what its shapes moved, then its
+    /// bounding spheres, then parry3d's distance (up to [`PROBE`] times the
+    /// influence distance, which it keeps as the new bound).
+    fn narrow(
+        &self,
+        p: usize,
+        (a, b): (usize, usize),
+        data: &mut CollisionData,
+    ) -> Result<Option<parry3d_f64::query::Contact>> {
+        let reach = self.config.d_influence;
+        let lower = &mut data.lower[p];
+        *lower -= data.moved[a] + data.moved[b];
+        if *lower > reach {
+            return Ok(None);
+        }
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        let (wa, wb) = (&data.world[a], &data.world[b]);
+        let gap = (wa * Point3::from(ia.center) - wb * Point3::from(ib.center)).norm()
+            - ia.radius
+            - ib.radius;
+        if gap > reach {
+            *lower = gap;
+            return Ok(None);
+        }
+        let probe = PROBE * reach;
+        let contact = parry3d_f64::query::contact(
+            &pose(wa),
+            ia.shape.as_ref(),
+            &pose(wb),
+            ib.shape.as_ref(),
+            probe,
+        )
+        .map_err(|_| unmeasurable(p))?;
+        *lower = contact.map_or(probe, |c| c.dist);
+        Ok(contact.filter(|c| c.dist <= reach))
     }
 
     /// How many contact points [`CollisionData::points`] may hold.
@@ -310,6 +352,14 @@ pub fn pair_distance(
 /// Alternating projections that sharpen a separated pair's witness points.
 const POLISH_ROUNDS: usize = 8;
 
+/// How far beyond the influence distance (a multiple of it) a pair's
+/// distance is measured, to keep as its bound while its shapes move.
+const PROBE: f64 = 4.0;
+
+/// A round that moves the witness points less than this (m) ends the
+/// polishing: they have settled.
+const POLISH_SETTLED: f64 = 1e-13;
+
 /// `point` into `kept` in place of its farthest entry, if nearer (an empty
 /// slot first).
 fn keep_nearest(kept: &mut [Option<NearPair>], point: NearPair) {
@@ -345,7 +395,11 @@ fn polished(
             if (q2 - q1).length() > (p2 - p1).length() {
                 break;
             }
+            let settled = (q1 - p1).length() + (q2 - p2).length() < POLISH_SETTLED;
             (p1, p2) = (q1, q2);
+            if settled {
+                break;
+            }
         }
     }
     let gap = p2 - p1;

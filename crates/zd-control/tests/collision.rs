@@ -314,3 +314,44 @@ fn example_1_keeps_its_orders_with_collision_constraints_on() {
         );
     }
 }
+
+/// The pairs' distance bounds kept between updates skip no pair that comes
+/// near: along a seeded walk with jumps, and an obstacle moved about, every
+/// update finds the same near pairs and distances as a workspace made
+/// afresh for it.
+#[test]
+fn the_kept_distance_bounds_miss_no_near_pair() {
+    let chain = chain();
+    let ball = Obstacle::new(
+        "ball",
+        Geometry::Sphere { radius: 0.05 },
+        [0.5, 0.0, 0.4],
+        [0.0; 3],
+    );
+    let mut m = model(&chain, &CollisionConfig::default(), &[ball]);
+    let mut kept = m.data(&chain);
+    let mut rng = zd_core::SplitMix(34);
+    let mut q = START;
+    let mut seen = 0;
+    for k in 0..3000 {
+        let step = if k % 97 == 0 { 1.0 } else { 0.01 };
+        for v in &mut q {
+            *v += step * rng.next_signed();
+        }
+        if k % 13 == 0 {
+            let at = Vector3::new(0.5, 0.0, 0.4)
+                + 0.2 * Vector3::new(rng.next_signed(), rng.next_signed(), rng.next_signed());
+            m.set_obstacle_pose(0, &nalgebra::Isometry3::translation(at.x, at.y, at.z))
+                .unwrap();
+        }
+        let mut fresh = m.data(&chain);
+        m.update(&chain, &q, &mut kept).unwrap();
+        m.update(&chain, &q, &mut fresh).unwrap();
+        assert_eq!(kept.near(), fresh.near(), "update {k}");
+        seen += kept.near().len();
+    }
+    assert!(
+        seen > 500,
+        "{seen} near pairs seen: the walk must come near"
+    );
+}
