@@ -135,3 +135,45 @@ fn bad_obstacle_tables_are_refused_by_name() {
         assert!(!out.status.success() && err.contains(says), "{to}: {err}");
     }
 }
+
+#[test]
+fn a_start_in_collision_is_noted_and_the_pair_moved_apart() {
+    // The ball where the forearm is at theta0 (8 cm deep), and in the way
+    // of the tip's circle for the whole run.
+    let s = scenario("start_in.toml", |t| {
+        let t = t.replacen("xyz = [0.662, -0.3, 0.254]", "xyz = [0.612, 0.0, 0.205]", 1);
+        t[..t.find("[obstacles.path]").unwrap()].to_string()
+    });
+    let out = zd(&["track", &s, "--json"]);
+    assert!(!out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let note = doc["notes"][0].as_str().unwrap();
+    assert!(
+        note.starts_with("theta0 starts in collision: \"fore\" and \"ball\" are -0.07998"),
+        "{note}"
+    );
+    assert_eq!(doc["runs"][0]["verdict"], "failed");
+    let csv = s.replace(".toml", ".csv");
+    zd(&["track", &s, "--csv", &csv]);
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "min_distance").unwrap();
+    let d: Vec<f64> = rows
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(col).unwrap().parse().ok())
+        .collect();
+    // Apart at the approach speed (0.5 m/s, 0.5 mm a step) while that deep,
+    // then by the damper's share, and held at d_safe.
+    assert!(
+        (d[50] - d[0] - 0.025).abs() < 0.001,
+        "{} -> {}",
+        d[0],
+        d[50]
+    );
+    assert!(
+        d[1500..].iter().all(|v| *v >= 0.005 - 1e-6),
+        "{:?}",
+        &d[1500..1510]
+    );
+}

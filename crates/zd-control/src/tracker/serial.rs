@@ -394,9 +394,12 @@ impl Plant for SerialArm {
             if a.iter().map(|v| v * v).sum::<f64>() < MIN_COLLISION_GRADIENT {
                 continue;
             }
-            // The obstacles' own motion over the step closes (or opens)
+            // Inside d_safe the pair is moved apart, at most at the approach
+            // speed (a deep overlap would ask more than the joints give);
+            // the obstacles' own motion over the step closes (or opens)
             // the gap by τ·drift: the joints make up for it.
-            let b = -share * (near.distance - config.d_safe) - tau * near.drift;
+            let damper = -share * (near.distance - config.d_safe);
+            let b = damper.min(config.approach_speed * tau) - tau * near.drift;
             rows.push(a, b, near.pair);
         }
         Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
