@@ -120,7 +120,17 @@ fn bad_obstacle_tables_are_refused_by_name() {
         (
             "radius = 0.04\n",
             "radius = -0.04\n",
-            "obstacles[0] (\"ball\"): sphere radius must be finite and positive",
+            "obstacles[0] (\"ball\"): sphere radius must be positive and at most 1000 m, got -0.04",
+        ),
+        (
+            "radius = 0.04\n",
+            "radius = 1e300\n",
+            "sphere radius must be positive and at most 1000 m, got 1e300",
+        ),
+        (
+            "xyz = [0.662, -0.3, 0.254]\n",
+            "xyz = [1e20, -0.3, 0.254]\n",
+            "its pose must be finite, xyz within 1000 m of the base",
         ),
         (
             "[path]\n",

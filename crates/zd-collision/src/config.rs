@@ -116,14 +116,15 @@ impl Obstacle {
     /// [`CollisionError::Shape`] for a pose that is not finite.
     pub fn check(&self, index: usize) -> Result<()> {
         let p = &self.pose;
-        let finite = p.translation.vector.iter().all(|v| v.is_finite())
+        let extent = crate::geometry::MAX_EXTENT;
+        let finite = p.translation.vector.iter().all(|v| v.abs() <= extent)
             && p.rotation.coords.iter().all(|v| v.is_finite());
         if finite {
             Ok(())
         } else {
             Err(CollisionError::Shape {
                 owner: format!("obstacles[{index}] ({:?})", self.name),
-                reason: "its pose (xyz, rpy) must be finite".into(),
+                reason: format!("its pose must be finite, xyz within {extent} m of the base"),
             })
         }
     }

@@ -11,6 +11,11 @@ use parry3d_f64::shape::SharedShape;
 use crate::error::{CollisionError, Result};
 use crate::mesh;
 
+/// The largest size, scaled mesh coordinate and obstacle position (m) a
+/// shape may have: beyond it parry3d's distances lose their precision (a
+/// box of 1e20 m measured 0.0135 m from an arm inside it) or fail.
+pub const MAX_EXTENT: f64 = 1e3;
+
 /// One collision shape, in its own frame (a cylinder and a capsule along
 /// z, centred at the origin, as URDF has them).
 #[derive(Clone, Debug, PartialEq)]
@@ -74,12 +79,13 @@ impl Geometry {
             reason,
         };
         let positive = |what: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+            if v.is_finite() && v > 0.0 && v <= MAX_EXTENT {
                 Ok(v)
             } else {
                 Err(bad(format!(
-                    "{} {what} must be finite and positive, got {v}",
-                    self.kind()
+                    "{} {what} must be positive and at most {MAX_EXTENT} m, got {}",
+                    self.kind(),
+                    zd_core::ShortNumber(v)
                 )))
             }
         };
@@ -103,7 +109,12 @@ impl Geometry {
             }
             Self::Mesh { filename, scale } => {
                 for v in scale {
-                    positive("scale", v.abs())?;
+                    if !(v.is_finite() && *v != 0.0 && v.abs() <= MAX_EXTENT) {
+                        return Err(bad(format!(
+                            "mesh scale must be finite, not 0 and at most {MAX_EXTENT} in size (negative mirrors), got {}",
+                            zd_core::ShortNumber(*v)
+                        )));
+                    }
                 }
                 let path = files
                     .resolve(filename)

@@ -12,7 +12,7 @@ mod urdf;
 
 pub use config::{CollisionConfig, Obstacle, ObstacleSpec};
 pub use error::{CollisionError, Result};
-pub use geometry::{Geometry, MeshFiles};
+pub use geometry::{Geometry, MeshFiles, MAX_EXTENT};
 pub use mesh::MESH_CAP;
 pub use model::CollisionModel;
 pub use query::{pair_distance, CollisionData, NearPair, EXTRA_POINTS};

@@ -46,6 +46,13 @@ pub(crate) fn convex_hull(path: &Path, scale: [f64; 3]) -> Result<SharedShape, S
             points.len()
         ));
     }
+    let extent = crate::geometry::MAX_EXTENT;
+    if let Some(p) = points.iter().find(|p| p.abs().max_element() > extent) {
+        return Err(format!(
+            "a vertex at {:?} (scaled) is beyond {extent} m",
+            [p.x, p.y, p.z]
+        ));
+    }
     let hull = std::panic::catch_unwind(|| SharedShape::convex_hull(&points));
     match hull {
         Ok(Some(h)) => Ok(h),

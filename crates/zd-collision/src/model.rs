@@ -99,6 +99,14 @@ impl CollisionModel {
         let mut starts = Vec::with_capacity(obstacles.len());
         for (i, o) in obstacles.iter().enumerate() {
             o.check(i)?;
+            let taken =
+                urdf.links.contains_key(&o.name) || obstacles[..i].iter().any(|p| p.name == o.name);
+            if taken {
+                return Err(CollisionError::Shape {
+                    owner: format!("obstacles[{i}] ({:?})", o.name),
+                    reason: "its name is a link's or another obstacle's: reports would not tell them apart".into(),
+                });
+            }
             starts.push(items.len());
             items.push(obstacle_item(o, i, files)?);
         }
@@ -221,11 +229,22 @@ impl CollisionModel {
                 "past the obstacles",
             ));
         };
-        let finite = pose.translation.vector.iter().all(|v| v.is_finite())
-            && pose.rotation.coords.iter().all(|v| v.is_finite());
-        if !finite {
+        let extent = crate::geometry::MAX_EXTENT;
+        if let Some(v) = pose
+            .translation
+            .vector
+            .iter()
+            .find(|v| !v.is_finite() || v.abs() > extent)
+        {
             return Err(crate::error::bad(
-                "obstacle pose",
+                "obstacle position",
+                *v,
+                "must be finite and within 1e3 m of the base",
+            ));
+        }
+        if !pose.rotation.coords.iter().all(|v| v.is_finite()) {
+            return Err(crate::error::bad(
+                "obstacle rotation",
                 f64::NAN,
                 "must be finite",
             ));

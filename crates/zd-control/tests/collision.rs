@@ -153,6 +153,26 @@ fn a_far_obstacle_leaves_every_step_as_it_was_to_the_bit() {
     let (held, held_status, _) = run(&mut tracker(Some(&far)), steps);
     assert_eq!(free, held);
     assert_eq!(free_status, held_status);
+    // A circle fast enough to pass the joints' URDF velocity limits (3 rad/s):
+    // the limits bound only steps with a pair near, so these are equal too.
+    let fast = |t: &mut SerialTracker| {
+        let start = t.tip_pose(&START).unwrap().position;
+        let path = Circle::through(start, 0.2, 0.3).unwrap();
+        let (mut q, mut next, mut qs) = (START, [0.0; 3], Vec::new());
+        for k in 0..600 {
+            t.step(&path.sample(k as f64 * TAU), &q, &mut next).unwrap();
+            q = next;
+            qs.push(q);
+        }
+        qs
+    };
+    let free = fast(&mut tracker(None));
+    let fastest = free
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).abs().max((w[1][1] - w[0][1]).abs()) / TAU)
+        .fold(0.0f64, f64::max);
+    assert!(fastest > 3.0, "the circle asks {fastest} rad/s");
+    assert_eq!(free, fast(&mut tracker(Some(&far))));
 }
 
 #[test]
@@ -354,4 +374,30 @@ fn the_kept_distance_bounds_miss_no_near_pair() {
         seen > 500,
         "{seen} near pairs seen: the walk must come near"
     );
+}
+
+/// A pair the joints cannot move apart (a ball around the shoulder's
+/// axes: no joint changes its distance) stays overlapping; the run says so
+/// and is not reported as tracking.
+#[test]
+fn a_pair_no_joint_can_move_apart_is_said_and_not_tracked() {
+    let ball = [Obstacle::new(
+        "ball",
+        Geometry::Sphere { radius: 0.01 },
+        [0.0, 0.0, 0.3],
+        [0.0; 3],
+    )];
+    let mut t = tracker(Some(&ball));
+    let path = circle(&mut t);
+    let summary =
+        zd_control::run_closed_loop(&mut t, &path, &START, zd_control::RunOptions::new(PERIOD))
+            .unwrap();
+    let d = summary.min_distance.unwrap();
+    assert!(d < -0.04, "{d}");
+    assert_ne!(summary.verdict, zd_control::Verdict::Tracked);
+    let said = summary
+        .warnings
+        .iter()
+        .any(|w| w.contains("under d_safe = 0.005 m"));
+    assert!(said, "{:?}", summary.warnings);
 }

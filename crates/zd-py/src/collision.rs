@@ -77,6 +77,22 @@ pub fn _check_obstacle(spec: &Bound<'_, PyAny>) -> PyResult<()> {
     Ok(())
 }
 
+/// `obj` as a `T`, else a `TypeError` naming `name` and what it holds.
+fn expect<'a, 'py, T: pyo3::type_object::PyTypeInfo>(
+    obj: &'a Bound<'py, PyAny>,
+    name: &str,
+    holds: &str,
+) -> PyResult<&'a Bound<'py, PyAny>> {
+    if obj.is_instance_of::<T>() {
+        Ok(obj)
+    } else {
+        Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: expected {holds}, got {}",
+            obj.get_type().name()?
+        )))
+    }
+}
+
 /// The collision model of `chain` with the `collision` settings and the
 /// `obstacles` (None when neither is given; either alone turns it on).
 pub fn model(
@@ -92,11 +108,22 @@ pub fn model(
         return Ok(None);
     }
     let config: CollisionConfig = match collision {
-        Some(c) => read(c, "collision")?,
+        Some(c) => read(expect::<PyDict>(c, "collision", "a dict")?, "collision")?,
         None => CollisionConfig::default(),
     };
     let specs: Vec<ObstacleSpec> = match obstacles {
-        Some(o) => read(o, "obstacles")?,
+        Some(o)
+            if o.cast::<pyo3::types::PyList>().is_ok()
+                || o.cast::<pyo3::types::PyTuple>().is_ok() =>
+        {
+            read(o, "obstacles")?
+        }
+        Some(o) => {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "obstacles: expected a list of zd.Obstacle or dicts, got {}",
+                o.get_type().name()?
+            )))
+        }
         None => Vec::new(),
     };
     let obstacles = specs

@@ -1334,7 +1334,7 @@ impl SerialTracker {
     #[pyo3(signature = (index, xyz, rpy = None, velocity = None, angular_velocity = None))]
     fn set_obstacle(
         &mut self,
-        index: usize,
+        index: &Bound<'_, PyAny>,
         xyz: &Bound<'_, PyAny>,
         rpy: Option<&Bound<'_, PyAny>>,
         velocity: Option<&Bound<'_, PyAny>>,
@@ -1348,6 +1348,20 @@ impl SerialTracker {
             crate::convert::read_vector(v, name, &mut out)?;
             Ok(Some(out))
         };
+        crate::convert::refuse_bool(index, "index", "an obstacle's index")?;
+        let index: i64 = index.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("index: expected an obstacle's index (an int)")
+        })?;
+        let index = usize::try_from(index).map_err(|_| {
+            value_error(format!(
+                "index: {index} is not an obstacle's index (0 or more)"
+            ))
+        })?;
+        if xyz.is_none() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "xyz: expected the obstacle's position (3 numbers), got None",
+            ));
+        }
         let at = vector(Some(xyz), "xyz")?.unwrap_or_default();
         let t = self.0.tracker_mut();
         let model = t.plant().collision_model().ok_or_else(|| {

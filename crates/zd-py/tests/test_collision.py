@@ -108,6 +108,25 @@ def test_bad_collision_settings_are_refused_by_name(chain):
         t.set_obstacle(1, [0, 0, 0])
     with pytest.raises(ValueError, match="finite"):
         t.set_obstacle(0, [0, 0, 0], velocity=[float("inf"), 0, 0])
+    with pytest.raises(TypeError, match="xyz: expected the obstacle's position"):
+        t.set_obstacle(0, None)
+    with pytest.raises(ValueError, match="index: -1 is not an obstacle's index"):
+        t.set_obstacle(-1, [0, 0, 0])
+    with pytest.raises(TypeError, match="index: expected an obstacle's index, got a bool"):
+        t.set_obstacle(True, [0, 0, 0])
+    with pytest.raises(ValueError, match="within 1e3 m"):
+        t.set_obstacle(0, [1e20, 0, 0])
+    with pytest.raises(TypeError, match="collision: expected a dict, got list"):
+        tracker(chain, collision=[])
+    with pytest.raises(TypeError, match="obstacles: expected a list"):
+        tracker(chain, obstacles="box")
+    ball = {"shape": "sphere", "radius": 0.1, "name": "ball"}
+    with pytest.raises(ValueError, match=r'obstacles\[1\] \("ball"\): its name is a link'):
+        tracker(chain, obstacles=[ball, ball])
+    with pytest.raises(ValueError, match="its name is a link's"):
+        tracker(chain, obstacles=[dict(ball, name="upper")])
+    with pytest.raises(ValueError, match="at most 1000 m, got 1e300"):
+        zd.Obstacle("box", size=[1e300] * 3)
 
 
 @pytest.fixture(scope="module")

@@ -138,6 +138,10 @@ pub(crate) struct BoundSolver {
     pub rows: ConstraintRows,
     /// The rows in force this step (after the `2n` box rows).
     extra: usize,
+    /// Each input's largest step (its velocity limit times τ; ∞ where it
+    /// has none), the box a step with a plant's rows stays in (empty until
+    /// the first such step).
+    pub caps: Vec<f64>,
     /// The rate term that holds every target where it is (`x_k`): the
     /// step when the plant's rows cannot be met at all.
     halt: Vec<f64>,
@@ -180,6 +184,7 @@ impl BoundSolver {
             boxes: vec![RateBound::FREE; n],
             rows: ConstraintRows::new(n, capacity),
             extra: 0,
+            caps: Vec::new(),
             halt: vec![0.0; n],
             qp: DenseQp::new(n, m, p),
             relaxed: DenseQp::new(r, m, p),
@@ -224,6 +229,19 @@ impl BoundSolver {
             met &= dot(dst, y) >= self.ineq_rhs[row];
         }
         met
+    }
+
+    /// Each box met with the step's trust region: the targets `offset + w·y`
+    /// within [`BoundSolver::caps`] of `x_k` (a plant's rows are first
+    /// order, so a step with them stays small; a velocity bound).
+    pub fn trust_region(&mut self, (offset, w): (&[f64], f64), x_k: &[f64]) {
+        let kinds = (zd_core::BoundKind::Velocity, zd_core::BoundKind::Velocity);
+        for (i, b) in self.boxes.iter_mut().enumerate() {
+            let c = self.caps[i];
+            let (lo, hi) = ((x_k[i] - c - offset[i]) / w, (x_k[i] + c - offset[i]) / w);
+            let (lo, hi) = if w > 0.0 { (lo, hi) } else { (hi, lo) };
+            b.meet(lo, hi, kinds);
+        }
     }
 
     /// How far inside its position limits each target stays.

@@ -135,12 +135,6 @@ impl TaskLaw {
         Ok(())
     }
 
-    /// Whether motion limits were given (see
-    /// [`zd_core::Law::has_motion_limits`]).
-    pub fn has_motion_limits(&self) -> bool {
-        self.core.has_motion_limits()
-    }
-
     /// The bounds on the next step's rate term (see
     /// [`zd_core::Law::rate_box`]), the position limits shrunk by `margin`.
     pub fn rate_box(

@@ -133,6 +133,11 @@ pub trait Plant {
         let _ = tag;
         None
     }
+    /// The distance a plant's rows keep (a serial arm's `d_safe`), when it
+    /// has rows.
+    fn constraint_floor(&self) -> Option<f64> {
+        None
+    }
     /// The words for the row tagged `tag` (a collision pair: `"panda_hand"
     /// and "box"`).
     fn constraint_name(&self, tag: usize) -> String {
@@ -956,13 +961,30 @@ impl<P: Plant> ZdTracker<P> {
         };
         if b.boxes_on {
             self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+        } else {
+            b.boxes.fill(zd_core::RateBound::FREE);
         }
         let mut nearest = None;
         let mut met = true;
         if b.rows.capacity() > 0 {
             nearest = self.plant.constraint_rows(x_k, self.tau, &mut b.rows)?;
             if !b.rows.is_empty() {
+                // A step with rows stays within the inputs' position limits
+                // and their velocity limits (docs/collision.md, "Limits in
+                // the same QP"); one without is today's.
+                if !b.boxes_on {
+                    self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+                }
+                if b.caps.is_empty() {
+                    b.caps = self
+                        .plant
+                        .velocity_limits()
+                        .iter()
+                        .map(|v| v * self.tau)
+                        .collect();
+                }
                 let line = self.law.rate_line(x_k)?;
+                b.trust_region(line, x_k);
                 met = b.place_rows(line, x_k, &self.xdot);
             } else {
                 b.place_rows((&[], 0.0), x_k, &self.xdot);
@@ -986,12 +1008,6 @@ impl<P: Plant> ZdTracker<P> {
             }
             None => constraint_solver(&self.plant),
         };
-    }
-
-    /// Whether motion limits were given (not the default bounds of a
-    /// tracker with null-space objectives).
-    pub(crate) fn motion_limits_given(&self) -> bool {
-        self.law.has_motion_limits() && !self.default_bounds
     }
 
     pub(crate) fn plant_mut(&mut self) -> &mut P {
@@ -1103,17 +1119,33 @@ impl<P: Plant> ZdTracker<P> {
     }
 
     /// Why collision pairs held the task, in words, when they did on any
-    /// step.
+    /// step, and the pair that came closer than the rows keep
+    /// ([`Plant::constraint_floor`], by more than 1e-6 m), when one did.
     pub fn collision_note(&self) -> Option<String> {
         let s = self.stats;
-        let first = s.first_collision?;
-        Some(format!(
-            "{} of {} steps a collision pair held the task (first {}); the smallest distance reached was {:.6} m",
-            s.collision_steps,
-            s.steps,
-            self.plant.constraint_name(first),
-            s.min_distance
-        ))
+        let held = s.first_collision.map(|first| {
+            format!(
+                "{} of {} steps a collision pair held the task (first {}); the smallest distance reached was {:.6} m",
+                s.collision_steps,
+                s.steps,
+                self.plant.constraint_name(first),
+                s.min_distance
+            )
+        });
+        let floor = self.plant.constraint_floor();
+        let under = floor.filter(|f| s.min_distance < f - 1e-6).map(|f| {
+            let pair = s
+                .min_distance_pair
+                .map_or_else(String::new, |p| self.plant.constraint_name(p));
+            format!(
+                "{pair} came to {:.6} m, under d_safe = {f} m",
+                s.min_distance
+            )
+        });
+        match (held, under) {
+            (Some(h), Some(u)) => Some(format!("{h}; {u}")),
+            (h, u) => h.or(u),
+        }
     }
 
     /// Per input, a rigid-body servo's gains identified online (`None`

@@ -405,6 +405,10 @@ impl Plant for SerialArm {
         Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
     }
 
+    fn constraint_floor(&self) -> Option<f64> {
+        self.collision.as_ref().map(|c| c.model.config().d_safe)
+    }
+
     fn constraint_pair(&self, tag: usize) -> Option<(String, String)> {
         let (a, b) = self.collision.as_ref()?.model.pair_names(tag)?;
         Some((a.to_string(), b.to_string()))
@@ -785,11 +789,11 @@ impl ZdTracker<SerialArm> {
     /// The same tracker keeping the arm's shapes apart from each other and
     /// from the obstacles of `model` (built for this tracker's chain): each
     /// pair within the influence distance is one row of the step's QP
-    /// (docs/collision.md). Without motion limits given before, the joints'
-    /// position limits and their URDF velocity limits become boxes of that
-    /// QP (a clamp after it could break a row, and the damper holds for
-    /// small steps). With no pair near and no limit reached, a step is the
-    /// one without collision constraints, to the bit.
+    /// (docs/collision.md); a step with a pair near also stays within the
+    /// joints' position limits and their URDF velocity limits (a clamp after
+    /// the QP could break a row, and the damper holds for small steps).
+    /// With no pair near, a step is the one without collision constraints,
+    /// to the bit.
     ///
     /// # Errors
     /// [`ControlError::InvalidConfig`] for a model of another chain.
@@ -811,22 +815,7 @@ impl ZdTracker<SerialArm> {
             paths: Vec::new(),
         }));
         self.refit_constraints();
-        if self.motion_limits_given() {
-            return Ok(self);
-        }
-        // The damper is first order and a clamp after the QP could break a
-        // row: the joints' position and URDF velocity limits become boxes
-        // of the same QP (docs/collision.md, "Limits in the same QP").
-        let velocity = self
-            .chain()
-            .actuated_joints()
-            .map(|j| j.limits.velocity.unwrap_or(f64::INFINITY))
-            .collect();
-        let limits = zd_core::MotionLimits {
-            velocity,
-            ..zd_core::MotionLimits::none(self.chain().dof(), zd_core::MotionPolicy::Qp)
-        };
-        self.with_motion_limits(&limits)
+        Ok(self)
     }
 
     /// The same tracker with obstacle `index` of its collision model moving

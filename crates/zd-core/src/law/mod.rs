@@ -277,12 +277,6 @@ impl Law {
         Ok(self)
     }
 
-    /// Whether limits on the commands' velocity, acceleration or jerk were
-    /// given ([`Law::with_motion_limits`]).
-    pub fn has_motion_limits(&self) -> bool {
-        self.motion.is_some()
-    }
-
     /// The first input the last [`Law::advance`] clamped into its limits
     /// (the target's input, also when the command sent differs from it).
     pub fn clamped_input(&self) -> Option<usize> {
