@@ -112,13 +112,27 @@ fn qp_runs_are_described_as_they_ran() {
         .lines()
         .find(|l| l.contains("the commands' acceleration reached"))
         .unwrap_or_else(|| panic!("{out}"));
-    // A ratio in the thousands or millions (the QP's solution is snapped
-    // onto its boxes; what remains is the acceleration's rounding).
+    // A ratio of a hundred or more (the QP's solution is snapped onto its
+    // boxes; what remains is the acceleration's rounding, a peak far under
+    // a nanoradian per second squared).
+    let ratio: f64 = warning
+        .split("reached ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("{warning}"));
+    assert!(ratio > 100.0, "{warning}");
     assert!(
-        warning.contains("e3 times its limit on panda_joint")
-            || warning.contains("e6 times its limit on panda_joint"),
+        warning.contains(" times its limit on panda_joint"),
         "{warning}"
     );
+    let peak: f64 = warning
+        .split("(peak ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("{warning}"));
+    assert!(peak < 1e-6, "{warning}");
     assert!(warning.contains("limit 1.0000e-12 rad/s^2"), "{warning}");
     assert!(warning.contains("(peak "), "{warning}");
     assert!(!warning.contains("try \"qp\""), "{warning}");

@@ -52,7 +52,11 @@ impl Panda {
     }
 
     fn tracker(&self, obstacles: Option<&[Obstacle]>) -> SerialTracker {
-        let mut c = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), Task::Position, TAU);
+        self.tracker_for(Task::Position, obstacles)
+    }
+
+    fn tracker_for(&self, task: Task, obstacles: Option<&[Obstacle]>) -> SerialTracker {
+        let mut c = TrackerConfig::new("ZD-III".parse::<Algorithm>().unwrap(), task, TAU);
         c.arm.redundancy = Redundancy {
             posture: 1.0,
             ..Redundancy::default()
@@ -199,11 +203,89 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .fold(0.0f64, |a, (e, _)| a.max(*e));
     println!("largest tip error over the avoiding steps: {avoiding_worst:.3e} m");
     println!("report: {:?}", t.report().collision);
-    toward_itself(&panda, "link0", |_| nalgebra::Vector3::new(0.12, 0.0, 0.1))?;
+    toward_itself(&panda, "link0", |_| nalgebra::Vector3::new(0.08, 0.0, 0.05))?;
     toward_itself(&panda, "upper arm", |d| {
         d.joint_isometry(1).unwrap().translation.vector + nalgebra::Vector3::new(0.1, 0.0, 0.0)
     })?;
+    // Held there with the joints at their velocity limits: the run whose
+    // distance crept to 4.993 mm before each step was checked at its
+    // command (docs/collision.md, "The step's second order").
+    toward_itself(&panda, "(-0.1, 0.1, 0.1) m", |_| {
+        nalgebra::Vector3::new(-0.1, 0.1, 0.1)
+    })?;
+    folded_onto_the_forearm(&panda)?;
     Ok(())
+}
+
+/// The wrist folded in 2 s from the ready pose to joint 6 at its lower limit
+/// and joint 7 at its upper one, where the left finger is 3.7 mm from the
+/// forearm (link 5), as a pose path, then held for 1 s: the hand toward
+/// its forearm (the SRDF leaves the fingers' pairs with link 5 in).
+fn folded_onto_the_forearm(panda: &Panda) -> Result<(), Box<dyn std::error::Error>> {
+    let mut folded = READY;
+    folded[5] = -0.0175;
+    folded[6] = 2.8973;
+    println!(
+        "folded: the fingers {:.6} m from the arm",
+        panda.smallest(&[folded], &[], true)
+    );
+    let path = JointPath {
+        chain: panda.chain.clone(),
+        from: READY,
+        to: folded,
+        duration: 2.0,
+    };
+    // The posture drawn to the folded joints, so that the arm's one spare
+    // degree of freedom folds the wrist too (alone it reaches the same hand
+    // pose with the fingers 3 cm from the forearm).
+    let mut t = panda
+        .tracker_for(Task::Pose, Some(&[]))
+        .with_posture_reference(&folded)?;
+    let r = run_along(&mut t, &path, 3000);
+    report_held(panda, &t, &r, "its forearm (wrist folded)");
+    Ok(())
+}
+
+/// The tip pose of the joints moving from `from` to `to` in `duration`
+/// (a smooth step, at rest at both ends), held after.
+struct JointPath {
+    chain: SerialChain,
+    from: [f64; 7],
+    to: [f64; 7],
+    duration: f64,
+}
+
+impl JointPath {
+    fn pose(&self, t: f64) -> nalgebra::Isometry3<f64> {
+        let u = (t / self.duration).clamp(0.0, 1.0);
+        let s = u * u * (3.0 - 2.0 * u);
+        let q: Vec<f64> = (0..7)
+            .map(|i| self.from[i] + s * (self.to[i] - self.from[i]))
+            .collect();
+        let mut data = self.chain.data();
+        self.chain.forward_kinematics(&mut data, &q).unwrap();
+        data.tip_isometry()
+    }
+}
+
+impl DesiredPath for JointPath {
+    fn sample(&self, t: f64) -> zd_control::path::PathSample {
+        // Rates by central differences (to about 1e-10 of the motion).
+        let h = 1e-5;
+        let (a, b, c) = (self.pose(t - h), self.pose(t), self.pose(t + h));
+        let velocity = (c.translation.vector - a.translation.vector) / (2.0 * h);
+        let turn = (c.rotation * a.rotation.inverse()).scaled_axis() / (2.0 * h);
+        zd_control::path::PathSample {
+            position: b.translation.vector,
+            velocity,
+            velocity_known: true,
+            orientation: None,
+        }
+        .with_orientation(b.rotation.to_rotation_matrix().into_inner(), turn)
+    }
+    fn name(&self) -> &str {
+        "joint path"
+    }
 }
 
 /// The hand driven in 2 s from its ready pose onto a point of the arm's
@@ -220,26 +302,44 @@ fn toward_itself(
     let start = t.tip_pose(&READY)?.position;
     let path = Line::new(start, target(&data), 2.0)?;
     let r = run_along(&mut t, &path, 3000);
-    let first = r
-        .statuses
-        .iter()
-        .position(|s| matches!(s, StepStatus::Collision(_)));
-    let held = r
-        .statuses
-        .iter()
-        .filter(|s| matches!(s, StepStatus::Collision(_)))
-        .count();
+    report_held(panda, &t, &r, what);
+    Ok(())
+}
+
+/// How a run toward the arm's own body ended: its smallest self-collision
+/// distance, the steps a pair held, which pair first and last.
+fn report_held(panda: &Panda, t: &SerialTracker, r: &Run, what: &str) {
     let model = t.plant().collision_model().unwrap();
-    let pair = first.and_then(|k| match r.statuses[k] {
-        StepStatus::Collision(p) => model.pair_names(p),
+    let held: Vec<usize> = r
+        .statuses
+        .iter()
+        .enumerate()
+        .filter_map(|(k, s)| matches!(s, StepStatus::Collision(_)).then_some(k))
+        .collect();
+    let name = |k: Option<&usize>| match k.map(|&k| r.statuses[k]) {
+        Some(StepStatus::Collision(p)) => model.pair_names(p),
         _ => None,
-    });
+    };
+    let last = match r.statuses.last() {
+        Some(StepStatus::Collision(p) | StepStatus::Avoiding(p)) => model.pair_names(*p),
+        _ => None,
+    };
+    let avoiding = r
+        .statuses
+        .iter()
+        .filter(|s| matches!(s, StepStatus::Avoiding(_)))
+        .count();
     println!(
-        "hand toward {what}: self-collision distance ≥ {:.6} m; {held} of 3000 steps held (first at step {first:?} by {pair:?}); tip {:.4} m short at the end",
+        "hand toward {what}: self-collision distance ≥ {:.7} m; {} of {} steps held (first at step {:?} by {:?}, last by {:?}), {avoiding} avoiding; the last status {:?} ({last:?}); tip {:.4} m short at the end",
         panda.smallest(&r.qs, &[], true),
+        held.len(),
+        r.statuses.len(),
+        held.first(),
+        name(held.first()),
+        name(held.last()),
+        r.statuses.last().unwrap(),
         r.errors.last().unwrap()
     );
-    Ok(())
 }
 
 /// Steps of ZD-III's start from rest with the circle already moving (its

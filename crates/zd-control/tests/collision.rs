@@ -401,3 +401,50 @@ fn a_pair_no_joint_can_move_apart_is_said_and_not_tracked() {
         .any(|w| w.contains("under d_safe = 0.005 m"));
     assert!(said, "{:?}", summary.warnings);
 }
+
+/// The tip driven along a line into the arm's own base and held there:
+/// the forearm is held at the safety distance from the base and never
+/// closer, and the held joints do not chatter (the step's QP answers near
+/// a dependent active set instead of halting every other step:
+/// docs/collision.md, "An active set near dependence").
+#[test]
+fn a_tip_driven_into_the_base_stops_at_the_safety_distance() {
+    let mut t = tracker(Some(&[]));
+    let start = t.tip_pose(&START).unwrap().position;
+    let path = zd_control::path::Line::new(start, Vector3::new(0.0, 0.0, 0.1), 1.0).unwrap();
+    let (mut q, mut next) = (START, [0.0; 3]);
+    let (mut qs, mut held) = (vec![q], 0);
+    for k in 0..2000 {
+        let info = t.step(&path.sample(k as f64 * TAU), &q, &mut next).unwrap();
+        held += usize::from(matches!(info.status(), StepStatus::Collision(_)));
+        q = next;
+        qs.push(q);
+    }
+    let chain = chain();
+    let wide = CollisionConfig {
+        d_influence: 10.0,
+        ..CollisionConfig::default()
+    };
+    let m = model(&chain, &wide, &[]);
+    let mut data = m.data(&chain);
+    let smallest = qs
+        .iter()
+        .map(|q| {
+            m.update(&chain, q, &mut data).unwrap();
+            data.nearest().map_or(f64::INFINITY, |n| n.distance)
+        })
+        .fold(f64::INFINITY, f64::min);
+    // Held, the joints do not turn back and forth (744 steps reversed
+    // faster than 0.5 rad/s while the QP halted every other step).
+    let reversals = qs
+        .windows(3)
+        .filter(|w| {
+            (0..3).any(|i| (w[2][i] - w[1][i]) * (w[1][i] - w[0][i]) < -(0.5 * TAU).powi(2))
+        })
+        .count();
+    eprintln!("smallest {smallest:.9} m, {held} held, {reversals} reversals faster than 0.5 rad/s");
+    assert_eq!(reversals, 0);
+    assert!(smallest >= 0.005 - 1e-6, "{smallest}");
+    assert!(smallest < 0.0051, "{smallest}: it stops at d_safe");
+    assert!(held > 500, "{held} steps held");
+}

@@ -80,6 +80,11 @@ const EPS: f64 = 1e-12;
 /// makes finite.
 const DEPENDENT: f64 = 1e-8;
 
+/// The relative error of a product `row·v` over an active set as close to
+/// dependent as [`DEPENDENT`] allows: rounding (10⁻¹⁶) times the Gram
+/// matrix's condition (up to 10⁸), with a margin of ten.
+const ROUNDING: f64 = 1e-7;
+
 impl DenseQp {
     /// A workspace for problems of `n` variables, `m` equalities and `p`
     /// inequalities.
@@ -138,15 +143,18 @@ impl DenseQp {
         })
     }
 
-    /// Whether `v` meets every constraint (to `10⁻⁹` of its right-hand
-    /// side): an active set that rounding made singular can give a `v`
-    /// that does not, and that is never returned as a solution.
+    /// Whether `v` meets every constraint, to `10⁻⁹` of its right-hand side
+    /// and [`ROUNDING`] of the terms `‖row‖·‖v‖` its product sums: an
+    /// active set that rounding made singular can give a `v` that does
+    /// not, and that is never returned as a solution.
     fn verified(&self, problem: &QpProblem<'_>, v: &[f64]) -> bool {
         let (m, p) = (problem.eq_rhs.len(), problem.ineq_rhs.len());
+        let size = libm::sqrt(dot(v, v));
         (0..m + p).all(|c| {
             let (row, rhs) = Self::row(problem, c);
             let r = dot(row, v) - rhs;
-            let tol = 1e-9 * (1e-3 + rhs.abs());
+            let terms = libm::sqrt(dot(row, row)) * size;
+            let tol = 1e-9 * (1e-3 + rhs.abs()) + ROUNDING * terms;
             if c < m {
                 r.abs() <= tol
             } else {

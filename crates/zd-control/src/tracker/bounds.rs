@@ -12,7 +12,8 @@
 //! included) and the box comes from [`zd_core::Law::rate_box`]. A step whose
 //! `y_ref` is inside the box takes no QP, so it is the unconstrained law's
 //! to the bit. When no command within the bounds meets the task, the task
-//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` — to the
+//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` (`10⁴` where that leaves the
+//! problem too close to dependent to solve) — to the
 //! closest feasible command, and the step says which bound broke it.
 //!
 //! A plant may add rows of its own, `a·(x_{k+1} − x_k) ≥ b` on the step's
@@ -26,8 +27,10 @@ use zd_core::{BoundKind, CoreError, RateBound};
 use crate::error::Result;
 
 /// The weight of the task's miss when no command within the bounds meets
-/// it, as `√ρ`.
-const RELAXED_WEIGHT_SQRT: f64 = 1e4;
+/// it, as `√ρ`; the second when the first leaves the relaxed problem too
+/// close to dependent to solve (seven bounds active on a 7-joint arm leave
+/// the task's rows only the slack's `1/√ρ`: a Gram matrix of condition ρ).
+const RELAXED_WEIGHTS_SQRT: [f64; 2] = [1e4, 1e2];
 
 /// A bound that kept a step from meeting its task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,14 +60,17 @@ pub(crate) struct Bounded {
 
 /// Rows `a·(x_{k+1} − x_k) ≥ b` on the change of the step's targets that a
 /// plant adds to the step's QP ([`crate::Plant::constraint_rows`]), each
-/// with a tag the plant names it by (a collision pair's index). Sized once;
-/// filling it does not allocate.
+/// with a tag the plant names it by (a collision pair's index) and the
+/// value whose change `a·Δx` bounds (a contact point's distance), by which
+/// a step the rows halt names the nearest. Sized once; filling it does not
+/// allocate.
 #[derive(Clone, Debug)]
 pub struct ConstraintRows {
     n: usize,
     a: Vec<f64>,
     b: Vec<f64>,
     tags: Vec<usize>,
+    levels: Vec<f64>,
     len: usize,
 }
 
@@ -76,6 +82,7 @@ impl ConstraintRows {
             a: vec![0.0; n * capacity],
             b: vec![0.0; capacity],
             tags: vec![0; capacity],
+            levels: vec![0.0; capacity],
             len: 0,
         }
     }
@@ -85,9 +92,10 @@ impl ConstraintRows {
         self.len = 0;
     }
 
-    /// Adds the row `a·Δx ≥ b` tagged `tag`; `false` (and nothing added)
-    /// when the rows are full or `a` has the wrong length.
-    pub fn push(&mut self, a: &[f64], b: f64, tag: usize) -> bool {
+    /// Adds the row `a·Δx ≥ b` tagged `tag`, on a value measured as
+    /// `level` at the step's start; `false` (and nothing added) when the
+    /// rows are full or `a` has the wrong length.
+    pub fn push(&mut self, a: &[f64], b: f64, tag: usize, level: f64) -> bool {
         if self.len == self.b.len() || a.len() != self.n {
             return false;
         }
@@ -95,8 +103,14 @@ impl ConstraintRows {
         self.a[k * self.n..(k + 1) * self.n].copy_from_slice(a);
         self.b[k] = b;
         self.tags[k] = tag;
+        self.levels[k] = level;
         self.len += 1;
         true
+    }
+
+    /// Row `k`'s measured value at the step's start (its `level`).
+    pub fn level(&self, k: usize) -> f64 {
+        self.levels[k]
     }
 
     /// How many rows there are.
@@ -139,8 +153,8 @@ pub(crate) struct BoundSolver {
     /// The rows in force this step (after the `2n` box rows).
     extra: usize,
     /// Each input's largest step (its velocity limit times τ; ∞ where it
-    /// has none), the box a step with a plant's rows stays in (empty until
-    /// the first such step).
+    /// has none), the box a step with a plant's rows stays in (set when
+    /// the plant's rows are sized, so that no step allocates).
     pub caps: Vec<f64>,
     /// The rate term that holds every target where it is (`x_k`): the
     /// step when the plant's rows cannot be met at all.
@@ -311,14 +325,11 @@ impl BoundSolver {
     fn relax(&mut self, jac: &[f64], y: &mut [f64]) -> Result<Bounded> {
         let (n, m, r) = (self.n, self.m, self.n + self.m);
         let p = 2 * n + self.extra;
-        for row in 0..m {
-            let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
-            dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
-            dst[n..].iter_mut().for_each(|v| *v = 0.0);
-            dst[n + row] = -1.0 / RELAXED_WEIGHT_SQRT;
-        }
         self.v0_relaxed[..n].copy_from_slice(y);
         self.v0_relaxed[n..].iter_mut().for_each(|v| *v = 0.0);
+        if !self.solve_relaxed(jac) {
+            return Ok(self.nearest_or_halt(y));
+        }
         let problem = QpProblem {
             v0: &self.v0_relaxed,
             eq: &self.eq_relaxed,
@@ -326,9 +337,6 @@ impl BoundSolver {
             ineq: &self.ineq_relaxed[..p * r],
             ineq_rhs: &self.ineq_rhs[..p],
         };
-        if self.relaxed.solve(&problem, &mut self.out_relaxed).is_err() {
-            return Ok(self.nearest_or_halt(y));
-        }
         y.copy_from_slice(&self.out_relaxed[..n]);
         self.snap(y);
         let miss = (0..m)
@@ -360,6 +368,30 @@ impl BoundSolver {
             active: true,
             broken: Some(self.broken(j / 2, j % 2 == 1)),
             ..Bounded::default()
+        })
+    }
+
+    /// The relaxed problem solved into `out_relaxed` with the first weight
+    /// of [`RELAXED_WEIGHTS_SQRT`] its solver answers (its rows left in
+    /// `eq_relaxed`); whether one did.
+    fn solve_relaxed(&mut self, jac: &[f64]) -> bool {
+        let (n, m, r) = (self.n, self.m, self.n + self.m);
+        let p = 2 * n + self.extra;
+        RELAXED_WEIGHTS_SQRT.iter().any(|weight| {
+            for row in 0..m {
+                let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
+                dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
+                dst[n..].iter_mut().for_each(|v| *v = 0.0);
+                dst[n + row] = -1.0 / weight;
+            }
+            let problem = QpProblem {
+                v0: &self.v0_relaxed,
+                eq: &self.eq_relaxed,
+                eq_rhs: &self.eq_rhs,
+                ineq: &self.ineq_relaxed[..p * r],
+                ineq_rhs: &self.ineq_rhs[..p],
+            };
+            self.relaxed.solve(&problem, &mut self.out_relaxed).is_ok()
         })
     }
 
@@ -405,7 +437,7 @@ impl BoundSolver {
             ineq: &self.ineq[..p * n],
             ineq_rhs: &self.ineq_rhs[..p],
         };
-        let row = Some(self.rows.row(0).2);
+        let row = Some(self.rows.row(self.nearest_row()).2);
         if self.qp.solve(&problem, &mut self.out).is_ok() {
             y.copy_from_slice(&self.out);
             self.snap(y);
@@ -422,6 +454,18 @@ impl BoundSolver {
             row,
             ..Bounded::default()
         }
+    }
+
+    /// The plant's row with the smallest measured level (the nearest
+    /// contact point), which names a step its rows halted.
+    fn nearest_row(&self) -> usize {
+        (0..self.extra).fold(0, |best, k| {
+            if self.rows.level(k) < self.rows.level(best) {
+                k
+            } else {
+                best
+            }
+        })
     }
 
     /// Each input into its box; the first clamped one named.

@@ -975,14 +975,6 @@ impl<P: Plant> ZdTracker<P> {
                 if !b.boxes_on {
                     self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
                 }
-                if b.caps.is_empty() {
-                    b.caps = self
-                        .plant
-                        .velocity_limits()
-                        .iter()
-                        .map(|v| v * self.tau)
-                        .collect();
-                }
                 let line = self.law.rate_line(x_k)?;
                 b.trust_region(line, x_k);
                 met = b.place_rows(line, x_k, &self.xdot);
@@ -1008,6 +1000,17 @@ impl<P: Plant> ZdTracker<P> {
             }
             None => constraint_solver(&self.plant),
         };
+        // The trust region of a step with the plant's rows, sized here so
+        // that the step does not allocate.
+        if let Some(b) = self.bounds.as_mut() {
+            let tau = self.tau;
+            b.caps = self
+                .plant
+                .velocity_limits()
+                .iter()
+                .map(|v| v * tau)
+                .collect();
+        }
     }
 
     pub(crate) fn plant_mut(&mut self) -> &mut P {

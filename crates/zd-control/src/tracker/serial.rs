@@ -400,7 +400,7 @@ impl Plant for SerialArm {
             // the gap by τ·drift: the joints make up for it.
             let damper = -share * (near.distance - config.d_safe);
             let b = damper.min(config.approach_speed * tau) - tau * near.drift;
-            rows.push(a, b, near.pair);
+            rows.push(a, b, near.pair, near.distance);
         }
         Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
     }
