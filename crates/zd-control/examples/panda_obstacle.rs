@@ -330,7 +330,7 @@ fn report_held(panda: &Panda, t: &SerialTracker, r: &Run, what: &str) {
         .filter(|s| matches!(s, StepStatus::Avoiding(_)))
         .count();
     println!(
-        "hand toward {what}: self-collision distance ≥ {:.7} m; {} of {} steps held (first at step {:?} by {:?}, last by {:?}), {avoiding} avoiding; the last status {:?} ({last:?}); tip {:.4} m short at the end",
+        "hand toward {what}: self-collision distance ≥ {:.9} m; {} of {} steps held (first at step {:?} by {:?}, last by {:?}), {avoiding} avoiding; the last status {:?} ({last:?}); tip {:.4} m short at the end",
         panda.smallest(&r.qs, &[], true),
         held.len(),
         r.statuses.len(),
