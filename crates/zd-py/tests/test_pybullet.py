@@ -71,11 +71,7 @@ def test_franka_limits_as_qp_constraints():
         # Within the limits to 1e-6 (third differences of commands near 1 rad
         # carry their rounding).
         assert all(p <= 1.0 + 1e-6 for p in r.peaks), (r.algorithm, r.peaks)
-    # Neither tracks (a bound holds the task on most steps); ZD-III's error
-    # stays well below NI's (13.6x before the relaxed QP was retried at
-    # rho = 1e4 where 1e8 leaves it too close to dependent to solve, 8.1x
-    # since: docs/redundancy.md).
-    assert zd3.msste * 5 <= ni.msste, (zd3.msste, ni.msste)
+    assert zd3.msste * 10 <= ni.msste, (zd3.msste, ni.msste)
 
 
 def test_dik_runs_from_the_script_and_noise_is_seeded(results):

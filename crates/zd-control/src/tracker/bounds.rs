@@ -12,8 +12,8 @@
 //! included) and the box comes from [`zd_core::Law::rate_box`]. A step whose
 //! `y_ref` is inside the box takes no QP, so it is the unconstrained law's
 //! to the bit. When no command within the bounds meets the task, the task
-//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` (`10⁴` where that leaves the
-//! problem too close to dependent to solve) — to the
+//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` (with a plant's rows, `10⁴` where
+//! that leaves the problem too close to dependent to solve) — to the
 //! closest feasible command, and the step says which bound broke it.
 //!
 //! A plant may add rows of its own, `a·(x_{k+1} − x_k) ≥ b` on the step's
@@ -27,9 +27,10 @@ use zd_core::{BoundKind, CoreError, RateBound};
 use crate::error::Result;
 
 /// The weight of the task's miss when no command within the bounds meets
-/// it, as `√ρ`; the second when the first leaves the relaxed problem too
-/// close to dependent to solve (seven bounds active on a 7-joint arm leave
-/// the task's rows only the slack's `1/√ρ`: a Gram matrix of condition ρ).
+/// it, as `√ρ`; the second, with a plant's rows, when the first leaves the
+/// relaxed problem too close to dependent to solve (seven bounds active on
+/// a 7-joint arm leave the task's rows only the slack's `1/√ρ`: a Gram
+/// matrix of condition ρ).
 const RELAXED_WEIGHTS_SQRT: [f64; 2] = [1e4, 1e2];
 
 /// A bound that kept a step from meeting its task.
@@ -373,11 +374,20 @@ impl BoundSolver {
 
     /// The relaxed problem solved into `out_relaxed` with the first weight
     /// of [`RELAXED_WEIGHTS_SQRT`] its solver answers (its rows left in
-    /// `eq_relaxed`); whether one did.
+    /// `eq_relaxed`); whether one did. Without a plant's rows only the
+    /// first is tried: the fallback is then the clamp, the nearest step
+    /// within the boxes, which keeps more of the task than a weaker weight
+    /// (pybullet's Panda under Franka's jerk limits, ZD-III: 2.7e-2 m
+    /// against 8.0e-2 m over 4 s); with rows the fallback keeps no task.
     fn solve_relaxed(&mut self, jac: &[f64]) -> bool {
         let (n, m, r) = (self.n, self.m, self.n + self.m);
         let p = 2 * n + self.extra;
-        RELAXED_WEIGHTS_SQRT.iter().any(|weight| {
+        let tries = if self.extra == 0 {
+            1
+        } else {
+            RELAXED_WEIGHTS_SQRT.len()
+        };
+        RELAXED_WEIGHTS_SQRT[..tries].iter().any(|weight| {
             for row in 0..m {
                 let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
                 dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
