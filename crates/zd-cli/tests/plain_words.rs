@@ -95,6 +95,15 @@ fn settings_without_effect_on_this_arm_are_noted() {
 /// platform), the per-run line counts the steps a bound held (not "0
 /// limit events"), and a limit broken anyway gives its ratio with the
 /// peak and the limit, without advising the policy in use.
+/// The number written right after `marker` in `text`.
+fn number_after(text: &str, marker: &str) -> f64 {
+    text.split(marker)
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("no number after {marker:?} in {text}"))
+}
+
 #[test]
 fn qp_runs_are_described_as_they_ran() {
     let acc = "[limits]\npolicy = \"qp\"\nacceleration = [1e-12, 1e-12, 1e-12, 1e-12, 1e-12, 1e-12, 1e-12]\n";
@@ -115,23 +124,13 @@ fn qp_runs_are_described_as_they_ran() {
     // A ratio of a hundred or more (the QP's solution is snapped onto its
     // boxes; what remains is the acceleration's rounding, a peak far under
     // a nanoradian per second squared).
-    let ratio: f64 = warning
-        .split("reached ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("{warning}"));
+    let ratio = number_after(warning, "reached ");
     assert!(ratio > 100.0, "{warning}");
     assert!(
         warning.contains(" times its limit on panda_joint"),
         "{warning}"
     );
-    let peak: f64 = warning
-        .split("(peak ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("{warning}"));
+    let peak = number_after(warning, "(peak ");
     assert!(peak < 1e-6, "{warning}");
     assert!(warning.contains("limit 1.0000e-12 rad/s^2"), "{warning}");
     assert!(warning.contains("(peak "), "{warning}");

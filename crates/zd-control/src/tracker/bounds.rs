@@ -324,28 +324,19 @@ impl BoundSolver {
     /// The closest feasible step when no step within the bounds meets the
     /// task, and the bound that held it most.
     fn relax(&mut self, jac: &[f64], y: &mut [f64]) -> Result<Bounded> {
-        let (n, m, r) = (self.n, self.m, self.n + self.m);
+        let (n, m) = (self.n, self.m);
         let p = 2 * n + self.extra;
         self.v0_relaxed[..n].copy_from_slice(y);
         self.v0_relaxed[n..].iter_mut().for_each(|v| *v = 0.0);
         if !self.solve_relaxed(jac) {
             return Ok(self.nearest_or_halt(y));
         }
-        let problem = QpProblem {
-            v0: &self.v0_relaxed,
-            eq: &self.eq_relaxed,
-            eq_rhs: &self.eq_rhs,
-            ineq: &self.ineq_relaxed[..p * r],
-            ineq_rhs: &self.ineq_rhs[..p],
-        };
         y.copy_from_slice(&self.out_relaxed[..n]);
         self.snap(y);
         let miss = (0..m)
             .map(|row| (dot(&jac[row * n..(row + 1) * n], y) - self.eq_rhs[row]).abs())
             .fold(0.0, f64::max);
         let scale = self.eq_rhs.iter().fold(0.0f64, |a, e| a.max(e.abs()));
-        let mu = &mut self.mu[..p];
-        self.relaxed.multipliers(&problem, &mut self.lambda, mu);
         if miss <= 1e-9 * (1e-3 + scale) {
             // The task was met after all (a rank-deficient task row set).
             return Ok(Bounded {
@@ -354,10 +345,11 @@ impl BoundSolver {
                 ..Bounded::default()
             });
         }
-        let (j, _) = mu.iter().enumerate().fold(
-            (0, 0.0),
-            |best, (j, &u)| if u > best.1 { (j, u) } else { best },
-        );
+        let (j, _) =
+            self.mu[..p].iter().enumerate().fold(
+                (0, 0.0),
+                |best, (j, &u)| if u > best.1 { (j, u) } else { best },
+            );
         if j >= 2 * n {
             return Ok(Bounded {
                 active: true,
@@ -373,8 +365,8 @@ impl BoundSolver {
     }
 
     /// The relaxed problem solved into `out_relaxed` with the first weight
-    /// of [`RELAXED_WEIGHTS_SQRT`] its solver answers (its rows left in
-    /// `eq_relaxed`); whether one did. Without a plant's rows only the
+    /// of [`RELAXED_WEIGHTS_SQRT`] its solver answers, its multipliers in
+    /// `mu`; whether one did. Without a plant's rows only the
     /// first is tried: the fallback is then the clamp, the nearest step
     /// within the boxes, which keeps more of the task than a weaker weight
     /// (pybullet's Panda under Franka's jerk limits, ZD-III: 2.7e-2 m
@@ -401,7 +393,12 @@ impl BoundSolver {
                 ineq: &self.ineq_relaxed[..p * r],
                 ineq_rhs: &self.ineq_rhs[..p],
             };
-            self.relaxed.solve(&problem, &mut self.out_relaxed).is_ok()
+            let solved = self.relaxed.solve(&problem, &mut self.out_relaxed).is_ok();
+            if solved {
+                let mu = &mut self.mu[..p];
+                self.relaxed.multipliers(&problem, &mut self.lambda, mu);
+            }
+            solved
         })
     }
 
