@@ -160,6 +160,17 @@ impl CollisionModel {
         self.pairs.len()
     }
 
+    /// The farthest a point of a link's shape lies from the origin of the
+    /// frame it moves with (m; 0 without shapes): with the chain's length, a
+    /// bound of how far a shape reaches from any joint's axis.
+    pub fn shape_reach(&self) -> f64 {
+        self.items
+            .iter()
+            .filter(|i| !i.obstacle)
+            .map(|i| (i.local * nalgebra::Point3::from(i.center)).coords.norm() + i.radius)
+            .fold(0.0, f64::max)
+    }
+
     /// How many collision shapes the arm's links have.
     pub fn link_shapes(&self) -> usize {
         self.items.iter().filter(|i| !i.obstacle).count()

@@ -120,12 +120,29 @@ impl CollisionModel {
     /// Kinematics errors for a `q` of the wrong length or not finite;
     /// [`CollisionError::Input`] for a shape pair parry3d cannot measure.
     pub fn update(&self, chain: &SerialChain, q: &[f64], data: &mut CollisionData) -> Result<()> {
+        self.update_within(chain, q, data, self.config.d_influence)
+    }
+
+    /// [`CollisionModel::update`] with the pairs within `reach` (m) instead
+    /// of the influence distance: a step that moves the shapes farther than
+    /// the influence band looks that far (docs/collision.md, "A step longer
+    /// than the band").
+    ///
+    /// # Errors
+    /// As [`CollisionModel::update`].
+    pub fn update_within(
+        &self,
+        chain: &SerialChain,
+        q: &[f64],
+        data: &mut CollisionData,
+        reach: f64,
+    ) -> Result<()> {
         chain.forward_kinematics(&mut data.chain, q)?;
         self.move_items(data);
         data.near.clear();
         data.points.clear();
         for (p, &(a, b)) in self.pairs.iter().enumerate() {
-            let Some(c) = self.narrow(p, (a, b), data)? else {
+            let Some(c) = self.narrow(p, (a, b), data, reach)? else {
                 continue;
             };
             let (ia, ib) = (&self.items[a], &self.items[b]);
@@ -144,9 +161,49 @@ impl CollisionModel {
             });
             let row = &mut data.gradients[k * self.dof..(k + 1) * self.dof];
             self.gradient(chain, &data.chain, (a, b), &data.near[k], row);
-            self.add_points(chain, data, (a, b), k);
+            self.add_points(chain, data, (a, b), k, reach);
         }
         Ok(())
+    }
+
+    /// The shapes moved to configuration `q` without measuring any pair:
+    /// for [`CollisionModel::distance_of`]. The kept distance bounds are
+    /// lowered by what the shapes moved, so a later
+    /// [`CollisionModel::update`] of the same `data` misses nothing.
+    ///
+    /// # Errors
+    /// Kinematics errors for a `q` of the wrong length or not finite.
+    pub fn place(&self, chain: &SerialChain, q: &[f64], data: &mut CollisionData) -> Result<()> {
+        chain.forward_kinematics(&mut data.chain, q)?;
+        self.move_items(data);
+        for (lower, &(a, b)) in data.lower.iter_mut().zip(&self.pairs) {
+            *lower -= data.moved[a] + data.moved[b];
+        }
+        data.moved.fill(0.0);
+        Ok(())
+    }
+
+    /// Pair `pair`'s signed distance (m) at the poses of the last
+    /// [`CollisionModel::place`] or [`CollisionModel::update`] of `data`:
+    /// parry3d's with its witness points polished, as
+    /// [`CollisionModel::update`] measures it (no contact points, no
+    /// gradient), at most four times the influence distance (a farther pair
+    /// reads as that).
+    ///
+    /// # Errors
+    /// [`CollisionError::Input`] for a pair index past the model's or a
+    /// shape pair parry3d cannot measure.
+    pub fn distance_of(&self, pair: usize, data: &CollisionData) -> Result<f64> {
+        let &(a, b) = self.pairs.get(pair).ok_or_else(|| unmeasurable(pair))?;
+        let probe = PROBE * self.config.d_influence;
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        let (pa, pb) = (pose(&data.world[a]), pose(&data.world[b]));
+        let contact =
+            parry3d_f64::query::contact(&pa, ia.shape.as_ref(), &pb, ib.shape.as_ref(), probe)
+                .map_err(|_| unmeasurable(pair))?;
+        Ok(contact.map_or(probe, |c| {
+            polished((ia.shape.as_ref(), &pa), (ib.shape.as_ref(), &pb), &c).distance
+        }))
     }
 
     /// Each item's pose in the world at the chain's configuration, and how
@@ -165,7 +222,7 @@ impl CollisionModel {
         }
     }
 
-    /// Pair `p`'s contact within the influence distance, or `None`: its
+    /// Pair `p`'s contact within `reach`, or `None`: its
     /// kept lower bound, lowered by what its shapes moved, then its
     /// bounding spheres, then parry3d's distance (up to [`PROBE`] times the
     /// influence distance, which it keeps as the new bound).
@@ -174,8 +231,8 @@ impl CollisionModel {
         p: usize,
         (a, b): (usize, usize),
         data: &mut CollisionData,
+        reach: f64,
     ) -> Result<Option<parry3d_f64::query::Contact>> {
-        let reach = self.config.d_influence;
         let lower = &mut data.lower[p];
         *lower -= data.moved[a] + data.moved[b];
         if *lower > reach {
@@ -217,6 +274,7 @@ impl CollisionModel {
         data: &mut CollisionData,
         (a, b): (usize, usize),
         k: usize,
+        reach: f64,
     ) {
         let witness = data.near[k];
         self.push_point(chain, data, (a, b), witness);
@@ -229,7 +287,7 @@ impl CollisionModel {
             ib.shape.as_ref(),
             None,
             None,
-            self.config.d_influence,
+            reach,
             &mut data.manifold,
         );
         if found.is_err() || witness.distance <= 0.0 {
@@ -244,7 +302,7 @@ impl CollisionModel {
             );
             let same = (p1 - PVec::from(witness.point_a)).length() < 1e-6
                 && (p2 - PVec::from(witness.point_b)).length() < 1e-6;
-            if same || c.dist > self.config.d_influence || !c.dist.is_finite() {
+            if same || c.dist > reach || !c.dist.is_finite() {
                 continue;
             }
             let point = NearPair {

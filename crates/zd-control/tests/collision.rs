@@ -448,3 +448,43 @@ fn a_tip_driven_into_the_base_stops_at_the_safety_distance() {
     assert!(smallest < 0.0051, "{smallest}: it stops at d_safe");
     assert!(held > 500, "{held} steps held");
 }
+
+/// An influence band narrower than one step's travel (0.1 mm against the
+/// forearm's 0.6 mm a step): a step that could cross it looks as far as it
+/// goes, so the ball is still held at the safety distance. A band narrower
+/// than one step's approach is refused by name.
+#[test]
+fn a_band_narrower_than_a_step_is_not_crossed_unseen() {
+    let ball = [sphere_in_the_way()];
+    let config = CollisionConfig {
+        d_influence: CollisionConfig::default().d_safe + 1e-4,
+        approach_speed: 0.05,
+        ..CollisionConfig::default()
+    };
+    // At the default approach speed the band is refused: narrower than one
+    // step's approach (0.5 mm).
+    let refused = tracker(None).with_collision(model(
+        &chain(),
+        &CollisionConfig {
+            approach_speed: 0.5,
+            ..config.clone()
+        },
+        &ball,
+    ));
+    let message = refused
+        .err()
+        .expect("a band under one step's approach")
+        .to_string();
+    assert!(message.contains("collision.d_influence"), "{message}");
+    let mut t = tracker(None)
+        .with_collision(model(&chain(), &config, &ball))
+        .unwrap();
+    let (held, statuses, _) = run(&mut t, (PERIOD / TAU) as usize);
+    let d = smallest_distance(&held, &ball);
+    assert!(d >= config.d_safe - 1e-6, "smallest distance {d}");
+    let collision = statuses
+        .iter()
+        .filter(|s| matches!(s, StepStatus::Collision(_)))
+        .count();
+    assert!(collision > 10, "{collision} steps held by the ball");
+}

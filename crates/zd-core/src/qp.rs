@@ -144,16 +144,17 @@ impl DenseQp {
     }
 
     /// Whether `v` meets every constraint, to `10⁻⁹` of its right-hand side
-    /// and [`ROUNDING`] of the terms `‖row‖·‖v‖` its product sums: an
+    /// and [`ROUNDING`] of the terms `Σ|row_i v_i|` its product sums (not
+    /// of `‖row‖·‖v‖`: a relaxed problem's large slack variables would widen
+    /// the tolerance of rows they take no part in): an
     /// active set that rounding made singular can give a `v` that does
     /// not, and that is never returned as a solution.
     fn verified(&self, problem: &QpProblem<'_>, v: &[f64]) -> bool {
         let (m, p) = (problem.eq_rhs.len(), problem.ineq_rhs.len());
-        let size = libm::sqrt(dot(v, v));
         (0..m + p).all(|c| {
             let (row, rhs) = Self::row(problem, c);
             let r = dot(row, v) - rhs;
-            let terms = libm::sqrt(dot(row, row)) * size;
+            let terms: f64 = row.iter().zip(v).map(|(a, b)| libm::fabs(a * b)).sum();
             let tol = 1e-9 * (1e-3 + rhs.abs()) + ROUNDING * terms;
             if c < m {
                 r.abs() <= tol

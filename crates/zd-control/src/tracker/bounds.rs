@@ -62,9 +62,10 @@ pub(crate) struct Bounded {
 /// Rows `a·(x_{k+1} − x_k) ≥ b` on the change of the step's targets that a
 /// plant adds to the step's QP ([`crate::Plant::constraint_rows`]), each
 /// with a tag the plant names it by (a collision pair's index) and the
-/// value whose change `a·Δx` bounds (a contact point's distance), by which
-/// a step the rows halt names the nearest. Sized once; filling it does not
-/// allocate.
+/// value whose change `a·Δx` bounds (a contact point's distance): the
+/// plant checks that prediction at the step's command
+/// ([`crate::Plant::constraint_recheck`]), and a step the rows halt names
+/// the nearest. Sized once; filling it does not allocate.
 #[derive(Clone, Debug)]
 pub struct ConstraintRows {
     n: usize,
@@ -114,6 +115,19 @@ impl ConstraintRows {
         self.levels[k]
     }
 
+    /// Row `k`'s bound raised by `by` (≥ 0; a smaller one is ignored).
+    pub fn raise(&mut self, k: usize, by: f64) {
+        if by > 0.0 {
+            self.b[k] += by;
+        }
+    }
+
+    /// Row `k`'s `a·Δx − b` at the change `dx` (< 0: the row is broken).
+    pub fn slack(&self, k: usize, dx: &[f64]) -> f64 {
+        let (a, b, _) = self.row(k);
+        dot(a, dx) - b
+    }
+
     /// How many rows there are.
     pub fn len(&self) -> usize {
         self.len
@@ -157,6 +171,10 @@ pub(crate) struct BoundSolver {
     /// has none), the box a step with a plant's rows stays in (set when
     /// the plant's rows are sized, so that no step allocates).
     pub caps: Vec<f64>,
+    /// The unconstrained step `y_ref`, kept for a second solve.
+    y_ref: Vec<f64>,
+    /// The step's targets `offset + w·y` ([`BoundSolver::command`]).
+    pub next: Vec<f64>,
     /// The rate term that holds every target where it is (`x_k`): the
     /// step when the plant's rows cannot be met at all.
     halt: Vec<f64>,
@@ -200,6 +218,8 @@ impl BoundSolver {
             rows: ConstraintRows::new(n, capacity),
             extra: 0,
             caps: Vec::new(),
+            y_ref: vec![0.0; n],
+            next: vec![0.0; n],
             halt: vec![0.0; n],
             qp: DenseQp::new(n, m, p),
             relaxed: DenseQp::new(r, m, p),
@@ -256,6 +276,23 @@ impl BoundSolver {
             let (lo, hi) = ((x_k[i] - c - offset[i]) / w, (x_k[i] + c - offset[i]) / w);
             let (lo, hi) = if w > 0.0 { (lo, hi) } else { (hi, lo) };
             b.meet(lo, hi, kinds);
+        }
+    }
+
+    /// Keeps `y` as the unconstrained step for [`BoundSolver::restore_reference`].
+    pub fn keep_reference(&mut self, y: &[f64]) {
+        self.y_ref.copy_from_slice(y);
+    }
+
+    /// `y` set back to the kept unconstrained step.
+    pub fn restore_reference(&self, y: &mut [f64]) {
+        y.copy_from_slice(&self.y_ref);
+    }
+
+    /// The targets `offset + w·y` of the rate term `y`, into `next`.
+    pub fn command(&mut self, (offset, w): (&[f64], f64), y: &[f64]) {
+        for ((t, o), v) in self.next.iter_mut().zip(offset).zip(y) {
+            *t = o + w * v;
         }
     }
 
@@ -374,12 +411,8 @@ impl BoundSolver {
     fn solve_relaxed(&mut self, jac: &[f64]) -> bool {
         let (n, m, r) = (self.n, self.m, self.n + self.m);
         let p = 2 * n + self.extra;
-        let tries = if self.extra == 0 {
-            1
-        } else {
-            RELAXED_WEIGHTS_SQRT.len()
-        };
-        RELAXED_WEIGHTS_SQRT[..tries].iter().any(|weight| {
+        let tries = if self.extra == 0 { 0..1 } else { 1..2 };
+        RELAXED_WEIGHTS_SQRT[tries].iter().any(|weight| {
             for row in 0..m {
                 let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
                 dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);

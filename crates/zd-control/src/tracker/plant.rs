@@ -111,7 +111,8 @@ pub trait Plant {
     /// Rows `a·(x_{k+1} − x_k) ≥ b` on the step's targets from input `x`
     /// (the state the law steps from) that the step's QP keeps beside its
     /// bounds: a serial arm's collision pairs within their influence
-    /// distance (docs/collision.md). Returns the smallest distance among
+    /// distance, or within `reach` when that is farther
+    /// (docs/collision.md). Returns the smallest distance among
     /// them with its tag, `None` when nothing is near. Called only when
     /// [`Plant::constraint_capacity`] is not 0.
     ///
@@ -121,11 +122,37 @@ pub trait Plant {
         &mut self,
         x: &[f64],
         tau: f64,
+        reach: f64,
         rows: &mut super::ConstraintRows,
     ) -> Result<Option<(usize, f64)>> {
-        let _ = (x, tau);
+        let _ = (x, tau, reach);
         rows.clear();
         Ok(None)
+    }
+    /// How far [`Plant::constraint_rows`] must look (its `reach`) for a
+    /// step from `x` to `x_next` that moves the plant's shapes farther than
+    /// its rows' band (a pair beyond the influence distance could cross it
+    /// unseen); 0 when the step stays within it. 0 by default.
+    fn constraint_reach(&self, x: &[f64], x_next: &[f64]) -> f64 {
+        let _ = (x, x_next);
+        0.0
+    }
+    /// After the step's QP, the rows checked at its command `x_next` (from
+    /// `x`): where a row's value came out below its first-order prediction
+    /// `level + a·Δx`, the plant raises that row's bound by the difference
+    /// (a second-order correction). Whether a raised row is broken by the
+    /// command (the QP is then solved once more). None by default.
+    ///
+    /// # Errors
+    /// The plant's own (kinematics at `x_next`).
+    fn constraint_recheck(
+        &mut self,
+        x: &[f64],
+        x_next: &[f64],
+        rows: &mut super::ConstraintRows,
+    ) -> Result<bool> {
+        let _ = (x, x_next, rows);
+        Ok(false)
     }
     /// The two names of the row tagged `tag` (a collision pair's links or
     /// obstacles), when it has them.
@@ -959,33 +986,45 @@ impl<P: Plant> ZdTracker<P> {
         let Some(b) = self.bounds.as_mut() else {
             return Ok((Bounded::default(), None));
         };
-        if b.boxes_on {
-            self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
-        } else {
-            b.boxes.fill(zd_core::RateBound::FREE);
-        }
         let mut nearest = None;
-        let mut met = true;
         if b.rows.capacity() > 0 {
-            nearest = self.plant.constraint_rows(x_k, self.tau, &mut b.rows)?;
-            if !b.rows.is_empty() {
-                // A step with rows stays within the inputs' position limits
-                // and their velocity limits (docs/collision.md, "Limits in
-                // the same QP"); one without is today's.
-                if !b.boxes_on {
-                    self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+            nearest = self
+                .plant
+                .constraint_rows(x_k, self.tau, 0.0, &mut b.rows)?;
+            if b.rows.is_empty() {
+                // A step longer than the rows' band looks as far as it goes
+                // (docs/collision.md, "A step longer than the band").
+                b.command(self.law.rate_line(x_k)?, &self.xdot);
+                let reach = self.plant.constraint_reach(x_k, &b.next);
+                if reach > 0.0 {
+                    nearest = self
+                        .plant
+                        .constraint_rows(x_k, self.tau, reach, &mut b.rows)?;
                 }
-                let line = self.law.rate_line(x_k)?;
-                b.trust_region(line, x_k);
-                met = b.place_rows(line, x_k, &self.xdot);
-            } else {
-                b.place_rows((&[], 0.0), x_k, &self.xdot);
             }
         }
-        Ok((
-            b.apply(self.plant.task_rows(), &mut self.xdot, met)?,
-            nearest,
-        ))
+        if b.rows.is_empty() {
+            if b.boxes_on {
+                self.law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+            } else {
+                b.boxes.fill(zd_core::RateBound::FREE);
+            }
+            b.place_rows((&[], 0.0), x_k, &self.xdot);
+            return Ok((
+                b.apply(self.plant.task_rows(), &mut self.xdot, true)?,
+                nearest,
+            ));
+        }
+        b.keep_reference(&self.xdot);
+        let mut bounded = solve_with_rows(b, &mut self.law, &self.plant, x_k, &mut self.xdot)?;
+        // The rows are first order in the step: checked at the command, and
+        // solved once more with the rows the check raised (docs/collision.md,
+        // "The step's second order").
+        b.command(self.law.rate_line(x_k)?, &self.xdot);
+        if self.plant.constraint_recheck(x_k, &b.next, &mut b.rows)? {
+            bounded = solve_with_rows(b, &mut self.law, &self.plant, x_k, &mut self.xdot)?;
+        }
+        Ok((bounded, nearest))
     }
 
     /// The step's QP resized for the plant's rows after they changed (a
@@ -1016,6 +1055,25 @@ impl<P: Plant> ZdTracker<P> {
     pub(crate) fn plant_mut(&mut self) -> &mut P {
         &mut self.plant
     }
+}
+
+/// The step's QP with the plant's rows (filled) from the kept unconstrained
+/// step, into `xdot`: within the inputs' position limits and their velocity
+/// limits (docs/collision.md, "Limits in the same QP"; a step without rows
+/// is today's).
+fn solve_with_rows<P: Plant>(
+    b: &mut BoundSolver,
+    law: &mut TaskLaw,
+    plant: &P,
+    x_k: &[f64],
+    xdot: &mut [f64],
+) -> Result<Bounded> {
+    law.rate_box(x_k, b.margin(), &mut b.boxes)?;
+    b.restore_reference(xdot);
+    let line = law.rate_line(x_k)?;
+    b.trust_region(line, x_k);
+    let met = b.place_rows(line, x_k, xdot);
+    b.apply(plant.task_rows(), xdot, met)
 }
 
 impl<P: Plant> Tracker for ZdTracker<P> {

@@ -183,6 +183,11 @@ pub struct SerialArm {
 struct ArmCollision {
     model: zd_collision::CollisionModel,
     data: zd_collision::CollisionData,
+    /// The shapes at the step's command ([`Plant::constraint_recheck`]),
+    /// apart from `data` so that the step's own distances stay readable.
+    check: zd_collision::CollisionData,
+    /// The step's change of the joints, for the recheck.
+    step: Vec<f64>,
     paths: Vec<ObstaclePath>,
 }
 
@@ -378,13 +383,15 @@ impl Plant for SerialArm {
         &mut self,
         x: &[f64],
         tau: f64,
+        reach: f64,
         rows: &mut super::ConstraintRows,
     ) -> Result<Option<(usize, f64)>> {
         rows.clear();
         let Some(c) = self.collision.as_mut() else {
             return Ok(None);
         };
-        c.model.update(&self.chain, x, &mut c.data)?;
+        let reach = reach.max(c.model.config().d_influence);
+        c.model.update_within(&self.chain, x, &mut c.data, reach)?;
         let config = c.model.config();
         let share = config.step_share(tau);
         for (k, near) in c.data.points().iter().enumerate() {
@@ -403,6 +410,49 @@ impl Plant for SerialArm {
             rows.push(a, b, near.pair, near.distance);
         }
         Ok(c.data.nearest().map(|n| (n.pair, n.distance)))
+    }
+
+    fn constraint_reach(&self, x: &[f64], x_next: &[f64]) -> f64 {
+        let Some(c) = self.collision.as_ref() else {
+            return 0.0;
+        };
+        // No point of a shape moves farther than R·‖Δx‖₁ (R: the chain's
+        // length and the farthest shape point from its frame).
+        let step: f64 = x.iter().zip(x_next).map(|(a, b)| (b - a).abs()).sum();
+        let moved = (self.chain.length_scale() + c.model.shape_reach()) * step;
+        let config = c.model.config();
+        if moved > config.d_influence - config.d_safe {
+            config.d_safe + moved
+        } else {
+            0.0
+        }
+    }
+
+    fn constraint_recheck(
+        &mut self,
+        x: &[f64],
+        x_next: &[f64],
+        rows: &mut super::ConstraintRows,
+    ) -> Result<bool> {
+        let Some(c) = self.collision.as_mut() else {
+            return Ok(false);
+        };
+        let dx = &mut c.step;
+        for ((d, a), b) in dx.iter_mut().zip(x).zip(x_next) {
+            *d = b - a;
+        }
+        // A point's path bends by at most ½·R·‖Δx‖₁² off its first-order
+        // step (R: the farthest a shape reaches from a joint's axis, here
+        // the chain's length): a row with more slack than both shapes' bend
+        // cannot be broken by it (docs/collision.md, "The step's second
+        // order").
+        let step: f64 = dx.iter().map(|v| v.abs()).sum();
+        let bend = self.chain.length_scale() * step * step;
+        if (0..rows.len()).all(|k| rows.slack(k, dx) > bend) {
+            return Ok(false);
+        }
+        c.model.place(&self.chain, x_next, &mut c.check)?;
+        raise_rows(rows, dx, |pair| c.model.distance_of(pair, &c.check))
     }
 
     fn constraint_floor(&self) -> Option<f64> {
@@ -712,6 +762,35 @@ fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
 /// `1/L` rounded to the nearest power of two: scaling by it is exact in
 /// floating point, so an undamped solve gives the same bits as without it,
 /// and the singularity test is unit-free to within a factor of √2.
+/// Each pair's rows raised by what its distance at the command (`distance`
+/// of the pair's tag) fell short of their first-order prediction
+/// `level + a·Δx` (the least over its rows): a second-order correction, as
+/// a sequential QP makes one. Whether a raised row is now broken by `dx`.
+fn raise_rows(
+    rows: &mut super::ConstraintRows,
+    dx: &[f64],
+    distance: impl Fn(usize) -> zd_collision::Result<f64>,
+) -> Result<bool> {
+    let mut broken = false;
+    let mut start = 0;
+    while start < rows.len() {
+        let tag = rows.row(start).2;
+        let end = (start..rows.len())
+            .find(|&k| rows.row(k).2 != tag)
+            .unwrap_or(rows.len());
+        let predicted = (start..end)
+            .map(|k| rows.level(k) + rows.slack(k, dx) + rows.row(k).1)
+            .fold(f64::INFINITY, f64::min);
+        let short = predicted - distance(tag)?;
+        for k in start..end {
+            rows.raise(k, short);
+            broken |= short > 0.0 && rows.slack(k, dx) < 0.0;
+        }
+        start = end;
+    }
+    Ok(broken)
+}
+
 fn inverse_length_scale(length: f64) -> f64 {
     let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;
     2f64.powi(-k)
@@ -796,7 +875,9 @@ impl ZdTracker<SerialArm> {
     /// to the bit.
     ///
     /// # Errors
-    /// [`ControlError::InvalidConfig`] for a model of another chain.
+    /// [`ControlError::InvalidConfig`] for a model of another chain, or an
+    /// influence band `d_influence − d_safe` narrower than one step's
+    /// approach at the approach speed (`approach_speed · τ`).
     pub fn with_collision(mut self, model: zd_collision::CollisionModel) -> Result<Self> {
         if model.dof() != self.chain().dof() {
             return Err(ControlError::InvalidConfig {
@@ -808,10 +889,28 @@ impl ZdTracker<SerialArm> {
                 ),
             });
         }
+        let (config, tau) = (model.config(), self.tau());
+        if config.d_influence - config.d_safe < config.approach_speed * tau {
+            // The damper would let a pair close its whole gap in one step,
+            // which its first-order row cannot keep (docs/collision.md).
+            return Err(ControlError::InvalidConfig {
+                field: "collision.d_influence",
+                reason: format!(
+                    "d_influence − d_safe = {:e} m is less than approach_speed × τ = {:e} m: \
+                     the band must be wider than one step's approach",
+                    config.d_influence - config.d_safe,
+                    config.approach_speed * tau
+                ),
+            });
+        }
         let data = model.data(self.chain());
+        let check = model.data(self.chain());
+        let step = vec![0.0; self.chain().dof()];
         self.plant_mut().collision = Some(Box::new(ArmCollision {
             model,
             data,
+            check,
+            step,
             paths: Vec::new(),
         }));
         self.refit_constraints();
