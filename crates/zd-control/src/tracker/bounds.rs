@@ -12,8 +12,8 @@
 //! included) and the box comes from [`zd_core::Law::rate_box`]. A step whose
 //! `y_ref` is inside the box takes no QP, so it is the unconstrained law's
 //! to the bit. When no command within the bounds meets the task, the task
-//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` (with a plant's rows, `10⁴` where
-//! that leaves the problem too close to dependent to solve) — to the
+//! is relaxed — `½‖y − y_ref‖² + ½ρ‖J y − J y_ref‖²`, `ρ = 10⁸` (`10⁴` with a plant's rows, where
+//! `10⁸` leaves the problem too close to dependent to solve) — to the
 //! closest feasible command, and the step says which bound broke it.
 //!
 //! A plant may add rows of its own, `a·(x_{k+1} − x_k) ≥ b` on the step's
@@ -27,11 +27,14 @@ use zd_core::{BoundKind, CoreError, RateBound};
 use crate::error::Result;
 
 /// The weight of the task's miss when no command within the bounds meets
-/// it, as `√ρ`; the second, with a plant's rows, when the first leaves the
-/// relaxed problem too close to dependent to solve (seven bounds active on
-/// a 7-joint arm leave the task's rows only the slack's `1/√ρ`: a Gram
-/// matrix of condition ρ).
-const RELAXED_WEIGHTS_SQRT: [f64; 2] = [1e4, 1e2];
+/// it, as `√ρ`.
+const RELAXED_WEIGHT_SQRT: f64 = 1e4;
+
+/// The same with a plant's rows: every input's bound and the rows active
+/// leave the task's rows only the slack's `1/√ρ`, a Gram matrix of
+/// condition ρ, which at `10⁸` is at the solver's dependence threshold
+/// (docs/collision.md, "An active set near dependence").
+const RELAXED_WEIGHT_SQRT_WITH_ROWS: f64 = 1e2;
 
 /// A bound that kept a step from meeting its task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -401,38 +404,39 @@ impl BoundSolver {
         })
     }
 
-    /// The relaxed problem solved into `out_relaxed` with the first weight
-    /// of [`RELAXED_WEIGHTS_SQRT`] its solver answers, its multipliers in
-    /// `mu`; whether one did. Without a plant's rows only the
-    /// first is tried: the fallback is then the clamp, the nearest step
-    /// within the boxes, which keeps more of the task than a weaker weight
-    /// (pybullet's Panda under Franka's jerk limits, ZD-III: 2.7e-2 m
-    /// against 8.0e-2 m over 4 s); with rows the fallback keeps no task.
+    /// The relaxed problem solved into `out_relaxed`, its multipliers in
+    /// `mu`; whether the solver answered. Without a plant's rows the
+    /// fallback is then the clamp, the nearest step within the boxes, which
+    /// keeps more of the task than a weaker weight would (pybullet's Panda
+    /// under Franka's jerk limits, ZD-III: 2.7e-2 m against 8.0e-2 m over
+    /// 4 s); with rows the weight is [`RELAXED_WEIGHT_SQRT_WITH_ROWS`].
     fn solve_relaxed(&mut self, jac: &[f64]) -> bool {
         let (n, m, r) = (self.n, self.m, self.n + self.m);
         let p = 2 * n + self.extra;
-        let tries = if self.extra == 0 { 0..1 } else { 1..2 };
-        RELAXED_WEIGHTS_SQRT[tries].iter().any(|weight| {
-            for row in 0..m {
-                let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
-                dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
-                dst[n..].iter_mut().for_each(|v| *v = 0.0);
-                dst[n + row] = -1.0 / weight;
-            }
-            let problem = QpProblem {
-                v0: &self.v0_relaxed,
-                eq: &self.eq_relaxed,
-                eq_rhs: &self.eq_rhs,
-                ineq: &self.ineq_relaxed[..p * r],
-                ineq_rhs: &self.ineq_rhs[..p],
-            };
-            let solved = self.relaxed.solve(&problem, &mut self.out_relaxed).is_ok();
-            if solved {
-                let mu = &mut self.mu[..p];
-                self.relaxed.multipliers(&problem, &mut self.lambda, mu);
-            }
-            solved
-        })
+        let weight = if self.extra == 0 {
+            RELAXED_WEIGHT_SQRT
+        } else {
+            RELAXED_WEIGHT_SQRT_WITH_ROWS
+        };
+        for row in 0..m {
+            let dst = &mut self.eq_relaxed[row * r..(row + 1) * r];
+            dst[..n].copy_from_slice(&jac[row * n..(row + 1) * n]);
+            dst[n..].iter_mut().for_each(|v| *v = 0.0);
+            dst[n + row] = -1.0 / weight;
+        }
+        let problem = QpProblem {
+            v0: &self.v0_relaxed,
+            eq: &self.eq_relaxed,
+            eq_rhs: &self.eq_rhs,
+            ineq: &self.ineq_relaxed[..p * r],
+            ineq_rhs: &self.ineq_rhs[..p],
+        };
+        let solved = self.relaxed.solve(&problem, &mut self.out_relaxed).is_ok();
+        if solved {
+            let mu = &mut self.mu[..p];
+            self.relaxed.multipliers(&problem, &mut self.lambda, mu);
+        }
+        solved
     }
 
     /// The tag of the plant's row with the largest multiplier of the last
