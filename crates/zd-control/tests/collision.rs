@@ -471,10 +471,10 @@ fn a_band_narrower_than_a_step_is_not_crossed_unseen() {
         },
         &ball,
     ));
-    let message = refused
-        .err()
-        .expect("a band under one step's approach")
-        .to_string();
+    let Err(e) = refused else {
+        panic!("a band under one step's approach was taken");
+    };
+    let message = e.to_string();
     assert!(message.contains("collision.d_influence"), "{message}");
     let mut t = tracker(None)
         .with_collision(model(&chain(), &config, &ball))
