@@ -23,7 +23,7 @@ fn read<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<T> 
 }
 
 /// `obj` as JSON text, numpy arrays as lists, NaN and infinities refused.
-fn json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+pub(crate) fn json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     let py = obj.py();
     let tolist = py
         .import("operator")?

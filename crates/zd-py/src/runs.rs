@@ -11,17 +11,22 @@ use crate::convert::{json_to_python, value_error};
 use crate::TrackingError;
 
 /// Runs every algorithm at every τ of the scenario file (docs/tracking.md)
-/// and returns the dict `zd track --json` prints. A scenario that cannot be
-/// read is a `ValueError`; when `check` (the default) and a run did not
-/// track, `zd.TrackingError` is raised with the dict as its `report`.
+/// and returns the dict `zd track --json` prints. `overrides` (a dict of
+/// dotted keys, `{"tau": 0.005, "path.radius": 0.3}`) sets values of the
+/// file before it is read (docs/sweeps.md). A scenario that cannot be read,
+/// or a bad override, is a `ValueError`; when `check` (the default) and a
+/// run did not track, `zd.TrackingError` is raised with the dict as its
+/// `report`.
 #[pyfunction]
-#[pyo3(signature = (scenario, check = None))]
+#[pyo3(signature = (scenario, check = None, overrides = None))]
 pub fn track<'py>(
     py: Python<'py>,
     scenario: PathBuf,
     check: Option<&Bound<'py, PyAny>>,
+    overrides: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let check = crate::convert::flag(check, "check", true)?;
+    let overrides = read_overrides(overrides)?;
     // Signals (Ctrl-C) are checked every few thousand steps, with the GIL
     // taken back for the check; the first error raised stops the run.
     let mut interrupt: Option<PyErr> = None;
@@ -33,7 +38,7 @@ pub fn track<'py>(
         }
     };
     let result = py.detach(|| {
-        zd_scenario::report::track::track_until(&scenario, &mut stop).map(|(s, runs)| {
+        zd_scenario::report::track::track_with(&scenario, &overrides, &mut stop).map(|(s, runs)| {
             let failed: Vec<String> = runs
                 .iter()
                 .filter(|r| r.verdict() == Verdict::Failed)
@@ -53,6 +58,22 @@ pub fn track<'py>(
         return Err(err);
     }
     Ok(dict)
+}
+
+/// The overrides as a TOML table: a dict of dotted keys to values TOML
+/// holds (numbers, strings, booleans, lists, dicts; None and NaN refused).
+fn read_overrides(obj: Option<&Bound<'_, PyAny>>) -> PyResult<toml::Table> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(toml::Table::new());
+    };
+    if !obj.is_instance_of::<pyo3::types::PyDict>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "overrides: expected a dict of dotted keys, got {}",
+            obj.get_type().name()?
+        )));
+    }
+    let text = crate::collision::json(obj).map_err(|e| value_error(format!("overrides: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| value_error(format!("overrides: {e}")))
 }
 
 /// Measures every convergence order (`cargo xtask verify-order`) and

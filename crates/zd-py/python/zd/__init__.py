@@ -24,6 +24,7 @@ from ._zd import (
     track,
     verify_order,
 )
+from .sweeps import grid, sweep
 
 
 
@@ -51,7 +52,9 @@ __all__ = [
     "StewartTracker",
     "TrackingError",
     "formulas",
+    "grid",
     "start_ramp",
+    "sweep",
     "track",
     "verify_order",
 ]

@@ -11,7 +11,7 @@ use zd_control::run::TraceRow;
 
 use zd_control::{run_closed_loop_controlled, RunOptions, RunSummary, Verdict};
 
-use crate::scenario::{shown, PreparedRun, Scenario};
+use crate::scenario::{read_file, shown, PreparedRun, Scenario};
 
 /// One run as `zd track --json` prints it (docs/tracking.md).
 #[derive(Serialize)]
@@ -205,7 +205,68 @@ pub fn track(path: &Path) -> Result<(Scenario, Vec<Run>)> {
 /// # Errors
 /// As [`track`], and "interrupted" when `stop` said so.
 pub fn track_until(path: &Path, stop: &mut dyn FnMut() -> bool) -> Result<(Scenario, Vec<Run>)> {
-    let mut scenario = Scenario::load(path)?;
+    track_scenario(Scenario::load(path)?, stop)
+}
+
+/// [`track_until`] with `overrides` set in the file's table before it is
+/// read: each key a dotted path into it (`"tau"`, `"path.radius"`), each
+/// value what the file would hold there (docs/sweeps.md). A key through a
+/// value that is not a table is an error naming it; a key the scenario does
+/// not know is refused as in the file.
+///
+/// # Errors
+/// As [`track_until`], and for a bad key.
+pub fn track_with(
+    path: &Path,
+    overrides: &toml::Table,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<(Scenario, Vec<Run>)> {
+    let text = read_file(path, zd_core::FileCap::SCENARIO, "scenario")?;
+    let mut table: toml::Table = match toml::from_str(&text) {
+        Ok(table) => table,
+        // The file's own error, with its line.
+        Err(_) => {
+            return Err(Scenario::parse(&text, path).err().map_or_else(
+                || anyhow::anyhow!("{}: not a TOML table", shown(path)),
+                Into::into,
+            ))
+        }
+    };
+    for (key, value) in overrides {
+        set_dotted(&mut table, key, value.clone())?;
+    }
+    let text = toml::to_string(&table)
+        .map_err(|e| anyhow::anyhow!("{}: the scenario with its overrides: {e}", shown(path)))?;
+    track_scenario(Scenario::parse(&text, path)?, stop)
+}
+
+/// `value` at the dotted `key` of `table`, making the tables on the way.
+fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
+    let mut parts = key.split('.').peekable();
+    let mut at = table;
+    while let Some(part) = parts.next() {
+        if part.is_empty() {
+            anyhow::bail!("override {key:?}: an empty part of the key");
+        }
+        if parts.peek().is_none() {
+            at.insert(part.to_string(), value);
+            return Ok(());
+        }
+        let next = at
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        at = next
+            .as_table_mut()
+            .ok_or_else(|| anyhow::anyhow!("override {key:?}: {part:?} is not a table"))?;
+    }
+    anyhow::bail!("override {key:?}: an empty key")
+}
+
+/// Every run of a read scenario, `stop` asked every few thousand steps.
+fn track_scenario(
+    mut scenario: Scenario,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<(Scenario, Vec<Run>)> {
     let options = run_options(&scenario);
     let mut runs = Vec::new();
     for p in scenario.take_runs() {

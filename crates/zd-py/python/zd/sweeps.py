@@ -1,0 +1,85 @@
+"""Parameter sweeps over a scenario file on any ``concurrent.futures``-style
+executor (docs/sweeps.md): a local process pool, a Dask ``Client``, Ray's
+executor. What travels to a worker is the run's specification, plain data
+(the scenario's path and a dict of overrides), never a zd object."""
+
+from __future__ import annotations
+
+import itertools
+import os
+from typing import Any, Iterable, Mapping
+
+from ._zd import track
+
+
+def grid(axes: Mapping[str, Iterable[Any]]) -> list[dict[str, Any]]:
+    """Every combination of the axes' values, as override dicts, in order
+    (the last axis fastest). ``ValueError`` for an axis with no values."""
+    keys = list(axes)
+    values = []
+    for key in keys:
+        if not isinstance(key, str) or not key:
+            raise ValueError(f"grid: an axis must be a dotted key of the scenario, got {key!r}")
+        v = axes[key]
+        if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+            raise ValueError(f"grid: axis {key!r} must be a list of values, got {v!r}")
+        v = list(v)
+        if not v:
+            raise ValueError(f"grid: axis {key!r} has no values")
+        values.append(v)
+    return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
+
+
+def run_point(scenario: str, overrides: dict[str, Any]) -> list[dict[str, Any]]:
+    """One grid point: ``zd.track(scenario, check=False, overrides=...)``, one
+    row per run (algorithm and tau) with the overrides and every number,
+    word and verdict of the run's JSON. Top-level, so that it pickles."""
+    doc = track(scenario, check=False, overrides=overrides)
+    rows = []
+    for run in doc["runs"]:
+        row = dict(overrides)
+        for key, value in run.items():
+            if isinstance(value, (int, float, str, bool)) or value is None:
+                row[key] = value
+        rows.append(row)
+    return rows
+
+
+def sweep(
+    scenario: str | os.PathLike,
+    axes: Mapping[str, Iterable[Any]],
+    executor: Any = None,
+    *,
+    frame: str | None = None,
+) -> Any:
+    """Runs ``scenario`` at every point of the grid of ``axes`` (dotted keys
+    to lists of values: ``{"tau": [0.01, 0.005], "algorithms": [["NI"],
+    ["ZD-III"]]}``) and returns one row (a dict) per run, in grid order.
+
+    ``executor``: anything with ``submit(fn, *args)`` returning a future with
+    ``result()`` -- ``concurrent.futures.ProcessPoolExecutor``, a Dask
+    ``distributed.Client``, Ray's executor; ``None`` runs here, one point
+    after another. ``frame``: ``"pandas"`` or ``"polars"`` for a data frame
+    of the rows. A bad key or value is a ``ValueError`` naming it, raised
+    when its point runs."""
+    path = os.fspath(scenario)
+    if not os.path.isfile(path):
+        raise ValueError(f"sweep: no scenario file {path!r}")
+    points = grid(axes)
+    if executor is None:
+        parts = [run_point(path, p) for p in points]
+    else:
+        futures = [executor.submit(run_point, path, p) for p in points]
+        parts = [f.result() for f in futures]
+    rows = [row for part in parts for row in part]
+    if frame is None:
+        return rows
+    if frame == "pandas":
+        import pandas
+
+        return pandas.DataFrame(rows)
+    if frame == "polars":
+        import polars
+
+        return polars.DataFrame(rows)
+    raise ValueError(f"sweep: frame must be None, 'pandas' or 'polars', got {frame!r}")
