@@ -62,7 +62,8 @@ def sweep(
     after another. ``frame``: ``"pandas"`` or ``"polars"`` for a data frame
     of the rows. A bad key or value is a ``ValueError`` naming it, raised
     when its point runs."""
-    path = os.fspath(scenario)
+    # Absolute, so that a worker in another folder reads the same file.
+    path = os.path.abspath(os.fspath(scenario))
     if not os.path.isfile(path):
         raise ValueError(f"sweep: no scenario file {path!r}")
     points = grid(axes)

@@ -237,7 +237,12 @@ pub fn track_with(
     }
     let text = toml::to_string(&table)
         .map_err(|e| anyhow::anyhow!("{}: the scenario with its overrides: {e}", shown(path)))?;
-    track_scenario(Scenario::parse(&text, path)?, stop)
+    let keys: Vec<&str> = overrides.keys().map(String::as_str).collect();
+    let scenario = Scenario::parse(&text, path).map_err(|e| {
+        // Its line numbers are of the file rewritten with the overrides.
+        anyhow::anyhow!("{e:#} (the file with the overrides {})", keys.join(", "))
+    })?;
+    track_scenario(scenario, stop)
 }
 
 /// `value` at the dotted `key` of `table`, making the tables on the way.
