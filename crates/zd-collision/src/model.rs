@@ -250,6 +250,7 @@ impl CollisionModel {
             return Err(crate::error::bad(
                 "obstacle position",
                 *v,
+                // MAX_EXTENT: the reason is a static string.
                 "must be finite and within 1e3 m of the base",
             ));
         }

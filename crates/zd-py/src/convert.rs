@@ -1,5 +1,6 @@
 //! Arrays and errors across the boundary: numpy in (checked, named), numpy
-//! out, Rust errors as Python exceptions.
+//! out, dicts and lists read through JSON into the Rust types, Rust errors
+//! as Python exceptions.
 
 use std::fmt::Display;
 
@@ -273,4 +274,55 @@ pub fn array33<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f6
 pub fn json_to_python<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(v).map_err(value_error)?;
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// `obj` (dicts, lists, numbers, strings; numpy arrays as lists) read as
+/// `T` through JSON: `ValueError` naming `name` and the key at fault (a
+/// number that is not finite by its key, as JSON has no NaN).
+pub(crate) fn read<T: serde::de::DeserializeOwned>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<T> {
+    let text = json(obj).map_err(|e| {
+        let at = not_finite(obj, name).unwrap_or_else(|| name.to_string());
+        value_error(format!("{at}: {e}"))
+    })?;
+    serde_json::from_str(&text).map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// `obj` as JSON text, numpy arrays as lists, NaN and infinities refused.
+fn json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let py = obj.py();
+    let tolist = py
+        .import("operator")?
+        .getattr("methodcaller")?
+        .call1(("tolist",))?;
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("default", tolist)?;
+    kwargs.set_item("allow_nan", false)?;
+    py.import("json")?
+        .call_method("dumps", (obj,), Some(&kwargs))?
+        .extract()
+}
+
+/// Where in `obj` (named `at`) the first value JSON cannot hold is: a key
+/// of a dict or an index of a list, down to the value.
+fn not_finite(obj: &Bound<'_, PyAny>, at: &str) -> Option<String> {
+    if json(obj).is_ok() {
+        return None;
+    }
+    if let Ok(d) = obj.cast::<pyo3::types::PyDict>() {
+        for (k, v) in d.iter() {
+            if let Some(inner) = not_finite(&v, &format!("{at}.{k}")) {
+                return Some(inner);
+            }
+        }
+    } else if let Ok(list) = obj.cast::<pyo3::types::PyList>() {
+        for (i, v) in list.iter().enumerate() {
+            if let Some(inner) = not_finite(&v, &format!("{at}[{i}]")) {
+                return Some(inner);
+            }
+        }
+    }
+    Some(at.to_string())
 }

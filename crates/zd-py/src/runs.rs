@@ -63,17 +63,10 @@ pub fn track<'py>(
 /// The overrides as a TOML table: a dict of dotted keys to values TOML
 /// holds (numbers, strings, booleans, lists, dicts; None and NaN refused).
 fn read_overrides(obj: Option<&Bound<'_, PyAny>>) -> PyResult<toml::Table> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(toml::Table::new());
-    };
-    if !obj.is_instance_of::<pyo3::types::PyDict>() {
-        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-            "overrides: expected a dict of dotted keys, got {}",
-            obj.get_type().name()?
-        )));
+    match crate::convert::dict(obj, "overrides", "dotted keys")? {
+        None => Ok(toml::Table::new()),
+        Some(d) => crate::convert::read(d.as_any(), "overrides"),
     }
-    let text = crate::collision::json(obj).map_err(|e| value_error(format!("overrides: {e}")))?;
-    serde_json::from_str(&text).map_err(|e| value_error(format!("overrides: {e}")))
 }
 
 /// Measures every convergence order (`cargo xtask verify-order`) and

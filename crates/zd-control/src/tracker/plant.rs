@@ -1020,7 +1020,6 @@ impl<P: Plant> ZdTracker<P> {
         // The rows are first order in the step: checked at the command, and
         // solved once more with the rows the check raised (docs/collision.md,
         // "The step's second order").
-        b.command(self.law.rate_line(x_k)?, &self.xdot);
         if self.plant.constraint_recheck(x_k, &b.next, &mut b.rows)? {
             bounded = solve_with_rows(b, &mut self.law, &self.plant, x_k, &mut self.xdot)?;
         }
@@ -1058,9 +1057,9 @@ impl<P: Plant> ZdTracker<P> {
 }
 
 /// The step's QP with the plant's rows (filled) from the kept unconstrained
-/// step, into `xdot`: within the inputs' position limits and their velocity
-/// limits (docs/collision.md, "Limits in the same QP"; a step without rows
-/// is today's).
+/// step, into `xdot`, and its command into `b.next`: within the inputs'
+/// position limits and their velocity limits (docs/collision.md, "Limits
+/// in the same QP"; a step without rows is today's).
 fn solve_with_rows<P: Plant>(
     b: &mut BoundSolver,
     law: &mut TaskLaw,
@@ -1073,7 +1072,9 @@ fn solve_with_rows<P: Plant>(
     let line = law.rate_line(x_k)?;
     b.trust_region(line, x_k);
     let met = b.place_rows(line, x_k, xdot);
-    b.apply(plant.task_rows(), xdot, met)
+    let bounded = b.apply(plant.task_rows(), xdot, met)?;
+    b.command(line, xdot);
+    Ok(bounded)
 }
 
 impl<P: Plant> Tracker for ZdTracker<P> {

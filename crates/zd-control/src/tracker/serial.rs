@@ -188,6 +188,9 @@ struct ArmCollision {
     check: zd_collision::CollisionData,
     /// The step's change of the joints, for the recheck.
     step: Vec<f64>,
+    /// How far a shape point lies from any joint's axis at most (m): the
+    /// chain's length and the farthest shape point from its frame.
+    radius: f64,
     paths: Vec<ObstaclePath>,
 }
 
@@ -419,7 +422,7 @@ impl Plant for SerialArm {
         // No point of a shape moves farther than R·‖Δx‖₁ (R: the chain's
         // length and the farthest shape point from its frame).
         let step: f64 = x.iter().zip(x_next).map(|(a, b)| (b - a).abs()).sum();
-        let moved = (self.chain.length_scale() + c.model.shape_reach()) * step;
+        let moved = c.radius * step;
         let config = c.model.config();
         if moved > config.d_influence - config.d_safe {
             config.d_safe + moved
@@ -759,9 +762,6 @@ fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
     }
 }
 
-/// `1/L` rounded to the nearest power of two: scaling by it is exact in
-/// floating point, so an undamped solve gives the same bits as without it,
-/// and the singularity test is unit-free to within a factor of √2.
 /// Each pair's rows raised by what its distance at the command (`distance`
 /// of the pair's tag) fell short of their first-order prediction
 /// `level + a·Δx` (the least over its rows): a second-order correction, as
@@ -791,6 +791,9 @@ fn raise_rows(
     Ok(broken)
 }
 
+/// `1/L` rounded to the nearest power of two: scaling by it is exact in
+/// floating point, so an undamped solve gives the same bits as without it,
+/// and the singularity test is unit-free to within a factor of √2.
 fn inverse_length_scale(length: f64) -> f64 {
     let k = length.log2().round().clamp(-1000.0, 1000.0) as i32;
     2f64.powi(-k)
@@ -906,11 +909,13 @@ impl ZdTracker<SerialArm> {
         let data = model.data(self.chain());
         let check = model.data(self.chain());
         let step = vec![0.0; self.chain().dof()];
+        let radius = self.chain().length_scale() + model.shape_reach();
         self.plant_mut().collision = Some(Box::new(ArmCollision {
             model,
             data,
             check,
             step,
+            radius,
             paths: Vec::new(),
         }));
         self.refit_constraints();

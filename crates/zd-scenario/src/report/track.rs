@@ -247,16 +247,12 @@ pub fn track_with(
 
 /// `value` at the dotted `key` of `table`, making the tables on the way.
 fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
-    let mut parts = key.split('.').peekable();
+    if key.split('.').any(str::is_empty) {
+        anyhow::bail!("override {key:?}: an empty part of the key");
+    }
+    let (parents, last) = key.rsplit_once('.').unwrap_or(("", key));
     let mut at = table;
-    while let Some(part) = parts.next() {
-        if part.is_empty() {
-            anyhow::bail!("override {key:?}: an empty part of the key");
-        }
-        if parts.peek().is_none() {
-            at.insert(part.to_string(), value);
-            return Ok(());
-        }
+    for part in parents.split('.').filter(|p| !p.is_empty()) {
         let next = at
             .entry(part.to_string())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -264,7 +260,8 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
             .as_table_mut()
             .ok_or_else(|| anyhow::anyhow!("override {key:?}: {part:?} is not a table"))?;
     }
-    anyhow::bail!("override {key:?}: an empty key")
+    at.insert(last.to_string(), value);
+    Ok(())
 }
 
 /// Every run of a read scenario, `stop` asked every few thousand steps.
