@@ -187,15 +187,14 @@ impl CollisionModel {
     /// [`CollisionModel::place`] or [`CollisionModel::update`] of `data`:
     /// parry3d's with its witness points polished, as
     /// [`CollisionModel::update`] measures it (no contact points, no
-    /// gradient), at most four times the influence distance (a farther pair
-    /// reads as that).
+    /// gradient), up to `up_to` (a farther pair reads as `up_to`).
     ///
     /// # Errors
     /// [`CollisionError::Input`] for a pair index past the model's or a
     /// shape pair parry3d cannot measure.
-    pub fn distance_of(&self, pair: usize, data: &CollisionData) -> Result<f64> {
+    pub fn distance_of(&self, pair: usize, data: &CollisionData, up_to: f64) -> Result<f64> {
         let &(a, b) = self.pairs.get(pair).ok_or_else(|| unmeasurable(pair))?;
-        let probe = PROBE * self.config.d_influence;
+        let probe = up_to;
         let (ia, ib) = (&self.items[a], &self.items[b]);
         let (pa, pb) = (pose(&data.world[a]), pose(&data.world[b]));
         let contact =

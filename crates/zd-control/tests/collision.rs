@@ -488,3 +488,30 @@ fn a_band_narrower_than_a_step_is_not_crossed_unseen() {
         .count();
     assert!(collision > 10, "{collision} steps held by the ball");
 }
+
+/// A pair is measured at the command as far as asked: a ball 0.3 m from
+/// the arm reads 0.3 m with room to 1 m, not the influence distance's
+/// probe (a long step's rows reach that far: the check at the command
+/// must not read such a pair as nearer than it is).
+#[test]
+fn a_pair_is_measured_as_far_as_asked() {
+    let (middle, along) = forearm(&START);
+    let up = (Vector3::z() - along * along.z).normalize();
+    let c = middle + up * (0.04 + 0.03 + 0.3);
+    let ball = [Obstacle::new(
+        "ball",
+        Geometry::Sphere { radius: 0.03 },
+        c.into(),
+        [0.0; 3],
+    )];
+    let chain = chain();
+    let m = model(&chain, &CollisionConfig::default(), &ball);
+    let mut data = m.data(&chain);
+    m.place(&chain, &START, &mut data).unwrap();
+    let pair = (0..m.pair_count())
+        .find(|&p| m.pair_names(p) == Some(("fore", "ball")))
+        .unwrap();
+    let far = m.distance_of(pair, &data, 1.0).unwrap();
+    assert!((far - 0.3).abs() < 1e-6, "{far}");
+    assert_eq!(m.distance_of(pair, &data, 0.1).unwrap(), 0.1);
+}

@@ -455,7 +455,14 @@ impl Plant for SerialArm {
             return Ok(false);
         }
         c.model.place(&self.chain, x_next, &mut c.check)?;
-        raise_rows(rows, dx, |pair| c.model.distance_of(pair, &c.check))
+        // Measured a little beyond the prediction: a pair farther than that
+        // cannot fall short of it (the rows of a long step reach beyond the
+        // influence distance).
+        let margin = c.model.config().d_influence;
+        raise_rows(rows, dx, |pair, predicted| {
+            c.model
+                .distance_of(pair, &c.check, predicted.max(0.0) + margin)
+        })
     }
 
     fn constraint_floor(&self) -> Option<f64> {
@@ -763,13 +770,14 @@ fn step_limits(chain: &SerialChain, tau: f64) -> Vec<f64> {
 }
 
 /// Each pair's rows raised by what its distance at the command (`distance`
-/// of the pair's tag) fell short of their first-order prediction
+/// of the pair's tag, measured up to past the prediction) fell short of
+/// their first-order prediction
 /// `level + a·Δx` (the least over its rows): a second-order correction, as
 /// a sequential QP makes one. Whether a raised row is now broken by `dx`.
 fn raise_rows(
     rows: &mut super::ConstraintRows,
     dx: &[f64],
-    distance: impl Fn(usize) -> zd_collision::Result<f64>,
+    distance: impl Fn(usize, f64) -> zd_collision::Result<f64>,
 ) -> Result<bool> {
     let mut broken = false;
     let mut start = 0;
@@ -781,7 +789,7 @@ fn raise_rows(
         let predicted = (start..end)
             .map(|k| rows.level(k) + rows.slack(k, dx) + rows.row(k).1)
             .fold(f64::INFINITY, f64::min);
-        let short = predicted - distance(tag)?;
+        let short = predicted - distance(tag, predicted)?;
         for k in start..end {
             rows.raise(k, short);
             broken |= short > 0.0 && rows.slack(k, dx) < 0.0;
