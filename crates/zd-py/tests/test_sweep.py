@@ -75,6 +75,8 @@ def test_overrides_reach_the_run_and_bad_keys_are_named():
         zd.track(EXAMPLE1, overrides=[("tau", 0.01)])
     with pytest.raises(ValueError, match="overrides"):
         zd.track(EXAMPLE1, overrides={"tau": None})
+    with pytest.raises(TypeError, match="executor must have submit"):
+        zd.sweep(EXAMPLE1, AXES, executor=object())
     with pytest.raises(ValueError, match="no scenario file"):
         zd.sweep("nowhere.toml", AXES)
     with pytest.raises(ValueError, match="frame"):

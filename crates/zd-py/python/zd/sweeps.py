@@ -67,6 +67,11 @@ def sweep(
     if not os.path.isfile(path):
         raise ValueError(f"sweep: no scenario file {path!r}")
     points = grid(axes)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            "sweep: executor must have submit(fn, *args) returning a future "
+            f"(concurrent.futures, a Dask Client), got {type(executor).__name__}"
+        )
     if executor is None:
         parts = [run_point(path, p) for p in points]
     else:
