@@ -23,6 +23,9 @@ enum Command {
     Kinematics(commands::kinematics::KinematicsArgs),
     /// Run look-ahead tracking from a scenario file (TOML).
     Track(commands::track::TrackArgs),
+    /// Run every point of a sweep file's grid: one CSV row per run, a
+    /// summary per algorithm (docs/sweeps.md).
+    Sweep(commands::sweep::SweepArgs),
     /// Per-update cost of a tracker on your robot (`zd bench --urdf FILE` or `zd bench stewart`).
     Bench(commands::bench::BenchArgs),
     /// Stewart platform kinematics: ik (pose to legs), fk (legs to pose).
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Formula(cmd) => commands::formula::run(cmd),
         Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Track(args) => commands::track::run(args),
+        Command::Sweep(args) => commands::sweep::run(args),
         Command::Stewart(cmd) => commands::stewart::run(cmd),
         Command::Bench(args) => commands::bench::run(args),
         Command::Servo(args) => commands::servo::run(args),

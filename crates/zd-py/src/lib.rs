@@ -35,5 +35,7 @@ fn _zd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(path::start_ramp, m)?)?;
     m.add_function(wrap_pyfunction!(runs::track, m)?)?;
     m.add_function(wrap_pyfunction!(runs::verify_order, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::sweep_points, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::sweep_point, m)?)?;
     Ok(())
 }

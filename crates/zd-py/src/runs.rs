@@ -27,18 +27,8 @@ pub fn track<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let check = crate::convert::flag(check, "check", true)?;
     let overrides = read_overrides(overrides)?;
-    // Signals (Ctrl-C) are checked every few thousand steps, with the GIL
-    // taken back for the check; the first error raised stops the run.
-    let mut interrupt: Option<PyErr> = None;
-    let mut stop = || match Python::attach(|py| py.check_signals()) {
-        Ok(()) => false,
-        Err(e) => {
-            interrupt = Some(e);
-            true
-        }
-    };
-    let result = py.detach(|| {
-        zd_scenario::report::track::track_with(&scenario, &overrides, &mut stop).map(|(s, runs)| {
+    let result = interruptible(py, |stop| {
+        zd_scenario::report::track::track_with(&scenario, &overrides, stop).map(|(s, runs)| {
             let failed: Vec<String> = runs
                 .iter()
                 .filter(|r| r.verdict() == Verdict::Failed)
@@ -46,10 +36,7 @@ pub fn track<'py>(
                 .collect();
             (report_json(&s, &runs), failed)
         })
-    });
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
+    })?;
     let (doc, failed) = result.map_err(|e| value_error(format!("{e:#}")))?;
     let dict = json_to_python(py, &doc)?;
     if check && !failed.is_empty() {
@@ -58,6 +45,28 @@ pub fn track<'py>(
         return Err(err);
     }
     Ok(dict)
+}
+
+/// `work` without the GIL, given a `stop` that checks for signals
+/// (Ctrl-C) with the GIL taken back; the first error raised there ends the
+/// work and is returned as it is.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl Send + FnOnce(&mut dyn FnMut() -> bool) -> anyhow::Result<T>,
+) -> PyResult<anyhow::Result<T>> {
+    let mut interrupt: Option<PyErr> = None;
+    let mut stop = || match Python::attach(|py| py.check_signals()) {
+        Ok(()) => false,
+        Err(e) => {
+            interrupt = Some(e);
+            true
+        }
+    };
+    let result = py.detach(|| work(&mut stop));
+    match interrupt {
+        Some(e) => Err(e),
+        None => Ok(result),
+    }
 }
 
 /// The overrides as a TOML table: a dict of dotted keys to values TOML
@@ -96,4 +105,57 @@ pub fn verify_order<'py>(
     }
     let doc = result.map_err(|e| TrackingError::new_err(format!("{e:#}")))?;
     json_to_python(py, &doc)
+}
+
+/// The sweep file's points that `shard` (`(i, n)`, 1-based; the whole grid
+/// when None) runs, as indices into its grid, after reading every one of
+/// their scenarios (docs/sweeps.md). A bad sweep file or point is a
+/// `ValueError` naming it.
+#[pyfunction]
+#[pyo3(name = "_sweep_points", signature = (sweep, shard = None))]
+pub fn sweep_points(
+    py: Python<'_>,
+    sweep: PathBuf,
+    shard: Option<(usize, usize)>,
+) -> PyResult<Vec<usize>> {
+    let shard = match shard {
+        None => zd_scenario::sweep::Shard::ALL,
+        Some((i, n)) => format!("{i}/{n}").parse().map_err(value_error)?,
+    };
+    py.detach(|| {
+        let sweep = zd_scenario::sweep::Sweep::load(&sweep)?;
+        sweep.check(shard)?;
+        Ok(shard.range(sweep.count()?).collect())
+    })
+    .map_err(|e: anyhow::Error| value_error(format!("{e:#}")))
+}
+
+/// Runs point `index` of the sweep file and returns its rows (one dict per
+/// run), as `zd sweep --json` gives them.
+#[pyfunction]
+#[pyo3(name = "_sweep_point")]
+pub fn sweep_point<'py>(
+    py: Python<'py>,
+    sweep: PathBuf,
+    index: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rows = interruptible(py, |stop| {
+        let sweep = zd_scenario::sweep::Sweep::load(&sweep)?;
+        if index >= sweep.count()? {
+            anyhow::bail!(
+                "{}: no point {index}",
+                zd_scenario::scenario::shown(&sweep.file)
+            );
+        }
+        zd_scenario::sweep::point_rows(&sweep, &sweep.point(index), stop)
+    })?
+    .map_err(|e| value_error(format!("{e:#}")))?;
+    json_to_python(
+        py,
+        &serde_json::Value::from(
+            rows.into_iter()
+                .map(serde_json::Value::Object)
+                .collect::<Vec<_>>(),
+        ),
+    )
 }

@@ -30,8 +30,8 @@ def test_the_stubs_name_what_the_module_has():
     stubs = stubbed()
     public = {n for n in dir(_zd) if not n.startswith("_")}
     assert public == set(stubs), "stubs and module differ"
-    # zd.Obstacle, zd.grid and zd.sweep are written in Python.
-    assert set(zd.__all__) == public | {"Obstacle", "grid", "sweep"}
+    # zd.Obstacle, zd.grid, zd.sweep and zd.sweep_file are written in Python.
+    assert set(zd.__all__) == public | {"Obstacle", "grid", "sweep", "sweep_file"}
     assert zd.Obstacle.__doc__
     for name, members in stubs.items():
         if members is None:

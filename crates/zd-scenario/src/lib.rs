@@ -5,4 +5,5 @@
 pub mod progress;
 pub mod report;
 pub mod scenario;
+pub mod sweep;
 pub mod verify_order;

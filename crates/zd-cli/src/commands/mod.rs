@@ -31,6 +31,7 @@ mod outputs;
 mod realtime;
 pub mod servo;
 pub mod stewart;
+pub mod sweep;
 pub mod track;
 mod track_plot;
 

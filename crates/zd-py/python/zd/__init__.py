@@ -24,7 +24,7 @@ from ._zd import (
     track,
     verify_order,
 )
-from .sweeps import grid, sweep
+from .sweeps import grid, sweep, sweep_file
 
 
 
@@ -55,6 +55,7 @@ __all__ = [
     "grid",
     "start_ramp",
     "sweep",
+    "sweep_file",
     "track",
     "verify_order",
 ]

@@ -9,6 +9,8 @@ import itertools
 import os
 from typing import Any, Iterable, Mapping
 
+from ._zd import _sweep_point as sweep_point
+from ._zd import _sweep_points as sweep_points
 from ._zd import track
 
 
@@ -45,6 +47,70 @@ def run_point(scenario: str, overrides: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
+def sweep_file(
+    path: str | os.PathLike,
+    executor: Any = None,
+    *,
+    shard: tuple[int, int] | None = None,
+    frame: str | None = None,
+) -> Any:
+    """Runs a sweep file (docs/sweeps.md: a base scenario, a ``[grid]``, and
+    optionally ``[[robots]]``) and returns its rows, the same rows as ``zd
+    sweep FILE --json`` gives (one dict per run, in grid order).
+
+    ``shard=(i, n)`` runs only the i-th of n contiguous blocks of the grid,
+    as ``--shard i/n``. ``executor`` and ``frame`` as for :func:`sweep`;
+    what travels to a worker is the file's path and a point's index. Every
+    point's scenario is read before any runs (a ``ValueError`` names a bad
+    one); a point whose worker fails is a ``RuntimeError`` naming it."""
+    path = os.path.abspath(os.fspath(path))
+    if not os.path.isfile(path):
+        raise ValueError(f"sweep_file: no sweep file {path!r}")
+    _check_executor(executor)
+    points = sweep_points(path, shard)
+    return _frame(_gather(sweep_point, path, points, executor), frame)
+
+
+def _check_executor(executor: Any) -> None:
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            "sweep: executor must have submit(fn, *args) returning a future "
+            f"(concurrent.futures, a Dask Client), got {type(executor).__name__}"
+        )
+
+
+def _gather(fn: Any, path: str, points: list[Any], executor: Any) -> list[dict[str, Any]]:
+    """``fn(path, point)`` for every point, here or on ``executor``, the
+    rows in the points' order; a point that raised is named."""
+    if executor is None:
+        parts = [fn(path, p) for p in points]
+    else:
+        futures = [executor.submit(fn, path, p) for p in points]
+        parts = []
+        for p, f in zip(points, futures):
+            try:
+                parts.append(f.result())
+            except ValueError:
+                raise
+            except Exception as e:
+                raise RuntimeError(f"sweep: point {p!r} did not return its rows: {e!r}") from e
+    return [row for part in parts for row in part]
+
+
+def _frame(rows: list[dict[str, Any]], frame: str | None) -> Any:
+    if frame is None:
+        return rows
+    if frame == "pandas":
+        import pandas
+
+        return pandas.DataFrame(rows)
+    if frame == "polars":
+        import polars
+
+        return polars.DataFrame(rows)
+    raise ValueError(f"sweep: frame must be None, 'pandas' or 'polars', got {frame!r}")
+
+
 def sweep(
     scenario: str | os.PathLike,
     axes: Mapping[str, Iterable[Any]],
@@ -67,25 +133,7 @@ def sweep(
     if not os.path.isfile(path):
         raise ValueError(f"sweep: no scenario file {path!r}")
     points = grid(axes)
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise TypeError(
-            "sweep: executor must have submit(fn, *args) returning a future "
-            f"(concurrent.futures, a Dask Client), got {type(executor).__name__}"
-        )
-    if executor is None:
-        parts = [run_point(path, p) for p in points]
-    else:
-        futures = [executor.submit(run_point, path, p) for p in points]
-        parts = [f.result() for f in futures]
-    rows = [row for part in parts for row in part]
-    if frame is None:
-        return rows
-    if frame == "pandas":
-        import pandas
-
-        return pandas.DataFrame(rows)
-    if frame == "polars":
-        import polars
-
-        return polars.DataFrame(rows)
-    raise ValueError(f"sweep: frame must be None, 'pandas' or 'polars', got {frame!r}")
+    _check_executor(executor)
+    if frame not in (None, "pandas", "polars"):
+        _frame([], frame)
+    return _frame(_gather(run_point, path, points, executor), frame)

@@ -221,8 +221,17 @@ pub fn track_with(
     overrides: &toml::Table,
     stop: &mut dyn FnMut() -> bool,
 ) -> Result<(Scenario, Vec<Run>)> {
+    track_scenario(scenario_with(path, overrides)?, stop)
+}
+
+/// The scenario at `path` with `overrides` set in the file's table before
+/// it is read, as [`track_with`] takes them; checked, not run.
+///
+/// # Errors
+/// A scenario that cannot be read, and a bad key.
+pub fn scenario_with(path: &Path, overrides: &toml::Table) -> Result<Scenario> {
     let text = read_file(path, zd_core::FileCap::SCENARIO, "scenario")?;
-    let mut table: toml::Table = match toml::from_str(&text) {
+    let table: toml::Table = match toml::from_str(&text) {
         Ok(table) => table,
         // The file's own error, with its line.
         Err(_) => {
@@ -232,21 +241,36 @@ pub fn track_with(
             ))
         }
     };
+    if overrides.is_empty() {
+        return Ok(Scenario::parse(&text, path)?);
+    }
+    scenario_of_table(table, path, overrides)
+}
+
+/// The scenario of `table` (a scenario file's keys, files named in it
+/// relative to `file`'s folder) with `overrides` set in it.
+///
+/// # Errors
+/// As [`scenario_with`].
+pub fn scenario_of_table(
+    mut table: toml::Table,
+    file: &Path,
+    overrides: &toml::Table,
+) -> Result<Scenario> {
     for (key, value) in overrides {
         set_dotted(&mut table, key, value.clone())?;
     }
     let text = toml::to_string(&table)
-        .map_err(|e| anyhow::anyhow!("{}: the scenario with its overrides: {e}", shown(path)))?;
+        .map_err(|e| anyhow::anyhow!("{}: the scenario with its overrides: {e}", shown(file)))?;
     let keys: Vec<&str> = overrides.keys().map(String::as_str).collect();
-    let scenario = Scenario::parse(&text, path).map_err(|e| {
+    Scenario::parse(&text, file).map_err(|e| {
         // Its line numbers are of the file rewritten with the overrides.
         anyhow::anyhow!("{e:#} (the file with the overrides {})", keys.join(", "))
-    })?;
-    track_scenario(scenario, stop)
+    })
 }
 
 /// `value` at the dotted `key` of `table`, making the tables on the way.
-fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
+pub(crate) fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
     if key.split('.').any(str::is_empty) {
         anyhow::bail!("override {key:?}: an empty part of the key");
     }
@@ -265,7 +289,10 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
 }
 
 /// Every run of a read scenario, `stop` asked every few thousand steps.
-fn track_scenario(
+///
+/// # Errors
+/// "interrupted" when `stop` said so.
+pub fn track_scenario(
     mut scenario: Scenario,
     stop: &mut dyn FnMut() -> bool,
 ) -> Result<(Scenario, Vec<Run>)> {

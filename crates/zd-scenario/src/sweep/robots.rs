@@ -1,0 +1,139 @@
+//! The `[[robots]]` axis of a sweep file: per entry a URDF (relative to the
+//! sweep file, `$NAME` and `${NAME}` taken from the environment), its base
+//! and tip, and any other scenario key the robot needs (`theta0`,
+//! `"path.radius"`).
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Result};
+
+use super::{flatten, Axis};
+
+/// The robots axis: one value per entry, shown as its `name` (default: the
+/// URDF file's stem and the tip).
+pub(super) fn axis(value: toml::Value, dir: &Path) -> Result<Axis> {
+    let toml::Value::Array(entries) = value else {
+        bail!("must be a list of [[robots]] tables, got {value}");
+    };
+    if entries.is_empty() {
+        bail!("has no entries");
+    }
+    let values = entries
+        .into_iter()
+        .enumerate()
+        .map(|(k, e)| entry(e, dir).map_err(|err| anyhow!("entry {}: {err}", k + 1)))
+        .collect::<Result<Vec<_>>>()?;
+    // A row names its robot: two entries of one name could not be told apart.
+    for (k, (name, _)) in values.iter().enumerate() {
+        if let Some(first) = values[..k].iter().position(|(n, _)| n == name) {
+            bail!(
+                "entries {} and {} are both named {name}; give one a name",
+                first + 1,
+                k + 1
+            );
+        }
+    }
+    Ok(Axis {
+        column: "robot".into(),
+        values,
+    })
+}
+
+/// One entry: its name and the overrides it sets.
+fn entry(value: toml::Value, dir: &Path) -> Result<(toml::Value, toml::Table)> {
+    let toml::Value::Table(mut table) = value else {
+        bail!("must be a table with urdf, base and tip, got {value}");
+    };
+    let urdf = match table.remove("urdf") {
+        Some(toml::Value::String(s)) => s,
+        Some(v) => bail!("urdf: must be a path, got {v}"),
+        None => bail!("has no urdf"),
+    };
+    let urdf = dir.join(expand(&urdf)?);
+    if !urdf.is_file() {
+        bail!("urdf: no file {}", crate::scenario::shown(&urdf));
+    }
+    let name = match table.remove("name") {
+        Some(toml::Value::String(s)) => s,
+        Some(v) => bail!("name: must be a string, got {v}"),
+        None => default_name(&urdf, &table),
+    };
+    let mut overrides = toml::Table::new();
+    flatten("", table, &mut overrides);
+    let urdf = urdf
+        .to_str()
+        .ok_or_else(|| anyhow!("urdf: the path is not UTF-8"))?;
+    overrides.insert("urdf".into(), toml::Value::String(urdf.to_string()));
+    Ok((toml::Value::String(name), overrides))
+}
+
+/// The URDF's stem, and `:tip` when the entry names one.
+fn default_name(urdf: &Path, table: &toml::Table) -> String {
+    let stem = urdf
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    match table.get("tip").and_then(toml::Value::as_str) {
+        Some(tip) => format!("{stem}:{tip}"),
+        None => stem,
+    }
+}
+
+/// `text` with each `$NAME` and `${NAME}` replaced by the environment's
+/// value; an unset name is an error naming it.
+fn expand(text: &str) -> Result<String> {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find('$') {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + 1..];
+        let (name, tail) = match after.strip_prefix('{') {
+            Some(inner) => {
+                let end = inner
+                    .find('}')
+                    .ok_or_else(|| anyhow!("{text:?}: an unclosed ${{"))?;
+                (&inner[..end], &inner[end + 1..])
+            }
+            None => {
+                let end = after
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .unwrap_or(after.len());
+                (&after[..end], &after[end..])
+            }
+        };
+        if name.is_empty() {
+            bail!("{text:?}: a $ without a variable's name");
+        }
+        let value = std::env::var(name)
+            .map_err(|_| anyhow!("{text:?}: the environment variable {name} is not set"))?;
+        out.push_str(&value);
+        rest = tail;
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn variables_are_expanded_and_an_unset_one_is_named() {
+        // PATH is set wherever tests run.
+        let path = std::env::var("PATH").unwrap();
+        assert_eq!(expand("a/${PATH}/b").unwrap(), format!("a/{path}/b"));
+        assert_eq!(expand("$PATH/x").unwrap(), format!("{path}/x"));
+        assert_eq!(expand("plain/path.urdf").unwrap(), "plain/path.urdf");
+        let err = expand("${ZD_SURELY_UNSET_VARIABLE}/a.urdf")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("ZD_SURELY_UNSET_VARIABLE is not set"), "{err}");
+        assert!(expand("${PATH")
+            .unwrap_err()
+            .to_string()
+            .contains("unclosed"));
+        assert!(expand("a$/b")
+            .unwrap_err()
+            .to_string()
+            .contains("without a variable"));
+    }
+}
