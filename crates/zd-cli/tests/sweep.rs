@@ -128,9 +128,13 @@ fn the_summary_gives_each_algorithm_s_error_per_gap() {
         text.contains("median msste") && text.contains("ZD-III"),
         "{text}"
     );
-    // The slope column: NI's order 1 beside ZD-III's 4.
-    let ni_line = text.lines().rfind(|l| l.starts_with("NI ")).unwrap();
-    assert!(ni_line.trim_end().ends_with("1.00"), "{ni_line}");
+    // NI fails at the larger gaps: their rows say so, and no median of
+    // failed runs is shown; ZD-III's slope is its order.
+    let ni = text.lines().rfind(|l| l.starts_with("NI ")).unwrap();
+    assert!(ni.contains("0/2") && ni.trim_end().ends_with('-'), "{ni}");
+    let zd3 = text.lines().rfind(|l| l.starts_with("ZD-III ")).unwrap();
+    let slope: f64 = zd3.split_whitespace().last().unwrap().parse().unwrap();
+    assert!((slope - 4.0).abs() < 0.2, "{zd3}");
     let png = d.join("errors.png");
     zd(&["sweep", &s, "--plot", png.to_str().unwrap()]);
     let bytes = std::fs::read(&png).unwrap();
@@ -274,4 +278,86 @@ fn the_checked_in_sweeps_run_or_name_what_they_need() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("ZD_EXAMPLE_ROBOT_DATA is not set"), "{err}");
+}
+
+#[test]
+fn a_robot_s_urdf_is_read_from_the_sweep_file_s_folder() {
+    // A decoy of the same name beside the base scenario: a sweep run by a
+    // relative path must not take it.
+    let d = dir("relative");
+    std::fs::create_dir_all(d.join("sub")).unwrap();
+    let robots = repo().join("crates/zd-kinematics/robots");
+    std::fs::copy(robots.join("planar5.urdf"), d.join("arm.urdf")).unwrap();
+    std::fs::copy(
+        repo().join("tests/robots/arm7.urdf"),
+        d.join("sub/arm.urdf"),
+    )
+    .unwrap();
+    let base = std::fs::read_to_string(repo().join("scenarios/example1.toml"))
+        .unwrap()
+        .replace("../crates/zd-kinematics/robots/planar5.urdf", "arm.urdf")
+        .replace("duration = 20.0", "duration = 1.0");
+    std::fs::write(d.join("sub/base.toml"), base).unwrap();
+    let sweep = "base = \"sub/base.toml\"\ntau = 0.01\n[[robots]]\nurdf = \"arm.urdf\"\n";
+    std::fs::write(d.join("sweep.toml"), sweep).unwrap();
+    let name = d.file_name().unwrap().to_str().unwrap().to_string();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_zd"))
+        .args(["sweep", &format!("{name}/sweep.toml"), "--json"])
+        .current_dir(d.parent().unwrap())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.code().is_some_and(|c| c < 2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for row in doc["rows"].as_array().unwrap() {
+        // planar5's five joints, not the decoy's seven.
+        assert_eq!(row["peak_velocity"].as_array().unwrap().len(), 5, "{row}");
+    }
+}
+
+#[test]
+fn outputs_never_overwrite_an_input_and_keys_are_read_as_written() {
+    let d = dir("outputs");
+    let s = sweep_file(&d, GAPS);
+    let overwrite = zd(&["sweep", &s, "--out", &s]);
+    let err = String::from_utf8_lossy(&overwrite.stderr);
+    assert!(err.contains("one of the files this run reads"), "{err}");
+    assert!(std::fs::read_to_string(&s).unwrap().contains("[grid]"));
+    let gaps = std::fs::read_to_string(&s).unwrap();
+    let svg = d.join("same.svg").display().to_string();
+    let both = zd(&["sweep", &s, "--out", &svg, "--plot", &svg]);
+    assert!(String::from_utf8_lossy(&both.stderr).contains("also the output of --out"));
+    // An unquoted dotted key in [grid] is the table TOML makes of it.
+    let bare = d.join("bare.toml");
+    std::fs::write(&bare, gaps.replace("\"path.radius\"", "path.radius")).unwrap();
+    let doc: Value =
+        serde_json::from_slice(&zd(&["sweep", bare.to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!(doc["rows"][0]["grid.path.radius"], 0.3);
+    // [grid] base is the scenario's key (the URDF's base link).
+    let base = d.join("base.toml");
+    std::fs::write(&base, format!("{gaps}base = [\"base\"]\n")).unwrap();
+    let doc: Value =
+        serde_json::from_slice(&zd(&["sweep", base.to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!(doc["rows"][0]["grid.base"], "base");
+    // A base that is a sweep file is named as one.
+    let twice = d.join("twice.toml");
+    std::fs::write(&twice, format!("base = \"{}\"\n", bare.display())).unwrap();
+    let err = String::from_utf8_lossy(&zd(&["sweep", twice.to_str().unwrap()]).stderr).into_owned();
+    assert!(err.contains("is a sweep file, not a scenario"), "{err}");
+    // A shard with no points says so and writes the header alone.
+    let empty = d.join("empty.csv");
+    let out = zd(&[
+        "sweep",
+        &s,
+        "--shard",
+        "1/10",
+        "--out",
+        empty.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("has no points"));
+    assert_eq!(std::fs::read_to_string(&empty).unwrap().lines().count(), 1);
 }

@@ -2,10 +2,11 @@
 rows `zd sweep --json` gives, here, on a process pool and on a Dask
 LocalCluster; shards join into the whole; a dying worker is named."""
 
+import importlib.util
 import json
 import os
 import subprocess
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -114,6 +115,49 @@ def test_bad_sweep_files_are_named_before_anything_runs(tmp_path):
         zd.sweeps.sweep_point(str(good), 99)
     with pytest.raises(TypeError, match="executor must have submit"):
         zd.sweep_file(good, executor=object())
+    with pytest.raises(ValueError, match="frame"):
+        zd.sweep_file(good, frame="bad")
+    with pytest.raises(ValueError, match="needs the polars package"):
+        if importlib.util.find_spec("polars") is not None:
+            raise ValueError("needs the polars package")  # installed here: nothing to refuse
+        zd.sweep_file(good, frame="polars")
+
+
+class Returns:
+    """An executor whose futures give `value` whatever they ran."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def submit(self, fn, *args):
+        value = self.value
+        return type("F", (), {"result": lambda self: value})()
+
+
+class EditsFirst:
+    """An executor that edits the sweep file before the first point runs."""
+
+    def __init__(self, path):
+        self.path, self.edited = path, False
+
+    def submit(self, fn, *args):
+        if not self.edited:
+            self.path.write_text(SWEEP.replace("0.005", "0.004"))
+            self.edited = True
+        return ThreadPoolExecutor(1).submit(fn, *args)
+
+
+def test_a_result_that_is_not_the_point_s_rows_is_named(tmp_path):
+    good = tmp_path / "good.toml"
+    good.write_text(SWEEP)
+    for value in ([], "abc", None, [1, 2]):
+        with pytest.raises(RuntimeError, match="point 0 returned"):
+            zd.sweep_file(good, executor=Returns(value))
+    with pytest.raises(ValueError, match="changed since its points were listed"):
+        zd.sweep_file(good, executor=EditsFirst(good))
+    # A worker's ValueError names its point.
+    with pytest.raises(ValueError, match="point 99"):
+        zd.sweeps.run_sweep_point((str(good), zd.sweeps._digest(str(good))), 99)
 
 
 def test_the_collection_s_pybullet_chains_give_the_command_s_rows_on_dask(tmp_path, monkeypatch):

@@ -56,6 +56,15 @@ impl Staged {
     }
 }
 
+impl Staged {
+    /// The output is not complete but what it holds is kept, at the
+    /// returned path (the temporary file, or the target when written
+    /// directly).
+    pub fn keep(mut self) -> PathBuf {
+        self.temp.take().unwrap_or_else(|| self.target.clone())
+    }
+}
+
 impl Drop for Staged {
     /// An output never committed leaves nothing behind.
     fn drop(&mut self) {

@@ -13,6 +13,7 @@ use serde_json::{json, Value};
 use zd_scenario::scenario::shown;
 use zd_scenario::sweep::{cell, point_rows, Row, Shard, Sweep};
 
+use super::outputs::Staged;
 use super::track::RunsFailed;
 
 /// `zd sweep` arguments.
@@ -20,8 +21,9 @@ use super::track::RunsFailed;
 pub struct SweepArgs {
     /// The sweep file (TOML): a base scenario, a [grid] and optionally [[robots]].
     pub file: PathBuf,
-    /// Write one CSV row per run here (written to FILE.partial while the
-    /// sweep runs, renamed when every point of the shard has run).
+    /// Write one CSV row per run here (through a temporary file beside it,
+    /// renamed when every point of the shard has run; kept and named when
+    /// the sweep stops).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Run only shard i of N (a contiguous block of the grid's points), so
@@ -55,50 +57,83 @@ pub fn run(args: SweepArgs) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    let outputs: Vec<(&str, &Path)> = [("--out", &args.out), ("--plot", &args.plot)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    super::outputs::check_distinct(&sweep.input_files(), &outputs)?;
     let header = sweep.header();
     let mut sink = args
         .out
         .as_deref()
         .map(|p| Sink::create(p, &header))
         .transpose()?;
+    let plot = args
+        .plot
+        .as_deref()
+        .map(|p| Staged::create("--plot", p))
+        .transpose()?;
+    if range.is_empty() {
+        eprintln!(
+            "zd sweep: shard {}/{} has no points (the grid has {total})",
+            shard.i, shard.n
+        );
+    }
     let rows = run_points(&sweep, range.clone(), jobs, &mut |rows| match &mut sink {
         Some(s) => s.write(&header, rows),
         None => Ok(()),
     });
-    let rows = match (rows, &sink) {
-        (Ok(rows), _) => rows,
+    let rows = match (rows, sink) {
+        (Ok(rows), Some(s)) => s.finish().map(|()| rows)?,
+        (Ok(rows), None) => rows,
         (Err(e), Some(s)) => {
-            let kept = format!("the rows before it are in {}", shown(&s.partial));
-            return Err(anyhow!("{e:#} ({kept})"));
+            let kept = s.keep();
+            return Err(anyhow!(
+                "{e:#} (the rows before it are in {})",
+                shown(&kept)
+            ));
         }
         (Err(e), None) => return Err(e),
     };
-    if let Some(s) = sink {
-        s.finish()?;
-    }
     let summary = summary(&rows);
-    if let Some(p) = &args.plot {
-        zd_plot::write(&error_plot(&sweep, &summary), p).map_err(|e| anyhow!("--plot: {e}"))?;
+    if let (Some((staged, _)), Some(p)) = (plot, &args.plot) {
+        zd_plot::write(&error_plot(&sweep, &summary), staged.path())
+            .map_err(|e| anyhow!("--plot {}: {e}", shown(p)))?;
+        staged.commit()?;
     }
-    if args.json {
-        let doc = json!({
-            "sweep": shown(&sweep.file),
-            "shard": format!("{}/{}", shard.i, shard.n),
-            "points": total,
-            "shard_points": [range.start, range.end],
-            "rows": rows,
-            "summary": summary,
-        });
-        outln!("{}", serde_json::to_string_pretty(&doc)?);
+    let printed = if args.json {
+        print_json(&sweep, shard, total, &range, &rows, summary)
     } else {
-        print_summary(&sweep, shard, total, range.len(), &summary)?;
-    }
-    let failed = rows
+        print_summary(&sweep, shard, total, range.len(), &summary)
+    };
+    // A run that failed is said by the exit status even when nobody reads
+    // the tables (a closed pipe).
+    if rows
         .iter()
-        .any(|r| r.get("verdict").and_then(Value::as_str) == Some("failed"));
-    if failed {
+        .any(|r| r.get("verdict").and_then(Value::as_str) == Some("failed"))
+    {
         return Err(RunsFailed.into());
     }
+    printed
+}
+
+fn print_json(
+    sweep: &Sweep,
+    shard: Shard,
+    total: usize,
+    range: &std::ops::Range<usize>,
+    rows: &[Row],
+    summary: Value,
+) -> Result<()> {
+    let doc = json!({
+        "sweep": shown(&sweep.file),
+        "shard": format!("{}/{}", shard.i, shard.n),
+        "points": total,
+        "shard_points": [range.start, range.end],
+        "rows": rows,
+        "summary": summary,
+    });
+    outln!("{}", serde_json::to_string_pretty(&doc)?);
     Ok(())
 }
 
@@ -177,62 +212,68 @@ fn in_order(
     Ok(all)
 }
 
-/// The CSV being written: `FILE.partial` until the sweep ends.
+/// The CSV being written, through a temporary file beside its target
+/// until the sweep ends.
 struct Sink {
-    partial: PathBuf,
-    target: PathBuf,
+    shown: String,
+    staged: Staged,
     out: csv::Writer<std::fs::File>,
 }
 
 impl Sink {
     fn create(target: &Path, header: &[String]) -> Result<Self> {
-        let mut partial = target.as_os_str().to_owned();
-        partial.push(".partial");
-        let partial = PathBuf::from(partial);
-        let file = std::fs::File::create(&partial)
-            .map_err(|e| anyhow!("--out: cannot write {}: {e}", shown(&partial)))?;
-        let mut out = csv::Writer::from_writer(file);
-        out.write_record(header)
-            .map_err(|e| anyhow!("--out {}: {e}", shown(&partial)))?;
-        Ok(Sink {
-            partial,
-            target: target.to_path_buf(),
-            out,
-        })
+        let (staged, file) = Staged::create("--out", target)?;
+        let mut sink = Sink {
+            shown: format!("--out {}", shown(target)),
+            staged,
+            out: csv::Writer::from_writer(file),
+        };
+        // The header at once: a sweep stopped early leaves a CSV with it.
+        sink.write_record(header.iter().cloned())?;
+        Ok(sink)
+    }
+
+    fn write_record(&mut self, cells: impl Iterator<Item = String>) -> Result<()> {
+        self.out
+            .write_record(cells)
+            .map_err(|e| anyhow!("{}: {e}", self.shown))?;
+        self.out.flush().map_err(|e| anyhow!("{}: {e}", self.shown))
     }
 
     fn write(&mut self, header: &[String], rows: &[Row]) -> Result<()> {
-        let named = |e: csv::Error| anyhow!("--out {}: {e}", shown(&self.partial));
         for row in rows {
-            let cells = header
-                .iter()
-                .map(|c| row.get(c).map_or_else(String::new, cell));
-            self.out.write_record(cells).map_err(named)?;
+            self.write_record(
+                header
+                    .iter()
+                    .map(|c| row.get(c).map_or_else(String::new, cell)),
+            )?;
         }
-        self.out
-            .flush()
-            .map_err(|e| anyhow!("--out {}: {e}", shown(&self.partial)))
+        Ok(())
     }
 
+    /// Every row is written: the CSV takes its target's place.
     fn finish(mut self) -> Result<()> {
         self.out
             .flush()
-            .map_err(|e| anyhow!("--out {}: {e}", shown(&self.partial)))?;
-        std::fs::rename(&self.partial, &self.target).map_err(|e| {
-            anyhow!(
-                "--out: cannot rename {} to {}: {e}",
-                shown(&self.partial),
-                shown(&self.target)
-            )
-        })
+            .map_err(|e| anyhow!("{}: {e}", self.shown))?;
+        drop(self.out);
+        self.staged.commit()
+    }
+
+    /// The sweep stopped: the rows so far are kept where they are.
+    fn keep(mut self) -> PathBuf {
+        let _ = self.out.flush();
+        self.staged.keep()
     }
 }
 
 /// Per algorithm: its verdicts counted, and per τ (in increasing order)
-/// the runs' median steady-state error (msste, m).
+/// how many runs there were, how many tracked (`tracked` or `degraded`),
+/// and their median steady-state error (msste, m): a failed run's error is
+/// not a tracking error, and a run that ended in an error has none.
 fn summary(rows: &[Row]) -> Value {
-    type Errors = Vec<(f64, Vec<f64>)>;
-    let mut by: BTreeMap<String, (BTreeMap<String, u64>, Errors)> = BTreeMap::new();
+    type PerTau = Vec<(f64, u64, Vec<f64>)>;
+    let mut by: BTreeMap<String, (BTreeMap<String, u64>, PerTau)> = BTreeMap::new();
     for row in rows {
         let text = |k: &str| {
             row.get(k)
@@ -241,25 +282,34 @@ fn summary(rows: &[Row]) -> Value {
                 .to_string()
         };
         let entry = by.entry(text("algorithm")).or_default();
-        *entry.0.entry(text("verdict")).or_default() += 1;
-        let (Some(tau), Some(e)) = (
-            row.get("tau").and_then(Value::as_f64),
-            row.get("msste").and_then(Value::as_f64),
-        ) else {
+        let verdict = text("verdict");
+        *entry.0.entry(verdict.clone()).or_default() += 1;
+        let Some(tau) = row.get("tau").and_then(Value::as_f64) else {
             continue;
         };
-        match entry.1.iter_mut().find(|(t, _)| *t == tau) {
-            Some((_, errors)) => errors.push(e),
-            None => entry.1.push((tau, vec![e])),
+        let at = entry
+            .1
+            .iter()
+            .position(|(t, _, _)| *t == tau)
+            .unwrap_or_else(|| {
+                entry.1.push((tau, 0, Vec::new()));
+                entry.1.len() - 1
+            });
+        entry.1[at].1 += 1;
+        match row.get("msste").and_then(Value::as_f64) {
+            Some(e) if verdict != "failed" => entry.1[at].2.push(e),
+            _ => {}
         }
     }
     let algorithms: serde_json::Map<String, Value> = by
         .into_iter()
-        .map(|(alg, (verdicts, mut errors))| {
-            errors.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let per_tau: Vec<Value> = errors
+        .map(|(alg, (verdicts, mut per_tau))| {
+            per_tau.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let per_tau: Vec<Value> = per_tau
                 .into_iter()
-                .map(|(tau, e)| json!({"tau": tau, "runs": e.len(), "median_msste": median(e)}))
+                .map(|(tau, runs, e)| {
+                    json!({"tau": tau, "runs": runs, "tracked": e.len(), "median_msste": median(e)})
+                })
                 .collect();
             (alg, json!({"verdicts": verdicts, "by_tau": per_tau}))
         })
@@ -267,18 +317,19 @@ fn summary(rows: &[Row]) -> Value {
     Value::Object(algorithms)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median (None of no values).
+fn median(mut v: Vec<f64>) -> Option<f64> {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
     }
 }
 
-/// The summary as two tables: verdicts per algorithm, and the median
-/// steady-state error per algorithm and τ.
+/// The summary as two tables: verdicts per algorithm, and per algorithm
+/// and τ the tracked runs' median steady-state error and its slope.
 fn print_summary(sweep: &Sweep, shard: Shard, total: usize, ran: usize, s: &Value) -> Result<()> {
     outln!(
         "sweep {}: {ran} of {total} points (shard {}/{})",
@@ -297,18 +348,14 @@ fn print_summary(sweep: &Sweep, shard: Shard, total: usize, ran: usize, s: &Valu
     let algorithms = s.as_object().unwrap_or(&empty);
     let count = |v: &Value, k: &str| v["verdicts"].get(k).and_then(Value::as_u64).unwrap_or(0);
     for (alg, v) in algorithms {
-        outln!(
-            "{alg:<12} {:>8} {:>9} {:>7}",
-            count(v, "tracked"),
-            count(v, "degraded"),
-            count(v, "failed")
-        );
+        let [t, d, f] = ["tracked", "degraded", "failed"].map(|k| count(v, k));
+        outln!("{alg:<12} {t:>8} {d:>9} {f:>7}");
     }
     outln!(
-        "\n{:<12} {:>10} {:>6} {:>13} {:>6}",
+        "\n{:<12} {:>10} {:>9} {:>13} {:>6}",
         "algorithm",
         "tau",
-        "runs",
+        "tracked",
         "median msste",
         "slope"
     );
@@ -316,14 +363,18 @@ fn print_summary(sweep: &Sweep, shard: Shard, total: usize, ran: usize, s: &Valu
         // The log-log slope against the previous (smaller) τ: the order.
         let mut previous: Option<(f64, f64)> = None;
         for t in v["by_tau"].as_array().into_iter().flatten() {
-            let e = t["median_msste"].as_f64().unwrap_or(f64::NAN);
+            let e = t["median_msste"].as_f64();
             let tau = t["tau"].as_f64().unwrap_or(f64::NAN);
-            let runs = t["runs"].as_u64().unwrap_or(0);
-            let slope = previous.map_or_else(String::new, |(t0, e0)| {
-                format!("{:.2}", (e / e0).ln() / (tau / t0).ln())
-            });
-            outln!("{alg:<12} {tau:>10} {runs:>6} {e:>13.3e} {slope:>6}");
-            previous = Some((tau, e));
+            let of = format!("{}/{}", t["tracked"], t["runs"]);
+            let slope = match (previous, e) {
+                (Some((t0, e0)), Some(e)) if e > 0.0 && e0 > 0.0 && tau > t0 => {
+                    format!("{:.2}", (e / e0).ln() / (tau / t0).ln())
+                }
+                _ => String::new(),
+            };
+            let shown_e = e.map_or_else(|| "-".to_string(), |e| format!("{e:.3e}"));
+            outln!("{alg:<12} {tau:>10} {of:>9} {shown_e:>13} {slope:>6}");
+            previous = e.map(|e| (tau, e));
         }
     }
     Ok(())

@@ -5,6 +5,8 @@ executor. What travels to a worker is the run's specification, plain data
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import itertools
 import os
 from typing import Any, Iterable, Mapping
@@ -67,8 +69,30 @@ def sweep_file(
     if not os.path.isfile(path):
         raise ValueError(f"sweep_file: no sweep file {path!r}")
     _check_executor(executor)
+    _check_frame(frame)
     points = sweep_points(path, shard)
-    return _frame(_gather(sweep_point, path, points, executor), frame)
+    digest = _digest(path)
+    rows = _gather(run_sweep_point, (path, digest), points, executor)
+    return _frame(rows, frame)
+
+
+def _digest(path: str) -> str:
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def run_sweep_point(spec: tuple[str, str], index: int) -> list[dict[str, Any]]:
+    """Point ``index`` of the sweep file ``spec = (path, digest)``: its rows,
+    after checking that the file is the one its points were listed from.
+    Top-level, so that it pickles."""
+    path, digest = spec
+    if _digest(path) != digest:
+        raise ValueError(f"sweep_file: {path!r} changed since its points were listed")
+    rows = sweep_point(path, index)
+    for row in rows:
+        if row.get("point") != index:
+            raise ValueError(f"sweep_file: point {index} gave a row of point {row.get('point')!r}")
+    return rows
 
 
 def _check_executor(executor: Any) -> None:
@@ -79,22 +103,39 @@ def _check_executor(executor: Any) -> None:
         )
 
 
-def _gather(fn: Any, path: str, points: list[Any], executor: Any) -> list[dict[str, Any]]:
-    """``fn(path, point)`` for every point, here or on ``executor``, the
-    rows in the points' order; a point that raised is named."""
+def _gather(fn: Any, spec: Any, points: list[Any], executor: Any) -> list[dict[str, Any]]:
+    """``fn(spec, point)`` for every point, here or on ``executor``, the
+    rows in the points' order. A point that raised, or whose result is not
+    a non-empty list of dicts, is named: never a shorter list."""
     if executor is None:
-        parts = [fn(path, p) for p in points]
+        parts = [(p, _named(p, lambda p=p: fn(spec, p))) for p in points]
     else:
-        futures = [executor.submit(fn, path, p) for p in points]
-        parts = []
-        for p, f in zip(points, futures):
-            try:
-                parts.append(f.result())
-            except ValueError:
-                raise
-            except Exception as e:
-                raise RuntimeError(f"sweep: point {p!r} did not return its rows: {e!r}") from e
-    return [row for part in parts for row in part]
+        futures = [(p, executor.submit(fn, spec, p)) for p in points]
+        parts = [(p, _named(p, f.result)) for p, f in futures]
+    rows = []
+    for p, part in parts:
+        if not isinstance(part, list) or not part or not all(isinstance(r, dict) for r in part):
+            raise RuntimeError(f"sweep: point {p!r} returned {type(part).__name__}, not its rows")
+        rows.extend(part)
+    return rows
+
+
+def _named(point: Any, result: Any) -> Any:
+    """``result()``, its error naming ``point``."""
+    try:
+        return result()
+    except ValueError as e:
+        raise ValueError(f"sweep: point {point!r}: {e}") from e
+    except Exception as e:
+        raise RuntimeError(f"sweep: point {point!r} did not return its rows: {e!r}") from e
+
+
+def _check_frame(frame: str | None) -> None:
+    """Before anything runs: a frame that could not be made loses no rows."""
+    if frame not in (None, "pandas", "polars"):
+        raise ValueError(f"sweep: frame must be None, 'pandas' or 'polars', got {frame!r}")
+    if frame is not None and importlib.util.find_spec(frame) is None:
+        raise ValueError(f"sweep: frame={frame!r} needs the {frame} package, which is not installed")
 
 
 def _frame(rows: list[dict[str, Any]], frame: str | None) -> Any:
@@ -108,7 +149,7 @@ def _frame(rows: list[dict[str, Any]], frame: str | None) -> Any:
         import polars
 
         return polars.DataFrame(rows)
-    raise ValueError(f"sweep: frame must be None, 'pandas' or 'polars', got {frame!r}")
+    _check_frame(frame)
 
 
 def sweep(
@@ -134,6 +175,5 @@ def sweep(
         raise ValueError(f"sweep: no scenario file {path!r}")
     points = grid(axes)
     _check_executor(executor)
-    if frame not in (None, "pandas", "polars"):
-        _frame([], frame)
+    _check_frame(frame)
     return _frame(_gather(run_point, path, points, executor), frame)

@@ -264,8 +264,19 @@ pub fn scenario_of_table(
         .map_err(|e| anyhow::anyhow!("{}: the scenario with its overrides: {e}", shown(file)))?;
     let keys: Vec<&str> = overrides.keys().map(String::as_str).collect();
     Scenario::parse(&text, file).map_err(|e| {
-        // Its line numbers are of the file rewritten with the overrides.
-        anyhow::anyhow!("{e:#} (the file with the overrides {})", keys.join(", "))
+        // Line numbers would be of the file rewritten with the overrides,
+        // not of the file: left out.
+        let msg = format!("{e:#}");
+        let at = format!("{} line ", shown(file));
+        let msg = match msg.strip_prefix(&at).and_then(|rest| rest.split_once(": ")) {
+            Some((_, rest)) => format!("{}: {rest}", shown(file)),
+            None => msg,
+        };
+        if keys.is_empty() {
+            anyhow::anyhow!(msg)
+        } else {
+            anyhow::anyhow!("{msg} (with the overrides {})", keys.join(", "))
+        }
     })
 }
 

@@ -112,7 +112,11 @@ impl Sweep {
         let text = read_file(file, zd_core::FileCap::SCENARIO, "sweep file")?;
         let mut table: toml::Table = toml::from_str(&text)
             .map_err(|e| anyhow!("{}: {}", shown(file), e.message().trim()))?;
-        let dir = file.parent().unwrap_or(Path::new("."));
+        // Absolute, so that a robot's URDF is read from the sweep file's
+        // folder whatever folder its scenario is read against.
+        let dir = std::path::absolute(file.parent().unwrap_or(Path::new(".")))
+            .map_err(|e| anyhow!("{}: {e}", shown(file)))?;
+        let dir = dir.as_path();
         let named = |key: &str| format!("{} {key}", shown(file));
         let max_points = match table.remove("max_points") {
             None => DEFAULT_MAX_POINTS,
@@ -129,7 +133,11 @@ impl Sweep {
         match table.remove("grid") {
             None => {}
             Some(toml::Value::Table(grid)) => {
-                for (key, values) in grid {
+                // `path.radius = [...]` unquoted is a table in TOML: its
+                // leaves are the axes.
+                let mut keys = toml::Table::new();
+                flatten("", grid, &mut keys);
+                for (key, values) in keys {
                     axes.push(
                         grid_axis(&key, values).map_err(|e| anyhow!("{}: {e}", named("[grid]")))?,
                     );
@@ -157,8 +165,9 @@ impl Sweep {
         let total = self
             .axes
             .iter()
-            .try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64))
-            .unwrap_or(u64::MAX);
+            .try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64));
+        let shown_total = total.map_or_else(|| "more than 2^64".to_string(), |t| t.to_string());
+        let total = total.unwrap_or(u64::MAX);
         if total > self.max_points {
             let sizes: Vec<String> = self
                 .axes
@@ -166,7 +175,7 @@ impl Sweep {
                 .map(|a| format!("{} {}", a.column, a.values.len()))
                 .collect();
             bail!(
-                "{}: the grid has {total} points ({}), more than max_points = {}; \
+                "{}: the grid has {shown_total} points ({}), more than max_points = {}; \
                  raise max_points in the sweep file to run it",
                 shown(&self.file),
                 sizes.join(" x "),
@@ -224,25 +233,39 @@ impl Sweep {
     /// stops the sweep at once.
     ///
     /// # Errors
-    /// The first bad point's error, with how many points are bad.
+    /// The first bad point's error.
     pub fn check(&self, shard: Shard) -> Result<()> {
-        let range = shard.range(self.count()?);
-        let mut bad = range
-            .clone()
-            .filter_map(|i| self.scenario(&self.point(i)).err());
-        if let Some(first) = bad.next() {
-            let more = bad.count();
-            if more > 0 {
-                bail!("{first:#} (and {more} more points that cannot be read)");
-            }
-            return Err(first);
+        for i in shard.range(self.count()?) {
+            self.scenario(&self.point(i))?;
         }
         Ok(())
+    }
+
+    /// The files the sweep reads: the sweep file, its base scenario, the
+    /// robots' URDFs and the files the first point's scenario reads.
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut files = vec![self.file.clone(), self.scenario_file.clone()];
+        for axis in &self.axes {
+            for (_, sets) in &axis.values {
+                if let Some(toml::Value::String(urdf)) = sets.get("urdf") {
+                    files.push(PathBuf::from(urdf));
+                }
+            }
+        }
+        if self.count().is_ok_and(|n| n > 0) {
+            if let Ok(s) = self.scenario(&self.point(0)) {
+                files.extend(s.input_files());
+            }
+        }
+        files
     }
 }
 
 /// A point's values as `key=value, …`, for its errors.
 pub fn describe(point: &Point) -> String {
+    if point.columns.is_empty() {
+        return point.index.to_string();
+    }
     let parts: Vec<String> = point
         .columns
         .iter()
@@ -253,7 +276,12 @@ pub fn describe(point: &Point) -> String {
 
 /// A `[grid]` entry: its key and list of values.
 fn grid_axis(key: &str, values: toml::Value) -> Result<Axis> {
-    if key.is_empty() || key.split('.').any(str::is_empty) || SWEEP_KEYS.contains(&key) {
+    // `base` is the scenario's key here (the URDF's base link): a grid's
+    // keys are all the scenario's.
+    if key.is_empty()
+        || key.split('.').any(str::is_empty)
+        || (SWEEP_KEYS.contains(&key) && key != "base")
+    {
         bail!("{key:?} is not a scenario key");
     }
     let toml::Value::Array(values) = values else {
@@ -285,14 +313,27 @@ fn base_scenario(mut inline: toml::Table, file: &Path) -> Result<(PathBuf, toml:
         );
     };
     let path = file.parent().unwrap_or(Path::new(".")).join(&name);
-    let text = read_file(&path, zd_core::FileCap::SCENARIO, "scenario")
-        .map_err(|e| anyhow!("{} base: {e}", shown(file)))?;
+    let text = read_file(&path, zd_core::FileCap::SCENARIO, "scenario").map_err(|e| {
+        anyhow!(
+            "{} base: {e} (in a sweep file, base names the base scenario; \
+             a URDF's base link goes in [[robots]] or [grid])",
+            shown(file)
+        )
+    })?;
     let mut scenario: toml::Table =
         toml::from_str(&text).map_err(|e| anyhow!("{}: {}", shown(&path), e.message().trim()))?;
+    if ["grid", "robots"].iter().any(|k| scenario.contains_key(*k)) {
+        bail!(
+            "{} base: {} is a sweep file, not a scenario",
+            shown(file),
+            shown(&path)
+        );
+    }
     let mut fixed = toml::Table::new();
     flatten("", inline, &mut fixed);
     for (key, value) in fixed {
-        crate::report::track::set_dotted(&mut scenario, &key, value)?;
+        crate::report::track::set_dotted(&mut scenario, &key, value)
+            .map_err(|e| anyhow!("{}: {e:#}", shown(file)))?;
     }
     Ok((path, scenario))
 }

@@ -54,6 +54,7 @@ fn entry(value: toml::Value, dir: &Path) -> Result<(toml::Value, toml::Table)> {
         bail!("urdf: no file {}", crate::scenario::shown(&urdf));
     }
     let name = match table.remove("name") {
+        Some(toml::Value::String(s)) if s.trim().is_empty() => bail!("name: is empty"),
         Some(toml::Value::String(s)) => s,
         Some(v) => bail!("name: must be a string, got {v}"),
         None => default_name(&urdf, &table),
@@ -86,6 +87,12 @@ fn expand(text: &str) -> Result<String> {
     while let Some(at) = rest.find('$') {
         out.push_str(&rest[..at]);
         let after = &rest[at + 1..];
+        // `$$` is a `$` of the path's own.
+        if let Some(tail) = after.strip_prefix('$') {
+            out.push('$');
+            rest = tail;
+            continue;
+        }
         let (name, tail) = match after.strip_prefix('{') {
             Some(inner) => {
                 let end = inner
