@@ -32,7 +32,7 @@ fn files(dir: &Path, exts: &[&str]) -> Vec<PathBuf> {
             let path = entry.unwrap().path();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
             if path.is_dir() {
-                if name != "target" && !name.starts_with('.') {
+                if name != "target" && name != "node_modules" && !name.starts_with('.') {
                     stack.push(path);
                 }
             } else if exts.iter().any(|e| name.ends_with(e)) {
@@ -151,6 +151,7 @@ fn no_function_is_longer_than_80_lines() {
 const LAYERS: &[(&str, u8)] = &[
     ("zd-testkit", 0),
     ("zd-plot", 0),
+    ("zd-replay", 0),
     ("zd-core", 1),
     ("zd-kinematics", 2),
     ("zd-collision", 3),
@@ -433,6 +434,7 @@ const LIBRARIES: &[&str] = &[
     "zd-control",
     "zd-scenario",
     "zd-plot",
+    "zd-replay",
     "zd-testkit",
     "zd-bench",
 ];

@@ -83,7 +83,10 @@ fn no_registry_host_names_in_the_repository() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
-            if name == "target" || name.starts_with('.') && name != ".ci" && name != ".cargo" {
+            if name == "target"
+                || name == "node_modules"
+                || name.starts_with('.') && name != ".ci" && name != ".cargo"
+            {
                 continue;
             }
             if path.is_dir() {
@@ -116,7 +119,7 @@ fn nothing_cites_a_document_the_reader_lacks() {
             let path = entry.unwrap().path();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
             if path.is_dir() {
-                if !name.starts_with('.') && name != "target" {
+                if !name.starts_with('.') && name != "target" && name != "node_modules" {
                     stack.push(path);
                 }
                 continue;

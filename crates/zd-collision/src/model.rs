@@ -56,6 +56,8 @@ pub struct CollisionModel {
     pub(crate) dof: usize,
     /// Per obstacle, its first item.
     obstacles: Vec<usize>,
+    /// The obstacles as given (shape, name, starting pose).
+    given: Vec<Obstacle>,
 }
 
 impl CollisionModel {
@@ -142,7 +144,14 @@ impl CollisionModel {
             config: config.clone(),
             dof: chain.dof(),
             obstacles: starts,
+            given: obstacles.to_vec(),
         })
+    }
+
+    /// The obstacles as the model was given them: each one's name, shape
+    /// and starting pose (its pose now: [`CollisionModel::obstacle_pose`]).
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.given
     }
 
     /// How many coordinates the chain it was built for has.

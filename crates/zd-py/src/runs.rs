@@ -13,29 +13,42 @@ use crate::TrackingError;
 /// Runs every algorithm at every τ of the scenario file (docs/tracking.md)
 /// and returns the dict `zd track --json` prints. `overrides` (a dict of
 /// dotted keys, `{"tau": 0.005, "path.radius": 0.3}`) sets values of the
-/// file before it is read (docs/sweeps.md). A scenario that cannot be read,
-/// or a bad override, is a `ValueError`; when `check` (the default) and a
-/// run did not track, `zd.TrackingError` is raised with the dict as its
-/// `report`.
+/// file before it is read (docs/sweeps.md). `html` (a path) writes the
+/// runs' replay page there (docs/replay.md), as `zd track --html`. A
+/// scenario that cannot be read, or a bad override, is a `ValueError`; when
+/// `check` (the default) and a run did not track, `zd.TrackingError` is
+/// raised with the dict as its `report` (the page is written first).
 #[pyfunction]
-#[pyo3(signature = (scenario, check = None, overrides = None))]
+#[pyo3(signature = (scenario, check = None, overrides = None, html = None))]
 pub fn track<'py>(
     py: Python<'py>,
     scenario: PathBuf,
     check: Option<&Bound<'py, PyAny>>,
     overrides: Option<&Bound<'py, PyAny>>,
+    html: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let check = crate::convert::flag(check, "check", true)?;
     let overrides = read_overrides(overrides)?;
+    if html.is_some() && !zd_replay::has_viewer() {
+        zd_replay::page("", &serde_json::Value::Null)
+            .map_err(|e| value_error(format!("html: {e}")))?;
+    }
     let result = interruptible(py, |stop| {
-        zd_scenario::report::track::track_with(&scenario, &overrides, stop).map(|(s, runs)| {
-            let failed: Vec<String> = runs
-                .iter()
-                .filter(|r| r.verdict() == Verdict::Failed)
-                .map(|r| format!("{}@{}", r.algorithm, r.tau))
-                .collect();
-            (report_json(&s, &runs), failed)
-        })
+        let s = zd_scenario::report::track::scenario_with(&scenario, &overrides)?;
+        let (s, runs, frames) =
+            zd_scenario::report::track::track_recorded(s, stop, html.is_some())?;
+        if let Some(path) = &html {
+            let kept: Vec<_> = runs.iter().zip(frames).collect();
+            let page = zd_scenario::report::replay::html(&s, &kept)?;
+            std::fs::write(path, page)
+                .map_err(|e| anyhow::anyhow!("html: cannot write {}: {e}", path.display()))?;
+        }
+        let failed: Vec<String> = runs
+            .iter()
+            .filter(|r| r.verdict() == Verdict::Failed)
+            .map(|r| format!("{}@{}", r.algorithm, r.tau))
+            .collect();
+        Ok((report_json(&s, &runs), failed))
     })?;
     let (doc, failed) = result.map_err(|e| value_error(format!("{e:#}")))?;
     let dict = json_to_python(py, &doc)?;

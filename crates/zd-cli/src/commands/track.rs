@@ -1,4 +1,4 @@
-//! `zd track SCENARIO.toml [--json] [--csv FILE] [--plot FILE.png|FILE.svg] [--plot-run ALGORITHM@TAU]`.
+//! `zd track SCENARIO.toml [--json] [--csv FILE] [--plot FILE.png|FILE.svg] [--plot-run ALGORITHM@TAU] [--html FILE]`.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +9,7 @@ use zd_control::{RunSummary, Tolerance, Verdict};
 use zd_kinematics::Task;
 
 use super::{outputs, track_plot};
+use zd_scenario::report::replay::{Frames, Recorder};
 use zd_scenario::report::track::{limits_shown, report_json, run_one, run_options, Run};
 use zd_scenario::scenario::{shown, Scenario};
 
@@ -32,6 +33,11 @@ pub struct TrackArgs {
     /// first algorithm at the first tau.
     #[arg(long, value_name = "ALGORITHM@TAU", requires = "plot")]
     plot_run: Option<String>,
+    /// Write the replay page: one self-contained HTML file with the robot
+    /// in 3-D, the paths and every run's error on one time slider
+    /// (docs/replay.md).
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
 }
 
 /// The failure exit (1): at least one run did not track. Its table is
@@ -59,10 +65,18 @@ pub fn run(args: TrackArgs) -> Result<()> {
         .transpose()?;
     let mut scenario = Scenario::load(&args.scenario)?;
     let drawn = track_plot::chosen(&scenario, choice.as_ref())?;
-    let outputs: Vec<(&str, &Path)> = [("--csv", &args.csv), ("--plot", &args.plot)]
-        .into_iter()
-        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-        .collect();
+    if args.html.is_some() && !zd_replay::has_viewer() {
+        zd_replay::page("", &serde_json::Value::Null)
+            .map_err(|e| anyhow::anyhow!("--html: {e}"))?;
+    }
+    let outputs: Vec<(&str, &Path)> = [
+        ("--csv", &args.csv),
+        ("--plot", &args.plot),
+        ("--html", &args.html),
+    ]
+    .into_iter()
+    .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+    .collect();
     outputs::check_distinct(&scenario.input_files(), &outputs)?;
     // Open the output files first: a missing or read-only folder fails now,
     // not after the runs.
@@ -77,8 +91,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
         .map(|p| outputs::Staged::create("--plot", p))
         .transpose()?
         .map(|(staged, _)| staged);
+    let html = args
+        .html
+        .as_deref()
+        .map(|p| outputs::Staged::create("--html", p))
+        .transpose()?;
     let plot_tau = plot.is_some().then_some(drawn.1);
-    let runs = run_all(&mut scenario, csv.as_mut(), plot_tau);
+    let (runs, frames) = run_all(&mut scenario, csv.as_mut(), plot_tau, html.is_some());
     // The results first, so that a failed write never loses them.
     if args.json {
         print_json(&scenario, &runs)?;
@@ -95,21 +114,33 @@ pub fn run(args: TrackArgs) -> Result<()> {
             eprintln!("wrote {}", shown(path));
         }
     }
+    if let (Some((staged, mut file)), Some(path)) = (html, &args.html) {
+        let kept: Vec<_> = runs.iter().zip(frames).collect();
+        let page = zd_scenario::report::replay::html(&scenario, &kept)?;
+        std::io::Write::write_all(&mut file, page.as_bytes())
+            .map_err(|e| anyhow::anyhow!("--html: cannot write {}: {e}", shown(path)))?;
+        drop(file);
+        staged.commit()?;
+        eprintln!("wrote {} ({} bytes)", shown(path), page.len());
+    }
     if runs.iter().any(|r| r.verdict() == Verdict::Failed) {
         return Err(RunsFailed.into());
     }
     Ok(())
 }
 
-/// Every run of the scenario, streaming rows to the CSV and keeping a
-/// decimated trace of the runs at the first τ when a plot is asked for.
+/// Every run of the scenario, streaming rows to the CSV, keeping a
+/// decimated trace of the runs at the first τ when a plot is asked for,
+/// and each run's frames when a replay is.
 fn run_all(
     scenario: &mut Scenario,
     mut csv: Option<&mut CsvSink>,
     plot_tau: Option<f64>,
-) -> Vec<Run> {
+    replay: bool,
+) -> (Vec<Run>, Vec<Frames>) {
     let options = run_options(scenario);
     let mut runs = Vec::new();
+    let mut kept = Vec::new();
     let prepared_runs = scenario.take_runs();
     let total: u64 = prepared_runs
         .iter()
@@ -121,12 +152,16 @@ fn run_all(
         bar.set_message(format!("{name} at tau = {tau} s"));
         let start = bar.position();
         let mut keep = (plot_tau == Some(tau)).then(|| Decimator::new(options.duration / tau));
+        let mut frames = replay.then(|| Recorder::new(options.duration, tau));
         let mut run = run_one(scenario, prepared, options, &mut |row| {
             if let Some(c) = csv.as_deref_mut() {
                 c.row(&name, tau, row);
             }
             if let Some(d) = &mut keep {
                 d.push(row);
+            }
+            if let Some(f) = &mut frames {
+                f.push(row);
             }
             if row.step % PROGRESS_STRIDE == 0 {
                 bar.set_position(start + row.step as u64);
@@ -138,9 +173,10 @@ fn run_all(
         }
         bar.set_position(start + (options.duration / tau).round() as u64 + 1);
         runs.push(run);
+        kept.push(frames.map(Recorder::finish).unwrap_or_default());
     }
     bar.finish_and_clear();
-    runs
+    (runs, kept)
 }
 
 /// Steps between two updates of the progress bar.

@@ -216,10 +216,13 @@ def start_ramp(t: float, ramp: float) -> tuple[float, float]:
     """(sigma, rate): the path's own time at t under a start from rest over ramp s, and its rate."""
 
 def track(
-    scenario: _Path, check: bool = True, overrides: dict[str, Any] | None = None
+    scenario: _Path,
+    check: bool = True,
+    overrides: dict[str, Any] | None = None,
+    html: _Path | None = None,
 ) -> dict[str, Any]:
     """The dict of `zd track --json`, with `overrides` (dotted keys) set in the file first;
-    TrackingError (with .report) when a run failed and check."""
+    `html` writes the replay page; TrackingError (with .report) when a run failed and check."""
 
 def verify_order(quick: bool = False) -> dict[str, Any]:
     """The dict of `cargo xtask verify-order --json`."""

@@ -3,4 +3,5 @@
 //! the same documents.
 
 pub mod formula;
+pub mod replay;
 pub mod track;

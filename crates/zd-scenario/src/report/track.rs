@@ -11,6 +11,7 @@ use zd_control::run::TraceRow;
 
 use zd_control::{run_closed_loop_controlled, RunOptions, RunSummary, Verdict};
 
+use super::replay::{Frames, Recorder};
 use crate::scenario::{read_file, shown, PreparedRun, Scenario};
 
 /// One run as `zd track --json` prints it (docs/tracking.md).
@@ -304,14 +305,31 @@ pub(crate) fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value)
 /// # Errors
 /// "interrupted" when `stop` said so.
 pub fn track_scenario(
-    mut scenario: Scenario,
+    scenario: Scenario,
     stop: &mut dyn FnMut() -> bool,
 ) -> Result<(Scenario, Vec<Run>)> {
+    track_recorded(scenario, stop, false).map(|(s, runs, _)| (s, runs))
+}
+
+/// [`track_scenario`], keeping each run's frames for its replay when
+/// `replay` (empty frames otherwise).
+///
+/// # Errors
+/// As [`track_scenario`].
+pub fn track_recorded(
+    mut scenario: Scenario,
+    stop: &mut dyn FnMut() -> bool,
+    replay: bool,
+) -> Result<(Scenario, Vec<Run>, Vec<Frames>)> {
     let options = run_options(&scenario);
-    let mut runs = Vec::new();
+    let (mut runs, mut kept) = (Vec::new(), Vec::new());
     for p in scenario.take_runs() {
         let mut stopped = false;
+        let mut frames = replay.then(|| Recorder::new(options.duration, p.tau));
         let run = run_one(&scenario, p, options, &mut |row| {
+            if let Some(f) = &mut frames {
+                f.push(row);
+            }
             if row.step % 4096 == 0 && stop() {
                 stopped = true;
                 return ControlFlow::Break(());
@@ -322,8 +340,9 @@ pub fn track_scenario(
             anyhow::bail!("interrupted");
         }
         runs.push(run);
+        kept.push(frames.map(Recorder::finish).unwrap_or_default());
     }
-    Ok((scenario, runs))
+    Ok((scenario, runs, kept))
 }
 
 /// One input's identified second-order servo: its difference equation,
