@@ -92,5 +92,54 @@ time = 2.0
         scenario.to_str().unwrap(),
     ]);
     assert_eq!(over.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&over.stderr).contains("one of the files this run reads"));
+    assert!(String::from_utf8_lossy(&over.stderr).contains("is not a page's name"));
+}
+
+#[test]
+fn a_run_that_ends_in_an_error_keeps_its_last_instant_and_says_why() {
+    let dir = repo()
+        .join("target")
+        .join(format!("zd-replay-stop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("stop.toml");
+    let urdf = repo().join("crates/zd-kinematics/robots/planar5.urdf");
+    // An unreachable clover: the joints pass ±pi and the error policy stops each run.
+    let text = format!(
+        "urdf = {:?}\ntask = \"planar\"\ntheta0 = [0.5, 0.5, 0.5, 0.5, 0.5]\ntau = 0.001\nduration = 5.0\n\
+         algorithms = [\"ZD-III\", \"NI\"]\njoint_limits = \"error\"\n[path]\nkind = \"clover\"\nradius = 6.0\nperiod = 2.0\n",
+        urdf.display().to_string()
+    );
+    std::fs::write(&scenario, text).unwrap();
+    let page = dir.join("stop.html");
+    let out = zd(&[
+        "track",
+        scenario.to_str().unwrap(),
+        "--html",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let data = page_data(&std::fs::read_to_string(&page).unwrap());
+    let last: Vec<f64> = data["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["t"].as_array().unwrap().last().unwrap().as_f64().unwrap())
+        .collect();
+    // Step 221 and step 159 are where they stopped: 220 and 158 the last instants run.
+    assert_eq!(last, [0.22, 0.158]);
+    let why = data["runs"][0]["warnings"][0].as_str().unwrap();
+    assert!(why.contains("outside its limits"), "{why}");
+    // A page's name must be one.
+    let png = zd(&[
+        "track",
+        scenario.to_str().unwrap(),
+        "--html",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&png.stderr).contains("is not a page's name"));
 }

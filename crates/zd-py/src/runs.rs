@@ -29,12 +29,19 @@ pub fn track<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let check = crate::convert::flag(check, "check", true)?;
     let overrides = read_overrides(overrides)?;
+    if let Some(path) = &html {
+        zd_scenario::report::replay::check_page_path("html", path)
+            .map_err(|e| value_error(format!("{e:#}")))?;
+    }
     if html.is_some() && !zd_replay::has_viewer() {
         zd_replay::page("", &serde_json::Value::Null)
             .map_err(|e| value_error(format!("html: {e}")))?;
     }
     let result = interruptible(py, |stop| {
         let s = zd_scenario::report::track::scenario_with(&scenario, &overrides)?;
+        if let Some(path) = &html {
+            zd_scenario::outputs::check_distinct(&s.input_files(), &[("html", path.as_path())])?;
+        }
         let (s, runs, frames) =
             zd_scenario::report::track::track_recorded(s, stop, html.is_some())?;
         if let Some(path) = &html {

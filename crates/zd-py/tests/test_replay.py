@@ -40,3 +40,19 @@ def test_a_page_that_cannot_be_written_is_named(tmp_path):
     with pytest.raises(ValueError, match="html: cannot write"):
         zd.track(REPO / "scenarios" / "example1.toml", html=tmp_path / "no" / "such" / "run.html",
                  overrides={"duration": 0.5}, check=False)
+
+
+def test_a_page_never_overwrites_what_the_run_reads(tmp_path):
+    # A URDF named as a page would be: the page is refused, the URDF kept.
+    urdf = tmp_path / "arm.html"
+    urdf.write_text((REPO / "crates" / "zd-kinematics" / "robots" / "planar5.urdf").read_text())
+    scenario = tmp_path / "s.toml"
+    text = (REPO / "scenarios" / "example1.toml").read_text()
+    scenario.write_text(text.replace("../crates/zd-kinematics/robots/planar5.urdf", "arm.html"))
+    with pytest.raises(ValueError, match="one of the files this run reads"):
+        zd.track(scenario, html=urdf, check=False, overrides={"duration": 0.5})
+    assert urdf.read_text().startswith("<?xml") or "<robot" in urdf.read_text()[:200]
+    with pytest.raises(ValueError, match="is not a page's name"):
+        zd.track(scenario, html=scenario, check=False)
+    with pytest.raises(ValueError, match="is not a page's name"):
+        zd.track(scenario, html=tmp_path / "plot.png", check=False)

@@ -6,6 +6,7 @@ import importlib.util
 import json
 import os
 import subprocess
+import sysconfig
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
@@ -160,23 +161,22 @@ def test_a_result_that_is_not_the_point_s_rows_is_named(tmp_path):
         zd.sweeps.run_sweep_point((str(good), zd.sweeps._digest(str(good))), 99)
 
 
-def test_the_collection_s_pybullet_chains_give_the_command_s_rows_on_dask(tmp_path, monkeypatch):
-    # The checked-in sweep over the URDF collection, its pybullet_data part
-    # (example-robot-data is not installed here).
+def test_the_collection_gives_the_command_s_rows_on_dask(monkeypatch):
+    # The checked-in sweep over the URDF collection: 80 chains, 3 gaps, 3
+    # algorithms (docs/sweeps.md, "The URDF collection").
     distributed = pytest.importorskip("distributed")
-    pybullet_data = pytest.importorskip("pybullet_data")
+    import pybullet_data
+
+    share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data"
+    assert share.is_dir(), "example-robot-data is installed with the test's packages"
+    monkeypatch.setenv("ZD_EXAMPLE_ROBOT_DATA", str(share))
     monkeypatch.setenv("ZD_PYBULLET_DATA", pybullet_data.getDataPath())
-    text = (REPO / "scenarios" / "sweeps" / "urdf-collection.toml").read_text()
-    head, *robots = text.split("[[robots]]")
-    kept = [r for r in robots if "${ZD_PYBULLET_DATA}" in r]
-    assert len(kept) == 22
-    path = tmp_path / "pybullet-chains.toml"
-    path.write_text(head + "".join("[[robots]]" + r for r in kept))
+    path = REPO / "scenarios" / "sweeps" / "urdf-collection.toml"
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster, distributed.Client(cluster) as client:
         there = zd.sweep_file(path, executor=client)
-    assert len(there) == 22 * 3 * 3  # chains, gaps, algorithms
+    assert len(there) == 80 * 3 * 3  # chains, gaps, algorithms
     assert figures(there) == figures(cli_rows(path))
     # Each chain's three algorithms share a verdict: where the start is
     # singular or a limit is met, every algorithm fails.
@@ -186,6 +186,6 @@ def test_the_collection_s_pybullet_chains_give_the_command_s_rows_on_dask(tmp_pa
     for runs in by.values():
         assert len({r["verdict"] for r in runs.values()}) == 1, runs
     tracked = [runs for runs in by.values() if runs["ZD-III"]["verdict"] == "tracked"]
-    assert len(tracked) == 14 * 3  # docs/sweeps.md, "The URDF collection"
+    assert len(tracked) == 62 * 3
     for runs in tracked:
         assert runs["ZD-III"]["msste"] < 1e-3 * runs["NI"]["msste"]

@@ -81,6 +81,9 @@ for (const file of pages) {
             images: document.querySelectorAll('img').length,
             names: [...document.querySelectorAll('.bar .name')].map((e) => e.textContent),
             joints: data.robot.joints || null,
+            meshes: window.zdReplay.meshes(),
+            embedded: Object.keys(data.robot.meshes || {}).length,
+            geometry: data.robot.geometry || null,
             options: [...document.querySelectorAll('select option')].map((o) => o.textContent),
             labels: data.runs.map((r) => r.label),
         };
@@ -96,6 +99,7 @@ for (const file of pages) {
     if (!result.titleShown) problems.push('title not shown as text');
     if (result.scripts !== 2 || result.images !== 0) problems.push(`${result.scripts} scripts and ${result.images} images in the page (2 and 0 made)`);
     if (result.joints && result.joints.join('\n') !== result.names.join('\n')) problems.push('a joint name not shown as text');
+    if (result.embedded && (result.meshes.drawn === 0 || result.meshes.missing > 0)) problems.push(`meshes: ${JSON.stringify(result.meshes)} of ${result.embedded} embedded`);
     if (!result.labels.every((l) => result.options.includes(l))) problems.push('a run label not shown as text');
     failed ||= problems.length > 0;
     console.log(JSON.stringify({ page: basename(file), loadMs, ...result, problems }));

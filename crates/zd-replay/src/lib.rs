@@ -65,14 +65,14 @@ pub fn page(title: &str, data: &serde_json::Value) -> Result<String, ReplayError
 /// The page's layout: the 3-D view on the left, the controls, the error
 /// plot and the inputs' bars on the right.
 const STYLE: &str = "html,body{margin:0;height:100%;font:13px system-ui,sans-serif;color:#222}\
-body{display:flex}#view{flex:1;min-width:0;height:100%}#panel{width:480px;padding:10px;\
+body{display:flex}#view{flex:1;min-width:0;height:100%}#panel{width:min(480px,45vw);padding:10px;\
 overflow:auto;box-sizing:border-box;border-left:1px solid #ddd}h1{font-size:15px;margin:0 0 8px;\
 word-break:break-all}select,button{margin:2px 4px 6px 0}input[type=range]{width:100%}\
 .clock{font-family:monospace;margin:4px 0}.bar{display:flex;align-items:center;gap:6px;\
 font-family:monospace;font-size:11px}.bar .name{width:130px;overflow:hidden;text-overflow:ellipsis;\
 white-space:nowrap}.bar .track{position:relative;flex:1;height:8px;background:#eee}\
 .bar .fill{position:absolute;top:-2px;width:4px;height:12px}.bar .value{width:60px;text-align:right}\
-.legend{margin:4px 0 10px;font-size:11px}.legend .item{display:inline-block;padding-left:4px;margin:0 8px 3px 0}";
+.legend{margin:4px 0 10px;font-size:11px}.legend .item{display:inline-block;padding-left:4px;margin:0 8px 3px 0}.note{color:#a33;margin:4px 0}";
 
 /// JSON that a `<script type="application/json">` holds as it is: `<`,
 /// `>` and `&` as `\u` escapes (legal in JSON strings, the only place they

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+pub mod outputs;
 #[cfg(feature = "progress")]
 pub mod progress;
 pub mod report;

@@ -65,6 +65,9 @@ pub fn run(args: TrackArgs) -> Result<()> {
         .transpose()?;
     let mut scenario = Scenario::load(&args.scenario)?;
     let drawn = track_plot::chosen(&scenario, choice.as_ref())?;
+    if let Some(p) = &args.html {
+        zd_scenario::report::replay::check_page_path("--html", p)?;
+    }
     if args.html.is_some() && !zd_replay::has_viewer() {
         zd_replay::page("", &serde_json::Value::Null)
             .map_err(|e| anyhow::anyhow!("--html: {e}"))?;

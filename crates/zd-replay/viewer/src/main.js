@@ -4,9 +4,16 @@
 // from anywhere (the page's Content-Security-Policy forbids it).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
+import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
+import { ColladaLoader } from 'three/examples/jsm/loaders/ColladaLoader.js';
 import URDFLoader from 'urdf-loader';
 
-const COLORS = ['#d62728', '#ff7f0e', '#2ca02c', '#1f77b4', '#9467bd', '#8c564b', '#e377c2', '#17becf'];
+const PALETTE = ['#d62728', '#ff7f0e', '#2ca02c', '#1f77b4', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#7f7f7f'];
+/** Run i's colour: the palette, then hues spread by the golden angle. */
+const color = (i) => (i < PALETTE.length ? PALETTE[i] : `hsl(${(i * 137.5) % 360}, 65%, 45%)`);
+/** A number as text, a dash for a missing one (JSON's null for NaN). */
+const shown = (v, f) => (typeof v === 'number' && Number.isFinite(v) ? f(v) : '-');
 const data = JSON.parse(document.getElementById('zd-data').textContent);
 
 /** An element with its text (never markup) and class. */
@@ -24,7 +31,7 @@ renderer.setPixelRatio(window.devicePixelRatio || 1);
 view.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color('#f4f5f7');
-const camera = new THREE.PerspectiveCamera(45, 1, 0.001, 1000);
+const camera = new THREE.PerspectiveCamera(45, 1, 1e-4, 1e4);
 camera.up.set(0, 0, 1);
 const controls = new OrbitControls(camera, renderer.domElement);
 scene.add(new THREE.AmbientLight(0xffffff, 0.7));
@@ -64,6 +71,8 @@ function plainNames(text) {
     };
     const rename = (e, attr, kind) => { if (e.hasAttribute(attr)) e.setAttribute(attr, id(kind, e.getAttribute(attr))); };
     const robot = doc.documentElement;
+    // A material's texture is an image file: never fetched.
+    [...doc.getElementsByTagName('texture')].forEach((t) => t.remove());
     for (const e of robot.children) {
         if (e.tagName === 'link') rename(e, 'name', 'l');
         if (e.tagName !== 'joint') continue;
@@ -76,12 +85,47 @@ function plainNames(text) {
     return { text: new XMLSerializer().serializeToString(doc), link: (n) => id('l', n), joint: (n) => id('j', n) };
 }
 
-/** Serial arm: the URDF (its visuals where it has primitive ones) and a
- *  skeleton through the chain's joints to the tip. */
+/** The bytes of a base64 text. */
+function bytes(text) {
+    const raw = atob(text);
+    const out = new Uint8Array(raw.length);
+    for (let i = 0; i < raw.length; i++) out[i] = raw.charCodeAt(i);
+    return out.buffer;
+}
+
+// A mesh's own textures and images are never fetched: every URL a loader
+// asks for is one transparent pixel.
+const PIXEL = 'data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAQAAAC1HAwCAAAAC0lEQVR42mNkYAAAAAYAAjCB0C8AAAAASUVORK5CYII=';
+const quiet = new THREE.LoadingManager();
+quiet.setURLModifier(() => PIXEL);
+
+/** The embedded mesh `path` names (the URDF's own name for it), as an
+ *  object drawn in the URDF's material; null when it is not embedded. */
+const meshCount = { drawn: 0, missing: 0 };
+function embeddedMesh(meshes, path, material) {
+    const m = meshes[path];
+    if (!m) { meshCount.missing += 1; return null; }
+    let obj;
+    if (m.format === 'stl') obj = new THREE.Mesh(new STLLoader(quiet).parse(bytes(m.base64)), material);
+    else if (m.format === 'obj') obj = new OBJLoader(quiet).parse(new TextDecoder().decode(bytes(m.base64)));
+    else if (m.format === 'dae') obj = new ColladaLoader(quiet).parse(new TextDecoder().decode(bytes(m.base64)), '').scene;
+    else return null;
+    obj.traverse((c) => { if (c.isMesh) c.material = material; });
+    meshCount.drawn += 1;
+    return obj;
+}
+
+/** Serial arm: the URDF (its visual geometry, its collision geometry when
+ *  the visual meshes were too large to embed) and a skeleton through the
+ *  chain's joints to the tip. */
 function serialArm(robot, size) {
-    const loader = new URDFLoader();
-    // Meshes are not embedded yet: a mesh visual is left out, not fetched.
-    loader.loadMeshCb = (path, manager, done) => done(null);
+    const loader = new URDFLoader(quiet);
+    // package://P/R stays as the URDF wrote it: the key of its embedded data.
+    loader.packages = (pkg) => `package://${pkg}`;
+    loader.parseVisual = robot.geometry !== 'collision';
+    loader.parseCollision = robot.geometry === 'collision';
+    const meshes = robot.meshes || {};
+    loader.loadMeshCb = (path, manager, material, done) => done(embeddedMesh(meshes, path, material));
     const names = plainNames(robot.urdf);
     const urdf = loader.parse(names.text);
     const joint = (name) => urdf.joints[names.joint(name)];
@@ -93,7 +137,7 @@ function serialArm(robot, size) {
     urdf.updateMatrixWorld(true);
     const base = urdf.links[names.link(robot.base)] || urdf;
     holder.matrix.copy(base.matrixWorld.clone().invert());
-    const r = size * 0.015;
+    const r = size * (Object.keys(meshes).length ? 0.006 : 0.015);
     const points = robot.joints.map(joint).concat([urdf.links[names.link(robot.tip)]]);
     const balls = points.map(() => new THREE.Mesh(new THREE.SphereGeometry(r * 1.4, 16, 12), jointMaterial));
     // From the base (the origin) through each joint to the tip.
@@ -186,11 +230,12 @@ const extent = (() => {
     box.expandByPoint(new THREE.Vector3(0, 0, 0));
     return box;
 })();
-const pathSize = Math.max(extent.getSize(new THREE.Vector3()).length(), 0.1);
+const pathSize = Math.max(extent.getSize(new THREE.Vector3()).length(), 1e-6);
 const robot = data.robot.kind === 'stewart' ? stewart(data.robot, pathSize) : serialArm(data.robot, pathSize);
 // The view holds the robot where it starts as well as the paths.
 robot.set(runs[0].q[0], runs[0].p[0], runs[0].R ? runs[0].R[0] : null).forEach((p) => extent.expandByPoint(p));
-const size = Math.max(extent.getSize(new THREE.Vector3()).length(), 0.1);
+(data.obstacles || []).forEach((o) => extent.expandByPoint(new THREE.Vector3(...o.xyz)));
+const size = Math.max(extent.getSize(new THREE.Vector3()).length(), 1e-6);
 const obstacles = (data.obstacles || []).map(obstacle).filter(Boolean);
 obstacles.forEach((o) => scene.add(o.mesh));
 const grid = new THREE.GridHelper(2 * size, 20, '#c8ccd2', '#dde0e4');
@@ -200,6 +245,7 @@ scene.add(grid);
 const panel = document.getElementById('panel');
 panel.appendChild(el('h1', data.title));
 const verdict = el('div', '', 'verdict');
+if (data.robot.meshes_note) panel.appendChild(el('div', `meshes: ${data.robot.meshes_note}`, 'note'));
 const select = el('select');
 runs.forEach((r, i) => { const o = el('option', r.label); o.value = String(i); select.appendChild(o); });
 const play = el('button', 'play');
@@ -215,7 +261,7 @@ plot.height = 220;
 const legend = el('div', '', 'legend');
 runs.forEach((r, i) => {
     const item = el('span', r.label, 'item');
-    item.style.borderLeft = `12px solid ${COLORS[i % COLORS.length]}`;
+    item.style.borderLeft = `12px solid ${color(i)}`;
     legend.appendChild(item);
 });
 const bars = el('div', '', 'bars');
@@ -229,25 +275,29 @@ const marker = new THREE.Mesh(new THREE.SphereGeometry(size * 0.01, 12, 8), new 
 scene.add(marker);
 
 function chooseRun(i) {
+    // The same time in the run chosen (its frames may be other instants).
+    const t = runs[current].t[frame] || 0;
     current = i;
     const r = runs[i];
     [desiredLine, actualLine].forEach((l) => l && scene.remove(l));
     desiredLine = line(r.desired, '#f4a3a3');
     actualLine = line(r.p, '#1f4e9c');
     scene.add(desiredLine, actualLine);
-    verdict.textContent = `verdict: ${r.verdict}`;
+    verdict.textContent = `verdict: ${r.verdict}${r.warnings && r.warnings.length ? ` (${r.warnings[0]})` : ''}`;
     slider.max = String(r.t.length - 1);
-    setFrame(Math.min(frame, r.t.length - 1));
+    const k = r.t.findIndex((s) => s >= t - 1e-12);
+    setFrame(k < 0 ? r.t.length - 1 : k);
 }
 
 function setFrame(k) {
     const r = runs[current];
     frame = Math.max(0, Math.min(r.t.length - 1, k | 0));
     slider.value = String(frame);
-    robot.set(r.q[frame], r.p[frame], r.R ? r.R[frame] : null);
-    marker.position.set(...r.desired[frame]);
+    const finite = (v) => Array.isArray(v) && v.every(Number.isFinite);
+    if (finite(r.q[frame]) && finite(r.p[frame])) robot.set(r.q[frame], r.p[frame], r.R ? r.R[frame] : null);
+    if (finite(r.desired[frame])) marker.position.set(...r.desired[frame]);
     placeObstacles(obstacles, r.t[frame]);
-    clock.textContent = `t = ${r.t[frame].toFixed(3)} s   error = ${r.error[frame].toExponential(2)} m`;
+    clock.textContent = `t = ${shown(r.t[frame], (v) => v.toFixed(3))} s   error = ${shown(r.error[frame], (v) => v.toExponential(2))} m`;
     drawBars(r.q[frame]);
     drawPlot();
 }
@@ -277,7 +327,7 @@ function drawBars(q) {
         }
         track.appendChild(fill);
         row.appendChild(track);
-        row.appendChild(el('span', v.toFixed(3), 'value'));
+        row.appendChild(el('span', shown(v, (x) => x.toFixed(3)), 'value'));
         bars.appendChild(row);
     });
 }
@@ -288,7 +338,7 @@ function drawPlot() {
     const c = plot.getContext('2d');
     const W = plot.width, H = plot.height, L = 48, B = 22;
     c.clearRect(0, 0, W, H);
-    const all = runs.flatMap((r) => r.error.filter((e) => e > 0));
+    const all = runs.flatMap((r) => r.error.filter((e) => Number.isFinite(e) && e > 0));
     const lo = Math.floor(Math.log10(Math.min(...all, 1e-3)));
     const hi = Math.ceil(Math.log10(Math.max(...all, 1e-12)));
     const T = Math.max(...runs.map((r) => r.t[r.t.length - 1]), 1e-9);
@@ -297,17 +347,24 @@ function drawPlot() {
     c.strokeStyle = '#ccc';
     c.fillStyle = '#333';
     c.font = '10px sans-serif';
-    for (let d = lo; d <= hi; d++) {
+    const every = Math.max(1, Math.ceil((hi - lo) / 12));
+    for (let d = lo; d <= hi; d += every) {
         c.beginPath(); c.moveTo(L, y(10 ** d)); c.lineTo(W, y(10 ** d)); c.stroke();
         c.fillText(`1e${d}`, 4, y(10 ** d) + 3);
     }
     c.fillText('t (s)', W - 30, H - 6);
     c.fillText(`${T.toFixed(1)}`, W - 30, H - 14);
     runs.forEach((r, i) => {
-        c.strokeStyle = COLORS[i % COLORS.length];
+        c.strokeStyle = color(i);
         c.lineWidth = i === current ? 2 : 0.8;
         c.beginPath();
-        r.t.forEach((t, k) => (k ? c.lineTo(x(t), y(r.error[k])) : c.moveTo(x(t), y(r.error[k]))));
+        let up = false;
+        r.t.forEach((t, k) => {
+            const e = r.error[k];
+            if (!Number.isFinite(e)) { up = false; return; }
+            if (up) c.lineTo(x(t), y(e)); else c.moveTo(x(t), y(e));
+            up = true;
+        });
         c.stroke();
     });
     const t = runs[current].t[frame];
@@ -322,12 +379,21 @@ plot.addEventListener('click', (ev) => {
     const t = (ev.offsetX - 48) / (plot.width - 54) * T;
     let k = r.t.findIndex((s) => s >= t);
     setFrame(k < 0 ? r.t.length - 1 : k);
+    playTime = r.t[frame];
 });
 select.addEventListener('change', () => chooseRun(Number(select.value)));
-slider.addEventListener('input', () => setFrame(Number(slider.value)));
+slider.addEventListener('input', () => { setFrame(Number(slider.value)); playTime = runs[current].t[frame]; });
 let playing = false;
 let last = 0;
-play.addEventListener('click', () => { playing = !playing; play.textContent = playing ? 'pause' : 'play'; last = performance.now(); });
+let playTime = 0;
+play.addEventListener('click', () => {
+    playing = !playing;
+    play.textContent = playing ? 'pause' : 'play';
+    last = performance.now();
+    const r = runs[current];
+    // From the start again once at the end.
+    playTime = frame >= r.t.length - 1 ? r.t[0] : r.t[frame];
+});
 
 function resize() {
     const w = view.clientWidth, h = view.clientHeight;
@@ -341,12 +407,12 @@ window.addEventListener('resize', resize);
 
 function animate(now) {
     if (playing) {
+        // The play time runs on its own; the frame is the last one before it.
         const r = runs[current];
-        const dt = (now - last) / 1000 * Number(speed.value);
+        playTime += (now - last) / 1000 * Number(speed.value);
         last = now;
-        const t = r.t[frame] + dt;
         let k = frame;
-        while (k < r.t.length - 1 && r.t[k + 1] <= t) k++;
+        while (k < r.t.length - 1 && r.t[k + 1] <= playTime) k++;
         if (k === r.t.length - 1) { playing = false; play.textContent = 'play'; }
         if (k !== frame) setFrame(k);
     }
@@ -358,6 +424,10 @@ function animate(now) {
 const center = extent.getCenter(new THREE.Vector3());
 controls.target.copy(center);
 camera.position.copy(center).add(new THREE.Vector3(0.9, -1.2, 0.6).multiplyScalar(size));
+// Near and far planes on the scene's scale: a 5 mm arm and a 5 km one.
+camera.near = size * 1e-3;
+camera.far = size * 100;
+camera.updateProjectionMatrix();
 resize();
 chooseRun(0);
 renderer.render(scene, camera);
@@ -369,5 +439,6 @@ window.zdReplay = {
     frames: (i) => runs[i].t.length,
     show(i, k) { if (i !== current) { select.value = String(i); chooseRun(i); } setFrame(k); renderer.render(scene, camera); return robot.tip(); },
     legs: robot.legs ? () => robot.legs() : undefined,
+    meshes: () => ({ ...meshCount }),
     ready: true,
 };

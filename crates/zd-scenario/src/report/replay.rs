@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 use zd_control::run::TraceRow;
 
 use super::track::Run;
-use crate::scenario::{read_file, shown, Robot, Scenario};
+use crate::scenario::{read_file, Robot, Scenario};
 
 /// One run's instants for its replay.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -22,13 +22,15 @@ pub struct Frames {
 
 /// Keeps every `stride`-th instant of a run, with the largest error of the
 /// instants it stands for (so a spike between two frames shows), and the
-/// last instant.
+/// run's last instant (the planned last, or the one it stopped at).
 #[derive(Clone, Debug)]
 pub struct Recorder {
     steps: usize,
     stride: usize,
     worst: f64,
     frames: Frames,
+    /// The latest instant not kept (the run may stop there), one frame.
+    pending: Frames,
 }
 
 impl Recorder {
@@ -43,34 +45,65 @@ impl Recorder {
             stride: ((steps / Self::FRAMES).ceil() as usize).max(1),
             worst: 0.0,
             frames: Frames::default(),
+            pending: Frames::default(),
         }
     }
 
     /// Takes one instant of the run.
     pub fn push(&mut self, row: &TraceRow<'_>) {
         self.worst = self.worst.max(row.position_error);
-        if !row.step.is_multiple_of(self.stride) && row.step < self.steps {
-            return;
+        if row.step.is_multiple_of(self.stride) || row.step >= self.steps {
+            self.frames.push(row, self.worst);
+            self.worst = 0.0;
+            self.pending.clear();
+        } else {
+            self.pending.clear();
+            self.pending.push(row, self.worst);
         }
-        let f = &mut self.frames;
-        f.t.push(row.time);
-        f.q.push(row.input.iter().map(|&v| round(v, 1e7)).collect());
-        f.p.push(vec3(&row.position));
-        let m = &row.rotation;
-        f.r.push(std::array::from_fn(|k| round(m[(k / 3, k % 3)], 1e7)));
-        f.desired.push(vec3(&row.desired.position));
-        f.error.push(significant(self.worst));
-        self.worst = 0.0;
     }
 
-    /// The frames kept.
-    pub fn finish(self) -> Frames {
+    /// The frames kept, the run's last instant among them.
+    pub fn finish(mut self) -> Frames {
+        self.frames.append(&mut self.pending);
         self.frames
     }
 }
 
+impl Frames {
+    fn push(&mut self, row: &TraceRow<'_>, error: f64) {
+        self.t.push(row.time);
+        // Joints to 1e-9 rad: the tip of a 1 km arm within a few µm.
+        self.q
+            .push(row.input.iter().map(|&v| round(v, 1e9)).collect());
+        self.p.push(vec3(&row.position));
+        let m = &row.rotation;
+        self.r
+            .push(std::array::from_fn(|k| round(m[(k / 3, k % 3)], 1e7)));
+        self.desired.push(vec3(&row.desired.position));
+        self.error.push(significant(error));
+    }
+
+    fn clear(&mut self) {
+        self.t.clear();
+        self.q.clear();
+        self.p.clear();
+        self.r.clear();
+        self.desired.clear();
+        self.error.clear();
+    }
+
+    fn append(&mut self, other: &mut Frames) {
+        self.t.append(&mut other.t);
+        self.q.append(&mut other.q);
+        self.p.append(&mut other.p);
+        self.r.append(&mut other.r);
+        self.desired.append(&mut other.desired);
+        self.error.append(&mut other.error);
+    }
+}
+
 fn vec3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
-    [round(v.x, 1e7), round(v.y, 1e7), round(v.z, 1e7)]
+    [round(v.x, 1e9), round(v.y, 1e9), round(v.z, 1e9)]
 }
 
 /// `v` to a multiple of `1 / per` (what the page can show, and a smaller
@@ -88,12 +121,31 @@ fn significant(v: f64) -> f64 {
     (v * scale).round() / scale
 }
 
+/// Refuses a page's path whose name does not end in `.html` or `.htm` (a
+/// plot's or a CSV's name given by mistake), before anything runs.
+///
+/// # Errors
+/// The path, named with `flag`.
+pub fn check_page_path(flag: &str, path: &std::path::Path) -> Result<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("html" | "htm") => Ok(()),
+        _ => Err(anyhow!(
+            "{flag}: {} is not a page's name: a replay page is written as FILE.html",
+            crate::scenario::shown(path)
+        )),
+    }
+}
+
 /// The replay page of `scenario`'s `runs`, each with its frames.
 ///
 /// # Errors
 /// The URDF that cannot be read again, and a build without the viewer.
 pub fn html(scenario: &Scenario, runs: &[(&Run, Frames)]) -> Result<String> {
-    let title = format!("zd track {}", shown(&scenario.file));
+    let title = format!("zd track {}", scenario.file.display());
     // A platform is drawn at its pose; an arm's tip where its joints put it.
     let stewart = matches!(scenario.robot, Robot::Stewart { .. });
     let data = json!({
@@ -112,7 +164,15 @@ fn robot(scenario: &Scenario) -> Result<Value> {
         Robot::Serial { chain, urdf, .. } => {
             let text = read_file(urdf, zd_core::FileCap::URDF, "URDF")?;
             let limits = chain.joint_limits();
+            let package_path = scenario
+                .collision
+                .as_ref()
+                .map_or_else(Vec::new, |m| m.config().package_path.clone());
+            let (geometry, meshes, note) = meshes(&text, urdf, &package_path);
             json!({
+                "geometry": geometry,
+                "meshes": meshes,
+                "meshes_note": note,
                 "kind": "serial",
                 "urdf": text,
                 "base": chain.base_link(),
@@ -138,6 +198,115 @@ fn robot(scenario: &Scenario) -> Result<Value> {
             })
         }
     })
+}
+
+/// The most mesh bytes a page embeds (before base64): a URDF whose
+/// visual meshes are larger is drawn from its collision geometry.
+const MESH_BYTES: u64 = 3 << 20;
+
+/// The meshes the page draws, each file (as the URDF names it) with its
+/// format and bytes (base64): the visual ones where they are all found and
+/// fit in [`MESH_BYTES`], else the collision ones, else none; a note of
+/// what was left out.
+fn meshes(
+    text: &str,
+    urdf: &std::path::Path,
+    package_path: &[std::path::PathBuf],
+) -> (&'static str, Value, Option<String>) {
+    let files = zd_collision::MeshFiles::new(Some(urdf), package_path);
+    let mut notes = Vec::new();
+    for kind in ["visual", "collision"] {
+        let names = mesh_names(text, kind);
+        let mut found = Vec::new();
+        for name in &names {
+            match resolve(&files, urdf, name) {
+                Some(path) => found.push((name.clone(), path)),
+                None => notes.push(format!("{kind} mesh {name:?} not found")),
+            }
+        }
+        let bytes: u64 = found
+            .iter()
+            .filter_map(|(_, p)| std::fs::metadata(p).ok())
+            .map(|m| m.len())
+            .sum();
+        if found.len() < names.len() {
+            continue;
+        }
+        if bytes > MESH_BYTES {
+            notes.push(format!(
+                "{kind} meshes of {:.1} MB, more than a page holds ({} MB)",
+                bytes as f64 / 1e6,
+                MESH_BYTES >> 20
+            ));
+            continue;
+        }
+        let embedded: serde_json::Map<String, Value> = found
+            .iter()
+            .filter_map(|(name, path)| {
+                let bytes = std::fs::read(path).ok()?;
+                let format = path.extension()?.to_str()?.to_ascii_lowercase();
+                use base64::Engine as _;
+                let data = base64::engine::general_purpose::STANDARD.encode(bytes);
+                Some((name.clone(), json!({ "format": format, "base64": data })))
+            })
+            .collect();
+        let note = (!notes.is_empty()).then(|| notes.join("; "));
+        return (kind, Value::Object(embedded), note);
+    }
+    ("none", json!({}), Some(notes.join("; ")))
+}
+
+/// The mesh files named inside the URDF's `<visual>` (or `<collision>`)
+/// elements, in order, each once.
+fn mesh_names(text: &str, kind: &str) -> Vec<String> {
+    let (open, close) = (format!("<{kind}"), format!("</{kind}>"));
+    let mut names: Vec<String> = Vec::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(&open) {
+        let body = &rest[at..];
+        let end = body.find(&close).unwrap_or(body.len());
+        let mut part = &body[..end];
+        // Each `<mesh …>` tag's filename (a texture's is not a mesh).
+        while let Some(m) = part.find("<mesh") {
+            let tag = &part[m..];
+            let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
+            if let Some(f) = tag.find("filename=") {
+                let after = &tag[f + "filename=".len()..];
+                let quote = after.chars().next().unwrap_or('"');
+                let value = after[1..].split(quote).next().unwrap_or("");
+                let value = value
+                    .replace("&amp;", "&")
+                    .replace("&quot;", "\"")
+                    .replace("&apos;", "'");
+                if !names.contains(&value) {
+                    names.push(value);
+                }
+            }
+            part = &part[m + "<mesh".len()..];
+        }
+        rest = &body[end.max(1)..];
+    }
+    names
+}
+
+/// A mesh's file: as the collision model finds it, or for `package://P/R`
+/// the first of `A/P/R` and `A/R` over the URDF's folder `A` and its
+/// ancestors (a package laid out around its URDF).
+fn resolve(
+    files: &zd_collision::MeshFiles,
+    urdf: &std::path::Path,
+    name: &str,
+) -> Option<std::path::PathBuf> {
+    if let Some(path) = files.resolve(name) {
+        return Some(path);
+    }
+    let rest = name.strip_prefix("package://")?;
+    let inside = rest.split_once('/').map_or(rest, |(_, r)| r);
+    let dir = std::path::absolute(urdf).ok()?;
+    dir.ancestors()
+        .skip(1)
+        .flat_map(|a| [a.join(rest), a.join(inside)])
+        .find(|p| p.is_file())
 }
 
 /// The obstacles: each one's name, shape and starting pose, and for one
@@ -196,6 +365,7 @@ fn run_json(run: &Run, f: &Frames, rotations: bool) -> Value {
         "algorithm": run.algorithm,
         "tau": run.tau,
         "verdict": run.verdict().name(),
+        "warnings": run.warnings(),
         "t": f.t,
         "q": f.q,
         "p": f.p,
