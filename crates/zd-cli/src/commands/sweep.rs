@@ -383,7 +383,7 @@ fn print_summary(sweep: &Sweep, shard: Shard, total: usize, ran: usize, s: &Valu
 /// The median steady-state error against τ, one line per algorithm.
 fn error_plot(sweep: &Sweep, summary: &Value) -> zd_plot::Figure {
     let mut panel = zd_plot::Panel::new(
-        "median steady-state error per algorithm",
+        "median steady-state error of the tracked runs",
         "tau (s)",
         "median msste (m)",
     );
