@@ -361,3 +361,50 @@ fn outputs_never_overwrite_an_input_and_keys_are_read_as_written() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("has no points"));
     assert_eq!(std::fs::read_to_string(&empty).unwrap().lines().count(), 1);
 }
+
+#[test]
+fn a_folder_of_robots_is_every_chain_in_it() {
+    let d = dir("folder");
+    let robots = repo().join("crates/zd-kinematics/robots");
+    let body = format!(
+        "robots = {:?}\ntask = \"position\"\ntau = 0.005\nduration = 0.5\nalgorithms = [\"ZD-III\"]\n\
+         [path]\nkind = \"circle\"\nradius = 0.01\nperiod = 1.0\n",
+        robots.display().to_string()
+    );
+    let s = d.join("folder.toml");
+    std::fs::write(&s, &body).unwrap();
+    let doc: Value =
+        serde_json::from_slice(&zd(&["sweep", s.to_str().unwrap(), "--json"]).stdout).unwrap();
+    let names: Vec<&str> = doc["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["robot"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["panda:panda_hand_tcp", "planar5:tip"]);
+    // A file zd cannot load is named, not skipped; an empty folder has no chain.
+    let bad = d.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::copy(robots.join("planar5.urdf"), bad.join("a.urdf")).unwrap();
+    std::fs::write(
+        bad.join("b.urdf"),
+        "<robot name=\"x\"><link name=\"a\"/><joint",
+    )
+    .unwrap();
+    std::fs::write(
+        &s,
+        body.replace(&robots.display().to_string(), &bad.display().to_string()),
+    )
+    .unwrap();
+    let err = String::from_utf8_lossy(&zd(&["sweep", s.to_str().unwrap()]).stderr).into_owned();
+    assert!(err.contains("b.urdf") && err.contains("robots"), "{err}");
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    std::fs::write(
+        &s,
+        body.replace(&robots.display().to_string(), &empty.display().to_string()),
+    )
+    .unwrap();
+    let err = String::from_utf8_lossy(&zd(&["sweep", s.to_str().unwrap()]).stderr).into_owned();
+    assert!(err.contains("no chain in"), "{err}");
+}

@@ -114,7 +114,9 @@ impl Sweep {
             .map_err(|e| anyhow!("{}: {}", shown(file), e.message().trim()))?;
         // Absolute, so that a robot's URDF is read from the sweep file's
         // folder whatever folder its scenario is read against.
-        let dir = std::path::absolute(file.parent().unwrap_or(Path::new(".")))
+        // (A bare file name's parent is the empty path: the current folder.)
+        let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
+        let dir = std::path::absolute(parent.unwrap_or(Path::new(".")))
             .map_err(|e| anyhow!("{}: {e}", shown(file)))?;
         let dir = dir.as_path();
         let named = |key: &str| format!("{} {key}", shown(file));

@@ -10,10 +10,13 @@ use anyhow::{anyhow, bail, Result};
 use super::{flatten, Axis};
 
 /// The robots axis: one value per entry, shown as its `name` (default: the
-/// URDF file's stem and the tip).
+/// URDF file's stem and the tip); or, for `robots = "folder/"`, every chain
+/// of the folder's URDF files.
 pub(super) fn axis(value: toml::Value, dir: &Path) -> Result<Axis> {
-    let toml::Value::Array(entries) = value else {
-        bail!("must be a list of [[robots]] tables, got {value}");
+    let entries = match value {
+        toml::Value::String(folder) => folder_entries(&folder, dir)?,
+        toml::Value::Array(entries) => entries,
+        other => bail!("must be a list of [[robots]] tables or a folder, got {other}"),
     };
     if entries.is_empty() {
         bail!("has no entries");
@@ -66,6 +69,87 @@ fn entry(value: toml::Value, dir: &Path) -> Result<(toml::Value, toml::Table)> {
         .ok_or_else(|| anyhow!("urdf: the path is not UTF-8"))?;
     overrides.insert("urdf".into(), toml::Value::String(urdf.to_string()));
     Ok((toml::Value::String(name), overrides))
+}
+
+/// `robots = "folder/"`: every chain of every `.urdf` file below the
+/// folder (in the order of their paths), from the URDF's root to each leaf
+/// that is reached through a movable joint, as `[[robots]]` entries named
+/// `relative/path:tip`. A file that is not a URDF tree zd loads is an
+/// error naming it; a file whose links have no movable joint holds no chain.
+fn folder_entries(folder: &str, dir: &Path) -> Result<Vec<toml::Value>> {
+    let root = dir.join(expand(folder)?);
+    if !root.is_dir() {
+        bail!("no folder {}", crate::scenario::shown(&root));
+    }
+    let mut files = Vec::new();
+    urdf_files(&root, &mut files)?;
+    let mut entries = Vec::new();
+    for file in files {
+        let rel = file.strip_prefix(&root).unwrap_or(&file).with_extension("");
+        for tip in chain_tips(&file)? {
+            let mut entry = toml::Table::new();
+            let path = file
+                .to_str()
+                .ok_or_else(|| anyhow!("{}: the path is not UTF-8", file.display()))?;
+            // `$` of the path's own, as `$$`, so that expansion keeps it.
+            entry.insert("urdf".into(), toml::Value::String(path.replace('$', "$$")));
+            entry.insert("tip".into(), toml::Value::String(tip.clone()));
+            entry.insert(
+                "name".into(),
+                toml::Value::String(format!("{}:{tip}", rel.display())),
+            );
+            entries.push(toml::Value::Table(entry));
+        }
+    }
+    if entries.is_empty() {
+        bail!("no chain in {}", crate::scenario::shown(&root));
+    }
+    Ok(entries)
+}
+
+/// The `.urdf` files below `dir` (hidden folders left out), sorted.
+fn urdf_files(dir: &Path, into: &mut Vec<std::path::PathBuf>) -> Result<()> {
+    let mut here: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| anyhow!("{}: {e}", crate::scenario::shown(dir)))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    here.sort();
+    for path in here {
+        let hidden = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with('.'));
+        if path.is_dir() && !hidden {
+            urdf_files(&path, into)?;
+        } else if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+        {
+            into.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// The tips of a URDF's chains with a movable joint: its one leaf, or each
+/// of its leaves when the tree branches.
+fn chain_tips(file: &Path) -> Result<Vec<String>> {
+    use zd_kinematics::{ChainSpec, KinematicsError, SerialChain};
+    let shown = crate::scenario::shown(file);
+    let tips = match SerialChain::from_urdf_file(file, &ChainSpec::default()) {
+        Ok(chain) => vec![chain.tip_link().to_string()],
+        Err(KinematicsError::AmbiguousTip { candidates, .. }) => candidates,
+        Err(e) => bail!("{shown}: {e}"),
+    };
+    let mut kept = Vec::new();
+    for tip in tips {
+        let chain = SerialChain::from_urdf_file(file, &ChainSpec::new(None, Some(&tip)))
+            .map_err(|e| anyhow!("{shown}: {e}"))?;
+        if chain.dof() > 0 {
+            kept.push(tip);
+        }
+    }
+    Ok(kept)
 }
 
 /// The URDF's stem, and `:tip` when the entry names one.
