@@ -408,3 +408,61 @@ fn a_folder_of_robots_is_every_chain_in_it() {
     let err = String::from_utf8_lossy(&zd(&["sweep", s.to_str().unwrap()]).stderr).into_owned();
     assert!(err.contains("no chain in"), "{err}");
 }
+
+#[test]
+fn rows_as_parquet_hold_the_json_s_figures_typed() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let d = dir("parquet");
+    let s = sweep_file(&d, GAPS);
+    let out = d.join("rows.parquet");
+    zd(&["sweep", &s, "--out", out.to_str().unwrap()]);
+    let doc: Value = serde_json::from_slice(&zd(&["sweep", &s, "--json"]).stdout).unwrap();
+    let json_rows = doc["rows"].as_array().unwrap();
+    let reader = SerializedFileReader::new(std::fs::File::open(&out).unwrap()).unwrap();
+    assert_eq!(
+        reader.metadata().file_metadata().num_rows() as usize,
+        json_rows.len()
+    );
+    let schema = reader.metadata().file_metadata().schema_descr_ptr();
+    let kind = |name: &str| {
+        let c = schema.columns().iter().find(|c| c.name() == name).unwrap();
+        format!("{:?}", c.physical_type())
+    };
+    assert_eq!(
+        (
+            kind("msste").as_str(),
+            kind("steps").as_str(),
+            kind("algorithm").as_str()
+        ),
+        ("DOUBLE", "INT64", "BYTE_ARRAY")
+    );
+    use parquet::record::Field;
+    for (row, json) in reader.get_row_iter(None).unwrap().zip(json_rows) {
+        let row = row.unwrap();
+        let value = |key: &str| match row
+            .get_column_iter()
+            .find(|(n, _)| n.as_str() == key)
+            .unwrap()
+            .1
+        {
+            Field::Null => Value::Null,
+            Field::Long(v) => Value::from(*v),
+            Field::Double(v) => Value::from(*v),
+            Field::Bool(v) => Value::from(*v),
+            Field::Str(v) => Value::from(v.as_str()),
+            other => panic!("{key}: {other:?}"),
+        };
+        for key in [
+            "point",
+            "algorithm",
+            "verdict",
+            "msste",
+            "steps",
+            "grid.tau",
+            "coefficients",
+            "edge_of_range",
+        ] {
+            assert_eq!(value(key), json[key], "{key}");
+        }
+    }
+}

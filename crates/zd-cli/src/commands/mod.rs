@@ -32,6 +32,7 @@ mod realtime;
 pub mod servo;
 pub mod stewart;
 pub mod sweep;
+mod sweep_parquet;
 pub mod track;
 mod track_plot;
 

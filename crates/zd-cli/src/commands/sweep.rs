@@ -21,9 +21,10 @@ use super::track::RunsFailed;
 pub struct SweepArgs {
     /// The sweep file (TOML): a base scenario, a [grid] and optionally [[robots]].
     pub file: PathBuf,
-    /// Write one CSV row per run here (through a temporary file beside it,
-    /// renamed when every point of the shard has run; kept and named when
-    /// the sweep stops).
+    /// Write one row per run here: CSV (through a temporary file beside
+    /// it, renamed when every point of the shard has run; kept and named
+    /// when the sweep stops), or Parquet for a name ending in .parquet
+    /// (written when the sweep ends).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Run only shard i of N (a contiguous block of the grid's points), so
@@ -63,11 +64,15 @@ pub fn run(args: SweepArgs) -> Result<()> {
         .collect();
     super::outputs::check_distinct(&sweep.input_files(), &outputs)?;
     let header = sweep.header();
-    let mut sink = args
+    let parquet_out = args
         .out
         .as_deref()
-        .map(|p| Sink::create(p, &header))
+        .filter(|p| p.extension().is_some_and(|e| e == "parquet"));
+    let parquet_out = parquet_out
+        .map(|p| Staged::create("--out", p))
         .transpose()?;
+    let csv_out = args.out.as_deref().filter(|_| parquet_out.is_none());
+    let mut sink = csv_out.map(|p| Sink::create(p, &header)).transpose()?;
     let plot = args
         .plot
         .as_deref()
@@ -95,6 +100,11 @@ pub fn run(args: SweepArgs) -> Result<()> {
         }
         (Err(e), None) => return Err(e),
     };
+    if let (Some((staged, file)), Some(p)) = (parquet_out, &args.out) {
+        super::sweep_parquet::write(file, &header, &rows)
+            .map_err(|e| anyhow!("--out {}: {e:#}", shown(p)))?;
+        staged.commit()?;
+    }
     let summary = summary(&rows);
     if let (Some((staged, _)), Some(p)) = (plot, &args.plot) {
         zd_plot::write(&error_plot(&sweep, &summary), staged.path())
