@@ -58,26 +58,12 @@ pub fn run(args: SweepArgs) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let outputs: Vec<(&str, &Path)> = [("--out", &args.out), ("--plot", &args.plot)]
-        .into_iter()
-        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-        .collect();
-    super::outputs::check_distinct(&sweep.input_files(), &outputs)?;
     let header = sweep.header();
-    let parquet_out = args
-        .out
-        .as_deref()
-        .filter(|p| p.extension().is_some_and(|e| e == "parquet"));
-    let parquet_out = parquet_out
-        .map(|p| Staged::create("--out", p))
-        .transpose()?;
-    let csv_out = args.out.as_deref().filter(|_| parquet_out.is_none());
-    let mut sink = csv_out.map(|p| Sink::create(p, &header)).transpose()?;
-    let plot = args
-        .plot
-        .as_deref()
-        .map(|p| Staged::create("--plot", p))
-        .transpose()?;
+    let Outputs {
+        parquet: parquet_out,
+        mut sink,
+        plot,
+    } = Outputs::open(&args, &sweep, &header)?;
     if range.is_empty() {
         eprintln!(
             "zd sweep: shard {}/{} has no points (the grid has {total})",
@@ -125,6 +111,39 @@ pub fn run(args: SweepArgs) -> Result<()> {
         return Err(RunsFailed.into());
     }
     printed
+}
+
+/// The outputs a sweep writes, opened (and checked against its inputs)
+/// before anything runs.
+struct Outputs {
+    parquet: Option<(Staged, std::fs::File)>,
+    sink: Option<Sink>,
+    plot: Option<(Staged, std::fs::File)>,
+}
+
+impl Outputs {
+    fn open(args: &SweepArgs, sweep: &Sweep, header: &[String]) -> Result<Self> {
+        let outputs: Vec<(&str, &Path)> = [("--out", &args.out), ("--plot", &args.plot)]
+            .into_iter()
+            .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+            .collect();
+        super::outputs::check_distinct(&sweep.input_files(), &outputs)?;
+        let out = args.out.as_deref();
+        let parquet = out.filter(|p| p.extension().is_some_and(|e| e == "parquet"));
+        let parquet = parquet.map(|p| Staged::create("--out", p)).transpose()?;
+        let csv = out.filter(|_| parquet.is_none());
+        let sink = csv.map(|p| Sink::create(p, header)).transpose()?;
+        let plot = args
+            .plot
+            .as_deref()
+            .map(|p| Staged::create("--plot", p))
+            .transpose()?;
+        Ok(Outputs {
+            parquet,
+            sink,
+            plot,
+        })
+    }
 }
 
 fn print_json(
