@@ -19,7 +19,7 @@ use super::track::RunsFailed;
 /// `zd sweep` arguments.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// The sweep file (TOML): a base scenario, a [grid] and optionally [[robots]].
+    /// The sweep file (TOML): a base scenario, a `[grid]` and optionally `[[robots]]`.
     pub file: PathBuf,
     /// Write one row per run here: CSV (through a temporary file beside
     /// it, renamed when every point of the shard has run; kept and named
