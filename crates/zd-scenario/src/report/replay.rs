@@ -29,8 +29,36 @@ pub struct Recorder {
     stride: usize,
     worst: f64,
     frames: Frames,
-    /// The latest instant not kept (the run may stop there), one frame.
-    pending: Frames,
+    /// The latest instant, in buffers reused from step to step.
+    last: Frame,
+    /// Whether `last` is not among the frames kept (the run may stop there).
+    held: bool,
+}
+
+/// One instant as the page keeps it.
+#[derive(Clone, Debug, Default)]
+struct Frame {
+    t: f64,
+    q: Vec<f64>,
+    p: [f64; 3],
+    r: [f64; 9],
+    desired: [f64; 3],
+    error: f64,
+}
+
+impl Frame {
+    /// `row`, with `error` for its error, over the previous instant.
+    fn set(&mut self, row: &TraceRow<'_>, error: f64) {
+        self.t = row.time;
+        // Joints to 1e-9 rad: the tip of a 1 km arm within a few µm.
+        self.q.clear();
+        self.q.extend(row.input.iter().map(|&v| round(v, 1e9)));
+        self.p = vec3(&row.position);
+        let m = &row.rotation;
+        self.r = std::array::from_fn(|k| round(m[(k / 3, k % 3)], 1e7));
+        self.desired = vec3(&row.desired.position);
+        self.error = significant(error);
+    }
 }
 
 impl Recorder {
@@ -45,60 +73,39 @@ impl Recorder {
             stride: ((steps / Self::FRAMES).ceil() as usize).max(1),
             worst: 0.0,
             frames: Frames::default(),
-            pending: Frames::default(),
+            last: Frame::default(),
+            held: false,
         }
     }
 
     /// Takes one instant of the run.
     pub fn push(&mut self, row: &TraceRow<'_>) {
         self.worst = self.worst.max(row.position_error);
-        if row.step.is_multiple_of(self.stride) || row.step >= self.steps {
-            self.frames.push(row, self.worst);
+        self.last.set(row, self.worst);
+        self.held = !(row.step.is_multiple_of(self.stride) || row.step >= self.steps);
+        if !self.held {
+            self.frames.push(&self.last);
             self.worst = 0.0;
-            self.pending.clear();
-        } else {
-            self.pending.clear();
-            self.pending.push(row, self.worst);
         }
     }
 
     /// The frames kept, the run's last instant among them.
     pub fn finish(mut self) -> Frames {
-        self.frames.append(&mut self.pending);
+        if self.held {
+            self.frames.push(&self.last);
+        }
         self.frames
     }
 }
 
 impl Frames {
-    fn push(&mut self, row: &TraceRow<'_>, error: f64) {
-        self.t.push(row.time);
-        // Joints to 1e-9 rad: the tip of a 1 km arm within a few µm.
-        self.q
-            .push(row.input.iter().map(|&v| round(v, 1e9)).collect());
-        self.p.push(vec3(&row.position));
-        let m = &row.rotation;
-        self.r
-            .push(std::array::from_fn(|k| round(m[(k / 3, k % 3)], 1e7)));
-        self.desired.push(vec3(&row.desired.position));
-        self.error.push(significant(error));
-    }
-
-    fn clear(&mut self) {
-        self.t.clear();
-        self.q.clear();
-        self.p.clear();
-        self.r.clear();
-        self.desired.clear();
-        self.error.clear();
-    }
-
-    fn append(&mut self, other: &mut Frames) {
-        self.t.append(&mut other.t);
-        self.q.append(&mut other.q);
-        self.p.append(&mut other.p);
-        self.r.append(&mut other.r);
-        self.desired.append(&mut other.desired);
-        self.error.append(&mut other.error);
+    fn push(&mut self, f: &Frame) {
+        self.t.push(f.t);
+        self.q.push(f.q.clone());
+        self.p.push(f.p);
+        self.r.push(f.r);
+        self.desired.push(f.desired);
+        self.error.push(f.error);
     }
 }
 
